@@ -1,0 +1,43 @@
+"""Conventions shared by every part of sc_drake (ARCHITECTURE.md §2).
+
+Joint order everywhere (vectors, ports, files, plots) is :data:`JOINT_NAMES`:
+``swing, boom, stick, bucket`` (base to tip). Units are SI: rad, rad/s, m, m³, s.
+
+Sign conventions (world frame: x forward from the machine, y to its left, z up):
+
+- ``swing``: rotation of the upper structure about +z; positive turns the arm to the left.
+- ``boom``: pitch of the boom's pivot-to-pivot line above horizontal; positive raises the boom.
+- ``stick``: angle of the stick relative to the boom line; positive pulls the stick *in*
+  (toward the cab, tip down and back).
+- ``bucket``: angle of the bucket relative to the stick line; positive *curls* the bucket
+  (closes it toward the stick); negative opens (dumps) it.
+
+The absolute pitch (above horizontal) of each link in the arm's vertical plane is therefore
+``boom: q_boom``, ``stick: q_boom - q_stick``, ``bucket: q_boom - q_stick - q_bucket``.
+"""
+
+from __future__ import annotations
+
+from typing import Final
+
+#: Joint order used everywhere in the project.
+JOINT_NAMES: Final[tuple[str, ...]] = ("swing", "boom", "stick", "bucket")
+NUM_JOINTS: Final[int] = len(JOINT_NAMES)
+SWING: Final[int] = 0
+BOOM: Final[int] = 1
+STICK: Final[int] = 2
+BUCKET: Final[int] = 3
+
+#: Names of the state vector [q(4), v(4)] elements, in order.
+STATE_NAMES: Final[tuple[str, ...]] = tuple(f"q_{n}" for n in JOINT_NAMES) + tuple(
+    f"v_{n}" for n in JOINT_NAMES
+)
+#: Column names used in logs for the operator command u_h (normalized, [-1, 1]).
+COMMAND_COLUMNS: Final[tuple[str, ...]] = tuple(f"u_{n}" for n in JOINT_NAMES)
+#: Column names used in logs for the joint positions (rad).
+POSITION_COLUMNS: Final[tuple[str, ...]] = tuple(f"q_{n}" for n in JOINT_NAMES)
+
+#: Bulk density of dry sand, kg/m³ (loose dry sand 1500–1700 kg/m³; research notes §3.3).
+SAND_BULK_DENSITY: Final[float] = 1600.0
+#: Pounds per kilogram, to report dirt beside the paper's figures.
+LB_PER_KG: Final[float] = 2.2046226218487757

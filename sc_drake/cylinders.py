@@ -1,0 +1,144 @@
+"""Cylinder kinematics of boom, stick and bucket (pure numpy, no Drake import).
+
+Each cylinder joins a pin P on the parent link and a pin Q on the child link; with the joint
+at O, ``a = |OP|``, ``b = |OQ|`` and the pin angle ``phi = theta0 + gain * theta`` between OP and
+OQ, the law of cosines on triangle OPQ gives the cylinder (pin-to-pin) length
+
+    L(theta)^2 = a^2 + b^2 - 2 a b cos(phi),
+    theta(L)   = (acos((a^2 + b^2 - L^2) / (2 a b)) - theta0) / gain,
+    dL/dtheta  = gain * a * b * sin(phi) / L        (the moment arm r, m/rad).
+
+Boom and stick use the pin triangle directly (gain = 1). The bucket is driven through a
+four-bar linkage (H-link and side link) on a real machine; here it is a **documented triangle
+approximation**: an equivalent rocker triangle whose angle moves ``gain = 0.6`` times the
+bucket angle, which reproduces the linkage's amplification (the bucket turns ≈ 1.7× the rocker)
+and its bell-shaped moment arm over the stroke, without the closed-chain solve.
+
+Stroke limits ``[L_min, L_max]`` define the joint limits (:attr:`TriangleCylinder.joint_limits`):
+the URDF is generated from them.
+
+Pin geometry: chosen at 1/12 scale so that the retracted length is ≈ 1.5–1.7× the stroke and
+the pin angle stays within ≈ [0.5, 2.6] rad (moment arm never below ≈ 1/3 of its peak), the
+ranges of the ZX200's joints (boom −20°…55° about its own zero, arm 45°…145°, bucket
+−70°…80°; pwri-opera/zx200_ros2) and typical full-size strokes scaled by 1/12 (boom cylinder
+stroke ≈ 1.3 m → 0.106 m; arm ≈ 1.2 m → 0.102 m; bucket ≈ 0.7 m → 0.057 m).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class TriangleCylinder:
+    """A cylinder on a pin triangle.
+
+    Attributes:
+        a: joint-to-base-pin distance |OP|, m.
+        b: joint-to-rod-pin distance |OQ|, m.
+        theta0: pin angle at joint angle zero, rad.
+        gain: d(phi)/d(theta), dimensionless (1 for a direct triangle; <1 for a linkage).
+        length_min: fully retracted pin-to-pin length, m.
+        length_max: fully extended pin-to-pin length, m.
+        piston_diameter: bore, m (sets the piston area A = pi d^2 / 4).
+    """
+
+    a: float
+    b: float
+    theta0: float
+    gain: float
+    length_min: float
+    length_max: float
+    piston_diameter: float
+
+    def __post_init__(self) -> None:
+        if not (self.a > 0 and self.b > 0):
+            raise ValueError(f"pin distances a, b must be > 0, got a={self.a}, b={self.b}")
+        if self.gain == 0:
+            raise ValueError("gain must be non-zero")
+        lo, hi = abs(self.a - self.b), self.a + self.b
+        if not (lo < self.length_min < self.length_max < hi):
+            raise ValueError(
+                f"stroke [{self.length_min}, {self.length_max}] m must lie strictly inside the "
+                f"triangle's range ({lo}, {hi}) m"
+            )
+        if not self.piston_diameter > 0:
+            raise ValueError(f"piston_diameter must be > 0, got {self.piston_diameter}")
+
+    @property
+    def piston_area(self) -> float:
+        """Piston (cap-side) area, m²."""
+        return float(np.pi * self.piston_diameter**2 / 4.0)
+
+    @property
+    def stroke(self) -> float:
+        """Usable stroke, m."""
+        return self.length_max - self.length_min
+
+    @property
+    def joint_limits(self) -> tuple[float, float]:
+        """Joint angle range (rad) set by the stroke limits, (lower, upper)."""
+        t0 = float(self.angle(self.length_min))
+        t1 = float(self.angle(self.length_max))
+        return (min(t0, t1), max(t0, t1))
+
+    def length(self, theta: np.ndarray | float) -> np.ndarray:
+        """Cylinder length L(theta), m; theta in rad, any shape."""
+        phi = self.theta0 + self.gain * np.asarray(theta, dtype=float)
+        return np.sqrt(self.a**2 + self.b**2 - 2.0 * self.a * self.b * np.cos(phi))
+
+    def angle(self, length: np.ndarray | float) -> np.ndarray:
+        """Joint angle theta(L), rad, the inverse of :meth:`length` on the stroke branch.
+
+        Raises:
+            ValueError: if a length is outside the triangle's geometric range |a-b|..a+b.
+        """
+        length = np.asarray(length, dtype=float)
+        c = (self.a**2 + self.b**2 - length**2) / (2.0 * self.a * self.b)
+        if np.any(np.abs(c) > 1.0 + 1e-12) or np.any(~np.isfinite(c)):
+            raise ValueError(
+                f"cylinder length outside the geometric range [{abs(self.a - self.b)}, "
+                f"{self.a + self.b}] m"
+            )
+        return (np.arccos(np.clip(c, -1.0, 1.0)) - self.theta0) / self.gain
+
+    def moment_arm(self, theta: np.ndarray | float) -> np.ndarray:
+        """dL/dtheta at theta, m/rad (the cylinder's moment arm about the joint)."""
+        phi = self.theta0 + self.gain * np.asarray(theta, dtype=float)
+        return self.gain * self.a * self.b * np.sin(phi) / self.length(theta)
+
+
+#: Boom cylinder: base pin 0.07 m below-behind the boom foot, rod pin 0.20 m up the boom.
+BOOM_CYLINDER = TriangleCylinder(
+    a=0.07, b=0.20, theta0=1.40, gain=1.0, length_min=0.1504, length_max=0.2560,
+    piston_diameter=0.018,  # 2 × 150 mm boom cylinders ≈ one 212 mm bore / 12
+)
+#: Stick (arm) cylinder on top of the boom; extends to pull the stick in.
+STICK_CYLINDER = TriangleCylinder(
+    a=0.16, b=0.06, theta0=0.07, gain=1.0, length_min=0.1120, length_max=0.2141,
+    piston_diameter=0.014,  # 170 mm arm cylinder / 12
+)
+#: Bucket cylinder, triangle approximation of the four-bar (gain 0.6).
+BUCKET_CYLINDER = TriangleCylinder(
+    a=0.13, b=0.04, theta0=1.23, gain=0.6, length_min=0.1044, length_max=0.1611,
+    piston_diameter=0.012,  # 145 mm bucket cylinder / 12
+)
+
+#: Cylinders in joint order (the swing has a hydraulic motor, no cylinder).
+CYLINDERS: tuple[TriangleCylinder | None, ...] = (None, BOOM_CYLINDER, STICK_CYLINDER, BUCKET_CYLINDER)
+
+#: Swing range, rad: a software limit (hose routing on the scale machine), not a stroke.
+SWING_LIMITS: tuple[float, float] = (-2.6, 2.6)
+
+
+def joint_limits() -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper joint limits in joint order, rad, each shape (4,)."""
+    lims = [SWING_LIMITS] + [c.joint_limits for c in CYLINDERS[1:]]
+    return np.array([lo for lo, _ in lims]), np.array([hi for _, hi in lims])
+
+
+JOINT_LOWER, JOINT_UPPER = joint_limits()
+#: Joint ranges, rad, shape (4,), used to normalise joint-space distances (eq. 14).
+JOINT_RANGE = JOINT_UPPER - JOINT_LOWER
