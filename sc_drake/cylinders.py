@@ -112,22 +112,42 @@ class TriangleCylinder:
 
 #: Boom cylinder: base pin 0.07 m below-behind the boom foot, rod pin 0.20 m up the boom.
 BOOM_CYLINDER = TriangleCylinder(
-    a=0.07, b=0.20, theta0=1.40, gain=1.0, length_min=0.1504, length_max=0.2560,
+    a=0.07,
+    b=0.20,
+    theta0=1.40,
+    gain=1.0,
+    length_min=0.1504,
+    length_max=0.2560,
     piston_diameter=0.018,  # 2 × 150 mm boom cylinders ≈ one 212 mm bore / 12
 )
 #: Stick (arm) cylinder on top of the boom; extends to pull the stick in.
 STICK_CYLINDER = TriangleCylinder(
-    a=0.16, b=0.06, theta0=0.07, gain=1.0, length_min=0.1120, length_max=0.2141,
+    a=0.16,
+    b=0.06,
+    theta0=0.07,
+    gain=1.0,
+    length_min=0.1120,
+    length_max=0.2141,
     piston_diameter=0.014,  # 170 mm arm cylinder / 12
 )
 #: Bucket cylinder, triangle approximation of the four-bar (gain 0.6).
 BUCKET_CYLINDER = TriangleCylinder(
-    a=0.13, b=0.04, theta0=1.23, gain=0.6, length_min=0.1044, length_max=0.1611,
+    a=0.13,
+    b=0.04,
+    theta0=1.23,
+    gain=0.6,
+    length_min=0.1044,
+    length_max=0.1611,
     piston_diameter=0.012,  # 145 mm bucket cylinder / 12
 )
 
 #: Cylinders in joint order (the swing has a hydraulic motor, no cylinder).
-CYLINDERS: tuple[TriangleCylinder | None, ...] = (None, BOOM_CYLINDER, STICK_CYLINDER, BUCKET_CYLINDER)
+CYLINDERS: tuple[TriangleCylinder | None, ...] = (
+    None,
+    BOOM_CYLINDER,
+    STICK_CYLINDER,
+    BUCKET_CYLINDER,
+)
 
 #: Swing range, rad: a software limit (hose routing on the scale machine), not a stroke.
 SWING_LIMITS: tuple[float, float] = (-2.6, 2.6)

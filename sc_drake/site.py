@@ -46,7 +46,9 @@ class SiteLayout:
         for name in ("map_x", "map_y", "trench_x", "trench_y", "truck_x", "truck_y"):
             lo, hi = getattr(self, name)
             if not lo < hi:
-                raise ValueError(f"SiteLayout.{name} must be (min, max) with min < max, got {lo, hi}")
+                raise ValueError(
+                    f"SiteLayout.{name} must be (min, max) with min < max, got {lo, hi}"
+                )
         if not self.trench_depth >= 0:
             raise ValueError(f"SiteLayout.trench_depth must be >= 0, got {self.trench_depth}")
 
