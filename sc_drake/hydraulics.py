@@ -1,0 +1,223 @@
+"""Real-time hydraulic actuator model of the four functions (pure numpy, no Drake import).
+
+Signal chain per function i (research notes §2.1; issue 2):
+
+    valve command u_i ∈ [-1, 1]
+      → joystick-side dead band with re-scaling   s_i = sign(u_i) · max(|u_i| - d, 0) / (1 - d)
+      → first-order spool lag                      dx_i/dt = (s_i - x_i) / tau
+      → demanded flow                              Q_i = x_i · Q_max,i
+      → single-pump flow sharing                   Q_i ← Q_i · min(1, Q_pump / Σ_j |Q_j|)
+      → cylinder speed                             dL_i/dt = Q_i / A_i
+      → joint rate through the moment arm          dθ_i/dt = (dL_i/dt) / (dL/dθ)(θ_i)
+      → integrated position reference              θ_ref ← clip(θ_ref + dθ/dt · h, stroke limits)
+
+The swing is driven by a hydraulic motor: dθ/dt = Q / D (displacement D per radian).
+The reference ``[θ_ref, dθ_ref/dt]`` is tracked by the plant's PD-controlled actuators, so the
+arm holds its pose against gravity at zero command (a velocity-only model sags; research §5.4).
+
+**Out-of-range commands** are clipped to [-1, 1] (a valve cannot open past full); NaN or a
+wrong size raises ``ValueError``.
+
+Flows are normalised: ``Q_max`` is expressed through the *rated* joint rate — the full-command
+rate at the rated angle (mid-stroke) — so ``Q_max,i = rate_i · A_i · r_i(θ_rated,i)``.
+At other angles the rate follows the moment arm, as on a real machine.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sc_drake.conventions import NUM_JOINTS
+from sc_drake.cylinders import CYLINDERS, JOINT_LOWER, JOINT_UPPER
+from sc_drake.urdf_gen import NOMINAL_RATES
+
+
+@dataclass(frozen=True)
+class HydraulicParams:
+    """Parameters of :class:`HydraulicModel`.
+
+    Attributes:
+        rated_rates: full-command joint rate at the rated angle, rad/s, joint order.
+            ZX200 real-machine limits (boom 0.45, others 1.1 rad/s) kept at full-size angular
+            rates so that human timing models stay valid (research §1.3), rounded to 1.0.
+        rated_angles: angle at which ``rated_rates`` hold, rad; default mid-stroke.
+        dead_band: joystick-side dead band as a fraction of the lever, per function. 0.1 is
+            the low end of 0.1–0.15 for full-size machines (research §2.2, estimate).
+        spool_tau: spool time constant, s. 0.05 s: the slow end of RC servo valves and the fast
+            end of pilot-operated spools (research §2.2: 0.02–0.05 RC, 0.05–0.15 full size).
+        pump_share: pump flow limit as a fraction of the sum of the four functions' maximum
+            flows. A single-pump machine cannot feed every function at full speed at once;
+            0.6 (≈ the flow of two and a half functions) is an estimate for a fixed-
+            displacement hobby pump (research §2.3 flow sharing).
+        period: update period of the discrete model, s (the 10 ms control period).
+        swing_displacement: swing motor displacement referred to the swing, m³/rad (sets the
+            swing flow; 1/12-scale estimate).
+    """
+
+    rated_rates: tuple[float, ...] = NOMINAL_RATES
+    rated_angles: tuple[float, ...] = field(
+        default_factory=lambda: tuple(0.5 * (JOINT_LOWER + JOINT_UPPER))
+    )
+    dead_band: tuple[float, ...] = (0.1, 0.1, 0.1, 0.1)
+    spool_tau: float = 0.05
+    pump_share: float = 0.6
+    period: float = 0.01
+    swing_displacement: float = 2.0e-6
+
+    def __post_init__(self) -> None:
+        for name in ("rated_rates", "rated_angles", "dead_band"):
+            v = getattr(self, name)
+            if len(v) != NUM_JOINTS:
+                raise ValueError(f"HydraulicParams.{name} needs {NUM_JOINTS} values, got {len(v)}")
+        if not all(r > 0 for r in self.rated_rates):
+            raise ValueError(f"HydraulicParams.rated_rates must be > 0, got {self.rated_rates}")
+        if not all(0 <= d < 1 for d in self.dead_band):
+            raise ValueError(f"HydraulicParams.dead_band must be in [0, 1), got {self.dead_band}")
+        if not self.spool_tau > 0:
+            raise ValueError(f"HydraulicParams.spool_tau must be > 0, got {self.spool_tau}")
+        if not 0 < self.pump_share <= 1:
+            raise ValueError(f"HydraulicParams.pump_share must be in (0, 1], got {self.pump_share}")
+        if not self.period > 0:
+            raise ValueError(f"HydraulicParams.period must be > 0, got {self.period}")
+        if not self.swing_displacement > 0:
+            raise ValueError("HydraulicParams.swing_displacement must be > 0")
+
+
+def validate_command(u: np.ndarray, name: str = "valve_command") -> np.ndarray:
+    """Check a 4-vector command and clip it to [-1, 1].
+
+    Raises:
+        ValueError: wrong size or a non-finite entry (names the input).
+    """
+    u = np.asarray(u, dtype=float).reshape(-1)
+    if u.shape != (NUM_JOINTS,):
+        raise ValueError(f"{name} must have {NUM_JOINTS} entries, got shape {u.shape}")
+    if not math.isfinite(float(u.sum())):
+        raise ValueError(f"{name} contains NaN or inf: {u}")
+    return u.clip(-1.0, 1.0)
+
+
+class HydraulicModel:
+    """The hydraulic signal chain as a discrete-time model with exact spool discretisation.
+
+    State: spool positions ``x (4,)`` (normalised, [-1, 1]) and position reference
+    ``q_ref (4,)`` (rad). Call :meth:`step` once per ``params.period``.
+    """
+
+    def __init__(self, params: HydraulicParams = HydraulicParams()) -> None:
+        self.params = params
+        p = params
+        self.lower = JOINT_LOWER.copy()
+        self.upper = JOINT_UPPER.copy()
+        self.dead_band = np.array(p.dead_band)
+        #: displacement per radian of joint motion: piston area × moment arm (m³/rad), or the
+        #: swing motor's displacement; evaluated per step at the current angle.
+        self.areas = np.array(
+            [p.swing_displacement] + [c.piston_area for c in CYLINDERS[1:]], dtype=float
+        )
+        # Pin-triangle constants of the three cylinders, as arrays for one vectorised
+        # moment-arm evaluation per step (the swing motor's "moment arm" is 1).
+        cyl = CYLINDERS[1:]
+        self._a = np.array([c.a for c in cyl])
+        self._b = np.array([c.b for c in cyl])
+        self._theta0 = np.array([c.theta0 for c in cyl])
+        self._gain = np.array([c.gain for c in cyl])
+        self._ab2 = 2.0 * self._a * self._b
+        self._a2b2 = self._a**2 + self._b**2
+        r_rated = self._moment_arms(np.array(p.rated_angles))
+        #: maximum flow per function, m³/s
+        self.q_max = np.array(p.rated_rates) * self.areas * r_rated
+        self.q_pump = p.pump_share * float(np.sum(self.q_max))
+        self._alpha = float(np.exp(-p.period / p.spool_tau))
+        # Plain-float copies for the per-step arithmetic in :meth:`step`.
+        self._dead_band_list = self.dead_band.tolist()
+        self._q_max_list = self.q_max.tolist()
+        self._area_list = self.areas.tolist()
+        self._lower_list = self.lower.tolist()
+        self._upper_list = self.upper.tolist()
+        self._theta0_list = self._theta0.tolist()
+        self._gain_list = self._gain.tolist()
+        self._ab2_list = self._ab2.tolist()
+        self._a2b2_list = self._a2b2.tolist()
+
+    def _moment_arms(self, q: np.ndarray) -> np.ndarray:
+        """Moment arm per function, m/rad (1 for the swing motor), shape (4,).
+
+        Same formula as :meth:`sc_drake.cylinders.TriangleCylinder.moment_arm`, vectorised.
+        """
+        phi = self._theta0 + self._gain * q[1:]
+        length = np.sqrt(self._a2b2 - self._ab2 * np.cos(phi))
+        out = np.ones(NUM_JOINTS)
+        out[1:] = self._gain * 0.5 * self._ab2 * np.sin(phi) / length
+        return out
+
+    def shape(self, u: np.ndarray) -> np.ndarray:
+        """Dead band with re-scaling of a clipped command, shape (4,)."""
+        d = self.dead_band
+        return np.sign(u) * np.maximum(np.abs(u) - d, 0.0) / (1.0 - d)
+
+    def flows(self, spool: np.ndarray) -> np.ndarray:
+        """Flows after pump sharing, m³/s, shape (4,), for spool positions ``spool``."""
+        demand = spool * self.q_max
+        total = float(np.sum(np.abs(demand)))
+        if total > self.q_pump:
+            demand = demand * (self.q_pump / total)
+        return demand
+
+    def joint_rates(self, flows: np.ndarray, q_ref: np.ndarray) -> np.ndarray:
+        """Joint rates from flows at the reference pose, rad/s, shape (4,)."""
+        return flows / (self.areas * self._moment_arms(q_ref))
+
+    def step(
+        self, spool: np.ndarray, q_ref: np.ndarray, command: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Advance one period.
+
+        The arithmetic is done on Python floats (4 channels: numpy's per-call overhead would
+        dominate); :meth:`shape`, :meth:`flows` and :meth:`joint_rates` are the same steps in
+        vector form, and a test checks that both agree.
+
+        Args:
+            spool: spool positions, shape (4,).
+            q_ref: position reference, rad, shape (4,).
+            command: valve command, shape (4,), clipped to [-1, 1] (see module docstring).
+
+        Returns:
+            (new spool, new q_ref, reference rate rad/s) — at a stroke limit the rate is the
+            clamped reference's actual rate (zero once the reference sits on the limit).
+        """
+        u = validate_command(command).tolist()
+        x = list(map(float, spool))
+        q = list(map(float, q_ref))
+        alpha = self._alpha
+        demand = [0.0] * NUM_JOINTS
+        for i in range(NUM_JOINTS):
+            d = self._dead_band_list[i]
+            ui = u[i]
+            mag = abs(ui) - d
+            si = (mag / (1.0 - d) if ui > 0 else -mag / (1.0 - d)) if mag > 0.0 else 0.0
+            x[i] = si + (x[i] - si) * alpha
+            demand[i] = x[i] * self._q_max_list[i]
+        total = sum(abs(v) for v in demand)
+        scale = self.q_pump / total if total > self.q_pump else 1.0
+        h = self.params.period
+        rate = [0.0] * NUM_JOINTS
+        q_new = [0.0] * NUM_JOINTS
+        for i in range(NUM_JOINTS):
+            if i == 0:
+                arm = 1.0
+            else:
+                k = i - 1
+                phi = self._theta0_list[k] + self._gain_list[k] * q[i]
+                length = math.sqrt(self._a2b2_list[k] - self._ab2_list[k] * math.cos(phi))
+                arm = self._gain_list[k] * 0.5 * self._ab2_list[k] * math.sin(phi) / length
+            r = demand[i] * scale / (self._area_list[i] * arm)
+            qf = q[i] + r * h
+            lo, hi = self._lower_list[i], self._upper_list[i]
+            qn = lo if qf < lo else (hi if qf > hi else qf)
+            q_new[i] = qn
+            rate[i] = r if qn == qf else (qn - q[i]) / h
+        return np.array(x), np.array(q_new), np.array(rate)

@@ -1,0 +1,105 @@
+"""``HydraulicActuator`` LeafSystem: a thin adapter over :class:`sc_drake.hydraulics.HydraulicModel`.
+
+Ports (ARCHITECTURE.md §4):
+
+- input ``valve_command`` (4): normalised valve commands in [-1, 1] (clipped; NaN or a wrong
+  size raises ``ValueError`` naming the port).
+- output ``desired_state`` (8): ``[q_ref (4) rad, dq_ref (4) rad/s]`` for the plant's
+  PD-controlled actuators (``MultibodyPlant.get_desired_state_input_port``).
+- output ``cylinder_lengths`` (3): boom, stick, bucket cylinder pin-to-pin lengths, m.
+- output ``flows`` (4): function flows after pump sharing, m³/s.
+
+State: discrete ``[spool (4), q_end (4), dq_ref (4), t_k (1)]``, updated every
+``params.period`` (default: the 10 ms control period). ``q_end`` is the reference at the end of
+the current period; between updates the ``desired_state`` output interpolates the reference
+linearly, ``q_ref(t) = q_end - dq_ref · (t_k + h - t)``, so the plant (stepping at 2 ms) tracks
+a continuous ramp rather than a staircase. All outputs are computed from state and time only
+(no direct feedthrough), so the actuator breaks algebraic loops in the closed loop.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from sc_drake.conventions import NUM_JOINTS
+from sc_drake.cylinders import CYLINDERS
+from sc_drake.hydraulics import HydraulicModel, HydraulicParams
+
+
+class HydraulicActuator(LeafSystem):
+    """Valve commands → position/velocity reference of the four joints (see module docstring)."""
+
+    def __init__(
+        self,
+        params: HydraulicParams = HydraulicParams(),
+        initial_q: np.ndarray | None = None,
+    ) -> None:
+        super().__init__()
+        self.model = HydraulicModel(params)
+        self.params = params
+        n = NUM_JOINTS
+        x0 = np.zeros(3 * n + 1)
+        if initial_q is not None:
+            x0[n : 2 * n] = np.clip(
+                np.asarray(initial_q, float), self.model.lower, self.model.upper
+            )
+        self._h = params.period
+        self._state_index = self.DeclareDiscreteState(x0)
+        self._command_port = self.DeclareVectorInputPort("valve_command", n)
+        self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update)
+        ticket = {self.xd_ticket()}
+        self.DeclareVectorOutputPort(
+            "desired_state",
+            2 * n,
+            self._calc_desired,
+            prerequisites_of_calc={self.xd_ticket(), self.time_ticket()},
+        )
+        self.DeclareVectorOutputPort(
+            "cylinder_lengths", 3, self._calc_lengths, prerequisites_of_calc=ticket
+        )
+        self.DeclareVectorOutputPort("flows", n, self._calc_flows, prerequisites_of_calc=ticket)
+
+    def set_pose(self, context, q: np.ndarray) -> None:
+        """Set the reference to pose ``q`` (rad, (4,)) with spools closed and zero rate."""
+        x = np.zeros(3 * NUM_JOINTS + 1)
+        x[NUM_JOINTS : 2 * NUM_JOINTS] = np.clip(
+            np.asarray(q, float), self.model.lower, self.model.upper
+        )
+        x[-1] = context.get_time()
+        context.SetDiscreteState(self._state_index, x)
+
+    def _update(self, context, discrete_state) -> None:
+        x = context.get_discrete_state(self._state_index).get_value()
+        n = NUM_JOINTS
+        try:
+            spool, q_ref, rate = self.model.step(
+                x[:n], x[n : 2 * n], self._command_port.Eval(context)
+            )
+        except ValueError as err:
+            raise ValueError(f"HydraulicActuator input port 'valve_command': {err}") from None
+        out = discrete_state.get_mutable_vector(self._state_index)
+        out.SetFromVector(np.concatenate([spool, q_ref, rate, [context.get_time()]]))
+
+    def _calc_desired(self, context, output: BasicVector) -> None:
+        x = context.get_discrete_state(self._state_index).get_value()
+        n = NUM_JOINTS
+        rate = x[2 * n : 3 * n]
+        remaining = x[-1] + self._h - context.get_time()
+        if remaining < 0.0:  # before the first update, or a context set by hand
+            remaining = 0.0
+        output.SetFromVector(np.concatenate([x[n : 2 * n] - rate * remaining, rate]))
+
+    def _calc_lengths(self, context, output: BasicVector) -> None:
+        x = context.get_discrete_state(self._state_index).get_value()
+        q = x[NUM_JOINTS : 2 * NUM_JOINTS]
+        output.SetFromVector([float(c.length(q[i])) for i, c in enumerate(CYLINDERS) if c])
+
+    def reference(self, context) -> np.ndarray:
+        """The reference pose at the end of the current period, rad, (4,)."""
+        x = context.get_discrete_state(self._state_index).get_value()
+        return x[NUM_JOINTS : 2 * NUM_JOINTS].copy()
+
+    def _calc_flows(self, context, output: BasicVector) -> None:
+        x = context.get_discrete_state(self._state_index).get_value()
+        output.SetFromVector(self.model.flows(x[:NUM_JOINTS]))
