@@ -55,7 +55,8 @@ class Scenario:
 
     Attributes:
         name: a label for outputs.
-        time_step: the discrete MultibodyPlant's step, s. 5 ms: rates match 2 ms within 0.1 % (measured) at 2.3× the speed.
+        time_step: the discrete MultibodyPlant's step, s. 5 ms: joint rates match a 2 ms step
+            within 0.1 % (measured) at 2.3× the speed.
         control_period: period of the operator / shared-control systems, s (100 Hz).
         initial_q: initial joint positions, rad, joint order (a carry pose over the trench).
         pd_kp: PD stiffness per joint actuator, N·m/rad. Chosen as I·ω² with I the largest

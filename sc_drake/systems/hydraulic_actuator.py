@@ -1,4 +1,5 @@
-"""``HydraulicActuator`` LeafSystem: a thin adapter over :class:`sc_drake.hydraulics.HydraulicModel`.
+"""``HydraulicActuator`` LeafSystem: a thin adapter over
+:class:`sc_drake.hydraulics.HydraulicModel`.
 
 Ports (ARCHITECTURE.md §4):
 
