@@ -1,0 +1,203 @@
+"""Subgoal adjustment: Algorithm 2 as a state machine with SWAI (eq. 16) and eq. 18 (pure numpy).
+
+Per control tick, with pose X = q, operator command u_h, the predictor's target G (index) and
+last visited subgoal L (index):
+
+- **S = False** (outside the AEHR; the predictor runs, blending is dynamic). If G and L are
+  known and distinct, build the AEHR Ω ∩ Δ around G with HSTF edge lengths from L
+  (:func:`sc_drake.control.hstf.aehr_box`, eqs. 14–15, 17). If X is inside it, set S = True,
+  remember k = G, freeze the box (the target is held, so its AEHR does not change) and start
+  ρ = 0 — and process the "S = True" branch in the same tick.
+- **S = True** (inside; Remark 3: prediction held, static blending). If X has left the box or
+  G is reached (``max_r |X_r − G_r| / range_r ≤ reach_tolerance``, i.e. X = G of eq. 17), apply
+  eq. 18 ``λ_k ← λ_k + ρ`` (clipped to the joint limits if configured) and set S = False.
+  Otherwise integrate eq. 16 by the rectangle rule on the tick: ``ρ ← ρ + β a(t) dt`` with
+  ``a = v_max ⊙ u_h`` (rad/s), so ρ is in rad.
+
+The output ``hold`` is S. The indicator of eq. 17 is evaluated at the tick's pose: a tick at
+which X is outside Ω ∩ Δ or at G contributes nothing.
+
+Guard (*ours*): after a release, the same subgoal is not re-armed while it is still the target
+input (the predictor sees the release one tick later and moves on); this avoids re-entering
+the AEHR of a subgoal that was just reached.
+
+SWAI variant behind ``AdjustParams.swai_mode`` (the faithful form is the default):
+``"deviation"`` integrates ``a − max(a·ê, 0) ê`` with ê the unit closed-loop direction
+``(G − X) / ‖G − X‖`` (rad), dropping the component of the operator's action that merely
+approaches the target (which otherwise walks the subgoal along the task path each cycle).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sc_drake.control.hstf import hstf
+from sc_drake.control.params import AdjustParams
+from sc_drake.control.subgoals import SubgoalSet
+from sc_drake.control.validation import check_command, check_dt, check_index, check_vector
+
+_NO_BOX = np.full(4, np.nan)
+_NO_BOX.setflags(write=False)
+
+
+@dataclass(frozen=True, eq=False)
+class AdjusterState:
+    """State of :class:`SubgoalAdjusterCore` (immutable).
+
+    Attributes:
+        subgoals: the current (adjusted) subgoal set.
+        in_aehr: Algorithm 2's flag S.
+        index: k, the subgoal whose AEHR the robot is in (-1 when S is False).
+        box_lo, box_hi: (4,) rad, the current AEHR Ω ∩ Δ (frozen while S); NaN when there is
+            none (target or last visited unknown, or equal).
+        rho: (4,) rad, the SWAI integral ρ of the current visit (zeros when S is False).
+        released: the subgoal released last, not re-armed while it stays the target (-1: none).
+        num_updates: how many times eq. 18 has been applied.
+        last_shift: (4,) rad, the ρ applied by the last eq. 18 update (zeros before any).
+    """
+
+    subgoals: SubgoalSet
+    in_aehr: bool = False
+    index: int = -1
+    box_lo: np.ndarray = field(default_factory=lambda: _NO_BOX)
+    box_hi: np.ndarray = field(default_factory=lambda: _NO_BOX)
+    rho: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    released: int = -1
+    num_updates: int = 0
+    last_shift: np.ndarray = field(default_factory=lambda: np.zeros(4))
+
+
+class SubgoalAdjusterCore:
+    """Algorithm 2 with AEHR/HSTF/SWAI (see the module docstring).
+
+    Args:
+        params: :class:`AdjustParams`.
+    """
+
+    def __init__(self, params: AdjustParams | None = None) -> None:
+        self.params = params if params is not None else AdjustParams()
+        j = self.params.joints
+        self._lower = j.lower_array
+        self._upper = j.upper_array
+        self._range = j.range_array
+        self._v_max = np.array(self.params.v_max)
+
+    def initial_state(self, subgoals) -> AdjusterState:
+        """S = False with the given (nominal) subgoal set."""
+        return AdjusterState(subgoals=SubgoalSet.from_any(subgoals))
+
+    def box(self, target: np.ndarray, last: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Ω ∩ Δ around ``target`` sized from ``last`` (both (4,) rad); (lo, hi) in rad."""
+        prm = self.params
+        d = np.abs(target - last) / self._range  # eq. 14
+        delta = np.maximum(hstf(d, prm.hstf), prm.edge_floor)  # eq. 15 (+ floor)
+        half = 0.5 * delta * self._range
+        return np.maximum(target - half, self._lower), np.minimum(target + half, self._upper)
+
+    def reached(self, q: np.ndarray, goal: np.ndarray) -> bool:
+        """X = G of eq. 17: ``max_r |q_r − G_r| / range_r ≤ reach_tolerance``."""
+        return float((np.abs(q - goal) / self._range).max()) <= self.params.reach_tolerance
+
+    def swai_action(self, a: np.ndarray, error: np.ndarray) -> np.ndarray:
+        """The integrand of eq. 16 (rad/s): ``a`` (faithful) or its non-approach part."""
+        if self.params.swai_mode == "faithful":
+            return a
+        norm = math.sqrt(float(error @ error))
+        if norm < 1e-12:
+            return a
+        e = error / norm
+        return a - max(float(a @ e), 0.0) * e
+
+    def update(
+        self,
+        state: AdjusterState,
+        q: np.ndarray,
+        u_h: np.ndarray,
+        target_index: int,
+        last_visited: int,
+        dt: float,
+    ) -> AdjusterState:
+        """One tick of Algorithm 2.
+
+        Args:
+            state: the previous :class:`AdjusterState`.
+            q: joint positions X, (4,) rad.
+            u_h: operator command, (4,) in [−1, 1].
+            target_index: the predictor's target G (-1: none).
+            last_visited: the predictor's last visited subgoal L (-1: unknown).
+            dt: control period, s.
+        """
+        prm = self.params
+        q = check_vector("q (joint positions)", q)
+        u_h = check_command("u_h (operator command)", u_h)
+        dt = check_dt(dt)
+        sg = state.subgoals
+        k_count = sg.num_subgoals
+        target_index = check_index("target_index", target_index, k_count)
+        last_visited = check_index("last_visited", last_visited, k_count)
+        released = state.released if target_index == state.released else -1
+        goals = sg.subgoals
+
+        if not state.in_aehr:
+            if target_index < 0 or last_visited < 0 or target_index == last_visited:
+                return _replace(state, box_lo=_NO_BOX, box_hi=_NO_BOX, released=released)
+            lo, hi = self.box(goals[target_index], goals[last_visited])
+            inside = bool(np.all(q >= lo) and np.all(q <= hi))
+            if target_index == released or not inside:
+                return _replace(state, box_lo=lo, box_hi=hi, released=released)
+            k, rho = target_index, np.zeros(4)  # enter the AEHR: S <- True
+        else:
+            k, lo, hi, rho = state.index, state.box_lo, state.box_hi, state.rho
+
+        goal = goals[k]
+        inside = bool(np.all(q >= lo) and np.all(q <= hi))
+        if not inside or self.reached(q, goal):
+            # Leave the AEHR or reach G: eq. 18, S <- False.
+            new = goal + rho
+            if prm.clip_to_joint_space:
+                new = np.clip(new, self._lower, self._upper)
+            moved = bool(np.any(new != goal))
+            return AdjusterState(
+                subgoals=sg.moved(k, new) if moved else sg,
+                in_aehr=False,
+                index=-1,
+                box_lo=lo,
+                box_hi=hi,
+                rho=np.zeros(4),
+                released=k,
+                num_updates=state.num_updates + 1,
+                last_shift=new - goal,
+            )
+        a = self._v_max * u_h
+        rho = rho + prm.beta * self.swai_action(a, goal - q) * dt  # eq. 16, one tick
+        return AdjusterState(
+            subgoals=sg,
+            in_aehr=True,
+            index=k,
+            box_lo=lo,
+            box_hi=hi,
+            rho=rho,
+            released=-1,
+            num_updates=state.num_updates,
+            last_shift=state.last_shift,
+        )
+
+
+def _replace(state: AdjusterState, **changes) -> AdjusterState:
+    """dataclasses.replace without re-running field defaults (cheap)."""
+    values = {
+        "subgoals": state.subgoals,
+        "in_aehr": state.in_aehr,
+        "index": state.index,
+        "box_lo": state.box_lo,
+        "box_hi": state.box_hi,
+        "rho": state.rho,
+        "released": state.released,
+        "num_updates": state.num_updates,
+        "last_shift": state.last_shift,
+    }
+    values.update(changes)
+    return AdjusterState(**values)

@@ -1,0 +1,173 @@
+"""Blended shared control: DSC (eq. 11), OEM (eqs. 12–13), blending (eq. 10), p* (pure numpy).
+
+Definitions used here (paper §IV; choices the paper leaves open are marked *ours*):
+
+- **Error** ``ε = λ_G − q`` (rad, per joint): target minus current, so a positive error drives
+  the joint in its positive direction (``u = +1`` raises the joint, ARCHITECTURE.md §2).
+- **DSC** (eq. 11), per joint: ``u_a = 2ι / (1 + exp(−ζ ε)) − ι = ι tanh(ζ ε / 2)``; odd in ε,
+  saturating at ±ι, slope ``ι ζ / 2`` at ε = 0.
+- **Closed-loop action direction** (*ours*, precise form of the paper's a_CL): the unit error
+  vector ``ê = ε / ‖ε‖`` in rad. It is the direction of the DSC's output for small errors
+  (``u_a ≈ ι ζ ε / 2``) and has the same per-joint signs as ``u_a`` for every ζ > 0.
+- **OEM** (eq. 12): ``ω = ā · ê = ‖ā‖ cos θ``, with ``ā = u_h`` the axis-normalised operator
+  action (each joystick axis in [−1, 1]), so ω ∈ [−2, 2] for 4 axes. Zero action gives ω = 0;
+  a zero error (‖ε‖ < ``error_epsilon``, the robot is at the target) gives ω = 0 too (no
+  direction to project on). Never NaN.
+- **Gain** (eq. 13): ``ζ = max(ν ω, ζ_min)`` (*ours* for ω < 0: the assistance switches off,
+  down to the floor ζ_min ≥ 0, instead of a negative gain that would drive away from the target).
+- **Blending weight** p* (*ours*; the paper selects it "based on the prediction confidence"
+  [5]): a gate, a linear ramp and a cap, ``p* = p_max · clip((c − c_min) / (c_full − c_min),
+  0, 1)``, monotone non-decreasing in c and ≤ p_max < 1. Inside the AEHR (Remark 3) p* is the
+  fixed ``p_hold < 0.5`` and ω is frozen at its last value outside the AEHR.
+- **Blending** (eq. 10): ``u_b = (1 − p*) u_h + p* u_a``, in [−1, 1] because both are (ι = 1).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sc_drake.control.params import BlendParams
+from sc_drake.control.validation import check_command, check_dt, check_vector
+
+
+def dsc(error: np.ndarray | float, zeta: float, iota: float = 1.0) -> np.ndarray:
+    """Dynamic sigmoid controller, eq. 11: ``u_a = 2ι / (1 + exp(−ζ ε)) − ι``.
+
+    Args:
+        error: ε = target − current, rad, any shape.
+        zeta: gain ζ, 1/rad (eq. 13).
+        iota: saturation ι > 0 (u_a ∈ (−ι, ι)).
+
+    Returns:
+        u_a, same shape as ``error``, normalised command units. Computed as the identical
+        ``ι tanh(ζ ε / 2)``, which does not overflow for large |ζ ε|.
+    """
+    return iota * np.tanh(0.5 * zeta * np.asarray(error, dtype=float))
+
+
+def closed_loop_direction(error: np.ndarray, epsilon: float = 1e-9) -> np.ndarray:
+    """Unit closed-loop action direction ``ê = ε / ‖ε‖`` (rad space), zeros if ‖ε‖ < epsilon."""
+    e = np.asarray(error, dtype=float)
+    norm = math.sqrt(float(e @ e))
+    if norm < epsilon:
+        return np.zeros_like(e)
+    return e / norm
+
+
+def oem(u_h: np.ndarray, error: np.ndarray, epsilon: float = 1e-9) -> float:
+    """Operator's effective magnitude, eq. 12: ``ω = ā · a_CL / ‖a_CL‖ = ‖ā‖ cos θ``.
+
+    Args:
+        u_h: axis-normalised operator action ā, (4,) in [−1, 1].
+        error: ε = target − q, (4,) rad; its direction is the closed-loop direction a_CL.
+        epsilon: error norm (rad) below which ω = 0 (robot at the target).
+
+    Returns:
+        ω, dimensionless, in [−‖ā‖, ‖ā‖]; 0 for a zero action or a zero error.
+    """
+    return float(np.asarray(u_h, dtype=float) @ closed_loop_direction(error, epsilon))
+
+
+def gain(omega: float, nu: float, zeta_min: float = 0.0) -> float:
+    """Controller gain, eq. 13 with our rule for ω < 0: ``ζ = max(ν ω, ζ_min)``, 1/rad."""
+    return max(nu * omega, zeta_min)
+
+
+def blend(u_h: np.ndarray, u_a: np.ndarray, p: float) -> np.ndarray:
+    """Blended command, eq. 10: ``u_b = (1 − p*) u_h + p* u_a`` ((4,), normalised units).
+
+    ``p = 0`` returns ``u_h`` exactly and ``p = 1`` returns ``u_a`` exactly.
+    """
+    if not (math.isfinite(p) and 0.0 <= p <= 1.0):
+        raise ValueError(f"blending weight p* must be in [0, 1], got {p}")
+    u_h = np.asarray(u_h, dtype=float)
+    u_a = np.asarray(u_a, dtype=float)
+    if p == 0.0:
+        return u_h.copy()
+    if p == 1.0:
+        return u_a.copy()
+    return (1.0 - p) * u_h + p * u_a
+
+
+def blend_weight(confidence: float, params: BlendParams) -> float:
+    """p* from the prediction confidence c (outside the AEHR): gate + linear ramp + cap.
+
+    ``p* = p_max · clip((c − c_min) / (c_full − c_min), 0, 1)``: 0 below the gate c_min,
+    p_max (< 1) at and above c_full, linear in between; monotone non-decreasing in c.
+    """
+    c = float(confidence)
+    if not (math.isfinite(c) and -1e-9 <= c <= 1.0 + 1e-9):
+        raise ValueError(f"confidence must be in [0, 1], got {confidence}")
+    ramp = (c - params.confidence_gate) / (params.confidence_full - params.confidence_gate)
+    return params.p_max * min(max(ramp, 0.0), 1.0)
+
+
+@dataclass(frozen=True, eq=False)
+class BlendState:
+    """State of the blender after one tick (what the DscBlender LeafSystem outputs).
+
+    Attributes:
+        p: blending weight p* in [0, 1).
+        omega: OEM ω (frozen inside the AEHR).
+        u_a: (4,) DSC command, normalised.
+        u_b: (4,) blended command, normalised.
+    """
+
+    p: float
+    omega: float
+    u_a: np.ndarray
+    u_b: np.ndarray
+
+
+class DscBlenderCore:
+    """One tick of DSC + OEM + blending, with Remark 3's static blending inside the AEHR."""
+
+    def __init__(self, params: BlendParams | None = None) -> None:
+        self.params = params if params is not None else BlendParams()
+
+    def initial_state(self) -> BlendState:
+        """No assistance: p* = 0, ω = 0, u_a = u_b = 0."""
+        return BlendState(p=0.0, omega=0.0, u_a=np.zeros(4), u_b=np.zeros(4))
+
+    def update(
+        self,
+        state: BlendState,
+        u_h: np.ndarray,
+        q: np.ndarray,
+        target: np.ndarray,
+        confidence: float,
+        hold: bool,
+        dt: float,
+    ) -> BlendState:
+        """Compute u_a (eq. 11), ω (eq. 12), ζ (eq. 13), p* and u_b (eq. 10) for one tick.
+
+        Args:
+            state: the previous :class:`BlendState` (for the frozen ω and the p* rate limit).
+            u_h: operator command, (4,) in [−1, 1].
+            q: joint positions, (4,) rad.
+            target: predicted target subgoal, (4,) rad.
+            confidence: prediction confidence in [0, 1].
+            hold: True inside the AEHR (Remark 3: p* = p_hold, ω frozen).
+            dt: control period, s (used by the optional p* rate limit).
+        """
+        prm = self.params
+        u_h = check_command("u_h (operator command)", u_h)
+        q = check_vector("q (joint positions)", q)
+        target = check_vector("target", target)
+        dt = check_dt(dt)
+        error = target - q
+        if hold:
+            omega = state.omega
+            p = prm.p_hold
+        else:
+            omega = oem(u_h, error, prm.error_epsilon)
+            p = blend_weight(confidence, prm)
+            if prm.p_rate_limit is not None:
+                step = prm.p_rate_limit * dt
+                p = min(max(p, state.p - step), state.p + step)
+        zeta = gain(omega, prm.nu, prm.zeta_min)
+        u_a = dsc(error, zeta, prm.iota)
+        return BlendState(p=p, omega=omega, u_a=u_a, u_b=blend(u_h, u_a, p))

@@ -1,0 +1,63 @@
+"""HSTF (eqs. 14–15) and the AEHR box Ω ∩ Δ (eq. 17), pure numpy.
+
+- eq. 14: ``d_r = |λ_ir − λ_jr| / range_r``, the distance between the last visited subgoal i and
+  the target j along joint r, over the joint's range (``max_{p,q} |s_p − s_q|`` over the joint
+  space is the range ``upper_r − lower_r``).
+- eq. 15: ``δ_r = ξ d_r + (1 + tanh(κ (ξ d_r − μ))) / 2 · (μ − ξ d_r)``: ≈ ξ d_r for close
+  subgoals and → μ for far ones.
+- AEHR Δ: the box centred on the target whose **full** edge along joint r is δ_r (the paper
+  calls δ_r "the edge length"), in normalised units, i.e. ``G_r ± δ_r range_r / 2`` in rad. We
+  apply a documented floor ``max(δ_r, edge_floor)`` (see :class:`AdjustParams`; 0 = paper).
+- Ω ∩ Δ: the box clipped to the joint limits.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sc_drake.control.params import AdjustParams, HstfParams, JointSpace
+
+
+def normalized_distance(
+    last: np.ndarray, target: np.ndarray, joints: JointSpace | None = None
+) -> np.ndarray:
+    """Eq. 14: ``d_r = |λ_ir − λ_jr| / range_r`` per joint, (4,), dimensionless."""
+    joints = joints if joints is not None else JointSpace()
+    return np.abs(np.asarray(target, float) - np.asarray(last, float)) / joints.range_array
+
+
+def hstf(d: np.ndarray | float, params: HstfParams | None = None) -> np.ndarray:
+    """Eq. 15: edge length δ (normalised) from the normalised distance d (any shape, ≥ 0).
+
+    ``δ = ξ d + (1 + tanh(κ (ξ d − μ))) / 2 · (μ − ξ d)``.
+    """
+    p = params if params is not None else HstfParams()
+    d = np.asarray(d, dtype=float)
+    if not np.all(np.isfinite(d)) or np.any(d < 0):
+        raise ValueError(f"normalised distance d must be finite and >= 0, got {d}")
+    xd = p.xi * d
+    return xd + 0.5 * (1.0 + np.tanh(p.kappa * (xd - p.mu))) * (p.mu - xd)
+
+
+def aehr_box(
+    target: np.ndarray, last: np.ndarray, params: AdjustParams | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The AEHR Ω ∩ Δ around ``target`` (rad, (4,)), sized by HSTF from ``last`` (rad, (4,)).
+
+    Returns:
+        (lo, hi), each (4,) rad: ``G ± max(δ, edge_floor) · range / 2``, clipped to the joint
+        limits (eq. 17's Ω ∩ Δ).
+    """
+    p = params if params is not None else AdjustParams()
+    rng = p.joints.range_array
+    target = np.asarray(target, dtype=float)
+    delta = np.maximum(hstf(normalized_distance(last, target, p.joints), p.hstf), p.edge_floor)
+    half = 0.5 * delta * rng
+    lo = np.maximum(target - half, p.joints.lower_array)
+    hi = np.minimum(target + half, p.joints.upper_array)
+    return lo, hi
+
+
+def in_box(q: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> bool:
+    """True if ``lo ≤ q ≤ hi`` on every joint (closed box)."""
+    return bool(np.all(q >= lo) and np.all(q <= hi))

@@ -1,0 +1,247 @@
+"""Intent prediction: which subgoal is the operator seeking (pure numpy).
+
+The paper (Jin & Pagilla, §IV–V and Algorithm 2 line 4) predicts the target subgoal "via the
+algorithm in [5]" (Jin, Pagilla, Maske, Chowdhary, IEEE TCST 2021), with an "empirical
+stochastic transition probability"; it does not restate that algorithm. The predictor here is
+**our construction** in that spirit (ARCHITECTURE.md §5, research notes §5.2), not the paper's:
+
+1. **Prior**: the transition row ``T[L, :]`` out of the last visited subgoal L (learned from the
+   demonstration's subgoal order by the identification step). Candidates with
+   ``T[L, j] ≤ prior_floor`` get no mass.
+2. **Action-direction likelihood**: with ``a = v_max ⊙ u_h`` (rad/s) and
+   ``d_j = λ_j − q`` (rad), both divided by the joint ranges (range-normalised joint space),
+   ``cos θ_j = â · d̂_j`` and ``L_j = exp(κ_d (cos θ_j − 1))``. A candidate at the current pose
+   (``|d_j| ≈ 0``) gets the neutral ``cos θ_j = 0``. An optional proximity factor
+   ``exp(−|d_j|² / 2σ²)`` (normalised distance) can be multiplied in.
+3. **Posterior** ``P_j ∝ T[L, j] · L_j`` (falls back to the prior if every score underflows).
+4. **Exponential smoothing**: ``b ← normalise((1 − λ) b + λ P)``, ``λ = 1 − exp(−dt / τ)``.
+   When the operator is idle (``max |u_h| < idle_threshold``) the belief is held: no new
+   evidence.
+5. **Output**: target ``j* = argmax b``, confidence ``b[j*]``.
+6. **Last visited**: when the pose enters the *region* of a subgoal, ``max_r |q_r − λ_jr| /
+   range_r ≤ reach_radius`` (the nearest such subgoal, if it is not already L), L becomes that
+   subgoal and the belief restarts from the prior row ``T[L, :]``. Unknown at start (-1): the
+   first update sets L to the nearest subgoal (Algorithm 2's "robot at L").
+7. **Hold** (Remark 3, from the adjuster while the robot is inside the AEHR): the prediction
+   stops and the target is held. When the hold is released (the robot left the AEHR or
+   reached G), L ← G, the held target (Algorithm 2 / §V-C: "we update the last visited subgoal
+   L to the previous prediction result G"), and the belief restarts from ``T[L, :]``.
+
+The predictor is behind the :class:`IntentModel` protocol (``initial_state`` / ``update``
+returning an immutable state with ``target_index``, ``target``, ``confidence`` and
+``last_visited``), so another one (e.g. a Gaussian-mass likelihood using the covariances) can
+be swapped in. :func:`blend_weight` (in :mod:`sc_drake.control.dsc`) maps the confidence to p*.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from sc_drake.control.params import IntentParams
+from sc_drake.control.subgoals import SubgoalSet
+from sc_drake.control.validation import check_command, check_dt, check_vector
+
+_EPS = 1e-12
+
+
+@runtime_checkable
+class IntentStateLike(Protocol):
+    """What the rest of the controller reads from a predictor's state."""
+
+    @property
+    def target_index(self) -> int: ...  # index of the predicted target subgoal (-1: none)
+
+    @property
+    def target(self) -> np.ndarray: ...  # (4,) rad, position of the predicted target
+
+    @property
+    def confidence(self) -> float: ...  # probability of the target, in [0, 1]
+
+    @property
+    def last_visited(self) -> int: ...  # index of the last visited subgoal (-1: unknown)
+
+
+@runtime_checkable
+class IntentModel(Protocol):
+    """A swappable intent predictor: a pure function of its previous (immutable) state."""
+
+    def initial_state(
+        self, subgoals: SubgoalSet, last_visited: int | None = None
+    ) -> IntentStateLike:
+        """The state before the first update (``last_visited=None``: unknown)."""
+        ...
+
+    def update(
+        self,
+        state: IntentStateLike,
+        q: np.ndarray,
+        u_h: np.ndarray,
+        subgoals: SubgoalSet,
+        hold: bool,
+        dt: float,
+    ) -> IntentStateLike:
+        """One control tick: pose q (4,) rad, command u_h (4,) in [-1, 1], step dt s."""
+        ...
+
+
+@dataclass(frozen=True, eq=False)
+class IntentState:
+    """State of :class:`TransitionDirectionPredictor` (immutable).
+
+    Attributes:
+        belief: (K,) smoothed posterior over the subgoals, sums to 1.
+        last_visited: index of the last visited subgoal L, -1 when unknown.
+        target_index: argmax of the belief (held while ``held``).
+        target: (4,) rad, position of the target subgoal in the set of the last update.
+        confidence: ``belief[target_index]``.
+        held: whether the last update was under hold (Remark 3).
+    """
+
+    belief: np.ndarray
+    last_visited: int
+    target_index: int
+    target: np.ndarray
+    confidence: float
+    held: bool = False
+
+
+class TransitionDirectionPredictor:
+    """Transition prior × action-direction likelihood, smoothed (see the module docstring).
+
+    Args:
+        params: :class:`IntentParams`.
+    """
+
+    def __init__(self, params: IntentParams | None = None) -> None:
+        self.params = params if params is not None else IntentParams()
+        self._v_max = np.array(self.params.v_max)
+        self._range = self.params.joints.range_array
+        self._inv_range = 1.0 / self._range
+
+    # --- helpers -------------------------------------------------------------------------
+    def prior(self, subgoals: SubgoalSet, last_visited: int) -> np.ndarray:
+        """Transition prior out of ``last_visited`` with the floor applied, normalised, (K,)."""
+        k = subgoals.num_subgoals
+        if last_visited < 0:
+            return np.full(k, 1.0 / k)
+        row = subgoals.transition[last_visited]
+        mask = row > self.params.prior_floor
+        if not mask.any():
+            mask = row >= row.max()
+        p = np.where(mask, row, 0.0)
+        return p / p.sum()
+
+    def normalized_distances(self, subgoals: SubgoalSet, q: np.ndarray) -> np.ndarray:
+        """``max_r |q_r − λ_jr| / range_r`` for every subgoal j, (K,)."""
+        return (np.abs(subgoals.subgoals - q) * self._inv_range).max(axis=1)
+
+    def likelihood(self, subgoals: SubgoalSet, q: np.ndarray, u_h: np.ndarray) -> np.ndarray:
+        """Action-direction likelihood ``exp(κ_d (cos θ_j − 1))`` (× proximity), (K,)."""
+        a_n = self._v_max * u_h * self._inv_range
+        a_norm = math.sqrt(float(a_n @ a_n))
+        d = (subgoals.subgoals - q) * self._inv_range
+        d_norm = np.sqrt(np.einsum("ij,ij->i", d, d))
+        if a_norm < _EPS:
+            cos = np.zeros(len(d_norm))
+        else:
+            cos = np.where(d_norm > _EPS, (d @ a_n) / (a_norm * np.maximum(d_norm, _EPS)), 0.0)
+        lik = np.exp(self.params.direction_kappa * (cos - 1.0))
+        sigma = self.params.proximity_sigma
+        if sigma is not None:
+            lik = lik * np.exp(-(d_norm**2) / (2.0 * sigma**2))
+        return lik
+
+    def posterior(
+        self, subgoals: SubgoalSet, q: np.ndarray, u_h: np.ndarray, last_visited: int
+    ) -> np.ndarray:
+        """Instantaneous posterior ``P_j ∝ T[L, j] · L_j`` (no smoothing), (K,)."""
+        prior = self.prior(subgoals, last_visited)
+        score = prior * self.likelihood(subgoals, q, u_h)
+        total = score.sum()
+        if not total > 0:
+            return prior
+        return score / total
+
+    def _state(self, subgoals: SubgoalSet, belief: np.ndarray, last: int, held: bool):
+        j = int(np.argmax(belief))
+        return IntentState(
+            belief=belief,
+            last_visited=last,
+            target_index=j,
+            target=subgoals.subgoals[j].copy(),
+            confidence=float(belief[j]),
+            held=held,
+        )
+
+    # --- IntentModel ---------------------------------------------------------------------
+    def initial_state(self, subgoals: SubgoalSet, last_visited: int | None = None) -> IntentState:
+        """Belief = prior row of ``last_visited`` (uniform if None, i.e. L unknown = -1)."""
+        subgoals = SubgoalSet.from_any(subgoals)
+        k = subgoals.num_subgoals
+        if last_visited is None:
+            last = -1
+        else:
+            last = int(last_visited)
+            if not 0 <= last < k:
+                raise ValueError(f"last_visited must be in [0, {k}) or None, got {last_visited}")
+        return self._state(subgoals, self.prior(subgoals, last), last, False)
+
+    def update(
+        self,
+        state: IntentState,
+        q: np.ndarray,
+        u_h: np.ndarray,
+        subgoals: SubgoalSet,
+        hold: bool,
+        dt: float,
+    ) -> IntentState:
+        """One tick of the predictor (module docstring, steps 1–7).
+
+        Args:
+            state: the previous :class:`IntentState`.
+            q: joint positions, (4,) rad.
+            u_h: operator command, (4,) normalised in [-1, 1].
+            subgoals: the current subgoal set (possibly adjusted); same K as ``state``.
+            hold: True while the adjuster holds the prediction (robot in the AEHR).
+            dt: control period, s.
+        """
+        q = check_vector("q (joint positions)", q)
+        u_h = check_command("u_h (operator command)", u_h)
+        dt = check_dt(dt)
+        k = subgoals.num_subgoals
+        if state.belief.shape != (k,):
+            raise ValueError(
+                f"the subgoal set has {k} subgoals but the predictor state has "
+                f"{state.belief.shape[0]}"
+            )
+        if hold and state.target_index >= 0:
+            # Remark 3: prediction stops; the target is held (its position tracks the set).
+            return IntentState(
+                belief=state.belief,
+                last_visited=state.last_visited,
+                target_index=state.target_index,
+                target=subgoals.subgoals[state.target_index].copy(),
+                confidence=state.confidence,
+                held=True,
+            )
+        last, belief = state.last_visited, state.belief
+        if state.held and state.target_index >= 0:
+            # Hold released: the robot left the AEHR or reached G, so L <- G (Algorithm 2).
+            last = state.target_index
+            belief = self.prior(subgoals, last)
+        dist = self.normalized_distances(subgoals, q)
+        nearest = int(np.argmin(dist))
+        if last < 0 or (nearest != last and dist[nearest] <= self.params.reach_radius):
+            last = nearest
+            belief = self.prior(subgoals, last)
+        if np.abs(u_h).max() >= self.params.idle_threshold:
+            post = self.posterior(subgoals, q, u_h, last)
+            tau = self.params.smoothing_time
+            lam = 1.0 if tau == 0 else 1.0 - math.exp(-dt / tau)
+            belief = (1.0 - lam) * belief + lam * post
+            belief = belief / belief.sum()
+        return self._state(subgoals, belief, last, False)

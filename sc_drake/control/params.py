@@ -1,0 +1,292 @@
+"""Parameters of the shared controller (frozen dataclasses, validated on construction).
+
+One dataclass per component (STYLE.md):
+
+- :class:`JointSpace`: the joint space Ω (joint limits, rad), whose ranges normalise distances
+  (eq. 14) and bound the AEHR (eq. 17).
+- :class:`IntentParams`: the intent predictor (the paper defers it to its reference [5]; ours is
+  described in :mod:`sc_drake.control.intent`).
+- :class:`BlendParams`: DSC (eq. 11), OEM gain (eq. 13), blending (eq. 10) and the map from the
+  prediction confidence to the blending weight p*.
+- :class:`HstfParams` and :class:`AdjustParams`: HSTF (eq. 15), AEHR, SWAI (eq. 16) and
+  Algorithm 2.
+
+Units: angles rad, rates rad/s, time s; "normalised" means divided by the joint range (eq. 14),
+so a normalised length of 1 spans the whole range of that joint.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from sc_drake.conventions import JOINT_NAMES, NUM_JOINTS
+from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
+
+#: Nominal full-command joint rates, rad/s, in joint order (``a = v_max ⊙ u_h``).
+DEFAULT_V_MAX: tuple[float, ...] = (1.0, 0.45, 1.0, 1.0)
+
+SwaiMode = Literal["faithful", "deviation"]
+
+
+def _vector4(name: str, value, *, positive: bool = False) -> tuple[float, ...]:
+    """Validate a 4-vector parameter and return it as a tuple of floats."""
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (NUM_JOINTS,):
+        raise ValueError(f"{name} must have shape ({NUM_JOINTS},) {JOINT_NAMES}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
+    if positive and not np.all(arr > 0):
+        raise ValueError(f"{name} must be > 0 on every joint, got {arr.tolist()}")
+    return tuple(float(x) for x in arr)
+
+
+def _finite(name: str, value: float) -> None:
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be finite, got {value}")
+
+
+@dataclass(frozen=True)
+class JointSpace:
+    """The joint space Ω: per-joint limits, rad, joint order (swing, boom, stick, bucket).
+
+    Attributes:
+        lower: lower joint limits, rad, 4 values.
+        upper: upper joint limits, rad, 4 values, each > the lower limit.
+    """
+
+    lower: tuple[float, ...] = tuple(float(x) for x in JOINT_LOWER)
+    upper: tuple[float, ...] = tuple(float(x) for x in JOINT_UPPER)
+
+    def __post_init__(self) -> None:
+        lo = _vector4("JointSpace.lower", self.lower)
+        hi = _vector4("JointSpace.upper", self.upper)
+        object.__setattr__(self, "lower", lo)
+        object.__setattr__(self, "upper", hi)
+        if not all(h > low for low, h in zip(lo, hi, strict=True)):
+            raise ValueError(f"JointSpace.upper must exceed lower on every joint, got {lo}, {hi}")
+
+    @property
+    def lower_array(self) -> np.ndarray:
+        """Lower limits, rad, shape (4,)."""
+        return np.array(self.lower)
+
+    @property
+    def upper_array(self) -> np.ndarray:
+        """Upper limits, rad, shape (4,)."""
+        return np.array(self.upper)
+
+    @property
+    def range_array(self) -> np.ndarray:
+        """Joint ranges ``upper - lower``, rad, shape (4,): the denominator of eq. 14."""
+        return np.array(self.upper) - np.array(self.lower)
+
+
+@dataclass(frozen=True)
+class IntentParams:
+    """Intent predictor (transition prior × action-direction likelihood; see ``intent.py``).
+
+    Attributes:
+        v_max: full-command joint rates, rad/s (action vector ``a = v_max ⊙ u_h``).
+        direction_kappa: concentration κ_d of the direction likelihood
+            ``exp(κ_d (cos θ_j − 1))``, dimensionless, ≥ 0 (0 ignores the action).
+        smoothing_time: time constant τ of the exponential smoothing of the belief, s, ≥ 0;
+            per tick ``b ← (1 − λ) b + λ P`` with ``λ = 1 − exp(−dt / τ)`` (τ = 0: no smoothing).
+        idle_threshold: the operator is idle when ``max_r |u_h,r| <`` this (normalised axis
+            units); the belief is then held (no new evidence).
+        reach_radius: a subgoal is *reached* when ``max_r |q_r − λ_r| / range_r ≤`` this
+            (normalised ∞-norm; 0.02 ≈ swing 6°, boom 2°, stick 2.4°, bucket 3.1°).
+        prior_floor: candidates with transition probability ``T[L, j] ≤`` this get no mass
+            (0 keeps every candidate with positive prior).
+        proximity_sigma: optional σ of a proximity factor ``exp(−|d_j|² / 2σ²)`` on the
+            normalised distance to each candidate; ``None`` disables it.
+        joints: the joint space used to normalise directions and distances.
+    """
+
+    v_max: tuple[float, ...] = DEFAULT_V_MAX
+    direction_kappa: float = 4.0
+    smoothing_time: float = 0.15
+    idle_threshold: float = 0.05
+    reach_radius: float = 0.02
+    prior_floor: float = 0.0
+    proximity_sigma: float | None = None
+    joints: JointSpace = field(default_factory=JointSpace)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "v_max", _vector4("IntentParams.v_max", self.v_max, positive=True))
+        for name in ("direction_kappa", "smoothing_time", "idle_threshold", "reach_radius"):
+            value = float(getattr(self, name))
+            _finite(f"IntentParams.{name}", value)
+            if value < 0:
+                raise ValueError(f"IntentParams.{name} must be >= 0, got {value}")
+        if not 0.0 <= self.prior_floor < 1.0:
+            raise ValueError(f"IntentParams.prior_floor must be in [0, 1), got {self.prior_floor}")
+        if self.proximity_sigma is not None and not (
+            math.isfinite(self.proximity_sigma) and self.proximity_sigma > 0
+        ):
+            raise ValueError(
+                f"IntentParams.proximity_sigma must be None or > 0, got {self.proximity_sigma}"
+            )
+        if not isinstance(self.joints, JointSpace):
+            raise ValueError(f"IntentParams.joints must be a JointSpace, got {type(self.joints)}")
+
+
+@dataclass(frozen=True)
+class BlendParams:
+    """DSC (eq. 11), OEM gain (eqs. 12–13), blending (eq. 10) and the confidence → p* map.
+
+    Attributes:
+        iota: DSC saturation ι (eq. 11), > 0; 1 puts u_a in [−1, 1] like u_h (paper §IV).
+        nu: gain scale ν of ζ = ν ω (eq. 13), 1/rad, > 0. With ω = 1 the DSC slope at ε = 0 is
+            ι ν / 2 = 4 per rad (saturating at ≈ 15–20° of error), "large for slow hydraulics".
+        zeta_min: floor on the gain, 1/rad, ≥ 0: ζ = max(ν ω, ζ_min). This is the rule for
+            ω < 0 (operator pushing away from the target): with the default 0 the assistance
+            switches off instead of turning into a negative gain that would push away from the
+            target.
+        confidence_gate: c_min; p* = 0 when the confidence is below it.
+        confidence_full: c_full > c_min; p* reaches p_max at and above it.
+        p_max: cap on p* outside the AEHR, in [0, 1), so the operator keeps authority.
+        p_hold: the fixed, operator-dominant p* inside the AEHR (Remark 3), in [0, 0.5).
+        p_rate_limit: optional bound on |dp*/dt| outside the AEHR, 1/s (None: no limit).
+        error_epsilon: below this error norm (rad) the closed-loop direction is undefined and
+            the OEM is 0 (the robot is at the target).
+    """
+
+    iota: float = 1.0
+    nu: float = 8.0
+    zeta_min: float = 0.0
+    confidence_gate: float = 0.5
+    confidence_full: float = 0.9
+    p_max: float = 0.7
+    p_hold: float = 0.3
+    p_rate_limit: float | None = None
+    error_epsilon: float = 1e-9
+
+    def __post_init__(self) -> None:
+        for name in ("iota", "nu", "zeta_min", "confidence_gate", "confidence_full", "p_max"):
+            _finite(f"BlendParams.{name}", float(getattr(self, name)))
+        if not self.iota > 0:
+            raise ValueError(f"BlendParams.iota must be > 0, got {self.iota}")
+        if not self.nu > 0:
+            raise ValueError(f"BlendParams.nu must be > 0, got {self.nu}")
+        if not self.zeta_min >= 0:
+            raise ValueError(f"BlendParams.zeta_min must be >= 0, got {self.zeta_min}")
+        if not 0.0 <= self.confidence_gate < self.confidence_full <= 1.0:
+            raise ValueError(
+                "BlendParams needs 0 <= confidence_gate < confidence_full <= 1, got "
+                f"{self.confidence_gate}, {self.confidence_full}"
+            )
+        if not 0.0 <= self.p_max < 1.0:
+            raise ValueError(f"BlendParams.p_max must be in [0, 1), got {self.p_max}")
+        if not 0.0 <= self.p_hold < 0.5:
+            raise ValueError(
+                f"BlendParams.p_hold must be in [0, 0.5) (operator-dominant, Remark 3), "
+                f"got {self.p_hold}"
+            )
+        if self.p_rate_limit is not None and not (
+            math.isfinite(self.p_rate_limit) and self.p_rate_limit > 0
+        ):
+            raise ValueError(
+                f"BlendParams.p_rate_limit must be None or > 0, got {self.p_rate_limit}"
+            )
+        if not (math.isfinite(self.error_epsilon) and self.error_epsilon > 0):
+            raise ValueError(f"BlendParams.error_epsilon must be > 0, got {self.error_epsilon}")
+
+
+@dataclass(frozen=True)
+class HstfParams:
+    """Hyperbolic slope transition function, eq. 15 (paper Fig. 7 values as defaults).
+
+    Attributes:
+        mu: μ ∈ (0, 1), the edge length (normalised) for far-apart subgoals.
+        kappa: κ > 0, sharpness of the transition between δ = ξ d and δ = μ.
+        xi: ξ ∈ (0, 1), slope for close subgoals.
+    """
+
+    mu: float = 0.2
+    kappa: float = 20.0
+    xi: float = 0.95
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.mu) and 0.0 < self.mu < 1.0):
+            raise ValueError(f"HstfParams.mu must be in (0, 1), got {self.mu}")
+        if not (math.isfinite(self.kappa) and self.kappa > 0):
+            raise ValueError(f"HstfParams.kappa must be > 0, got {self.kappa}")
+        if not (math.isfinite(self.xi) and 0.0 < self.xi < 1.0):
+            raise ValueError(f"HstfParams.xi must be in (0, 1), got {self.xi}")
+
+
+@dataclass(frozen=True)
+class AdjustParams:
+    """AEHR, SWAI (eq. 16), the update eq. 18 and Algorithm 2.
+
+    Attributes:
+        hstf: HSTF parameters (eq. 15).
+        beta: SWAI skill weight β (eq. 16), dimensionless (``a`` is in rad/s), ≥ 0. The paper
+            fixes it per study without giving a value; 0.1 is our default.
+        edge_floor: lower bound on the AEHR's full edge length, normalised, ≥ 0. **Deviation
+            from the paper**, documented: eq. 15 gives δ_r ≈ ξ d_r → 0 on a joint where the last
+            visited and the target subgoal (nearly) coincide, which makes the box (nearly)
+            impossible to enter. The box edge is ``max(δ_r, edge_floor)``; 0 is the paper's form.
+            Keep ``edge_floor / 2`` above ``reach_tolerance`` (and the predictor's
+            ``reach_radius``; see :func:`check_compatible`) so the box is entered before the
+            target counts as reached.
+        reach_tolerance: the target G is *reached* (X = G in eq. 17) when
+            ``max_r |q_r − G_r| / range_r ≤`` this (normalised ∞-norm).
+        swai_mode: ``"faithful"`` integrates the whole action ``a`` (eq. 16, the default);
+            ``"deviation"`` integrates only the part of ``a`` that does not drive toward the
+            target: ``a − max(a·ê, 0) ê`` with ê the unit closed-loop direction ``(G − q)/|G − q|``
+            (rad), i.e. the components orthogonal to and opposing the closed-loop action.
+        clip_to_joint_space: clip an adjusted subgoal to the joint limits (keeps the set in Ω).
+        v_max: full-command joint rates, rad/s (``a = v_max ⊙ u_h``).
+        joints: the joint space Ω.
+    """
+
+    hstf: HstfParams = field(default_factory=HstfParams)
+    beta: float = 0.1
+    edge_floor: float = 0.06
+    reach_tolerance: float = 0.02
+    swai_mode: SwaiMode = "faithful"
+    clip_to_joint_space: bool = True
+    v_max: tuple[float, ...] = DEFAULT_V_MAX
+    joints: JointSpace = field(default_factory=JointSpace)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.hstf, HstfParams):
+            raise ValueError(f"AdjustParams.hstf must be HstfParams, got {type(self.hstf)}")
+        if not (math.isfinite(self.beta) and self.beta >= 0):
+            raise ValueError(f"AdjustParams.beta must be finite and >= 0, got {self.beta}")
+        if not (math.isfinite(self.edge_floor) and 0.0 <= self.edge_floor <= 1.0):
+            raise ValueError(f"AdjustParams.edge_floor must be in [0, 1], got {self.edge_floor}")
+        if not (math.isfinite(self.reach_tolerance) and self.reach_tolerance >= 0):
+            raise ValueError(
+                f"AdjustParams.reach_tolerance must be >= 0, got {self.reach_tolerance}"
+            )
+        if self.swai_mode not in ("faithful", "deviation"):
+            raise ValueError(
+                f"AdjustParams.swai_mode must be 'faithful' or 'deviation', got {self.swai_mode!r}"
+            )
+        object.__setattr__(self, "v_max", _vector4("AdjustParams.v_max", self.v_max, positive=True))
+        if not isinstance(self.joints, JointSpace):
+            raise ValueError(f"AdjustParams.joints must be a JointSpace, got {type(self.joints)}")
+
+
+def check_compatible(intent: IntentParams, adjust: AdjustParams) -> None:
+    """Raise ValueError if the predictor and the adjuster parameters do not fit together.
+
+    The predictor's reach region and the adjuster's "G reached" tolerance must both fit inside
+    the smallest AEHR (half-edge ``edge_floor / 2``); otherwise a target could count as reached
+    before the robot enters its AEHR, and no adjustment would ever be encoded. Both must use
+    the same joint space.
+    """
+    half = adjust.edge_floor / 2.0
+    if adjust.edge_floor > 0 and not (intent.reach_radius < half and adjust.reach_tolerance < half):
+        raise ValueError(
+            f"reach radii (predictor {intent.reach_radius}, adjuster {adjust.reach_tolerance}) "
+            f"must be below the smallest AEHR half-edge edge_floor/2 = {half}"
+        )
+    if intent.joints != adjust.joints:
+        raise ValueError("IntentParams.joints and AdjustParams.joints differ")

@@ -1,0 +1,43 @@
+"""Input checks shared by the control modules (clear ValueErrors naming the input)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sc_drake.conventions import NUM_JOINTS
+
+
+def check_vector(name: str, value, size: int = NUM_JOINTS) -> np.ndarray:
+    """Return ``value`` as a float array of shape (size,), or raise a clear ValueError."""
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (size,):
+        raise ValueError(f"{name} must have shape ({size},), got {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name} must be finite (no NaN/inf), got {arr.tolist()}")
+    return arr
+
+
+def check_command(name: str, value, tolerance: float = 1e-6) -> np.ndarray:
+    """Validate a normalised command (4,) in [-1, 1] (values within ``tolerance`` are clipped)."""
+    arr = check_vector(name, value)
+    if np.abs(arr).max() > 1.0 + tolerance:
+        raise ValueError(f"{name} must lie in [-1, 1] (normalised axes), got {arr.tolist()}")
+    return np.clip(arr, -1.0, 1.0)
+
+
+def check_dt(dt: float) -> float:
+    """Validate a time step, s."""
+    dt = float(dt)
+    if not (math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a finite time step > 0 s, got {dt}")
+    return dt
+
+
+def check_index(name: str, value, size: int) -> int:
+    """An index in [-1, size) (-1 = none), from an int or a float port value."""
+    v = float(value)
+    if not math.isfinite(v) or v != round(v) or not -1 <= v < size:
+        raise ValueError(f"{name} must be an integer in [-1, {size}), got {value}")
+    return int(v)
