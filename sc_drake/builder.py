@@ -27,6 +27,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from sc_drake.conventions import JOINT_NAMES, NUM_JOINTS
 from sc_drake.hydraulics import HydraulicParams
 from sc_drake.systems.hydraulic_actuator import HydraulicActuator
+from sc_drake.viz.excavator_viz import CylinderVisualizer
 
 
 @dataclass
@@ -205,6 +206,8 @@ def add_excavator(
             meshcat,
             MeshcatVisualizerParams(role=Role.kIllustration, prefix="visualizer"),
         )
+        cylinders = builder.AddNamedSystem("cylinder_visualizer", CylinderVisualizer(meshcat))
+        builder.Connect(plant.get_state_output_port(model), cylinders.get_input_port(0))
     return ExcavatorHandles(plant, scene_graph, hydraulics, visualizer, model)
 
 

@@ -162,3 +162,58 @@ def joint_limits() -> tuple[np.ndarray, np.ndarray]:
 JOINT_LOWER, JOINT_UPPER = joint_limits()
 #: Joint ranges, rad, shape (4,), used to normalise joint-space distances (eq. 14).
 JOINT_RANGE = JOINT_UPPER - JOINT_LOWER
+
+
+#: Pitch (relative to the parent link's line) of the base pin P seen from the joint, rad.
+#: The rod pin Q lies at ``psi_p - theta0`` relative to the child link's line (boom, stick),
+#: or, for the bucket's equivalent rocker, at ``psi_p - phi`` relative to the stick's line.
+_BASE_PIN_PITCH = (-BOOM_CYLINDER.theta0, np.pi - 0.30, np.pi - 0.25)
+
+
+def cylinder_pins(q: np.ndarray, geometry=None) -> list[tuple[np.ndarray, np.ndarray]]:
+    """World positions of each cylinder's base pin P and rod pin Q, m.
+
+    Boom: P on the upper structure below the boom foot, Q on the boom line. Stick: P on the
+    boom behind the stick pivot, Q on the stick's rear extension. Bucket: P on the stick, Q at
+    the end of the equivalent rocker of the triangle approximation (the linkage's H-link
+    joint). By construction ``|PQ|`` equals :meth:`TriangleCylinder.length` (tested).
+
+    Args:
+        q: joint positions, shape (4,), rad.
+        geometry: :class:`sc_drake.kinematics.ExcavatorGeometry` (default geometry if None).
+
+    Returns:
+        ``[(P, Q)]`` for boom, stick, bucket; each point shape (3,).
+    """
+    from sc_drake.kinematics import DEFAULT_GEOMETRY, forward_kinematics, link_pitches
+
+    g = geometry or DEFAULT_GEOMETRY
+    q = np.asarray(q, dtype=float)
+    pts = forward_kinematics(q, g)
+    p_boom, p_stick, _ = link_pitches(q)
+    c, s = np.cos(q[0]), np.sin(q[0])
+
+    def at(origin: np.ndarray, dist: float, pitch: float) -> np.ndarray:
+        dr, dz = dist * np.cos(pitch), dist * np.sin(pitch)
+        return origin + np.array([dr * c, dr * s, dz])
+
+    out = []
+    cb, cs, ck = BOOM_CYLINDER, STICK_CYLINDER, BUCKET_CYLINDER
+    psi = _BASE_PIN_PITCH
+    # boom: P at pitch psi (fixed, the upper structure does not pitch), Q on the boom line;
+    # the angle between them is q_boom - psi = q_boom + theta0 (theta0 = -psi)
+    out.append((at(pts.boom_foot, cb.a, psi[0]), at(pts.boom_foot, cb.b, p_boom)))
+    out.append(
+        (
+            at(pts.stick_pivot, cs.a, p_boom + psi[1]),
+            at(pts.stick_pivot, cs.b, p_stick + psi[1] - cs.theta0),
+        )
+    )
+    phi = ck.theta0 + ck.gain * q[3]
+    out.append(
+        (
+            at(pts.bucket_pivot, ck.a, p_stick + psi[2]),
+            at(pts.bucket_pivot, ck.b, p_stick + psi[2] - phi),
+        )
+    )
+    return out

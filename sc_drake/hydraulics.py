@@ -5,6 +5,7 @@ Signal chain per function i (research notes §2.1; issue 2):
     valve command u_i ∈ [-1, 1]
       → joystick-side dead band with re-scaling   s_i = sign(u_i) · max(|u_i| - d, 0) / (1 - d)
       → first-order spool lag                      dx_i/dt = (s_i - x_i) / tau
+        (discretised exactly; the flow of each period uses the spool's exact mean over it)
       → demanded flow                              Q_i = x_i · Q_max,i
       → single-pump flow sharing                   Q_i ← Q_i · min(1, Q_pump / Σ_j |Q_j|)
       → cylinder speed                             dL_i/dt = Q_i / A_i
@@ -132,6 +133,9 @@ class HydraulicModel:
         self.q_max = np.array(p.rated_rates) * self.areas * r_rated
         self.q_pump = p.pump_share * float(np.sum(self.q_max))
         self._alpha = float(np.exp(-p.period / p.spool_tau))
+        #: mean of exp(-t / tau) over one period: the spool's exact average over a period is
+        #: s + (x_k - s) * _mean_factor (so the reference integrates the continuous lag exactly)
+        self._mean_factor = float(p.spool_tau / p.period * (1.0 - self._alpha))
         # Plain-float copies for the per-step arithmetic in :meth:`step`.
         self._dead_band_list = self.dead_band.tolist()
         self._q_max_list = self.q_max.tolist()
@@ -199,8 +203,10 @@ class HydraulicModel:
             ui = u[i]
             mag = abs(ui) - d
             si = (mag / (1.0 - d) if ui > 0 else -mag / (1.0 - d)) if mag > 0.0 else 0.0
-            x[i] = si + (x[i] - si) * alpha
-            demand[i] = x[i] * self._q_max_list[i]
+            x0 = x[i]
+            x[i] = si + (x0 - si) * alpha
+            # the spool's exact mean over the period drives the flow of that period
+            demand[i] = (si + (x0 - si) * self._mean_factor) * self._q_max_list[i]
         total = sum(abs(v) for v in demand)
         scale = self.q_pump / total if total > self.q_pump else 1.0
         h = self.params.period
