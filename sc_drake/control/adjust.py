@@ -69,6 +69,17 @@ class AdjusterState:
     num_updates: int = 0
     last_shift: np.ndarray = field(default_factory=lambda: np.zeros(4))
 
+    def __post_init__(self) -> None:
+        for arr in (self.box_lo, self.box_hi, self.rho, self.last_shift):
+            arr.setflags(write=False)
+
+    def __deepcopy__(self, memo) -> AdjusterState:
+        """Immutable: a deep copy is the object itself (Drake clones abstract values often)."""
+        return self
+
+    def __copy__(self) -> AdjusterState:
+        return self
+
 
 class SubgoalAdjusterCore:
     """Algorithm 2 with AEHR/HSTF/SWAI (see the module docstring).

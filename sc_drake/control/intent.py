@@ -108,6 +108,17 @@ class IntentState:
     confidence: float
     held: bool = False
 
+    def __post_init__(self) -> None:
+        self.belief.setflags(write=False)
+        self.target.setflags(write=False)
+
+    def __deepcopy__(self, memo) -> IntentState:
+        """Immutable: a deep copy is the object itself (Drake clones abstract values often)."""
+        return self
+
+    def __copy__(self) -> IntentState:
+        return self
+
 
 class TransitionDirectionPredictor:
     """Transition prior × action-direction likelihood, smoothed (see the module docstring).

@@ -78,6 +78,13 @@ class SubgoalSet:
         object.__setattr__(self, "transition", t)
         object.__setattr__(self, "covariances", cov)
 
+    def __deepcopy__(self, memo) -> SubgoalSet:
+        """Immutable: a deep copy is the object itself (Drake clones abstract values often)."""
+        return self
+
+    def __copy__(self) -> SubgoalSet:
+        return self
+
     @property
     def num_subgoals(self) -> int:
         """K, the number of subgoals."""
