@@ -1,0 +1,453 @@
+"""Heightmap soil that the bucket's cutting edge cuts, carries, spills and dumps (pure numpy).
+
+Not an equation of the paper: the trench model behind its case for subgoal adjustment
+(§II-B, Figs. 2, 13, 14). One call of :meth:`Soil.step_edge` (or :meth:`Soil.step` from joint
+positions) advances the soil by one control period:
+
+1. **Cut.** The cutting edge is the segment of bucket width ``w`` centred on the edge point
+   ``c`` (``bucket_tip`` of the kinematics), along the lateral direction
+   ``d = (-sin q_swing, cos q_swing)``. Between the previous pose ``(c0, z0)`` and the current
+   one ``(c1, z1)`` it sweeps, in plan, the parallelogram of points ``c0 + t·Δc + s·d``,
+   ``t ∈ [0, 1]``, ``|s| <= w/2`` (``d`` the mean of both steps' directions). A cell whose centre
+   lies at sweep parameter ``t = ((p - c0)·n) / (Δc·n)`` (``n ⊥ d``) inside that area is cut
+   down to the edge height there, ``z0 + t (z1 - z0)`` (not below the rigid floor). The cut
+   volume ``c² Σ Δh`` goes into the bucket; if it exceeds the free capacity, every cell's cut
+   is scaled by ``free / cut`` (the full bucket rides through the rest). An edge with no
+   motion across its own direction (a pure plunge or a swing along the edge) cuts nothing.
+   Cells outside the map are rigid ground: an edge over them cuts nothing there.
+2. **Hold, spill, dump.** While the edge is out of the soil (above every cell within
+   ``w/2 + c`` of it), a bucket whose opening normal has elevation ``e`` holds at most
+   :meth:`SoilParams.holdable_volume` ``(e)``; content above that pours out at
+   ``spill_rate``. Below ``dump_angle`` it holds nothing: that is the dump. Poured soil goes
+   into the truck when the edge is over the truck bed (:meth:`SiteLayout.over_truck`),
+   otherwise onto the ground in a disc of ``pour_radius`` under the edge; the part of that
+   disc outside the map is counted in ``spilled_volume``.
+3. **Relax.** While the edge is out of the soil (the bucket body holds the cut faces while it
+   is in them), up to ``relax_sweeps`` repose sweeps (:func:`heightmap.relax`) run on the
+   region that may be unstable. :meth:`Soil.settle` runs them to completion.
+
+Volume is conserved to rounding: ``ground + bucket + truck + spilled = initial`` (every
+transfer subtracts exactly what it adds).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sc_drake.conventions import NUM_JOINTS
+from sc_drake.soil.heightmap import (
+    TerrainView,
+    cell_centres,
+    initial_heights,
+    max_slope_excess,
+    relax,
+)
+from sc_drake.soil.params import SoilParams
+
+
+@dataclass(frozen=True)
+class EdgePose:
+    """Pose of the bucket's cutting edge.
+
+    Attributes:
+        center: edge centre (x, y, z), shape (3,), m, world frame.
+        lateral: unit direction of the edge in plan (dx, dy), shape (2,).
+        bucket_pitch: absolute pitch of the bucket line (pivot → edge), rad.
+    """
+
+    center: np.ndarray
+    lateral: np.ndarray
+    bucket_pitch: float
+
+
+def edge_pose(q: np.ndarray, params: SoilParams | None = None) -> EdgePose:
+    """Cutting-edge pose from joint positions.
+
+    The same planar chain as :func:`sc_drake.kinematics.forward_kinematics` (boom foot, boom,
+    stick, bucket in the arm plane, rotated by the swing), evaluated with scalar math for
+    speed (a test checks that both agree).
+
+    Args:
+        q: joint positions, shape (4,), rad, joint order swing, boom, stick, bucket.
+        params: soil parameters (their ``geometry`` is used); defaults if None.
+
+    Raises:
+        ValueError: if ``q`` has the wrong shape or is not finite.
+    """
+    q = np.asarray(q, dtype=float)
+    if q.shape != (NUM_JOINTS,):
+        raise ValueError(f"q must have shape ({NUM_JOINTS},), got {q.shape}")
+    psi, boom, stick, bucket = (float(v) for v in q)
+    if not all(math.isfinite(v) for v in (psi, boom, stick, bucket)):
+        raise ValueError(f"q (joint pose) must be finite, got {q}")
+    g = (params or _DEFAULT_PARAMS).geometry
+    p_stick = boom - stick
+    p_bucket = p_stick - bucket
+    r = (
+        g.boom_foot_x
+        + g.boom_length * math.cos(boom)
+        + g.stick_length * math.cos(p_stick)
+        + g.bucket_length * math.cos(p_bucket)
+    )
+    z = (
+        g.boom_foot_height
+        + g.boom_length * math.sin(boom)
+        + g.stick_length * math.sin(p_stick)
+        + g.bucket_length * math.sin(p_bucket)
+    )
+    c, s = math.cos(psi), math.sin(psi)
+    return EdgePose(
+        center=np.array([r * c, r * s, z]),
+        lateral=np.array([-s, c]),
+        bucket_pitch=p_bucket,
+    )
+
+
+_DEFAULT_PARAMS = SoilParams()
+
+
+class Soil:
+    """The soil: heightmap, bucket content, truck load and spilled volume.
+
+    Args:
+        params: soil parameters.
+
+    Volumes (m³) are read through :attr:`bucket_volume`, :attr:`truck_volume`,
+    :attr:`spilled_volume`, :attr:`ground_volume` (above the rigid floor) and
+    :attr:`initial_volume`; masses (kg) through the ``*_mass`` properties.
+    """
+
+    def __init__(self, params: SoilParams | None = None) -> None:
+        self.params = params if params is not None else SoilParams()
+        p = self.params
+        self._shape = p.grid_shape
+        xs, ys = cell_centres(p.site, p.cell_size, self._shape)
+        xs.setflags(write=False)
+        ys.setflags(write=False)
+        self._xs, self._ys = xs, ys
+        self._x0 = p.site.map_x[0]
+        self._y0 = p.site.map_y[0]
+        self._half_w = 0.5 * p.geometry.bucket_width
+        self._area = p.cell_area
+        self._floor = p.floor_z
+        self._max_step = p.max_step
+        k = int(math.floor(p.pour_radius / p.cell_size + 1e-9))
+        off = np.arange(-k, k + 1) * p.cell_size
+        disc = np.hypot(off[:, None], off[None, :]) <= p.pour_radius + 1e-12
+        disc.setflags(write=False)
+        self._disc, self._disc_k, self._disc_n = disc, k, int(disc.sum())
+        self.reset()
+
+    # ------------------------------------------------------------------ state
+    def reset(self) -> None:
+        """Restore the initial surface (trench at repose) and empty bucket and truck."""
+        p = self.params
+        self._h = initial_heights(p.site, self._xs, self._ys, p.repose_angle)
+        self._initial_volume = self._ground_volume()
+        self._bucket = 0.0
+        self._truck = 0.0
+        self._spilled = 0.0
+        self._prev: tuple[np.ndarray, np.ndarray] | None = None
+        self._dirty: tuple[int, int, int, int] | None = None
+        self._hmax = float(self._h.max())
+        self._in_soil = False
+        self._version = 0
+        self._view: TerrainView | None = None
+        self._view_version = -1
+
+    def copy(self) -> Soil:
+        """An independent copy (arrays copied; parameters and grid coordinates shared)."""
+        new = object.__new__(Soil)
+        new.__dict__.update(self.__dict__)
+        new._h = self._h.copy()
+        return new
+
+    def __deepcopy__(self, memo: dict) -> Soil:
+        return self.copy()
+
+    # --------------------------------------------------------------- readouts
+    @property
+    def terrain(self) -> TerrainView:
+        """Read-only snapshot of the surface (a copy; later steps do not change it)."""
+        if self._view_version != self._version or self._view is None:
+            h = self._h.copy()
+            h.setflags(write=False)
+            self._view = TerrainView(
+                self._xs, self._ys, h, self.params.cell_size, self.params.site.ground_z
+            )
+            self._view_version = self._version
+        return self._view
+
+    @property
+    def version(self) -> int:
+        """Counter that increases whenever the surface changes."""
+        return self._version
+
+    def _ground_volume(self) -> float:
+        return float(np.sum(self._h - self._floor) * self._area)
+
+    @property
+    def ground_volume(self) -> float:
+        """Soil in the heightmap above the rigid floor, m³."""
+        return self._ground_volume()
+
+    @property
+    def initial_volume(self) -> float:
+        """Soil in the heightmap at reset, m³."""
+        return self._initial_volume
+
+    @property
+    def bucket_volume(self) -> float:
+        """Soil in the bucket, m³."""
+        return self._bucket
+
+    @property
+    def truck_volume(self) -> float:
+        """Soil delivered into the truck bed, m³."""
+        return self._truck
+
+    @property
+    def spilled_volume(self) -> float:
+        """Soil poured outside the map and not into the truck, m³."""
+        return self._spilled
+
+    @property
+    def total_volume(self) -> float:
+        """ground + bucket + truck + spilled, m³ (equals :attr:`initial_volume`)."""
+        return self._ground_volume() + self._bucket + self._truck + self._spilled
+
+    @property
+    def volume_error(self) -> float:
+        """Relative conservation error ``|total - initial| / initial``."""
+        return abs(self.total_volume - self._initial_volume) / self._initial_volume
+
+    @property
+    def bucket_mass(self) -> float:
+        """Mass of the bucket's content, kg."""
+        return self._bucket * self.params.bulk_density
+
+    @property
+    def truck_mass(self) -> float:
+        """Mass in the truck bed, kg."""
+        return self._truck * self.params.bulk_density
+
+    @property
+    def spilled_mass(self) -> float:
+        """Mass spilled outside the map, kg."""
+        return self._spilled * self.params.bulk_density
+
+    @property
+    def edge_in_soil(self) -> bool:
+        """Whether the edge was below the surrounding surface at the last step."""
+        return self._in_soil
+
+    @property
+    def settled(self) -> bool:
+        """Whether no region is waiting for repose relaxation."""
+        return self._dirty is None
+
+    def max_slope_excess(self) -> float:
+        """Largest 4-neighbour height difference above tan(repose)·cell, m."""
+        return max_slope_excess(self._h, self._max_step)
+
+    # ------------------------------------------------------------------- step
+    def step(self, q: np.ndarray, dt: float | None = None) -> None:
+        """Advance one control period with the arm at joint positions ``q``.
+
+        Args:
+            q: joint positions, shape (4,), rad.
+            dt: step length, s (default ``params.time_step``).
+
+        Raises:
+            ValueError: if ``q`` is not a finite (4,) vector or ``dt`` is not > 0.
+        """
+        e = edge_pose(q, self.params)
+        self.step_edge(e.center, e.lateral, e.bucket_pitch, dt)
+
+    def step_edge(
+        self,
+        center: np.ndarray,
+        lateral: np.ndarray,
+        bucket_pitch: float,
+        dt: float | None = None,
+    ) -> None:
+        """Advance one period with the cutting edge at the given pose.
+
+        The first call after :meth:`reset` (or after :meth:`lift_off`) only records the pose:
+        cutting needs a previous pose to sweep from.
+
+        Args:
+            center: edge centre (x, y, z), shape (3,), m.
+            lateral: edge direction in plan, shape (2,) (normalised here).
+            bucket_pitch: absolute bucket-line pitch, rad.
+            dt: step length, s (default ``params.time_step``).
+
+        Raises:
+            ValueError: on NaN/inf or wrongly shaped input, a zero ``lateral`` or ``dt <= 0``.
+        """
+        c = np.asarray(center, dtype=float)
+        d = np.asarray(lateral, dtype=float)
+        if c.shape != (3,) or not np.isfinite(c).all():
+            raise ValueError(f"center (edge pose) must be a finite (3,) vector, got {center}")
+        if d.shape != (2,) or not np.isfinite(d).all():
+            raise ValueError(f"lateral must be a finite (2,) vector, got {lateral}")
+        nd = math.hypot(d[0], d[1])
+        if nd < 1e-9:
+            raise ValueError("lateral must be a non-zero direction")
+        d = d / nd
+        pitch = float(bucket_pitch)
+        if not math.isfinite(pitch):
+            raise ValueError(f"bucket_pitch must be finite, got {bucket_pitch}")
+        dt = self.params.time_step if dt is None else float(dt)
+        if not dt > 0.0:
+            raise ValueError(f"dt must be > 0, got {dt}")
+
+        if self._prev is not None:
+            self._cut(self._prev[0], c, self._prev[1], d)
+        self._prev = (c, d)
+        self._in_soil = self._edge_in_soil(c)
+        if not self._in_soil:
+            self._pour(c, pitch, dt)
+            if self._dirty is not None and self.params.relax_sweeps:
+                self._relax(self.params.relax_sweeps)
+
+    def lift_off(self) -> None:
+        """Forget the previous edge pose (the next step will not sweep from it)."""
+        self._prev = None
+
+    def settle(self, max_sweeps: int = 100_000) -> bool:
+        """Run repose relaxation until no pair is unstable; True if it converged."""
+        if self._dirty is None:
+            self._dirty = (0, self._shape[0], 0, self._shape[1])
+        self._relax(max_sweeps)
+        return self._dirty is None
+
+    # -------------------------------------------------------------- internals
+    def _index_box(self, xmin: float, xmax: float, ymin: float, ymax: float) -> tuple:
+        c = self.params.cell_size
+        nx, ny = self._shape
+        i0 = max(int(math.floor((xmin - self._x0) / c - 0.5)), 0)
+        i1 = min(int(math.floor((xmax - self._x0) / c - 0.5)) + 2, nx)
+        j0 = max(int(math.floor((ymin - self._y0) / c - 0.5)), 0)
+        j1 = min(int(math.floor((ymax - self._y0) / c - 0.5)) + 2, ny)
+        return i0, i1, j0, j1
+
+    def _mark(self, box: tuple[int, int, int, int]) -> None:
+        self._version += 1
+        if self._dirty is None:
+            self._dirty = box
+        else:
+            a = self._dirty
+            self._dirty = (
+                min(a[0], box[0]),
+                max(a[1], box[1]),
+                min(a[2], box[2]),
+                max(a[3], box[3]),
+            )
+
+    def _cut(self, c0: np.ndarray, c1: np.ndarray, d0: np.ndarray, d1: np.ndarray) -> float:
+        """Cut the cells swept by the edge from c0 to c1; returns the volume taken, m³."""
+        free = self.params.capacity - self._bucket
+        z0, z1 = c0[2], c1[2]
+        if free <= 0.0 or min(z0, z1) >= self._hmax:
+            return 0.0
+        d = d0 + d1
+        d = d / math.hypot(d[0], d[1])
+        n = np.array([d[1], -d[0]])
+        dc = c1[:2] - c0[:2]
+        m = float(dc @ n)
+        if abs(m) < 1e-12:
+            return 0.0
+        lat = float(dc @ d)
+        hw = self._half_w
+        ex = abs(d[0]) * hw
+        ey = abs(d[1]) * hw
+        xmin = min(c0[0], c1[0]) - ex
+        xmax = max(c0[0], c1[0]) + ex
+        ymin = min(c0[1], c1[1]) - ey
+        ymax = max(c0[1], c1[1]) + ey
+        i0, i1, j0, j1 = self._index_box(xmin, xmax, ymin, ymax)
+        if i0 >= i1 or j0 >= j1:
+            return 0.0
+        px = self._xs[i0:i1, None] - c0[0]
+        py = self._ys[None, j0:j1] - c0[1]
+        t = (px * (n[0] / m)) + (py * (n[1] / m))
+        s = px * d[0] + py * d[1] - t * lat
+        inside = (t >= 0.0) & (t <= 1.0) & (np.abs(s) <= hw)
+        zc = np.maximum(z0 + t * (z1 - z0), self._floor)
+        w = self._h[i0:i1, j0:j1]
+        cut = w - zc
+        np.maximum(cut, 0.0, out=cut)
+        cut *= inside
+        total = float(cut.sum()) * self._area
+        if total <= 0.0:
+            return 0.0
+        if total > free:
+            cut *= free / total
+            total = float(cut.sum()) * self._area
+        w -= cut
+        self._bucket += total
+        self._mark((i0, i1, j0, j1))
+        return total
+
+    def _edge_in_soil(self, c: np.ndarray) -> bool:
+        r = self._half_w + self.params.cell_size
+        i0, i1, j0, j1 = self._index_box(c[0] - r, c[0] + r, c[1] - r, c[1] + r)
+        if i0 >= i1 or j0 >= j1:
+            return bool(c[2] < self.params.site.ground_z)
+        if c[2] >= self._hmax:
+            return False
+        return bool(c[2] < self._h[i0:i1, j0:j1].max())
+
+    def _pour(self, c: np.ndarray, pitch: float, dt: float) -> None:
+        if self._bucket <= 0.0:
+            return
+        elevation = math.asin(max(-1.0, min(1.0, -math.cos(pitch))))
+        excess = self._bucket - self.params.holdable_volume(elevation)
+        if excess <= 0.0:
+            return
+        out = min(excess, self.params.spill_rate * dt)
+        if out >= self._bucket:
+            out = self._bucket
+            self._bucket = 0.0
+        else:
+            self._bucket -= out
+        self._deposit(out, float(c[0]), float(c[1]))
+
+    def _deposit(self, vol: float, x: float, y: float) -> None:
+        """Put ``vol`` (m³) poured at plan point (x, y) into the truck, ground or spill."""
+        site = self.params.site
+        if site.over_truck(x, y):
+            self._truck += vol
+            return
+        cs = self.params.cell_size
+        nx, ny = self._shape
+        ic = int(math.floor((x - self._x0) / cs))
+        jc = int(math.floor((y - self._y0) / cs))
+        k = self._disc_k
+        i0, i1 = max(ic - k, 0), min(ic + k + 1, nx)
+        j0, j1 = max(jc - k, 0), min(jc + k + 1, ny)
+        if i0 >= i1 or j0 >= j1:
+            self._spilled += vol
+            return
+        mask = self._disc[i0 - ic + k : i1 - ic + k, j0 - jc + k : j1 - jc + k]
+        n_in = int(mask.sum())
+        if n_in == 0:
+            self._spilled += vol
+            return
+        per = vol / self._disc_n
+        w = self._h[i0:i1, j0:j1]
+        w += mask * (per / self._area)
+        landed = per * n_in
+        self._spilled += vol - landed
+        self._hmax = max(self._hmax, float(w.max()))
+        self._mark((i0, i1, j0, j1))
+
+    def _relax(self, sweeps: int) -> None:
+        box, done = relax(self._h, self._dirty, self._max_step, self.params.relax_tolerance, sweeps)
+        self._dirty = box
+        if done:
+            self._version += 1

@@ -1,0 +1,156 @@
+"""Parameters of the heightmap soil model (pure python).
+
+The soil model is not part of the paper; it supplies what the paper's case for subgoal
+adjustment rests on (§II-B, Figs. 2, 13, 14): a trench that changes shape as dirt is removed,
+and a truck whose load is weighed. Figures are 1/12-scale values for dry sand (research notes
+§3.1–3.4): heaped bucket capacity ≈ 0.46–0.58 L, angle of repose 30–35°, bulk density
+≈ 1600 kg/m³.
+
+Bucket orientation is described by the elevation ``e`` of the bucket opening's normal above
+horizontal, ``e = asin(-cos(bucket_pitch))`` (see :func:`sc_drake.kinematics.bucket_holds_soil`):
+``e = +90°`` is a fully curled bucket opening straight up, ``e = 0`` a bucket whose line points
+straight down (the digging pose), ``e = -90°`` a bucket opening straight down.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from sc_drake.conventions import SAND_BULK_DENSITY
+from sc_drake.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry
+from sc_drake.site import DEFAULT_SITE, SiteLayout
+
+
+def _finite(name: str, value: float) -> None:
+    if not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"SoilParams.{name} must be a finite number, got {value!r}")
+
+
+@dataclass(frozen=True)
+class SoilParams:
+    """Parameters of :class:`sc_drake.soil.model.Soil`.
+
+    Attributes:
+        cell_size: heightmap cell edge length, m (default 5 mm at 1/12 scale). The grid has
+            ``ceil(extent / cell_size)`` cells per axis starting at the map's lower corner.
+        capacity: heaped bucket capacity, m³ (0.5 L at 1/12 scale).
+        repose_angle: angle of repose of the soil, rad (33° for dry sand, range 30–35°).
+        dump_angle: opening-normal elevation ``e`` (rad) at or below which the bucket holds
+            nothing: its whole content pours out (over the truck bed into the truck, over the
+            map onto the ground, elsewhere it is counted as spilled).
+        full_angle: opening-normal elevation (rad) at or above which the bucket holds its full
+            heaped capacity. Between ``dump_angle`` and ``full_angle`` the volume it can hold
+            falls linearly (a tilted bucket loses its heap); the excess spills.
+        spill_rate: rate at which content above what the tilted bucket can hold pours out,
+            m³/s (2 L/s: a heaped 0.5 L bucket empties in 0.25 s).
+        bulk_density: bulk density of the soil, kg/m³, for the mass helpers.
+        soil_depth: thickness of the diggable layer below ``site.ground_z``, m; the edge
+            cannot cut below ``ground_z - soil_depth`` (a rigid floor). Volumes are measured
+            from that floor.
+        time_step: default step of the soil update (the control period), s.
+        relax_sweeps: repose-relaxation sweeps run per step while soil is unstable, >= 0.
+        relax_tolerance: slope excess (height, m) below which a neighbour pair counts as
+            relaxed.
+        pour_radius: radius of the disc of cells, centred under the cutting edge, over which
+            content poured onto the ground is spread, m (0 for the single cell under it).
+        site: dig area, trench and truck bed layout.
+        geometry: arm geometry (bucket width = cutting-edge length; link lengths for the
+            joint-pose entry point).
+    """
+
+    cell_size: float = 0.005
+    capacity: float = 5.0e-4
+    repose_angle: float = math.radians(33.0)
+    dump_angle: float = -0.35
+    full_angle: float = 0.6
+    spill_rate: float = 2.0e-3
+    bulk_density: float = SAND_BULK_DENSITY
+    soil_depth: float = 0.3
+    time_step: float = 0.01
+    relax_sweeps: int = 4
+    relax_tolerance: float = 5.0e-5
+    pour_radius: float = 0.02
+    site: SiteLayout = field(default=DEFAULT_SITE)
+    geometry: ExcavatorGeometry = field(default=DEFAULT_GEOMETRY)
+
+    def __post_init__(self) -> None:
+        for name in (
+            "cell_size",
+            "capacity",
+            "repose_angle",
+            "dump_angle",
+            "full_angle",
+            "spill_rate",
+            "bulk_density",
+            "soil_depth",
+            "time_step",
+            "relax_tolerance",
+            "pour_radius",
+        ):
+            _finite(name, getattr(self, name))
+        for name in ("cell_size", "capacity", "spill_rate", "bulk_density", "time_step"):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f"SoilParams.{name} must be > 0, got {getattr(self, name)}")
+        if not 0.0 < self.repose_angle < 0.5 * math.pi:
+            raise ValueError(
+                f"SoilParams.repose_angle must lie in (0, pi/2) rad, got {self.repose_angle}"
+            )
+        half = 0.5 * math.pi
+        if not -half <= self.dump_angle < self.full_angle <= half:
+            raise ValueError(
+                "SoilParams needs -pi/2 <= dump_angle < full_angle <= pi/2 rad, got "
+                f"dump_angle={self.dump_angle}, full_angle={self.full_angle}"
+            )
+        if not self.soil_depth > self.site.trench_depth:
+            raise ValueError(
+                f"SoilParams.soil_depth ({self.soil_depth} m) must exceed the initial trench "
+                f"depth ({self.site.trench_depth} m)"
+            )
+        if not isinstance(self.relax_sweeps, int) or self.relax_sweeps < 0:
+            raise ValueError(
+                f"SoilParams.relax_sweeps must be an int >= 0, got {self.relax_sweeps!r}"
+            )
+        if not self.relax_tolerance > 0.0:
+            raise ValueError(f"SoilParams.relax_tolerance must be > 0, got {self.relax_tolerance}")
+        if not self.pour_radius >= 0.0:
+            raise ValueError(f"SoilParams.pour_radius must be >= 0, got {self.pour_radius}")
+        nx, ny = self.grid_shape
+        if nx < 2 or ny < 2:
+            raise ValueError(
+                f"SoilParams.cell_size {self.cell_size} m gives a {nx}x{ny} grid over the map; "
+                "need at least 2 cells per axis"
+            )
+
+    @property
+    def grid_shape(self) -> tuple[int, int]:
+        """Number of cells (nx, ny) covering the map extents."""
+        lx = self.site.map_x[1] - self.site.map_x[0]
+        ly = self.site.map_y[1] - self.site.map_y[0]
+        return (
+            int(math.ceil(lx / self.cell_size - 1e-9)),
+            int(math.ceil(ly / self.cell_size - 1e-9)),
+        )
+
+    @property
+    def cell_area(self) -> float:
+        """Area of one cell, m²."""
+        return self.cell_size * self.cell_size
+
+    @property
+    def floor_z(self) -> float:
+        """Height of the rigid floor below the diggable layer, m."""
+        return self.site.ground_z - self.soil_depth
+
+    @property
+    def max_step(self) -> float:
+        """Largest stable height difference between 4-neighbour cells, m (tan(repose)·cell)."""
+        return math.tan(self.repose_angle) * self.cell_size
+
+    def holdable_volume(self, elevation: float) -> float:
+        """Volume the bucket can hold with its opening normal at ``elevation`` (rad), m³.
+
+        ``capacity · clip((e - dump_angle) / (full_angle - dump_angle), 0, 1)``.
+        """
+        frac = (elevation - self.dump_angle) / (self.full_angle - self.dump_angle)
+        return self.capacity * min(1.0, max(0.0, frac))
