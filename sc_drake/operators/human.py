@@ -1,0 +1,603 @@
+"""The human-like command generator: a simulated operator at the joysticks (pure numpy).
+
+One :class:`HumanOperator` (its parameters) steps one :class:`OperatorState` (its memory) at a
+fixed period ``dt``. Each step it receives what it observes — the machine's joint positions and
+rates, the terrain, optionally the bucket's load — and returns its lever command ``u_h``
+(shape (4,), joint order swing, boom, stick, bucket, in [-1, 1]). It never sees a mode flag:
+assistance can change its behaviour only through what the machine does.
+
+Per step (all per joint, research notes §4.1; parameter values and sources in
+:mod:`sc_drake.operators.params`):
+
+1. **Perception delay**: the feedback acts on the state observed ``perception_delay`` ago
+   (a ring buffer of observations).
+2. **Task layer**: the goal of the current phase (:mod:`sc_drake.operators.plan`) is derived
+   when the phase starts, from the perceived pose and the current terrain. The phase ends when
+   every joint is within the operator's own ``tolerance`` of its goal (the dump also waits for
+   the bucket to empty). A new goal starts after a **reaction time** (lognormal, mean
+   ``reaction_time``, CV ``reaction_time_cv``) with the levers released.
+3. **Feedback law** (crossover model): the machine is a rate integrator ``q̇ ≈ v_max u``, so the
+   operator is a gain ``K = ω_c / v_max`` on the perceived error, which makes the open loop
+   ``ω_c e^{-sτ_e}/s``. A *coordinated* (skilled) operator plans a minimum-jerk sub-movement
+   for all joints at once, ``q_ref(t) = q0 + (q* - q0) s(τ)``, ``s = 10τ³ - 15τ⁴ + 6τ⁵``,
+   ``τ = (t - t0)/T``, ``T = max_i 1.875 |q*_i - q0_i| / (peak_lever v_max_i)`` (Flash & Hogan
+   1985: the minimum-jerk peak speed is 1.875 D/T), and levers ``u = q̇_ref / v_max + K (q_ref(t -
+   τ) - q̂)``. A *sequential* (novice) operator works on at most ``max_active_joints`` levers
+   at a time (the joints with the longest time-to-go first), with ``u = K (q* - q̂)``, pausing
+   ``switch_time`` between levers.
+4. **Lever shaping**: saturation to [-1, 1], ``sign(u)|u|^γ`` (γ < 1: bang-bang tendency), and
+   the operator's compensation of the valve's dead band.
+5. **Signal-dependent noise** ``N(0, (σ₀ + k|u|)²)`` at the lever, and a **first-order
+   neuromuscular lag** ``T_N`` (the noise is injected before the lag, scaled so that its
+   standard deviation at the lever is σ₀ + k|u| whatever ``dt``).
+
+Two traits matter once assistance is mixed in, both driven by observation only:
+
+- **Patience**: the operator tracks its time-to-go ``Σ_i |q*_i - q̂_i| / v_max_i``. If it has not
+  improved by ``tolerance/2`` for ``patience`` seconds (the machine is held back, stalled or
+  blocked), the operator first corrects (re-plans from where it is, after a reaction time; at
+  most ``max_corrections`` times), then accepts the pose reached and moves on if it has covered
+  at least ``accept_fraction`` of the way; otherwise it keeps trying until the phase or cycle
+  timeout abandons the cycle (outcome ``"timeout"``). Never an endless push.
+- **Reliance on automation**: the operator compares the perceived joint rates with the rates
+  its own recent levers explain (its internal model :class:`MachineBelief`: dead band, nominal
+  rates up to a margin, spool lag). Motion that its levers do not explain (a joint moving with
+  no lever, against the lever, or faster than the lever accounts for) is the automation's; the
+  operator adopts the fraction ``reliance`` of it into its goal (``q* += reliance · v_unexplained
+  · dt``, bounded by ``max_reliance_drift``), i.e. partly goes along with where the machine
+  takes it. In manual mode, with a machine that behaves as the operator believes, the goal never
+  drifts.
+
+The paper (§VI) describes the operators only qualitatively; no equation of it is implemented
+here.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sc_drake.conventions import NUM_JOINTS
+from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
+from sc_drake.operators.params import SkillParams
+from sc_drake.operators.plan import PHASES, PhaseTarget, TaskParams, TerrainView, derive_target
+
+#: Phase index used once the operator has finished its ``max_cycles`` (levers released).
+DONE_PHASE: int = len(PHASES)
+
+
+@dataclass(frozen=True)
+class MachineBelief:
+    """The operator's internal model of the machine it drives.
+
+    Attributes:
+        v_max: full-lever joint rates, shape (4,), rad/s (nominal 1.0, 0.45, 1.0, 1.0).
+        deadband: lever fraction inside which the valve stays closed [-].
+        spool_lag: time constant of the valve's response [s].
+        lower, upper: joint limits the operator respects, each shape (4,), rad.
+        speed_margin: a joint moving in the lever's direction up to this multiple of the
+            nominal rate counts as explained by the lever [-].
+        still_speed: a rate below this counts as still [rad/s].
+    """
+
+    v_max: tuple[float, ...] = (1.0, 0.45, 1.0, 1.0)
+    deadband: float = 0.1
+    spool_lag: float = 0.05
+    lower: tuple[float, ...] = tuple(float(x) for x in JOINT_LOWER)
+    upper: tuple[float, ...] = tuple(float(x) for x in JOINT_UPPER)
+    speed_margin: float = 1.5
+    still_speed: float = 0.05
+
+    def __post_init__(self) -> None:
+        v = np.asarray(self.v_max, dtype=float)
+        if v.shape != (NUM_JOINTS,) or not np.all(np.isfinite(v)) or not np.all(v > 0):
+            raise ValueError(f"MachineBelief.v_max must be 4 positive rates, got {self.v_max}")
+        lo, hi = np.asarray(self.lower, float), np.asarray(self.upper, float)
+        if lo.shape != (4,) or hi.shape != (4,) or not np.all(lo < hi):
+            raise ValueError(
+                f"MachineBelief.lower/upper must be shape (4,) with lower < upper, got "
+                f"{self.lower}, {self.upper}"
+            )
+        if not 0.0 <= self.deadband < 1.0:
+            raise ValueError(f"MachineBelief.deadband must be in [0, 1), got {self.deadband}")
+        if not self.spool_lag >= 0.0:
+            raise ValueError(f"MachineBelief.spool_lag must be >= 0, got {self.spool_lag}")
+        if not self.speed_margin >= 1.0:
+            raise ValueError(f"MachineBelief.speed_margin must be >= 1, got {self.speed_margin}")
+        if not self.still_speed >= 0.0:
+            raise ValueError(f"MachineBelief.still_speed must be >= 0, got {self.still_speed}")
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class PhaseRecord:
+    """How one phase of a cycle went.
+
+    Attributes:
+        phase: phase name.
+        outcome: ``"reached"`` (within tolerance), ``"accepted"`` (stalled, accepted by
+            patience) or ``"timeout"`` (abandoned with the cycle).
+        start_time, end_time: s.
+        target: the goal as the operator derived it at the phase start (its *own* target).
+        final_target: the goal at the phase end (after any reliance drift), shape (4,), rad.
+        q_end: perceived joint positions at the phase end, shape (4,), rad.
+        corrections: re-planned attempts made.
+    """
+
+    phase: str
+    outcome: str
+    start_time: float
+    end_time: float
+    target: PhaseTarget
+    final_target: np.ndarray
+    q_end: np.ndarray
+    corrections: int
+
+
+@dataclass(frozen=True)
+class CycleRecord:
+    """One cycle of the task, as the operator lived it.
+
+    Attributes:
+        index: cycle number (0-based).
+        operator: the operator's name (``SkillParams.name``).
+        start_time, end_time: s.
+        outcome: ``"completed"`` (all phases done, some perhaps accepted) or ``"timeout"``.
+        phases: the phases entered, in order.
+    """
+
+    index: int
+    operator: str
+    start_time: float
+    end_time: float
+    outcome: str
+    phases: tuple[PhaseRecord, ...]
+
+    @property
+    def duration(self) -> float:
+        """Cycle time, s."""
+        return self.end_time - self.start_time
+
+    @property
+    def targets(self) -> dict[str, np.ndarray]:
+        """The operator's own joint-space target of each phase entered, rad, each shape (4,)."""
+        return {p.phase: np.array(p.target.q) for p in self.phases}
+
+    @property
+    def dig_tip_z(self) -> float:
+        """Intended cutting-edge height at insertion, m (NaN if the cycle never got there)."""
+        for p in self.phases:
+            if p.phase == "insert":
+                return float(p.target.tip[2])
+        return float("nan")
+
+
+@dataclass
+class OperatorState:
+    """Everything the operator remembers (mutable; deep-copied by Drake's abstract state).
+
+    Attributes (times in s, angles in rad):
+        step: number of steps taken (the clock is ``time_origin + step * dt``).
+        phase: index into :data:`~sc_drake.operators.plan.PHASES` (or :data:`DONE_PHASE`).
+        cycle: cycles finished (completed or timed out).
+        command: the lever command of the last step, shape (4,), in [-1, 1].
+        target: the goal pursued now (own target + reliance drift), shape (4,) (NaN before
+            the first step).
+        records: finished cycles.
+    """
+
+    rng: np.random.Generator
+    obs: np.ndarray
+    cmd: np.ndarray
+    step: int = 0
+    started: bool = False
+    time_origin: float = 0.0
+    phase: int = 0
+    cycle: int = 0
+    phase_start: float = 0.0
+    cycle_start: float = 0.0
+    phase_target: PhaseTarget | None = None
+    own_target: np.ndarray = field(default_factory=lambda: np.full(4, np.nan))
+    target: np.ndarray = field(default_factory=lambda: np.full(4, np.nan))
+    drift: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    plan_q0: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    plan_t0: float = 0.0
+    plan_duration: float = 0.0
+    plan_pending: bool = False
+    active: np.ndarray = field(default_factory=lambda: np.zeros(4, dtype=bool))
+    next_switch: float = 0.0
+    react_until: float = 0.0
+    lever: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    command: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    initial_distance: float = 0.0
+    best_distance: float = 0.0
+    last_progress: float = 0.0
+    corrections: int = 0
+    dump_reached_at: float = float("nan")
+    dump_entry_load: float = float("nan")
+    phase_log: list[PhaseRecord] = field(default_factory=list)
+    records: list[CycleRecord] = field(default_factory=list)
+
+    def __deepcopy__(self, memo: dict) -> OperatorState:
+        new = copy.copy(self)
+        for name in (
+            "obs",
+            "cmd",
+            "own_target",
+            "target",
+            "drift",
+            "plan_q0",
+            "active",
+            "lever",
+            "command",
+        ):
+            setattr(new, name, getattr(self, name).copy())
+        new.rng = copy.deepcopy(self.rng, memo)
+        # the records are immutable (frozen dataclasses with read-only arrays): share them
+        new.phase_log = list(self.phase_log)
+        new.records = list(self.records)
+        return new
+
+    @property
+    def phase_name(self) -> str:
+        """Name of the current phase (``"done"`` after the last cycle)."""
+        return PHASES[self.phase] if self.phase < len(PHASES) else "done"
+
+
+def _min_jerk(tau: float) -> tuple[float, float]:
+    """Minimum-jerk profile s(τ) and ds/dτ for τ in [0, 1] (Flash & Hogan 1985)."""
+    t = min(max(tau, 0.0), 1.0)
+    s = t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
+    ds = 30.0 * t * t * (1.0 - t) * (1.0 - t)
+    return s, ds
+
+
+class HumanOperator:
+    """A simulated operator: parameters plus the step function (see the module docstring).
+
+    Args:
+        skill: human-operator parameters (:data:`~sc_drake.operators.params.SKILLED` or a
+            novice from :func:`~sc_drake.operators.params.novice`).
+        task: task geometry.
+        machine: the operator's belief about the machine (rates, dead band, lag, limits).
+        dt: step period, s.
+        max_cycles: after this many cycles the operator releases the levers (``None``: keep
+            working).
+    """
+
+    def __init__(
+        self,
+        skill: SkillParams,
+        task: TaskParams | None = None,
+        machine: MachineBelief | None = None,
+        dt: float = 0.01,
+        max_cycles: int | None = None,
+    ) -> None:
+        if not isinstance(skill, SkillParams):
+            raise ValueError(f"skill must be a SkillParams, got {type(skill).__name__}")
+        if not (np.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt must be a positive period in s, got {dt}")
+        if max_cycles is not None and (not isinstance(max_cycles, int) or max_cycles < 1):
+            raise ValueError(f"max_cycles must be None or a positive int, got {max_cycles!r}")
+        self.skill = skill
+        self.task = task if task is not None else TaskParams()
+        self.machine = machine if machine is not None else MachineBelief()
+        self.dt = float(dt)
+        self.max_cycles = max_cycles
+        self.v_max = np.asarray(self.machine.v_max, dtype=float)
+        self.lower = np.asarray(self.machine.lower, dtype=float)
+        self.upper = np.asarray(self.machine.upper, dtype=float)
+        self.gain = skill.crossover_frequency / self.v_max
+        self.delay_steps = int(round(skill.perception_delay / self.dt))
+        lag_window = skill.perception_delay + 3.0 * self.machine.spool_lag + 0.05
+        self.cmd_window = (self.delay_steps, int(round(lag_window / self.dt)))
+        self.n_obs = self.delay_steps + 1
+        self.n_cmd = self.cmd_window[1] + 1
+        tn = skill.neuromuscular_lag
+        self.alpha = 1.0 - np.exp(-self.dt / tn)
+        # white input noise std that gives std 1 at the lever after the first-order lag
+        self.noise_scale = float(np.sqrt((2.0 - self.alpha) / self.alpha))
+
+    # ------------------------------------------------------------------ state
+    def initial_state(self, seed: int) -> OperatorState:
+        """A fresh operator memory whose randomness is seeded by ``seed`` (non-negative int)."""
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+        return OperatorState(
+            rng=np.random.default_rng(int(seed)),
+            obs=np.zeros((self.n_obs, 2 * NUM_JOINTS)),
+            cmd=np.zeros((self.n_cmd, NUM_JOINTS)),
+        )
+
+    # ------------------------------------------------------------------ step
+    def step(
+        self,
+        state: OperatorState,
+        q: np.ndarray,
+        v: np.ndarray,
+        terrain: TerrainView,
+        bucket_load: float | None = None,
+        time: float | None = None,
+    ) -> np.ndarray:
+        """Advance the operator by one period; mutates ``state``.
+
+        Args:
+            state: the operator's memory (from :meth:`initial_state`).
+            q: observed joint positions, shape (4,), rad.
+            v: observed joint rates, shape (4,), rad/s.
+            terrain: what the operator sees of the soil.
+            bucket_load: observed bucket content, m³ (``None``: not observed).
+            time: clock time of the first step, s (read on the first step only; later steps
+                are ``dt`` apart; default 0). Record times are on this clock.
+
+        Returns:
+            The lever command ``u_h``, shape (4,), in [-1, 1] (also ``state.command``).
+        """
+        q = np.asarray(q, dtype=float)
+        v = np.asarray(v, dtype=float)
+        if q.shape != (NUM_JOINTS,) or not np.all(np.isfinite(q)):
+            raise ValueError(f"q must be a finite shape-(4,) array, got {q}")
+        if v.shape != (NUM_JOINTS,) or not np.all(np.isfinite(v)):
+            raise ValueError(f"v must be a finite shape-(4,) array, got {v}")
+        if bucket_load is not None and not np.isfinite(bucket_load):
+            raise ValueError(f"bucket_load must be finite or None, got {bucket_load}")
+        sk = self.skill
+        if not state.started:
+            if time is not None and not np.isfinite(time):
+                raise ValueError(f"time must be finite or None, got {time}")
+            state.time_origin = 0.0 if time is None else float(time)
+        t = state.time_origin + state.step * self.dt
+        obs = np.concatenate([q, v])
+        if not state.started:
+            state.obs[:] = obs
+        state.obs[state.step % self.n_obs] = obs
+        seen = state.obs[(state.step - self.delay_steps) % self.n_obs]
+        q_seen, v_seen = seen[:NUM_JOINTS], seen[NUM_JOINTS:]
+
+        if not state.started:
+            state.started = True
+            state.cycle_start = t
+            self._enter_phase(state, 0, t, q_seen, terrain, bucket_load)
+
+        if state.phase < DONE_PHASE:
+            if (
+                t - state.phase_start > sk.phase_timeout
+                or t - state.cycle_start > sk.cycle_timeout
+            ):
+                self._close_phase(state, "timeout", t, q_seen)
+                self._close_cycle(state, "timeout", t)
+                self._start_cycle(state, t, q_seen, terrain, bucket_load)
+        if state.phase < DONE_PHASE:
+            self._rely(state, v_seen)
+            self._check_progress(state, t, q_seen, terrain, bucket_load)
+
+        intent = self._intent(state, t, q_seen) if state.phase < DONE_PHASE else np.zeros(4)
+        sigma = sk.noise_base + sk.noise_gain * np.abs(intent)
+        noise = sigma * self.noise_scale * state.rng.standard_normal(NUM_JOINTS)
+        state.lever = np.clip(state.lever + self.alpha * (intent + noise - state.lever), -1, 1)
+        state.command = state.lever.copy()
+        state.cmd[state.step % self.n_cmd] = state.command
+        state.step += 1
+        return state.command.copy()
+
+    # ------------------------------------------------------------------ task layer
+    def _sample_reaction(self, rng: np.random.Generator) -> float:
+        sk = self.skill
+        s2 = np.log1p(sk.reaction_time_cv**2)
+        return float(np.exp(np.log(sk.reaction_time) - 0.5 * s2 + np.sqrt(s2) * rng.standard_normal()))
+
+    def _distance(self, state: OperatorState, q_seen: np.ndarray) -> float:
+        return float(np.sum(np.abs(state.target - q_seen) / self.v_max))
+
+    def _plan(self, state: OperatorState, t: float) -> None:
+        """Schedule a new sub-movement toward the current target after a reaction time.
+
+        The levers are released meanwhile; the movement is planned from the pose perceived when
+        the reaction time has elapsed (:meth:`_start_movement`).
+        """
+        state.react_until = t + self._sample_reaction(state.rng)
+        state.plan_pending = True
+        state.active[:] = False
+        state.next_switch = state.react_until
+        state.last_progress = state.react_until
+
+    def _start_movement(self, state: OperatorState, t: float, q_seen: np.ndarray) -> None:
+        """Plan the minimum-jerk sub-movement from the perceived pose (coordinated operators)."""
+        state.plan_pending = False
+        state.plan_q0 = q_seen.copy()
+        state.plan_t0 = t
+        span = np.abs(state.target - q_seen)
+        state.plan_duration = max(
+            float(np.max(1.875 * span / (self.skill.peak_lever * self.v_max))), 0.2
+        )
+
+    def _enter_phase(
+        self,
+        state: OperatorState,
+        index: int,
+        t: float,
+        q_seen: np.ndarray,
+        terrain: TerrainView,
+        load: float | None,
+    ) -> None:
+        state.phase = index
+        state.phase_start = t
+        if index >= DONE_PHASE:
+            state.phase_target = None
+            state.target = np.full(4, np.nan)
+            return
+        tgt = derive_target(
+            PHASES[index], terrain, q_seen, self.skill, state.rng, self.task, self.lower, self.upper
+        )
+        state.phase_target = tgt
+        state.own_target = np.array(tgt.q, dtype=float)
+        state.drift = np.zeros(4)
+        state.target = state.own_target.copy()
+        state.corrections = 0
+        state.dump_reached_at = float("nan")
+        state.dump_entry_load = float("nan") if load is None else float(load)
+        self._plan(state, t)
+        state.initial_distance = self._distance(state, q_seen)
+        state.best_distance = state.initial_distance
+
+    def _close_phase(self, state: OperatorState, outcome: str, t: float, q_seen: np.ndarray) -> None:
+        assert state.phase_target is not None
+        state.phase_log.append(
+            PhaseRecord(
+                phase=PHASES[state.phase],
+                outcome=outcome,
+                start_time=state.phase_start,
+                end_time=t,
+                target=state.phase_target,
+                final_target=_readonly(state.target),
+                q_end=_readonly(q_seen),
+                corrections=state.corrections,
+            )
+        )
+
+    def _close_cycle(self, state: OperatorState, outcome: str, t: float) -> None:
+        state.records.append(
+            CycleRecord(
+                index=state.cycle,
+                operator=self.skill.name,
+                start_time=state.cycle_start,
+                end_time=t,
+                outcome=outcome,
+                phases=tuple(state.phase_log),
+            )
+        )
+        state.phase_log = []
+        state.cycle += 1
+
+    def _start_cycle(
+        self,
+        state: OperatorState,
+        t: float,
+        q_seen: np.ndarray,
+        terrain: TerrainView,
+        load: float | None,
+    ) -> None:
+        state.cycle_start = t
+        done = self.max_cycles is not None and state.cycle >= self.max_cycles
+        self._enter_phase(state, DONE_PHASE if done else 0, t, q_seen, terrain, load)
+
+    def _advance(
+        self,
+        state: OperatorState,
+        outcome: str,
+        t: float,
+        q_seen: np.ndarray,
+        terrain: TerrainView,
+        load: float | None,
+    ) -> None:
+        self._close_phase(state, outcome, t, q_seen)
+        if state.phase + 1 < len(PHASES):
+            self._enter_phase(state, state.phase + 1, t, q_seen, terrain, load)
+        else:
+            self._close_cycle(state, "completed", t)
+            self._start_cycle(state, t, q_seen, terrain, load)
+
+    def _check_progress(
+        self,
+        state: OperatorState,
+        t: float,
+        q_seen: np.ndarray,
+        terrain: TerrainView,
+        load: float | None,
+    ) -> None:
+        sk = self.skill
+        within = bool(np.all(np.abs(state.target - q_seen) <= sk.tolerance))
+        if PHASES[state.phase] == "dump":
+            if within and np.isnan(state.dump_reached_at):
+                state.dump_reached_at = t
+            if not np.isnan(state.dump_reached_at):
+                held = t - state.dump_reached_at
+                emptied = (
+                    load is None
+                    or np.isnan(state.dump_entry_load)
+                    or load <= 0.05 * state.dump_entry_load + 1e-9
+                )
+                if held >= sk.dump_dwell and (emptied or held >= sk.dump_wait_max):
+                    self._advance(state, "reached", t, q_seen, terrain, load)
+                return
+        elif within:
+            self._advance(state, "reached", t, q_seen, terrain, load)
+            return
+        # patience: progress on the time-to-go
+        d = self._distance(state, q_seen)
+        if d < state.best_distance - 0.5 * sk.tolerance:
+            state.best_distance = d
+            state.last_progress = t
+        if t < state.react_until or t - state.last_progress <= sk.patience:
+            return
+        covered = 1.0 - d / state.initial_distance if state.initial_distance > 0 else 1.0
+        if state.corrections >= sk.max_corrections and covered >= sk.accept_fraction:
+            self._advance(state, "accepted", t, q_seen, terrain, load)
+            return
+        # correct: re-plan from where the machine is (beyond max_corrections the operator
+        # keeps trying like this until a timeout abandons the cycle)
+        state.corrections += 1
+        self._plan(state, t)
+
+    # ------------------------------------------------------------------ reliance
+    def _rely(self, state: OperatorState, v_seen: np.ndarray) -> None:
+        """Adopt part of the motion that the operator's own levers do not explain."""
+        sk = self.skill
+        if sk.reliance == 0.0 or state.step < self.cmd_window[1]:
+            return
+        m = self.machine
+        idx = [(state.step - k) % self.n_cmd for k in range(self.cmd_window[0], self.cmd_window[1] + 1)]
+        u = state.cmd[idx]
+        eff = np.sign(u) * np.clip((np.abs(u) - m.deadband) / (1.0 - m.deadband), 0.0, 1.0)
+        expected = m.speed_margin * self.v_max * eff
+        lo = np.minimum(expected.min(axis=0), 0.0) - m.still_speed
+        hi = np.maximum(expected.max(axis=0), 0.0) + m.still_speed
+        unexplained = v_seen - np.clip(v_seen, lo, hi)
+        if not np.any(unexplained):
+            return
+        bound = sk.max_reliance_drift
+        state.drift = np.clip(state.drift + sk.reliance * unexplained * self.dt, -bound, bound)
+        state.target = np.clip(state.own_target + state.drift, self.lower, self.upper)
+
+    # ------------------------------------------------------------------ levers
+    def _intent(self, state: OperatorState, t: float, q_seen: np.ndarray) -> np.ndarray:
+        """Lever intent before noise and neuromuscular lag, shape (4,)."""
+        sk = self.skill
+        if t < state.react_until:
+            return np.zeros(4)
+        if state.plan_pending:
+            self._start_movement(state, t, q_seen)
+        err = state.target - q_seen
+        if sk.coordinated:
+            delta = state.target - state.plan_q0
+            tau_now = (t - state.plan_t0) / state.plan_duration
+            tau_seen = (t - sk.perception_delay - state.plan_t0) / state.plan_duration
+            _, ds = _min_jerk(tau_now)
+            s_seen, _ = _min_jerk(tau_seen)
+            q_ref_seen = state.plan_q0 + delta * s_seen
+            x = delta * ds / (state.plan_duration * self.v_max) + self.gain * (q_ref_seen - q_seen)
+        else:
+            out = np.abs(err) > sk.tolerance
+            finished = state.active & ~out
+            if np.any(finished):
+                state.active &= out
+                state.next_switch = t + sk.switch_time
+            free = sk.max_active_joints - int(np.count_nonzero(state.active))
+            if free > 0 and t >= state.next_switch:
+                candidates = np.flatnonzero(out & ~state.active)
+                if candidates.size:
+                    order = candidates[np.argsort(-np.abs(err[candidates]) / self.v_max[candidates])]
+                    state.active[order[:free]] = True
+            x = np.where(state.active, self.gain * err, 0.0)
+        x = np.clip(x, -1.0, 1.0)
+        mag = np.abs(x) ** sk.lever_gamma
+        pre = sk.deadband_compensation * self.machine.deadband
+        mag = np.where(mag > 1e-3, pre + (1.0 - pre) * mag, 0.0)
+        return np.sign(x) * mag

@@ -1,0 +1,349 @@
+"""Skill parameters of the simulated operators: a skilled preset and a novice population.
+
+The paper's experiments (§VI) have one skilled operator (SO) who demonstrates the task and ten
+novice operators (NOs). Here the difference between them is a set of human-operator parameters,
+each documented with where its value comes from. "Research notes" means
+``research/excavator_models.md`` §4 (its table §4.2 synthesises the human-operator literature);
+**[est.]** marks engineering estimates that no source fixes exactly (chosen inside the ranges
+the cited literature describes, and said so).
+
+Sources:
+
+- Reaction / perception delay: choice reaction time of novices 0.35–0.5 s, of experts
+  0.2–0.25 s (research notes §4.2, from the choice-RT literature; Hick–Hyman). Reaction times
+  are right-skewed with a coefficient of variation ≈ 0.1–0.3 (Luce, *Response Times*, 1986).
+- Feedback law: McRuer's crossover model, ``Y_p Y_c ≈ ω_c e^{-jωτ_e} / (jω)`` (McRuer,
+  "Man-Machine Systems", CRC EE Handbook 2000; research notes §4.1). The excavator is
+  rate-controlled (``q̇ ≈ v_max u``, an integrator), so the operator adopts a pure gain
+  ``K = ω_c / v_max`` with an effective delay τ_e; ω_c ≈ 3–4 rad/s (expert) and 1.5–2 rad/s
+  (novice), τ_e ≈ 0.15–0.2 s (expert) and ≈ 0.35 s (novice) (research notes §4.2). Here
+  τ_e ≈ ``perception_delay + neuromuscular_lag``.
+- Neuromuscular lag T_N ≈ 0.08–0.1 s (expert), 0.15 s (novice) (McRuer's precision model;
+  research notes §4.1–4.2).
+- Signal-dependent noise ``σ = σ₀ + k |u|``: σ₀/k = 0.02/0.05 (expert), 0.05/0.15 (novice)
+  (research notes §4.2; remnant ≈ 10–20 % of control variance, §4.1).
+- Levers at a time: experts 2–4 coordinated, novices 1 (sometimes 2), sequential (research
+  notes §4.2; log-loader study, Ergonomics 36(8) 1993; Bernold 2007). Experts grade the lever
+  along smooth minimum-jerk sub-movements (Flash & Hogan 1985); novices tend to bang-bang near
+  full deflection, overshoot and correct (research notes §4.2).
+- Patience: when the machine stops making progress toward the operator's goal, the operator
+  notices after a few reaction times and either corrects or accepts the pose reached rather
+  than pushing forever [est.: 1 s for the expert ≈ 4 choice RTs, 1.5–2.5 s for novices ≈ 4–5
+  of their slower RTs].
+- Reliance on automation: people partly go along with where an automated system takes them;
+  reliance grows when trust in the automation exceeds self-confidence in manual control (Lee &
+  Moray, Int. J. Human-Computer Studies 40, 1994; Lee & See, Human Factors 46, 2004), and
+  novices are the ones prone to over-reliance ("misuse", complacency; Parasuraman & Riley,
+  Human Factors 39, 1997). Here reliance is the fraction of the machine's *unexplained* motion
+  (motion that the operator's own command does not account for) that the operator adopts into
+  its goal: [est.] 0.2 for the expert, 0.4–0.7 for novices; the adopted shift is bounded
+  (0.1 rad expert, 0.2–0.35 rad novice) because people still have their own goal.
+- Cut depth: the skilled operator cuts ≈ 0.03 m below the surface it sees, a cut of
+  ≈ 0.03 m × 0.08 m (bucket width) × 0.15 m (drag) ≈ 0.36 L ≈ 0.58 kg ≈ 1.3 lb of sand, within
+  the 1/12-scale bucket capacity 0.46–0.58 L (research notes §1.3) and of the order of the
+  paper's dirt per cycle (3.78–4.55 lb per three cycles, §VI-B); novices cut shallower and less
+  evenly [est.].
+- Target precision and tolerances [est.]: skill reduces the fitting error of positioning
+  moves with RC construction machines (research notes §4.1, Fitts'-law study); the expert works
+  to ≈ 0.03 rad (≈ 2°), novices to 0.05–0.1 rad, with larger errors in where they aim.
+- Timeouts: a phase that takes longer than ``phase_timeout`` or a cycle longer than
+  ``cycle_timeout`` is abandoned and recorded as ``"timeout"`` [est.: about 3× the paper's
+  slowest manual novice cycles, 45.53 ± 10.61 s, §VI-B, for novices].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SkillParams:
+    """Human-operator parameters of one simulated operator (units in brackets).
+
+    Attributes:
+        name: label, e.g. ``"skilled"`` or ``"novice:3"``.
+        reaction_time: mean delay from a new goal (phase change, correction) to the first lever
+            motion [s].
+        reaction_time_cv: coefficient of variation of that delay (lognormal) [-].
+        perception_delay: delay of the observed machine state in the feedback loop [s].
+        crossover_frequency: ω_c of the crossover model; per-joint gain ω_c / v_max [rad/s].
+        neuromuscular_lag: time constant T_N of the first-order lag from intent to lever [s].
+        noise_base: σ₀, lever noise independent of the command [lever units].
+        noise_gain: k, lever noise proportional to |u| [-].
+        max_active_joints: levers moved at once (1–4).
+        coordinated: plan multi-joint minimum-jerk sub-movements with velocity feedforward
+            (skilled); otherwise compensatory feedback on the active joints only (novice).
+        peak_lever: lever deflection at the planned peak speed of a coordinated move [-].
+        lever_gamma: shaping exponent of the lever, ``u → sign(u)|u|^γ``; 1 is graded, < 1
+            pushes toward full deflection (bang-bang tendency) [-].
+        deadband_compensation: fraction of the machine's dead band the operator adds to a
+            non-zero lever command (1: knows the dead band; 0: ignores it) [-].
+        tolerance: the operator's own per-joint tolerance on its goal [rad].
+        target_position_noise: std of the error in where the operator aims the cutting edge [m].
+        target_pitch_noise: std of the error in the bucket tilt it aims for [rad].
+        depth_perception_noise: std of the error in the perceived surface height [m].
+        penetration: intended cut depth below the perceived surface [m].
+        switch_time: pause between finishing one lever and starting the next (sequential) [s].
+        patience: time without progress toward the goal before the operator acts [s].
+        max_corrections: re-planned attempts before the operator will accept a stalled pose.
+        accept_fraction: the operator accepts a stalled pose if it has covered at least this
+            fraction of the way to its goal [-].
+        reliance: fraction of the machine's unexplained motion adopted into the goal [-].
+        max_reliance_drift: bound on the adopted goal shift per joint [rad].
+        dump_dwell: time the bucket is held open over the truck [s].
+        dump_wait_max: longest wait for the bucket to empty when the load is observed [s].
+        phase_timeout: longest time spent in one phase before the cycle is abandoned [s].
+        cycle_timeout: longest cycle before it is abandoned [s].
+    """
+
+    name: str
+    reaction_time: float
+    reaction_time_cv: float
+    perception_delay: float
+    crossover_frequency: float
+    neuromuscular_lag: float
+    noise_base: float
+    noise_gain: float
+    max_active_joints: int
+    coordinated: bool
+    peak_lever: float
+    lever_gamma: float
+    deadband_compensation: float
+    tolerance: float
+    target_position_noise: float
+    target_pitch_noise: float
+    depth_perception_noise: float
+    penetration: float
+    switch_time: float
+    patience: float
+    max_corrections: int
+    accept_fraction: float
+    reliance: float
+    max_reliance_drift: float
+    dump_dwell: float
+    dump_wait_max: float
+    phase_timeout: float
+    cycle_timeout: float
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            if f.name in ("name", "coordinated"):
+                continue
+            val = getattr(self, f.name)
+            if not np.isfinite(val):
+                raise ValueError(f"SkillParams.{f.name} must be finite, got {val}")
+        positive = (
+            "reaction_time",
+            "crossover_frequency",
+            "neuromuscular_lag",
+            "peak_lever",
+            "lever_gamma",
+            "tolerance",
+            "patience",
+            "dump_wait_max",
+            "phase_timeout",
+            "cycle_timeout",
+        )
+        for name in positive:
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f"SkillParams.{name} must be > 0, got {getattr(self, name)}")
+        non_negative = (
+            "reaction_time_cv",
+            "perception_delay",
+            "noise_base",
+            "noise_gain",
+            "target_position_noise",
+            "target_pitch_noise",
+            "depth_perception_noise",
+            "penetration",
+            "switch_time",
+            "max_reliance_drift",
+            "dump_dwell",
+        )
+        for name in non_negative:
+            if not getattr(self, name) >= 0.0:
+                raise ValueError(f"SkillParams.{name} must be >= 0, got {getattr(self, name)}")
+        unit = ("peak_lever", "deadband_compensation", "accept_fraction", "reliance")
+        for name in unit:
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ValueError(f"SkillParams.{name} must be in [0, 1], got {getattr(self, name)}")
+        if self.max_active_joints not in (1, 2, 3, 4):
+            raise ValueError(f"SkillParams.max_active_joints must be 1..4, got {self.max_active_joints}")
+        if self.max_corrections < 0:
+            raise ValueError(f"SkillParams.max_corrections must be >= 0, got {self.max_corrections}")
+        if self.dump_wait_max < self.dump_dwell:
+            raise ValueError(
+                f"SkillParams.dump_wait_max ({self.dump_wait_max}) must be >= dump_dwell "
+                f"({self.dump_dwell})"
+            )
+        if self.phase_timeout > self.cycle_timeout:
+            raise ValueError(
+                f"SkillParams.phase_timeout ({self.phase_timeout}) must be <= cycle_timeout "
+                f"({self.cycle_timeout})"
+            )
+
+    @property
+    def effective_delay(self) -> float:
+        """τ_e of the crossover model ≈ perception delay + neuromuscular lag, s."""
+        return self.perception_delay + self.neuromuscular_lag
+
+
+#: The skilled demonstrator (SO): expert values of research notes §4.2 (see module docstring).
+SKILLED = SkillParams(
+    name="skilled",
+    reaction_time=0.22,  # expert choice RT 0.2–0.25 s
+    reaction_time_cv=0.15,  # RT CV 0.1–0.3 (Luce 1986), low end for a practised operator
+    perception_delay=0.09,  # τ_e = 0.09 + 0.09 = 0.18 s, inside the expert 0.15–0.2 s
+    crossover_frequency=3.5,  # expert ω_c 3–4 rad/s
+    neuromuscular_lag=0.09,  # expert T_N 0.08–0.1 s
+    noise_base=0.02,  # expert σ₀
+    noise_gain=0.05,  # expert k
+    max_active_joints=4,  # experts move 2–4 levers, coordinated
+    coordinated=True,  # graded, smooth minimum-jerk sub-movements
+    peak_lever=0.85,  # [est.] graded lever, short of full deflection at peak speed
+    lever_gamma=1.0,  # graded (linear) lever use
+    deadband_compensation=1.0,  # [est.] a practised operator knows where the valve opens
+    tolerance=0.03,  # [est.] ≈ 2°
+    target_position_noise=0.004,  # [est.] m
+    target_pitch_noise=0.03,  # [est.] rad
+    depth_perception_noise=0.003,  # [est.] m
+    penetration=0.03,  # cut depth, see module docstring
+    switch_time=0.0,  # coordinated: no lever-by-lever pauses
+    patience=1.0,  # [est.] ≈ 4 expert RTs
+    max_corrections=1,
+    accept_fraction=0.7,  # [est.] the expert accepts only a pose close to its goal
+    reliance=0.2,  # [est.] low reliance: high self-confidence (Lee & Moray 1994)
+    max_reliance_drift=0.1,  # [est.] rad
+    dump_dwell=0.3,  # [est.] s
+    dump_wait_max=1.5,  # [est.] s
+    phase_timeout=20.0,  # [est.] s
+    cycle_timeout=60.0,  # [est.] s, ≈ 3× an expert cycle
+)
+
+
+@dataclass(frozen=True)
+class NovicePopulation:
+    """Distribution of novice operators (NOs); :meth:`sample` draws one by its seed.
+
+    Each ``(low, high)`` pair is a uniform range (values per the module docstring: the novice
+    column of research notes §4.2, and [est.] ranges around it). ``two_lever_probability`` is
+    the share of novices who move two levers at once ("1 (sometimes 2)").
+    """
+
+    reaction_time: tuple[float, float] = (0.35, 0.50)  # novice choice RT
+    reaction_time_cv: tuple[float, float] = (0.2, 0.3)  # RT CV (Luce 1986), higher for novices
+    perception_delay: tuple[float, float] = (0.17, 0.22)  # τ_e ≈ 0.3–0.39 s with T_N (≈ 0.35)
+    crossover_frequency: tuple[float, float] = (1.5, 2.0)  # novice ω_c
+    neuromuscular_lag: tuple[float, float] = (0.13, 0.17)  # novice T_N ≈ 0.15 s
+    noise_base: tuple[float, float] = (0.04, 0.06)  # novice σ₀ ≈ 0.05
+    noise_gain: tuple[float, float] = (0.10, 0.20)  # novice k ≈ 0.15
+    two_lever_probability: float = 0.3  # [est.] "1 (sometimes 2)"
+    lever_gamma: tuple[float, float] = (0.5, 0.8)  # [est.] bang-bang tendency
+    deadband_compensation: tuple[float, float] = (0.0, 0.5)  # [est.]
+    tolerance: tuple[float, float] = (0.05, 0.10)  # [est.] rad
+    target_position_noise: tuple[float, float] = (0.010, 0.020)  # [est.] m
+    target_pitch_noise: tuple[float, float] = (0.08, 0.15)  # [est.] rad
+    depth_perception_noise: tuple[float, float] = (0.005, 0.010)  # [est.] m
+    penetration: tuple[float, float] = (0.015, 0.03)  # [est.] shallower than the expert
+    switch_time: tuple[float, float] = (0.2, 0.4)  # [est.] ≈ a choice RT between levers
+    patience: tuple[float, float] = (1.5, 2.5)  # [est.] ≈ 4–5 novice RTs
+    max_corrections: int = 2
+    accept_fraction: tuple[float, float] = (0.4, 0.6)  # [est.] accepts sooner
+    reliance: tuple[float, float] = (0.4, 0.7)  # [est.] over-reliance (Parasuraman & Riley)
+    max_reliance_drift: tuple[float, float] = (0.2, 0.35)  # [est.] rad
+    dump_dwell: tuple[float, float] = (0.4, 0.8)  # [est.] s
+    dump_wait_max: float = 2.0  # [est.] s
+    phase_timeout: float = 30.0  # [est.] s
+    cycle_timeout: float = 120.0  # [est.] s, ≈ 3× the paper's slow manual cycles
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            val = getattr(self, f.name)
+            if isinstance(val, tuple):
+                lo, hi = val
+                if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
+                    raise ValueError(
+                        f"NovicePopulation.{f.name} must be a finite (low, high) with low <= "
+                        f"high, got {val}"
+                    )
+        if not 0.0 <= self.two_lever_probability <= 1.0:
+            raise ValueError(
+                "NovicePopulation.two_lever_probability must be in [0, 1], got "
+                f"{self.two_lever_probability}"
+            )
+
+    def sample(self, seed: int) -> SkillParams:
+        """Draw one novice operator.
+
+        Args:
+            seed: non-negative integer; the same seed gives the same novice.
+
+        Returns:
+            :class:`SkillParams` named ``"novice:<seed>"``.
+        """
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+        rng = np.random.default_rng([int(seed), 0x5EED])
+
+        def u(rng_range: tuple[float, float]) -> float:
+            return float(rng.uniform(rng_range[0], rng_range[1]))
+
+        return SkillParams(
+            name=f"novice:{int(seed)}",
+            reaction_time=u(self.reaction_time),
+            reaction_time_cv=u(self.reaction_time_cv),
+            perception_delay=u(self.perception_delay),
+            crossover_frequency=u(self.crossover_frequency),
+            neuromuscular_lag=u(self.neuromuscular_lag),
+            noise_base=u(self.noise_base),
+            noise_gain=u(self.noise_gain),
+            max_active_joints=2 if rng.random() < self.two_lever_probability else 1,
+            coordinated=False,
+            peak_lever=1.0,
+            lever_gamma=u(self.lever_gamma),
+            deadband_compensation=u(self.deadband_compensation),
+            tolerance=u(self.tolerance),
+            target_position_noise=u(self.target_position_noise),
+            target_pitch_noise=u(self.target_pitch_noise),
+            depth_perception_noise=u(self.depth_perception_noise),
+            penetration=u(self.penetration),
+            switch_time=u(self.switch_time),
+            patience=u(self.patience),
+            max_corrections=self.max_corrections,
+            accept_fraction=u(self.accept_fraction),
+            reliance=u(self.reliance),
+            max_reliance_drift=u(self.max_reliance_drift),
+            dump_dwell=u(self.dump_dwell),
+            dump_wait_max=self.dump_wait_max,
+            phase_timeout=self.phase_timeout,
+            cycle_timeout=self.cycle_timeout,
+        )
+
+
+NOVICE_POPULATION = NovicePopulation()
+
+
+def novice(seed: int, population: NovicePopulation = NOVICE_POPULATION) -> SkillParams:
+    """The novice operator drawn from ``population`` with ``seed``."""
+    return population.sample(seed)
+
+
+def operator_from_spec(spec: str) -> SkillParams:
+    """Parse ``"skilled"`` or ``"novice:SEED"`` (the CLI's ``--operator`` values).
+
+    Raises:
+        ValueError: on any other spelling.
+    """
+    if spec == "skilled":
+        return SKILLED
+    head, sep, tail = spec.partition(":")
+    if head == "novice" and sep and tail.isdigit():
+        return novice(int(tail))
+    raise ValueError(f"operator spec must be 'skilled' or 'novice:SEED', got {spec!r}")
+
+
+def with_overrides(skill: SkillParams, **changes: object) -> SkillParams:
+    """A copy of ``skill`` with some fields changed (validated again)."""
+    return replace(skill, **changes)

@@ -1,0 +1,160 @@
+"""OperatorModel: a simulated joystick operator as a discrete Drake LeafSystem.
+
+A thin adapter over :class:`sc_drake.operators.human.HumanOperator` (ARCHITECTURE.md §4): the
+whole behaviour state (plan, phase, delay buffers, neuromuscular lag, patience and reliance
+memory, the seeded random generator and the cycle records) is one abstract state value, updated
+by a periodic unrestricted update; every output is computed from that state alone (no direct
+feedthrough), so the operator breaks the algebraic loop operator → plant → operator. Because
+the seeded generator lives in the state's model value, a context reset replays the same
+operator exactly.
+
+The operator reacts only to what it observes — the machine's state, the terrain and (if
+connected) the bucket's load; it never sees a mode flag.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import (
+    BasicVector,
+    Context,
+    EventStatus,
+    LeafSystem,
+    State,
+)
+
+from sc_drake.conventions import NUM_JOINTS
+from sc_drake.operators.human import CycleRecord, HumanOperator, MachineBelief, OperatorState
+from sc_drake.operators.params import SkillParams
+from sc_drake.operators.plan import FlatTerrain, TaskParams, TerrainView
+
+
+class OperatorModel(LeafSystem):
+    """Simulated operator (skilled or novice) producing lever commands.
+
+    Input ports:
+        ``state`` (8): machine state ``[q (rad), v (rad/s)]``, joint order swing, boom, stick,
+            bucket.
+        ``terrain`` (abstract): a :class:`~sc_drake.operators.plan.TerrainView` (duck-typed:
+            ``xs``, ``ys``, ``heights``, ``height_at(x, y)``); if unconnected, a flat default.
+        ``bucket_load`` (1, optional): bucket content, m³; if unconnected, not observed.
+
+    Output ports (all from state):
+        ``operator_command`` (4): lever command u_h, normalised, in [-1, 1].
+        ``intended_target`` (4): the goal the operator pursues now, rad (NaN before the first
+            update and once it has finished ``max_cycles``).
+        ``phase`` (1): index of the current phase in
+            :data:`sc_drake.operators.plan.PHASES` (7 once finished).
+        ``cycle`` (1): cycles finished (completed or timed out).
+
+    State: one abstract :class:`~sc_drake.operators.human.OperatorState`.
+    Period: ``period`` s (periodic unrestricted update, offset 0).
+
+    Args:
+        skill: operator parameters (``SKILLED`` or ``novice(seed)``).
+        seed: seeds the operator's random generator (noise, reaction times, aiming errors).
+        period: update period, s (default 0.01).
+        task: task geometry (default :class:`~sc_drake.operators.plan.TaskParams`).
+        machine: the operator's belief about the machine (nominal rates, dead band...).
+        max_cycles: after this many cycles the operator releases the levers (None: unlimited).
+        default_terrain: the view used when ``terrain`` is unconnected (default: flat at the
+            site's ground height).
+    """
+
+    def __init__(
+        self,
+        skill: SkillParams,
+        seed: int,
+        period: float = 0.01,
+        task: TaskParams | None = None,
+        machine: MachineBelief | None = None,
+        max_cycles: int | None = None,
+        default_terrain: TerrainView | None = None,
+    ) -> None:
+        super().__init__()
+        self._operator = HumanOperator(skill, task, machine, dt=period, max_cycles=max_cycles)
+        task = self._operator.task
+        self._default_terrain = (
+            default_terrain if default_terrain is not None else FlatTerrain(task.site.ground_z)
+        )
+        if not isinstance(self._default_terrain, TerrainView):
+            raise ValueError("default_terrain must provide xs, ys, heights and height_at(x, y)")
+        self._period = float(period)
+        self._state_port = self.DeclareVectorInputPort("state", 2 * NUM_JOINTS)
+        self._terrain_port = self.DeclareAbstractInputPort(
+            "terrain", AbstractValue.Make(self._default_terrain)
+        )
+        self._load_port = self.DeclareVectorInputPort("bucket_load", 1)
+        self._state_index = self.DeclareAbstractState(
+            AbstractValue.Make(self._operator.initial_state(seed))
+        )
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        deps = {self.abstract_state_ticket(self._state_index)}
+        self._command_port = self.DeclareVectorOutputPort(
+            "operator_command", NUM_JOINTS, self._calc_command, prerequisites_of_calc=deps
+        )
+        self._target_port = self.DeclareVectorOutputPort(
+            "intended_target", NUM_JOINTS, self._calc_target, prerequisites_of_calc=deps
+        )
+        self._phase_port = self.DeclareVectorOutputPort(
+            "phase", 1, self._calc_phase, prerequisites_of_calc=deps
+        )
+        self._cycle_port = self.DeclareVectorOutputPort(
+            "cycle", 1, self._calc_cycle, prerequisites_of_calc=deps
+        )
+
+    # ------------------------------------------------------------------ accessors
+    @property
+    def operator(self) -> HumanOperator:
+        """The pure operator model this system steps."""
+        return self._operator
+
+    @property
+    def period(self) -> float:
+        """Update period, s."""
+        return self._period
+
+    def get_operator_state(self, context: Context) -> OperatorState:
+        """The operator's memory in ``context`` (do not mutate)."""
+        return context.get_abstract_state(self._state_index).get_value()
+
+    def cycle_records(self, context: Context) -> list[CycleRecord]:
+        """Cycles finished so far in ``context``, with the operator's own targets per phase."""
+        return list(self.get_operator_state(context).records)
+
+    def phase_name(self, context: Context) -> str:
+        """Name of the current phase in ``context``."""
+        return self.get_operator_state(context).phase_name
+
+    # ------------------------------------------------------------------ callbacks
+    def _update(self, context: Context, state: State) -> EventStatus:
+        x = np.asarray(self._state_port.Eval(context), dtype=float)
+        if x.shape != (2 * NUM_JOINTS,) or not np.all(np.isfinite(x)):
+            raise ValueError(f"OperatorModel input 'state' must be 8 finite values, got {x}")
+        terrain = (
+            self._terrain_port.Eval(context)
+            if self._terrain_port.HasValue(context)
+            else self._default_terrain
+        )
+        load = (
+            float(self._load_port.Eval(context)[0]) if self._load_port.HasValue(context) else None
+        )
+        mem = context.get_abstract_state(self._state_index).get_value().__deepcopy__({})
+        self._operator.step(
+            mem, x[:NUM_JOINTS], x[NUM_JOINTS:], terrain, load, time=context.get_time()
+        )
+        state.get_mutable_abstract_state(self._state_index).set_value(mem)
+        return EventStatus.Succeeded()
+
+    def _calc_command(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(self.get_operator_state(context).command)
+
+    def _calc_target(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(self.get_operator_state(context).target)
+
+    def _calc_phase(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector([float(self.get_operator_state(context).phase)])
+
+    def _calc_cycle(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector([float(self.get_operator_state(context).cycle)])
