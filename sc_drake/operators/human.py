@@ -367,10 +367,7 @@ class HumanOperator:
             self._enter_phase(state, 0, t, q_seen, terrain, bucket_load)
 
         if state.phase < DONE_PHASE:
-            if (
-                t - state.phase_start > sk.phase_timeout
-                or t - state.cycle_start > sk.cycle_timeout
-            ):
+            if t - state.phase_start > sk.phase_timeout or t - state.cycle_start > sk.cycle_timeout:
                 self._close_phase(state, "timeout", t, q_seen)
                 self._close_cycle(state, "timeout", t)
                 self._start_cycle(state, t, q_seen, terrain, bucket_load)
@@ -391,7 +388,9 @@ class HumanOperator:
     def _sample_reaction(self, rng: np.random.Generator) -> float:
         sk = self.skill
         s2 = np.log1p(sk.reaction_time_cv**2)
-        return float(np.exp(np.log(sk.reaction_time) - 0.5 * s2 + np.sqrt(s2) * rng.standard_normal()))
+        return float(
+            np.exp(np.log(sk.reaction_time) - 0.5 * s2 + np.sqrt(s2) * rng.standard_normal())
+        )
 
     def _distance(self, state: OperatorState, q_seen: np.ndarray) -> float:
         return float(np.sum(np.abs(state.target - q_seen) / self.v_max))
@@ -447,7 +446,9 @@ class HumanOperator:
         state.initial_distance = self._distance(state, q_seen)
         state.best_distance = state.initial_distance
 
-    def _close_phase(self, state: OperatorState, outcome: str, t: float, q_seen: np.ndarray) -> None:
+    def _close_phase(
+        self, state: OperatorState, outcome: str, t: float, q_seen: np.ndarray
+    ) -> None:
         assert state.phase_target is not None
         state.phase_log.append(
             PhaseRecord(
@@ -553,7 +554,9 @@ class HumanOperator:
         if sk.reliance == 0.0 or state.step < self.cmd_window[1]:
             return
         m = self.machine
-        idx = [(state.step - k) % self.n_cmd for k in range(self.cmd_window[0], self.cmd_window[1] + 1)]
+        idx = [
+            (state.step - k) % self.n_cmd for k in range(self.cmd_window[0], self.cmd_window[1] + 1)
+        ]
         u = state.cmd[idx]
         eff = np.sign(u) * np.clip((np.abs(u) - m.deadband) / (1.0 - m.deadband), 0.0, 1.0)
         expected = m.speed_margin * self.v_max * eff
@@ -593,7 +596,9 @@ class HumanOperator:
             if free > 0 and t >= state.next_switch:
                 candidates = np.flatnonzero(out & ~state.active)
                 if candidates.size:
-                    order = candidates[np.argsort(-np.abs(err[candidates]) / self.v_max[candidates])]
+                    order = candidates[
+                        np.argsort(-np.abs(err[candidates]) / self.v_max[candidates])
+                    ]
                     state.active[order[:free]] = True
             x = np.where(state.active, self.gain * err, 0.0)
         x = np.clip(x, -1.0, 1.0)

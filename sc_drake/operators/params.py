@@ -170,9 +170,13 @@ class SkillParams:
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f"SkillParams.{name} must be in [0, 1], got {getattr(self, name)}")
         if self.max_active_joints not in (1, 2, 3, 4):
-            raise ValueError(f"SkillParams.max_active_joints must be 1..4, got {self.max_active_joints}")
+            raise ValueError(
+                f"SkillParams.max_active_joints must be 1..4, got {self.max_active_joints}"
+            )
         if self.max_corrections < 0:
-            raise ValueError(f"SkillParams.max_corrections must be >= 0, got {self.max_corrections}")
+            raise ValueError(
+                f"SkillParams.max_corrections must be >= 0, got {self.max_corrections}"
+            )
         if self.dump_wait_max < self.dump_dwell:
             raise ValueError(
                 f"SkillParams.dump_wait_max ({self.dump_wait_max}) must be >= dump_dwell "

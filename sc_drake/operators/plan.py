@@ -160,7 +160,9 @@ class TaskParams:
                 f"{self.scoop_pitch}, {self.carry_pitch}"
             )
         if not np.cos(self.dump_pitch) > 0:
-            raise ValueError(f"TaskParams.dump_pitch must pour (|pitch| < pi/2), got {self.dump_pitch}")
+            raise ValueError(
+                f"TaskParams.dump_pitch must pour (|pitch| < pi/2), got {self.dump_pitch}"
+            )
         x, y = self.dump_point
         if not s.over_truck(x, y):
             raise ValueError(f"TaskParams.dump_radius puts the dump point {x, y} off the truck bed")
