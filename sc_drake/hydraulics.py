@@ -193,7 +193,10 @@ class HydraulicModel:
             (new spool, new q_ref, reference rate rad/s) — at a stroke limit the rate is the
             clamped reference's actual rate (zero once the reference sits on the limit).
         """
-        u = validate_command(command).tolist()
+        u = [float(v) for v in command] if len(command) == NUM_JOINTS else None
+        if u is None or not all(math.isfinite(v) for v in u):
+            validate_command(command)  # raises the descriptive error
+        u = [-1.0 if v < -1.0 else (1.0 if v > 1.0 else v) for v in u]
         x = list(map(float, spool))
         q = list(map(float, q_ref))
         alpha = self._alpha

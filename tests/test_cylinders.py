@@ -40,7 +40,12 @@ def test_moment_arm_is_derivative(cyl):
 def test_law_of_cosines_by_hand():
     """A 3-4-5 right triangle: phi = pi/2 gives L = 5 and moment arm a·b/L = 2.4."""
     cyl = TriangleCylinder(
-        a=3.0, b=4.0, theta0=np.pi / 2, gain=1.0, length_min=2.0, length_max=6.0,
+        a=3.0,
+        b=4.0,
+        theta0=np.pi / 2,
+        gain=1.0,
+        length_min=2.0,
+        length_max=6.0,
         piston_diameter=0.1,
     )
     assert cyl.length(0.0) == pytest.approx(5.0, abs=1e-12)
@@ -59,8 +64,9 @@ def test_stroke_limits_define_joint_limits():
 def test_bad_geometry_rejected():
     """A stroke outside the triangle's range is a clear error."""
     with pytest.raises(ValueError, match="stroke"):
-        TriangleCylinder(a=1, b=1, theta0=0, gain=1, length_min=0.5, length_max=2.5,
-                         piston_diameter=0.1)
+        TriangleCylinder(
+            a=1, b=1, theta0=0, gain=1, length_min=0.5, length_max=2.5, piston_diameter=0.1
+        )
     with pytest.raises(ValueError, match="geometric range"):
         BOOM_CYLINDER.angle(10.0)
 
@@ -73,4 +79,6 @@ def test_pin_positions_match_lengths():
     for _ in range(20):
         q = rng.uniform(JOINT_LOWER, JOINT_UPPER)
         for k, (p, qq) in enumerate(cylinder_pins(q), start=1):
-            assert np.linalg.norm(qq - p) == pytest.approx(float(CYLINDERS[k].length(q[k])), abs=1e-12)
+            assert np.linalg.norm(qq - p) == pytest.approx(
+                float(CYLINDERS[k].length(q[k])), abs=1e-12
+            )

@@ -84,12 +84,13 @@ class HydraulicActuator(LeafSystem):
 
     def _calc_desired(self, context, output: BasicVector) -> None:
         x = context.get_discrete_state(self._state_index).get_value()
-        n = NUM_JOINTS
-        rate = x[2 * n : 3 * n]
         remaining = x[-1] + self._h - context.get_time()
         if remaining < 0.0:  # before the first update, or a context set by hand
             remaining = 0.0
-        output.SetFromVector(np.concatenate([x[n : 2 * n] - rate * remaining, rate]))
+        # x[4:12] = [q_end, rate]; the reference now is q_end - rate * remaining
+        out = x[4:12].copy()
+        out[:4] -= x[8:12] * remaining
+        output.SetFromVector(out)
 
     def _calc_lengths(self, context, output: BasicVector) -> None:
         x = context.get_discrete_state(self._state_index).get_value()

@@ -1,0 +1,93 @@
+"""Real-time factor of (a) the plant alone tracking a fixed desired state with Drake's PD
+actuators and (b) plant + HydraulicActuator under a varying command; prints both and b/a.
+
+    python benchmarks/plant.py [--seconds 20]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, DiscreteContactApproximation
+from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.controllers import InverseDynamics
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from sc_drake.builder import Scenario, add_excavator, configure_parser
+from sc_drake.demo import script_source
+from sc_drake.scripted import dig_and_dump_script
+
+
+def plant_only(scenario: Scenario):
+    """The same plant (URDF, PD gains, gravity feed-forward), desired state held fixed."""
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlantSceneGraph(builder, scenario.time_step)
+    plant.set_discrete_contact_approximation(
+        DiscreteContactApproximation.__members__[scenario.contact_approximation]
+    )
+    parser = configure_parser(Parser(plant))
+    (model,) = parser.AddModels(url="package://sc_drake/excavator.urdf")
+    parser.AddModels(url="package://sc_drake/site.urdf")
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("undercarriage"))
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("site"))
+    for i in range(plant.num_actuators()):
+        plant.get_joint_actuator(JointActuatorIndex(i)).set_controller_gains(
+            PdControllerGains(p=scenario.pd_kp[i], d=scenario.pd_kd[i])
+        )
+    plant.Finalize()
+    gcomp = builder.AddSystem(
+        InverseDynamics(plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation)
+    )
+    builder.Connect(plant.get_state_output_port(model), gcomp.get_input_port(0))
+    builder.Connect(gcomp.get_output_port(0), plant.get_actuation_input_port(model))
+    q0 = np.array(scenario.initial_q)
+    src = builder.AddSystem(ConstantVectorSource(np.concatenate([q0, np.zeros(4)])))
+    builder.Connect(src.get_output_port(), plant.get_desired_state_input_port(model))
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    plant.SetPositions(plant.GetMyMutableContextFromRoot(sim.get_mutable_context()), q0)
+    return sim
+
+
+def with_hydraulics(scenario: Scenario):
+    builder = DiagramBuilder()
+    handles = add_excavator(builder, scenario)
+    src = builder.AddSystem(script_source(dig_and_dump_script(repeat=3)))
+    builder.Connect(src.get_output_port(), handles.hydraulics.GetInputPort("valve_command"))
+    return Simulator(builder.Build())
+
+
+def rtf(sim: Simulator, seconds: float) -> float:
+    sim.Initialize()
+    t0 = time.perf_counter()
+    sim.AdvanceTo(seconds)
+    return seconds / (time.perf_counter() - t0)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--repeats", type=int, default=5)
+    args = ap.parse_args()
+    sc = Scenario()
+    # Alternate the two runs and keep each one's best: on a noisy machine the best of
+    # several interleaved runs is the least disturbed estimate of each.
+    a_runs, b_runs = [], []
+    for _ in range(args.repeats):
+        a_runs.append(rtf(plant_only(sc), args.seconds))
+        b_runs.append(rtf(with_hydraulics(sc), args.seconds))
+    a, b = max(a_runs), max(b_runs)
+    print(f"runs (a): {' '.join(f'{v:.1f}' for v in a_runs)}")
+    print(f"runs (b): {' '.join(f'{v:.1f}' for v in b_runs)}")
+    print(f"(a) plant alone, fixed desired state:   real-time factor {a:8.1f}")
+    print(f"(b) plant + HydraulicActuator, varying: real-time factor {b:8.1f}")
+    print(f"ratio b/a = {b / a:.2f}   (target >= 0.5)")
+
+
+if __name__ == "__main__":
+    main()
