@@ -1,1 +1,89 @@
-"""sc_drake: identification."""
+"""Subgoal identification from demonstrations (pure numpy / scikit-learn, no Drake).
+
+Pipeline (paper §III, §VI-A): eq. 9 normalization → motion command variance (eqs. 1–7,
+Algorithm 1) → subgoal distribution (eq. 8) → Bayesian nonparametric clustering (DP Gaussian
+mixture) → temporal order and transition matrix → :class:`SubgoalModel` (JSON).
+
+Typical use::
+
+    from sc_drake.identification import IdentificationParams, SubgoalIdentifier, read_log
+
+    log = read_log("demo.csv", "time", ["u1", "u2"], ["x1", "x2"])
+    model = SubgoalIdentifier(IdentificationParams(gamma=0.2)).fit(log)
+    model.save("subgoals.json")
+"""
+
+from sc_drake.identification.bnpc import ClusteringParams, ClusterResult, cluster_states
+from sc_drake.identification.identify import (
+    DEFAULT_GAMMA,
+    DEFAULT_WINDOW_S,
+    IdentificationParams,
+    SubgoalIdentifier,
+)
+from sc_drake.identification.logio import DemoLog, LogFormatError, read_log, write_log
+from sc_drake.identification.mcv import (
+    mcv_algorithm1,
+    motion_command_variance,
+    select_distribution,
+    window_covariances,
+    window_variances,
+)
+from sc_drake.identification.model import SubgoalModel
+from sc_drake.identification.normalize import channel_range, denormalize, normalize
+from sc_drake.identification.ordering import (
+    temporal_order,
+    transition_counts,
+    transition_matrix,
+    visit_sequence,
+)
+from sc_drake.identification.synthetic import (
+    SubgoalScore,
+    SyntheticDemo,
+    SyntheticDemoParams,
+    generate_demo,
+    score_subgoals,
+)
+from sc_drake.identification.threshold import (
+    ThresholdParams,
+    estimate_neutral,
+    primitive_changes,
+    primitives,
+    threshold_distribution,
+)
+
+__all__ = [
+    "DEFAULT_GAMMA",
+    "DEFAULT_WINDOW_S",
+    "ClusterResult",
+    "ClusteringParams",
+    "DemoLog",
+    "IdentificationParams",
+    "LogFormatError",
+    "SubgoalIdentifier",
+    "SubgoalModel",
+    "SubgoalScore",
+    "SyntheticDemo",
+    "SyntheticDemoParams",
+    "ThresholdParams",
+    "channel_range",
+    "cluster_states",
+    "denormalize",
+    "estimate_neutral",
+    "generate_demo",
+    "mcv_algorithm1",
+    "motion_command_variance",
+    "normalize",
+    "primitive_changes",
+    "primitives",
+    "read_log",
+    "score_subgoals",
+    "select_distribution",
+    "temporal_order",
+    "threshold_distribution",
+    "transition_counts",
+    "transition_matrix",
+    "visit_sequence",
+    "window_covariances",
+    "window_variances",
+    "write_log",
+]

@@ -1,0 +1,235 @@
+"""Subgoal identification from one demonstration: the estimator (pure numpy + scikit-learn).
+
+``SubgoalIdentifier(params).fit(log) -> SubgoalModel`` runs, on a :class:`DemoLog`:
+
+1. eq. 9 on commands and states (range from the demonstration, or given);
+2. ``method="mcv"``: the MCV ``M(t)`` over windows of n samples (eqs. 1–7, Algorithm 1) and
+   the subgoal distribution of eq. 8, ``{x(t) | M(t) > gamma max M}``;
+   ``method="threshold"``: the primitive-based baseline (§II-A, Fig. 11), the states where the
+   tuple of thresholded commands changes;
+3. BNPC of the distribution's normalized states (DP Gaussian mixture, pruned);
+4. temporal ordering of the clusters (order of first visit, rotated to start at the subgoal
+   nearest the initial state) and the smoothed transition matrix;
+5. a :class:`SubgoalModel` with the subgoals (cluster means) back in state units.
+
+Diagnostics of the last fit are kept in attributes ending in ``_`` (scikit-learn style).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from sc_drake.identification.bnpc import ClusteringParams, ClusterResult, cluster_states
+from sc_drake.identification.logio import DemoLog
+from sc_drake.identification.mcv import motion_command_variance, select_distribution
+from sc_drake.identification.model import SubgoalModel
+from sc_drake.identification.normalize import (
+    channel_range,
+    check_range,
+    denormalize,
+    half_span,
+    normalize,
+)
+from sc_drake.identification.ordering import (
+    temporal_order,
+    transition_counts,
+    transition_matrix,
+    visit_sequence,
+)
+from sc_drake.identification.threshold import ThresholdParams, threshold_distribution
+
+#: Default MCV ratio gamma of eq. 8. Chosen from the gamma x n sweep of
+#: ``benchmarks/identification.py`` on the synthetic excavator demonstrations: all 7 subgoals
+#: are found with no redundant one for every seed over gamma in [0.10, 0.30] at n = 25 (0.5 s);
+#: 0.2 sits in the middle of that band (see the module ``synthetic`` and the benchmark).
+DEFAULT_GAMMA = 0.2
+#: Default MCV window, s (ARCHITECTURE.md §5: about 0.5 s of samples).
+DEFAULT_WINDOW_S = 0.5
+METHODS = ("mcv", "threshold")
+
+
+@dataclass(frozen=True)
+class IdentificationParams:
+    """Parameters of the identification.
+
+    Attributes:
+        method: ``"mcv"`` (the paper's method) or ``"threshold"`` (the baseline).
+        window: MCV window n in samples (>= 2); None to use ``window_s``.
+        window_s: MCV window in seconds, converted with the log's median sampling period.
+        gamma: MCV ratio of eq. 8, in [0, 1].
+        weights: MCV weights w (eq. 7), m values > 0; None for ones.
+        command_range: given (2, m) eq. 9 range of the commands (e.g. the device's full
+            scale); None to take the demonstration's min/max.
+        state_range: given (2, m) eq. 9 range of the states; None for the demonstration's.
+        threshold: parameters of the threshold baseline.
+        clustering: BNPC parameters.
+        transition_smoothing: Laplace smoothing a of the transition matrix, > 0.
+        min_visit_points: visits with fewer distribution points are dropped from the visit
+            sequence (ordering module); None for 3 with MCV (its distribution is dense in
+            time) and 1 with the threshold baseline (one point per primitive change).
+    """
+
+    method: str = "mcv"
+    window: int | None = None
+    window_s: float = DEFAULT_WINDOW_S
+    gamma: float = DEFAULT_GAMMA
+    weights: tuple[float, ...] | None = None
+    command_range: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+    state_range: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+    threshold: ThresholdParams = field(default_factory=ThresholdParams)
+    clustering: ClusteringParams = field(default_factory=ClusteringParams)
+    transition_smoothing: float = 1.0
+    min_visit_points: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
+        if self.window is not None and (
+            isinstance(self.window, bool) or int(self.window) != self.window or self.window < 2
+        ):
+            raise ValueError(f"window must be an integer >= 2 samples, got {self.window}")
+        if not (np.isfinite(self.window_s) and self.window_s > 0):
+            raise ValueError(f"window_s must be > 0 s, got {self.window_s}")
+        if not 0.0 <= self.gamma <= 1.0:
+            raise ValueError(f"gamma (MCV ratio) must be in [0, 1], got {self.gamma}")
+        if self.weights is not None:
+            w = tuple(float(v) for v in self.weights)
+            if not w or not all(np.isfinite(w)) or min(w) <= 0:
+                raise ValueError(f"weights must be finite values > 0, got {self.weights}")
+            object.__setattr__(self, "weights", w)
+        for name in ("command_range", "state_range"):
+            r = getattr(self, name)
+            if r is not None:
+                arr = np.asarray(r, dtype=float)
+                if arr.ndim != 2 or arr.shape[0] != 2:
+                    raise ValueError(f"{name} must be (2, m) (min row, max row), got {arr.shape}")
+                check_range(arr, arr.shape[1], name)
+                object.__setattr__(self, name, tuple(tuple(row) for row in arr.tolist()))
+        if not (np.isfinite(self.transition_smoothing) and self.transition_smoothing > 0):
+            raise ValueError(f"transition_smoothing must be > 0, got {self.transition_smoothing}")
+        if self.min_visit_points is not None and self.min_visit_points < 1:
+            raise ValueError(f"min_visit_points must be >= 1, got {self.min_visit_points}")
+
+
+class SubgoalIdentifier:
+    """Estimator: ``SubgoalIdentifier(params).fit(log)`` returns the :class:`SubgoalModel`.
+
+    Attributes set by :meth:`fit`:
+        window_: MCV window n used (samples), or None for the threshold method.
+        mcv_: M(t), shape (N,) (NaN for the last n-1 samples), or None.
+        selection_level_: ``gamma * max M`` (eq. 8 threshold), or None.
+        distribution_mask_: (N,) mask of the subgoal distribution's samples.
+        labels_: subgoal index (temporal order) of each distribution sample, shape (P,).
+        neutral_: command neutral used by the threshold method (m,), or None.
+        command_range_, state_range_: (2, m) eq. 9 ranges used.
+        clusters_: the raw :class:`ClusterResult` (cluster ids before ordering).
+        model_: the returned model.
+    """
+
+    def __init__(self, params: IdentificationParams | None = None) -> None:
+        self.params = params if params is not None else IdentificationParams()
+
+    def fit(self, log: DemoLog) -> SubgoalModel:
+        """Identify the subgoals of one demonstration.
+
+        Args:
+            log: the demonstration (validated :class:`DemoLog`).
+
+        Returns:
+            The :class:`SubgoalModel`.
+
+        Raises:
+            LogFormatError: if the log has fewer samples than the window.
+            ValueError: on parameters that do not fit the log (weights or ranges of the wrong
+                length), or an empty subgoal distribution.
+        """
+        p = self.params
+        m = log.m
+        cr = self._range(p.command_range, log.commands, m, "command_range", log.command_names)
+        sr = self._range(p.state_range, log.states, m, "state_range", log.state_names)
+        zc = normalize(log.commands, cr)
+        zs = normalize(log.states, sr)
+        self.window_ = None
+        self.mcv_ = None
+        self.selection_level_ = None
+        self.neutral_ = None
+        if p.method == "mcv":
+            n = int(p.window) if p.window is not None else log.window_samples(p.window_s)
+            log.require_samples(n)
+            if p.weights is not None and len(p.weights) != m:
+                raise ValueError(f"weights has {len(p.weights)} values, the log has m = {m}")
+            mcv = motion_command_variance(zc, n, p.weights)
+            mask = select_distribution(mcv, p.gamma)
+            self.window_ = n
+            self.mcv_ = mcv
+            self.selection_level_ = p.gamma * float(np.nanmax(mcv))
+            min_visit = 3 if p.min_visit_points is None else p.min_visit_points
+        else:
+            mask, neutral = threshold_distribution(log.commands, p.threshold, cr)
+            self.neutral_ = neutral
+            min_visit = 1 if p.min_visit_points is None else p.min_visit_points
+        idx = np.flatnonzero(mask)
+        clusters = cluster_states(zs[idx], p.clustering)
+        k = clusters.means.shape[0]
+        visits, _ = visit_sequence(clusters.labels, idx, min_visit)
+        nearest_start = int(np.argmin(np.linalg.norm(clusters.means - zs[0], axis=1)))
+        order = temporal_order(visits, clusters.labels, idx, k, first=nearest_start)
+        rank = np.empty(k, dtype=np.int64)
+        rank[order] = np.arange(k)
+        scale = half_span(sr)
+        subgoals = denormalize(clusters.means[order], sr)
+        cov = clusters.covariances[order] * scale[None, :, None] * scale[None, None, :]
+        cov = 0.5 * (cov + np.swapaxes(cov, 1, 2))
+        ordered_visits = rank[visits]
+        counts = transition_counts(ordered_visits, k)
+        model = SubgoalModel(
+            subgoals=subgoals,
+            covariances=cov,
+            transition=transition_matrix(counts, p.transition_smoothing),
+            support=clusters.support[order],
+            weights=clusters.weights[order] / clusters.weights[order].sum(),
+            visit_sequence=tuple(int(v) for v in ordered_visits),
+            state_names=log.state_names,
+            command_names=log.command_names,
+            state_range=sr,
+            command_range=cr,
+            params=self._params_record(log, mask, min_visit),
+        )
+        self.distribution_mask_ = mask
+        self.labels_ = rank[clusters.labels]
+        self.command_range_ = cr
+        self.state_range_ = sr
+        self.clusters_: ClusterResult = clusters
+        self.model_ = model
+        return model
+
+    @staticmethod
+    def _range(given, data, m, name, names) -> NDArray[np.float64]:  # noqa: ANN001
+        if given is None:
+            return channel_range(data, name.split("_")[0], names)
+        r = np.asarray(given, dtype=float)
+        if r.shape != (2, m):
+            raise ValueError(f"{name} must have shape (2, {m}) for this log, got {r.shape}")
+        return check_range(r, m, name, names)
+
+    def _params_record(self, log: DemoLog, mask: np.ndarray, min_visit: int) -> dict:
+        p = self.params
+        rec = asdict(p)
+        rec["window"] = self.window_
+        rec["min_visit_points"] = min_visit
+        rec["sample_period"] = log.sample_period
+        rec["n_samples"] = log.n_samples
+        rec["n_distribution_points"] = int(np.count_nonzero(mask))
+        if self.selection_level_ is not None:
+            rec["selection_level"] = self.selection_level_
+        if self.neutral_ is not None:
+            rec["neutral"] = [float(v) for v in self.neutral_]
+        if p.method == "mcv":
+            rec.pop("threshold")
+        else:
+            for key in ("window", "window_s", "gamma", "weights"):
+                rec.pop(key)
+        return rec

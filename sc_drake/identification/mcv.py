@@ -1,0 +1,234 @@
+"""Motion command variance (MCV), eqs. 1–8 and Algorithm 1 of the paper (pure numpy).
+
+For a window of ``n`` consecutive command samples starting at sample ``i`` (eqs. 1–2:
+``O(t_i) = [o(t_i), o(t_i + k), ..., o(t_i + (n-1) k)]^T``, k the sampling period) the
+window covariance is eq. 3/4, ``Sigma_jl = E[(O_j - mu_j)(O_l - mu_l)]`` with
+``mu_j = (1/n) sum o_j``, i.e. the *population* (1/n) covariance of the n samples. Its
+diagonal is ``Sigma_d`` (eq. 5) and the MCV is ``M(t_i) = w^T Sigma_d w = sum_j w_j^2
+Sigma_jj`` (eqs. 6–7), with positive weights ``w``.
+
+**Attachment (Algorithm 1, step 4).** Following eq. 2, where the window ``O(t)`` *starts* at
+``t``, the value of the window covering samples ``i .. i+n-1`` is attached to sample ``i``
+(its first sample): ``M[i]`` belongs to the state ``x(t_i)``. There are ``N - n + 1`` complete
+windows (the paper's loop bound "1, ..., K - n" with 1-based indices leaves out the last
+complete window; we keep it). The last ``n - 1`` samples start no complete window and get
+``NaN``; eq. 8 (:func:`select_distribution`) never selects them and ``max M`` ignores them.
+
+**Cost.** :func:`window_variances` and :func:`window_covariances` use running sums (blocked
+cumulative sums), so their cost is O(N m) (resp. O(N m^2)) whatever ``n`` is. The cumulative
+sums restart every ``B = n`` samples, which bounds the partial sums by ``n max|o|`` and keeps
+the rounding error at the level of a direct sum over the window (the data are also centred
+per channel first, which removes a constant offset such as a PWM neutral). The paper's
+Algorithm 1 loop is kept as :func:`mcv_algorithm1`, the slow reference the tests compare to.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+_MIN_BLOCK = 1024
+
+
+def _check_commands(commands: np.ndarray, n: int) -> FloatArray:
+    o = np.asarray(commands, dtype=float)
+    if o.ndim == 1:
+        o = o[:, None]
+    if o.ndim != 2 or o.shape[1] == 0:
+        raise ValueError(f"commands must have shape (N, m) with m >= 1, got {np.shape(commands)}")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
+        raise ValueError(f"window n must be an integer, got {n!r}")
+    if n < 2:
+        raise ValueError(f"window n must be >= 2 samples (a 1-sample variance is 0), got {n}")
+    if o.shape[0] < n:
+        raise ValueError(f"commands have {o.shape[0]} samples, fewer than the window n = {n}")
+    if not np.all(np.isfinite(o)):
+        raise ValueError("commands contain NaN or infinite values")
+    return o
+
+
+def _check_weights(weights: np.ndarray | None, m: int) -> FloatArray:
+    if weights is None:
+        return np.ones(m)
+    w = np.asarray(weights, dtype=float).reshape(-1)
+    if w.shape != (m,):
+        raise ValueError(f"weights must have {m} entries (one per command channel), got {w.size}")
+    if not np.all(np.isfinite(w)) or np.any(w <= 0):
+        raise ValueError(f"weights must be finite and > 0 (eq. 7: w_i in R+), got {w.tolist()}")
+    return w
+
+
+def _window_sums(x: FloatArray, n: int) -> FloatArray:
+    """Sums of every window of n consecutive samples along the last axis.
+
+    Args:
+        x: channel-major data, shape (c, N).
+        n: window length, 1 <= n <= N.
+
+    Returns:
+        Array (c, N - n + 1): ``out[:, i] = x[:, i:i + n].sum(axis=1)``.
+
+    Blocked running sums: with blocks of ``B = max(n, 1024)`` samples, ``P[k]`` is the
+    exclusive prefix sum of sample k *within its block* and ``T[k]`` the total of k's block.
+    A window [i, i + n) lies inside one block, ends exactly at a block's end, or crosses one
+    boundary (B >= n), so its sum is ``P[i + n] - P[i] + T[i] * [i mod B + n >= B]``. Partial
+    sums stay below ``B max|x|``, so rounding does not grow with N.
+    """
+    c, num = x.shape
+    block = max(n, _MIN_BLOCK)
+    nblocks = num // block + 1  # leaves room for prefix index num
+    padded = np.zeros((c, nblocks * block))
+    padded[:, :num] = x
+    blocks = padded.reshape(c, nblocks, block)
+    inclusive = np.cumsum(blocks, axis=2)
+    totals = inclusive[:, :, -1].copy()
+    inclusive -= blocks
+    prefix = inclusive.reshape(c, nblocks * block)
+    nw = num - n + 1
+    sums = prefix[:, n : n + nw] - prefix[:, :nw]
+    # Windows that reach the next block: add the total of the block they start in.
+    first_crossing = block - n  # offset within a block from which windows reach the next one
+    view = sums[:, : (nw // block) * block].reshape(c, -1, block)
+    view[:, :, first_crossing:] += totals[:, : view.shape[1], None]
+    tail_start = (nw // block) * block
+    if tail_start < nw:
+        offs = np.arange(tail_start, nw) - tail_start
+        sel = offs >= first_crossing
+        if np.any(sel):
+            sums[:, tail_start:][:, sel] += totals[:, nw // block, None]
+    return sums
+
+
+def _centred_channels(o: FloatArray) -> FloatArray:
+    """Channel-major (m, N) copy of o (N, m) with each channel's mean removed."""
+    return np.ascontiguousarray(o.T) - o.mean(axis=0)[:, None]
+
+
+def _variances_cm(o: FloatArray, n: int) -> FloatArray:
+    """Window variances, channel-major (m, N - n + 1), for validated o (N, m)."""
+    x = _centred_channels(o)
+    m = x.shape[0]
+    sums = _window_sums(np.concatenate([x, x * x]), n)
+    mean = sums[:m] / n
+    var = sums[m:] / n - mean * mean
+    return np.maximum(var, 0.0, out=var)
+
+
+def window_variances(commands: np.ndarray, n: int) -> FloatArray:
+    """Diagonal of eq. 3's covariance (eq. 5) for every complete window of n samples.
+
+    Args:
+        commands: motion commands o(t) (eq. 1), shape (N, m), any units (normalize with eq. 9
+            first so that channels are comparable).
+        n: window length in samples, 2 <= n <= N.
+
+    Returns:
+        Array (N - n + 1, m): row i holds ``Sigma_jj`` (1/n population variance, eq. 4) of the
+        window of samples i .. i+n-1, units of commands squared.
+    """
+    o = _check_commands(commands, n)
+    return _variances_cm(o, n).T
+
+
+def window_covariances(commands: np.ndarray, n: int) -> FloatArray:
+    """Full covariance of eqs. 3–4 for every complete window of n samples.
+
+    Args:
+        commands: shape (N, m).
+        n: window length in samples, 2 <= n <= N.
+
+    Returns:
+        Array (N - n + 1, m, m) of symmetric window covariances (1/n normalization),
+        ``out[i]`` for samples i .. i+n-1. Memory is (N - n + 1) m^2 floats.
+    """
+    o = _check_commands(commands, n)
+    x = _centred_channels(o)
+    m, num = x.shape
+    iu, ju = np.triu_indices(m)
+    s1 = _window_sums(x, n) / n
+    s2 = _window_sums(x[iu] * x[ju], n) / n
+    upper = (s2 - s1[iu] * s1[ju]).T
+    cov = np.empty((num - n + 1, m, m))
+    cov[:, iu, ju] = upper
+    cov[:, ju, iu] = upper
+    diag = np.arange(m)
+    cov[:, diag, diag] = np.maximum(cov[:, diag, diag], 0.0)
+    return cov
+
+
+def motion_command_variance(
+    commands: np.ndarray, n: int, weights: np.ndarray | None = None
+) -> FloatArray:
+    """MCV ``M(t) = w^T Sigma_d(t) w`` (eqs. 5–7) attached to every sample (Algorithm 1).
+
+    Args:
+        commands: motion commands o(t), shape (N, m) (eq. 1); normalized by eq. 9 in the
+            identification pipeline.
+        n: window length in samples (2 <= n <= N).
+        weights: w (eq. 7), shape (m,), all > 0; default ones.
+
+    Returns:
+        Array (N,): ``M[i]`` is the MCV of the window *starting* at sample i (samples
+        i .. i+n-1), attached to sample i; the last n - 1 entries are NaN (no complete window).
+        Units: commands squared. Cost O(N m), independent of n.
+    """
+    o = _check_commands(commands, n)
+    w = _check_weights(weights, o.shape[1])
+    var = _variances_cm(o, n)
+    out = np.full(o.shape[0], np.nan)
+    out[: var.shape[1]] = (w * w) @ var
+    return out
+
+
+def mcv_algorithm1(commands: np.ndarray, n: int, weights: np.ndarray | None = None) -> FloatArray:
+    """Slow reference: the paper's Algorithm 1 loop as written (eqs. 2–6, one window at a time).
+
+    For each start index i: collect the n samples i .. i+n-1 (step 2), stack them into the
+    n x m matrix O (eq. 2, step 3), compute the covariance Sigma with the window mean
+    (eqs. 3–4), its diagonal Sigma_d (eq. 5) and ``M = w^T Sigma_d w`` (eq. 6), and attach M to
+    sample i (step 4). Same output convention as :func:`motion_command_variance` (NaN tail).
+    Cost O(N n m^2); use only for tests and benchmarks.
+    """
+    o = _check_commands(commands, n)
+    w = _check_weights(weights, o.shape[1])
+    num = o.shape[0]
+    out = np.full(num, np.nan)
+    for i in range(num - n + 1):
+        window = o[i : i + n]  # eq. 2: O(t_i), n x m
+        mu = window.sum(axis=0) / n  # mu_j = (1/n) sum_t o_jt
+        dev = window - mu
+        sigma = dev.T @ dev / n  # eqs. 3–4
+        sigma_d = np.diag(np.diag(sigma))  # eq. 5
+        out[i] = w @ sigma_d @ w  # eq. 6
+    return out
+
+
+def select_distribution(mcv: np.ndarray, gamma: float) -> BoolArray:
+    """eq. 8: mask of the samples whose MCV exceeds ``gamma * max_tau M(tau)``.
+
+    Args:
+        mcv: M(t), shape (N,), NaN where no complete window starts (never selected).
+        gamma: MCV ratio in [0, 1].
+
+    Returns:
+        Boolean mask (N,); ``states[mask]`` is the subgoal distribution of eq. 8. The
+        inequality is strict, as in the paper.
+
+    Raises:
+        ValueError: if gamma is outside [0, 1], or no finite M is positive (constant commands:
+            nothing to select).
+    """
+    m_arr = np.asarray(mcv, dtype=float)
+    if m_arr.ndim != 1:
+        raise ValueError(f"mcv must be 1-D (N,), got shape {m_arr.shape}")
+    if not (0.0 <= gamma <= 1.0):
+        raise ValueError(f"gamma (MCV ratio) must be in [0, 1], got {gamma}")
+    finite = np.isfinite(m_arr)
+    if not np.any(finite) or not np.nanmax(m_arr) > 0.0:
+        raise ValueError("MCV is zero everywhere: the commands never change, nothing to select")
+    top = float(np.nanmax(m_arr))
+    with np.errstate(invalid="ignore"):
+        return finite & (m_arr > gamma * top)
