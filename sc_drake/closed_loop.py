@@ -1,0 +1,198 @@
+"""One builder for the closed loop in the three modes (ARCHITECTURE.md §1).
+
+    operator ──u_h──► [IntentPredictor ─► DscBlender] ──u_b──► HydraulicActuator ─► plant
+       ▲  ▲                ▲        ▲ hold / subgoals                                  │
+       │  └── terrain ◄── SoilModel ◄───────────────────────────────────── state ◄────┤
+       └─────────────────── state ◄── [SubgoalAdjuster] ◄── state, u_h ◄──────────────┘
+                                      TaskMonitor, loggers, Meshcat overlays
+
+- ``manual``: u_b = u_h (the operator drives the valves directly; no predictor or blender).
+- ``bsc``: intent prediction + DSC blending toward the nominal (fixed) subgoals.
+- ``bsc_sa``: ``bsc`` plus the SubgoalAdjuster (Algorithm 2): its subgoal set feeds the
+  predictor and its ``hold`` (the S flag) feeds predictor and blender (Remark 3).
+
+The operator is any system with an ``operator_command`` output (4) — the simulated
+:class:`~sc_drake.systems.operator_system.OperatorModel`, or a person's device
+(:class:`~sc_drake.systems.teleop.MeshcatOperatorInput`) — and optional ``state``,
+``terrain`` and ``bucket_load`` inputs, which are connected when present.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.geometry import Meshcat
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
+
+from sc_drake.builder import ExcavatorHandles, Scenario, add_excavator
+from sc_drake.control.params import AdjustParams, BlendParams, IntentParams
+from sc_drake.control.subgoals import SubgoalSet
+from sc_drake.monitor import CycleResult, MonitorParams, score_log
+from sc_drake.soil.params import SoilParams
+from sc_drake.systems.shared_control import DscBlender, IntentPredictor, SubgoalAdjuster
+from sc_drake.systems.soil_system import SoilModel
+from sc_drake.systems.task_monitor import TaskMonitor
+
+MODES = ("manual", "bsc", "bsc_sa")
+
+
+@dataclass(frozen=True)
+class SharedControlParams:
+    """Parameters of the shared controller, fixed once per study (paper §VI-B)."""
+
+    intent: IntentParams = field(default_factory=IntentParams)
+    blend: BlendParams = field(default_factory=BlendParams)
+    adjust: AdjustParams = field(default_factory=AdjustParams)
+
+
+@dataclass
+class ClosedLoop:
+    """A built closed-loop diagram and handles to its parts and logs."""
+
+    diagram: Diagram
+    mode: str
+    excavator: ExcavatorHandles
+    operator: LeafSystem
+    soil: SoilModel
+    monitor: TaskMonitor
+    predictor: IntentPredictor | None
+    blender: DscBlender | None
+    adjuster: SubgoalAdjuster | None
+    logs: dict[str, VectorLogSink]
+    scenario: Scenario
+
+    def log(self, context, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """(t (N,), values (N, n)) of a logged signal."""
+        log = self.logs[name].FindLog(context)
+        return log.sample_times().copy(), log.data().T.copy()
+
+    def cycles(self, context, params: MonitorParams | None = None) -> list[CycleResult]:
+        """Finished cycles scored from the logged swing and truck load."""
+        t, x = self.log(context, "state")
+        _, load = self.log(context, "truck_load")
+        return score_log(t, x[:, 0], load[:, 0], params or self.monitor.params)
+
+
+def _connect_if_present(builder, src_port, system: LeafSystem, name: str) -> None:
+    if system.HasInputPort(name):
+        builder.Connect(src_port, system.GetInputPort(name))
+
+
+def add_closed_loop(
+    builder: DiagramBuilder,
+    scenario: Scenario,
+    operator: LeafSystem,
+    subgoals=None,
+    shared: SharedControlParams | None = None,
+    soil_params: SoilParams | None = None,
+    monitor_params: MonitorParams | None = None,
+    meshcat: Meshcat | None = None,
+) -> dict:
+    """Add the closed loop of ``scenario.mode`` to ``builder``; returns the parts and logs."""
+    mode = scenario.mode
+    if mode not in MODES:
+        raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
+    if mode != "manual" and subgoals is None:
+        raise ValueError(f"mode {mode!r} needs a subgoal set (got None)")
+    shared = shared or SharedControlParams()
+    period = scenario.control_period
+    exc = add_excavator(builder, scenario, meshcat)
+    state_port = exc.plant.get_state_output_port(exc.model)
+    soil = builder.AddNamedSystem(
+        "soil", SoilModel(soil_params, period=period, meshcat=meshcat)
+    )
+    builder.Connect(state_port, soil.GetInputPort("state"))
+    if not operator.get_name():
+        operator.set_name("operator")
+    builder.AddSystem(operator)
+    _connect_if_present(builder, state_port, operator, "state")
+    _connect_if_present(builder, soil.GetOutputPort("terrain"), operator, "terrain")
+    _connect_if_present(builder, soil.GetOutputPort("bucket_load"), operator, "bucket_load")
+    u_h = operator.GetOutputPort("operator_command")
+
+    predictor = blender = adjuster = None
+    logs: dict[str, VectorLogSink] = {}
+    if mode == "manual":
+        builder.Connect(u_h, exc.hydraulics.GetInputPort("valve_command"))
+        u_b = u_h
+    else:
+        sg = SubgoalSet.from_any(subgoals)
+        predictor = builder.AddNamedSystem(
+            "intent_predictor", IntentPredictor(sg, shared.intent, period=period)
+        )
+        blender = builder.AddNamedSystem("dsc_blender", DscBlender(shared.blend, period=period))
+        builder.Connect(state_port, predictor.GetInputPort("state"))
+        builder.Connect(u_h, predictor.GetInputPort("operator_command"))
+        builder.Connect(u_h, blender.GetInputPort("operator_command"))
+        builder.Connect(state_port, blender.GetInputPort("state"))
+        builder.Connect(predictor.GetOutputPort("target"), blender.GetInputPort("target"))
+        builder.Connect(predictor.GetOutputPort("confidence"), blender.GetInputPort("confidence"))
+        if mode == "bsc_sa":
+            adjuster = builder.AddNamedSystem(
+                "subgoal_adjuster", SubgoalAdjuster(sg, shared.adjust, period=period)
+            )
+            builder.Connect(state_port, adjuster.GetInputPort("state"))
+            builder.Connect(u_h, adjuster.GetInputPort("operator_command"))
+            builder.Connect(
+                predictor.GetOutputPort("target_index"), adjuster.GetInputPort("target_index")
+            )
+            builder.Connect(
+                predictor.GetOutputPort("last_visited"), adjuster.GetInputPort("last_visited")
+            )
+            builder.Connect(adjuster.GetOutputPort("subgoals"), predictor.GetInputPort("subgoals"))
+            builder.Connect(adjuster.GetOutputPort("hold"), predictor.GetInputPort("hold"))
+            builder.Connect(adjuster.GetOutputPort("hold"), blender.GetInputPort("hold"))
+            logs["hold"] = LogVectorOutput(adjuster.GetOutputPort("hold"), builder, period)
+            logs["aehr"] = LogVectorOutput(adjuster.GetOutputPort("aehr"), builder, period)
+        u_b = blender.GetOutputPort("blended_command")
+        builder.Connect(u_b, exc.hydraulics.GetInputPort("valve_command"))
+        for name in ("target", "target_index", "confidence", "last_visited"):
+            logs[name] = LogVectorOutput(predictor.GetOutputPort(name), builder, period)
+        for name in ("assist_command", "blend_weight", "oem"):
+            logs[name] = LogVectorOutput(blender.GetOutputPort(name), builder, period)
+
+    monitor = builder.AddNamedSystem("task_monitor", TaskMonitor(monitor_params, period=period))
+    builder.Connect(state_port, monitor.GetInputPort("state"))
+    builder.Connect(soil.GetOutputPort("truck_load"), monitor.GetInputPort("truck_load"))
+
+    logs["state"] = LogVectorOutput(state_port, builder, period)
+    logs["operator_command"] = LogVectorOutput(u_h, builder, period)
+    logs["blended_command"] = LogVectorOutput(u_b, builder, period)
+    for name in ("bucket_load", "truck_load", "spilled"):
+        logs[name] = LogVectorOutput(soil.GetOutputPort(name), builder, period)
+    for name in ("intended_target", "phase", "cycle"):
+        if operator.HasOutputPort(name):
+            logs[f"operator_{name}"] = LogVectorOutput(operator.GetOutputPort(name), builder, period)
+    logs["monitor_cycle"] = LogVectorOutput(monitor.GetOutputPort("cycle"), builder, period)
+    return dict(
+        excavator=exc, operator=operator, soil=soil, monitor=monitor,
+        predictor=predictor, blender=blender, adjuster=adjuster, logs=logs,
+    )
+
+
+def build_closed_loop(
+    scenario: Scenario,
+    operator: LeafSystem,
+    subgoals=None,
+    shared: SharedControlParams | None = None,
+    soil_params: SoilParams | None = None,
+    monitor_params: MonitorParams | None = None,
+    meshcat: Meshcat | None = None,
+) -> ClosedLoop:
+    """Build the closed loop of ``scenario.mode`` (see the module docstring)."""
+    builder = DiagramBuilder()
+    parts = add_closed_loop(
+        builder, scenario, operator, subgoals, shared, soil_params, monitor_params, meshcat
+    )
+    diagram = builder.Build()
+    diagram.set_name(f"closed_loop_{scenario.mode}")
+    return ClosedLoop(diagram=diagram, mode=scenario.mode, scenario=scenario, **parts)
+
+
+def make_simulator(loop: ClosedLoop) -> Simulator:
+    simulator = Simulator(loop.diagram)
+    simulator.Initialize()
+    return simulator
