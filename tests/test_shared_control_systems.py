@@ -314,10 +314,10 @@ def test_bad_port_values(system, port, value, match):
 
 
 def test_unconnected_required_port():
-    """An unconnected required input port raises a ValueError naming it."""
+    """An unconnected required input port raises Drake's error naming it."""
     sys = DscBlender()
     ctx = sys.CreateDefaultContext()
-    with pytest.raises(ValueError, match="not connected"):
+    with pytest.raises(RuntimeError, match="not connected"):
         advance_ticks(sys, ctx, 1)
 
 

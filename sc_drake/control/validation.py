@@ -22,9 +22,10 @@ def check_vector(name: str, value, size: int = NUM_JOINTS) -> np.ndarray:
 def check_command(name: str, value, tolerance: float = 1e-6) -> np.ndarray:
     """Validate a normalised command (4,) in [-1, 1] (values within ``tolerance`` are clipped)."""
     arr = check_vector(name, value)
-    if np.abs(arr).max() > 1.0 + tolerance:
+    peak = np.abs(arr).max()
+    if peak > 1.0 + tolerance:
         raise ValueError(f"{name} must lie in [-1, 1] (normalised axes), got {arr.tolist()}")
-    return np.clip(arr, -1.0, 1.0)
+    return arr if peak <= 1.0 else np.clip(arr, -1.0, 1.0)
 
 
 def check_dt(dt: float) -> float:

@@ -62,12 +62,7 @@ def _check_period(period: float) -> float:
 
 
 def _eval_vector(system: LeafSystem, port, context: Context) -> np.ndarray:
-    """Evaluate a vector input port, raising a ValueError naming it if it is unconnected."""
-    if not port.HasValue(context):
-        raise ValueError(
-            f"{system.get_name() or type(system).__name__}: input port "
-            f"'{port.get_name()}' is not connected"
-        )
+    """Evaluate a required vector input port (Drake raises naming it if it is unconnected)."""
     return port.Eval(context)
 
 
