@@ -1,0 +1,366 @@
+"""Tests of sc_drake.operators.human against a pure-numpy stand-in machine."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pytest
+
+from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
+from sc_drake.kinematics import forward_kinematics
+from sc_drake.operators.human import DONE_PHASE, HumanOperator, MachineBelief, _min_jerk
+from sc_drake.operators.params import SKILLED, novice, with_overrides
+from sc_drake.operators.plan import PHASES, FlatTerrain
+
+DT = 0.01
+Q_HOME = np.array([0.0, 0.6, 1.3, 0.6])
+V_MAX = np.array([1.0, 0.45, 1.0, 1.0])
+NOVICE_SEEDS = range(10)
+
+
+class StandInMachine:
+    """Valve spool lag + dead band + rate v_max·u integration + joint limits (test stand-in).
+
+    ``upper``/``lower`` may be narrower than the real limits (a blocked joint), ``stuck``
+    ignores every command, and ``assist`` (rad/s, shape (4,)) adds motion the operator did not
+    command (a stand-in for an assisting controller).
+    """
+
+    def __init__(self, q0=Q_HOME, lower=JOINT_LOWER, upper=JOINT_UPPER, stuck=False, assist=None):
+        self.q = np.array(q0, dtype=float)
+        self.v = np.zeros(4)
+        self.spool = np.zeros(4)
+        self.lower, self.upper = np.asarray(lower, float), np.asarray(upper, float)
+        self.stuck = stuck
+        self.assist = np.zeros(4) if assist is None else np.asarray(assist, float)
+
+    def step(self, u):
+        if self.stuck:
+            self.v = np.zeros(4)
+            return
+        self.spool += (u - self.spool) * (1.0 - np.exp(-DT / 0.05))
+        opening = np.sign(self.spool) * np.clip((np.abs(self.spool) - 0.1) / 0.9, 0.0, 1.0)
+        q_new = np.clip(self.q + (V_MAX * opening + self.assist) * DT, self.lower, self.upper)
+        self.v = (q_new - self.q) / DT
+        self.q = q_new
+
+
+class DeepeningTerrain:
+    """Test stand-in view: flat at ``level``; the test lowers ``level`` to deepen the trench."""
+
+    def __init__(self, level: float) -> None:
+        self.level = level
+        self.xs = np.linspace(0.25, 0.85, 7)
+        self.ys = np.linspace(-0.2, 0.2, 5)
+
+    @property
+    def heights(self):
+        return np.full((self.xs.size, self.ys.size), self.level)
+
+    def height_at(self, x, y):
+        return self.level
+
+
+@dataclass
+class Run:
+    """Logged closed-loop run of an operator with a stand-in machine."""
+
+    records: list
+    u: np.ndarray
+    q: np.ndarray
+    drift: list = field(default_factory=list)
+
+
+def run(skill, seed, machine=None, terrain=None, cycles=3, t_max=400.0, deepen_per_cycle=0.0):
+    """Close the loop operator → stand-in machine until `cycles` cycles or `t_max`."""
+    op = HumanOperator(skill, dt=DT, max_cycles=cycles)
+    st = op.initial_state(seed)
+    m = machine if machine is not None else StandInMachine()
+    view = terrain if terrain is not None else FlatTerrain(-0.02)
+    us, qs = [], []
+    for _ in range(int(t_max / DT)):
+        n_done = st.cycle
+        u = op.step(st, m.q, m.v, view)
+        if deepen_per_cycle and st.cycle > n_done:
+            view.level -= deepen_per_cycle
+        m.step(u)
+        us.append(u)
+        qs.append(m.q.copy())
+        if st.phase == DONE_PHASE:
+            break
+    return Run(list(st.records), np.array(us), np.array(qs))
+
+
+@pytest.fixture(scope="module")
+def skilled_run():
+    return run(SKILLED, seed=0)
+
+
+@pytest.fixture(scope="module")
+def novice_runs():
+    return [run(novice(s), seed=s) for s in NOVICE_SEEDS]
+
+
+def _phase(record, name):
+    return next(p for p in record.phases if p.phase == name)
+
+
+def test_skilled_completes_three_cycles_reaching_every_goal(skilled_run):
+    """The skilled operator completes 3 cycles, reaching dig, scoop and dump goals in tolerance."""
+    recs = skilled_run.records
+    assert [r.outcome for r in recs] == ["completed"] * 3
+    for r in recs:
+        assert [p.phase for p in r.phases] == list(PHASES)
+        for p in r.phases:
+            assert p.outcome == "reached", (r.index, p.phase)
+            # the dump is reached, then held open for the dwell (the pose may wander a little)
+            tol = SKILLED.tolerance * (2.0 if p.phase == "dump" else 1.0)
+            assert np.all(np.abs(p.q_end - p.final_target) <= tol)
+        # the stand-in really went there: the edge below the surface in the scoop, over the
+        # truck when dumping
+        assert forward_kinematics(_phase(r, "scoop").q_end).bucket_tip[2] < -0.02
+        assert _phase(r, "dump").q_end[0] == pytest.approx(np.pi / 2, abs=2 * SKILLED.tolerance)
+
+
+def test_novices_complete_cycles_slower_and_less_consistently(skilled_run, novice_runs):
+    """Ten novices all complete cycles; their cycle times are longer and more spread out."""
+    sk_times = np.array([r.duration for r in skilled_run.records])
+    nv_times = []
+    for res in novice_runs:
+        assert [r.outcome for r in res.records] == ["completed"] * 3
+        nv_times += [r.duration for r in res.records]
+    nv_times = np.array(nv_times)
+    assert nv_times.mean() > 1.5 * sk_times.mean()
+    assert nv_times.std() > 3 * sk_times.std()
+    assert nv_times.std() / nv_times.mean() > sk_times.std() / sk_times.mean()
+
+
+def test_commands_stay_within_the_lever_range(skilled_run, novice_runs):
+    """No command of any operator ever leaves [-1, 1]."""
+    for res in [skilled_run, *novice_runs]:
+        assert np.all(np.isfinite(res.u))
+        assert np.max(np.abs(res.u)) <= 1.0
+
+
+def test_skilled_moves_levers_together_novices_one_at_a_time(skilled_run, novice_runs):
+    """The skilled operator drives more joints at once than any one-lever novice."""
+
+    def mean_active(res):
+        return np.mean(
+            np.count_nonzero(np.abs(res.u) > 0.3, axis=1)[np.any(np.abs(res.u) > 0.3, 1)]
+        )
+
+    sk = mean_active(skilled_run)
+    for seed, res in zip(NOVICE_SEEDS, novice_runs, strict=True):
+        if novice(seed).max_active_joints == 1:
+            assert mean_active(res) < sk
+
+
+def test_novices_overshoot_and_correct_more(skilled_run, novice_runs):
+    """Novices overshoot their goals by more and make more patience corrections."""
+
+    def overshoot(res):
+        worst = []
+        t = np.arange(len(res.q)) * DT
+        for r in res.records:
+            for p in r.phases:
+                sel = (t >= p.start_time) & (t <= p.end_time)
+                q0 = res.q[sel][0]
+                big = np.abs(p.target.q - q0) > 0.2
+                sign = np.sign(p.target.q - q0)
+                past = np.max((res.q[sel] - p.target.q) * sign, axis=0)
+                worst += list(np.clip(past[big], 0.0, None))
+        return np.mean(worst)
+
+    assert np.mean([overshoot(r) for r in novice_runs]) > 2 * overshoot(skilled_run)
+    corrections = [sum(p.corrections for r in res.records for p in r.phases) for res in novice_runs]
+    sk = sum(p.corrections for r in skilled_run.records for p in r.phases)
+    assert np.mean(corrections) > sk
+
+
+def test_same_seed_replays_and_different_seeds_differ():
+    """The same operator and seed give an identical command sequence; another seed does not."""
+    a = run(SKILLED, seed=1, cycles=1)
+    b = run(SKILLED, seed=1, cycles=1)
+    c = run(SKILLED, seed=2, cycles=1)
+    np.testing.assert_array_equal(a.u, b.u)
+    n = min(len(a.u), len(c.u))
+    assert not np.array_equal(a.u[:n], c.u[:n])
+    d, e = run(novice(3), seed=3, cycles=1), run(novice(4), seed=4, cycles=1)
+    assert not np.array_equal(d.u[: min(len(d.u), len(e.u))], e.u[: min(len(d.u), len(e.u))])
+
+
+def test_stuck_machine_ends_each_cycle_by_timeout():
+    """A machine that ignores the levers ends every cycle as a recorded timeout, never a hang."""
+    res = run(SKILLED, seed=0, machine=StandInMachine(stuck=True), cycles=2)
+    assert [r.outcome for r in res.records] == ["timeout", "timeout"]
+    for r in res.records:
+        assert r.duration == pytest.approx(SKILLED.phase_timeout, abs=2 * DT)
+        assert r.phases[-1].outcome == "timeout"
+        assert r.phases[-1].corrections >= SKILLED.max_corrections
+    assert len(res.u) * DT < 2 * SKILLED.phase_timeout + 1.0
+
+
+def test_unreachable_goal_ends_the_cycle_by_timeout():
+    """A swing blocked far short of the truck stops the cycle at swing_to_truck by timeout."""
+    upper = JOINT_UPPER.copy()
+    upper[0] = 0.2
+    for skill, seed in ((SKILLED, 0), (novice(2), 2)):
+        res = run(skill, seed, machine=StandInMachine(upper=upper), cycles=1)
+        (rec,) = res.records
+        assert rec.outcome == "timeout"
+        assert rec.phases[-1].phase == "swing_to_truck"
+        assert rec.phases[-1].outcome == "timeout"
+
+
+def test_held_back_machine_is_accepted_by_patience():
+    """A swing held back near the truck is accepted after patience and the cycle goes on."""
+    upper = JOINT_UPPER.copy()
+    upper[0] = 1.4  # 89 % of the way to the truck (pi/2), the bucket still over the bed
+    for skill, seed in ((SKILLED, 0), (novice(2), 2)):
+        res = run(skill, seed, machine=StandInMachine(upper=upper), cycles=1)
+        (rec,) = res.records
+        assert rec.outcome == "completed"
+        swing = _phase(rec, "swing_to_truck")
+        assert swing.outcome == "accepted"
+        assert swing.corrections == skill.max_corrections
+        assert swing.end_time - swing.start_time < skill.phase_timeout
+
+
+def test_manual_machine_never_moves_the_goal(skilled_run, novice_runs):
+    """With a machine that does what the levers say, no reliance drift appears in any goal."""
+    for res in [skilled_run, *novice_runs]:
+        for r in res.records:
+            for p in r.phases:
+                np.testing.assert_array_equal(p.final_target, p.target.q)
+
+
+def test_operators_partly_go_along_with_an_assisting_machine_novices_more():
+    """Uncommanded bucket motion shifts the goal its way, by more for novices, within bounds."""
+    assist = np.array([0.0, 0.0, 0.0, 0.15])
+
+    def mean_drift(skill, seed):
+        res = run(skill, seed, machine=StandInMachine(assist=assist), cycles=1)
+        d = [p.final_target[3] - p.target.q[3] for r in res.records for p in r.phases]
+        assert np.all(np.abs(d) <= skill.max_reliance_drift + 1e-12)
+        return np.mean(d)
+
+    sk = mean_drift(SKILLED, 0)
+    nv = [mean_drift(novice(s), s) for s in range(5)]
+    assert sk > 0
+    assert min(nv) > sk
+
+
+def test_dig_goals_follow_a_deepening_trench():
+    """As the stand-in trench deepens each cycle, the insertion goals go deeper with it."""
+    view = DeepeningTerrain(-0.02)
+    res = run(SKILLED, 0, terrain=view, cycles=4, deepen_per_cycle=0.03)
+    z = np.array([r.dig_tip_z for r in res.records])
+    surfaces = np.array([_phase(r, "insert").target.surface_z for r in res.records])
+    np.testing.assert_allclose(surfaces, [-0.02, -0.05, -0.08, -0.11])
+    assert np.all(np.diff(z) < -0.02)
+    np.testing.assert_allclose(z - surfaces, -SKILLED.penetration, atol=4 * 0.004)
+
+
+def test_dig_goals_are_deeper_in_a_deeper_trench_for_novices_too():
+    """On average over novices, a 0.05 m deeper trench gives dig goals ≈ 0.05 m deeper."""
+    dz = []
+    for s in range(4):
+        a = run(novice(s), s, terrain=FlatTerrain(-0.02), cycles=1)
+        b = run(novice(s), s, terrain=FlatTerrain(-0.07), cycles=1)
+        dz.append(b.records[0].dig_tip_z - a.records[0].dig_tip_z)
+    assert np.mean(dz) == pytest.approx(-0.05, abs=0.01)
+
+
+def test_neuromuscular_lag_is_first_order():
+    """A saturated constant intent reaches the lever as 1 - (1 - α)^n, α = 1 - exp(-dt/T_N)."""
+    quiet = with_overrides(novice(0), noise_base=0.0, noise_gain=0.0)
+    op = HumanOperator(quiet, dt=DT)
+    st = op.initial_state(0)
+    q = Q_HOME + np.array([-1.5, 0.0, 0.0, 0.0])  # far from the goal: the swing lever saturates
+    m = StandInMachine(q0=q, stuck=True)
+    levers = np.array([op.step(st, m.q, m.v, FlatTerrain(-0.02)) for _ in range(150)])
+    lever = levers[:, 0]
+    k0 = int(np.flatnonzero(lever > 0)[0])
+    alpha = 1.0 - np.exp(-DT / quiet.neuromuscular_lag)
+    n = np.arange(1, 40)
+    np.testing.assert_allclose(lever[k0 : k0 + 39], 1.0 - (1.0 - alpha) ** n, rtol=1e-12)
+    # nothing moves before the reaction time has elapsed
+    assert k0 * DT >= 0.5 * quiet.reaction_time
+
+
+def test_feedback_gain_is_the_crossover_gain():
+    """For a small held error e the steady lever is (ω_c / v_max) e (γ = 1, no compensation)."""
+    linear = with_overrides(
+        novice(1),
+        noise_base=0.0,
+        noise_gain=0.0,
+        lever_gamma=1.0,
+        deadband_compensation=0.0,
+        patience=10.0,
+    )
+    op = HumanOperator(linear, dt=DT)
+    st = op.initial_state(0)
+    view = FlatTerrain(-0.02)
+    op.step(st, Q_HOME, np.zeros(4), view)
+    e = 0.6 * linear.tolerance + 0.03  # beyond tolerance, small enough not to saturate
+    q = st.target.copy()
+    q[1] -= e  # only the boom is off its goal (the machine is held there)
+    u = np.array([op.step(st, q, np.zeros(4), view) for _ in range(400)])
+    k0 = int(np.flatnonzero(u[:, 1] > 0)[0])
+    alpha = 1.0 - np.exp(-DT / linear.neuromuscular_lag)
+    n = np.arange(1, len(u) - k0 + 1)
+    expected = linear.crossover_frequency / V_MAX[1] * e * (1.0 - (1.0 - alpha) ** n)
+    np.testing.assert_allclose(u[k0:, 1], expected, rtol=1e-12)
+    np.testing.assert_allclose(u[:, [0, 2, 3]], 0.0)
+
+
+def test_lever_noise_has_the_documented_standard_deviation():
+    """With the levers released, the lever noise std equals σ₀ whatever the period."""
+    for dt in (0.01, 0.02):
+        skill = with_overrides(novice(5), phase_timeout=0.05, cycle_timeout=0.05)
+        op = HumanOperator(skill, dt=dt, max_cycles=1)
+        st = op.initial_state(0)
+        view = FlatTerrain(-0.02)
+        levers = [op.step(st, Q_HOME, np.zeros(4), view) for _ in range(40000)]
+        assert st.phase == DONE_PHASE
+        tail = np.array(levers[2000:])
+        assert np.std(tail) == pytest.approx(skill.noise_base, rel=0.08)
+
+
+def test_reaction_times_have_the_documented_mean_and_spread():
+    """Sampled reaction times have mean reaction_time and CV reaction_time_cv (lognormal)."""
+    op = HumanOperator(novice(6), dt=DT)
+    rng = np.random.default_rng(0)
+    rts = np.array([op._sample_reaction(rng) for _ in range(20000)])
+    assert rts.mean() == pytest.approx(novice(6).reaction_time, rel=0.02)
+    assert rts.std() / rts.mean() == pytest.approx(novice(6).reaction_time_cv, rel=0.05)
+
+
+def test_minimum_jerk_profile():
+    """s(τ) = 10τ³ - 15τ⁴ + 6τ⁵: s(0)=0, s(½)=½, s(1)=1, peak ds/dτ = 1.875 at τ = ½."""
+    assert _min_jerk(0.0) == (0.0, 0.0)
+    assert _min_jerk(0.5) == pytest.approx((0.5, 1.875))
+    assert _min_jerk(1.0) == pytest.approx((1.0, 0.0))
+    assert _min_jerk(0.25)[0] == pytest.approx(10 / 64 - 15 / 256 + 6 / 1024)
+    assert _min_jerk(2.0) == pytest.approx((1.0, 0.0))
+
+
+def test_bad_inputs_raise():
+    """Wrong shapes, NaNs and bad construction arguments raise ValueErrors naming the input."""
+    op = HumanOperator(SKILLED)
+    st = op.initial_state(0)
+    view = FlatTerrain()
+    with pytest.raises(ValueError, match="q must"):
+        op.step(st, np.zeros(3), np.zeros(4), view)
+    with pytest.raises(ValueError, match="v must"):
+        op.step(st, Q_HOME, np.full(4, np.nan), view)
+    with pytest.raises(ValueError, match="bucket_load"):
+        op.step(st, Q_HOME, np.zeros(4), view, bucket_load=float("nan"))
+    with pytest.raises(ValueError, match="dt"):
+        HumanOperator(SKILLED, dt=0.0)
+    with pytest.raises(ValueError, match="seed"):
+        op.initial_state(-2)
+    with pytest.raises(ValueError, match="v_max"):
+        MachineBelief(v_max=(1.0, 0.0, 1.0, 1.0))
+    with pytest.raises(ValueError, match="max_cycles"):
+        HumanOperator(SKILLED, max_cycles=0)
