@@ -224,3 +224,19 @@ def test_initial_last_visited_out_of_range():
     """An initial last visited index outside [0, K) raises."""
     with pytest.raises(ValueError, match="last_visited"):
         TransitionDirectionPredictor().initial_state(three_subgoals(), 3)
+
+
+def test_hold_onset_reverts_to_target_seen_by_adjuster():
+    """If the target changed on the tick the adjuster armed, the hold restores the previous one
+    (the adjuster read the output of the tick before)."""
+    sg = three_subgoals(t0=(0.0, 0.5, 0.5))
+    pred = TransitionDirectionPredictor(IntentParams(smoothing_time=0.0))
+    s = pred.update(pred.initial_state(sg, 0), G0, STICK, sg, False, 0.01)
+    assert s.target_index == 1
+    s = pred.update(s, G0, BOOM, sg, False, 0.01)  # switches to g2 on this tick ...
+    assert s.target_index == 2
+    s = pred.update(s, G0, BOOM, sg, True, 0.01)  # ... but the adjuster armed g1's AEHR
+    assert s.target_index == 1 and s.held
+    np.testing.assert_array_equal(s.target, sg.subgoals[1])
+    s = pred.update(s, G0, BOOM, sg, True, 0.01)
+    assert s.target_index == 1

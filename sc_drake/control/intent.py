@@ -26,6 +26,10 @@ stochastic transition probability"; it does not restate that algorithm. The pred
    stops and the target is held. When the hold is released (the robot left the AEHR or
    reached G), L ← G, the held target (Algorithm 2 / §V-C: "we update the last visited subgoal
    L to the previous prediction result G"), and the belief restarts from ``T[L, :]``.
+   At the onset of a hold the target reverts to the one of the update before (the
+   ``previous_target_index``): all systems update at the same periodic instants, so the
+   adjuster armed its AEHR on the target it read one tick earlier, and the predictor may have
+   moved on in that same tick; reverting keeps the held target equal to the AEHR's subgoal.
 
 The predictor is behind the :class:`IntentModel` protocol (``initial_state`` / ``update``
 returning an immutable state with ``target_index``, ``target``, ``confidence`` and
@@ -84,7 +88,11 @@ class IntentModel(Protocol):
         hold: bool,
         dt: float,
     ) -> IntentStateLike:
-        """One control tick: pose q (4,) rad, command u_h (4,) in [-1, 1], step dt s."""
+        """One control tick: pose q (4,) rad, command u_h (4,) in [-1, 1], step dt s.
+
+        While ``hold`` is True the returned state must keep the target of the adjuster's AEHR,
+        i.e. the target output of the tick before the hold's onset (Remark 3).
+        """
         ...
 
 
@@ -99,6 +107,7 @@ class IntentState:
         target: (4,) rad, position of the target subgoal in the set of the last update.
         confidence: ``belief[target_index]``.
         held: whether the last update was under hold (Remark 3).
+        previous_target_index: ``target_index`` before the last update (-1 at start).
     """
 
     belief: np.ndarray
@@ -107,6 +116,7 @@ class IntentState:
     target: np.ndarray
     confidence: float
     held: bool = False
+    previous_target_index: int = -1
 
     def __post_init__(self) -> None:
         self.belief.setflags(write=False)
@@ -177,7 +187,9 @@ class TransitionDirectionPredictor:
             return prior
         return score / total
 
-    def _state(self, subgoals: SubgoalSet, belief: np.ndarray, last: int, held: bool):
+    def _state(
+        self, subgoals: SubgoalSet, belief: np.ndarray, last: int, previous: int
+    ) -> IntentState:
         j = int(np.argmax(belief))
         return IntentState(
             belief=belief,
@@ -185,7 +197,8 @@ class TransitionDirectionPredictor:
             target_index=j,
             target=subgoals.subgoals[j].copy(),
             confidence=float(belief[j]),
-            held=held,
+            held=False,
+            previous_target_index=previous,
         )
 
     # --- IntentModel ---------------------------------------------------------------------
@@ -199,7 +212,7 @@ class TransitionDirectionPredictor:
             last = int(last_visited)
             if not 0 <= last < k:
                 raise ValueError(f"last_visited must be in [0, {k}) or None, got {last_visited}")
-        return self._state(subgoals, self.prior(subgoals, last), last, False)
+        return self._state(subgoals, self.prior(subgoals, last), last, -1)
 
     def update(
         self,
@@ -229,18 +242,23 @@ class TransitionDirectionPredictor:
                 f"the subgoal set has {k} subgoals but the predictor state has "
                 f"{state.belief.shape[0]}"
             )
-        if hold and state.target_index >= 0:
+        if hold:
             # Remark 3: prediction stops; the target is held (its position tracks the set).
+            # At the onset, revert to the target the adjuster saw (see step 7).
+            j = state.target_index
+            if not state.held and state.previous_target_index >= 0:
+                j = state.previous_target_index
             return IntentState(
                 belief=state.belief,
                 last_visited=state.last_visited,
-                target_index=state.target_index,
-                target=subgoals.subgoals[state.target_index].copy(),
-                confidence=state.confidence,
+                target_index=j,
+                target=subgoals.subgoals[j].copy(),
+                confidence=float(state.belief[j]),
                 held=True,
+                previous_target_index=state.target_index,
             )
         last, belief = state.last_visited, state.belief
-        if state.held and state.target_index >= 0:
+        if state.held:
             # Hold released: the robot left the AEHR or reached G, so L <- G (Algorithm 2).
             last = state.target_index
             belief = self.prior(subgoals, last)
@@ -255,4 +273,4 @@ class TransitionDirectionPredictor:
             lam = 1.0 if tau == 0 else 1.0 - math.exp(-dt / tau)
             belief = (1.0 - lam) * belief + lam * post
             belief = belief / belief.sum()
-        return self._state(subgoals, belief, last, False)
+        return self._state(subgoals, belief, last, state.target_index)
