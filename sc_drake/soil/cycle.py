@@ -20,6 +20,7 @@ import numpy as np
 from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
 from sc_drake.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry
 from sc_drake.soil.heightmap import TerrainView
+from sc_drake.soil.model import Soil
 
 #: Nominal full-command joint rates, rad/s, joint order.
 NOMINAL_RATES = np.array([1.0, 0.45, 1.0, 1.0])
@@ -259,3 +260,70 @@ def cycle_trajectory(dig_z: float, dt: float, cycle: DigCycle = DigCycle()) -> n
     q = cycle_waypoints(dig_z, cycle)
     wait_index = len(q) - 3  # the segment that holds the open bucket over the truck
     return sample_waypoints(q, dt, cycle.rate_fraction, waits={wait_index: cycle.dump_wait})
+
+
+@dataclass(frozen=True)
+class CycleRun:
+    """Per-cycle figures of :func:`run_cycles` (one entry per cycle).
+
+    Attributes:
+        dirt: soil delivered into the truck in each cycle, m³, shape (n,).
+        peak_bucket: largest bucket content in each cycle, m³, shape (n,).
+        dig_z: drag height used in each cycle, m, shape (n,).
+        surface: :func:`surface_reference` after each cycle, m, shape (n,).
+        max_volume_error: largest relative conservation error seen at any step.
+        steps: number of soil steps run.
+    """
+
+    dirt: np.ndarray
+    peak_bucket: np.ndarray
+    dig_z: np.ndarray
+    surface: np.ndarray
+    max_volume_error: float
+    steps: int
+
+
+def run_cycles(
+    soil: Soil,
+    n_cycles: int,
+    follow_surface: bool,
+    target_volume: float = 4.0e-4,
+    cycle: DigCycle = DigCycle(),
+    check_volume: bool = True,
+) -> CycleRun:
+    """Run ``n_cycles`` scripted dig-and-dump cycles on ``soil`` (modified in place).
+
+    The first cycle's drag height is :func:`dig_height_for_volume` ``(target_volume)`` of
+    the current terrain. With ``follow_surface=False`` every cycle repeats those joint poses
+    (the fixed-pose cycle); with ``follow_surface=True`` each cycle recomputes its drag
+    height, hence its joint poses, from the terrain at its start.
+
+    Args:
+        soil: the soil to dig.
+        n_cycles: number of cycles, >= 1.
+        follow_surface: whether the poses follow the surface down.
+        target_volume: estimated strip volume each drag aims at, m³.
+        cycle: cycle geometry.
+        check_volume: evaluate the conservation error after every step (slower).
+    """
+    if n_cycles < 1:
+        raise ValueError(f"n_cycles must be >= 1, got {n_cycles}")
+    dt = soil.params.time_step
+    z_fixed = dig_height_for_volume(soil.terrain, target_volume, cycle)
+    dirt, peak, zs, surf = [], [], [], []
+    max_err, steps = 0.0, 0
+    for _ in range(n_cycles):
+        z = dig_height_for_volume(soil.terrain, target_volume, cycle) if follow_surface else z_fixed
+        truck0 = soil.truck_volume
+        top = 0.0
+        for q in cycle_trajectory(z, dt, cycle):
+            soil.step(q)
+            steps += 1
+            top = max(top, soil.bucket_volume)
+            if check_volume:
+                max_err = max(max_err, soil.volume_error)
+        dirt.append(soil.truck_volume - truck0)
+        peak.append(top)
+        zs.append(z)
+        surf.append(surface_reference(soil.terrain, cycle))
+    return CycleRun(np.array(dirt), np.array(peak), np.array(zs), np.array(surf), max_err, steps)

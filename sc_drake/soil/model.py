@@ -20,8 +20,9 @@ positions) advances the soil by one control period:
    :meth:`SoilParams.holdable_volume` ``(e)``; content above that pours out at
    ``spill_rate``. Below ``dump_angle`` it holds nothing: that is the dump. Poured soil goes
    into the truck when the edge is over the truck bed (:meth:`SiteLayout.over_truck`),
-   otherwise onto the ground in a disc of ``pour_radius`` under the edge; the part of that
-   disc outside the map is counted in ``spilled_volume``.
+   otherwise onto the ground under the edge, where it lands as a cone lid at repose around
+   a stream of radius ``pour_radius`` (:meth:`Soil._pile`); the share of that stream's disc
+   outside the map is counted in ``spilled_volume``.
 3. **Relax.** While the edge is out of the soil (the bucket body holds the cut faces while it
    is in them), up to ``relax_sweeps`` repose sweeps (:func:`heightmap.relax`) run on the
    region that may be unstable. :meth:`Soil.settle` runs them to completion.
@@ -142,16 +143,40 @@ class Soil:
         self.reset()
 
     # ------------------------------------------------------------------ state
-    def reset(self) -> None:
-        """Restore the initial surface (trench at repose) and empty bucket and truck."""
+    def reset(self, heights: np.ndarray | None = None) -> None:
+        """Restore the initial surface and empty bucket and truck.
+
+        Args:
+            heights: optional surface, shape (nx, ny), m, each >= the rigid floor; by
+                default the site's ground with its trench at repose
+                (:func:`heightmap.initial_heights`). It becomes the new initial volume.
+
+        Raises:
+            ValueError: if ``heights`` has the wrong shape, is not finite, or dips below the
+                floor.
+        """
         p = self.params
-        self._h = initial_heights(p.site, self._xs, self._ys, p.repose_angle)
+        if heights is None:
+            h = initial_heights(p.site, self._xs, self._ys, p.repose_angle)
+        else:
+            h = np.array(heights, dtype=float)
+            if h.shape != self._shape:
+                raise ValueError(f"heights must have shape {self._shape}, got {h.shape}")
+            if not np.isfinite(h).all():
+                raise ValueError("heights must be finite")
+            if h.min() < self._floor:
+                raise ValueError(
+                    f"heights must be >= the rigid floor {self._floor} m, got min {h.min()}"
+                )
+        self._h = h
         self._initial_volume = self._ground_volume()
         self._bucket = 0.0
         self._truck = 0.0
         self._spilled = 0.0
         self._prev: tuple[np.ndarray, np.ndarray] | None = None
         self._dirty: tuple[int, int, int, int] | None = None
+        if max_slope_excess(h, self._max_step) > p.relax_tolerance:
+            self._dirty = (0, self._shape[0], 0, self._shape[1])
         self._hmax = float(self._h.max())
         self._in_soil = False
         self._version = 0
@@ -322,7 +347,11 @@ class Soil:
         """Run repose relaxation until no pair is unstable; True if it converged."""
         if self._dirty is None:
             self._dirty = (0, self._shape[0], 0, self._shape[1])
-        self._relax(max_sweeps)
+        done = 0
+        while self._dirty is not None and done < max_sweeps:
+            n = min(8, max_sweeps - done)
+            self._relax(n)
+            done += n
         return self._dirty is None
 
     # -------------------------------------------------------------- internals
@@ -430,19 +459,56 @@ class Soil:
         k = self._disc_k
         i0, i1 = max(ic - k, 0), min(ic + k + 1, nx)
         j0, j1 = max(jc - k, 0), min(jc + k + 1, ny)
-        if i0 >= i1 or j0 >= j1:
-            self._spilled += vol
-            return
-        mask = self._disc[i0 - ic + k : i1 - ic + k, j0 - jc + k : j1 - jc + k]
-        n_in = int(mask.sum())
+        n_in = 0
+        if i0 < i1 and j0 < j1:
+            n_in = int(self._disc[i0 - ic + k : i1 - ic + k, j0 - jc + k : j1 - jc + k].sum())
         if n_in == 0:
             self._spilled += vol
             return
-        per = vol / self._disc_n
-        w = self._h[i0:i1, j0:j1]
-        w += mask * (per / self._area)
-        landed = per * n_in
+        landed = vol if n_in == self._disc_n else vol * n_in / self._disc_n
         self._spilled += vol - landed
+        self._pile(landed, x, y, min(max(ic, 0), nx - 1), min(max(jc, 0), ny - 1))
+
+    def _pile(self, vol: float, x: float, y: float, ic: int, jc: int) -> None:
+        """Deposit ``vol`` (m³) as a repose cone lid centred on (x, y).
+
+        The new surface is ``max(h, L - tan(repose) · max(0, r - pour_radius))`` with ``r``
+        the distance to (x, y): poured sand runs down until its slopes stand at repose. With
+        ``c_i = h_i + tan(repose) · max(0, r_i - pour_radius)`` the added height is
+        ``max(0, L - c_i)``, and the level ``L`` is solved exactly from
+        ``c² Σ max(0, L - c_i) = vol`` over the sorted ``c_i`` (piecewise linear in ``L``).
+        The window grows until the deposit does not reach its edge (or the map's edge, a
+        wall).
+        """
+        nx, ny = self._shape
+        q = vol / self._area
+        tan_phi = self._max_step / self.params.cell_size
+        k = self._disc_k + 8
+        while True:
+            i0, i1 = max(ic - k, 0), min(ic + k + 1, nx)
+            j0, j1 = max(jc - k, 0), min(jc + k + 1, ny)
+            w = self._h[i0:i1, j0:j1]
+            r = np.hypot(self._xs[i0:i1, None] - x, self._ys[None, j0:j1] - y)
+            r -= self.params.pour_radius
+            np.maximum(r, 0.0, out=r)
+            c = w + tan_phi * r
+            srt = np.sort(c, axis=None)
+            cum = np.cumsum(srt)
+            f = np.arange(1, srt.size + 1) * srt - cum
+            n = int(np.searchsorted(f, q, side="right"))
+            level = (q + cum[n - 1]) / n
+            grow = (
+                (i0 > 0 and c[0].min() < level)
+                or (i1 < nx and c[-1].min() < level)
+                or (j0 > 0 and c[:, 0].min() < level)
+                or (j1 < ny and c[:, -1].min() < level)
+            )
+            if not grow or (i0 == 0 and j0 == 0 and i1 == nx and j1 == ny):
+                break
+            k *= 2
+        add = level - c
+        np.maximum(add, 0.0, out=add)
+        w += add
         self._hmax = max(self._hmax, float(w.max()))
         self._mark((i0, i1, j0, j1))
 
