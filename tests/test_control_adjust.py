@@ -236,3 +236,15 @@ def test_remark3_closed_loop():
         assert len({e[0] for e in ep}) == 1 and len({e[1] for e in ep}) == 1
         assert {e[2] for e in ep} == {0.3}
         assert ep[0][0] == ep[0][3]  # the held target is the AEHR's subgoal
+
+
+def test_core_box_matches_aehr_box():
+    """The state machine's box is the AEHR of hstf.aehr_box (eqs. 14–15, 17)."""
+    from sc_drake.control.hstf import aehr_box
+
+    sg = subgoal_set()
+    prm = AdjustParams()
+    lo, hi = SubgoalAdjusterCore(prm).box(sg.subgoals[2], sg.subgoals[1])
+    lo2, hi2 = aehr_box(sg.subgoals[2], sg.subgoals[1], prm)
+    np.testing.assert_array_equal(lo, lo2)
+    np.testing.assert_array_equal(hi, hi2)
