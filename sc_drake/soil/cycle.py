@@ -13,6 +13,7 @@ drag the edge toward the machine while curling, curl out of the cut, lift, swing
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -290,6 +291,7 @@ def run_cycles(
     target_volume: float = 4.0e-4,
     cycle: DigCycle = DigCycle(),
     check_volume: bool = True,
+    after_cycle: Callable[[int, Soil], None] | None = None,
 ) -> CycleRun:
     """Run ``n_cycles`` scripted dig-and-dump cycles on ``soil`` (modified in place).
 
@@ -305,6 +307,7 @@ def run_cycles(
         target_volume: estimated strip volume each drag aims at, m³.
         cycle: cycle geometry.
         check_volume: evaluate the conservation error after every step (slower).
+        after_cycle: called as ``after_cycle(k, soil)`` at the end of cycle ``k``.
     """
     if n_cycles < 1:
         raise ValueError(f"n_cycles must be >= 1, got {n_cycles}")
@@ -326,4 +329,6 @@ def run_cycles(
         peak.append(top)
         zs.append(z)
         surf.append(surface_reference(soil.terrain, cycle))
+        if after_cycle is not None:
+            after_cycle(len(dirt) - 1, soil)
     return CycleRun(np.array(dirt), np.array(peak), np.array(zs), np.array(surf), max_err, steps)
