@@ -41,10 +41,13 @@ from sc_drake.identification.ordering import (
 )
 from sc_drake.identification.threshold import ThresholdParams, threshold_distribution
 
-#: Default MCV ratio gamma of eq. 8. Chosen from the gamma x n sweep of
-#: ``benchmarks/identification.py`` on the synthetic excavator demonstrations: all 7 subgoals
-#: are found with no redundant one for every seed over gamma in [0.10, 0.30] at n = 25 (0.5 s);
-#: 0.2 sits in the middle of that band (see the module ``synthetic`` and the benchmark).
+#: Default MCV ratio gamma of eq. 8, chosen from the gamma x n sweep of
+#: ``benchmarks/identification.py`` (10 seeds of synthetic 3-cycle, 7-subgoal excavator
+#: demonstrations at 50 Hz): every subgoal is found for every seed over gamma in [0.05, 0.25]
+#: with windows of 0.2–0.6 s; below 0.05 the command noise floods eq. 8 with redundant
+#: clusters, from 0.3 the gentlest command changes (slow single-joint departures) fall under
+#: the level and subgoals are missed. 0.2 sits inside the band, where redundant subgoals are
+#: fewest, 0.1 below its upper edge.
 DEFAULT_GAMMA = 0.2
 #: Default MCV window, s (ARCHITECTURE.md §5: about 0.5 s of samples).
 DEFAULT_WINDOW_S = 0.5

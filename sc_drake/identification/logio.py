@@ -183,25 +183,26 @@ def _csv_columns(path: Path, wanted: Sequence[str]) -> dict[str, FloatArray]:
             raise LogFormatError(f"{path}: missing column {w!r} (columns: {', '.join(names)})")
     if not rows:
         raise LogFormatError(f"{path}: no data rows after the header")
-    out: dict[str, FloatArray] = {}
-    for w in wanted:
-        j = index[w]
-        col = np.empty(len(rows))
+    cols = [index[w] for w in wanted]
+    try:  # fast path: every selected cell present and numeric
+        table = np.array([[row[j] for j in cols] for row in rows], dtype=float)
+        return {w: table[:, c].copy() for c, w in enumerate(wanted)}
+    except (ValueError, IndexError):
+        pass  # locate the offending cell below for a precise message
+    for w, j in zip(wanted, cols, strict=True):
         for r, row in enumerate(rows):
-            line = r + 2
             if j >= len(row):
-                raise LogFormatError(f"{path}: data row {line} has no value for column {w!r}")
+                raise LogFormatError(f"{path}: data row {r + 1} has no value for column {w!r}")
             cell = row[j].strip()
             if cell == "":
-                raise LogFormatError(f"{path}: missing value in column {w!r} at data row {line}")
+                raise LogFormatError(f"{path}: missing value in column {w!r} at data row {r + 1}")
             try:
-                col[r] = float(cell)
+                float(cell)
             except ValueError:
                 raise LogFormatError(
-                    f"{path}: non-numeric value {cell!r} in column {w!r} at data row {line}"
+                    f"{path}: non-numeric value {cell!r} in column {w!r} at data row {r + 1}"
                 ) from None
-        out[w] = col
-    return out
+    raise LogFormatError(f"{path}: could not parse the selected columns as numbers")
 
 
 def _npz_columns(path: Path, wanted: Sequence[str]) -> dict[str, FloatArray]:

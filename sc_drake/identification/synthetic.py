@@ -29,8 +29,11 @@ matched one to one by minimum total distance (Hungarian assignment). A matched p
 ``d <= tolerance`` is **found**; a true subgoal not found is **missed**; a recovered subgoal
 that is not found (unmatched, or matched farther than the tolerance) is **redundant**. So
 ``found + missed = K_true`` and ``found + redundant = K_recovered``. The default tolerance
-0.25 is a quarter of the smallest distance between two of the default excavator subgoals
-(≈ 0.93 in these units).
+0.3 is a third of the smallest distance between two of the default excavator subgoals
+(≈ 0.93 in these units), so a found subgoal is unambiguously nearer its match than any other
+true subgoal; it is about 3 times the per-joint jitter of the waypoints (0.03 rad over joint
+spans of 0.6–2 rad) and leaves room for the bias of the eq. 8 distribution toward the incoming
+path (the approach samples whose forward window sees the arrival).
 """
 
 from __future__ import annotations
@@ -62,7 +65,7 @@ EXCAVATOR_SUBGOALS: tuple[tuple[float, ...], ...] = (
 #: Nominal full-command joint rates, rad/s (swing, boom, stick, bucket).
 NOMINAL_V_MAX: tuple[float, ...] = (1.0, 0.45, 1.0, 1.0)
 #: Default scoring tolerance, eq. 9 units (see the module docstring).
-DEFAULT_TOLERANCE = 0.25
+DEFAULT_TOLERANCE = 0.3
 
 
 def _pair(v: tuple[float, float], name: str, positive: bool = True) -> tuple[float, float]:

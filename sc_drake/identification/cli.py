@@ -1,0 +1,156 @@
+"""``sc-drake identify``: subgoals from a demonstration log (CSV or NPZ).
+
+Usage (``argv`` excludes the word ``identify``)::
+
+    sc-drake identify LOG --time-col T --command-cols c1,.. --state-cols s1,..
+        [--window N | --window-s S] [--gamma G] [--weights w1,..] [--method mcv|threshold]
+        [--out subgoals.json] [--plot PREFIX]
+
+Writes the :class:`~sc_drake.identification.SubgoalModel` as JSON (default
+``subgoals.json``), prints a table of the subgoals with their support, and with ``--plot``
+writes ``PREFIX_mcv.png`` (MCV method), ``PREFIX_scatter.png`` and, when the states are the
+excavator's four joints (names containing swing, boom, stick, bucket in that order),
+``PREFIX_wireframes.png``. Bad input prints one line to stderr and returns 2 (no traceback).
+The threshold baseline estimates the commands' neutral (see
+:mod:`sc_drake.identification.threshold`); give it explicitly through the Python API.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from sc_drake.identification.identify import (
+    DEFAULT_GAMMA,
+    DEFAULT_WINDOW_S,
+    METHODS,
+    IdentificationParams,
+    SubgoalIdentifier,
+)
+from sc_drake.identification.logio import read_log
+
+PROG = "sc-drake identify"
+
+
+class _UsageError(Exception):
+    """Raised instead of argparse's exit so that the message stays on one line."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise _UsageError(message)
+
+
+def _names(text: str) -> list[str]:
+    names = [s.strip() for s in text.split(",")]
+    if not all(names):
+        raise argparse.ArgumentTypeError(f"empty name in column list {text!r}")
+    return names
+
+
+def _floats(text: str) -> list[float]:
+    try:
+        return [float(s) for s in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"not a comma-separated list of numbers: {text!r}"
+        ) from None
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the ``identify`` arguments to ``parser``."""
+    parser.add_argument("log", metavar="LOG", help="demonstration log, .csv or .npz")
+    parser.add_argument("--time-col", required=True, metavar="T", help="time column (s)")
+    parser.add_argument(
+        "--command-cols", required=True, type=_names, metavar="c1,..", help="m command columns"
+    )
+    parser.add_argument(
+        "--state-cols", required=True, type=_names, metavar="s1,..", help="m state columns"
+    )
+    win = parser.add_mutually_exclusive_group()
+    win.add_argument("--window", type=int, metavar="N", help="MCV window, samples")
+    win.add_argument(
+        "--window-s",
+        type=float,
+        metavar="S",
+        help=f"MCV window, seconds (default {DEFAULT_WINDOW_S})",
+    )
+    parser.add_argument(
+        "--gamma",
+        type=float,
+        default=DEFAULT_GAMMA,
+        metavar="G",
+        help=f"MCV ratio of eq. 8 (default {DEFAULT_GAMMA})",
+    )
+    parser.add_argument(
+        "--weights", type=_floats, metavar="w1,..", help="MCV weights, m values > 0 (eq. 7)"
+    )
+    parser.add_argument("--method", choices=METHODS, default="mcv", help="default mcv")
+    parser.add_argument(
+        "--out", default="subgoals.json", metavar="JSON", help="output (default subgoals.json)"
+    )
+    parser.add_argument("--plot", metavar="PREFIX", help="write figures PREFIX_*.png")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The stand-alone parser (one-line errors)."""
+    parser = _Parser(
+        prog=PROG, description="Identify subgoals from a demonstration log (MCV + BNPC)."
+    )
+    add_arguments(parser)
+    return parser
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run an identification from parsed arguments; raises ValueError/OSError on bad input."""
+    log = read_log(args.log, args.time_col, args.command_cols, args.state_cols)
+    params = IdentificationParams(
+        method=args.method,
+        window=args.window,
+        window_s=args.window_s if args.window_s is not None else DEFAULT_WINDOW_S,
+        gamma=args.gamma,
+        weights=tuple(args.weights) if args.weights is not None else None,
+    )
+    ident = SubgoalIdentifier(params)
+    model = ident.fit(log)
+    path = model.save(args.out)
+    print(f"{model.n_subgoals} subgoals ({args.method}) from {log.n_samples} samples of {args.log}")
+    print(model.table())
+    print(f"wrote {path}")
+    if args.plot:
+        from sc_drake.identification.figures import write_figures
+
+        for fig in write_figures(
+            args.plot,
+            log,
+            model,
+            ident.distribution_mask_,
+            ident.labels_,
+            ident.mcv_,
+            ident.selection_level_,
+        ):
+            print(f"wrote {fig}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; returns the exit code (0 ok, 2 bad input)."""
+    args_list = list(sys.argv[1:] if argv is None else argv)
+    try:
+        args = build_parser().parse_args(args_list)
+    except _UsageError as err:
+        print(f"{PROG}: error: {err}", file=sys.stderr)
+        return 2
+    except SystemExit as exc:  # --help
+        return int(exc.code or 0)
+    try:
+        return run(args)
+    except (ValueError, OSError) as err:
+        msg = " ".join(str(err).split())
+        print(f"{PROG}: error: {msg}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

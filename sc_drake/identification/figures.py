@@ -1,0 +1,256 @@
+"""Figures of an identification (matplotlib, Agg canvas; no display, no pyplot state).
+
+- :func:`plot_mcv`: the analog of the paper's Fig. 12, the states and the MCV against time,
+  with the eq. 8 level ``gamma * max M`` and the selected samples marked.
+- :func:`plot_scatter`: the analog of Fig. 10(b, c) / 11 in joint space, every pairwise
+  projection of the states: the whole trajectory, the subgoal distribution (coloured by
+  subgoal) and the identified subgoals (numbered in temporal order).
+- :func:`plot_wireframes`: Fig. 10(a–c) proper, excavator wireframes by forward kinematics
+  (:func:`sc_drake.kinematics.forward_kinematics`) when the states are the excavator's four
+  joints: all configurations, the distribution, and the subgoals.
+
+Figures are drawn on :class:`matplotlib.figure.Figure` with an Agg canvas, so importing this
+module changes no global matplotlib state.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from itertools import combinations
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from sc_drake.conventions import JOINT_NAMES, NUM_JOINTS
+from sc_drake.identification.logio import DemoLog
+from sc_drake.identification.model import SubgoalModel
+from sc_drake.kinematics import forward_kinematics
+
+_MAX_WIRES = 160
+
+
+def is_excavator_states(names: Sequence[str]) -> bool:
+    """True if the m = 4 state names name the excavator joints in order (swing, boom, stick,
+    bucket), e.g. ``q_swing, ..`` (POSITION_COLUMNS) or ``Swing angle, ..``."""
+    return len(names) == NUM_JOINTS and all(
+        j in str(n).lower() for n, j in zip(names, JOINT_NAMES, strict=True)
+    )
+
+
+def _save(fig: Figure, path: str | Path) -> Path:
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    FigureCanvasAgg(fig)
+    fig.savefig(p, dpi=110)
+    return p
+
+
+def _colors(k: int) -> np.ndarray:
+    from matplotlib import colormaps
+
+    return colormaps["tab10" if k <= 10 else "tab20"](np.arange(k) % (10 if k <= 10 else 20))
+
+
+def plot_mcv(
+    log: DemoLog,
+    mcv: np.ndarray,
+    level: float,
+    mask: np.ndarray,
+    path: str | Path,
+    title: str | None = None,
+) -> Path:
+    """States and MCV against time (Fig. 12 analog).
+
+    Args:
+        log: the demonstration.
+        mcv: M(t), shape (N,) (NaN where no complete window starts).
+        level: the eq. 8 level ``gamma * max M``.
+        mask: (N,) selected samples (the subgoal distribution).
+        path: PNG file to write.
+        title: optional title.
+    """
+    fig = Figure(figsize=(11, 6.5), layout="constrained")
+    ax_x, ax_m = fig.subplots(2, 1, sharex=True, height_ratios=[3, 2])
+    for j, name in enumerate(log.state_names):
+        ax_x.plot(log.t, log.states[:, j], lw=1.0, label=name)
+    ax_x.set_ylabel("state (state units)")
+    ax_x.legend(loc="upper right", fontsize=8, ncol=min(4, log.m))
+    ax_m.plot(log.t, mcv, color="k", lw=0.9, label="MCV  M(t)")
+    ax_m.axhline(level, color="tab:red", ls="--", lw=1.0, label=r"$\gamma\,\max M$")
+    top = float(np.nanmax(mcv)) if np.any(np.isfinite(mcv)) else 1.0
+    for ax, lo, hi in ((ax_x, None, None), (ax_m, 0.0, top * 1.05)):
+        ylo, yhi = ax.get_ylim() if lo is None else (lo, hi)
+        ax.fill_between(log.t, ylo, yhi, where=mask, color="tab:orange", alpha=0.25, lw=0)
+        ax.set_ylim(ylo, yhi)
+    ax_m.set_ylabel("M(t) (normalized cmd²)")
+    ax_m.set_xlabel(f"{log.time_name} (s)")
+    ax_m.legend(loc="upper right", fontsize=8)
+    fig.suptitle(title or "States and motion command variance (shaded: eq. 8 selection)")
+    return _save(fig, path)
+
+
+def plot_scatter(
+    log: DemoLog,
+    mask: np.ndarray,
+    labels: np.ndarray,
+    model: SubgoalModel,
+    path: str | Path,
+    title: str | None = None,
+) -> Path:
+    """Pairwise joint-space projections of trajectory, distribution and subgoals.
+
+    Args:
+        log: the demonstration.
+        mask: (N,) distribution samples.
+        labels: (P,) subgoal index of each distribution sample (temporal order).
+        model: the identified model.
+        path: PNG file to write.
+        title: optional title.
+    """
+    m = log.m
+    pairs = list(combinations(range(m), 2)) if m > 1 else [(0, 0)]
+    ncol = min(3, len(pairs))
+    nrow = int(np.ceil(len(pairs) / ncol))
+    fig = Figure(figsize=(4.2 * ncol, 3.8 * nrow), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(nrow, ncol)).ravel()
+    pts = log.states[mask]
+    col = _colors(model.n_subgoals)
+    for ax, (a, b) in zip(axes, pairs, strict=False):
+        if m == 1:
+            xa, xb = log.t, log.states[:, 0]
+            da, db = log.t[mask], pts[:, 0]
+            ga = [float(log.t[mask][labels == r].mean()) for r in range(model.n_subgoals)]
+            gb = model.subgoals[:, 0]
+            ax.set_xlabel(f"{log.time_name} (s)")
+            ax.set_ylabel(log.state_names[0])
+        else:
+            xa, xb = log.states[:, a], log.states[:, b]
+            da, db = pts[:, a], pts[:, b]
+            ga, gb = model.subgoals[:, a], model.subgoals[:, b]
+            ax.set_xlabel(log.state_names[a])
+            ax.set_ylabel(log.state_names[b])
+        ax.plot(xa, xb, color="0.8", lw=0.6, zorder=1)
+        ax.scatter(da, db, s=5, c=col[labels], alpha=0.6, lw=0, zorder=2)
+        ax.scatter(ga, gb, s=90, c=col, edgecolors="k", marker="*", zorder=3)
+        for r in range(model.n_subgoals):
+            ax.annotate(str(r), (ga[r], gb[r]), xytext=(4, 4), textcoords="offset points")
+    for ax in axes[len(pairs) :]:
+        ax.set_visible(False)
+    fig.suptitle(
+        title
+        or f"Trajectory (grey), subgoal distribution ({int(mask.sum())} samples) and "
+        f"{model.n_subgoals} subgoals (*, temporal order)"
+    )
+    return _save(fig, path)
+
+
+def _wires(ax, q: np.ndarray, color, lw: float, alpha: float) -> None:  # noqa: ANN001
+    pts = forward_kinematics(q).as_polyline()
+    for k, line in enumerate(pts):
+        c = color[k] if np.ndim(color) == 2 else color
+        ax.plot(line[:, 0], line[:, 1], line[:, 2], color=c, lw=lw, alpha=alpha)
+
+
+def plot_wireframes(
+    log: DemoLog,
+    mask: np.ndarray,
+    labels: np.ndarray,
+    model: SubgoalModel,
+    path: str | Path,
+    title: str | None = None,
+) -> Path:
+    """Excavator wireframes (Fig. 10 analog): all configurations, distribution, subgoals.
+
+    Args:
+        log: the demonstration, states the four joints in rad (swing, boom, stick, bucket).
+        mask: (N,) distribution samples.
+        labels: (P,) subgoal index of each distribution sample.
+        model: the identified model.
+        path: PNG file to write.
+        title: optional title.
+    """
+    if log.m != NUM_JOINTS:
+        raise ValueError(f"wireframes need the {NUM_JOINTS} excavator joints, the log has {log.m}")
+    fig = Figure(figsize=(15, 5.2), layout="constrained")
+    col = _colors(model.n_subgoals)
+    panels = ("(a) all configurations", "(b) subgoal distribution", "(c) identified subgoals")
+    all_q = log.states[:: max(1, log.n_samples // _MAX_WIRES)]
+    dist_idx = np.flatnonzero(mask)
+    step = max(1, dist_idx.size // _MAX_WIRES)
+    tips = forward_kinematics(log.states).bucket_tip
+    lo, hi = tips.min(axis=0), tips.max(axis=0)
+    for i, name in enumerate(panels):
+        ax = fig.add_subplot(1, 3, i + 1, projection="3d")
+        if i == 0:
+            _wires(ax, all_q, "0.45", 0.5, 0.5)
+        elif i == 1:
+            _wires(ax, log.states[dist_idx[::step]], col[labels[::step]], 0.6, 0.6)
+        else:
+            _wires(ax, model.subgoals, col, 2.0, 1.0)
+            tip = forward_kinematics(model.subgoals).bucket_tip
+            for r, p in enumerate(tip):
+                ax.text(p[0], p[1], p[2], f" {r}", fontsize=9)
+        ax.set_title(name)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_zlabel("z (m)")
+        ax.set_xlim(min(lo[0], 0.0) - 0.05, hi[0] + 0.05)
+        ax.set_ylim(min(lo[1], 0.0) - 0.05, max(hi[1], 0.0) + 0.05)
+        ax.set_zlim(min(lo[2], 0.0) - 0.05, max(hi[2], 0.5))
+        ax.view_init(elev=25, azim=-60)
+    fig.suptitle(title or "Excavator configurations by forward kinematics")
+    return _save(fig, path)
+
+
+def write_figures(
+    prefix: str | Path,
+    log: DemoLog,
+    model: SubgoalModel,
+    mask: np.ndarray,
+    labels: np.ndarray,
+    mcv: np.ndarray | None = None,
+    level: float | None = None,
+    excavator: bool | None = None,
+) -> list[Path]:
+    """Write the figures of an identification as ``PREFIX_mcv.png`` (MCV method only),
+    ``PREFIX_scatter.png`` and, for excavator joint states, ``PREFIX_wireframes.png``.
+
+    Args:
+        prefix: path prefix of the PNG files.
+        log, model, mask, labels: the demonstration, its model, distribution and labels.
+        mcv, level: M(t) and ``gamma max M`` (MCV method), or None.
+        excavator: draw wireframes; None to decide by :func:`is_excavator_states`.
+
+    Returns:
+        The paths written.
+    """
+    base = str(prefix)
+    out = []
+    method = model.params.get("method", "mcv")
+    if mcv is not None and level is not None:
+        out.append(plot_mcv(log, mcv, level, mask, base + "_mcv.png"))
+    out.append(
+        plot_scatter(
+            log,
+            mask,
+            labels,
+            model,
+            base + "_scatter.png",
+            title=f"{method}: trajectory (grey), distribution ({int(mask.sum())} samples), "
+            f"{model.n_subgoals} subgoals (*, temporal order)",
+        )
+    )
+    if excavator if excavator is not None else is_excavator_states(log.state_names):
+        out.append(
+            plot_wireframes(
+                log,
+                mask,
+                labels,
+                model,
+                base + "_wireframes.png",
+                title=f"{method}: excavator configurations by forward kinematics",
+            )
+        )
+    return out
