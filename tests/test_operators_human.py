@@ -7,7 +7,14 @@ import pytest
 
 from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
 from sc_drake.kinematics import forward_kinematics
-from sc_drake.operators.human import DONE_PHASE, HumanOperator, MachineBelief, _min_jerk
+from sc_drake.operators.human import (
+    DONE_PHASE,
+    TARGET_COLUMNS,
+    HumanOperator,
+    MachineBelief,
+    _min_jerk,
+    target_rows,
+)
 from sc_drake.operators.params import SKILLED, novice, with_overrides
 from sc_drake.operators.plan import PHASES, FlatTerrain
 
@@ -175,6 +182,22 @@ def test_novices_overshoot_and_correct_more(skilled_run, novice_runs):
     corrections = [sum(p.corrections for r in res.records for p in r.phases) for res in novice_runs]
     sk = sum(p.corrections for r in skilled_run.records for p in r.phases)
     assert np.mean(corrections) > sk
+
+
+def test_target_rows_list_every_phase_with_its_own_target(skilled_run):
+    """target_rows has one row per phase entered, carrying the record's own joint targets."""
+    rows = target_rows(skilled_run.records)
+    assert len(rows) == 3 * len(PHASES)
+    assert all(tuple(r) == TARGET_COLUMNS for r in rows)
+    for row, (rec, ph) in zip(
+        rows, [(r, p) for r in skilled_run.records for p in r.phases], strict=True
+    ):
+        assert (row["cycle"], row["phase"]) == (rec.index, ph.phase)
+        assert [row[f"target_{n}"] for n in ("swing", "boom", "stick", "bucket")] == list(
+            ph.target.q
+        )
+        assert row["end_time"] >= row["start_time"]
+    assert np.isfinite(rows[1]["surface_z"]) and np.isnan(rows[3]["surface_z"])
 
 
 def test_same_seed_replays_and_different_seeds_differ():

@@ -120,6 +120,8 @@ def test_closed_loop_cycle_with_a_stand_in_plant():
     assert [p.outcome for p in rec.phases] == ["reached"] * len(PHASES)
     assert op.GetOutputPort("cycle").Eval(ctx)[0] == 1.0
     assert op.phase_name(ctx) == "done"
+    rows = op.target_rows(ctx)
+    assert [r["phase"] for r in rows] == list(PHASES)
     u = u_log.FindLog(sim.get_context()).data()
     assert np.max(np.abs(u)) <= 1.0
     phases = phase_log.FindLog(sim.get_context()).data()[0]

@@ -59,7 +59,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sc_drake.conventions import NUM_JOINTS
+from sc_drake.conventions import JOINT_NAMES, NUM_JOINTS
 from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
 from sc_drake.operators.params import SkillParams
 from sc_drake.operators.plan import PHASES, PhaseTarget, TaskParams, TerrainView, derive_target
@@ -179,6 +179,55 @@ class CycleRecord:
         return float("nan")
 
 
+#: Columns of :func:`target_rows`, in order.
+TARGET_COLUMNS: tuple[str, ...] = (
+    ("cycle", "phase", "phase_outcome", "cycle_outcome", "start_time", "end_time")
+    + tuple(f"target_{n}" for n in JOINT_NAMES)
+    + tuple(f"final_{n}" for n in JOINT_NAMES)
+    + ("tip_x", "tip_y", "tip_z", "bucket_pitch", "surface_z", "reachable", "corrections")
+)
+
+
+def target_rows(records: list[CycleRecord] | tuple[CycleRecord, ...]) -> list[dict]:
+    """The operator's own targets as table rows (ground truth for scoring identification).
+
+    One row per phase entered, in time order, with the columns :data:`TARGET_COLUMNS`:
+    cycle index, phase name, phase and cycle outcomes, phase start/end times (s), the own
+    joint-space target ``target_<joint>`` (rad, as derived at the phase start), the goal at the
+    phase end ``final_<joint>`` (rad, after any reliance drift), the intended cutting-edge
+    position ``tip_*`` (m), bucket pitch (rad), the perceived surface height (m, NaN for goals
+    that do not follow the terrain), whether the goal was reachable, and the corrections made.
+    """
+    rows = []
+    for r in records:
+        for p in r.phases:
+            row: dict = {
+                "cycle": r.index,
+                "phase": p.phase,
+                "phase_outcome": p.outcome,
+                "cycle_outcome": r.outcome,
+                "start_time": p.start_time,
+                "end_time": p.end_time,
+            }
+            row.update(
+                {f"target_{n}": float(v) for n, v in zip(JOINT_NAMES, p.target.q, strict=True)}
+            )
+            row.update(
+                {f"final_{n}": float(v) for n, v in zip(JOINT_NAMES, p.final_target, strict=True)}
+            )
+            row.update(
+                tip_x=float(p.target.tip[0]),
+                tip_y=float(p.target.tip[1]),
+                tip_z=float(p.target.tip[2]),
+                bucket_pitch=p.target.pitch,
+                surface_z=p.target.surface_z,
+                reachable=p.target.reachable,
+                corrections=p.corrections,
+            )
+            rows.append(row)
+    return rows
+
+
 @dataclass
 class OperatorState:
     """Everything the operator remembers (mutable; deep-copied by Drake's abstract state).
@@ -239,7 +288,7 @@ class OperatorState:
             "command",
         ):
             setattr(new, name, getattr(self, name).copy())
-        new.rng = copy.deepcopy(self.rng, memo)
+        new.rng = _copy_generator(self.rng)
         # the records are immutable (frozen dataclasses with read-only arrays): share them
         new.phase_log = list(self.phase_log)
         new.records = list(self.records)
@@ -249,6 +298,16 @@ class OperatorState:
     def phase_name(self) -> str:
         """Name of the current phase (``"done"`` after the last cycle)."""
         return PHASES[self.phase] if self.phase < len(PHASES) else "done"
+
+
+def _copy_generator(rng: np.random.Generator) -> np.random.Generator:
+    """An independent generator in the same state (fast path for PCG64, else deepcopy)."""
+    bg = rng.bit_generator
+    if type(bg) is np.random.PCG64:
+        fresh = np.random.PCG64(0)
+        fresh.state = bg.state
+        return np.random.Generator(fresh)
+    return copy.deepcopy(rng)
 
 
 def _min_jerk(tau: float) -> tuple[float, float]:

@@ -25,7 +25,13 @@ from pydrake.systems.framework import (
 )
 
 from sc_drake.conventions import NUM_JOINTS
-from sc_drake.operators.human import CycleRecord, HumanOperator, MachineBelief, OperatorState
+from sc_drake.operators.human import (
+    CycleRecord,
+    HumanOperator,
+    MachineBelief,
+    OperatorState,
+    target_rows,
+)
 from sc_drake.operators.params import SkillParams
 from sc_drake.operators.plan import FlatTerrain, TaskParams, TerrainView
 
@@ -123,6 +129,11 @@ class OperatorModel(LeafSystem):
         """Cycles finished so far in ``context``, with the operator's own targets per phase."""
         return list(self.get_operator_state(context).records)
 
+    def target_rows(self, context: Context) -> list[dict]:
+        """The operator's own targets per cycle and phase as table rows (see
+        :func:`sc_drake.operators.human.target_rows`)."""
+        return target_rows(self.get_operator_state(context).records)
+
     def phase_name(self, context: Context) -> str:
         """Name of the current phase in ``context``."""
         return self.get_operator_state(context).phase_name
@@ -140,11 +151,11 @@ class OperatorModel(LeafSystem):
         load = (
             float(self._load_port.Eval(context)[0]) if self._load_port.HasValue(context) else None
         )
-        mem = context.get_abstract_state(self._state_index).get_value().__deepcopy__({})
+        # Drake hands the update a (deep) copy of the context's state: step it in place.
+        mem = state.get_mutable_abstract_state(self._state_index).get_mutable_value()
         self._operator.step(
             mem, x[:NUM_JOINTS], x[NUM_JOINTS:], terrain, load, time=context.get_time()
         )
-        state.get_mutable_abstract_state(self._state_index).set_value(mem)
         return EventStatus.Succeeded()
 
     def _calc_command(self, context: Context, output: BasicVector) -> None:
