@@ -33,6 +33,7 @@ transfer subtracts exactly what it adds).
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -108,6 +109,8 @@ def edge_pose(q: np.ndarray, params: SoilParams | None = None) -> EdgePose:
 
 
 _DEFAULT_PARAMS = SoilParams()
+#: Source of surface versions, unique across all Soil objects and resets.
+_VERSIONS = itertools.count(1)
 
 
 class Soil:
@@ -179,7 +182,7 @@ class Soil:
             self._dirty = (0, self._shape[0], 0, self._shape[1])
         self._hmax = float(self._h.max())
         self._in_soil = False
-        self._version = 0
+        self._version = next(_VERSIONS)
         self._view: TerrainView | None = None
         self._view_version = -1
 
@@ -208,7 +211,7 @@ class Soil:
 
     @property
     def version(self) -> int:
-        """Counter that increases whenever the surface changes."""
+        """Surface version: changes whenever the surface changes, never repeats across soils."""
         return self._version
 
     def _ground_volume(self) -> float:
@@ -365,7 +368,7 @@ class Soil:
         return i0, i1, j0, j1
 
     def _mark(self, box: tuple[int, int, int, int]) -> None:
-        self._version += 1
+        self._version = next(_VERSIONS)
         if self._dirty is None:
             self._dirty = box
         else:
@@ -516,4 +519,4 @@ class Soil:
         box, done = relax(self._h, self._dirty, self._max_step, self.params.relax_tolerance, sweeps)
         self._dirty = box
         if done:
-            self._version += 1
+            self._version = next(_VERSIONS)
