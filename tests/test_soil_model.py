@@ -101,6 +101,26 @@ def test_plunge_without_motion_across_the_edge_cuts_nothing():
     assert s.edge_in_soil
 
 
+def test_jump_longer_than_max_sweep_cuts_nothing():
+    """An edge that jumps farther than max_sweep in one step (a teleport) cuts nothing."""
+    s = _flat_soil()
+    s.step_edge(np.array([0.70, 0.0, -0.02]), LAT0, -1.6)
+    s.step_edge(np.array([0.64, 0.0, -0.02]), LAT0, -1.6)  # 60 mm > 50 mm
+    assert s.bucket_volume == 0.0
+    s.step_edge(np.array([0.60, 0.0, -0.02]), LAT0, -1.6)  # 40 mm: cuts
+    assert s.bucket_volume == pytest.approx(0.08 * 0.04 * 0.02, rel=0.02)
+
+
+def test_caller_arrays_are_copied():
+    """Mutating the caller's centre array after a step does not change the recorded pose."""
+    s = _flat_soil()
+    c = np.array([0.70, 0.0, -0.02])
+    s.step_edge(c, LAT0, -1.6)
+    c[0] = 0.60
+    s.step_edge(np.array([0.69, 0.0, -0.02]), LAT0, -1.6)
+    assert s.bucket_volume == pytest.approx(0.08 * 0.01 * 0.02, rel=0.02)
+
+
 def test_capacity_caps_the_cut_and_conserves_volume():
     """Cutting more than the capacity fills the bucket exactly and leaves the rest in place."""
     p = SoilParams(capacity=2e-4)

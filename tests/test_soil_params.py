@@ -52,6 +52,7 @@ def test_ceil_grid_covers_the_map():
         ({"spill_rate": -1.0}, "spill_rate"),
         ({"bulk_density": 0.0}, "bulk_density"),
         ({"time_step": 0.0}, "time_step"),
+        ({"max_sweep": 0.0}, "max_sweep"),
         ({"relax_sweeps": -1}, "relax_sweeps"),
         ({"relax_sweeps": 1.5}, "relax_sweeps"),
         ({"relax_tolerance": 0.0}, "relax_tolerance"),

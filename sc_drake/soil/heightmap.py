@@ -148,18 +148,16 @@ def max_slope_excess(h: np.ndarray, max_step: float) -> float:
 def _pair_pass(a: np.ndarray, b: np.ndarray, s: float) -> None:
     """Exchange half the slope excess between the neighbour views ``a`` and ``b`` in place.
 
-    Signed excess ``e = max(d - s, 0) + min(d + s, 0)`` with ``d = a - b``; then
-    ``a -= e/2``, ``b += e/2``.
+    Signed excess ``e = d - clip(d, -s, s)`` with ``d = a - b``; then ``a -= e/2``,
+    ``b += e/2``.
     """
     d = a - b
-    e = d - s
-    np.maximum(e, 0.0, out=e)
-    d += s
-    np.minimum(d, 0.0, out=d)
-    e += d
-    e *= 0.5
-    a -= e
-    b += e
+    c = np.maximum(d, -s)
+    np.minimum(c, s, out=c)
+    d -= c
+    d *= 0.5
+    a -= d
+    b += d
 
 
 def _active_box(w: np.ndarray, s: float) -> tuple[int, int, int, int] | None:

@@ -13,7 +13,8 @@ positions) advances the soil by one control period:
    down to the edge height there, ``z0 + t (z1 - z0)`` (not below the rigid floor). The cut
    volume ``c² Σ Δh`` goes into the bucket; if it exceeds the free capacity, every cell's cut
    is scaled by ``free / cut`` (the full bucket rides through the rest). An edge with no
-   motion across its own direction (a pure plunge or a swing along the edge) cuts nothing.
+   motion across its own direction (a pure plunge or a swing along the edge) cuts nothing;
+   nor does a jump longer than ``max_sweep`` in one step (a teleport, not a motion).
    Cells outside the map are rigid ground: an edge over them cuts nothing there.
 2. **Hold, spill, dump.** While the edge is out of the soil (above every cell within
    ``w/2 + c`` of it), a bucket whose opening normal has elevation ``e`` holds at most
@@ -316,7 +317,7 @@ class Soil:
         Raises:
             ValueError: on NaN/inf or wrongly shaped input, a zero ``lateral`` or ``dt <= 0``.
         """
-        c = np.asarray(center, dtype=float)
+        c = np.array(center, dtype=float)
         d = np.asarray(lateral, dtype=float)
         if c.shape != (3,) or not np.isfinite(c).all():
             raise ValueError(f"center (edge pose) must be a finite (3,) vector, got {center}")
@@ -333,8 +334,9 @@ class Soil:
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0, got {dt}")
 
-        if self._prev is not None:
-            self._cut(self._prev[0], c, self._prev[1], d)
+        prev = self._prev
+        if prev is not None and math.dist(prev[0], c) <= self.params.max_sweep:
+            self._cut(prev[0], c, prev[1], d)
         self._prev = (c, d)
         self._in_soil = self._edge_in_soil(c)
         if not self._in_soil:

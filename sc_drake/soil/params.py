@@ -49,6 +49,8 @@ class SoilParams:
             cannot cut below ``ground_z - soil_depth`` (a rigid floor). Volumes are measured
             from that floor.
         time_step: default step of the soil update (the control period), s.
+        max_sweep: longest edge displacement in one step that cuts, m; a longer jump is a
+            teleport (e.g. a reset of the arm's pose) and cuts nothing.
         relax_sweeps: repose-relaxation sweeps run per step while soil is unstable, >= 0.
         relax_tolerance: slope excess (height, m) below which a neighbour pair counts as
             relaxed.
@@ -68,6 +70,7 @@ class SoilParams:
     bulk_density: float = SAND_BULK_DENSITY
     soil_depth: float = 0.3
     time_step: float = 0.01
+    max_sweep: float = 0.05
     relax_sweeps: int = 4
     relax_tolerance: float = 5.0e-5
     pour_radius: float = 0.02
@@ -85,11 +88,19 @@ class SoilParams:
             "bulk_density",
             "soil_depth",
             "time_step",
+            "max_sweep",
             "relax_tolerance",
             "pour_radius",
         ):
             _finite(name, getattr(self, name))
-        for name in ("cell_size", "capacity", "spill_rate", "bulk_density", "time_step"):
+        for name in (
+            "cell_size",
+            "capacity",
+            "spill_rate",
+            "bulk_density",
+            "time_step",
+            "max_sweep",
+        ):
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"SoilParams.{name} must be > 0, got {getattr(self, name)}")
         if not 0.0 < self.repose_angle < 0.5 * math.pi:
