@@ -86,6 +86,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_teleop)
 
     sub.add_parser("identify", help="identify subgoals from a demonstration log", add_help=False)
+    from sc_drake.cli_runs import add_parsers
+
+    add_parsers(sub)
     return parser
 
 

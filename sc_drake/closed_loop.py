@@ -35,6 +35,7 @@ from sc_drake.soil.params import SoilParams
 from sc_drake.systems.shared_control import DscBlender, IntentPredictor, SubgoalAdjuster
 from sc_drake.systems.soil_system import SoilModel
 from sc_drake.systems.task_monitor import TaskMonitor
+from sc_drake.viz.shared_control_viz import SharedControlVisualizer
 
 MODES = ("manual", "bsc", "bsc_sa")
 
@@ -90,6 +91,7 @@ def add_closed_loop(
     soil_params: SoilParams | None = None,
     monitor_params: MonitorParams | None = None,
     meshcat: Meshcat | None = None,
+    record: bool = False,
 ) -> dict:
     """Add the closed loop of ``scenario.mode`` to ``builder``; returns the parts and logs."""
     mode = scenario.mode
@@ -101,9 +103,7 @@ def add_closed_loop(
     period = scenario.control_period
     exc = add_excavator(builder, scenario, meshcat)
     state_port = exc.plant.get_state_output_port(exc.model)
-    soil = builder.AddNamedSystem(
-        "soil", SoilModel(soil_params, period=period, meshcat=meshcat)
-    )
+    soil = builder.AddNamedSystem("soil", SoilModel(soil_params, period=period, meshcat=meshcat))
     builder.Connect(state_port, soil.GetInputPort("state"))
     if not operator.get_name():
         operator.set_name("operator")
@@ -154,6 +154,20 @@ def add_closed_loop(
         for name in ("assist_command", "blend_weight", "oem"):
             logs[name] = LogVectorOutput(blender.GetOutputPort(name), builder, period)
 
+    if meshcat is not None and subgoals is not None:
+        viz = builder.AddNamedSystem(
+            "shared_control_viz",
+            SharedControlVisualizer(meshcat, subgoals, assistance=mode != "manual"),
+        )
+        if predictor is not None:
+            builder.Connect(
+                predictor.GetOutputPort("target_index"), viz.GetInputPort("target_index")
+            )
+            builder.Connect(blender.GetOutputPort("blend_weight"), viz.GetInputPort("blend_weight"))
+        if adjuster is not None:
+            builder.Connect(adjuster.GetOutputPort("subgoals"), viz.GetInputPort("subgoals"))
+            builder.Connect(adjuster.GetOutputPort("aehr"), viz.GetInputPort("aehr"))
+
     monitor = builder.AddNamedSystem("task_monitor", TaskMonitor(monitor_params, period=period))
     builder.Connect(state_port, monitor.GetInputPort("state"))
     builder.Connect(soil.GetOutputPort("truck_load"), monitor.GetInputPort("truck_load"))
@@ -165,11 +179,19 @@ def add_closed_loop(
         logs[name] = LogVectorOutput(soil.GetOutputPort(name), builder, period)
     for name in ("intended_target", "phase", "cycle"):
         if operator.HasOutputPort(name):
-            logs[f"operator_{name}"] = LogVectorOutput(operator.GetOutputPort(name), builder, period)
+            logs[f"operator_{name}"] = LogVectorOutput(
+                operator.GetOutputPort(name), builder, period
+            )
     logs["monitor_cycle"] = LogVectorOutput(monitor.GetOutputPort("cycle"), builder, period)
     return dict(
-        excavator=exc, operator=operator, soil=soil, monitor=monitor,
-        predictor=predictor, blender=blender, adjuster=adjuster, logs=logs,
+        excavator=exc,
+        operator=operator,
+        soil=soil,
+        monitor=monitor,
+        predictor=predictor,
+        blender=blender,
+        adjuster=adjuster,
+        logs=logs,
     )
 
 
@@ -181,11 +203,12 @@ def build_closed_loop(
     soil_params: SoilParams | None = None,
     monitor_params: MonitorParams | None = None,
     meshcat: Meshcat | None = None,
+    record: bool = False,
 ) -> ClosedLoop:
     """Build the closed loop of ``scenario.mode`` (see the module docstring)."""
     builder = DiagramBuilder()
     parts = add_closed_loop(
-        builder, scenario, operator, subgoals, shared, soil_params, monitor_params, meshcat
+        builder, scenario, operator, subgoals, shared, soil_params, monitor_params, meshcat, record
     )
     diagram = builder.Build()
     diagram.set_name(f"closed_loop_{scenario.mode}")

@@ -1,0 +1,203 @@
+"""Runs of the closed loop with a simulated operator: trials, demonstrations, their logs.
+
+A **trial** is one operator doing ``cycles`` cycles in one mode on a (fresh or given) trench;
+it ends when the operator has finished its cycles or after a time limit (every cycle has its
+own timeout in the operator model, so a trial always ends).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import Meshcat
+from pydrake.systems.analysis import Simulator
+
+from sc_drake.builder import Scenario
+from sc_drake.closed_loop import SharedControlParams, build_closed_loop
+from sc_drake.control.subgoals import SubgoalSet
+from sc_drake.conventions import COMMAND_COLUMNS, JOINT_NAMES, POSITION_COLUMNS
+from sc_drake.monitor import CycleResult, MonitorParams
+from sc_drake.operators.params import SkillParams
+from sc_drake.soil.params import SoilParams
+from sc_drake.systems.operator_system import OperatorModel
+
+
+@dataclass
+class TrialResult:
+    """What a trial produced.
+
+    Attributes:
+        mode: ``manual``, ``bsc`` or ``bsc_sa``.
+        operator: the operator's name.
+        seed: the operator's seed.
+        cycles: cycles scored by the TaskMonitor rule (observation), in order.
+        operator_cycles: the operator's own cycle records (targets per phase, outcome).
+        logs: signal name → (t (N,), values (N, n)).
+        subgoals_initial, subgoals_final: the subgoal set before and after (bsc_sa changes it).
+        heights_initial, heights_final: the terrain heightmap before and after, m, (nx, ny).
+        sim_time: simulated time, s.
+        wall_time: wall-clock time, s.
+    """
+
+    mode: str
+    operator: str
+    seed: int
+    cycles: list[CycleResult]
+    operator_cycles: list
+    logs: dict[str, tuple[np.ndarray, np.ndarray]]
+    subgoals_initial: SubgoalSet | None
+    subgoals_final: SubgoalSet | None
+    heights_initial: np.ndarray
+    heights_final: np.ndarray
+    sim_time: float
+    wall_time: float
+    extras: dict = field(default_factory=dict)
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.sim_time / self.wall_time if self.wall_time > 0 else float("inf")
+
+
+def run_trial(
+    mode: str,
+    skill: SkillParams,
+    seed: int,
+    cycles: int,
+    subgoals=None,
+    scenario: Scenario | None = None,
+    shared: SharedControlParams | None = None,
+    soil_params: SoilParams | None = None,
+    heights: np.ndarray | None = None,
+    monitor_params: MonitorParams | None = None,
+    meshcat: Meshcat | None = None,
+    record: bool = False,
+    time_limit: float | None = None,
+    reset_trench_each_cycle: bool = False,
+) -> TrialResult:
+    """Run one operator for ``cycles`` cycles in ``mode``.
+
+    Args:
+        heights: initial terrain (default: the fresh trench of ``soil_params``).
+        time_limit: hard limit on simulated time, s (default: the operator's cycle timeout
+            × cycles + 10 s).
+        reset_trench_each_cycle: restore the initial terrain whenever a cycle ends (the
+            control experiment of issue 6: nothing changes from cycle to cycle).
+    """
+    scenario = Scenario(**{**scenario.__dict__, "mode": mode}) if scenario else Scenario(mode=mode)
+    operator = OperatorModel(skill, seed=seed, period=scenario.control_period, max_cycles=cycles)
+    loop = build_closed_loop(
+        scenario, operator, subgoals, shared, soil_params, monitor_params, meshcat, record
+    )
+    simulator = Simulator(loop.diagram)
+    context = simulator.get_mutable_context()
+    soil_ctx = loop.soil.GetMyMutableContextFromRoot(context)
+    if heights is not None:
+        loop.soil.set_heights(soil_ctx, heights)
+    heights0 = loop.soil.get_soil(soil_ctx).terrain.heights.copy()
+    simulator.Initialize()
+    if record and loop.excavator.visualizer is not None:
+        loop.excavator.visualizer.StartRecording(False)
+    limit = time_limit or (operator.operator.skill.cycle_timeout * cycles + 10.0)
+    op_ctx = operator.GetMyContextFromRoot(context)
+    cycle_port = operator.GetOutputPort("cycle")
+    wall = time.perf_counter()
+    t = 0.0
+    done_before = 0
+    while t < limit:
+        t = min(t + 0.5, limit)
+        simulator.AdvanceTo(t)
+        done = int(cycle_port.Eval(op_ctx)[0])
+        if reset_trench_each_cycle and done > done_before:
+            loop.soil.set_heights(loop.soil.GetMyMutableContextFromRoot(context), heights0)
+        done_before = done
+        if done >= cycles:
+            # let the arm swing back over the trench so the monitor closes the last cycle
+            simulator.AdvanceTo(t + 0.5)
+            t += 0.5
+            break
+    wall = time.perf_counter() - wall
+    if record and loop.excavator.visualizer is not None:
+        loop.excavator.visualizer.StopRecording()
+        loop.excavator.visualizer.PublishRecording()
+    logs = {name: loop.log(context, name) for name in loop.logs}
+    final_set = None
+    if loop.adjuster is not None:
+        final_set = loop.adjuster.get_subgoals(loop.adjuster.GetMyContextFromRoot(context))
+    elif subgoals is not None:
+        final_set = SubgoalSet.from_any(subgoals)
+    return TrialResult(
+        mode=mode,
+        operator=skill.name,
+        seed=seed,
+        cycles=loop.cycles(context),
+        operator_cycles=operator.cycle_records(op_ctx),
+        logs=logs,
+        subgoals_initial=None if subgoals is None else SubgoalSet.from_any(subgoals),
+        subgoals_final=final_set,
+        heights_initial=heights0,
+        heights_final=loop.soil.get_soil(soil_ctx).terrain.heights.copy(),
+        sim_time=simulator.get_context().get_time(),
+        wall_time=wall,
+        extras={"loop": loop, "simulator": simulator},
+    )
+
+
+def write_demo_log(result: TrialResult, path: Path) -> tuple[Path, Path]:
+    """Write a trial as an identification log and, beside it, the operator's own targets.
+
+    The log (CSV or NPZ by extension) has ``time``, the 4 command columns ``u_<joint>`` and
+    the 4 joint columns ``q_<joint>`` (rad), plus blending signals and loads when present.
+    The targets go to ``<stem>_targets.json``: per cycle, each phase's joint target (rad).
+    """
+    from sc_drake.identification.logio import write_log
+
+    path = Path(path)
+    t, u = result.logs["operator_command"]
+    _, x = result.logs["state"]
+    extra = {}
+    for name, cols in (
+        ("blended_command", [f"ub_{j}" for j in JOINT_NAMES]),
+        ("blend_weight", ["p_star"]),
+        ("oem", ["oem"]),
+        ("target_index", ["target_index"]),
+        ("hold", ["hold"]),
+        ("bucket_load", ["bucket_load_m3"]),
+        ("truck_load", ["truck_load_m3"]),
+        ("monitor_cycle", ["cycle"]),
+    ):
+        if name in result.logs:
+            values = result.logs[name][1]
+            for k, col in enumerate(cols):
+                extra[col] = values[:, k]
+    write_log(
+        path,
+        t,
+        u,
+        x[:, :4],
+        command_names=COMMAND_COLUMNS,
+        state_names=POSITION_COLUMNS,
+        extra=extra,
+        time_name="time",
+    )
+    targets = {
+        "operator": result.operator,
+        "seed": result.seed,
+        "joint_names": list(JOINT_NAMES),
+        "cycles": [
+            {
+                "index": rec.index,
+                "outcome": rec.outcome,
+                "start_time": rec.start_time,
+                "end_time": rec.end_time,
+                "targets": {k: [float(v) for v in q] for k, q in rec.targets.items()},
+            }
+            for rec in result.operator_cycles
+        ],
+    }
+    tpath = path.with_name(path.stem + "_targets.json")
+    tpath.write_text(json.dumps(targets, indent=1))
+    return path, tpath
