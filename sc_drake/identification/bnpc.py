@@ -16,7 +16,9 @@ inference on the *truncated* stick-breaking representation:
 
 Clustering runs on eq.-9-normalized states (so joints of different ranges weigh alike);
 means and covariances are mapped back to state units by the caller. The fit is seeded
-(``random_state``) and therefore deterministic.
+(``random_state``) and therefore deterministic. It runs with BLAS limited to one thread
+(``threadpoolctl``, a scikit-learn dependency): the m x m algebra gains nothing from threads,
+and oversubscribed threads on a busy machine made it 10-50x slower.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.mixture import BayesianGaussianMixture
+from threadpoolctl import threadpool_limits
 
 FloatArray = NDArray[np.float64]
 
@@ -140,10 +143,12 @@ def cluster_states(points: np.ndarray, params: ClusteringParams) -> ClusterResul
         init_params="kmeans",
         random_state=params.random_state,
     )
-    with warnings.catch_warnings():
+    # The m x m algebra of a low-dimensional mixture gains nothing from BLAS threads, and on a
+    # busy machine oversubscribed threads slow the fit by 10-50x: run it on one thread.
+    with threadpool_limits(limits=1), warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         bgm.fit(z)
-    resp = bgm.predict_proba(z)
+        resp = bgm.predict_proba(z)
     hard = np.argmax(resp, axis=1)
     support_all = np.bincount(hard, minlength=k)
     keep = (bgm.weights_ >= params.min_weight) & (support_all >= params.min_support)

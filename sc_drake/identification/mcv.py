@@ -18,7 +18,9 @@ complete window; we keep it). The last ``n - 1`` samples start no complete windo
 cumulative sums), so their cost is O(N m) (resp. O(N m^2)) whatever ``n`` is. The cumulative
 sums restart every ``B = n`` samples, which bounds the partial sums by ``n max|o|`` and keeps
 the rounding error at the level of a direct sum over the window (the data are also centred
-per channel first, which removes a constant offset such as a PWM neutral). The paper's
+per channel first, which removes a constant offset such as a PWM neutral). Variances below
+that rounding bound (``8 eps (B/n + 1) max o^2``, i.e. a standard deviation below ~1e-6 of the
+command scale) are set to 0, so constant windows give exactly 0 as in the loop. The paper's
 Algorithm 1 loop is kept as :func:`mcv_algorithm1`, the slow reference the tests compare to.
 """
 
@@ -114,7 +116,12 @@ def _variances_cm(o: FloatArray, n: int) -> FloatArray:
     sums = _window_sums(np.concatenate([x, x * x]), n)
     mean = sums[:m] / n
     var = sums[m:] / n - mean * mean
-    return np.maximum(var, 0.0, out=var)
+    # Values below the rounding bound of the running sums are zeroed, so that a window of
+    # constant commands gets exactly 0 (as in Algorithm 1) rather than +-1e-17.
+    block = max(n, _MIN_BLOCK)
+    floor = 8.0 * np.finfo(float).eps * (block / n + 1.0) * np.max(x * x, axis=1)
+    var[var < floor[:, None]] = 0.0
+    return var
 
 
 def window_variances(commands: np.ndarray, n: int) -> FloatArray:

@@ -11,7 +11,8 @@ returns to the first waypoint at the end. Per cycle, every waypoint is jittered 
   more than ``min_move`` follows a smooth trapezoidal velocity (raised-cosine ramps of
   ``ramp_s``) at a speed scaled so that the slowest joint runs at the segment's peak command
   (drawn in ``peak_command``) and all joints arrive together, *except* that each joint starts
-  and stops up to ``lag_s`` late/early (uncoordinated joints);
+  and stops up to ``lag_s`` late/early (uncoordinated joints); without noise the move lands
+  exactly on the waypoint (the sampled profile is rescaled to the exact displacement);
 - a pause of random length in ``pause_s`` at each waypoint, during which, with probability
   ``tap_probability``, one joint gets a small corrective tap (a raised-cosine pulse of
   amplitude in ``tap_amplitude`` and duration in ``tap_duration_s``);
@@ -228,6 +229,8 @@ def _move_commands(
         r = min(ramp, 0.5 * dur)
         speed = delta[j] / (dur - r)
         u[:, j] = speed / v_max[j] * _smooth_trapezoid(tau - starts[j], dur, r)
+        # Rescale the sampled profile so that its Euler integral lands exactly on the target.
+        u[:, j] *= delta[j] / (np.sum(u[:, j]) * v_max[j] * dt)
     return u
 
 

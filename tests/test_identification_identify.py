@@ -1,0 +1,148 @@
+"""Tests of the whole identification on synthetic demonstrations (SubgoalIdentifier)."""
+
+import numpy as np
+import pytest
+
+from sc_drake.identification import (
+    ClusteringParams,
+    DemoLog,
+    IdentificationParams,
+    LogFormatError,
+    SubgoalIdentifier,
+    SubgoalModel,
+    SyntheticDemoParams,
+    generate_demo,
+    score_subgoals,
+)
+from sc_drake.identification.normalize import half_span
+
+SEEDS = range(10)
+
+
+def _score(demo, **kw):
+    model = SubgoalIdentifier(IdentificationParams(**kw)).fit(demo.log)
+    sc = score_subgoals(model.subgoals, demo.subgoals, half_span(model.state_range))
+    return model, sc
+
+
+@pytest.fixture(scope="module")
+def demos():
+    return [generate_demo(seed=s) for s in SEEDS]
+
+
+@pytest.fixture(scope="module")
+def scores(demos):
+    mcv = [_score(d, method="mcv")[1] for d in demos]
+    thr = [_score(d, method="threshold")[1] for d in demos]
+    return mcv, thr
+
+
+def test_mcv_recovers_the_seven_subgoals_over_ten_seeds(scores):
+    """MCV + BNPC finds all 7 subgoals (tolerance 0.3 eq.-9 units) in every one of 10 seeds."""
+    mcv, _ = scores
+    assert [s.found for s in mcv] == [7] * len(SEEDS)
+    assert sum(s.redundant for s in mcv) <= 3
+
+
+def test_mcv_has_fewer_redundant_subgoals_than_the_threshold_baseline(scores):
+    """On the same data the threshold baseline yields more redundant subgoals (Fig. 10 vs 11)."""
+    mcv, thr = scores
+    assert sum(s.redundant for s in mcv) < sum(s.redundant for s in thr)
+    assert sum(m.redundant < t.redundant for m, t in zip(mcv, thr, strict=True)) >= 8
+    assert sum(s.found for s in mcv) >= sum(s.found for s in thr)
+
+
+def test_model_order_transitions_and_round_trip(demos):
+    """Subgoals follow the cycle order; the transition matrix is a smoothed shifted identity."""
+    demo = demos[0]
+    model, sc = _score(demo)
+    assert sc.redundant == 0 and sc.missed == 0
+    assert sorted((r, t) for r, t, _ in sc.matches) == [(i, i) for i in range(7)]
+    k = model.n_subgoals
+    np.testing.assert_allclose(model.transition.sum(axis=1), 1.0)
+    assert all(int(np.argmax(model.transition[i])) == (i + 1) % k for i in range(k))
+    seq = np.array(model.visit_sequence)
+    assert seq[0] == 0 and np.all((np.diff(seq) % k) == 1)
+    # counts: each of the V-1 observed steps plus the wrap-around, Laplace a = 1
+    n_next = np.sum((seq[:-1] == 0) & (seq[1:] == 1)) + (seq[-1] == 0 and seq[0] == 1)
+    assert model.transition[0, 1] == pytest.approx((n_next + 1) / (n_next + k))
+    assert model.support.sum() == model.params["n_distribution_points"]
+    assert model.params["window"] == 25 and model.params["method"] == "mcv"
+    assert SubgoalModel.from_json(model.to_json()) == model
+
+
+def test_stability_band(demos):
+    """Inside the band gamma in [0.1, 0.25], n in [15, 30] all subgoals are found (3 seeds)."""
+    for demo in demos[:3]:
+        for gamma in (0.1, 0.25):
+            for n in (15, 30):
+                _, sc = _score(demo, gamma=gamma, window=n)
+                assert sc.found == 7, (gamma, n)
+                assert sc.redundant <= 1, (gamma, n)
+
+
+def test_two_dof_task():
+    """m = 2: a 5-waypoint planar task is recovered, for MCV and with weights."""
+    params = SyntheticDemoParams(
+        waypoints=((0.0, 0.0), (1.0, 0.0), (1.0, 0.8), (0.3, 1.0), (-0.4, 0.5)),
+        v_max=(1.0, 0.6),
+        n_cycles=3,
+    )
+    demo = generate_demo(params, seed=7)
+    for weights in (None, (1.0, 2.0)):
+        model, sc = _score(demo, weights=weights)
+        assert model.subgoals.shape[1] == 2
+        assert sc.found == 5 and sc.redundant <= 1
+
+
+def test_raw_device_units_give_the_same_subgoals(demos):
+    """PWM commands 1500 + 400 u give the same subgoals as u (eq. 9 removes the scale)."""
+    demo = demos[1]
+    log = demo.log
+    pwm = DemoLog(
+        t=log.t,
+        commands=1500.0 + 400.0 * log.commands,
+        states=log.states,
+        command_names=log.command_names,
+        state_names=log.state_names,
+    )
+    for method in ("mcv", "threshold"):
+        a = SubgoalIdentifier(IdentificationParams(method=method)).fit(log)
+        b = SubgoalIdentifier(IdentificationParams(method=method)).fit(pwm)
+        assert a.n_subgoals == b.n_subgoals
+        np.testing.assert_allclose(a.subgoals, b.subgoals, atol=1e-6)
+
+
+def test_given_ranges_and_diagnostics(demos):
+    """Given eq. 9 ranges are used and recorded; fit diagnostics have consistent shapes."""
+    demo = demos[2]
+    rng = ((-1.0,) * 4, (1.0,) * 4)
+    ident = SubgoalIdentifier(IdentificationParams(command_range=rng))
+    model = ident.fit(demo.log)
+    np.testing.assert_array_equal(model.command_range, rng)
+    assert ident.mcv_.shape == (demo.log.n_samples,)
+    assert ident.labels_.shape == (int(ident.distribution_mask_.sum()),)
+    assert ident.selection_level_ == pytest.approx(0.2 * np.nanmax(ident.mcv_))
+
+
+def test_bad_parameters_and_inputs():
+    """Bad params, mismatched weights and a log shorter than the window raise clear errors."""
+    with pytest.raises(ValueError, match="method"):
+        IdentificationParams(method="kmeans")
+    with pytest.raises(ValueError, match="gamma"):
+        IdentificationParams(gamma=-0.1)
+    with pytest.raises(ValueError, match="window"):
+        IdentificationParams(window=1)
+    demo = generate_demo(SyntheticDemoParams(n_cycles=1), seed=0)
+    with pytest.raises(ValueError, match="weights has 2 values"):
+        SubgoalIdentifier(IdentificationParams(weights=(1.0, 1.0))).fit(demo.log)
+    with pytest.raises(LogFormatError, match="fewer than the MCV window"):
+        SubgoalIdentifier(IdentificationParams(window=10**6)).fit(demo.log)
+    with pytest.raises(ValueError, match="state_range"):
+        SubgoalIdentifier(IdentificationParams(state_range=((0.0,), (1.0,)))).fit(demo.log)
+
+
+def test_fit_is_deterministic(demos):
+    """Two fits with the same parameters and seed give equal models."""
+    p = IdentificationParams(clustering=ClusteringParams(random_state=3))
+    assert SubgoalIdentifier(p).fit(demos[3].log) == SubgoalIdentifier(p).fit(demos[3].log)

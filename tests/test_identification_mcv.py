@@ -1,0 +1,108 @@
+"""Tests of the MCV (eqs. 1–7, Algorithm 1) and of eq. 8 (sc_drake.identification.mcv)."""
+
+import numpy as np
+import pytest
+from numpy.lib.stride_tricks import sliding_window_view
+
+from sc_drake.identification.mcv import (
+    mcv_algorithm1,
+    motion_command_variance,
+    select_distribution,
+    window_covariances,
+    window_variances,
+)
+
+
+@pytest.mark.parametrize("n", [2, 3, 10, 50, 257])
+@pytest.mark.parametrize("m", [1, 2, 4])
+def test_vectorized_mcv_equals_algorithm1_loop(n, m):
+    """The vectorized MCV equals the paper's Algorithm 1 loop to 1e-12 (random data, weights)."""
+    rng = np.random.default_rng(100 * n + m)
+    o = rng.uniform(-1.0, 1.0, size=(1500, m))
+    w = rng.uniform(0.2, 3.0, size=m)
+    fast = motion_command_variance(o, n, w)
+    slow = mcv_algorithm1(o, n, w)
+    np.testing.assert_array_equal(np.isnan(fast), np.isnan(slow))
+    assert np.nanmax(np.abs(fast - slow)) <= 1e-12
+
+
+def test_hand_worked_step():
+    """A unit step, n = 2: the only straddling window has variance 1/4; w = 2 scales M by 4."""
+    o = np.array([[0.0], [0.0], [1.0], [1.0]])
+    # windows start at 0: [0, 0] -> 0; at 1: [0, 1] -> mean 1/2, var 1/4; at 2: [1, 1] -> 0
+    expected = np.array([0.0, 0.25, 0.0, np.nan])
+    np.testing.assert_array_equal(motion_command_variance(o, 2), expected)
+    np.testing.assert_array_equal(motion_command_variance(o, 2, [2.0]), 4.0 * expected)
+    np.testing.assert_array_equal(mcv_algorithm1(o, 2), expected)
+
+
+def test_two_channels_sum_weighted_diagonal():
+    """M = w1^2 S11 + w2^2 S22: the off-diagonal covariance does not enter (eqs. 5–6)."""
+    o = np.array([[0.0, 0.0], [2.0, 2.0], [0.0, 0.0]])  # fully correlated channels
+    # window [0, 2]: var 1 in each channel; window [2, 0]: same.
+    np.testing.assert_allclose(motion_command_variance(o, 2, [1.0, 3.0])[:2], [10.0, 10.0])
+    cov = window_covariances(o, 2)
+    np.testing.assert_allclose(cov[0], [[1.0, 1.0], [1.0, 1.0]])
+
+
+def test_value_attached_to_window_start_and_nan_tail():
+    """M[i] belongs to the window starting at i: a step at s is seen for s-n+1 <= i <= s-1."""
+    n, s, num = 7, 40, 100
+    o = np.zeros((num, 3))
+    o[s:, 1] = 1.0
+    mcv = motion_command_variance(o, n)
+    positive = np.flatnonzero(mcv > 0)
+    np.testing.assert_array_equal(positive, np.arange(s - n + 1, s))
+    assert np.all(np.isnan(mcv[num - n + 1 :])) and np.all(np.isfinite(mcv[: num - n + 1]))
+
+
+def test_window_covariances_match_numpy():
+    """Window covariances equal numpy's population covariance of each window (eqs. 3–4)."""
+    rng = np.random.default_rng(7)
+    o = rng.normal(size=(300, 3)) + [5.0, -2.0, 0.0]
+    n = 20
+    cov = window_covariances(o, n)
+    ref = np.stack([np.cov(o[i : i + n].T, bias=True) for i in range(o.shape[0] - n + 1)])
+    assert np.max(np.abs(cov - ref)) <= 1e-12
+    np.testing.assert_allclose(window_variances(o, n), np.diagonal(cov, axis1=1, axis2=2))
+
+
+def test_precision_holds_on_long_offset_signals():
+    """Raw PWM-like commands (offset 1500, 2e5 samples) keep the running sums accurate."""
+    rng = np.random.default_rng(11)
+    o = 1500.0 + 400.0 * np.cumsum(rng.normal(0, 0.02, size=(200_000, 2)), axis=0).clip(-1, 1)
+    n = 50
+    ref = sliding_window_view(o, n, axis=0).var(axis=2)
+    var = window_variances(o, n)
+    scale = float(np.max(ref))
+    assert np.max(np.abs(var - ref)) <= 1e-12 * max(scale, 1.0) * 1e3  # 1e-9 of 400^2 range
+
+
+def test_eq8_selection_equals_brute_force():
+    """eq. 8's mask equals a sample-by-sample check of M(t) > gamma max M (NaN never chosen)."""
+    rng = np.random.default_rng(5)
+    mcv = motion_command_variance(rng.uniform(-1, 1, size=(400, 2)), 9)
+    for gamma in (0.0, 0.3, 0.77, 1.0):
+        top = max(v for v in mcv if not np.isnan(v))
+        brute = np.array([(not np.isnan(v)) and v > gamma * top for v in mcv])
+        np.testing.assert_array_equal(select_distribution(mcv, gamma), brute)
+    assert not select_distribution(mcv, 1.0).any()  # strict inequality
+
+
+def test_bad_inputs_raise():
+    """Windows < 2 or > N, NaN commands, bad weights, bad gamma and constant MCV raise."""
+    o = np.random.default_rng(0).normal(size=(10, 2))
+    with pytest.raises(ValueError, match=">= 2"):
+        motion_command_variance(o, 1)
+    with pytest.raises(ValueError, match="fewer than the window"):
+        motion_command_variance(o, 11)
+    with pytest.raises(ValueError, match="NaN"):
+        motion_command_variance(np.where(o > 1, np.nan, o), 3)
+    with pytest.raises(ValueError, match="weights"):
+        motion_command_variance(o, 3, [1.0, -1.0])
+    with pytest.raises(ValueError, match="2 entries"):
+        motion_command_variance(o, 3, [1.0])
+    with pytest.raises(ValueError, match="gamma"):
+        select_distribution(np.ones(3), 1.5)
+    with pytest.raises(ValueError, match="never change"):
+        select_distribution(motion_command_variance(np.ones((10, 2)), 3), 0.5)
