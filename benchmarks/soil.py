@@ -4,8 +4,9 @@ Runs the scripted dig-and-dump cycle (:mod:`sc_drake.soil.cycle`) on the default
 (5 mm cells) and times every ``Soil.step(q)`` (forward kinematics, cut, pour, relaxation) and,
 separately, ``Soil.step_edge`` on the same edge poses (the update without kinematics). Prints
 the median (target <= 0.2 ms), 90th/99th percentiles and mean over all steps, and the medians
-of the steps that cut soil and of those that relaxed it. Then prints dirt delivered to the
-truck per cycle for three scripts:
+of the steps that cut soil and of those that relaxed it, as wall time and as this thread's CPU
+time (the latter less disturbed by other processes on a shared machine). Then prints dirt
+delivered to the truck per cycle for three scripts:
 
 - fixed poses (every cycle repeats the first cycle's joint poses);
 - surface-following, volume rule (each cycle's drag height from the current terrain so that
@@ -21,6 +22,7 @@ Usage: ``python benchmarks/soil.py [--cycles N] [--target V] [--cut-depth D]``.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -35,11 +37,12 @@ from sc_drake.soil.cycle import (
 )
 
 
-def _stats(name: str, t: np.ndarray) -> None:
-    us = t * 1e6
+def _stats(name: str, t: np.ndarray, cpu: np.ndarray) -> None:
+    us, cus = t * 1e6, cpu * 1e6
     print(
-        f"{name:<34s} n={us.size:6d}  median {np.median(us):7.1f} us  p90 "
+        f"{name:<34s} n={us.size:6d}  wall: median {np.median(us):7.1f} us  p90 "
         f"{np.percentile(us, 90):7.1f}  p99 {np.percentile(us, 99):7.1f}  mean {us.mean():7.1f}"
+        f"  | cpu: median {np.median(cus):7.1f}  mean {cus.mean():7.1f}"
     )
 
 
@@ -49,27 +52,34 @@ def time_steps(n_cycles: int, target: float) -> None:
     cyc = DigCycle()
     soil = Soil(params)
     edge_soil = Soil(params)
-    t_step, t_edge, cut, relaxed = [], [], [], []
+    t_step, t_edge, c_step, c_edge, cut, relaxed = [], [], [], [], [], []
     for _ in range(n_cycles):
         z = dig_height_for_volume(soil.terrain, target, cyc)
         for q in cycle_trajectory(z, params.time_step, cyc):
             b0, v0, dirty0 = soil.bucket_volume, soil.version, not soil.settled
-            a = time.perf_counter()
+            c0, a = time.thread_time(), time.perf_counter()
             soil.step(q)
             t_step.append(time.perf_counter() - a)
+            c_step.append(time.thread_time() - c0)
             cut.append(soil.bucket_volume > b0)
             relaxed.append(dirty0 and not soil.edge_in_soil and soil.version != v0)
             e = edge_pose(q, params)
-            a = time.perf_counter()
+            c0, a = time.thread_time(), time.perf_counter()
             edge_soil.step_edge(e.center, e.lateral, e.bucket_pitch)
             t_edge.append(time.perf_counter() - a)
+            c_edge.append(time.thread_time() - c0)
     t_step, t_edge = np.array(t_step), np.array(t_edge)
+    c_step, c_edge = np.array(c_step), np.array(c_edge)
     cut, relaxed = np.array(cut), np.array(relaxed)
-    print(f"grid {params.grid_shape}, cell {params.cell_size * 1e3:.1f} mm, {n_cycles} cycles")
-    _stats("Soil.step(q), all steps", t_step)
-    _stats("Soil.step_edge, all steps", t_edge)
-    _stats("Soil.step(q), steps that cut", t_step[cut])
-    _stats("Soil.step(q), steps that relaxed", t_step[relaxed])
+    load = os.getloadavg()[0]
+    print(
+        f"grid {params.grid_shape}, cell {params.cell_size * 1e3:.1f} mm, {n_cycles} cycles; "
+        f"load average {load:.1f} on {os.cpu_count()} CPUs (wall times inflate under load)"
+    )
+    _stats("Soil.step(q), all steps", t_step, c_step)
+    _stats("Soil.step_edge, all steps", t_edge, c_edge)
+    _stats("Soil.step(q), steps that cut", t_step[cut], c_step[cut])
+    _stats("Soil.step(q), steps that relaxed", t_step[relaxed], c_step[relaxed])
     print(f"max conservation error: {soil.volume_error:.2e} (relative)")
 
 
