@@ -143,6 +143,21 @@ def test_bad_period_raises():
     """A non-positive period raises."""
     with pytest.raises(ValueError, match="period"):
         SoilModel(period=0.0)
+    with pytest.raises(ValueError, match="snapshot_period"):
+        SoilModel(snapshot_period=-1.0)
+
+
+def test_none_params_and_custom_period():
+    """params=None means the defaults; the update period can differ from params.time_step."""
+    s = SoilModel(None, period=0.02)
+    assert s.params == SoilParams() and s.period == 0.02
+    ctx = s.CreateDefaultContext()
+    x = np.zeros(8)
+    x[:4] = [0.0, 0.6, 1.0, 0.0]
+    s.get_input_port(0).FixValue(ctx, x)
+    sim = Simulator(s, ctx)
+    sim.AdvanceTo(0.1)
+    assert s.GetOutputPort("truck_load").Eval(ctx)[0] == 0.0
 
 
 def test_set_heights_resets_the_context_soil():

@@ -42,7 +42,7 @@ class SoilModel(LeafSystem):
     """Heightmap soil cut, carried and dumped by the bucket (see the module docstring).
 
     Args:
-        params: soil parameters.
+        params: soil parameters (default ``SoilParams()``).
         period: update period, s (default ``params.time_step``).
         meshcat: optional Meshcat to draw into.
         publish_period: Meshcat publish period, s.
@@ -50,11 +50,14 @@ class SoilModel(LeafSystem):
         record: keyframe the drawing for a Meshcat recording (see module docstring).
         snapshot_period: minimum time between recorded terrain snapshots, s.
         stride: mesh sub-sampling (cells).
+
+    The Meshcat throttling bookkeeping (last drawn surface version and time) lives on the
+    system, as in Drake's own visualizers; everything the outputs depend on is in the context.
     """
 
     def __init__(
         self,
-        params: SoilParams = SoilParams(),
+        params: SoilParams | None = None,
         period: float | None = None,
         meshcat: Meshcat | None = None,
         publish_period: float = 0.05,
@@ -64,6 +67,7 @@ class SoilModel(LeafSystem):
         stride: int = 2,
     ) -> None:
         super().__init__()
+        params = params if params is not None else SoilParams()
         self.params = params
         self.period = params.time_step if period is None else float(period)
         if not self.period > 0.0:
