@@ -76,6 +76,22 @@ def test_edge_through_block_removes_analytic_volume(step, swing):
     assert t.height_at(0.55 * u[0] - 0.06 * lat[0], 0.55 * u[1] - 0.06 * lat[1]) == 0.0
 
 
+def test_edge_through_finite_block_removes_its_slice():
+    """An edge passing 10 mm above the floor through a 30 mm block removes w × 0.1 m × 20 mm."""
+    p = SoilParams(capacity=1e-3, relax_sweeps=0)
+    s = Soil(p)
+    xs, ys = s.terrain.xs, s.terrain.ys
+    h = np.zeros(p.grid_shape)
+    block = (xs[:, None] > 0.5) & (xs[:, None] < 0.6) & (np.abs(ys[None, :]) < 0.1)
+    h[block] = 0.03
+    s.reset(h)
+    _drag(s, 0.70, 0.40, 0.01, step=0.003)
+    assert s.bucket_volume == pytest.approx(0.08 * 0.1 * 0.02, rel=0.02)
+    assert s.terrain.height_at(0.55, 0.0) == pytest.approx(0.01)
+    assert s.terrain.height_at(0.55, 0.07) == pytest.approx(0.03)  # beside the edge
+    assert s.terrain.height_at(0.45, 0.0) == 0.0  # the floor below the edge is untouched
+
+
 def test_cut_follows_a_sloped_edge_path():
     """An edge descending linearly leaves a surface at its height along the path (wedge)."""
     s = _flat_soil()
