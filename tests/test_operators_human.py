@@ -6,13 +6,15 @@ import numpy as np
 import pytest
 
 from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
-from sc_drake.kinematics import forward_kinematics
+from sc_drake.kinematics import DEFAULT_GEOMETRY, forward_kinematics
 from sc_drake.operators.human import (
     DONE_PHASE,
     TARGET_COLUMNS,
     HumanOperator,
     MachineBelief,
+    _edge,
     _min_jerk,
+    joint_tolerances,
     target_rows,
 )
 from sc_drake.operators.params import SKILLED, novice, with_overrides
@@ -120,12 +122,16 @@ def test_skilled_completes_three_cycles_reaching_every_goal(skilled_run):
         for p in r.phases:
             assert p.outcome == "reached", (r.index, p.phase)
             # the dump is reached, then held open for the dwell (the pose may wander a little)
-            tol = SKILLED.tolerance * (2.0 if p.phase == "dump" else 1.0)
-            assert np.all(np.abs(p.q_end - p.final_target) <= tol)
+            k = 2.0 if p.phase == "dump" else 1.0
+            seen, goal = forward_kinematics(p.q_end), forward_kinematics(p.final_target)
+            d_tip = np.linalg.norm(seen.bucket_tip - goal.bucket_tip)
+            assert d_tip <= k * SKILLED.position_tolerance
+            assert abs(seen.bucket_pitch - goal.bucket_pitch) <= k * SKILLED.pitch_tolerance
         # the stand-in really went there: the edge below the surface in the scoop, over the
         # truck when dumping
         assert forward_kinematics(_phase(r, "scoop").q_end).bucket_tip[2] < -0.02
-        assert _phase(r, "dump").q_end[0] == pytest.approx(np.pi / 2, abs=2 * SKILLED.tolerance)
+        dump = _phase(r, "dump")
+        assert dump.q_end[0] == pytest.approx(np.pi / 2, abs=2 * dump.tolerance[0])
 
 
 def test_novices_complete_cycles_slower_and_less_consistently(skilled_run, novice_runs):
@@ -325,7 +331,7 @@ def test_feedback_gain_is_the_crossover_gain():
     st = op.initial_state(0)
     view = FlatTerrain(-0.02)
     op.step(st, Q_HOME, np.zeros(4), view)
-    e = 0.6 * linear.tolerance + 0.03  # beyond tolerance, small enough not to saturate
+    e = 0.05  # beyond the boom's tolerance (≤ pitch_tolerance), small enough not to saturate
     q = st.target.copy()
     q[1] -= e  # only the boom is off its goal (the machine is held there)
     u = np.array([op.step(st, q, np.zeros(4), view) for _ in range(400)])
@@ -357,6 +363,37 @@ def test_reaction_times_have_the_documented_mean_and_spread():
     rts = np.array([op._sample_reaction(rng) for _ in range(20000)])
     assert rts.mean() == pytest.approx(novice(6).reaction_time, rel=0.02)
     assert rts.std() / rts.mean() == pytest.approx(novice(6).reaction_time_cv, rel=0.05)
+
+
+def test_scalar_edge_matches_forward_kinematics():
+    """The scalar cutting-edge/pitch helper agrees with kinematics.forward_kinematics."""
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        q = JOINT_LOWER + (JOINT_UPPER - JOINT_LOWER) * rng.random(4)
+        pts = forward_kinematics(q)
+        np.testing.assert_allclose(_edge(q, DEFAULT_GEOMETRY)[:3], pts.bucket_tip, atol=1e-12)
+        assert _edge(q, DEFAULT_GEOMETRY)[3] == pytest.approx(float(pts.bucket_pitch), abs=1e-12)
+
+
+def test_joint_tolerances_are_the_edge_and_tilt_tolerances_in_joint_angles():
+    """A joint error of tol_i moves the edge by ≤ the position tolerance and tilts ≤ pitch tol."""
+    q = np.array([0.0, 0.36, 1.31, 0.45])
+    tol = joint_tolerances(q, 0.012, 0.05)
+    base = forward_kinematics(q)
+    for i in range(4):
+        dq = np.zeros(4)
+        dq[i] = tol[i]
+        moved = forward_kinematics(q + dq)
+        d_tip = np.linalg.norm(moved.bucket_tip - base.bucket_tip)
+        d_pitch = abs(moved.bucket_pitch - base.bucket_pitch)
+        assert d_tip <= 0.012 * 1.01 and d_pitch <= 0.05 + 1e-12
+        # and one of the two limits is the binding one
+        assert d_tip == pytest.approx(0.012, rel=0.01) or d_pitch == pytest.approx(0.05)
+    # the swing's share is the edge tolerance over the edge's radius
+    radius = np.hypot(*base.bucket_tip[:2])
+    assert tol[0] == pytest.approx(0.012 / radius, rel=1e-4)
+    with pytest.raises(ValueError, match="tolerance"):
+        joint_tolerances(q, 0.0, 0.05)
 
 
 def test_minimum_jerk_profile():

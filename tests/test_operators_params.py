@@ -45,7 +45,8 @@ def test_skilled_is_faster_quieter_and_more_precise_than_every_novice():
         assert SKILLED.effective_delay < p.effective_delay
         assert SKILLED.crossover_frequency > p.crossover_frequency
         assert SKILLED.noise_base < p.noise_base and SKILLED.noise_gain < p.noise_gain
-        assert SKILLED.tolerance < p.tolerance
+        assert SKILLED.position_tolerance < p.position_tolerance
+        assert SKILLED.pitch_tolerance < p.pitch_tolerance
         assert SKILLED.max_active_joints > p.max_active_joints
         assert SKILLED.reliance < p.reliance
 

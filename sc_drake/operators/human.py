@@ -13,8 +13,9 @@ Per step (all per joint, research notes §4.1; parameter values and sources in
    (a ring buffer of observations).
 2. **Task layer**: the goal of the current phase (:mod:`sc_drake.operators.plan`) is derived
    when the phase starts, from the perceived pose and the current terrain. The phase ends when
-   every joint is within the operator's own ``tolerance`` of its goal (the dump also waits for
-   the bucket to empty). A new goal starts after a **reaction time** (lognormal, mean
+   the operator sees the bucket at its goal: the cutting edge within ``position_tolerance`` and
+   the bucket tilt within ``pitch_tolerance`` of the goal's (the dump also waits for the bucket
+   to empty). A new goal starts after a **reaction time** (lognormal, mean
    ``reaction_time``, CV ``reaction_time_cv``) with the levers released.
 3. **Feedback law** (crossover model): the machine is a rate integrator ``q̇ ≈ v_max u``, so the
    operator is a gain ``K = ω_c / v_max`` on the perceived error, which makes the open loop
@@ -23,8 +24,9 @@ Per step (all per joint, research notes §4.1; parameter values and sources in
    ``τ = (t - t0)/T``, ``T = max_i 1.875 |q*_i - q0_i| / (peak_lever v_max_i)`` (Flash & Hogan
    1985: the minimum-jerk peak speed is 1.875 D/T), and levers ``u = q̇_ref / v_max + K (q_ref(t -
    τ) - q̂)``. A *sequential* (novice) operator works on at most ``max_active_joints`` levers
-   at a time (the joints with the longest time-to-go first), with ``u = K (q* - q̂)``, pausing
-   ``switch_time`` between levers.
+   at a time (the joints with the longest time-to-go first), with ``u = K (q* - q̂)``; it
+   leaves a lever once that joint is within half its share of the tolerance
+   (:func:`joint_tolerances`) and pauses ``switch_time`` before taking the next.
 4. **Lever shaping**: saturation to [-1, 1], ``sign(u)|u|^γ`` (γ < 1: bang-bang tendency), and
    the operator's compensation of the valve's dead band.
 5. **Signal-dependent noise** ``N(0, (σ₀ + k|u|)²)`` at the lever, and a **first-order
@@ -34,15 +36,16 @@ Per step (all per joint, research notes §4.1; parameter values and sources in
 Two traits matter once assistance is mixed in, both driven by observation only:
 
 - **Patience**: the operator tracks its time-to-go ``Σ_i |q*_i - q̂_i| / v_max_i``. If it has not
-  improved by ``tolerance/2`` for ``patience`` seconds (the machine is held back, stalled or
+  improved by half a tolerance for ``patience`` seconds (the machine is held back, stalled or
   blocked), the operator first corrects (re-plans from where it is, after a reaction time; at
   most ``max_corrections`` times), then accepts the pose reached and moves on if it has covered
   at least ``accept_fraction`` of the way; otherwise it keeps trying until the phase or cycle
   timeout abandons the cycle (outcome ``"timeout"``). Never an endless push.
 - **Reliance on automation**: the operator compares the perceived joint rates with the rates
   its own recent levers explain (its internal model :class:`MachineBelief`: dead band, nominal
-  rates up to a margin, spool lag). Motion that its levers do not explain (a joint moving with
-  no lever, against the lever, or faster than the lever accounts for) is the automation's; the
+  rates up to a margin, the valve's response time). Motion that its levers do not explain (a
+  joint moving with no lever, against the lever, or faster than the lever can account for) is
+  the automation's; the
   operator adopts the fraction ``reliance`` of it into its goal (``q* += reliance · v_unexplained
   · dt``, bounded by ``max_reliance_drift``), i.e. partly goes along with where the machine
   takes it. In manual mode, with a machine that behaves as the operator believes, the goal never
@@ -55,12 +58,14 @@ here.
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from sc_drake.conventions import JOINT_NAMES, NUM_JOINTS
 from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
+from sc_drake.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry, forward_kinematics
 from sc_drake.operators.params import SkillParams
 from sc_drake.operators.plan import PHASES, PhaseTarget, TaskParams, TerrainView, derive_target
 
@@ -78,8 +83,14 @@ class MachineBelief:
         spool_lag: time constant of the valve's response [s].
         lower, upper: joint limits the operator respects, each shape (4,), rad.
         speed_margin: a joint moving in the lever's direction up to this multiple of the
-            nominal rate counts as explained by the lever [-].
+            nominal rate counts as explained by the lever [-]. 3: the machine's full-lever rate
+            varies with the pose as 1 / moment arm, and the moment arms stay above ≈ 1/3 of
+            their peak (:mod:`sc_drake.cylinders`), so an operator who knows the machine is not
+            surprised by up to 3× the nominal rate in the direction it pushes.
         still_speed: a rate below this counts as still [rad/s].
+        response_window: how far back (beyond the perception delay) the operator's own levers
+            are taken to explain the motion it sees: the valve's lag and the arm's catching up
+            [s] (0.2 s ≈ 4 spool time constants).
     """
 
     v_max: tuple[float, ...] = (1.0, 0.45, 1.0, 1.0)
@@ -87,8 +98,9 @@ class MachineBelief:
     spool_lag: float = 0.05
     lower: tuple[float, ...] = tuple(float(x) for x in JOINT_LOWER)
     upper: tuple[float, ...] = tuple(float(x) for x in JOINT_UPPER)
-    speed_margin: float = 1.5
+    speed_margin: float = 3.0
     still_speed: float = 0.05
+    response_window: float = 0.2
 
     def __post_init__(self) -> None:
         v = np.asarray(self.v_max, dtype=float)
@@ -108,6 +120,10 @@ class MachineBelief:
             raise ValueError(f"MachineBelief.speed_margin must be >= 1, got {self.speed_margin}")
         if not self.still_speed >= 0.0:
             raise ValueError(f"MachineBelief.still_speed must be >= 0, got {self.still_speed}")
+        if not self.response_window >= 0.0:
+            raise ValueError(
+                f"MachineBelief.response_window must be >= 0, got {self.response_window}"
+            )
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -128,6 +144,8 @@ class PhaseRecord:
         target: the goal as the operator derived it at the phase start (its *own* target).
         final_target: the goal at the phase end (after any reliance drift), shape (4,), rad.
         q_end: perceived joint positions at the phase end, shape (4,), rad.
+        tolerance: the per-joint share of the operator's tolerance at the goal
+            (:func:`joint_tolerances`), shape (4,), rad.
         corrections: re-planned attempts made.
     """
 
@@ -138,6 +156,7 @@ class PhaseRecord:
     target: PhaseTarget
     final_target: np.ndarray
     q_end: np.ndarray
+    tolerance: np.ndarray
     corrections: int
 
 
@@ -256,6 +275,7 @@ class OperatorState:
     own_target: np.ndarray = field(default_factory=lambda: np.full(4, np.nan))
     target: np.ndarray = field(default_factory=lambda: np.full(4, np.nan))
     drift: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    tolerance: np.ndarray = field(default_factory=lambda: np.full(4, np.inf))
     plan_q0: np.ndarray = field(default_factory=lambda: np.zeros(4))
     plan_t0: float = 0.0
     plan_duration: float = 0.0
@@ -282,6 +302,7 @@ class OperatorState:
             "own_target",
             "target",
             "drift",
+            "tolerance",
             "plan_q0",
             "active",
             "lever",
@@ -298,6 +319,67 @@ class OperatorState:
     def phase_name(self) -> str:
         """Name of the current phase (``"done"`` after the last cycle)."""
         return PHASES[self.phase] if self.phase < len(PHASES) else "done"
+
+
+def joint_tolerances(
+    q: np.ndarray,
+    position_tolerance: float,
+    pitch_tolerance: float,
+    geometry: ExcavatorGeometry = DEFAULT_GEOMETRY,
+) -> np.ndarray:
+    """Per-joint tolerances equivalent to a cutting-edge and a tilt tolerance at pose ``q``.
+
+    A joint error ``e_i`` moves the cutting edge by ``≈ s_i |e_i|`` (``s_i = |∂tip/∂q_i|``, m/rad,
+    from the forward kinematics) and tilts the bucket by ``|∂pitch/∂q_i| |e_i|`` (0 for the
+    swing, 1 for the others: pitch = boom - stick - bucket). The joint is within tolerance when
+    both stay inside the operator's tolerances:
+    ``tol_i = min(position_tolerance / s_i, pitch_tolerance / |∂pitch/∂q_i|)``.
+
+    Args:
+        q: pose, shape (4,), rad.
+        position_tolerance: cutting-edge tolerance, m (> 0).
+        pitch_tolerance: bucket-tilt tolerance, rad (> 0).
+        geometry: arm geometry.
+
+    Returns:
+        tolerances, shape (4,), rad.
+    """
+    q = np.asarray(q, dtype=float)
+    if q.shape != (NUM_JOINTS,) or not np.all(np.isfinite(q)):
+        raise ValueError(f"q must be a finite shape-(4,) array, got {q}")
+    if not (position_tolerance > 0 and pitch_tolerance > 0):
+        raise ValueError(
+            f"position_tolerance and pitch_tolerance must be > 0, got {position_tolerance}, "
+            f"{pitch_tolerance}"
+        )
+    h = 1e-6
+    q_pert = q[None, :] + h * np.eye(NUM_JOINTS)
+    tips = forward_kinematics(np.vstack([q[None, :], q_pert]), geometry).bucket_tip
+    sens = np.linalg.norm(tips[1:] - tips[0], axis=1) / h
+    tol = position_tolerance / np.maximum(sens, 1e-9)
+    tol[1:] = np.minimum(tol[1:], pitch_tolerance)
+    return tol
+
+
+def _edge(q: np.ndarray, g: ExcavatorGeometry) -> tuple[float, float, float, float]:
+    """Cutting-edge (x, y, z) and bucket pitch of pose ``q``: the scalar form of
+    :func:`sc_drake.kinematics.forward_kinematics` (a test checks that both agree)."""
+    sw, boom, stick, bucket = (float(v) for v in q)
+    p_stick = boom - stick
+    p_bucket = p_stick - bucket
+    r = (
+        g.boom_foot_x
+        + g.boom_length * math.cos(boom)
+        + g.stick_length * math.cos(p_stick)
+        + g.bucket_length * math.cos(p_bucket)
+    )
+    z = (
+        g.boom_foot_height
+        + g.boom_length * math.sin(boom)
+        + g.stick_length * math.sin(p_stick)
+        + g.bucket_length * math.sin(p_bucket)
+    )
+    return r * math.cos(sw), r * math.sin(sw), z, p_bucket
 
 
 def _copy_generator(rng: np.random.Generator) -> np.random.Generator:
@@ -355,7 +437,7 @@ class HumanOperator:
         self.upper = np.asarray(self.machine.upper, dtype=float)
         self.gain = skill.crossover_frequency / self.v_max
         self.delay_steps = int(round(skill.perception_delay / self.dt))
-        lag_window = skill.perception_delay + 3.0 * self.machine.spool_lag + 0.05
+        lag_window = skill.perception_delay + self.machine.response_window
         self.cmd_window = (self.delay_steps, int(round(lag_window / self.dt)))
         self.n_obs = self.delay_steps + 1
         self.n_cmd = self.cmd_window[1] + 1
@@ -451,6 +533,13 @@ class HumanOperator:
             np.exp(np.log(sk.reaction_time) - 0.5 * s2 + np.sqrt(s2) * rng.standard_normal())
         )
 
+    def _bucket_at_goal(self, state: OperatorState, q_seen: np.ndarray) -> bool:
+        """Whether the operator sees the bucket at its goal (edge position and tilt)."""
+        x0, y0, z0, p0 = _edge(state.target, self.task.geometry)
+        x1, y1, z1, p1 = _edge(q_seen, self.task.geometry)
+        d_tip = math.sqrt((x0 - x1) ** 2 + (y0 - y1) ** 2 + (z0 - z1) ** 2)
+        return d_tip <= self.skill.position_tolerance and abs(p0 - p1) <= self.skill.pitch_tolerance
+
     def _distance(self, state: OperatorState, q_seen: np.ndarray) -> float:
         return float(np.sum(np.abs(state.target - q_seen) / self.v_max))
 
@@ -496,6 +585,12 @@ class HumanOperator:
         )
         state.phase_target = tgt
         state.own_target = np.array(tgt.q, dtype=float)
+        state.tolerance = joint_tolerances(
+            state.own_target,
+            self.skill.position_tolerance,
+            self.skill.pitch_tolerance,
+            self.task.geometry,
+        )
         state.drift = np.zeros(4)
         state.target = state.own_target.copy()
         state.corrections = 0
@@ -518,6 +613,7 @@ class HumanOperator:
                 target=state.phase_target,
                 final_target=_readonly(state.target),
                 q_end=_readonly(q_seen),
+                tolerance=_readonly(state.tolerance),
                 corrections=state.corrections,
             )
         )
@@ -573,7 +669,7 @@ class HumanOperator:
         load: float | None,
     ) -> None:
         sk = self.skill
-        within = bool(np.all(np.abs(state.target - q_seen) <= sk.tolerance))
+        within = self._bucket_at_goal(state, q_seen)
         if PHASES[state.phase] == "dump":
             if within and np.isnan(state.dump_reached_at):
                 state.dump_reached_at = t
@@ -592,7 +688,7 @@ class HumanOperator:
             return
         # patience: progress on the time-to-go
         d = self._distance(state, q_seen)
-        if d < state.best_distance - 0.5 * sk.tolerance:
+        if d < state.best_distance - 0.5 * float(np.min(state.tolerance / self.v_max)):
             state.best_distance = d
             state.last_progress = t
         if t < state.react_until or t - state.last_progress <= sk.patience:
@@ -646,7 +742,7 @@ class HumanOperator:
             q_ref_seen = state.plan_q0 + delta * s_seen
             x = delta * ds / (state.plan_duration * self.v_max) + self.gain * (q_ref_seen - q_seen)
         else:
-            out = np.abs(err) > sk.tolerance
+            out = np.abs(err) > 0.5 * state.tolerance
             finished = state.active & ~out
             if np.any(finished):
                 state.active &= out

@@ -44,8 +44,11 @@ Sources:
   paper's dirt per cycle (3.78–4.55 lb per three cycles, §VI-B); novices cut shallower and less
   evenly [est.].
 - Target precision and tolerances [est.]: skill reduces the fitting error of positioning
-  moves with RC construction machines (research notes §4.1, Fitts'-law study); the expert works
-  to ≈ 0.03 rad (≈ 2°), novices to 0.05–0.1 rad, with larger errors in where they aim.
+  moves with RC construction machines (research notes §4.1, Fitts'-law study). Operators judge
+  a goal by what they see — where the cutting edge is and how the bucket is tilted — so the
+  tolerance is a cutting-edge distance and a tilt: the expert works to ≈ 12 mm (≈ 15 cm at full
+  size, a few teeth widths) and ≈ 0.05 rad (3°), novices to 25–40 mm and 0.08–0.15 rad, with
+  larger errors in where they aim.
 - Timeouts: a phase that takes longer than ``phase_timeout`` or a cycle longer than
   ``cycle_timeout`` is abandoned and recorded as ``"timeout"`` [est.: about 3× the paper's
   slowest manual novice cycles, 45.53 ± 10.61 s, §VI-B, for novices].
@@ -80,7 +83,10 @@ class SkillParams:
             pushes toward full deflection (bang-bang tendency) [-].
         deadband_compensation: fraction of the machine's dead band the operator adds to a
             non-zero lever command (1: knows the dead band; 0: ignores it) [-].
-        tolerance: the operator's own per-joint tolerance on its goal [rad].
+        position_tolerance: how close the cutting edge must be to the goal [m].
+        pitch_tolerance: how close the bucket tilt must be to the goal [rad]. Both become
+            per-joint tolerances on the joint-space goal
+            (:func:`sc_drake.operators.human.joint_tolerances`).
         target_position_noise: std of the error in where the operator aims the cutting edge [m].
         target_pitch_noise: std of the error in the bucket tilt it aims for [rad].
         depth_perception_noise: std of the error in the perceived surface height [m].
@@ -111,7 +117,8 @@ class SkillParams:
     peak_lever: float
     lever_gamma: float
     deadband_compensation: float
-    tolerance: float
+    position_tolerance: float
+    pitch_tolerance: float
     target_position_noise: float
     target_pitch_noise: float
     depth_perception_noise: float
@@ -140,7 +147,8 @@ class SkillParams:
             "neuromuscular_lag",
             "peak_lever",
             "lever_gamma",
-            "tolerance",
+            "position_tolerance",
+            "pitch_tolerance",
             "patience",
             "dump_wait_max",
             "phase_timeout",
@@ -209,7 +217,8 @@ SKILLED = SkillParams(
     peak_lever=0.85,  # [est.] graded lever, short of full deflection at peak speed
     lever_gamma=1.0,  # graded (linear) lever use
     deadband_compensation=1.0,  # [est.] a practised operator knows where the valve opens
-    tolerance=0.03,  # [est.] ≈ 2°
+    position_tolerance=0.012,  # [est.] m
+    pitch_tolerance=0.05,  # [est.] rad
     target_position_noise=0.004,  # [est.] m
     target_pitch_noise=0.03,  # [est.] rad
     depth_perception_noise=0.003,  # [est.] m
@@ -246,7 +255,8 @@ class NovicePopulation:
     two_lever_probability: float = 0.3  # [est.] "1 (sometimes 2)"
     lever_gamma: tuple[float, float] = (0.5, 0.8)  # [est.] bang-bang tendency
     deadband_compensation: tuple[float, float] = (0.0, 0.5)  # [est.]
-    tolerance: tuple[float, float] = (0.05, 0.10)  # [est.] rad
+    position_tolerance: tuple[float, float] = (0.025, 0.04)  # [est.] m
+    pitch_tolerance: tuple[float, float] = (0.08, 0.15)  # [est.] rad
     target_position_noise: tuple[float, float] = (0.010, 0.020)  # [est.] m
     target_pitch_noise: tuple[float, float] = (0.08, 0.15)  # [est.] rad
     depth_perception_noise: tuple[float, float] = (0.005, 0.010)  # [est.] m
@@ -308,7 +318,8 @@ class NovicePopulation:
             peak_lever=1.0,
             lever_gamma=u(self.lever_gamma),
             deadband_compensation=u(self.deadband_compensation),
-            tolerance=u(self.tolerance),
+            position_tolerance=u(self.position_tolerance),
+            pitch_tolerance=u(self.pitch_tolerance),
             target_position_noise=u(self.target_position_noise),
             target_pitch_noise=u(self.target_pitch_noise),
             depth_perception_noise=u(self.depth_perception_noise),
