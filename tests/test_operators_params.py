@@ -90,3 +90,17 @@ def test_invalid_parameters_raise():
     with pytest.raises(ValueError, match="seed"):
         novice(-1)
     assert isinstance(with_overrides(SKILLED, noise_base=0.0), SkillParams)
+
+
+def test_pure_operator_package_imports_no_drake():
+    """Importing sc_drake.operators (all its modules) does not import pydrake."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, sc_drake.operators, sc_drake.operators.human, sc_drake.operators.plan, "
+        "sc_drake.operators.ik, sc_drake.operators.params; "
+        "print(any(m.startswith('pydrake') for m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

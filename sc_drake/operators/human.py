@@ -45,11 +45,10 @@ Two traits matter once assistance is mixed in, both driven by observation only:
   its own recent levers explain (its internal model :class:`MachineBelief`: dead band, nominal
   rates up to a margin, the valve's response time). Motion that its levers do not explain (a
   joint moving with no lever, against the lever, or faster than the lever can account for) is
-  the automation's; the
-  operator adopts the fraction ``reliance`` of it into its goal (``q* += reliance · v_unexplained
-  · dt``, bounded by ``max_reliance_drift``), i.e. partly goes along with where the machine
-  takes it. In manual mode, with a machine that behaves as the operator believes, the goal never
-  drifts.
+  the automation's; the operator adopts the fraction ``reliance`` of it into its goal
+  (``q* += reliance · v_unexplained · dt``, bounded by ``max_reliance_drift``), i.e. partly
+  goes along with where the machine takes it. In manual mode, with a machine that behaves as
+  the operator believes, the goal never drifts.
 
 The paper (§VI) describes the operators only qualitatively; no equation of it is implemented
 here.
