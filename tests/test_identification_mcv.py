@@ -5,6 +5,7 @@ import pytest
 from numpy.lib.stride_tricks import sliding_window_view
 
 from sc_drake.identification.mcv import (
+    _window_sums,
     mcv_algorithm1,
     motion_command_variance,
     select_distribution,
@@ -54,6 +55,19 @@ def test_value_attached_to_window_start_and_nan_tail():
     positive = np.flatnonzero(mcv > 0)
     np.testing.assert_array_equal(positive, np.arange(s - n + 1, s))
     assert np.all(np.isnan(mcv[num - n + 1 :])) and np.all(np.isfinite(mcv[: num - n + 1]))
+
+
+@pytest.mark.parametrize("num", [2, 5, 1023, 1024, 1025, 2048, 2049, 3073])
+@pytest.mark.parametrize("n", [2, 3, 1023, 1024, 1025, 2049])
+def test_blocked_running_sums_equal_direct_sums(num, n):
+    """Window sums are right at every block-boundary case (windows inside, ending at, crossing)."""
+    if n > num:
+        pytest.skip("window longer than the data")
+    x = np.random.default_rng(num + 7 * n).normal(size=(2, num))
+    ref = sliding_window_view(x, n, axis=1).sum(axis=2)
+    got = _window_sums(x, n)
+    assert got.shape == ref.shape
+    assert np.max(np.abs(got - ref)) <= 1e-10
 
 
 def test_window_covariances_match_numpy():

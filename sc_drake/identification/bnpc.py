@@ -12,7 +12,10 @@ inference on the *truncated* stick-breaking representation:
 - ``weight_concentration_prior`` (:attr:`ClusteringParams.concentration`) is the DP
   concentration alpha: each stick is Beta(1, alpha), so a small alpha puts the prior mass on
   few large components (fewer subgoals) and a large alpha on many small ones. scikit-learn's
-  default is ``1 / n_components``.
+  default is ``1 / n_components``; ours is 0.1. With the hundreds of distribution points per
+  subgoal of a real demonstration the data dominate the prior: over alpha in [0.001, 10] the
+  synthetic benchmark's results do not change, and the pruning (``min_weight``,
+  ``min_support``) decides which weak components count as subgoals.
 
 Clustering runs on eq.-9-normalized states (so joints of different ranges weigh alike);
 means and covariances are mapped back to state units by the caller. The fit is seeded

@@ -62,7 +62,8 @@ class IdentificationParams:
         method: ``"mcv"`` (the paper's method) or ``"threshold"`` (the baseline).
         window: MCV window n in samples (>= 2); None to use ``window_s``.
         window_s: MCV window in seconds, converted with the log's median sampling period.
-        gamma: MCV ratio of eq. 8, in [0, 1].
+        gamma: MCV ratio of eq. 8, in [0, 1]; default :data:`DEFAULT_GAMMA` (0.2, chosen from
+            the stability sweep, see its note).
         weights: MCV weights w (eq. 7), m values > 0; None for ones.
         command_range: given (2, m) eq. 9 range of the commands (e.g. the device's full
             scale); None to take the demonstration's min/max.

@@ -63,45 +63,66 @@ def _check_weights(weights: np.ndarray | None, m: int) -> FloatArray:
     return w
 
 
-def _window_sums(x: FloatArray, n: int) -> FloatArray:
-    """Sums of every window of n consecutive samples along the last axis.
+def _block_layout(num: int, n: int) -> tuple[int, int]:
+    """Block length B = max(n, 1024) and number of blocks (room for prefix index num)."""
+    block = max(n, _MIN_BLOCK)
+    return block, num // block + 1
+
+
+def _padded_buffer(c: int, num: int, n: int) -> tuple[FloatArray, FloatArray]:
+    """Zeroed buffer (c, 1 + nblocks * B) and its data view (c, N) starting at column 1."""
+    block, nblocks = _block_layout(num, n)
+    buf = np.zeros((c, 1 + nblocks * block))
+    return buf, buf[:, 1 : 1 + num]
+
+
+def _window_sums_padded(buf: FloatArray, num: int, n: int) -> FloatArray:
+    """Sums of every window of n consecutive samples, from a :func:`_padded_buffer`.
 
     Args:
-        x: channel-major data, shape (c, N).
+        buf: (c, 1 + nblocks * B) buffer holding the samples in columns 1..N, zeros elsewhere;
+            overwritten by the running sums.
+        num: number of samples N.
         n: window length, 1 <= n <= N.
 
     Returns:
         Array (c, N - n + 1): ``out[:, i] = x[:, i:i + n].sum(axis=1)``.
 
-    Blocked running sums: with blocks of ``B = max(n, 1024)`` samples, ``P[k]`` is the
-    exclusive prefix sum of sample k *within its block* and ``T[k]`` the total of k's block.
-    A window [i, i + n) lies inside one block, ends exactly at a block's end, or crosses one
-    boundary (B >= n), so its sum is ``P[i + n] - P[i] + T[i] * [i mod B + n >= B]``. Partial
-    sums stay below ``B max|x|``, so rounding does not grow with N.
+    Blocked running sums: with blocks of ``B = max(n, 1024)`` samples, let ``E[k]`` be the
+    sum of the samples of k's block before k (exclusive prefix *within the block*) and ``T_b``
+    block b's total. A window [i, i + n) lies inside one block, ends exactly at a block's end,
+    or crosses one boundary (B >= n), so its sum is ``E[i + n] - E[i] + T_b [i mod B + n >= B]``
+    with b = i // B. The in-place cumulative sum of each block, shifted by the leading zero
+    column, gives ``Q[k] = E[k]`` except at block starts k = bB, where ``Q[k] = T_{b-1}``
+    instead of 0; the two corrections below account for it. Partial sums stay below
+    ``B max|x|``, so the rounding does not grow with N.
     """
-    c, num = x.shape
-    block = max(n, _MIN_BLOCK)
-    nblocks = num // block + 1  # leaves room for prefix index num
-    padded = np.zeros((c, nblocks * block))
-    padded[:, :num] = x
-    blocks = padded.reshape(c, nblocks, block)
-    inclusive = np.cumsum(blocks, axis=2)
-    totals = inclusive[:, :, -1].copy()
-    inclusive -= blocks
-    prefix = inclusive.reshape(c, nblocks * block)
+    c = buf.shape[0]
+    block, nblocks = _block_layout(num, n)
+    blocks = buf[:, 1:].reshape(c, nblocks, block)  # a view: rows are contiguous
+    np.cumsum(blocks, axis=2, out=blocks)
+    totals = blocks[:, :, -1].copy()  # T_b
     nw = num - n + 1
-    sums = prefix[:, n : n + nw] - prefix[:, :nw]
-    # Windows that reach the next block: add the total of the block they start in.
-    first_crossing = block - n  # offset within a block from which windows reach the next one
-    view = sums[:, : (nw // block) * block].reshape(c, -1, block)
-    view[:, :, first_crossing:] += totals[:, : view.shape[1], None]
-    tail_start = (nw // block) * block
-    if tail_start < nw:
-        offs = np.arange(tail_start, nw) - tail_start
-        sel = offs >= first_crossing
-        if np.any(sel):
-            sums[:, tail_start:][:, sel] += totals[:, nw // block, None]
+    sums = buf[:, n : n + nw] - buf[:, :nw]  # Q[i + n] - Q[i]
+    full = nw // block
+    view = sums[:, : full * block].reshape(c, full, block)
+    offset_end = block - n + 1  # windows from this offset on end past their block's end
+    # Windows crossing into the next block (i mod B + n > B): + T_b. A window ending exactly
+    # at its block's end has Q[i + n] = T_b already (E would be 0, the cross term T_b).
+    view[:, :, offset_end:] += totals[:, :full, None]
+    if full * block + offset_end < nw:
+        sums[:, full * block + offset_end :] += totals[:, full, None]
+    # Windows starting a block b >= 1: Q[i] = T_{b-1} where E[i] = 0.
+    sums[:, block::block] += totals[:, : (nw - 1) // block]
     return sums
+
+
+def _window_sums(x: FloatArray, n: int) -> FloatArray:
+    """Sums of every window of n samples of channel-major x (c, N) -> (c, N - n + 1)."""
+    c, num = x.shape
+    buf, data = _padded_buffer(c, num, n)
+    data[...] = x
+    return _window_sums_padded(buf, num, n)
 
 
 def _centred_channels(o: FloatArray) -> FloatArray:
@@ -111,15 +132,22 @@ def _centred_channels(o: FloatArray) -> FloatArray:
 
 def _variances_cm(o: FloatArray, n: int) -> FloatArray:
     """Window variances, channel-major (m, N - n + 1), for validated o (N, m)."""
-    x = _centred_channels(o)
-    m = x.shape[0]
-    sums = _window_sums(np.concatenate([x, x * x]), n)
-    mean = sums[:m] / n
-    var = sums[m:] / n - mean * mean
-    # Values below the rounding bound of the running sums are zeroed, so that a window of
+    num, m = o.shape
+    block, _ = _block_layout(num, n)
+    buf, data = _padded_buffer(2 * m, num, n)
+    x, x2 = data[:m], data[m:]
+    x[...] = o.T
+    x -= o.mean(axis=0)[:, None]
+    np.square(x, out=x2)
+    # Rounding bound of the running sums; smaller variances are zeroed so that a window of
     # constant commands gets exactly 0 (as in Algorithm 1) rather than +-1e-17.
-    block = max(n, _MIN_BLOCK)
-    floor = 8.0 * np.finfo(float).eps * (block / n + 1.0) * np.max(x * x, axis=1)
+    floor = 8.0 * np.finfo(float).eps * (block / n + 1.0) * np.max(x2, axis=1)
+    sums = _window_sums_padded(buf, num, n)
+    mean_sq, var = sums[:m], sums[m:]
+    mean_sq /= n
+    np.square(mean_sq, out=mean_sq)
+    var /= n
+    var -= mean_sq
     var[var < floor[:, None]] = 0.0
     return var
 
