@@ -57,12 +57,13 @@ def test_value_attached_to_window_start_and_nan_tail():
     assert np.all(np.isnan(mcv[num - n + 1 :])) and np.all(np.isfinite(mcv[: num - n + 1]))
 
 
-@pytest.mark.parametrize("num", [2, 5, 1023, 1024, 1025, 2048, 2049, 3073])
-@pytest.mark.parametrize("n", [2, 3, 1023, 1024, 1025, 2049])
+_SIZES = [2, 5, 1023, 1024, 1025, 2048, 2049, 3073]
+_WINDOWS = [2, 3, 1023, 1024, 1025, 2049]
+
+
+@pytest.mark.parametrize(("num", "n"), [(num, n) for num in _SIZES for n in _WINDOWS if n <= num])
 def test_blocked_running_sums_equal_direct_sums(num, n):
     """Window sums are right at every block-boundary case (windows inside, ending at, crossing)."""
-    if n > num:
-        pytest.skip("window longer than the data")
     x = np.random.default_rng(num + 7 * n).normal(size=(2, num))
     ref = sliding_window_view(x, n, axis=1).sum(axis=2)
     got = _window_sums(x, n)

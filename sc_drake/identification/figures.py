@@ -200,6 +200,7 @@ def plot_wireframes(
         ax.set_ylim(min(lo[1], 0.0) - 0.05, max(hi[1], 0.0) + 0.05)
         ax.set_zlim(min(lo[2], 0.0) - 0.05, max(hi[2], 0.5))
         ax.view_init(elev=25, azim=-60)
+        ax.set_box_aspect(None, zoom=0.85)
     fig.suptitle(title or "Excavator configurations by forward kinematics")
     return _save(fig, path)
 
