@@ -2,7 +2,7 @@
 name: manual
 mode: manual
 time_step: 0.005
-control_period: 0.01
+control_period: 0.02
 initial_q: [0.0, 0.35, 1.45, 1.2]
 gravity_compensation: true
 hydraulics:
@@ -10,4 +10,4 @@ hydraulics:
   dead_band: [0.1, 0.1, 0.1, 0.1]
   spool_tau: 0.05
   pump_share: 0.6
-  period: 0.01
+  period: 0.02

@@ -58,7 +58,9 @@ class Scenario:
         name: a label for outputs.
         time_step: the discrete MultibodyPlant's step, s. 5 ms: joint rates match a 2 ms step
             within 0.1 % (measured) at 2.3× the speed.
-        control_period: period of the operator / shared-control systems, s (100 Hz).
+        control_period: period of the operator, soil and shared-control systems, s. 50 Hz:
+            the low end of ARCHITECTURE.md's 50–100 Hz, ample for operators with 0.2–0.5 s
+            delays and 50 ms spools, and half the cost of 100 Hz.
         initial_q: initial joint positions, rad, joint order (a carry pose over the trench).
         pd_kp: PD stiffness per joint actuator, N·m/rad. Chosen as I·ω² with I the largest
             diagonal of the mass matrix over the workspace and ω = 100 rad/s, so that tracking
@@ -76,7 +78,7 @@ class Scenario:
 
     name: str = "default"
     time_step: float = 0.005
-    control_period: float = 0.01
+    control_period: float = 0.02
     initial_q: list[float] = field(default_factory=lambda: [0.0, 0.35, 1.45, 1.2])
     pd_kp: list[float] = field(default_factory=lambda: [5800.0, 4900.0, 520.0, 30.0])
     pd_kd: list[float] = field(default_factory=lambda: [117.0, 98.0, 10.4, 0.6])

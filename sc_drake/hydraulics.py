@@ -53,7 +53,7 @@ class HydraulicParams:
             flows. A single-pump machine cannot feed every function at full speed at once;
             0.6 (≈ the flow of two and a half functions) is an estimate for a fixed-
             displacement hobby pump (research §2.3 flow sharing).
-        period: update period of the discrete model, s (the 10 ms control period).
+        period: update period of the discrete model, s (the 20 ms control period).
         swing_displacement: swing motor displacement referred to the swing, m³/rad (sets the
             swing flow; 1/12-scale estimate).
     """
@@ -65,7 +65,7 @@ class HydraulicParams:
     dead_band: tuple[float, ...] = (0.1, 0.1, 0.1, 0.1)
     spool_tau: float = 0.05
     pump_share: float = 0.6
-    period: float = 0.01
+    period: float = 0.02
     swing_displacement: float = 2.0e-6
 
     def __post_init__(self) -> None:

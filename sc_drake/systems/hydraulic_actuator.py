@@ -11,7 +11,7 @@ Ports (ARCHITECTURE.md §4):
 - output ``flows`` (4): function flows after pump sharing, m³/s.
 
 State: discrete ``[spool (4), q_end (4), dq_ref (4), t_k (1)]``, updated every
-``params.period`` (default: the 10 ms control period). ``q_end`` is the reference at the end of
+``params.period`` (default: the 20 ms control period). ``q_end`` is the reference at the end of
 the current period; between updates the ``desired_state`` output interpolates the reference
 linearly, ``q_ref(t) = q_end - dq_ref · (t_k + h - t)``, so the plant (stepping at 2 ms) tracks
 a continuous ramp rather than a staircase. All outputs are computed from state and time only

@@ -1,0 +1,140 @@
+"""Statistics of the study as the paper reports them (§VI-B, Fig. 13).
+
+Per operator and stage, cycles are grouped in threes (``1-3``, ``4-6``, ``7-9``): the cycle
+time of a group is the operator's mean over its three cycles (s); the dirt of a group is the
+sum over its three cycles ("sand moved for three cycles", kg and lb). Across operators, each
+group is reported as the mean and its 95 % confidence interval from Student's t with n − 1
+degrees of freedom: mean ± t(0.975, n−1) · s / √n. An operator whose stage ended with fewer
+than the group's cycles scored is left out of that group (n says how many remain).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+from sc_drake.conventions import LB_PER_KG
+
+GROUPS = ("1-3", "4-6", "7-9")
+METRICS = ("cycle_time_s", "dirt_kg", "dirt_lb")
+
+#: The paper's figures (§VI-B), mean ± 95 % CI half-width, for side-by-side reporting.
+PAPER = {
+    ("manual", "1-3", "cycle_time_s"): (45.53, 10.61),
+    ("bsc", "1-3", "cycle_time_s"): (31.10, 3.06),
+    ("bsc_sa", "1-3", "cycle_time_s"): (31.13, 2.44),
+    ("manual", "1-3", "dirt_lb"): (3.78, 0.55),
+    ("bsc", "1-3", "dirt_lb"): (4.25, 0.36),
+    ("bsc_sa", "1-3", "dirt_lb"): (4.55, 0.34),
+    ("bsc", "4-6", "dirt_lb"): (2.28, 0.42),
+    ("bsc", "7-9", "dirt_lb"): (2.53, 0.48),
+    ("bsc_sa", "4-6", "dirt_lb"): (3.75, 0.72),
+    ("bsc_sa", "7-9", "dirt_lb"): (4.65, 0.85),
+}
+
+
+@dataclass(frozen=True)
+class Row:
+    """One line of the long-form results table."""
+
+    stage: str
+    cycles: str
+    metric: str
+    mean: float
+    ci95_low: float
+    ci95_high: float
+    n: int
+
+
+def mean_ci95(values: np.ndarray) -> tuple[float, float, float]:
+    """(mean, low, high) of a 95 % Student-t confidence interval; NaN CI for n < 2.
+
+    Raises:
+        ValueError: on an empty sample.
+    """
+    v = np.asarray(values, dtype=float)
+    if v.size == 0:
+        raise ValueError("mean_ci95: empty sample")
+    m = float(v.mean())
+    if v.size < 2:
+        return m, math.nan, math.nan
+    half = float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / math.sqrt(v.size))
+    return m, m - half, m + half
+
+
+def group_values(cycle_times: list[float], dirt_kg: list[float], group: str):
+    """(mean cycle time s, dirt kg summed) of a group, or None if it is incomplete."""
+    a, b = (int(x) for x in group.split("-"))
+    if len(cycle_times) < b:
+        return None
+    return float(np.mean(cycle_times[a - 1 : b])), float(np.sum(dirt_kg[a - 1 : b]))
+
+
+def summarize(per_operator: list[dict[str, tuple[list[float], list[float]]]], cycles: dict):
+    """Long-form rows from each operator's ``{stage: (cycle_times, dirt_kg)}``.
+
+    Args:
+        per_operator: one dict per operator.
+        cycles: stage → number of cycles run (manual 3, assisted 9), which sets its groups.
+    """
+    rows: list[Row] = []
+    for stage, n_cycles in cycles.items():
+        for group in GROUPS[: n_cycles // 3]:
+            times, dirt = [], []
+            for op in per_operator:
+                g = group_values(*op[stage], group)
+                if g is not None:
+                    times.append(g[0])
+                    dirt.append(g[1])
+            if not times:
+                continue
+            for metric, values in (
+                ("cycle_time_s", times),
+                ("dirt_kg", dirt),
+                ("dirt_lb", [d * LB_PER_KG for d in dirt]),
+            ):
+                m, lo, hi = mean_ci95(np.array(values))
+                rows.append(Row(stage, group, metric, m, lo, hi, len(values)))
+    return rows
+
+
+def write_csv(rows: list[Row], path: Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["stage", "cycles", "metric", "mean", "ci95_low", "ci95_high", "n"])
+        for r in rows:
+            w.writerow(
+                [
+                    r.stage,
+                    r.cycles,
+                    r.metric,
+                    f"{r.mean:.6g}",
+                    f"{r.ci95_low:.6g}",
+                    f"{r.ci95_high:.6g}",
+                    r.n,
+                ]
+            )
+    return path
+
+
+def format_table(rows: list[Row], with_paper: bool = True) -> str:
+    """A printable table, with the paper's value beside each row where it has one."""
+    lines = [
+        f"{'stage':7s} {'cycles':6s} {'metric':13s} {'mean':>8s}  {'95% CI':>17s} {'n':>3s}"
+        + ("   paper (mean ± CI)" if with_paper else "")
+    ]
+    for r in rows:
+        ci = f"[{r.ci95_low:7.2f}, {r.ci95_high:7.2f}]"
+        line = f"{r.stage:7s} {r.cycles:6s} {r.metric:13s} {r.mean:8.2f}  {ci:>17s} {r.n:3d}"
+        if with_paper and (r.stage, r.cycles, r.metric) in PAPER:
+            pm, ph = PAPER[(r.stage, r.cycles, r.metric)]
+            line += f"   {pm:.2f} ± {ph:.2f}"
+        lines.append(line)
+    return "\n".join(lines)
