@@ -18,7 +18,9 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -26,6 +28,7 @@ from sc_drake.identification import (
     ClusteringParams,
     IdentificationParams,
     SubgoalIdentifier,
+    SyntheticDemo,
     SyntheticDemoParams,
     ThresholdParams,
     generate_demo,
@@ -38,7 +41,7 @@ from sc_drake.identification.normalize import half_span
 from sc_drake.identification.synthetic import DEFAULT_TOLERANCE
 
 
-def best_time(fn, repeats: int = 3) -> float:  # noqa: ANN001
+def best_time(fn: Callable[[], object], repeats: int = 3) -> float:
     """Minimum wall time of ``repeats`` calls, s."""
     times = []
     for _ in range(repeats):
@@ -99,7 +102,7 @@ def ten_minute_demo() -> None:
         )
 
 
-def score(demos, **kw) -> tuple[np.ndarray, int]:  # noqa: ANN001
+def score(demos: list[SyntheticDemo], **kw: Any) -> tuple[np.ndarray, int]:
     """Per-seed (found, redundant, missed) and the number of perfect seeds."""
     rows = []
     for demo in demos:

@@ -18,6 +18,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from itertools import combinations
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -146,7 +147,8 @@ def plot_scatter(
     return _save(fig, path)
 
 
-def _wires(ax, q: np.ndarray, color, lw: float, alpha: float) -> None:  # noqa: ANN001
+def _wires(ax: Any, q: np.ndarray, color: Any, lw: float, alpha: float) -> None:
+    """Draw the arm polylines of configurations q (K, 4) on a 3-D axis (one colour or K)."""
     pts = forward_kinematics(q).as_polyline()
     for k, line in enumerate(pts):
         c = color[k] if np.ndim(color) == 2 else color

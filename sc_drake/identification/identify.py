@@ -211,7 +211,13 @@ class SubgoalIdentifier:
         return model
 
     @staticmethod
-    def _range(given, data, m, name, names) -> NDArray[np.float64]:  # noqa: ANN001
+    def _range(
+        given: tuple[tuple[float, ...], tuple[float, ...]] | None,
+        data: np.ndarray,
+        m: int,
+        name: str,
+        names: tuple[str, ...],
+    ) -> NDArray[np.float64]:
         if given is None:
             return channel_range(data, name.split("_")[0], names)
         r = np.asarray(given, dtype=float)
