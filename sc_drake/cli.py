@@ -54,7 +54,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     """Run the main job with embedded defaults."""
     from sc_drake.demo import run_demo
 
-    return run_demo(out_dir=Path(args.out), meshcat_port=args.port)
+    return run_demo(out_dir=Path(args.out))
 
 
 # ----------------------------------------------------------------------------- identify
@@ -73,7 +73,6 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("demo", help="the main job: demonstration → subgoals → assisted trials")
     p.add_argument("--out", default=str(DEFAULT_OUT / "demo"), help="output folder")
-    p.add_argument("--port", type=int, default=None, help="Meshcat port (default: any free)")
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("teleop", help="drive the excavator by hand in Meshcat")

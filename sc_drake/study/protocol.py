@@ -30,6 +30,19 @@ from sc_drake.operators.params import SKILLED, novice
 
 STAGES = ("manual", "bsc", "bsc_sa")
 
+#: Identification settings for the excavator task (used by the study and the demo):
+#: eq. 9 with the joystick's full range [-1, 1] (the device range is known, so a demonstration
+#: that never uses full lever travel is not stretched), the default MCV ratio gamma = 0.2 and
+#: window 0.5 s, and the swing weighted 2 in eqs. 6-7 — the paper's weights exist "to
+#: selectively emphasize the motion of one or more specific robot DOF, which will cause a more
+#: significant change of robot configuration": the swing carries the whole arm between the
+#: trench and the truck. Measured on a 3-cycle skilled demonstration: with unit weights gamma =
+#: 0.2 finds no subgoal at the truck; with w_swing = 2 it finds 7 subgoals, one per phase, each
+#: within 0.03-0.08 of the joint range of the operator's own phase target.
+TASK_IDENTIFICATION = IdentificationParams(
+    gamma=0.2, weights=(2.0, 1.0, 1.0, 1.0), command_range=((-1.0,) * 4, (1.0,) * 4)
+)
+
 
 @dataclass(frozen=True)
 class StudyConfig:
@@ -51,7 +64,7 @@ class StudyConfig:
     assisted_cycles: int = 9
     demo_cycles: int = 3
     shared: SharedControlParams = field(default_factory=SharedControlParams)
-    identification: IdentificationParams = field(default_factory=IdentificationParams)
+    identification: IdentificationParams = TASK_IDENTIFICATION
     record_operator: int | None = 0
 
     def __post_init__(self) -> None:

@@ -1,0 +1,67 @@
+"""Measures of how the shared controller behaved in a trial (pure numpy).
+
+- :func:`assistance_shares`: the share of time assistance was active (p* > 0), and, of that
+  time, the share in which the predicted target was the operator's intended target — the
+  subgoal nearest (in range-normalised joint space) to the goal the operator was pursuing.
+- :func:`dig_subgoals`: which subgoals are digging poses (over the trench, edge below ground).
+- :func:`subgoal_displacements`: per-subgoal displacement, rad and normalised by joint range.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sc_drake.cylinders import JOINT_RANGE
+from sc_drake.kinematics import forward_kinematics
+
+
+@dataclass(frozen=True)
+class AssistanceShares:
+    """Shares of a trial's time (0..1) and the sample counts behind them."""
+
+    active: float
+    target_match: float
+    n_samples: int
+    n_active: int
+
+
+def nearest_subgoal(subgoals: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Index of the nearest subgoal (range-normalised distance) for each row of q (N, 4)."""
+    d = (q[:, None, :] - subgoals[None, :, :]) / JOINT_RANGE
+    return np.argmin(np.linalg.norm(d, axis=2), axis=1)
+
+
+def assistance_shares(logs: dict, subgoals: np.ndarray) -> AssistanceShares:
+    """From a trial's logs (``blend_weight``, ``target_index``, ``operator_intended_target``).
+
+    Samples where the operator had no goal (NaN intended target, e.g. after its last cycle)
+    are left out.
+    """
+    _, p = logs["blend_weight"]
+    _, k = logs["target_index"]
+    _, intended = logs["operator_intended_target"]
+    n = min(len(p), len(k), len(intended))
+    p, k, intended = p[:n, 0], k[:n, 0].astype(int), intended[:n]
+    ok = np.all(np.isfinite(intended), axis=1)
+    if not np.any(ok):
+        raise ValueError("assistance_shares: the operator never had a goal in this log")
+    p, k, intended = p[ok], k[ok], intended[ok]
+    active = p > 1e-9
+    nearest = nearest_subgoal(np.asarray(subgoals, float), intended)
+    match = np.mean(k[active] == nearest[active]) if np.any(active) else 0.0
+    return AssistanceShares(float(np.mean(active)), float(match), int(ok.sum()), int(active.sum()))
+
+
+def dig_subgoals(subgoals: np.ndarray, ground_z: float = 0.0, max_swing: float = 0.3) -> np.ndarray:
+    """Indices of digging subgoals: arm over the trench, cutting edge below the ground."""
+    s = np.asarray(subgoals, float)
+    tip = forward_kinematics(s).bucket_tip
+    return np.flatnonzero((np.abs(s[:, 0]) < max_swing) & (tip[:, 2] < ground_z))
+
+
+def subgoal_displacements(initial: np.ndarray, final: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(displacement (K, 4) rad, its range-normalised norm (K,))."""
+    d = np.asarray(final, float) - np.asarray(initial, float)
+    return d, np.linalg.norm(d / JOINT_RANGE, axis=1)
