@@ -57,8 +57,8 @@ def test_value_attached_to_window_start_and_nan_tail():
     assert np.all(np.isnan(mcv[num - n + 1 :])) and np.all(np.isfinite(mcv[: num - n + 1]))
 
 
-_SIZES = [2, 5, 1023, 1024, 1025, 2048, 2049, 3073]
-_WINDOWS = [2, 3, 1023, 1024, 1025, 2049]
+_SIZES = [2, 5, 127, 128, 129, 256, 257, 1025, 2049, 3073]
+_WINDOWS = [2, 3, 127, 128, 129, 1025]
 
 
 @pytest.mark.parametrize(("num", "n"), [(num, n) for num in _SIZES for n in _WINDOWS if n <= num])

@@ -14,14 +14,16 @@ windows (the paper's loop bound "1, ..., K - n" with 1-based indices leaves out 
 complete window; we keep it). The last ``n - 1`` samples start no complete window and get
 ``NaN``; eq. 8 (:func:`select_distribution`) never selects them and ``max M`` ignores them.
 
-**Cost.** :func:`window_variances` and :func:`window_covariances` use running sums (blocked
-cumulative sums), so their cost is O(N m) (resp. O(N m^2)) whatever ``n`` is. The cumulative
-sums restart every ``B = n`` samples, which bounds the partial sums by ``n max|o|`` and keeps
-the rounding error at the level of a direct sum over the window (the data are also centred
-per channel first, which removes a constant offset such as a PWM neutral). Variances below
-that rounding bound (``8 eps (B/n + 1) max o^2``, i.e. a standard deviation below ~1e-6 of the
-command scale) are set to 0, so constant windows give exactly 0 as in the loop. The paper's
-Algorithm 1 loop is kept as :func:`mcv_algorithm1`, the slow reference the tests compare to.
+**Cost.** :func:`motion_command_variance`, :func:`window_variances` and
+:func:`window_covariances` use running sums (blocked cumulative sums), so their cost is
+O(N m) (resp. O(N m^2)) whatever ``n`` is; the MCV needs only m + 1 running sums (the
+channels, and the weighted sum of their squares). The cumulative sums restart every
+``B = max(n, 128)`` samples, which bounds the partial sums by ``B max|o|`` so that the
+rounding does not grow with N, and each channel is first shifted by its first sample, which
+removes a constant offset such as a PWM neutral. Variances below the rounding bound
+(``8 eps (B/n + 1) max o^2``, i.e. a standard deviation below ~1e-6 of the command scale) are
+set to 0, so constant windows give exactly 0 as in the loop. The paper's Algorithm 1 loop is
+kept as :func:`mcv_algorithm1`, the slow reference the tests compare to.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
-_MIN_BLOCK = 1024
+_MIN_BLOCK = 128
 
 
 def _check_commands(commands: np.ndarray, n: int) -> FloatArray:
@@ -64,23 +66,23 @@ def _check_weights(weights: np.ndarray | None, m: int) -> FloatArray:
 
 
 def _block_layout(num: int, n: int) -> tuple[int, int]:
-    """Block length B = max(n, 1024) and number of blocks (room for prefix index num)."""
+    """Block length B = max(n, 128) and number of blocks (room for prefix index num)."""
     block = max(n, _MIN_BLOCK)
     return block, num // block + 1
 
 
-def _padded_buffer(c: int, num: int, n: int) -> tuple[FloatArray, FloatArray]:
-    """Zeroed buffer (c, 1 + nblocks * B) and its data view (c, N) starting at column 1."""
+def _blocked_buffer(c: int, num: int, n: int) -> tuple[FloatArray, FloatArray]:
+    """Zeroed contiguous buffer (c, nblocks, B) and its data view (c, N)."""
     block, nblocks = _block_layout(num, n)
-    buf = np.zeros((c, 1 + nblocks * block))
-    return buf, buf[:, 1 : 1 + num]
+    buf = np.zeros((c, nblocks, block))
+    return buf, buf.reshape(c, nblocks * block)[:, :num]
 
 
-def _window_sums_padded(buf: FloatArray, num: int, n: int) -> FloatArray:
-    """Sums of every window of n consecutive samples, from a :func:`_padded_buffer`.
+def _window_sums_blocked(buf: FloatArray, num: int, n: int) -> FloatArray:
+    """Sums of every window of n consecutive samples, from a :func:`_blocked_buffer`.
 
     Args:
-        buf: (c, 1 + nblocks * B) buffer holding the samples in columns 1..N, zeros elsewhere;
+        buf: (c, nblocks, B) buffer holding the N samples (flattened order) and zeros after;
             overwritten by the running sums.
         num: number of samples N.
         n: window length, 1 <= n <= N.
@@ -88,22 +90,23 @@ def _window_sums_padded(buf: FloatArray, num: int, n: int) -> FloatArray:
     Returns:
         Array (c, N - n + 1): ``out[:, i] = x[:, i:i + n].sum(axis=1)``.
 
-    Blocked running sums: with blocks of ``B = max(n, 1024)`` samples, let ``E[k]`` be the
+    Blocked running sums: with blocks of ``B = max(n, 128)`` samples, let ``E[k]`` be the
     sum of the samples of k's block before k (exclusive prefix *within the block*) and ``T_b``
     block b's total. A window [i, i + n) lies inside one block, ends exactly at a block's end,
     or crosses one boundary (B >= n), so its sum is ``E[i + n] - E[i] + T_b [i mod B + n >= B]``
-    with b = i // B. The in-place cumulative sum of each block, shifted by the leading zero
-    column, gives ``Q[k] = E[k]`` except at block starts k = bB, where ``Q[k] = T_{b-1}``
-    instead of 0; the two corrections below account for it. Partial sums stay below
-    ``B max|x|``, so the rounding does not grow with N.
+    with b = i // B. The in-place cumulative sum of each block gives the inclusive prefix
+    ``I``; ``Q[k] = I[k - 1]`` (``Q[0] = 0``) equals ``E[k]`` except at block starts k = bB,
+    where it is ``T_{b-1}`` instead of 0, which the two corrections below account for.
+    Partial sums stay below ``B max|x|``, so the rounding does not grow with N.
     """
-    c = buf.shape[0]
-    block, nblocks = _block_layout(num, n)
-    blocks = buf[:, 1:].reshape(c, nblocks, block)  # a view: rows are contiguous
-    np.cumsum(blocks, axis=2, out=blocks)
-    totals = blocks[:, :, -1].copy()  # T_b
+    c, nblocks, block = buf.shape
+    np.cumsum(buf, axis=2, out=buf)
+    totals = buf[:, :, -1].copy()  # T_b
+    inclusive = buf.reshape(c, nblocks * block)
     nw = num - n + 1
-    sums = buf[:, n : n + nw] - buf[:, :nw]  # Q[i + n] - Q[i]
+    sums = np.empty((c, nw))
+    sums[:, 0] = inclusive[:, n - 1]  # Q[n] - Q[0]
+    np.subtract(inclusive[:, n : n + nw - 1], inclusive[:, : nw - 1], out=sums[:, 1:])
     full = nw // block
     view = sums[:, : full * block].reshape(c, full, block)
     offset_end = block - n + 1  # windows from this offset on end past their block's end
@@ -120,29 +123,42 @@ def _window_sums_padded(buf: FloatArray, num: int, n: int) -> FloatArray:
 def _window_sums(x: FloatArray, n: int) -> FloatArray:
     """Sums of every window of n samples of channel-major x (c, N) -> (c, N - n + 1)."""
     c, num = x.shape
-    buf, data = _padded_buffer(c, num, n)
+    buf, data = _blocked_buffer(c, num, n)
     data[...] = x
-    return _window_sums_padded(buf, num, n)
+    return _window_sums_blocked(buf, num, n)
 
 
 def _centred_channels(o: FloatArray) -> FloatArray:
-    """Channel-major (m, N) copy of o (N, m) with each channel's mean removed."""
-    return np.ascontiguousarray(o.T) - o.mean(axis=0)[:, None]
+    """Channel-major (m, N) copy of o (N, m) shifted by its first sample (see _fill_shifted)."""
+    return o.T - o[0][:, None]
+
+
+def _fill_shifted(out: FloatArray, o: FloatArray) -> None:
+    """Write o (N, m) channel-major into out (m, N), minus the first sample of each channel.
+
+    The shift leaves every window's covariance unchanged and removes a constant offset (such as
+    a PWM neutral) from the running sums: shifted values are bounded by the channel's range.
+    """
+    np.subtract(o.T, o[0][:, None], out=out)
+
+
+def _rounding_floor(block: int, n: int, scale: float | np.ndarray) -> float | np.ndarray:
+    """Rounding bound of a variance from running sums of values up to ``scale`` (squared)."""
+    return 8.0 * np.finfo(float).eps * (block / n + 1.0) * scale
 
 
 def _variances_cm(o: FloatArray, n: int) -> FloatArray:
     """Window variances, channel-major (m, N - n + 1), for validated o (N, m)."""
     num, m = o.shape
     block, _ = _block_layout(num, n)
-    buf, data = _padded_buffer(2 * m, num, n)
+    buf, data = _blocked_buffer(2 * m, num, n)
     x, x2 = data[:m], data[m:]
-    x[...] = o.T
-    x -= o.mean(axis=0)[:, None]
+    _fill_shifted(x, o)
     np.square(x, out=x2)
-    # Rounding bound of the running sums; smaller variances are zeroed so that a window of
-    # constant commands gets exactly 0 (as in Algorithm 1) rather than +-1e-17.
-    floor = 8.0 * np.finfo(float).eps * (block / n + 1.0) * np.max(x2, axis=1)
-    sums = _window_sums_padded(buf, num, n)
+    # Variances below the rounding bound are zeroed, so that a window of constant commands
+    # gets exactly 0 (as in Algorithm 1) rather than +-1e-17.
+    floor = _rounding_floor(block, n, np.max(x2, axis=1))
+    sums = _window_sums_blocked(buf, num, n)
     mean_sq, var = sums[:m], sums[m:]
     mean_sq /= n
     np.square(mean_sq, out=mean_sq)
@@ -150,6 +166,32 @@ def _variances_cm(o: FloatArray, n: int) -> FloatArray:
     var -= mean_sq
     var[var < floor[:, None]] = 0.0
     return var
+
+
+def _mcv_values(o: FloatArray, n: int, w: FloatArray) -> FloatArray:
+    """``sum_j w_j^2 Sigma_jj`` for every complete window, shape (N - n + 1,).
+
+    Uses m + 1 running sums instead of 2 m: the window sums of the m channels (for the means)
+    and one window sum of ``sum_j w_j^2 o_j^2``, since
+    ``M = (1/n) S[sum_j w_j^2 o_j^2] - sum_j w_j^2 (S[o_j] / n)^2``.
+    """
+    num, m = o.shape
+    block, _ = _block_layout(num, n)
+    w2 = w * w
+    buf, data = _blocked_buffer(m + 1, num, n)
+    x = data[:m]
+    _fill_shifted(x, o)
+    np.dot(w2, x * x, out=data[m])
+    floor = _rounding_floor(block, n, float(np.max(data[m])))
+    sums = _window_sums_blocked(buf, num, n)
+    means = sums[:m]
+    means /= n
+    np.square(means, out=means)
+    values = sums[m]
+    values /= n
+    values -= w2 @ means
+    values[values < floor] = 0.0
+    return values
 
 
 def window_variances(commands: np.ndarray, n: int) -> FloatArray:
@@ -212,9 +254,9 @@ def motion_command_variance(
     """
     o = _check_commands(commands, n)
     w = _check_weights(weights, o.shape[1])
-    var = _variances_cm(o, n)
+    values = _mcv_values(o, n, w)
     out = np.full(o.shape[0], np.nan)
-    out[: var.shape[1]] = (w * w) @ var
+    out[: values.shape[0]] = values
     return out
 
 
