@@ -73,12 +73,18 @@ class BrowserError(RuntimeError):
 
 
 def find_chromium() -> str | None:
-    """Path of Debian's chromium, or None if it is not installed."""
+    """Path of Debian's chromium, or None if it is not installed.
+
+    The environment variable ``SC_DRAKE_CHROMIUM`` names another executable (or a missing one,
+    to see what a machine without the browser does).
+    """
+    override = os.environ.get("SC_DRAKE_CHROMIUM")
+    if override:
+        return override if os.access(override, os.X_OK) else None
     for path in CHROMIUM_PATHS:
         if os.access(path, os.X_OK):
             return path
-    found = shutil.which("chromium")
-    return found
+    return shutil.which("chromium")
 
 
 class HeadlessChromium:
@@ -359,15 +365,3 @@ def changed_share(a: np.ndarray, b: np.ndarray, tol: float = 0.1) -> float:
     if a.shape != b.shape:
         raise ValueError(f"images differ in size: {a.shape} vs {b.shape}")
     return float((np.abs(a - b).max(axis=2) > tol).mean())
-
-
-def excavator_yellow_share(img: np.ndarray) -> float:
-    """Share of pixels of the excavator's yellow (rgba 0.95 0.65 0.05 under any lighting).
-
-    Hue between orange and yellow, saturated, not dark: ``R > 0.35``, ``B < 0.45 R``,
-    ``0.45 R < G < 0.9 R``. The soil (0.62 0.5 0.33) fails on blue, the truck (0.75 0.12 0.1)
-    on green.
-    """
-    r, g, b = img[..., 0], img[..., 1], img[..., 2]
-    mask = (r > 0.35) & (b < 0.45 * r) & (g > 0.45 * r) & (g < 0.9 * r)
-    return float(mask.mean())

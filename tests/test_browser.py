@@ -11,8 +11,8 @@ pipe (:mod:`browser_util`). Every screenshot is checked for what a person would 
   pixels.
 
 Without chromium a local run skips with the reason; with the environment variable ``CI`` set
-the missing browser is a failure (CI never skips). Set ``SC_DRAKE_SCREENSHOT_DIR`` to keep the
-screenshots.
+the missing browser is a failure (CI never skips). ``SC_DRAKE_CHROMIUM`` names another browser
+executable; set ``SC_DRAKE_SCREENSHOT_DIR`` to keep the screenshots.
 """
 
 from __future__ import annotations
