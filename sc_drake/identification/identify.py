@@ -43,11 +43,14 @@ from sc_drake.identification.threshold import ThresholdParams, threshold_distrib
 
 #: Default MCV ratio gamma of eq. 8, chosen from the gamma x n sweep of
 #: ``benchmarks/identification.py`` (10 seeds of synthetic 3-cycle, 7-subgoal excavator
-#: demonstrations at 50 Hz): every subgoal is found for every seed over gamma in [0.05, 0.25]
-#: with windows of 0.2–0.6 s; below 0.05 the command noise floods eq. 8 with redundant
-#: clusters, from 0.3 the gentlest command changes (slow single-joint departures) fall under
-#: the level and subgoals are missed. 0.2 sits inside the band, where redundant subgoals are
-#: fewest, 0.1 below its upper edge.
+#: demonstrations at 50 Hz, tolerance 0.3 in eq. 9 units). The stable band, where all 70
+#: subgoals are found with at most 4 redundant ones, is gamma in [0.1, 0.25] for windows of
+#: 10–25 samples (0.2–0.5 s) and [0.1, 0.2] at 30 (0.6 s; 0.25 misses one). Below 0.1 the
+#: command noise floods eq. 8 with redundant clusters (16 at gamma 0.05, n 10; 40+ at 0.02);
+#: from 0.3 the gentlest command changes (slow single-joint departures) fall under the level
+#: and subgoals are missed; windows of 0.8 s blur neighbouring events (12+ redundant). 0.2 at
+#: 0.5 s sits inside the band, one step from each edge, where redundant subgoals are fewest
+#: (2 over the 10 seeds).
 DEFAULT_GAMMA = 0.2
 #: Default MCV window, s (ARCHITECTURE.md §5: about 0.5 s of samples).
 DEFAULT_WINDOW_S = 0.5
