@@ -240,3 +240,26 @@ def test_hold_onset_reverts_to_target_seen_by_adjuster():
     np.testing.assert_array_equal(s.target, sg.subgoals[1])
     s = pred.update(s, G0, BOOM, sg, True, 0.01)
     assert s.target_index == 1
+
+
+def test_pass_visit_rule_waits_until_the_operator_is_done():
+    """visit_rule='pass': inside the region, L changes only once the action stops heading there."""
+    from sc_drake.control.intent import TransitionDirectionPredictor
+    from sc_drake.control.params import IntentParams
+    from sc_drake.control.subgoals import SubgoalSet
+
+    sg = SubgoalSet(
+        subgoals=np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.5, 1.0, 0.0]]),
+        transition=np.array([[0.1, 0.9], [0.9, 0.1]]),
+    )
+    pred = TransitionDirectionPredictor(IntentParams(reach_radius=0.1, visit_rule="pass"))
+    state = pred.initial_state(sg, last_visited=0)
+    near = np.array([0.0, 0.45, 1.0, 0.0])  # inside subgoal 1's region (0.05 rad of boom)
+    toward = np.array([0.0, 1.0, 0.0, 0.0])  # still pushing the boom up toward subgoal 1
+    state = pred.update(state, near, toward, sg, hold=False, dt=0.02)
+    assert state.last_visited == 0
+    state = pred.update(state, near, np.zeros(4), sg, hold=False, dt=0.02)  # idle: done
+    assert state.last_visited == 1
+    region = TransitionDirectionPredictor(IntentParams(reach_radius=0.1))
+    s2 = region.update(region.initial_state(sg, 0), near, toward, sg, hold=False, dt=0.02)
+    assert s2.last_visited == 1

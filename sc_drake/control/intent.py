@@ -21,7 +21,9 @@ stochastic transition probability"; it does not restate that algorithm. The pred
 6. **Last visited**: when the pose enters the *region* of a subgoal, ``max_r |q_r − λ_jr| /
    range_r ≤ reach_radius`` (the nearest such subgoal, if it is not already L), L becomes that
    subgoal and the belief restarts from the prior row ``T[L, :]``. Unknown at start (-1): the
-   first update sets L to the nearest subgoal (Algorithm 2's "robot at L").
+   first update sets L to the nearest subgoal (Algorithm 2's "robot at L"). With
+   ``visit_rule="pass"`` the subgoal also has to be *done with*: the operator idles or its
+   action no longer heads toward it (``cos θ ≤ pass_cos``).
 7. **Hold** (Remark 3, from the adjuster while the robot is inside the AEHR): the prediction
    stops and the target is held. When the hold is released (the robot left the AEHR or
    reached G), L ← G, the held target (Algorithm 2 / §V-C: "we update the last visited subgoal
@@ -176,6 +178,15 @@ class TransitionDirectionPredictor:
             lik = lik * np.exp(-(d_norm**2) / (2.0 * sigma**2))
         return lik
 
+    def _done_with(self, subgoals: SubgoalSet, q: np.ndarray, u_h: np.ndarray, j: int) -> bool:
+        """``"pass"`` rule: the operator idles or no longer heads toward subgoal j."""
+        if np.abs(u_h).max() < self.params.idle_threshold:
+            return True
+        a_n = self._v_max * u_h * self._inv_range
+        d = (subgoals.subgoals[j] - q) * self._inv_range
+        den = math.sqrt(float(a_n @ a_n) * float(d @ d))
+        return den < _EPS or float(a_n @ d) / den <= self.params.pass_cos
+
     def posterior(
         self, subgoals: SubgoalSet, q: np.ndarray, u_h: np.ndarray, last_visited: int
     ) -> np.ndarray:
@@ -264,7 +275,11 @@ class TransitionDirectionPredictor:
             belief = self.prior(subgoals, last)
         dist = self.normalized_distances(subgoals, q)
         nearest = int(np.argmin(dist))
-        if last < 0 or (nearest != last and dist[nearest] <= self.params.reach_radius):
+        if last < 0 or (
+            nearest != last
+            and dist[nearest] <= self.params.reach_radius
+            and (self.params.visit_rule == "region" or self._done_with(subgoals, q, u_h, nearest))
+        ):
             last = nearest
             belief = self.prior(subgoals, last)
         if np.abs(u_h).max() >= self.params.idle_threshold:

@@ -99,6 +99,14 @@ class IntentParams:
             units); the belief is then held (no new evidence).
         reach_radius: a subgoal is *reached* when ``max_r |q_r − λ_r| / range_r ≤`` this
             (normalised ∞-norm; 0.02 ≈ swing 6°, boom 2°, stick 2.4°, bucket 3.1°).
+        visit_rule: when the last visited subgoal L changes. ``"region"``: as soon as the pose
+            enters a subgoal's reach region. ``"pass"``: only once the operator is done with it
+            — the pose is in the region *and* the operator's action no longer heads toward the
+            subgoal (``cos θ ≤ pass_cos``, or the operator is idle). With ``"region"`` a region
+            wide enough for a novice's imprecision makes the prediction move on while the
+            operator is still working toward the subgoal; ``"pass"`` does not.
+        pass_cos: the cosine below which the action counts as no longer heading toward the
+            subgoal (``"pass"`` rule), in [-1, 1].
         prior_floor: candidates with transition probability ``T[L, j] ≤`` this get no mass
             (0 keeps every candidate with positive prior).
         proximity_sigma: optional σ of a proximity factor ``exp(−|d_j|² / 2σ²)`` on the
@@ -111,6 +119,8 @@ class IntentParams:
     smoothing_time: float = 0.15
     idle_threshold: float = 0.05
     reach_radius: float = 0.02
+    visit_rule: str = "region"
+    pass_cos: float = 0.0
     prior_floor: float = 0.0
     proximity_sigma: float | None = None
     joints: JointSpace = field(default_factory=JointSpace)
@@ -122,6 +132,12 @@ class IntentParams:
             _finite(f"IntentParams.{name}", value)
             if value < 0:
                 raise ValueError(f"IntentParams.{name} must be >= 0, got {value}")
+        if self.visit_rule not in ("region", "pass"):
+            raise ValueError(
+                f"IntentParams.visit_rule must be 'region' or 'pass', got {self.visit_rule!r}"
+            )
+        if not -1.0 <= self.pass_cos <= 1.0:
+            raise ValueError(f"IntentParams.pass_cos must be in [-1, 1], got {self.pass_cos}")
         if not 0.0 <= self.prior_floor < 1.0:
             raise ValueError(f"IntentParams.prior_floor must be in [0, 1), got {self.prior_floor}")
         if self.proximity_sigma is not None and not (
