@@ -221,3 +221,23 @@ def test_params_validation(kwargs):
     """Invalid blend parameters raise ValueError."""
     with pytest.raises(ValueError, match="BlendParams"):
         BlendParams(**kwargs)
+
+
+def test_alignment_weighting_scales_p_by_cos_theta():
+    """alignment_weighting: p* = map(confidence) · max(cos θ, 0); orthogonal action → p* = 0."""
+    from sc_drake.control.dsc import DscBlenderCore, blend_weight
+    from sc_drake.control.params import BlendParams
+
+    prm = BlendParams(alignment_weighting=True)
+    core = DscBlenderCore(prm)
+    q = np.zeros(4)
+    target = np.array([0.0, 0.3, 0.0, 0.4])  # direction (0, 0.6, 0, 0.8)
+    u = np.array([0.0, 1.0, 0.0, 0.0])  # cos θ = 0.6
+    st = core.update(core.initial_state(), u, q, target, 0.95, hold=False, dt=0.02)
+    assert st.p == pytest.approx(blend_weight(0.95, prm) * 0.6, rel=1e-12)
+    st = core.update(st, np.array([1.0, 0, 0, 0]), q, target, 0.95, hold=False, dt=0.02)
+    assert st.p == 0.0
+    st = core.update(st, np.zeros(4), q, target, 0.95, hold=False, dt=0.02)
+    assert st.p == 0.0
+    st = core.update(st, u, q, target, 0.95, hold=True, dt=0.02)
+    assert st.p == prm.p_hold

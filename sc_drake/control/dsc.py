@@ -165,6 +165,9 @@ class DscBlenderCore:
         else:
             omega = oem(u_h, error, prm.error_epsilon)
             p = blend_weight(confidence, prm)
+            if prm.alignment_weighting:
+                norm = math.sqrt(float(u_h @ u_h))
+                p = p * min(max(omega / norm, 0.0), 1.0) if norm > 0.0 else 0.0
             if prm.p_rate_limit is not None:
                 step = prm.p_rate_limit * dt
                 p = min(max(p, state.p - step), state.p + step)

@@ -169,6 +169,14 @@ class BlendParams:
         p_rate_limit: optional bound on |dp*/dt| outside the AEHR, 1/s (None: no limit).
         error_epsilon: below this error norm (rad) the closed-loop direction is undefined and
             the OEM is 0 (the robot is at the target).
+        alignment_weighting: if True, p* outside the AEHR is the confidence map times the
+            alignment ``max(cos θ, 0) = max(ω / ‖ā‖, 0)`` of the operator's action with the
+            closed-loop direction (eq. 12's angle). Eq. 10 scales the operator's own command
+            by 1 − p*; when the operator does something other than seek the predicted subgoal
+            (say, inserts the bucket before the predicted scoop), the plain map still takes
+            up to p_max of its authority while the OEM makes u_a small, so the machine slows.
+            With the weighting, the assistance yields as the action turns away. Default False
+            (p* from the confidence alone, as the paper states).
     """
 
     iota: float = 1.0
@@ -180,6 +188,7 @@ class BlendParams:
     p_hold: float = 0.3
     p_rate_limit: float | None = None
     error_epsilon: float = 1e-9
+    alignment_weighting: bool = False
 
     def __post_init__(self) -> None:
         for name in ("iota", "nu", "zeta_min", "confidence_gate", "confidence_full", "p_max"):
