@@ -16,12 +16,19 @@ Browser gamepads report the standard mapping (W3C Gamepad "standard" layout, as 
 
 A stick is never exactly centred at rest, so a dead zone is applied first (re-scaled so that
 the output is continuous and reaches ±1).
+
+**Link safety** (:func:`link_step`, pure): the rules by which the person's link drives or holds
+the machine — a message older than ``stale_timeout``, a lost gamepad or a closed browser gives
+a zero command (:class:`HoldReason`), and after a hold the sticks must return to neutral
+before the machine moves again.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
@@ -70,3 +77,198 @@ KEYBOARD_KEYS: dict[str, tuple[str, str]] = {
     "boom": ("KeyI", "KeyK"),  # I: boom down (-), K: up (+)
     "bucket": ("KeyL", "KeyJ"),  # J: curl (+), L: dump (-)
 }
+
+
+def iso_axes(u: Sequence[float], dead_zone: float = GAMEPAD_DEAD_ZONE) -> list[float]:
+    """The inverse of :func:`iso_command`: gamepad axes (4, standard layout) that give ``u``.
+
+    A zero command maps to centred sticks; a non-zero one to the stick travel that the dead
+    zone re-scales back to it (``|axis| = dead_zone + |u| (1 - dead_zone)``).
+
+    Raises:
+        ValueError: ``u`` not 4 finite values in [-1, 1].
+    """
+    u = np.asarray(u, dtype=float)
+    if u.shape != (NUM_JOINTS,) or not np.all(np.isfinite(u)) or np.any(np.abs(u) > 1.0):
+        raise ValueError(f"u must be {NUM_JOINTS} finite values in [-1, 1], got {u!r}")
+    axes = [0.0] * 4
+    for joint, axis, sign in ISO_PATTERN:
+        v = sign * float(u[joint])
+        axes[axis] = 0.0 if v == 0.0 else math.copysign(dead_zone + abs(v) * (1 - dead_zone), v)
+    return axes
+
+
+# ----------------------------------------------------------------------------- link safety
+class Source(IntEnum):
+    """Where the command comes from."""
+
+    NONE = 0
+    GAMEPAD = 1
+    KEYBOARD = 2
+
+
+class HoldReason(IntEnum):
+    """Why the machine is held (zero command); ``LIVE`` when the device drives it.
+
+    - ``STALE``: no new message from the browser for ``stale_timeout`` (a stalled, hidden or
+      frozen browser tab, or a closed one whose connection has not timed out yet).
+    - ``LOST``: the gamepad that drove the machine disappeared (the browser reports no
+      connected gamepad, or one with fewer than 4 axes).
+    - ``DISCONNECTED``: every browser connection closed (after at least one was open).
+    - ``NEUTRAL``: after a hold, the sticks have not yet returned to neutral (inside the dead
+      zone); the machine does not restart on its own.
+    - ``NO_INPUT``: no gamepad and no keyboard (keyboard disabled).
+    """
+
+    LIVE = 0
+    STALE = 1
+    LOST = 2
+    DISCONNECTED = 3
+    NEUTRAL = 4
+    NO_INPUT = 5
+
+
+@dataclass(frozen=True)
+class LinkParams:
+    """Safety rules of the link between the person's browser and the machine.
+
+    Attributes:
+        stale_timeout: a message older than this, s, no longer drives the machine. Age is
+            measured on the stricter of the simulation clock and the wall clock, so a browser
+            that stalls holds the machine whether or not the simulation keeps up.
+        heartbeat_period: period of the teleop page's heartbeat, s (the page sends one at
+            most this often while its animation loop runs); at most half of ``stale_timeout``
+            so that a single late beat does not hold the machine.
+        rearm_at_neutral: after a hold, the command stays zero until the sticks are back in
+            the dead zone (no unexpected restart when the link recovers).
+    """
+
+    stale_timeout: float = 0.25
+    heartbeat_period: float = 0.05
+    rearm_at_neutral: bool = True
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.stale_timeout) and self.stale_timeout > 0):
+            raise ValueError(f"LinkParams.stale_timeout must be > 0 s, got {self.stale_timeout}")
+        if not (math.isfinite(self.heartbeat_period) and self.heartbeat_period > 0):
+            raise ValueError(
+                f"LinkParams.heartbeat_period must be > 0 s, got {self.heartbeat_period}"
+            )
+        if not 2 * self.heartbeat_period <= self.stale_timeout:
+            raise ValueError(
+                "LinkParams.heartbeat_period must be at most stale_timeout / 2, got "
+                f"{self.heartbeat_period} with stale_timeout {self.stale_timeout}"
+            )
+
+
+@dataclass(frozen=True)
+class LinkState:
+    """What the link remembers between control ticks.
+
+    Attributes:
+        last_sim: simulation time at which the last new message was seen, s (-inf: none).
+        last_wall: wall-clock time at which it was seen, s (-inf: none).
+        messages: number of new messages seen.
+        heartbeat_seen: a heartbeat has arrived, so the page streams continuously and silence
+            means a stalled browser for the keyboard too.
+        gamepad_seen: a gamepad has driven the machine (its loss then holds the machine).
+        connected_seen: a browser connection has been open.
+        armed: the device may drive the machine (see ``LinkParams.rearm_at_neutral``).
+    """
+
+    last_sim: float = -math.inf
+    last_wall: float = -math.inf
+    messages: int = 0
+    heartbeat_seen: bool = False
+    gamepad_seen: bool = False
+    connected_seen: bool = False
+    armed: bool = True
+
+    def age(self, t_sim: float, t_wall: float) -> float:
+        """Age of the last message, s, on the stricter clock (inf: no message yet)."""
+        return max(t_sim - self.last_sim, t_wall - self.last_wall)
+
+
+@dataclass(frozen=True)
+class DeviceReading:
+    """The person's devices at one control tick.
+
+    Attributes:
+        gamepad_axes: axes of a connected gamepad (standard layout, >= 4), or None.
+        keyboard: the keyboard command (4,) in [-1, 1], or None when the keyboard is off.
+        new_message: the browser sent something new since the last tick (gamepad data or
+            heartbeat changed).
+        heartbeat: the new message includes a heartbeat of the teleop page.
+        connections: number of open browser connections (None: unknown, e.g. injected tests).
+        stop_pressed: the Stop button (Space) was pressed since the last tick.
+    """
+
+    gamepad_axes: Sequence[float] | None
+    keyboard: np.ndarray | None = None
+    new_message: bool = False
+    heartbeat: bool = False
+    connections: int | None = None
+    stop_pressed: bool = False
+
+
+def link_step(
+    state: LinkState,
+    reading: DeviceReading,
+    t_sim: float,
+    t_wall: float,
+    params: LinkParams,
+    dead_zone: float = GAMEPAD_DEAD_ZONE,
+) -> tuple[LinkState, np.ndarray, Source, HoldReason]:
+    """One control tick of the link: (new state, command u_h (4,), source, hold reason).
+
+    Precedence: a connected gamepad drives the machine; a gamepad that was seen and is gone
+    holds it (``LOST``, until a gamepad returns or Stop is pressed, which hands over to the
+    keyboard); without a gamepad the keyboard drives it. Any hold gives a zero command and,
+    with ``rearm_at_neutral``, disarms the device until its command is neutral again.
+    """
+    last_sim, last_wall, messages = state.last_sim, state.last_wall, state.messages
+    heartbeat_seen = state.heartbeat_seen or (reading.new_message and reading.heartbeat)
+    if reading.new_message:
+        last_sim, last_wall, messages = t_sim, t_wall, messages + 1
+    connected_seen = state.connected_seen or bool(reading.connections)
+    disconnected = connected_seen and reading.connections == 0
+    age = max(t_sim - last_sim, t_wall - last_wall)
+    gamepad_seen = state.gamepad_seen
+    armed = state.armed
+    u = np.zeros(NUM_JOINTS)
+    pad = reading.gamepad_axes
+    if pad is not None and len(pad) >= 4:
+        gamepad_seen = True
+        source = Source.GAMEPAD
+        u = iso_command(pad, dead_zone)
+        stale = age > params.stale_timeout
+    elif gamepad_seen and not reading.stop_pressed:
+        source, stale = Source.NONE, False
+        reason = HoldReason.LOST
+    elif reading.keyboard is not None:
+        gamepad_seen = False
+        source = Source.KEYBOARD
+        u = np.clip(np.asarray(reading.keyboard, dtype=float), -1.0, 1.0)
+        stale = heartbeat_seen and age > params.stale_timeout
+    else:
+        gamepad_seen = False
+        source, stale = Source.NONE, False
+        reason = HoldReason.NO_INPUT
+    if source != Source.NONE:
+        if disconnected:
+            reason = HoldReason.DISCONNECTED
+        elif stale:
+            reason = HoldReason.STALE
+        elif not armed and np.any(u != 0.0):
+            reason = HoldReason.NEUTRAL
+        else:
+            reason = HoldReason.LIVE
+            armed = True
+    if reason != HoldReason.LIVE:
+        u = np.zeros(NUM_JOINTS)
+        if params.rearm_at_neutral and reason != HoldReason.NO_INPUT:
+            armed = False
+    new = LinkState(
+        last_sim, last_wall, messages, heartbeat_seen, gamepad_seen, connected_seen, armed
+    )
+    return new, u, source, reason

@@ -1,20 +1,86 @@
-"""``sc-drake teleop``: drive the excavator by hand in Meshcat, in real time."""
+"""``sc-drake teleop``: a person at the controls, in every mode, logged and scored like the
+simulated operators.
+
+A :class:`TeleopSession` is the closed loop of :func:`sc_drake.closed_loop.add_closed_loop`
+(soil, intent predictor, DSC blender, subgoal adjuster, task monitor: exactly as for a
+simulated operator) with the person's device (:class:`~sc_drake.systems.teleop.
+MeshcatOperatorInput`) in the operator's place, plus four teleop parts:
+
+- a :class:`~sc_drake.systems.teleop.ValveGate` between the blended command and the valves,
+  which holds the machine whenever the person's link holds (stale, lost, disconnected);
+- a :class:`~sc_drake.systems.teleop.StreamingCsvLogger` writing the log as it goes: the
+  identification format (``time``, ``u_<joint>``, ``q_<joint>``) plus velocities, the valve
+  command, the blending signals, loads, the monitor's cycle count and the link status
+  (:data:`LOG_DOC` lists the columns);
+- the HUD (:class:`~sc_drake.viz.hud.TeleopHud`) and a pause button (key P, or the gamepad's
+  Start button): a pause freezes the simulation, so pauses count in no cycle time;
+- the teleop page (:class:`~sc_drake.viz.hud.TeleopPageServer`), Drake's Meshcat page with a
+  heartbeat, so that a stalled browser is told apart from a stick held still.
+
+The session runs in real time (the simulator's target rate) until ``duration`` s, ``cycles``
+scored cycles, or Ctrl-C (SIGINT) / SIGTERM, which end it cleanly. The finished log is scored
+by :func:`sc_drake.monitor.score_log` (the virtual study's code) from its own columns.
+"""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import dataclasses
+import json
+import math
+import signal
+import threading
 import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
 
+import numpy as np
+from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from sc_drake.builder import add_excavator, load_scenario
-from sc_drake.devices import KEYBOARD_KEYS
-from sc_drake.systems.teleop import MeshcatOperatorInput
+from sc_drake.builder import Scenario, add_excavator, load_scenario
+from sc_drake.closed_loop import MODES, SharedControlParams, add_closed_loop
+from sc_drake.control.subgoals import SubgoalSet
+from sc_drake.conventions import COMMAND_COLUMNS, JOINT_NAMES, LB_PER_KG, POSITION_COLUMNS
+from sc_drake.devices import KEYBOARD_KEYS, LinkParams
+from sc_drake.monitor import CycleResult, MonitorParams, score_log
+from sc_drake.soil.params import SoilParams
+from sc_drake.systems.teleop import MeshcatOperatorInput, StreamingCsvLogger, ValveGate
+
+PAUSE_BUTTON = "Pause / resume (P)"
+PAUSE_KEY = "KeyP"
+#: Standard-layout index of the gamepad's Start button (pause / resume).
+START_BUTTON_INDEX = 9
+VELOCITY_COLUMNS = tuple(f"v_{j}" for j in JOINT_NAMES)
+VALVE_COLUMNS = tuple(f"uv_{j}" for j in JOINT_NAMES)
+BLENDED_COLUMNS = tuple(f"ub_{j}" for j in JOINT_NAMES)
+LINK_COLUMNS = ("input_live", "hold_reason", "input_age_s", "input_messages")
+LOG_DOC = """\
+time            simulation time, s
+u_<joint>       the person's command u_h (device output), [-1, 1]
+q_<joint>       joint positions, rad;  v_<joint>  joint rates, rad/s
+uv_<joint>      the command at the valves (after the safety gate), [-1, 1]
+ub_<joint>      blended command u_b (bsc, bsc_sa); p_star, oem, confidence, target_index too
+hold            the adjuster's S flag, 1 inside the AEHR (bsc_sa)
+bucket_load_m3, truck_load_m3, spilled_m3   soil volumes, m3
+cycle           cycles finished (TaskMonitor); a cycle boundary is where it steps up
+input_source    0 none, 1 gamepad, 2 keyboard
+input_live      1 the device drives the machine, 0 the machine is held
+hold_reason     0 live, 1 stale, 2 gamepad lost, 3 disconnected, 4 waiting for neutral,
+                5 no input device
+input_age_s     age of the browser's last message, s (inf: none yet)
+input_messages  messages seen from the browser
+wall_time       wall clock when the row was written, s since the epoch"""
 
 
-def build_teleop(meshcat, scenario):
-    """The excavator diagram with the person's device as the operator."""
+def build_teleop(meshcat: Meshcat, scenario: Scenario):
+    """The bare excavator with the person's device on the valves (no soil, no assistance).
+
+    Returns (diagram, excavator handles, device).
+    """
     builder = DiagramBuilder()
     handles = add_excavator(builder, scenario, meshcat)
     device = builder.AddNamedSystem(
@@ -26,31 +92,478 @@ def build_teleop(meshcat, scenario):
     return builder.Build(), handles, device
 
 
+@dataclass(frozen=True)
+class TeleopConfig:
+    """How a teleop session runs.
+
+    Attributes:
+        mode: ``manual``, ``bsc`` or ``bsc_sa``.
+        cycles: end after this many scored cycles (None: no limit).
+        duration: end after this much simulated time, s (None: no limit).
+        realtime: the simulator's target real-time rate (1: real time).
+        step: simulated time per pass of the session loop, s (the latency of pause, Ctrl-C
+            and the end conditions).
+        link: the link's safety rules (stale timeout).
+    """
+
+    mode: str = "manual"
+    cycles: int | None = None
+    duration: float | None = None
+    realtime: float = 1.0
+    step: float = 0.1
+    link: LinkParams = field(default_factory=LinkParams)
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise ValueError(f"TeleopConfig.mode must be one of {MODES}, got {self.mode!r}")
+        if self.cycles is not None and not (int(self.cycles) == self.cycles and self.cycles >= 1):
+            raise ValueError(f"TeleopConfig.cycles must be an integer >= 1, got {self.cycles}")
+        if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
+            raise ValueError(f"TeleopConfig.duration must be > 0 s, got {self.duration}")
+        if not (math.isfinite(self.realtime) and self.realtime > 0):
+            raise ValueError(f"TeleopConfig.realtime must be > 0, got {self.realtime}")
+        if not (math.isfinite(self.step) and self.step > 0):
+            raise ValueError(f"TeleopConfig.step must be > 0 s, got {self.step}")
+
+
+@dataclass
+class TeleopSummary:
+    """What a session did.
+
+    Attributes:
+        mode: the mode.
+        log_path: the log (None if none was written).
+        rows: rows written to the log.
+        sim_time: simulated time at the end, s.
+        active_wall: wall time while running (pauses excluded), s.
+        paused_wall: wall time spent paused, s.
+        realtime_rate: achieved real-time rate, simulated time / active wall time.
+        cycles: cycles scored from the log by :func:`sc_drake.monitor.score_log`.
+        ended_by: ``duration``, ``cycles``, ``signal`` or ``callback``.
+        subgoals_final: the adjusted subgoal set at the end (bsc_sa), else None.
+    """
+
+    mode: str
+    log_path: Path | None
+    rows: int
+    sim_time: float
+    active_wall: float
+    paused_wall: float
+    realtime_rate: float
+    cycles: list[CycleResult]
+    ended_by: str
+    subgoals_final: SubgoalSet | None = None
+
+    def to_dict(self) -> dict:
+        return {
+            "mode": self.mode,
+            "log": None if self.log_path is None else str(self.log_path),
+            "rows": self.rows,
+            "sim_time_s": self.sim_time,
+            "active_wall_s": self.active_wall,
+            "paused_wall_s": self.paused_wall,
+            "realtime_rate": self.realtime_rate,
+            "ended_by": self.ended_by,
+            "cycles": [
+                {
+                    "index": c.index,
+                    "t_start": c.t_start,
+                    "t_end": c.t_end,
+                    "cycle_time_s": c.cycle_time,
+                    "dirt_kg": c.dirt_kg,
+                    "dirt_lb": c.dirt_lb,
+                }
+                for c in self.cycles
+            ],
+        }
+
+
+def read_teleop_log(path: str | Path) -> dict[str, np.ndarray]:
+    """A teleop log (CSV) as column name → values (N,).
+
+    Raises:
+        ValueError: an empty file, or a row whose length differs from the header's.
+    """
+    path = Path(path)
+    lines = path.read_text().splitlines()
+    if not lines:
+        raise ValueError(f"{path}: empty log")
+    names = lines[0].split(",")
+    rows = [ln.split(",") for ln in lines[1:] if ln]
+    bad = [i for i, r in enumerate(rows) if len(r) != len(names)]
+    if bad:
+        raise ValueError(f"{path}: data row {bad[0] + 1} has a different number of columns")
+    table = np.array(rows, dtype=float).reshape(len(rows), len(names))
+    return {name: table[:, k].copy() for k, name in enumerate(names)}
+
+
+def score_teleop_log(path: str | Path, params: MonitorParams | None = None) -> list[CycleResult]:
+    """Cycles of a teleop log, scored by the virtual study's rule (logged swing, truck load)."""
+    cols = read_teleop_log(path)
+    if cols["time"].size == 0:
+        return []
+    return score_log(cols["time"], cols["q_swing"], cols["truck_load_m3"], params)
+
+
+def load_subgoals(path: str | Path):
+    """A :class:`~sc_drake.identification.model.SubgoalModel` from its JSON file."""
+    from sc_drake.identification.model import SubgoalModel
+
+    p = Path(path)
+    if not p.exists():
+        raise FileNotFoundError(f"no subgoal file {str(path)!r}")
+    return SubgoalModel.load(p)
+
+
+class TeleopSession:
+    """The closed loop with a person at the controls (see the module docstring).
+
+    Args:
+        meshcat: the Meshcat instance the person's browser shows.
+        config: :class:`TeleopConfig`.
+        scenario: the scenario (its ``mode`` is replaced by ``config.mode``).
+        subgoals: the subgoal set or model (required in ``bsc`` and ``bsc_sa``; optional in
+            ``manual``, where it is only drawn).
+        log_path: the CSV log to write as the session goes (None: no file).
+        shared, soil_params, monitor_params: as for :func:`~sc_drake.closed_loop.add_closed_loop`.
+        clock: the wall clock of the link's staleness rule (monotonic s).
+    """
+
+    def __init__(
+        self,
+        meshcat: Meshcat,
+        config: TeleopConfig | None = None,
+        scenario: Scenario | None = None,
+        subgoals=None,
+        log_path: str | Path | None = None,
+        shared: SharedControlParams | None = None,
+        soil_params: SoilParams | None = None,
+        monitor_params: MonitorParams | None = None,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        from sc_drake.viz.hud import TeleopHud
+
+        self.config = config or TeleopConfig()
+        scenario = dataclasses.replace(scenario or Scenario(), mode=self.config.mode)
+        self.scenario = scenario
+        self.meshcat = meshcat
+        self.subgoals = subgoals
+        self.log_path = None if log_path is None else Path(log_path)
+        period = scenario.control_period
+        builder = DiagramBuilder()
+        device = MeshcatOperatorInput(meshcat, period=period, link=self.config.link, clock=clock)
+        device.set_name("operator_input")
+        parts = add_closed_loop(
+            builder, scenario, device, subgoals, shared, soil_params, monitor_params, meshcat
+        )
+        self.parts = parts
+        self.device = device
+        exc = parts["excavator"]
+        blender, predictor, adjuster = parts["blender"], parts["predictor"], parts["adjuster"]
+        soil, monitor = parts["soil"], parts["monitor"]
+        u_h = device.GetOutputPort("operator_command")
+        u_b = blender.GetOutputPort("blended_command") if blender is not None else u_h
+        valve_in = exc.hydraulics.GetInputPort("valve_command")
+        builder.Disconnect(u_b, valve_in)
+        gate = builder.AddNamedSystem("valve_gate", ValveGate())
+        builder.Connect(u_b, gate.GetInputPort("command"))
+        builder.Connect(device.GetOutputPort("link_status"), gate.GetInputPort("link_status"))
+        builder.Connect(gate.GetOutputPort("valve_command"), valve_in)
+        self.gate = gate
+
+        state = exc.plant.get_state_output_port(exc.model)
+        sources = [
+            ("operator_command", COMMAND_COLUMNS, u_h),
+            ("state", POSITION_COLUMNS + VELOCITY_COLUMNS, state),
+            ("valve_command", VALVE_COLUMNS, gate.GetOutputPort("valve_command")),
+        ]
+        if blender is not None:
+            sources += [
+                ("blended_command", BLENDED_COLUMNS, u_b),
+                ("blend_weight", ("p_star",), blender.GetOutputPort("blend_weight")),
+                ("oem", ("oem",), blender.GetOutputPort("oem")),
+                ("confidence", ("confidence",), predictor.GetOutputPort("confidence")),
+                ("target_index", ("target_index",), predictor.GetOutputPort("target_index")),
+            ]
+        if adjuster is not None:
+            sources.append(("hold", ("hold",), adjuster.GetOutputPort("hold")))
+        sources += [
+            ("bucket_load", ("bucket_load_m3",), soil.GetOutputPort("bucket_load")),
+            ("truck_load", ("truck_load_m3",), soil.GetOutputPort("truck_load")),
+            ("spilled", ("spilled_m3",), soil.GetOutputPort("spilled")),
+            ("cycle", ("cycle",), monitor.GetOutputPort("cycle")),
+            ("input_source", ("input_source",), device.GetOutputPort("input_source")),
+            ("link_status", LINK_COLUMNS, device.GetOutputPort("link_status")),
+        ]
+        logger = builder.AddNamedSystem(
+            "teleop_log", StreamingCsvLogger([(n, c) for n, c, _ in sources], period)
+        )
+        for name, _, port in sources:
+            builder.Connect(port, logger.GetInputPort(name))
+        self.logger = logger
+
+        hud = builder.AddNamedSystem(
+            "teleop_hud", TeleopHud(meshcat, scenario.mode, self.config.cycles)
+        )
+        builder.Connect(state, hud.GetInputPort("state"))
+        builder.Connect(device.GetOutputPort("link_status"), hud.GetInputPort("link_status"))
+        builder.Connect(monitor.GetOutputPort("cycle"), hud.GetInputPort("cycle"))
+        builder.Connect(soil.GetOutputPort("bucket_load"), hud.GetInputPort("bucket_load"))
+        builder.Connect(soil.GetOutputPort("truck_load"), hud.GetInputPort("truck_load"))
+        if blender is not None:
+            builder.Connect(blender.GetOutputPort("blend_weight"), hud.GetInputPort("blend_weight"))
+            builder.Connect(predictor.GetOutputPort("target"), hud.GetInputPort("target"))
+            builder.Connect(
+                predictor.GetOutputPort("target_index"), hud.GetInputPort("target_index")
+            )
+        self.hud = hud
+        self.diagram = builder.Build()
+        self.diagram.set_name(f"teleop_{scenario.mode}")
+        self.simulator = Simulator(self.diagram)
+        self.simulator.set_target_realtime_rate(self.config.realtime)
+        self.context = self.simulator.get_mutable_context()
+        self._monitor_ctx = monitor.GetMyContextFromRoot(self.context)
+        if PAUSE_BUTTON not in meshcat.GetButtonNames():
+            meshcat.AddButton(PAUSE_BUTTON, PAUSE_KEY)
+        self._pause_clicks = meshcat.GetButtonClicks(PAUSE_BUTTON)
+        self._start_pressed = False
+        self.paused = False
+        self._stop_requested = False
+        self._initialized = False
+        meshcat.SetCameraPose(np.array([-0.55, -0.5, 0.55]), np.array([0.3, 0.15, 0.0]))
+
+    # ------------------------------------------------------------------ controls
+    @property
+    def time(self) -> float:
+        """Simulated time now, s."""
+        return self.context.get_time()
+
+    def cycles_done(self) -> int:
+        """Cycles the task monitor has counted."""
+        return int(self.parts["monitor"].GetOutputPort("cycle").Eval(self._monitor_ctx)[0])
+
+    def request_stop(self) -> None:
+        """End the session at the next pass of the loop (what SIGINT does)."""
+        self._stop_requested = True
+
+    def _pause_toggled(self) -> bool:
+        toggled = False
+        clicks = self.meshcat.GetButtonClicks(PAUSE_BUTTON)
+        if clicks != self._pause_clicks:
+            toggled = (clicks - self._pause_clicks) % 2 == 1
+            self._pause_clicks = clicks
+        pad = self.meshcat.GetGamepad()
+        buttons = pad.button_values
+        pressed = pad.index is not None and len(buttons) > START_BUTTON_INDEX
+        pressed = pressed and buttons[START_BUTTON_INDEX] > 0.5
+        if pressed and not self._start_pressed:
+            toggled = not toggled
+        self._start_pressed = pressed
+        return toggled
+
+    def joint_positions(self) -> np.ndarray:
+        """q (4,) rad now."""
+        exc = self.parts["excavator"]
+        ctx = exc.plant.GetMyContextFromRoot(self.context)
+        return exc.plant.GetPositions(ctx, exc.model).copy()
+
+    def link_status(self) -> np.ndarray:
+        """[live, hold reason, age s, messages] of the person's link now."""
+        ctx = self.device.GetMyContextFromRoot(self.context)
+        return self.device.GetOutputPort("link_status").Eval(ctx).copy()
+
+    # ------------------------------------------------------------------ run
+    def run(self, on_tick: Callable[[TeleopSession], bool | None] | None = None) -> TeleopSummary:
+        """Run until the duration, the cycle count, a stop request or SIGINT/SIGTERM.
+
+        ``on_tick(session)`` is called at every pass of the loop (every ``config.step`` of
+        simulated time, and every 20 ms of wall time while paused); returning False ends the
+        session.
+        """
+        cfg = self.config
+        handlers = self._install_signal_handlers()
+        try:
+            if self.log_path is not None:
+                self.logger.open(self.log_path)
+            if not self._initialized:
+                self.simulator.Initialize()
+                self._initialized = True
+            ended_by = self._loop(on_tick, cfg)
+        finally:
+            self.logger.close()
+            self._restore_signal_handlers(handlers)
+        cycles = (
+            score_teleop_log(self.log_path, self.parts["monitor"].params)
+            if self.log_path is not None
+            else []
+        )
+        final = None
+        if self.parts["adjuster"] is not None:
+            adjuster = self.parts["adjuster"]
+            final = adjuster.get_subgoals(adjuster.GetMyContextFromRoot(self.context))
+        active = self._active_wall
+        return TeleopSummary(
+            mode=cfg.mode,
+            log_path=self.log_path,
+            rows=self.logger.rows_written,
+            sim_time=self.time,
+            active_wall=active,
+            paused_wall=self._paused_wall,
+            realtime_rate=self._active_sim / active if active > 0 else math.inf,
+            cycles=cycles,
+            ended_by=ended_by,
+            subgoals_final=final,
+        )
+
+    def _loop(self, on_tick, cfg: TeleopConfig) -> str:
+        self._active_wall = self._paused_wall = self._active_sim = 0.0
+        seg_wall, seg_sim = time.perf_counter(), self.time
+
+        def close_segment() -> None:
+            self._active_wall += time.perf_counter() - seg_wall
+            self._active_sim += self.time - seg_sim
+
+        while True:
+            if on_tick is not None and on_tick(self) is False:
+                ended_by = "callback"
+                break
+            if self._stop_requested:
+                ended_by = "signal"
+                break
+            if self._pause_toggled():
+                self.paused = not self.paused
+                self.hud.set_paused(self.paused)
+                if self.paused:
+                    close_segment()
+                    pause_start = time.perf_counter()
+                else:
+                    self._paused_wall += time.perf_counter() - pause_start
+                    self.device.disarm(self.device.GetMyMutableContextFromRoot(self.context))
+                    self.simulator.ResetStatistics()  # real-time pacing restarts from now
+                    seg_wall, seg_sim = time.perf_counter(), self.time
+            if self.paused:
+                time.sleep(0.02)
+                continue
+            t = self.time
+            if cfg.duration is not None and t >= cfg.duration - 1e-9:
+                ended_by = "duration"
+                break
+            if cfg.cycles is not None and self.cycles_done() >= cfg.cycles:
+                ended_by = "cycles"
+                break
+            target = (math.floor(t / cfg.step + 1e-6) + 1) * cfg.step  # no drift
+            if cfg.duration is not None:
+                target = min(target, cfg.duration)
+            self.simulator.AdvanceTo(target)
+        if self.paused:
+            self._paused_wall += time.perf_counter() - pause_start
+        else:
+            close_segment()
+        return ended_by
+
+    def _install_signal_handlers(self):
+        if threading.current_thread() is not threading.main_thread():
+            return None
+
+        def handler(signum, frame) -> None:
+            self.request_stop()
+            # a second Ctrl-C interrupts at once
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+
+        return {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+
+    @staticmethod
+    def _restore_signal_handlers(handlers) -> None:
+        if handlers:
+            for s, h in handlers.items():
+                signal.signal(s, h)
+
+
+# ----------------------------------------------------------------------------- CLI
+def _print(*args) -> None:
+    print(*args, flush=True)
+
+
+def print_summary(summary: TeleopSummary) -> None:
+    """The cycle table and the session's figures."""
+    _print(f"{'cycle':>5s} {'time [s]':>9s} {'dirt [kg]':>10s} {'dirt [lb]':>10s}")
+    for c in summary.cycles:
+        _print(f"{c.index:5d} {c.cycle_time:9.2f} {c.dirt_kg:10.3f} {c.dirt_kg * LB_PER_KG:10.3f}")
+    _print(
+        f"teleop: simulated {summary.sim_time:.1f} s in {summary.active_wall:.1f} s wall "
+        f"(achieved real-time rate {summary.realtime_rate:.3f}; paused {summary.paused_wall:.1f}"
+        f" s); {len(summary.cycles)} cycles scored; ended by {summary.ended_by}"
+    )
+
+
 def run_teleop(args: argparse.Namespace) -> int:
+    """``sc-drake teleop`` (arguments: see :mod:`sc_drake.cli`)."""
     from sc_drake.cli import CliError, _start_meshcat
+    from sc_drake.viz.hud import TeleopPageServer, teleop_page_html
 
     try:
         scenario = load_scenario(args.scenario)
     except (FileNotFoundError, ValueError) as err:
         raise CliError(str(err)) from None
-    meshcat = _start_meshcat(args.port)
-    diagram, handles, _ = build_teleop(meshcat, scenario)
-    simulator = Simulator(diagram)
-    simulator.set_target_realtime_rate(args.realtime)
-    simulator.Initialize()
-    print(f"Meshcat: {meshcat.web_url()}  (open it in a browser)")
-    print("Gamepad (ISO): left stick = swing / stick, right stick = boom / bucket.")
-    keys = ", ".join(f"{j}: {a[-1]}/{b[-1]}" for j, (a, b) in KEYBOARD_KEYS.items())
-    print(f"Keyboard: {keys} (decrease/increase); Space stops. Ctrl-C ends.")
-    end = args.duration
-    step = 0.1
-    wall = time.perf_counter()
+    mode = getattr(args, "mode", None) or scenario.mode
+    subgoals = None
+    if getattr(args, "subgoals", None):
+        try:
+            subgoals = load_subgoals(args.subgoals)
+        except (FileNotFoundError, ValueError, KeyError) as err:
+            raise CliError(f"--subgoals: {err}") from None
+    if mode != "manual" and subgoals is None:
+        raise CliError(f"--mode {mode} needs --subgoals subgoals.json (from sc-drake identify)")
     try:
-        while end is None or simulator.get_context().get_time() < end - 1e-9:
-            t = simulator.get_context().get_time()
-            simulator.AdvanceTo(t + step if end is None else min(t + step, end))
-    except KeyboardInterrupt:
-        print("teleop: stopped")
-    t = simulator.get_context().get_time()
-    print(f"teleop: simulated {t:.1f} s in {time.perf_counter() - wall:.1f} s wall")
+        link = LinkParams(stale_timeout=getattr(args, "stale_timeout", 0.25))
+        config = TeleopConfig(
+            mode=mode,
+            cycles=getattr(args, "cycles", None),
+            duration=args.duration,
+            realtime=args.realtime,
+            link=link,
+        )
+    except ValueError as err:
+        raise CliError(str(err)) from None
+    out = Path(getattr(args, "out", None) or "sc_drake_out/teleop")
+    log = Path(args.log) if getattr(args, "log", None) else out / f"teleop_{mode}.csv"
+    meshcat = _start_meshcat(args.port)
+    session = TeleopSession(meshcat, config, scenario, subgoals, log)
+    page = None
+    try:
+        page = TeleopPageServer(teleop_page_html(meshcat, link.heartbeat_period))
+    except (OSError, ValueError) as err:
+        _print(f"teleop: no teleop page ({err}); use Drake's page (no heartbeat)")
+    _print(f"Meshcat: {meshcat.web_url()}")
+    if page is not None:
+        _print(f"Teleop page (open this one; it sends the link heartbeat): {page.url}")
+    _print(f"mode {mode}; log {log} (written as it goes)")
+    _print("Gamepad (ISO): left stick = swing / stick, right stick = boom / bucket; Start pauses.")
+    keys = ", ".join(f"{j}: {a[-1]}/{b[-1]}" for j, (a, b) in KEYBOARD_KEYS.items())
+    _print(f"Keyboard: {keys} (decrease/increase); Space stops; P pauses / resumes.")
+    _print(
+        f"Safety: no message from the browser for {link.stale_timeout:.2f} s, a lost gamepad "
+        "or a closed browser holds the machine. Ctrl-C ends the session."
+    )
+    try:
+        summary = session.run()
+    finally:
+        if page is not None:
+            page.close()
+    print_summary(summary)
+    out.mkdir(parents=True, exist_ok=True)
+    spath = out / f"teleop_{mode}_summary.json"
+    spath.write_text(json.dumps(summary.to_dict(), indent=1))
+    _print(f"wrote {log} ({summary.rows} rows)\nwrote {spath}")
+    if summary.subgoals_final is not None and hasattr(subgoals, "to_json"):
+        fpath = out / f"teleop_{mode}_subgoals_final.json"
+        with contextlib.suppress(ValueError):
+            dataclasses.replace(subgoals, subgoals=summary.subgoals_final.subgoals).save(fpath)
+            _print(f"wrote {fpath} (the adjusted subgoals; --subgoals of a next trial)")
+    if mode == "manual":
+        _print(
+            "identify subgoals from this demonstration:\n  sc-drake identify "
+            f"{log} --time-col time --command-cols {','.join(COMMAND_COLUMNS)} "
+            f"--state-cols {','.join(POSITION_COLUMNS)} --out subgoals.json"
+        )
     return 0
