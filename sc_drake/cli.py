@@ -75,13 +75,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=str(DEFAULT_OUT / "demo"), help="output folder")
     p.set_defaults(func=cmd_demo)
 
-    p = sub.add_parser("teleop", help="drive the excavator by hand in Meshcat")
+    p = sub.add_parser("teleop", help="a person drives the excavator in Meshcat, in any mode")
+    p.add_argument("--mode", choices=("manual", "bsc", "bsc_sa"), help="default: the scenario's")
+    p.add_argument("--subgoals", default=None, help="SubgoalModel JSON (bsc, bsc_sa)")
+    p.add_argument("--cycles", type=_positive(int), default=None, help="end after N cycles")
+    p.add_argument("--log", default=None, help="CSV log (default: OUT/teleop_<mode>.csv)")
+    p.add_argument("--out", default=str(DEFAULT_OUT / "teleop"), help="output folder")
     p.add_argument("--duration", type=_positive(float), default=None, help="seconds to run")
     p.add_argument("--port", type=int, default=None, help="Meshcat port (default: any free)")
     p.add_argument(
         "--scenario", default="manual", help="scenario YAML file or shipped scenario name"
     )
     p.add_argument("--realtime", type=_positive(float), default=1.0, help="target real-time rate")
+    p.add_argument("--stale-timeout", type=_positive(float), default=0.25, help="link timeout, s")
     p.set_defaults(func=cmd_teleop)
 
     sub.add_parser("identify", help="identify subgoals from a demonstration log", add_help=False)
