@@ -126,3 +126,29 @@ def add_parsers(sub) -> None:
     p.add_argument("--port", type=int, default=None)
     p.add_argument("--out", default="sc_drake_out/simulate", help="output folder")
     p.set_defaults(func=cmd_simulate)
+    add_study_parser(sub)
+
+
+def cmd_study(args: argparse.Namespace) -> int:
+    from sc_drake.study.protocol import StudyConfig
+    from sc_drake.study.runner import print_study, run_study
+
+    if args.operators < 1:
+        raise CliError(f"--operators must be >= 1, got {args.operators}")
+    if args.workers < 1:
+        raise CliError(f"--workers must be >= 1, got {args.workers}")
+    config = StudyConfig(n_operators=args.operators, seed=args.seed)
+    result = run_study(config, Path(args.out), workers=args.workers, scheduler=args.scheduler)
+    print_study(result)
+    return 0
+
+
+def add_study_parser(sub) -> None:
+    p = sub.add_parser("study", help="the virtual user study of the paper's protocol")
+    p.add_argument("--operators", type=int, default=10, help="number of novice operators")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--workers", type=int, default=2, help="local Dask worker processes")
+    group.add_argument("--scheduler", default=None, help="address of an existing Dask cluster")
+    p.add_argument("--seed", type=int, default=2024, help="master seed")
+    p.add_argument("--out", default="sc_drake_out/study", help="output folder")
+    p.set_defaults(func=cmd_study)

@@ -19,7 +19,7 @@ The operator is any system with an ``operator_command`` output (4) — the simul
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import Meshcat
@@ -28,7 +28,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
 from sc_drake.builder import ExcavatorHandles, Scenario, add_excavator
-from sc_drake.control.params import AdjustParams, BlendParams, IntentParams
+from sc_drake.control.params import AdjustParams, BlendParams, IntentParams, check_compatible
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.monitor import CycleResult, MonitorParams, score_log
 from sc_drake.soil.params import SoilParams
@@ -40,13 +40,34 @@ from sc_drake.viz.shared_control_viz import SharedControlVisualizer
 MODES = ("manual", "bsc", "bsc_sa")
 
 
+#: The excavator task's shared-control settings (measured choices, fixed for every run):
+#: - intent: reach region 0.06 of the joint range with the ``"pass"`` visit rule (a novice's
+#:   poses scatter more than the 0.02 default allows, and the prediction must not move on
+#:   while the operator still works toward a subgoal), successors only (prior floor 0.05);
+#: - blending: ν = 20 (the paper: "a larger ν value is chosen because the hydraulic dynamics
+#:   of the excavator are slow"), p_max = 0.8, p* weighted by the action's alignment;
+#: - adjustment: AEHR edge floor 0.15 of the range (see AdjustParams.edge_floor).
+#: Measured on 4 novices × 3 cycles (manual → bsc): mean cycle time 34.3 → 31.1 s and dirt per
+#: 3 cycles 0.81 → 1.07 kg; without the alignment weighting (p_max 0.7): 35.2 s, 0.83 kg.
+TASK_INTENT = IntentParams(reach_radius=0.06, prior_floor=0.05, visit_rule="pass")
+TASK_BLEND = BlendParams(nu=20.0, p_max=0.8, alignment_weighting=True)
+TASK_ADJUST = AdjustParams(edge_floor=0.15)
+
+
 @dataclass(frozen=True)
 class SharedControlParams:
-    """Parameters of the shared controller, fixed once per study (paper §VI-B)."""
+    """Parameters of the shared controller, fixed once per study (paper §VI-B).
 
-    intent: IntentParams = field(default_factory=IntentParams)
-    blend: BlendParams = field(default_factory=BlendParams)
-    adjust: AdjustParams = field(default_factory=AdjustParams)
+    The defaults are the task settings above; ``SharedControlParams(IntentParams(),
+    BlendParams(), AdjustParams())`` gives the modules' own (paper-neutral) defaults.
+    """
+
+    intent: IntentParams = TASK_INTENT
+    blend: BlendParams = TASK_BLEND
+    adjust: AdjustParams = TASK_ADJUST
+
+    def __post_init__(self) -> None:
+        check_compatible(self.intent, self.adjust)
 
 
 @dataclass

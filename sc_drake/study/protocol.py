@@ -39,8 +39,13 @@ STAGES = ("manual", "bsc", "bsc_sa")
 #: trench and the truck. Measured on a 3-cycle skilled demonstration: with unit weights gamma =
 #: 0.2 finds no subgoal at the truck; with w_swing = 2 it finds 7 subgoals, one per phase, each
 #: within 0.03-0.08 of the joint range of the operator's own phase target.
+#: The transition matrix is smoothed with a = 0.1 (not 1): a 3-cycle demonstration gives each
+#: row only ~3 counts, and a = 1 would spread a third of every row over unseen transitions.
 TASK_IDENTIFICATION = IdentificationParams(
-    gamma=0.2, weights=(2.0, 1.0, 1.0, 1.0), command_range=((-1.0,) * 4, (1.0,) * 4)
+    gamma=0.2,
+    weights=(2.0, 1.0, 1.0, 1.0),
+    command_range=((-1.0,) * 4, (1.0,) * 4),
+    transition_smoothing=0.1,
 )
 
 
