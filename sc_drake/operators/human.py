@@ -61,6 +61,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.random.bit_generator import ISeedSequence
 
 from sc_drake.conventions import JOINT_NAMES, NUM_JOINTS
 from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
@@ -250,6 +251,14 @@ def target_rows(records: list[CycleRecord] | tuple[CycleRecord, ...]) -> list[di
 class OperatorState:
     """Everything the operator remembers (mutable; deep-copied by Drake's abstract state).
 
+    Copies are copy-on-write: :func:`copy.deepcopy` (which Drake calls twice per update of an
+    abstract state) shares every member with the original, and :meth:`_own` — called by
+    :meth:`HumanOperator.step` before it changes anything — copies the few members a step
+    changes in place (the observation and command ring buffers, the active-lever mask, the
+    random generator and the record lists). Every other array member is replaced, never
+    written in place, so sharing it is safe. While shared, the ring buffers and the mask are
+    read-only, so a stray in-place write raises instead of changing another copy.
+
     Attributes (times in s, angles in rad):
         step: number of steps taken (the clock is ``time_origin + step * dt``).
         phase: index into :data:`~sc_drake.operators.plan.PHASES` (or :data:`DONE_PHASE`).
@@ -293,26 +302,29 @@ class OperatorState:
     phase_log: list[PhaseRecord] = field(default_factory=list)
     records: list[CycleRecord] = field(default_factory=list)
 
+    _shared: bool = field(default=False, repr=False, compare=False)
+
     def __deepcopy__(self, memo: dict) -> OperatorState:
-        new = copy.copy(self)
-        for name in (
-            "obs",
-            "cmd",
-            "own_target",
-            "target",
-            "drift",
-            "tolerance",
-            "plan_q0",
-            "active",
-            "lever",
-            "command",
-        ):
-            setattr(new, name, getattr(self, name).copy())
-        new.rng = _copy_generator(self.rng)
-        # the records are immutable (frozen dataclasses with read-only arrays): share them
-        new.phase_log = list(self.phase_log)
-        new.records = list(self.records)
+        new = object.__new__(OperatorState)
+        new.__dict__.update(self.__dict__)
+        if not self._shared:
+            self._shared = True
+            for a in (self.obs, self.cmd, self.active):
+                a.flags.writeable = False
+        new._shared = True
         return new
+
+    def _own(self) -> None:
+        """Give this copy its own copy of every member a step changes in place."""
+        if self._shared:
+            self.obs = self.obs.copy()
+            self.cmd = self.cmd.copy()
+            self.active = self.active.copy()
+            self.rng = _copy_generator(self.rng)
+            # the records are immutable (frozen dataclasses with read-only arrays): share them
+            self.phase_log = list(self.phase_log)
+            self.records = list(self.records)
+            self._shared = False
 
     @property
     def phase_name(self) -> str:
@@ -363,7 +375,7 @@ def joint_tolerances(
 def _edge(q: np.ndarray, g: ExcavatorGeometry) -> tuple[float, float, float, float]:
     """Cutting-edge (x, y, z) and bucket pitch of pose ``q``: the scalar form of
     :func:`sc_drake.kinematics.forward_kinematics` (a test checks that both agree)."""
-    sw, boom, stick, bucket = (float(v) for v in q)
+    sw, boom, stick, bucket = map(float, q)
     p_stick = boom - stick
     p_bucket = p_stick - bucket
     r = (
@@ -381,14 +393,41 @@ def _edge(q: np.ndarray, g: ExcavatorGeometry) -> tuple[float, float, float, flo
     return r * math.cos(sw), r * math.sin(sw), z, p_bucket
 
 
+class _NoSeed(ISeedSequence):
+    """A seed sequence that seeds nothing (all-zero words): a bit generator made from it is
+    about to be given another generator's state, and seeding it from a real
+    :class:`numpy.random.SeedSequence` would cost more than the copy itself."""
+
+    def generate_state(self, n_words: int, dtype=np.uint32) -> np.ndarray:
+        return np.zeros(n_words, dtype=dtype)
+
+
+_NO_SEED = _NoSeed()
+
+
 def _copy_generator(rng: np.random.Generator) -> np.random.Generator:
     """An independent generator in the same state (fast path for PCG64, else deepcopy)."""
     bg = rng.bit_generator
     if type(bg) is np.random.PCG64:
-        fresh = np.random.PCG64(0)
+        fresh = np.random.PCG64(_NO_SEED)
         fresh.state = bg.state
         return np.random.Generator(fresh)
     return copy.deepcopy(rng)
+
+
+def _lever_effect(u: float, deadband: float) -> float:
+    """``sign(u) · clip((|u| - deadband) / (1 - deadband), 0, 1)`` for one lever."""
+    c = (abs(u) - deadband) / (1.0 - deadband)
+    c = 0.0 if c < 0.0 else (1.0 if c > 1.0 else c)
+    return (1.0 if u > 0.0 else (-1.0 if u < 0.0 else 0.0)) * c
+
+
+def _all_finite(values: list[float]) -> bool:
+    return all(map(math.isfinite, values))
+
+
+#: Lever intent of a released (or finished) operator.
+_ZEROS4 = (0.0, 0.0, 0.0, 0.0)
 
 
 def _min_jerk(tau: float) -> tuple[float, float]:
@@ -440,6 +479,15 @@ class HumanOperator:
         self.cmd_window = (self.delay_steps, int(round(lag_window / self.dt)))
         self.n_obs = self.delay_steps + 1
         self.n_cmd = self.cmd_window[1] + 1
+        # plain-float copies and tables for the per-step arithmetic
+        self._v_max_list = self.v_max.tolist()
+        self._gain_list = self.gain.tolist()
+        self._expect_scale = (self.machine.speed_margin * self.v_max).tolist()
+        lo_k, hi_k = self.cmd_window
+        self._window_rows = [
+            np.array([(r - k) % self.n_cmd for k in range(lo_k, hi_k + 1)], dtype=np.intp)
+            for r in range(self.n_cmd)
+        ]
         tn = skill.neuromuscular_lag
         self.alpha = 1.0 - np.exp(-self.dt / tn)
         # white input noise std that gives std 1 at the lever after the first-order lag
@@ -482,12 +530,15 @@ class HumanOperator:
         """
         q = np.asarray(q, dtype=float)
         v = np.asarray(v, dtype=float)
-        if q.shape != (NUM_JOINTS,) or not np.all(np.isfinite(q)):
+        if q.shape != (NUM_JOINTS,) or not _all_finite(q.tolist()):
             raise ValueError(f"q must be a finite shape-(4,) array, got {q}")
-        if v.shape != (NUM_JOINTS,) or not np.all(np.isfinite(v)):
+        if v.shape != (NUM_JOINTS,) or not _all_finite(v.tolist()):
             raise ValueError(f"v must be a finite shape-(4,) array, got {v}")
-        if bucket_load is not None and not np.isfinite(bucket_load):
+        if bucket_load is not None and not (
+            math.isfinite(bucket_load) if type(bucket_load) is float else np.isfinite(bucket_load)
+        ):
             raise ValueError(f"bucket_load must be finite or None, got {bucket_load}")
+        state._own()
         sk = self.skill
         if not state.started:
             if time is not None and not np.isfinite(time):
@@ -515,14 +566,21 @@ class HumanOperator:
             self._rely(state, v_seen)
             self._check_progress(state, t, q_seen, terrain, bucket_load)
 
-        intent = self._intent(state, t, q_seen) if state.phase < DONE_PHASE else np.zeros(4)
-        sigma = sk.noise_base + sk.noise_gain * np.abs(intent)
-        noise = sigma * self.noise_scale * state.rng.standard_normal(NUM_JOINTS)
-        state.lever = np.clip(state.lever + self.alpha * (intent + noise - state.lever), -1, 1)
-        state.command = state.lever.copy()
-        state.cmd[state.step % self.n_cmd] = state.command
+        intent = self._intent(state, t, q_seen) if state.phase < DONE_PHASE else _ZEROS4
+        # Per joint, in plain floats (numpy's per-call cost dominates on 4 values; the same
+        # operations in the same order): sigma = noise_base + noise_gain |intent|, noise =
+        # sigma noise_scale z, lever <- clip(lever + alpha (intent + noise - lever), -1, 1).
+        z = state.rng.standard_normal(NUM_JOINTS).tolist()
+        nb, ng, scale, alpha = sk.noise_base, sk.noise_gain, self.noise_scale, float(self.alpha)
+        lever = []
+        for ui, zi, li in zip(intent, z, state.lever.tolist(), strict=True):
+            x = li + alpha * (ui + (nb + ng * abs(ui)) * scale * zi - li)
+            lever.append(-1.0 if x < -1.0 else (1.0 if x > 1.0 else x))
+        state.lever = np.array(lever)
+        state.command = np.array(lever)
+        state.cmd[state.step % self.n_cmd] = lever
         state.step += 1
-        return state.command.copy()
+        return np.array(lever)
 
     # ------------------------------------------------------------------ task layer
     def _sample_reaction(self, rng: np.random.Generator) -> float:
@@ -534,13 +592,20 @@ class HumanOperator:
 
     def _bucket_at_goal(self, state: OperatorState, q_seen: np.ndarray) -> bool:
         """Whether the operator sees the bucket at its goal (edge position and tilt)."""
-        x0, y0, z0, p0 = _edge(state.target, self.task.geometry)
-        x1, y1, z1, p1 = _edge(q_seen, self.task.geometry)
+        x0, y0, z0, p0 = _edge(state.target.tolist(), self.task.geometry)
+        x1, y1, z1, p1 = _edge(q_seen.tolist(), self.task.geometry)
         d_tip = math.sqrt((x0 - x1) ** 2 + (y0 - y1) ** 2 + (z0 - z1) ** 2)
         return d_tip <= self.skill.position_tolerance and abs(p0 - p1) <= self.skill.pitch_tolerance
 
     def _distance(self, state: OperatorState, q_seen: np.ndarray) -> float:
-        return float(np.sum(np.abs(state.target - q_seen) / self.v_max))
+        """Time-to-go ``Σ_i |q*_i - q̂_i| / v_max_i`` (s), summed in numpy's order for 4."""
+        a, b, c, d = (
+            abs(tg - qs) / vm
+            for tg, qs, vm in zip(
+                state.target.tolist(), q_seen.tolist(), self._v_max_list, strict=True
+            )
+        )
+        return ((a + b) + c) + d
 
     def _plan(self, state: OperatorState, t: float) -> None:
         """Schedule a new sub-movement toward the current target after a reaction time.
@@ -687,7 +752,10 @@ class HumanOperator:
             return
         # patience: progress on the time-to-go
         d = self._distance(state, q_seen)
-        if d < state.best_distance - 0.5 * float(np.min(state.tolerance / self.v_max)):
+        tol_time = min(
+            tol / vm for tol, vm in zip(state.tolerance.tolist(), self._v_max_list, strict=True)
+        )
+        if d < state.best_distance - 0.5 * tol_time:
             state.best_distance = d
             state.last_progress = t
         if t < state.react_until or t - state.last_progress <= sk.patience:
@@ -708,55 +776,85 @@ class HumanOperator:
         if sk.reliance == 0.0 or state.step < self.cmd_window[1]:
             return
         m = self.machine
-        idx = [
-            (state.step - k) % self.n_cmd for k in range(self.cmd_window[0], self.cmd_window[1] + 1)
-        ]
-        u = state.cmd[idx]
-        eff = np.sign(u) * np.clip((np.abs(u) - m.deadband) / (1.0 - m.deadband), 0.0, 1.0)
-        expected = m.speed_margin * self.v_max * eff
-        lo = np.minimum(expected.min(axis=0), 0.0) - m.still_speed
-        hi = np.maximum(expected.max(axis=0), 0.0) + m.still_speed
-        unexplained = v_seen - np.clip(v_seen, lo, hi)
-        if not np.any(unexplained):
+        # The levers of the response window: rows step - k (k = cmd_window[0]..[1]) of the
+        # ring buffer. Per joint the rate they explain spans [min, max] over the window of
+        # expected = speed_margin v_max eff(u), eff(u) = sign(u) clip((|u| - db) / (1 - db),
+        # 0, 1). eff and the product by the positive speed_margin v_max are non-decreasing in
+        # u (also in floating point), so that span is reached at the window's extreme levers:
+        # two reductions, then plain floats per joint.
+        u = state.cmd[self._window_rows[state.step % self.n_cmd]]
+        db, still = m.deadband, m.still_speed
+        unexplained = []
+        for c, u_lo, u_hi, v in zip(
+            self._expect_scale,
+            u.min(axis=0).tolist(),
+            u.max(axis=0).tolist(),
+            v_seen.tolist(),
+            strict=True,
+        ):
+            lo = min(c * _lever_effect(u_lo, db), 0.0) - still
+            hi = max(c * _lever_effect(u_hi, db), 0.0) + still
+            unexplained.append(v - (lo if v < lo else (hi if v > hi else v)))
+        if not any(unexplained):
             return
+        unexplained = np.array(unexplained)
         bound = sk.max_reliance_drift
         state.drift = np.clip(state.drift + sk.reliance * unexplained * self.dt, -bound, bound)
         state.target = np.clip(state.own_target + state.drift, self.lower, self.upper)
 
     # ------------------------------------------------------------------ levers
-    def _intent(self, state: OperatorState, t: float, q_seen: np.ndarray) -> np.ndarray:
-        """Lever intent before noise and neuromuscular lag, shape (4,)."""
+    def _intent(self, state: OperatorState, t: float, q_seen: np.ndarray) -> list[float]:
+        """Lever intent before noise and neuromuscular lag, 4 floats.
+
+        Plain-float arithmetic per joint (the same operations, in the same order, as the
+        vector form in the module docstring); the power ``|x|^γ`` stays one numpy call.
+        """
         sk = self.skill
         if t < state.react_until:
-            return np.zeros(4)
+            return [0.0, 0.0, 0.0, 0.0]
         if state.plan_pending:
             self._start_movement(state, t, q_seen)
-        err = state.target - q_seen
+        target = state.target.tolist()
+        qs = q_seen.tolist()
+        gain = self._gain_list
         if sk.coordinated:
-            delta = state.target - state.plan_q0
-            tau_now = (t - state.plan_t0) / state.plan_duration
-            tau_seen = (t - sk.perception_delay - state.plan_t0) / state.plan_duration
+            dur = state.plan_duration
+            tau_now = (t - state.plan_t0) / dur
+            tau_seen = (t - sk.perception_delay - state.plan_t0) / dur
             _, ds = _min_jerk(tau_now)
             s_seen, _ = _min_jerk(tau_seen)
-            q_ref_seen = state.plan_q0 + delta * s_seen
-            x = delta * ds / (state.plan_duration * self.v_max) + self.gain * (q_ref_seen - q_seen)
+            x = []
+            for tg, p0, qi, vm, g in zip(
+                target, state.plan_q0.tolist(), qs, self._v_max_list, gain, strict=True
+            ):
+                delta = tg - p0
+                x.append(delta * ds / (dur * vm) + g * ((p0 + delta * s_seen) - qi))
         else:
-            out = np.abs(err) > 0.5 * state.tolerance
-            finished = state.active & ~out
-            if np.any(finished):
-                state.active &= out
+            err = [tg - qi for tg, qi in zip(target, qs, strict=True)]
+            out = [abs(e) > 0.5 * tol for e, tol in zip(err, state.tolerance.tolist(), strict=True)]
+            active = state.active.tolist()
+            if any(a and not o for a, o in zip(active, out, strict=True)):
+                state.active = np.array([a and o for a, o in zip(active, out, strict=True)])
                 state.next_switch = t + sk.switch_time
             free = sk.max_active_joints - int(np.count_nonzero(state.active))
             if free > 0 and t >= state.next_switch:
-                candidates = np.flatnonzero(out & ~state.active)
+                out_a = np.array(out)
+                candidates = np.flatnonzero(out_a & ~state.active)
                 if candidates.size:
+                    err_a = np.array(err)
                     order = candidates[
-                        np.argsort(-np.abs(err[candidates]) / self.v_max[candidates])
+                        np.argsort(-np.abs(err_a[candidates]) / self.v_max[candidates])
                     ]
                     state.active[order[:free]] = True
-            x = np.where(state.active, self.gain * err, 0.0)
-        x = np.clip(x, -1.0, 1.0)
-        mag = np.abs(x) ** sk.lever_gamma
+            x = [
+                g * e if a else 0.0
+                for g, e, a in zip(gain, err, state.active.tolist(), strict=True)
+            ]
+        x = [-1.0 if v < -1.0 else (1.0 if v > 1.0 else v) for v in x]
+        mag = (np.array([abs(v) for v in x]) ** sk.lever_gamma).tolist()
         pre = sk.deadband_compensation * self.machine.deadband
-        mag = np.where(mag > 1e-3, pre + (1.0 - pre) * mag, 0.0)
-        return np.sign(x) * mag
+        return [
+            (1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0))
+            * (pre + (1.0 - pre) * m if m > 1e-3 else 0.0)
+            for v, m in zip(x, mag, strict=True)
+        ]

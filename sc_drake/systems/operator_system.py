@@ -14,10 +14,11 @@ connected) the bucket's load; it never sees a mode flag.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import (
-    BasicVector,
     Context,
     EventStatus,
     LeafSystem,
@@ -54,7 +55,10 @@ class OperatorModel(LeafSystem):
             :data:`sc_drake.operators.plan.PHASES` (7 once finished).
         ``cycle`` (1): cycles finished (completed or timed out).
 
-    State: one abstract :class:`~sc_drake.operators.human.OperatorState`.
+    State: one abstract :class:`~sc_drake.operators.human.OperatorState`, and four discrete
+    groups mirroring its ``command``, ``target``, ``phase`` and ``cycle`` (written by the same
+    update), which are the output ports (C++ state output ports: no Python call per
+    evaluation).
     Period: ``period`` s (periodic unrestricted update, offset 0).
 
     Args:
@@ -92,23 +96,20 @@ class OperatorModel(LeafSystem):
             "terrain", AbstractValue.Make(self._default_terrain)
         )
         self._load_port = self.DeclareVectorInputPort("bucket_load", 1)
-        self._state_index = self.DeclareAbstractState(
-            AbstractValue.Make(self._operator.initial_state(seed))
-        )
+        s0 = self._operator.initial_state(seed)
+        self._state_index = self.DeclareAbstractState(AbstractValue.Make(s0))
+        # The outputs mirror fields of the abstract state in discrete state groups that the
+        # update writes with it, so that they are C++ state output ports (no Python call per
+        # evaluation); their values are those of the abstract state at every instant.
+        self._command_group = self.DeclareDiscreteState(np.array(s0.command, dtype=float))
+        self._target_group = self.DeclareDiscreteState(np.array(s0.target, dtype=float))
+        self._phase_group = self.DeclareDiscreteState([float(s0.phase)])
+        self._cycle_group = self.DeclareDiscreteState([float(s0.cycle)])
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
-        deps = {self.abstract_state_ticket(self._state_index)}
-        self._command_port = self.DeclareVectorOutputPort(
-            "operator_command", NUM_JOINTS, self._calc_command, prerequisites_of_calc=deps
-        )
-        self._target_port = self.DeclareVectorOutputPort(
-            "intended_target", NUM_JOINTS, self._calc_target, prerequisites_of_calc=deps
-        )
-        self._phase_port = self.DeclareVectorOutputPort(
-            "phase", 1, self._calc_phase, prerequisites_of_calc=deps
-        )
-        self._cycle_port = self.DeclareVectorOutputPort(
-            "cycle", 1, self._calc_cycle, prerequisites_of_calc=deps
-        )
+        self._command_port = self.DeclareStateOutputPort("operator_command", self._command_group)
+        self._target_port = self.DeclareStateOutputPort("intended_target", self._target_group)
+        self._phase_port = self.DeclareStateOutputPort("phase", self._phase_group)
+        self._cycle_port = self.DeclareStateOutputPort("cycle", self._cycle_group)
 
     # ------------------------------------------------------------------ accessors
     @property
@@ -141,7 +142,7 @@ class OperatorModel(LeafSystem):
     # ------------------------------------------------------------------ callbacks
     def _update(self, context: Context, state: State) -> EventStatus:
         x = np.asarray(self._state_port.Eval(context), dtype=float)
-        if x.shape != (2 * NUM_JOINTS,) or not np.all(np.isfinite(x)):
+        if x.shape != (2 * NUM_JOINTS,) or not all(map(math.isfinite, x.tolist())):
             raise ValueError(f"OperatorModel input 'state' must be 8 finite values, got {x}")
         terrain = (
             self._terrain_port.Eval(context)
@@ -151,21 +152,18 @@ class OperatorModel(LeafSystem):
         load = (
             float(self._load_port.Eval(context)[0]) if self._load_port.HasValue(context) else None
         )
-        # Drake hands the update a (deep) copy of the context's state: step it in place.
+        # Drake hands the update a (deep) copy of the context's state: step it in place. The
+        # copy's discrete groups hold the outputs before the step; rewrite the changed ones.
         mem = state.get_mutable_abstract_state(self._state_index).get_mutable_value()
+        target, phase, cycle = mem.target, mem.phase, mem.cycle
         self._operator.step(
             mem, x[:NUM_JOINTS], x[NUM_JOINTS:], terrain, load, time=context.get_time()
         )
+        state.get_mutable_discrete_state(self._command_group).SetFromVector(mem.command)
+        if mem.target is not target:  # the target is replaced, never changed in place
+            state.get_mutable_discrete_state(self._target_group).SetFromVector(mem.target)
+        if mem.phase != phase:
+            state.get_mutable_discrete_state(self._phase_group).SetAtIndex(0, float(mem.phase))
+        if mem.cycle != cycle:
+            state.get_mutable_discrete_state(self._cycle_group).SetAtIndex(0, float(mem.cycle))
         return EventStatus.Succeeded()
-
-    def _calc_command(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector(self.get_operator_state(context).command)
-
-    def _calc_target(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector(self.get_operator_state(context).target)
-
-    def _calc_phase(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector([float(self.get_operator_state(context).phase)])
-
-    def _calc_cycle(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector([float(self.get_operator_state(context).cycle)])
