@@ -47,6 +47,7 @@ CHROMIUM_FLAGS = (
     "--disable-component-update",
     "--disable-sync",
     "--disable-extensions",
+    "--disable-dev-shm-usage",
     "--hide-scrollbars",
     "--mute-audio",
 )
