@@ -46,12 +46,16 @@ MODES = ("manual", "bsc", "bsc_sa")
 #:   while the operator still works toward a subgoal), successors only (prior floor 0.05);
 #: - blending: ν = 20 (the paper: "a larger ν value is chosen because the hydraulic dynamics
 #:   of the excavator are slow"), p_max = 0.8, p* weighted by the action's alignment;
-#: - adjustment: AEHR edge floor 0.15 of the range (see AdjustParams.edge_floor).
+#: - adjustment: AEHR edge floor 0.15 of the range (see AdjustParams.edge_floor); faithful
+#:   SWAI (eq. 16) with β = 0.05. Measured (novice:3, 9 cycles, trench reset every cycle, the
+#:   control experiment): the largest subgoal displacement is 0.138 of the joint range with
+#:   β = 0.1 (the truck-side subgoals walk ≈ 0.4 rad along the swing: eq. 16 integrates the
+#:   approach inside the AEHR), 0.065 with β = 0.03, 0.088 with the "deviation" variant at 0.1.
 #: Measured on 4 novices × 3 cycles (manual → bsc): mean cycle time 34.3 → 31.1 s and dirt per
 #: 3 cycles 0.81 → 1.07 kg; without the alignment weighting (p_max 0.7): 35.2 s, 0.83 kg.
 TASK_INTENT = IntentParams(reach_radius=0.06, prior_floor=0.05, visit_rule="pass")
 TASK_BLEND = BlendParams(nu=20.0, p_max=0.8, alignment_weighting=True)
-TASK_ADJUST = AdjustParams(edge_floor=0.15)
+TASK_ADJUST = AdjustParams(edge_floor=0.15, beta=0.05)
 
 
 @dataclass(frozen=True)

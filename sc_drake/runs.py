@@ -25,6 +25,10 @@ from sc_drake.operators.params import SkillParams
 from sc_drake.soil.params import SoilParams
 from sc_drake.systems.operator_system import OperatorModel
 
+#: A Meshcat camera that frames the machine, the trench and the truck, m.
+CAMERA_POSITION = (0.9, -0.6, 0.5)
+CAMERA_TARGET = (0.25, 0.2, 0.12)
+
 
 @dataclass
 class TrialResult:
@@ -98,6 +102,9 @@ def run_trial(
     if heights is not None:
         loop.soil.set_heights(soil_ctx, heights)
     heights0 = loop.soil.get_soil(soil_ctx).terrain.heights.copy()
+    if meshcat is not None:
+        # frame the 1/12-scale machine, trench and truck (Meshcat's default view is far out)
+        meshcat.SetCameraPose(CAMERA_POSITION, CAMERA_TARGET)
     simulator.Initialize()
     if record and loop.excavator.visualizer is not None:
         loop.excavator.visualizer.StartRecording(False)
