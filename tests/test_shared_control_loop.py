@@ -1,0 +1,50 @@
+"""Shared control in the closed loop with a simulated novice (issue 6, system level).
+
+Stated levels (measured values are in the closing note and `benchmarks/shared_control_report.py`):
+- bsc: assistance active (p* > 0) at least 25 % of the time, and the predicted target is the
+  operator's intended target at least 35 % of the active time;
+- bsc_sa on a deepening trench: some digging subgoal moves (the adjuster acts);
+- control experiment (trench reset every cycle): no subgoal moves more than 0.15 of its joint
+  range over 2 cycles.
+"""
+
+import numpy as np
+import pytest
+
+from sc_drake.analysis import assistance_shares, dig_subgoals, subgoal_displacements
+from sc_drake.operators.params import SKILLED, novice
+from sc_drake.runs import run_trial
+from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
+
+
+@pytest.fixture(scope="module")
+def model():
+    """Subgoals identified from a 3-cycle skilled demonstration."""
+    return identify_from_trial(run_trial("manual", SKILLED, 11, 3), TASK_IDENTIFICATION)
+
+
+def test_bsc_assists_toward_the_intended_target(model):
+    """bsc with a novice: assistance is active and mostly aims at what the operator seeks."""
+    r = run_trial("bsc", novice(3), 0, 2, model)
+    shares = assistance_shares(r.logs, model.subgoals)
+    assert shares.active >= 0.25, shares
+    assert shares.target_match >= 0.35, shares
+    _, p = r.logs["blend_weight"]
+    assert np.all((p >= 0) & (p < 1)), "p* stays below 1: the operator keeps authority"
+
+
+def test_bsc_sa_adjusts_subgoals_and_holds_in_the_aehr(model):
+    """bsc_sa: the AEHR logic runs (hold) and subgoals are adjusted by SWAI."""
+    r = run_trial("bsc_sa", novice(3), 0, 2, model)
+    _, hold = r.logs["hold"]
+    assert hold.max() == 1.0 and hold.min() == 0.0
+    d, dn = subgoal_displacements(r.subgoals_initial.subgoals, r.subgoals_final.subgoals)
+    assert dn.max() > 1e-3, "no subgoal was adjusted"
+    assert len(dig_subgoals(model.subgoals)) >= 1
+
+
+def test_control_experiment_no_creep(model):
+    """A trench reset every cycle: no subgoal creeps more than 0.15 of the range in 2 cycles."""
+    r = run_trial("bsc_sa", novice(3), 0, 2, model, reset_trench_each_cycle=True)
+    _, dn = subgoal_displacements(r.subgoals_initial.subgoals, r.subgoals_final.subgoals)
+    assert dn.max() <= 0.15, dn
