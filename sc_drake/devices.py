@@ -140,7 +140,8 @@ class LinkParams:
             most this often while its animation loop runs); at most half of ``stale_timeout``
             so that a single late beat does not hold the machine.
         rearm_at_neutral: after a hold, the command stays zero until the sticks are back in
-            the dead zone (no unexpected restart when the link recovers).
+            the dead zone (no unexpected restart when the link recovers). Not after a stale
+            hold on a page without heartbeat, where silence may be a stick held still.
     """
 
     stale_timeout: float = 0.25
@@ -224,7 +225,9 @@ def link_step(
     Precedence: a connected gamepad drives the machine; a gamepad that was seen and is gone
     holds it (``LOST``, until a gamepad returns or Stop is pressed, which hands over to the
     keyboard); without a gamepad the keyboard drives it. Any hold gives a zero command and,
-    with ``rearm_at_neutral``, disarms the device until its command is neutral again.
+    with ``rearm_at_neutral``, disarms the device until its command is neutral again — except
+    a stale gamepad before any heartbeat (Drake's own page, which is silent while a stick is
+    held still): there the next message resumes at once.
     """
     last_sim, last_wall, messages = state.last_sim, state.last_wall, state.messages
     heartbeat_seen = state.heartbeat_seen or (reading.new_message and reading.heartbeat)
@@ -266,7 +269,10 @@ def link_step(
             armed = True
     if reason != HoldReason.LIVE:
         u = np.zeros(NUM_JOINTS)
-        if params.rearm_at_neutral and reason != HoldReason.NO_INPUT:
+        # Without a heartbeat (Drake's own page) a stale gamepad may just be a stick held
+        # still: the next message resumes at once. Every other hold needs neutral again.
+        silent_page = reason == HoldReason.STALE and not heartbeat_seen
+        if params.rearm_at_neutral and reason != HoldReason.NO_INPUT and not silent_page:
             armed = False
     new = LinkState(
         last_sim, last_wall, messages, heartbeat_seen, gamepad_seen, connected_seen, armed

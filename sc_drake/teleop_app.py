@@ -76,7 +76,7 @@ input_messages  messages seen from the browser
 wall_time       wall clock when the row was written, s since the epoch"""
 
 
-def build_teleop(meshcat: Meshcat, scenario: Scenario):
+def build_teleop(meshcat: Meshcat, scenario: Scenario, link: LinkParams | None = None):
     """The bare excavator with the person's device on the valves (no soil, no assistance).
 
     Returns (diagram, excavator handles, device).
@@ -84,7 +84,7 @@ def build_teleop(meshcat: Meshcat, scenario: Scenario):
     builder = DiagramBuilder()
     handles = add_excavator(builder, scenario, meshcat)
     device = builder.AddNamedSystem(
-        "operator_input", MeshcatOperatorInput(meshcat, period=scenario.control_period)
+        "operator_input", MeshcatOperatorInput(meshcat, period=scenario.control_period, link=link)
     )
     builder.Connect(
         device.GetOutputPort("operator_command"), handles.hydraulics.GetInputPort("valve_command")
@@ -527,6 +527,12 @@ def run_teleop(args: argparse.Namespace) -> int:
         raise CliError(str(err)) from None
     out = Path(getattr(args, "out", None) or "sc_drake_out/teleop")
     log = Path(args.log) if getattr(args, "log", None) else out / f"teleop_{mode}.csv"
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        log.parent.mkdir(parents=True, exist_ok=True)
+        log.touch()
+    except OSError as err:
+        raise CliError(f"cannot write the log or the output folder: {err}") from None
     meshcat = _start_meshcat(args.port)
     session = TeleopSession(meshcat, config, scenario, subgoals, log)
     page = None
@@ -551,7 +557,6 @@ def run_teleop(args: argparse.Namespace) -> int:
         if page is not None:
             page.close()
     print_summary(summary)
-    out.mkdir(parents=True, exist_ok=True)
     spath = out / f"teleop_{mode}_summary.json"
     spath.write_text(json.dumps(summary.to_dict(), indent=1))
     _print(f"wrote {log} ({summary.rows} rows)\nwrote {spath}")

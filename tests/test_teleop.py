@@ -116,7 +116,7 @@ def test_stale_on_the_wall_clock_when_the_simulation_lags():
 
 def test_rearm_needs_neutral_after_a_hold():
     """After a hold, a deflected stick keeps the machine held until it returns to neutral."""
-    s, _, _, _ = step(LinkState(), 0.0, new=True)
+    s, _, _, _ = step(LinkState(), 0.0, new=True, beat=True)
     s, _, _, why = step(s, 0.5)
     assert why == HoldReason.STALE and not s.armed
     s, u, _, why = step(s, 0.52, new=True)  # messages again, stick still forward
@@ -124,6 +124,15 @@ def test_rearm_needs_neutral_after_a_hold():
     s, u, _, why = step(s, 0.54, new=True, pad=[0.0] * 4)
     assert why == HoldReason.LIVE and s.armed
     s, u, _, why = step(s, 0.56, new=True)
+    assert why == HoldReason.LIVE and u[1] == -1.0
+
+
+def test_stale_without_heartbeat_resumes_on_the_next_message():
+    """Drake's page (no heartbeat) is silent while a stick is still: hold, resume on a change."""
+    s, _, _, _ = step(LinkState(), 0.0, new=True)
+    s, u, _, why = step(s, 0.5)
+    assert why == HoldReason.STALE and np.all(u == 0.0) and s.armed
+    s, u, _, why = step(s, 0.52, new=True)
     assert why == HoldReason.LIVE and u[1] == -1.0
 
 

@@ -18,8 +18,8 @@ than ``stale_timeout`` (on the stricter of the simulation and wall clocks) holds
 zero command, not the last one. So do a lost gamepad and a closed connection. After a hold the
 sticks must come back to neutral before the machine moves again. With Drake's own page (no
 heartbeat) a gamepad held perfectly still for longer than ``stale_timeout`` also holds the
-machine (it cannot be told apart from a stalled page); the keyboard's latched sliders are then
-not checked for staleness.
+machine (it cannot be told apart from a stalled page) and the next change resumes it; the
+keyboard's latched sliders are then not checked for staleness.
 
 :class:`ValveGate` zeroes the valve command whenever the link holds: the shared controller's
 assistance alone (e.g. inside the AEHR, Remark 3) never moves the machine while the person's

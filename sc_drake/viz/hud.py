@@ -15,12 +15,13 @@ Meshcat has no text in the 3-D scene, so the HUD uses two channels:
   and the p* bar by :class:`~sc_drake.viz.shared_control_viz.SharedControlVisualizer`.
 
 **The teleop page** (:func:`teleop_page_html`, :class:`TeleopPageServer`) is Drake's own Meshcat
-page, fetched from the running server, with three changes: a ``<base>`` so that its scripts
+page, fetched from the running server, with four changes: a ``<base>`` so that its scripts
 and assets still load from the Meshcat server, the websocket pointed at the Meshcat server,
-and a heartbeat: every animation frame, at most every ``heartbeat_period`` s, it sends a
-``slider`` message that advances :data:`sc_drake.systems.teleop.HEARTBEAT`. Drake's page sends
-gamepad messages only when a value changes; with the heartbeat, a silence longer than the
-stale timeout means the page has stopped (hidden, frozen or closed).
+the control panel opened (the status line and read-outs are there), and a heartbeat: every
+animation frame, at most every ``heartbeat_period`` s, it sends a ``slider`` message that
+advances :data:`sc_drake.systems.teleop.HEARTBEAT`. Drake's page sends gamepad messages only
+when a value changes; with the heartbeat, a silence longer than the stale timeout means the
+page has stopped (hidden, frozen or closed).
 """
 
 from __future__ import annotations
@@ -46,12 +47,12 @@ ROOT = "/hud"
 CYCLE_BAR_FULL = 30.0
 #: Read-out sliders: name → (min, max, step).
 READOUTS: dict[str, tuple[float, float, float]] = {
-    "HUD cycles done": (0.0, 1000.0, 1.0),
-    "HUD cycle time [s]": (0.0, 3600.0, 0.1),
-    "HUD session time [s]": (0.0, 86400.0, 0.1),
-    "HUD p* (blend weight)": (0.0, 1.0, 0.01),
-    "HUD bucket load [kg]": (0.0, 100.0, 0.001),
-    "HUD truck load [kg]": (0.0, 1000.0, 0.001),
+    "cycles done": (0.0, 1000.0, 1.0),
+    "cycle time s": (0.0, 3600.0, 0.1),
+    "session time s": (0.0, 86400.0, 0.1),
+    "p* blend weight": (0.0, 1.0, 0.01),
+    "bucket load kg": (0.0, 100.0, 0.001),
+    "truck load kg": (0.0, 1000.0, 0.001),
 }
 LAMP_XYZ = (-0.15, -0.30, 0.27)
 PIPS_XYZ = (-0.30, -0.10, 0.01)
@@ -204,12 +205,12 @@ class TeleopHud(LeafSystem):
         bucket = float(self._bucket_port.Eval(context)[0]) * SAND_BULK_DENSITY
         truck = float(self._truck_port.Eval(context)[0]) * SAND_BULK_DENSITY
         for name, value in (
-            ("HUD cycles done", done),
-            ("HUD cycle time [s]", cycle_time),
-            ("HUD session time [s]", t),
-            ("HUD p* (blend weight)", p_star),
-            ("HUD bucket load [kg]", bucket),
-            ("HUD truck load [kg]", truck),
+            ("cycles done", done),
+            ("cycle time s", cycle_time),
+            ("session time s", t),
+            ("p* blend weight", p_star),
+            ("bucket load kg", bucket),
+            ("truck load kg", truck),
         ):
             lo, hi, _ = READOUTS[name]
             m.SetSliderValue(name, min(max(float(value), lo), hi))
@@ -245,6 +246,23 @@ class TeleopHud(LeafSystem):
 _HEAD_ANCHOR = "<head>"
 _WS_ANCHOR = "url = location.toString();"
 _ANIMATE_ANCHOR = "function animate() {"
+_VIEWER_ANCHOR = 'var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));'
+#: Open the control panel (the status line and the read-outs), scene tree folded.
+_OPEN_PANEL_JS = """
+    viewer.gui.open();
+    if (viewer.gui.__folders && viewer.gui.__folders["Scene"]) {
+      viewer.gui.__folders["Scene"].close();
+    }"""
+#: Poll the gamepad and beat on a timer as well, so that slow rendering frames (software
+#: WebGL) do not starve the link; timers stop in hidden tabs like animation frames do.
+_TIMER_JS = """
+    if (gamepads_supported) {{
+      setInterval(() => {{ handle_gamepads(); sc_drake_heartbeat(); }}, {period_ms});
+    }} else {{
+      setInterval(sc_drake_heartbeat, {period_ms});
+    }}
+"""
+_TIMER_ANCHOR = "requestAnimationFrame( animate );"
 
 _HEARTBEAT_JS = """<script>
   // sc_drake teleop heartbeat: proves to the server that this page's animation loop (which
@@ -272,7 +290,7 @@ def patch_meshcat_page(page: str, web_url: str, ws_url: str, heartbeat_period: f
     """
     if not (math.isfinite(heartbeat_period) and heartbeat_period > 0):
         raise ValueError(f"heartbeat_period must be > 0 s, got {heartbeat_period}")
-    for anchor in (_HEAD_ANCHOR, _WS_ANCHOR, _ANIMATE_ANCHOR):
+    for anchor in (_HEAD_ANCHOR, _WS_ANCHOR, _ANIMATE_ANCHOR, _VIEWER_ANCHOR, _TIMER_ANCHOR):
         n = page.count(anchor)
         if n != 1:
             raise ValueError(f"Meshcat page: expected one {anchor!r}, found {n}")
@@ -286,6 +304,9 @@ def patch_meshcat_page(page: str, web_url: str, ws_url: str, heartbeat_period: f
     page = page.replace("<title>Drake MeshCat</title>", "<title>sc_drake teleop</title>")
     page = page.replace(_WS_ANCHOR, f"url = {ws_url!r};")
     page = page.replace(_ANIMATE_ANCHOR, _ANIMATE_ANCHOR + "\n      sc_drake_heartbeat();")
+    page = page.replace(_VIEWER_ANCHOR, _VIEWER_ANCHOR + _OPEN_PANEL_JS)
+    timer = _TIMER_JS.format(period_ms=int(round(heartbeat_period * 1000)))
+    page = page.replace(_TIMER_ANCHOR, _TIMER_ANCHOR + timer)
     # the heartbeat function goes before the page's own script (which calls it)
     first_inline = page.index("<script>")
     return page[:first_inline] + script + page[first_inline:]
