@@ -95,6 +95,10 @@ class SubgoalAdjusterCore:
         self._upper = j.upper_array
         self._range = j.range_array
         self._v_max = np.array(self.params.v_max)
+        self._range_list = self._range.tolist()
+        # AEHR boxes (read-only) of the last subgoal array seen, by (target, last visited)
+        self._box_goals: np.ndarray | None = None
+        self._boxes: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
 
     def initial_state(self, subgoals) -> AdjusterState:
         """S = False with the given (nominal) subgoal set."""
@@ -108,9 +112,33 @@ class SubgoalAdjusterCore:
         half = 0.5 * delta * self._range
         return np.maximum(target - half, self._lower), np.minimum(target + half, self._upper)
 
+    def _cached_box(self, goals: np.ndarray, target: int, last: int) -> tuple:
+        """:meth:`box` of subgoals ``target`` and ``last`` of ``goals`` (K, 4), computed once
+        per subgoal array (a set is never changed in place: eq. 18 makes a new one)."""
+        if goals is not self._box_goals:
+            self._box_goals, self._boxes = goals, {}
+        box = self._boxes.get((target, last))
+        if box is None:
+            box = self.box(goals[target], goals[last])
+            for a in box:
+                a.setflags(write=False)
+            self._boxes[(target, last)] = box
+        return box
+
     def reached(self, q: np.ndarray, goal: np.ndarray) -> bool:
         """X = G of eq. 17: ``max_r |q_r − G_r| / range_r ≤ reach_tolerance``."""
-        return float((np.abs(q - goal) / self._range).max()) <= self.params.reach_tolerance
+        return (
+            max(
+                abs(x - g) / r
+                for x, g, r in zip(
+                    np.asarray(q, float).tolist(),
+                    np.asarray(goal, float).tolist(),
+                    self._range_list,
+                    strict=True,
+                )
+            )
+            <= self.params.reach_tolerance
+        )
 
     def swai_action(self, a: np.ndarray, error: np.ndarray) -> np.ndarray:
         """The integrand of eq. 16 (rad/s): ``a`` (faithful) or its non-approach part."""
@@ -155,17 +183,15 @@ class SubgoalAdjusterCore:
         if not state.in_aehr:
             if target_index < 0 or last_visited < 0 or target_index == last_visited:
                 return _replace(state, box_lo=_NO_BOX, box_hi=_NO_BOX, released=released)
-            lo, hi = self.box(goals[target_index], goals[last_visited])
-            inside = bool(np.all(q >= lo) and np.all(q <= hi))
-            if target_index == released or not inside:
+            lo, hi = self._cached_box(goals, target_index, last_visited)
+            if target_index == released or not _in_box(q, lo, hi):
                 return _replace(state, box_lo=lo, box_hi=hi, released=released)
             k, rho = target_index, np.zeros(4)  # enter the AEHR: S <- True
         else:
             k, lo, hi, rho = state.index, state.box_lo, state.box_hi, state.rho
 
         goal = goals[k]
-        inside = bool(np.all(q >= lo) and np.all(q <= hi))
-        if not inside or self.reached(q, goal):
+        if not _in_box(q, lo, hi) or self.reached(q, goal):
             # Leave the AEHR or reach G: eq. 18, S <- False.
             new = goal + rho
             if prm.clip_to_joint_space:
@@ -195,6 +221,11 @@ class SubgoalAdjusterCore:
             num_updates=state.num_updates,
             last_shift=state.last_shift,
         )
+
+
+def _in_box(q: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> bool:
+    """``lo ≤ q ≤ hi`` on every joint (plain floats; NaN bounds are never inside)."""
+    return all(a <= x <= b for x, a, b in zip(q.tolist(), lo.tolist(), hi.tolist(), strict=True))
 
 
 def _replace(state: AdjusterState, **changes) -> AdjusterState:

@@ -89,7 +89,10 @@ def blend(u_h: np.ndarray, u_a: np.ndarray, p: float) -> np.ndarray:
         return u_h.copy()
     if p == 1.0:
         return u_a.copy()
-    return (1.0 - p) * u_h + p * u_a
+    w = 1.0 - p
+    if u_h.ndim == 1 and u_h.shape == u_a.shape:  # plain floats: the same operations, cheaper
+        return np.array([w * h + p * a for h, a in zip(u_h.tolist(), u_a.tolist(), strict=True)])
+    return w * u_h + p * u_a
 
 
 def blend_weight(confidence: float, params: BlendParams) -> float:

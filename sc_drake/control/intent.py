@@ -144,6 +144,9 @@ class TransitionDirectionPredictor:
         self._v_max = np.array(self.params.v_max)
         self._range = self.params.joints.range_array
         self._inv_range = 1.0 / self._range
+        # prior rows (read-only) of the last transition matrix seen, by last visited subgoal
+        self._prior_transition: np.ndarray | None = None
+        self._prior_rows: dict[int, np.ndarray] = {}
 
     # --- helpers -------------------------------------------------------------------------
     def prior(self, subgoals: SubgoalSet, last_visited: int) -> np.ndarray:
@@ -158,6 +161,18 @@ class TransitionDirectionPredictor:
         p = np.where(mask, row, 0.0)
         return p / p.sum()
 
+    def _cached_prior(self, subgoals: SubgoalSet, last_visited: int) -> np.ndarray:
+        """:meth:`prior`, computed once per transition matrix and row (read-only)."""
+        transition = subgoals.transition
+        if transition is not self._prior_transition:
+            self._prior_transition, self._prior_rows = transition, {}
+        p = self._prior_rows.get(last_visited)
+        if p is None:
+            p = self.prior(subgoals, last_visited)
+            p.setflags(write=False)
+            self._prior_rows[last_visited] = p
+        return p
+
     def normalized_distances(self, subgoals: SubgoalSet, q: np.ndarray) -> np.ndarray:
         """``max_r |q_r − λ_jr| / range_r`` for every subgoal j, (K,)."""
         return (np.abs(subgoals.subgoals - q) * self._inv_range).max(axis=1)
@@ -165,8 +180,12 @@ class TransitionDirectionPredictor:
     def likelihood(self, subgoals: SubgoalSet, q: np.ndarray, u_h: np.ndarray) -> np.ndarray:
         """Action-direction likelihood ``exp(κ_d (cos θ_j − 1))`` (× proximity), (K,)."""
         a_n = self._v_max * u_h * self._inv_range
+        return self._likelihood(a_n, (subgoals.subgoals - q) * self._inv_range)
+
+    def _likelihood(self, a_n: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """:meth:`likelihood` from ``a_n = v_max u_h / range`` (4,) and ``d = (λ − q) / range``
+        (K, 4)."""
         a_norm = math.sqrt(float(a_n @ a_n))
-        d = (subgoals.subgoals - q) * self._inv_range
         d_norm = np.sqrt(np.einsum("ij,ij->i", d, d))
         if a_norm < _EPS:
             cos = np.zeros(len(d_norm))
@@ -183,7 +202,10 @@ class TransitionDirectionPredictor:
         if np.abs(u_h).max() < self.params.idle_threshold:
             return True
         a_n = self._v_max * u_h * self._inv_range
-        d = (subgoals.subgoals[j] - q) * self._inv_range
+        return self._heads_away(a_n, (subgoals.subgoals[j] - q) * self._inv_range)
+
+    def _heads_away(self, a_n: np.ndarray, d: np.ndarray) -> bool:
+        """The non-idle part of :meth:`_done_with`, from ``a_n`` and the subgoal's ``d`` (4,)."""
         den = math.sqrt(float(a_n @ a_n) * float(d @ d))
         return den < _EPS or float(a_n @ d) / den <= self.params.pass_cos
 
@@ -268,23 +290,33 @@ class TransitionDirectionPredictor:
                 held=True,
                 previous_target_index=state.target_index,
             )
+        # The helpers' steps fused, with their shared terms computed once (same operations,
+        # so the same numbers): d = (λ − q) / range is the likelihood's normalised
+        # direction, and |λ − q| / range = |d| (the range is positive).
+        prm = self.params
         last, belief = state.last_visited, state.belief
         if state.held:
             # Hold released: the robot left the AEHR or reached G, so L <- G (Algorithm 2).
             last = state.target_index
-            belief = self.prior(subgoals, last)
-        dist = self.normalized_distances(subgoals, q)
+            belief = self._cached_prior(subgoals, last)
+        d = (subgoals.subgoals - q) * self._inv_range
+        dist = np.abs(d).max(axis=1)  # normalized_distances
         nearest = int(np.argmin(dist))
+        active = max(map(abs, u_h.tolist())) >= prm.idle_threshold
+        a_n = self._v_max * u_h * self._inv_range if active else None
         if last < 0 or (
             nearest != last
-            and dist[nearest] <= self.params.reach_radius
-            and (self.params.visit_rule == "region" or self._done_with(subgoals, q, u_h, nearest))
+            and dist[nearest] <= prm.reach_radius
+            and (prm.visit_rule == "region" or not active or self._heads_away(a_n, d[nearest]))
         ):
             last = nearest
-            belief = self.prior(subgoals, last)
-        if np.abs(u_h).max() >= self.params.idle_threshold:
-            post = self.posterior(subgoals, q, u_h, last)
-            tau = self.params.smoothing_time
+            belief = self._cached_prior(subgoals, last)
+        if active:
+            prior = self._cached_prior(subgoals, last)  # posterior
+            score = prior * self._likelihood(a_n, d)
+            total = score.sum()
+            post = score / total if total > 0 else prior
+            tau = prm.smoothing_time
             lam = 1.0 if tau == 0 else 1.0 - math.exp(-dt / tau)
             belief = (1.0 - lam) * belief + lam * post
             belief = belief / belief.sum()

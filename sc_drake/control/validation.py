@@ -14,7 +14,8 @@ def check_vector(name: str, value, size: int = NUM_JOINTS) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
     if arr.shape != (size,):
         raise ValueError(f"{name} must have shape ({size},), got {arr.shape}")
-    if not np.isfinite(arr).all():
+    # plain floats: for a handful of values numpy's per-call cost dominates
+    if not all(map(math.isfinite, arr.tolist())):
         raise ValueError(f"{name} must be finite (no NaN/inf), got {arr.tolist()}")
     return arr
 
@@ -22,7 +23,7 @@ def check_vector(name: str, value, size: int = NUM_JOINTS) -> np.ndarray:
 def check_command(name: str, value, tolerance: float = 1e-6) -> np.ndarray:
     """Validate a normalised command (4,) in [-1, 1] (values within ``tolerance`` are clipped)."""
     arr = check_vector(name, value)
-    peak = np.abs(arr).max()
+    peak = max(map(abs, arr.tolist()))
     if peak > 1.0 + tolerance:
         raise ValueError(f"{name} must lie in [-1, 1] (normalised axes), got {arr.tolist()}")
     return arr if peak <= 1.0 else np.clip(arr, -1.0, 1.0)

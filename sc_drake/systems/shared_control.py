@@ -7,20 +7,27 @@ Three discrete-time systems, each updated by a periodic event every ``period`` s
     inputs ``state`` (8: q rad, v rad/s), ``operator_command`` (4, [-1, 1]), ``subgoals``
     (abstract :class:`~sc_drake.control.SubgoalSet`), ``hold`` (1); outputs ``target`` (4, rad),
     ``target_index`` (1), ``confidence`` (1), ``last_visited`` (1, -1 = unknown). State: the
-    predictor's immutable state (abstract). If ``subgoals`` is not connected, the constructor's
+    predictor's immutable state (abstract), and one discrete group per output mirroring it
+    (written by the same update). If ``subgoals`` is not connected, the constructor's
     set is used (so in ``bsc`` mode, without an adjuster, it needs no source); if ``hold`` is not
     connected it reads as 0.
 
 ``DscBlender``
     inputs ``operator_command`` (4), ``state`` (8), ``target`` (4), ``confidence`` (1),
     ``hold`` (1, unconnected = 0); outputs ``blended_command`` u_b (4), ``assist_command`` u_a
-    (4), ``blend_weight`` p* (1), ``oem`` ω (1). Discrete state ``[p*, ω, u_a (4), u_b (4)]``.
+    (4), ``blend_weight`` p* (1), ``oem`` ω (1). Discrete state: four groups p* (1), ω (1),
+    u_a (4), u_b (4).
 
 ``SubgoalAdjuster``
     inputs ``state`` (8), ``operator_command`` (4), ``target_index`` (1), ``last_visited`` (1);
     outputs ``subgoals`` (abstract, the current adjusted set), ``hold`` (1, Algorithm 2's S),
     ``aehr`` (8: box lo (4), hi (4), rad; NaN when there is no box). State: the adjuster's
-    immutable state (abstract), including the subgoal set.
+    immutable state (abstract), including the subgoal set, and discrete groups mirroring
+    ``hold`` and ``aehr``.
+
+Outputs. The vector outputs computed from state alone are Drake state output ports over
+discrete groups that the update writes together with the abstract state (so they hold the
+same values at every instant, and their evaluation costs no Python call).
 
 Algebraic loops. Every output is computed from the system's own state (``prerequisites_of_calc``
 lists only the state ticket), except ``DscBlender.blended_command`` whose default is
@@ -37,6 +44,8 @@ target predicted one tick earlier).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -69,7 +78,7 @@ def _eval_vector(system: LeafSystem, port, context: Context) -> np.ndarray:
 def _eval_state(system: LeafSystem, port, context: Context) -> np.ndarray:
     """The q part (4,) of the 8-vector ``state`` port, validated."""
     x = _eval_vector(system, port, context)
-    if not np.isfinite(x).all():
+    if not all(map(math.isfinite, x.tolist())):
         raise ValueError(
             f"{type(system).__name__}: input port 'state' must be finite, got {x.tolist()}"
         )
@@ -115,12 +124,16 @@ class IntentPredictor(LeafSystem):
         self._hold_port = self.DeclareVectorInputPort("hold", 1)
         s0 = self._model.initial_state(self._subgoals0, initial_last_visited)
         self._index = self.DeclareAbstractState(AbstractValue.Make(s0))
+        # the outputs, mirrored in discrete groups (see the module docstring)
+        self._target_group = self.DeclareDiscreteState(np.array(s0.target, dtype=float))
+        self._index_group = self.DeclareDiscreteState([float(s0.target_index)])
+        self._confidence_group = self.DeclareDiscreteState([float(s0.confidence)])
+        self._last_group = self.DeclareDiscreteState([float(s0.last_visited)])
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, 0.0, self._update)
-        ticket = {self.abstract_state_ticket(self._index)}
-        self.DeclareVectorOutputPort("target", NUM_JOINTS, self._calc_target, ticket)
-        self.DeclareVectorOutputPort("target_index", 1, self._calc_index, ticket)
-        self.DeclareVectorOutputPort("confidence", 1, self._calc_confidence, ticket)
-        self.DeclareVectorOutputPort("last_visited", 1, self._calc_last, ticket)
+        self.DeclareStateOutputPort("target", self._target_group)
+        self.DeclareStateOutputPort("target_index", self._index_group)
+        self.DeclareStateOutputPort("confidence", self._confidence_group)
+        self.DeclareStateOutputPort("last_visited", self._last_group)
 
     @property
     def model(self) -> IntentModel:
@@ -156,18 +169,19 @@ class IntentPredictor(LeafSystem):
         except ValueError as err:
             raise _reraise(self, err) from None
         state.get_mutable_abstract_state(self._index).set_value(new)
-
-    def _calc_target(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector(self.get_intent_state(context).target)
-
-    def _calc_index(self, context: Context, output: BasicVector) -> None:
-        output.SetAtIndex(0, float(self.get_intent_state(context).target_index))
-
-    def _calc_confidence(self, context: Context, output: BasicVector) -> None:
-        output.SetAtIndex(0, float(self.get_intent_state(context).confidence))
-
-    def _calc_last(self, context: Context, output: BasicVector) -> None:
-        output.SetAtIndex(0, float(self.get_intent_state(context).last_visited))
+        # the mirrors (the update's copy of the state holds the previous values)
+        state.get_mutable_discrete_state(self._target_group).SetFromVector(new.target)
+        state.get_mutable_discrete_state(self._confidence_group).SetAtIndex(
+            0, float(new.confidence)
+        )
+        if new.target_index != prev.target_index:
+            state.get_mutable_discrete_state(self._index_group).SetAtIndex(
+                0, float(new.target_index)
+            )
+        if new.last_visited != prev.last_visited:
+            state.get_mutable_discrete_state(self._last_group).SetAtIndex(
+                0, float(new.last_visited)
+            )
 
 
 class DscBlender(LeafSystem):
@@ -179,9 +193,6 @@ class DscBlender(LeafSystem):
         direct_feedthrough: True (default): ``blended_command`` = (1 − p*) u_h + p* u_a with
             u_h fed through; False: the u_b stored at the last update (one period of delay).
     """
-
-    #: Layout of the discrete state vector.
-    P, OMEGA, UA, UB = 0, 1, slice(2, 6), slice(6, 10)
 
     def __init__(
         self,
@@ -199,16 +210,21 @@ class DscBlender(LeafSystem):
         self._target_port = self.DeclareVectorInputPort("target", n)
         self._confidence_port = self.DeclareVectorInputPort("confidence", 1)
         self._hold_port = self.DeclareVectorInputPort("hold", 1)
-        self._xd = self.DeclareDiscreteState(2 + 2 * n)
+        # discrete state: p*, ω, u_a, u_b (zeros: no assistance), one group each so that the
+        # state outputs are C++ state output ports
+        self._p_group = self.DeclareDiscreteState(1)
+        self._omega_group = self.DeclareDiscreteState(1)
+        self._ua_group = self.DeclareDiscreteState(n)
+        self._ub_group = self.DeclareDiscreteState(n)
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         ticket = {self.xd_ticket()}
         blended_ticket = (
             {self.xd_ticket(), self._command_port.ticket()} if self._feedthrough else ticket
         )
         self.DeclareVectorOutputPort("blended_command", n, self._calc_blended, blended_ticket)
-        self.DeclareVectorOutputPort("assist_command", n, self._calc_assist, ticket)
-        self.DeclareVectorOutputPort("blend_weight", 1, self._calc_p, ticket)
-        self.DeclareVectorOutputPort("oem", 1, self._calc_oem, ticket)
+        self.DeclareStateOutputPort("assist_command", self._ua_group)
+        self.DeclareStateOutputPort("blend_weight", self._p_group)
+        self.DeclareStateOutputPort("oem", self._omega_group)
 
     @property
     def params(self) -> BlendParams:
@@ -221,8 +237,13 @@ class DscBlender(LeafSystem):
         return self._period
 
     def _update(self, context: Context, discrete_state) -> None:
-        x = context.get_discrete_state(self._xd).get_value()
-        prev = BlendState(p=x[self.P], omega=x[self.OMEGA], u_a=x[self.UA], u_b=x[self.UB])
+        xd = context.get_discrete_state()
+        prev = BlendState(
+            p=xd.value(self._p_group)[0],
+            omega=xd.value(self._omega_group)[0],
+            u_a=xd.value(self._ua_group),
+            u_b=xd.value(self._ub_group),
+        )
         q = _eval_state(self, self._state_port, context)
         u_h = _eval_vector(self, self._command_port, context)
         target = _eval_vector(self, self._target_port, context)
@@ -232,36 +253,31 @@ class DscBlender(LeafSystem):
             new = self._core.update(prev, u_h, q, target, confidence, hold, self._period)
         except ValueError as err:
             raise _reraise(self, err) from None
-        out = np.empty(2 + 2 * NUM_JOINTS)
-        out[self.P] = new.p
-        out[self.OMEGA] = new.omega
-        out[self.UA] = new.u_a
-        out[self.UB] = new.u_b
-        discrete_state.get_mutable_vector(self._xd).SetFromVector(out)
+        discrete_state.get_mutable_vector(self._p_group).SetAtIndex(0, new.p)
+        discrete_state.get_mutable_vector(self._omega_group).SetAtIndex(0, new.omega)
+        discrete_state.get_mutable_vector(self._ua_group).SetFromVector(new.u_a)
+        discrete_state.get_mutable_vector(self._ub_group).SetFromVector(new.u_b)
 
     def _calc_blended(self, context: Context, output: BasicVector) -> None:
-        x = context.get_discrete_state(self._xd).get_value()
+        xd = context.get_discrete_state()
         if not self._feedthrough:
-            output.SetFromVector(x[self.UB])
+            output.SetFromVector(xd.value(self._ub_group))
             return
-        p = x[self.P]
+        p = float(xd.value(self._p_group)[0])
         try:
             u_h = check_command("u_h (operator command)", self._command_port.Eval(context))
         except ValueError as err:
             raise _reraise(self, err) from None
         if p == 0.0:
             output.SetFromVector(u_h)
-        else:
-            output.SetFromVector((1.0 - p) * u_h + p * x[self.UA])
-
-    def _calc_assist(self, context: Context, output: BasicVector) -> None:
-        output.SetFromVector(context.get_discrete_state(self._xd).get_value()[self.UA])
-
-    def _calc_p(self, context: Context, output: BasicVector) -> None:
-        output.SetAtIndex(0, context.get_discrete_state(self._xd).get_value()[self.P])
-
-    def _calc_oem(self, context: Context, output: BasicVector) -> None:
-        output.SetAtIndex(0, context.get_discrete_state(self._xd).get_value()[self.OMEGA])
+        else:  # (1 − p*) u_h + p* u_a, in plain floats (the same operations)
+            w = 1.0 - p
+            output.SetFromVector(
+                [
+                    w * h + p * a
+                    for h, a in zip(u_h.tolist(), xd.value(self._ua_group).tolist(), strict=True)
+                ]
+            )
 
 
 class SubgoalAdjuster(LeafSystem):
@@ -290,6 +306,9 @@ class SubgoalAdjuster(LeafSystem):
         self._last_port = self.DeclareVectorInputPort("last_visited", 1)
         s0 = self._core.initial_state(subgoals)
         self._index = self.DeclareAbstractState(AbstractValue.Make(s0))
+        # the vector outputs, mirrored in discrete groups (see the module docstring)
+        self._hold_group = self.DeclareDiscreteState([1.0 if s0.in_aehr else 0.0])
+        self._aehr_group = self.DeclareDiscreteState(np.concatenate([s0.box_lo, s0.box_hi]))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, 0.0, self._update)
         ticket = {self.abstract_state_ticket(self._index)}
         self.DeclareAbstractOutputPort(
@@ -298,8 +317,8 @@ class SubgoalAdjuster(LeafSystem):
             self._calc_subgoals,
             prerequisites_of_calc=ticket,
         )
-        self.DeclareVectorOutputPort("hold", 1, self._calc_hold, ticket)
-        self.DeclareVectorOutputPort("aehr", 2 * n, self._calc_aehr, ticket)
+        self.DeclareStateOutputPort("hold", self._hold_group)
+        self.DeclareStateOutputPort("aehr", self._aehr_group)
 
     @property
     def params(self) -> AdjustParams:
@@ -330,13 +349,16 @@ class SubgoalAdjuster(LeafSystem):
         except ValueError as err:
             raise _reraise(self, err) from None
         state.get_mutable_abstract_state(self._index).set_value(new)
+        # the mirrors (the update's copy of the state holds the previous values; the box
+        # arrays are replaced, never changed in place)
+        if new.in_aehr != prev.in_aehr:
+            state.get_mutable_discrete_state(self._hold_group).SetAtIndex(
+                0, 1.0 if new.in_aehr else 0.0
+            )
+        if new.box_lo is not prev.box_lo or new.box_hi is not prev.box_hi:
+            state.get_mutable_discrete_state(self._aehr_group).SetFromVector(
+                np.concatenate([new.box_lo, new.box_hi])
+            )
 
     def _calc_subgoals(self, context: Context, output: AbstractValue) -> None:
         output.set_value(self.get_adjuster_state(context).subgoals)
-
-    def _calc_hold(self, context: Context, output: BasicVector) -> None:
-        output.SetAtIndex(0, 1.0 if self.get_adjuster_state(context).in_aehr else 0.0)
-
-    def _calc_aehr(self, context: Context, output: BasicVector) -> None:
-        s = self.get_adjuster_state(context)
-        output.SetFromVector(np.concatenate([s.box_lo, s.box_hi]))
