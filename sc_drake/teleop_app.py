@@ -380,14 +380,15 @@ class TeleopSession:
         simulated time, and every 20 ms of wall time while paused); returning False ends the
         session.
         """
+        if self._initialized:
+            raise RuntimeError("a TeleopSession runs once; build a new one for the next run")
         cfg = self.config
         handlers = self._install_signal_handlers()
         try:
             if self.log_path is not None:
                 self.logger.open(self.log_path)
-            if not self._initialized:
-                self.simulator.Initialize()
-                self._initialized = True
+            self.simulator.Initialize()
+            self._initialized = True
             ended_by = self._loop(on_tick, cfg)
         finally:
             self.logger.close()

@@ -198,6 +198,40 @@ def test_bsc_sa_teleop_assists_holds_logs_and_round_trips_identify(
     assert model.n_subgoals >= 2 and model.state_names == POSITION_COLUMNS
 
 
+def test_protocol_by_a_person_demonstrate_identify_then_assist(tmp_path, monkeypatch):
+    """Manual demonstration → `sc-drake identify` → BSC with the identified subgoals."""
+    meshcat = Meshcat()
+    monkeypatch.setattr(cli, "_start_meshcat", lambda port: meshcat)
+    person, injector = ScriptedPerson(SUBGOALS), Injector(meshcat)
+    original_run = TeleopSession.run
+
+    def run_with_person(self, on_tick=None):
+        return original_run(
+            self, lambda s: injector.send(iso_axes(person.command(s.joint_positions())))
+        )
+
+    monkeypatch.setattr(TeleopSession, "run", run_with_person)
+    demo = tmp_path / "demo.csv"
+    argv = ["teleop", "--cycles", "3", "--realtime", "1000", "--log", str(demo)]
+    assert cli.main([*argv, "--out", str(tmp_path)]) == 0
+    assert len(score_teleop_log(demo)) == 3
+    model_path = tmp_path / "subgoals.json"
+    argv = ["identify", str(demo), "--time-col", "time", "--command-cols"]
+    argv += [",".join(COMMAND_COLUMNS), "--state-cols", ",".join(POSITION_COLUMNS)]
+    assert cli.main([*argv, "--out", str(model_path)]) == 0
+    model = SubgoalModel.load(model_path)
+    # the demonstration's dump pose over the truck is among the identified subgoals
+    assert np.min(np.linalg.norm(model.subgoals - SUBGOALS[4], axis=1)) < 0.25
+    meshcat2 = Meshcat()
+    monkeypatch.setattr(cli, "_start_meshcat", lambda port: meshcat2)
+    injector.meshcat = meshcat2
+    trial = tmp_path / "bsc.csv"
+    argv = ["teleop", "--mode", "bsc", "--subgoals", str(model_path), "--duration", "10"]
+    assert cli.main([*argv, "--realtime", "1000", "--log", str(trial), "--out", str(tmp_path)]) == 0
+    cols = read_teleop_log(trial)
+    assert (cols["p_star"] > 0).mean() > 0.5
+
+
 def test_stopped_messages_hold_the_machine_within_the_stated_time(subgoal_model, tmp_path):
     """Stop sending: u_h and the valve command are zero within STOP_BOUND and stay zero."""
     meshcat = Meshcat()
