@@ -56,12 +56,11 @@ here.
 
 from __future__ import annotations
 
-import copy
 import math
+import threading
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.random.bit_generator import ISeedSequence
 
 from sc_drake.conventions import JOINT_NAMES, NUM_JOINTS
 from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
@@ -251,13 +250,18 @@ def target_rows(records: list[CycleRecord] | tuple[CycleRecord, ...]) -> list[di
 class OperatorState:
     """Everything the operator remembers (mutable; deep-copied by Drake's abstract state).
 
+    The random generator is held as its bit generator's state (``rng_state``, the
+    ``bit_generator.state`` dict of a PCG64, never changed in place): each step draws from its
+    operator's own generator set to that state and stores the state it leaves (see
+    :meth:`HumanOperator.step`), so a copy of the memory needs no copy of a generator.
+
     Copies are copy-on-write: :func:`copy.deepcopy` (which Drake calls twice per update of an
     abstract state) shares every member with the original, and :meth:`_own` — called by
     :meth:`HumanOperator.step` before it changes anything — copies the few members a step
-    changes in place (the observation and command ring buffers, the active-lever mask, the
-    random generator and the record lists). Every other array member is replaced, never
-    written in place, so sharing it is safe. While shared, the ring buffers and the mask are
-    read-only, so a stray in-place write raises instead of changing another copy.
+    changes in place (the observation and command ring buffers, the active-lever mask and the
+    record lists). Every other member is replaced, never changed in place, so sharing it is
+    safe. While shared, the ring buffers and the mask are read-only, so a stray in-place write
+    raises instead of changing another copy.
 
     Attributes (times in s, angles in rad):
         step: number of steps taken (the clock is ``time_origin + step * dt``).
@@ -269,7 +273,7 @@ class OperatorState:
         records: finished cycles.
     """
 
-    rng: np.random.Generator
+    rng_state: dict
     obs: np.ndarray
     cmd: np.ndarray
     step: int = 0
@@ -320,11 +324,18 @@ class OperatorState:
             self.obs = self.obs.copy()
             self.cmd = self.cmd.copy()
             self.active = self.active.copy()
-            self.rng = _copy_generator(self.rng)
             # the records are immutable (frozen dataclasses with read-only arrays): share them
             self.phase_log = list(self.phase_log)
             self.records = list(self.records)
             self._shared = False
+
+    @property
+    def rng(self) -> np.random.Generator:
+        """A new generator in the state of the operator's random generator (drawing from it
+        does not change the operator's memory)."""
+        bg = np.random.PCG64()
+        bg.state = self.rng_state
+        return np.random.Generator(bg)
 
     @property
     def phase_name(self) -> str:
@@ -391,28 +402,6 @@ def _edge(q: np.ndarray, g: ExcavatorGeometry) -> tuple[float, float, float, flo
         + g.bucket_length * math.sin(p_bucket)
     )
     return r * math.cos(sw), r * math.sin(sw), z, p_bucket
-
-
-class _NoSeed(ISeedSequence):
-    """A seed sequence that seeds nothing (all-zero words): a bit generator made from it is
-    about to be given another generator's state, and seeding it from a real
-    :class:`numpy.random.SeedSequence` would cost more than the copy itself."""
-
-    def generate_state(self, n_words: int, dtype=np.uint32) -> np.ndarray:
-        return np.zeros(n_words, dtype=dtype)
-
-
-_NO_SEED = _NoSeed()
-
-
-def _copy_generator(rng: np.random.Generator) -> np.random.Generator:
-    """An independent generator in the same state (fast path for PCG64, else deepcopy)."""
-    bg = rng.bit_generator
-    if type(bg) is np.random.PCG64:
-        fresh = np.random.PCG64(_NO_SEED)
-        fresh.state = bg.state
-        return np.random.Generator(fresh)
-    return copy.deepcopy(rng)
 
 
 def _lever_effect(u: float, deadband: float) -> float:
@@ -492,6 +481,12 @@ class HumanOperator:
         self.alpha = 1.0 - np.exp(-self.dt / tn)
         # white input noise std that gives std 1 at the lever after the first-order lag
         self.noise_scale = float(np.sqrt((2.0 - self.alpha) / self.alpha))
+        # The generator every step draws from, set to the stepped memory's ``rng_state``
+        # (skipped when it is already in that state: the state it left after the last step);
+        # the lock keeps concurrent steps of one operator from sharing it.
+        self._rng = np.random.Generator(np.random.PCG64(0))
+        self._rng_synced: dict | None = None
+        self._lock = threading.Lock()
 
     # ------------------------------------------------------------------ state
     def initial_state(self, seed: int) -> OperatorState:
@@ -499,7 +494,7 @@ class HumanOperator:
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
             raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
         return OperatorState(
-            rng=np.random.default_rng(int(seed)),
+            rng_state=np.random.default_rng(int(seed)).bit_generator.state,
             obs=np.zeros((self.n_obs, 2 * NUM_JOINTS)),
             cmd=np.zeros((self.n_cmd, NUM_JOINTS)),
         )
@@ -538,7 +533,25 @@ class HumanOperator:
             math.isfinite(bucket_load) if type(bucket_load) is float else np.isfinite(bucket_load)
         ):
             raise ValueError(f"bucket_load must be finite or None, got {bucket_load}")
-        state._own()
+        with self._lock:
+            state._own()
+            if state.rng_state is not self._rng_synced:
+                self._rng.bit_generator.state = state.rng_state
+            self._rng_synced = None  # until the step has stored the state it leaves
+            command = self._step(state, q, v, terrain, bucket_load, time)
+            state.rng_state = self._rng_synced = self._rng.bit_generator.state
+        return command
+
+    def _step(
+        self,
+        state: OperatorState,
+        q: np.ndarray,
+        v: np.ndarray,
+        terrain: TerrainView,
+        bucket_load: float | None,
+        time: float | None,
+    ) -> np.ndarray:
+        """The body of :meth:`step` on validated input, drawing from ``self._rng``."""
         sk = self.skill
         if not state.started:
             if time is not None and not np.isfinite(time):
@@ -570,7 +583,7 @@ class HumanOperator:
         # Per joint, in plain floats (numpy's per-call cost dominates on 4 values; the same
         # operations in the same order): sigma = noise_base + noise_gain |intent|, noise =
         # sigma noise_scale z, lever <- clip(lever + alpha (intent + noise - lever), -1, 1).
-        z = state.rng.standard_normal(NUM_JOINTS).tolist()
+        z = self._rng.standard_normal(NUM_JOINTS).tolist()
         nb, ng, scale, alpha = sk.noise_base, sk.noise_gain, self.noise_scale, float(self.alpha)
         lever = []
         for ui, zi, li in zip(intent, z, state.lever.tolist(), strict=True):
@@ -613,7 +626,7 @@ class HumanOperator:
         The levers are released meanwhile; the movement is planned from the pose perceived when
         the reaction time has elapsed (:meth:`_start_movement`).
         """
-        state.react_until = t + self._sample_reaction(state.rng)
+        state.react_until = t + self._sample_reaction(self._rng)
         state.plan_pending = True
         state.active[:] = False
         state.next_switch = state.react_until
@@ -645,7 +658,7 @@ class HumanOperator:
             state.target = np.full(4, np.nan)
             return
         tgt = derive_target(
-            PHASES[index], terrain, q_seen, self.skill, state.rng, self.task, self.lower, self.upper
+            PHASES[index], terrain, q_seen, self.skill, self._rng, self.task, self.lower, self.upper
         )
         state.phase_target = tgt
         state.own_target = np.array(tgt.q, dtype=float)
