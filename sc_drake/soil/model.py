@@ -83,8 +83,8 @@ def edge_pose(q: np.ndarray, params: SoilParams | None = None) -> EdgePose:
     q = np.asarray(q, dtype=float)
     if q.shape != (NUM_JOINTS,):
         raise ValueError(f"q must have shape ({NUM_JOINTS},), got {q.shape}")
-    psi, boom, stick, bucket = (float(v) for v in q)
-    if not all(math.isfinite(v) for v in (psi, boom, stick, bucket)):
+    psi, boom, stick, bucket = q.tolist()
+    if not all(map(math.isfinite, (psi, boom, stick, bucket))):
         raise ValueError(f"q (joint pose) must be finite, got {q}")
     g = (params or _DEFAULT_PARAMS).geometry
     p_stick = boom - stick
@@ -173,6 +173,7 @@ class Soil:
                     f"heights must be >= the rigid floor {self._floor} m, got min {h.min()}"
                 )
         self._h = h
+        self._h_shared = False  # see copy()
         self._initial_volume = self._ground_volume()
         self._bucket = 0.0
         self._truck = 0.0
@@ -188,11 +189,28 @@ class Soil:
         self._view_version = -1
 
     def copy(self) -> Soil:
-        """An independent copy (arrays copied; parameters and grid coordinates shared)."""
+        """An independent copy (parameters and grid coordinates shared).
+
+        Copy-on-write: both soils share the heightmap, read-only, until one of them changes
+        it (:meth:`_own_heights` copies it first), so copying an unchanged soil (Drake copies
+        an abstract state twice per update) costs no heightmap copy.
+        """
+        self._share_heights()
         new = object.__new__(Soil)
         new.__dict__.update(self.__dict__)
-        new._h = self._h.copy()
         return new
+
+    def _share_heights(self) -> None:
+        """Mark the heightmap as shared (with a copy or a terrain view): read-only from now."""
+        if not self._h_shared:
+            self._h_shared = True
+            self._h.flags.writeable = False
+
+    def _own_heights(self) -> None:
+        """Give this soil its own writable heightmap before it changes it."""
+        if self._h_shared:
+            self._h = self._h.copy()
+            self._h_shared = False
 
     def __deepcopy__(self, memo: dict) -> Soil:
         return self.copy()
@@ -200,12 +218,12 @@ class Soil:
     # --------------------------------------------------------------- readouts
     @property
     def terrain(self) -> TerrainView:
-        """Read-only snapshot of the surface (a copy; later steps do not change it)."""
+        """Read-only snapshot of the surface (later steps do not change it: the view shares the
+        heightmap, which the soil copies before it next changes it)."""
         if self._view_version != self._version or self._view is None:
-            h = self._h.copy()
-            h.setflags(write=False)
+            self._share_heights()
             self._view = TerrainView(
-                self._xs, self._ys, h, self.params.cell_size, self.params.site.ground_z
+                self._xs, self._ys, self._h, self.params.cell_size, self.params.site.ground_z
             )
             self._view_version = self._version
         return self._view
@@ -319,11 +337,11 @@ class Soil:
         """
         c = np.array(center, dtype=float)
         d = np.asarray(lateral, dtype=float)
-        if c.shape != (3,) or not np.isfinite(c).all():
+        if c.shape != (3,) or not all(map(math.isfinite, cl := c.tolist())):
             raise ValueError(f"center (edge pose) must be a finite (3,) vector, got {center}")
-        if d.shape != (2,) or not np.isfinite(d).all():
+        if d.shape != (2,) or not all(map(math.isfinite, dl := d.tolist())):
             raise ValueError(f"lateral must be a finite (2,) vector, got {lateral}")
-        nd = math.hypot(d[0], d[1])
+        nd = math.hypot(dl[0], dl[1])
         if nd < 1e-9:
             raise ValueError("lateral must be a non-zero direction")
         d = d / nd
@@ -335,10 +353,10 @@ class Soil:
             raise ValueError(f"dt must be > 0, got {dt}")
 
         prev = self._prev
-        if prev is not None and math.dist(prev[0], c) <= self.params.max_sweep:
+        if prev is not None and math.dist(prev[0].tolist(), cl) <= self.params.max_sweep:
             self._cut(prev[0], c, prev[1], d)
         self._prev = (c, d)
-        self._in_soil = self._edge_in_soil(c)
+        self._in_soil = self._edge_in_soil(cl)
         if not self._in_soil:
             self._pour(c, pitch, dt)
             if self._dirty is not None and self.params.relax_sweeps:
@@ -422,12 +440,14 @@ class Soil:
         if total > free:
             cut *= free / total
             total = float(cut.sum()) * self._area
+        self._own_heights()
+        w = self._h[i0:i1, j0:j1]
         w -= cut
         self._bucket += total
         self._mark((i0, i1, j0, j1))
         return total
 
-    def _edge_in_soil(self, c: np.ndarray) -> bool:
+    def _edge_in_soil(self, c: list[float]) -> bool:
         r = self._half_w + self.params.cell_size
         i0, i1, j0, j1 = self._index_box(c[0] - r, c[0] + r, c[1] - r, c[1] + r)
         if i0 >= i1 or j0 >= j1:
@@ -513,11 +533,14 @@ class Soil:
             k *= 2
         add = level - c
         np.maximum(add, 0.0, out=add)
+        self._own_heights()
+        w = self._h[i0:i1, j0:j1]
         w += add
         self._hmax = max(self._hmax, float(w.max()))
         self._mark((i0, i1, j0, j1))
 
     def _relax(self, sweeps: int) -> None:
+        self._own_heights()
         box, done = relax(self._h, self._dirty, self._max_step, self.params.relax_tolerance, sweeps)
         self._dirty = box
         if done:

@@ -13,9 +13,10 @@ Ports (ARCHITECTURE.md §4):
   ``params.bulk_density``).
 
 State: one abstract value holding the :class:`~sc_drake.soil.Soil`, advanced by an
-unrestricted periodic update every ``period`` (default the 10 ms control period). Outputs are
-computed from that state only — no direct feedthrough from ``state`` — so the soil never
-closes an algebraic loop.
+unrestricted periodic update every ``period`` (default the 10 ms control period), and four
+discrete groups mirroring its volumes and masses (written with it), which are the vector
+output ports. Outputs are computed from that state only — no direct feedthrough from
+``state`` — so the soil never closes an algebraic loop.
 
 Meshcat (optional): with a ``meshcat``, a periodic publish event draws the terrain (redrawn
 only when it changed, at most every ``mesh_period``), the bucket content and the truck load
@@ -31,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import Meshcat
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from sc_drake.conventions import NUM_JOINTS
 from sc_drake.kinematics import forward_kinematics
@@ -83,6 +84,10 @@ class SoilModel(LeafSystem):
         self._state_port = self.DeclareVectorInputPort("state", 2 * NUM_JOINTS)
         self._soil_index = self.DeclareAbstractState(AbstractValue.Make(soil))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self.period, 0.0, self._update)
+        # The vector outputs mirror the soil's volumes in discrete groups that the update (and
+        # set_heights) writes with the soil, so that they are C++ state output ports (no Python
+        # call per evaluation); their values are the soil's at every instant.
+        self._groups = tuple(self.DeclareDiscreteState(v) for v in self._readouts(soil))
         ticket = {self.abstract_state_ticket(self._soil_index)}
         initial_view = soil.terrain
         self._terrain_port = self.DeclareAbstractOutputPort(
@@ -91,18 +96,10 @@ class SoilModel(LeafSystem):
             self._calc_terrain,
             prerequisites_of_calc=ticket,
         )
-        self._bucket_port = self.DeclareVectorOutputPort(
-            "bucket_load", 1, self._calc_bucket, prerequisites_of_calc=ticket
-        )
-        self._truck_port = self.DeclareVectorOutputPort(
-            "truck_load", 1, self._calc_truck, prerequisites_of_calc=ticket
-        )
-        self._spilled_port = self.DeclareVectorOutputPort(
-            "spilled", 1, self._calc_spilled, prerequisites_of_calc=ticket
-        )
-        self._mass_port = self.DeclareVectorOutputPort(
-            "dirt_mass", 3, self._calc_mass, prerequisites_of_calc=ticket
-        )
+        self._bucket_port = self.DeclareStateOutputPort("bucket_load", self._groups[0])
+        self._truck_port = self.DeclareStateOutputPort("truck_load", self._groups[1])
+        self._spilled_port = self.DeclareStateOutputPort("spilled", self._groups[2])
+        self._mass_port = self.DeclareStateOutputPort("dirt_mass", self._groups[3])
         self.viz = None
         if meshcat is not None:
             from sc_drake.viz.terrain import TerrainMeshcat
@@ -124,15 +121,32 @@ class SoilModel(LeafSystem):
         soil = Soil(self.params)
         soil.reset(heights)
         context.SetAbstractState(self._soil_index, soil)
+        for group, value in zip(self._groups, self._readouts(soil), strict=True):
+            context.SetDiscreteState(group, value)
+
+    @staticmethod
+    def _readouts(soil: Soil) -> tuple[list[float], ...]:
+        """The vector outputs' values: bucket, truck and spilled volume, the three masses."""
+        return (
+            [soil.bucket_volume],
+            [soil.truck_volume],
+            [soil.spilled_volume],
+            [soil.bucket_mass, soil.truck_mass, soil.spilled_mass],
+        )
 
     # ----------------------------------------------------------------- update
     def _update(self, context, state) -> None:
         soil = state.get_mutable_abstract_state(self._soil_index).get_value()
         x = self._state_port.Eval(context)
+        volumes = (soil.bucket_volume, soil.truck_volume, soil.spilled_volume)
         try:
             soil.step(x[:NUM_JOINTS], dt=self.period)
         except ValueError as err:
             raise ValueError(f"SoilModel input 'state' is invalid: {err}") from err
+        # the mirrors (the update's copy of the state holds the values before the step)
+        if volumes != (soil.bucket_volume, soil.truck_volume, soil.spilled_volume):
+            for group, value in zip(self._groups, self._readouts(soil), strict=True):
+                state.get_mutable_discrete_state(group).SetFromVector(value)
 
     # ---------------------------------------------------------------- outputs
     def _soil(self, context) -> Soil:
@@ -141,19 +155,6 @@ class SoilModel(LeafSystem):
     def _calc_terrain(self, context, output: AbstractValue) -> None:
         view: TerrainView = self._soil(context).terrain
         output.set_value(view)
-
-    def _calc_bucket(self, context, output: BasicVector) -> None:
-        output.SetAtIndex(0, self._soil(context).bucket_volume)
-
-    def _calc_truck(self, context, output: BasicVector) -> None:
-        output.SetAtIndex(0, self._soil(context).truck_volume)
-
-    def _calc_spilled(self, context, output: BasicVector) -> None:
-        output.SetAtIndex(0, self._soil(context).spilled_volume)
-
-    def _calc_mass(self, context, output: BasicVector) -> None:
-        s = self._soil(context)
-        output.SetFromVector([s.bucket_mass, s.truck_mass, s.spilled_mass])
 
     # ---------------------------------------------------------------- meshcat
     def _publish(self, context) -> None:
