@@ -193,12 +193,21 @@ class HydraulicModel:
             (new spool, new q_ref, reference rate rad/s) — at a stroke limit the rate is the
             clamped reference's actual rate (zero once the reference sits on the limit).
         """
-        u = [float(v) for v in command] if len(command) == NUM_JOINTS else None
+        x, q, rate = self._step(list(map(float, spool)), list(map(float, q_ref)), command)
+        return np.array(x), np.array(q), np.array(rate)
+
+    def _step(
+        self, x: list[float], q: list[float], command: np.ndarray
+    ) -> tuple[list[float], list[float], list[float]]:
+        """:meth:`step` on plain floats: spool ``x`` (changed in place and returned) and
+        ``q_ref`` ``q`` as 4 floats each; returns (spool, q_ref, rate) as lists."""
+        if type(command) is np.ndarray and command.shape == (NUM_JOINTS,):
+            u = command.tolist()
+        else:
+            u = [float(v) for v in command] if len(command) == NUM_JOINTS else None
         if u is None or not all(math.isfinite(v) for v in u):
             validate_command(command)  # raises the descriptive error
         u = [-1.0 if v < -1.0 else (1.0 if v > 1.0 else v) for v in u]
-        x = list(map(float, spool))
-        q = list(map(float, q_ref))
         alpha = self._alpha
         demand = [0.0] * NUM_JOINTS
         for i in range(NUM_JOINTS):
@@ -229,4 +238,4 @@ class HydraulicModel:
             qn = lo if qf < lo else (hi if qf > hi else qf)
             q_new[i] = qn
             rate[i] = r if qn == qf else (qn - q[i]) / h
-        return np.array(x), np.array(q_new), np.array(rate)
+        return x, q_new, rate

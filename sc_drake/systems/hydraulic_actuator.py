@@ -71,26 +71,26 @@ class HydraulicActuator(LeafSystem):
         context.SetDiscreteState(self._state_index, x)
 
     def _update(self, context, discrete_state) -> None:
-        x = context.get_discrete_state(self._state_index).get_value()
+        x = context.get_discrete_state(self._state_index).get_value().tolist()
         n = NUM_JOINTS
         try:
-            spool, q_ref, rate = self.model.step(
+            spool, q_ref, rate = self.model._step(
                 x[:n], x[n : 2 * n], self._command_port.Eval(context)
             )
         except ValueError as err:
             raise ValueError(f"HydraulicActuator input port 'valve_command': {err}") from None
         out = discrete_state.get_mutable_vector(self._state_index)
-        out.SetFromVector(np.concatenate([spool, q_ref, rate, [context.get_time()]]))
+        out.SetFromVector(spool + q_ref + rate + [context.get_time()])
 
     def _calc_desired(self, context, output: BasicVector) -> None:
-        x = context.get_discrete_state(self._state_index).get_value()
-        remaining = x[-1] + self._h - context.get_time()
+        # evaluated at every plant step: plain floats (numpy's per-call cost dominates)
+        x = context.get_discrete_state(self._state_index).get_value().tolist()
+        remaining = x[12] + self._h - context.get_time()
         if remaining < 0.0:  # before the first update, or a context set by hand
             remaining = 0.0
         # x[4:12] = [q_end, rate]; the reference now is q_end - rate * remaining
-        out = x[4:12].copy()
-        out[:4] -= x[8:12] * remaining
-        output.SetFromVector(out)
+        rate = x[8:12]
+        output.SetFromVector([q - r * remaining for q, r in zip(x[4:8], rate, strict=True)] + rate)
 
     def _calc_lengths(self, context, output: BasicVector) -> None:
         x = context.get_discrete_state(self._state_index).get_value()

@@ -9,7 +9,6 @@ scores simulated and human runs.
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from sc_drake.conventions import NUM_JOINTS, SWING
@@ -17,38 +16,40 @@ from sc_drake.monitor import MonitorParams, initial_monitor_state, monitor_step
 
 
 class TaskMonitor(LeafSystem):
-    """Counts trenching + truck-loading cycles at the control period."""
+    """Counts trenching + truck-loading cycles at the control period.
+
+    Discrete state: ``[t_start, load_start, out, initialised]`` (the :func:`monitor_step`
+    state but its count) and one group per output, ``cycles``, ``last_time`` and
+    ``last_dirt_kg``, which are the output ports (C++ state output ports: no Python call per
+    evaluation).
+    """
 
     def __init__(self, params: MonitorParams | None = None, period: float = 0.01) -> None:
         super().__init__()
         self.params = params or MonitorParams()
         self._state_port = self.DeclareVectorInputPort("state", 2 * NUM_JOINTS)
         self._load_port = self.DeclareVectorInputPort("truck_load", 1)
-        # [t_start, load_start, out, cycles, last_time, last_dirt_kg, initialised]
-        self._x = self.DeclareDiscreteState(7)
+        self._x = self.DeclareDiscreteState(4)  # [t_start, load_start, out, initialised]
+        self._cycles = self.DeclareDiscreteState(1)
+        self._last_time = self.DeclareDiscreteState(1)
+        self._last_dirt = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        ticket = {self.xd_ticket()}
-        self.DeclareVectorOutputPort(
-            "cycle", 1, lambda c, o: o.SetAtIndex(0, self._get(c)[3]), ticket
-        )
-        self.DeclareVectorOutputPort(
-            "last_cycle_time", 1, lambda c, o: o.SetAtIndex(0, self._get(c)[4]), ticket
-        )
-        self.DeclareVectorOutputPort(
-            "last_cycle_dirt", 1, lambda c, o: o.SetAtIndex(0, self._get(c)[5]), ticket
-        )
-
-    def _get(self, context) -> np.ndarray:
-        return context.get_discrete_state(self._x).get_value()
+        self.DeclareStateOutputPort("cycle", self._cycles)
+        self.DeclareStateOutputPort("last_cycle_time", self._last_time)
+        self.DeclareStateOutputPort("last_cycle_dirt", self._last_dirt)
 
     def _update(self, context, discrete_state) -> None:
-        x = self._get(context).copy()
+        xd = context.get_discrete_state()
+        t_start, load_start, out, initialised = xd.value(self._x).tolist()
+        done = float(xd.value(self._cycles)[0])
         load = float(self._load_port.Eval(context)[0])
         swing = float(self._state_port.Eval(context)[SWING])
-        state = tuple(x[:4]) if x[6] else initial_monitor_state(load)
+        state = (t_start, load_start, out, done) if initialised else initial_monitor_state(load)
         state, result = monitor_step(state, context.get_time(), swing, load, self.params)
-        x[:4] = state
-        x[6] = 1.0
+        # the update's copy of the discrete state holds the current values: write the changes
+        discrete_state.get_mutable_vector(self._x).SetFromVector([*state[:3], 1.0])
+        if state[3] != done:
+            discrete_state.get_mutable_vector(self._cycles).SetAtIndex(0, state[3])
         if result is not None:
-            x[4], x[5] = result.cycle_time, result.dirt_kg
-        discrete_state.get_mutable_vector(self._x).SetFromVector(x)
+            discrete_state.get_mutable_vector(self._last_time).SetAtIndex(0, result.cycle_time)
+            discrete_state.get_mutable_vector(self._last_dirt).SetAtIndex(0, result.dirt_kg)
