@@ -25,7 +25,7 @@ import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
+from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
 from sc_drake.builder import ExcavatorHandles, Scenario, add_excavator
 from sc_drake.control.params import AdjustParams, BlendParams, IntentParams, check_compatible
@@ -74,6 +74,42 @@ class SharedControlParams:
         check_compatible(self.intent, self.adjust)
 
 
+class LogChannel:
+    """One logged signal: rows ``rows`` of the closed loop's single log sink.
+
+    Every signal of the loop is logged by one :class:`VectorLogSink` behind a
+    :class:`Multiplexer` (one system instead of one sink per signal: each system adds work to
+    every simulator step, and the loop has about twenty signals). :meth:`FindLog` gives the
+    signal's own log, as a sink of its own would.
+    """
+
+    def __init__(self, sink: VectorLogSink, rows: slice) -> None:
+        self.sink = sink
+        self.rows = rows
+
+    def FindLog(self, context) -> _ChannelLog:  # noqa: N802 (Drake's name)
+        return _ChannelLog(self.sink.FindLog(context), self.rows)
+
+
+class _ChannelLog:
+    """The part of a :class:`VectorLog` that is one signal (``sample_times``, ``data``)."""
+
+    def __init__(self, log, rows: slice) -> None:
+        self._log = log
+        self._rows = rows
+
+    def num_samples(self) -> int:
+        return self._log.num_samples()
+
+    def sample_times(self) -> np.ndarray:
+        """(N,) s."""
+        return self._log.sample_times()
+
+    def data(self) -> np.ndarray:
+        """(n, N), one column per sample."""
+        return self._log.data()[self._rows]
+
+
 @dataclass
 class ClosedLoop:
     """A built closed-loop diagram and handles to its parts and logs."""
@@ -87,7 +123,7 @@ class ClosedLoop:
     predictor: IntentPredictor | None
     blender: DscBlender | None
     adjuster: SubgoalAdjuster | None
-    logs: dict[str, VectorLogSink]
+    logs: dict[str, LogChannel]
     scenario: Scenario
 
     def log(self, context, name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -139,7 +175,7 @@ def add_closed_loop(
     u_h = operator.GetOutputPort("operator_command")
 
     predictor = blender = adjuster = None
-    logs: dict[str, VectorLogSink] = {}
+    logged: dict = {}  # signal name -> output port, logged together at the end
     if mode == "manual":
         builder.Connect(u_h, exc.hydraulics.GetInputPort("valve_command"))
         u_b = u_h
@@ -170,14 +206,14 @@ def add_closed_loop(
             builder.Connect(adjuster.GetOutputPort("subgoals"), predictor.GetInputPort("subgoals"))
             builder.Connect(adjuster.GetOutputPort("hold"), predictor.GetInputPort("hold"))
             builder.Connect(adjuster.GetOutputPort("hold"), blender.GetInputPort("hold"))
-            logs["hold"] = LogVectorOutput(adjuster.GetOutputPort("hold"), builder, period)
-            logs["aehr"] = LogVectorOutput(adjuster.GetOutputPort("aehr"), builder, period)
+            logged["hold"] = adjuster.GetOutputPort("hold")
+            logged["aehr"] = adjuster.GetOutputPort("aehr")
         u_b = blender.GetOutputPort("blended_command")
         builder.Connect(u_b, exc.hydraulics.GetInputPort("valve_command"))
         for name in ("target", "target_index", "confidence", "last_visited"):
-            logs[name] = LogVectorOutput(predictor.GetOutputPort(name), builder, period)
+            logged[name] = predictor.GetOutputPort(name)
         for name in ("assist_command", "blend_weight", "oem"):
-            logs[name] = LogVectorOutput(blender.GetOutputPort(name), builder, period)
+            logged[name] = blender.GetOutputPort(name)
 
     if meshcat is not None and subgoals is not None:
         viz = builder.AddNamedSystem(
@@ -197,17 +233,27 @@ def add_closed_loop(
     builder.Connect(state_port, monitor.GetInputPort("state"))
     builder.Connect(soil.GetOutputPort("truck_load"), monitor.GetInputPort("truck_load"))
 
-    logs["state"] = LogVectorOutput(state_port, builder, period)
-    logs["operator_command"] = LogVectorOutput(u_h, builder, period)
-    logs["blended_command"] = LogVectorOutput(u_b, builder, period)
+    logged["state"] = state_port
+    logged["operator_command"] = u_h
+    logged["blended_command"] = u_b
     for name in ("bucket_load", "truck_load", "spilled"):
-        logs[name] = LogVectorOutput(soil.GetOutputPort(name), builder, period)
+        logged[name] = soil.GetOutputPort(name)
     for name in ("intended_target", "phase", "cycle"):
         if operator.HasOutputPort(name):
-            logs[f"operator_{name}"] = LogVectorOutput(
-                operator.GetOutputPort(name), builder, period
-            )
-    logs["monitor_cycle"] = LogVectorOutput(monitor.GetOutputPort("cycle"), builder, period)
+            logged[f"operator_{name}"] = operator.GetOutputPort(name)
+    logged["monitor_cycle"] = monitor.GetOutputPort("cycle")
+    # one sink for every signal, at the control period (see LogChannel)
+    sizes = [port.size() for port in logged.values()]
+    mux = builder.AddNamedSystem("logged_signals", Multiplexer(sizes))
+    for i, port in enumerate(logged.values()):
+        builder.Connect(port, mux.get_input_port(i))
+    sink = LogVectorOutput(mux.get_output_port(0), builder, period)
+    sink.set_name("log")
+    logs: dict[str, LogChannel] = {}
+    start = 0
+    for name, size in zip(logged, sizes, strict=True):
+        logs[name] = LogChannel(sink, slice(start, start + size))
+        start += size
     return dict(
         excavator=exc,
         operator=operator,
