@@ -71,7 +71,7 @@ class HydraulicActuator(LeafSystem):
         context.SetDiscreteState(self._state_index, x)
 
     def _update(self, context, discrete_state) -> None:
-        x = context.get_discrete_state(self._state_index).get_value().tolist()
+        x = context.get_discrete_state_vector().value().tolist()
         n = NUM_JOINTS
         try:
             spool, q_ref, rate = self.model._step(
@@ -79,18 +79,29 @@ class HydraulicActuator(LeafSystem):
             )
         except ValueError as err:
             raise ValueError(f"HydraulicActuator input port 'valve_command': {err}") from None
-        out = discrete_state.get_mutable_vector(self._state_index)
-        out.SetFromVector(spool + q_ref + rate + [context.get_time()])
+        discrete_state.get_mutable_vector(self._state_index).get_mutable_value()[:] = (
+            spool + q_ref + rate + [context.get_time()]
+        )
 
     def _calc_desired(self, context, output: BasicVector) -> None:
-        # evaluated at every plant step: plain floats (numpy's per-call cost dominates)
-        x = context.get_discrete_state(self._state_index).get_value().tolist()
+        # evaluated at every plant step: plain floats and few binding calls (their per-call
+        # cost dominates here)
+        x = context.get_discrete_state_vector().value().tolist()
         remaining = x[12] + self._h - context.get_time()
         if remaining < 0.0:  # before the first update, or a context set by hand
             remaining = 0.0
         # x[4:12] = [q_end, rate]; the reference now is q_end - rate * remaining
-        rate = x[8:12]
-        output.SetFromVector([q - r * remaining for q, r in zip(x[4:8], rate, strict=True)] + rate)
+        q0, q1, q2, q3, r0, r1, r2, r3 = x[4:12]
+        output.get_mutable_value()[:] = (
+            q0 - r0 * remaining,
+            q1 - r1 * remaining,
+            q2 - r2 * remaining,
+            q3 - r3 * remaining,
+            r0,
+            r1,
+            r2,
+            r3,
+        )
 
     def _calc_lengths(self, context, output: BasicVector) -> None:
         x = context.get_discrete_state(self._state_index).get_value()
