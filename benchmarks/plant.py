@@ -10,15 +10,11 @@ import argparse
 import time
 
 import numpy as np
-from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, DiscreteContactApproximation
-from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from sc_drake.builder import Scenario, add_excavator, configure_parser
+from sc_drake.builder import Scenario, add_actuation_feedforward, add_excavator, add_plant
 from sc_drake.demo import script_source
 from sc_drake.scripted import dig_and_dump_script
 
@@ -26,25 +22,8 @@ from sc_drake.scripted import dig_and_dump_script
 def plant_only(scenario: Scenario):
     """The same plant (URDF, PD gains, gravity feed-forward), desired state held fixed."""
     builder = DiagramBuilder()
-    plant, _ = AddMultibodyPlantSceneGraph(builder, scenario.time_step)
-    plant.set_discrete_contact_approximation(
-        DiscreteContactApproximation.__members__[scenario.contact_approximation]
-    )
-    parser = configure_parser(Parser(plant))
-    (model,) = parser.AddModels(url="package://sc_drake/excavator.urdf")
-    parser.AddModels(url="package://sc_drake/site.urdf")
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("undercarriage"))
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("site"))
-    for i in range(plant.num_actuators()):
-        plant.get_joint_actuator(JointActuatorIndex(i)).set_controller_gains(
-            PdControllerGains(p=scenario.pd_kp[i], d=scenario.pd_kd[i])
-        )
-    plant.Finalize()
-    gcomp = builder.AddSystem(
-        InverseDynamics(plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation)
-    )
-    builder.Connect(plant.get_state_output_port(model), gcomp.get_input_port(0))
-    builder.Connect(gcomp.get_output_port(0), plant.get_actuation_input_port(model))
+    plant, _, model = add_plant(builder, scenario)
+    add_actuation_feedforward(builder, plant, model, scenario)
     q0 = np.array(scenario.initial_q)
     src = builder.AddSystem(ConstantVectorSource(np.concatenate([q0, np.zeros(4)])))
     builder.Connect(src.get_output_port(), plant.get_desired_state_input_port(model))

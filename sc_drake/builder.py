@@ -23,6 +23,7 @@ from pydrake.multibody.plant import (
 from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains
 from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
 
 from sc_drake.conventions import JOINT_NAMES, NUM_JOINTS
 from sc_drake.hydraulics import HydraulicParams
@@ -156,12 +157,11 @@ class ExcavatorHandles:
     model: object
 
 
-def add_excavator(
-    builder: DiagramBuilder, scenario: Scenario, meshcat: Meshcat | None = None
-) -> ExcavatorHandles:
-    """Add the excavator, the site, the hydraulics and optionally Meshcat to ``builder``.
+def add_plant(builder: DiagramBuilder, scenario: Scenario) -> tuple[MultibodyPlant, object, object]:
+    """Add the finalized plant (excavator welded on the site, PD actuators) and scene graph.
 
-    The hydraulic actuator's ``valve_command`` input is left unconnected for the caller.
+    Returns:
+        (plant, scene_graph, excavator model instance).
     """
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, scenario.time_step)
     plant.set_discrete_contact_approximation(
@@ -181,13 +181,13 @@ def add_excavator(
     plant.Finalize()
     for k, name in enumerate(JOINT_NAMES):
         plant.GetJointByName(name).set_default_angle(scenario.initial_q[k])
-    hydraulics = builder.AddNamedSystem(
-        "hydraulics",
-        HydraulicActuator(scenario.hydraulics.to_params(), initial_q=np.array(scenario.initial_q)),
-    )
-    builder.Connect(
-        hydraulics.GetOutputPort("desired_state"), plant.get_desired_state_input_port(model)
-    )
+    return plant, scene_graph, model
+
+
+def add_actuation_feedforward(
+    builder: DiagramBuilder, plant: MultibodyPlant, model, scenario: Scenario
+) -> None:
+    """Connect the plant's actuation input: gravity feed-forward, or zero (see Scenario)."""
     if scenario.gravity_compensation:
         gcomp = builder.AddNamedSystem(
             "gravity_compensation",
@@ -196,10 +196,26 @@ def add_excavator(
         builder.Connect(plant.get_state_output_port(model), gcomp.get_input_port(0))
         builder.Connect(gcomp.get_output_port(0), plant.get_actuation_input_port(model))
     else:
-        from pydrake.systems.primitives import ConstantVectorSource
-
         zero = builder.AddSystem(ConstantVectorSource(np.zeros(NUM_JOINTS)))
         builder.Connect(zero.get_output_port(), plant.get_actuation_input_port(model))
+
+
+def add_excavator(
+    builder: DiagramBuilder, scenario: Scenario, meshcat: Meshcat | None = None
+) -> ExcavatorHandles:
+    """Add the excavator, the site, the hydraulics and optionally Meshcat to ``builder``.
+
+    The hydraulic actuator's ``valve_command`` input is left unconnected for the caller.
+    """
+    plant, scene_graph, model = add_plant(builder, scenario)
+    hydraulics = builder.AddNamedSystem(
+        "hydraulics",
+        HydraulicActuator(scenario.hydraulics.to_params(), initial_q=np.array(scenario.initial_q)),
+    )
+    builder.Connect(
+        hydraulics.GetOutputPort("desired_state"), plant.get_desired_state_input_port(model)
+    )
+    add_actuation_feedforward(builder, plant, model, scenario)
     visualizer = None
     if meshcat is not None:
         visualizer = MeshcatVisualizer.AddToBuilder(
