@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from sc_drake.study.stats import GROUPS  # noqa: E402
-from sc_drake.viz.figures import _profile, draw_wireframes  # noqa: E402
+from sc_drake.viz.figures import plot_subgoals_before_after  # noqa: E402
 
 STAGE_LABELS = {"manual": "MSt (manual)", "bsc": "BSC-St", "bsc_sa": "BSC/SA-St"}
 STAGE_COLORS = {"manual": "tab:gray", "bsc": "tab:blue", "bsc_sa": "tab:orange"}
@@ -63,28 +63,12 @@ def plot_fig13(rows, path: Path) -> Path:
 
 def plot_fig15(operator_result, path: Path) -> Path:
     """Initial versus adjusted subgoals as excavator wireframes over the initial trench."""
-    colors = plt.cm.tab10(np.linspace(0, 1, 10))
-    fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
-    xs, z0 = _profile(operator_result.heights_initial)
-    _, z1 = _profile(operator_result.heights_after_bsc_sa)
-    for ax, sg, title in (
-        (axes[0], operator_result.subgoals, "(a) initial subgoals"),
-        (axes[1], operator_result.subgoals_adjusted, "(b) adjusted subgoals (after BSC/SA)"),
-    ):
-        ax.fill_between(xs, z0, -0.3, color="sandybrown", alpha=0.5, label="initial trench")
-        ax.plot(xs, z1, color="saddlebrown", lw=1, ls="--", label="trench after 9 cycles")
-        draw_wireframes(ax, sg, colors)
-        ax.set_title(title)
-        ax.set_xlabel("reach r [m]")
-        ax.set_aspect("equal")
-        ax.set_xlim(-0.05, 0.9)
-        ax.set_ylim(-0.3, 0.6)
-        ax.grid(alpha=0.3)
-    axes[0].set_ylabel("height z [m]")
-    axes[0].legend(loc="upper left", fontsize=8)
-    fig.suptitle(f"Subgoals, operator {operator_result.operator}")
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return plot_subgoals_before_after(
+        operator_result.subgoals,
+        operator_result.subgoals_adjusted,
+        operator_result.heights_initial,
+        operator_result.heights_after_bsc_sa,
+        f"Subgoals, operator {operator_result.operator}",
+        path,
+        adjusted_label="(b) adjusted subgoals (after BSC/SA)",
+    )

@@ -77,22 +77,28 @@ def draw_wireframes(ax, subgoals: np.ndarray, colors, style: str = "-", alpha: f
         )
 
 
-def plot_subgoal_adjustment(result, path: Path) -> Path:
-    """Fig. 15 analog: (a) initial subgoals, (b) adjusted subgoals, over the initial trench."""
-    init = result.subgoals_initial.subgoals
-    final = result.subgoals_final.subgoals
+def plot_subgoals_before_after(
+    initial: np.ndarray,
+    adjusted: np.ndarray,
+    heights_initial: np.ndarray,
+    heights_final: np.ndarray,
+    title: str,
+    path: Path,
+    adjusted_label: str = "(b) adjusted subgoals",
+) -> Path:
+    """Fig. 15 analog: subgoals before and after, as wireframes over the initial trench."""
     colors = plt.cm.tab10(np.linspace(0, 1, 10))
     fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
-    xs, z0 = _profile(result.heights_initial)
-    _, z1 = _profile(result.heights_final)
-    for ax, sg, title in (
-        (axes[0], init, "(a) initial subgoals"),
-        (axes[1], final, "(b) adjusted subgoals"),
+    xs, z0 = _profile(heights_initial)
+    _, z1 = _profile(heights_final)
+    for ax, sg, label in (
+        (axes[0], initial, "(a) initial subgoals"),
+        (axes[1], adjusted, adjusted_label),
     ):
         ax.fill_between(xs, z0, -0.3, color="sandybrown", alpha=0.5, label="initial trench")
         ax.plot(xs, z1, color="saddlebrown", lw=1, ls="--", label="trench after the trial")
         draw_wireframes(ax, sg, colors)
-        ax.set_title(title)
+        ax.set_title(label)
         ax.set_xlabel("reach r [m]")
         ax.set_aspect("equal")
         ax.grid(alpha=0.3)
@@ -100,10 +106,22 @@ def plot_subgoal_adjustment(result, path: Path) -> Path:
         ax.set_ylim(-0.3, 0.6)
     axes[0].set_ylabel("height z [m]")
     axes[0].legend(loc="upper left", fontsize=8)
-    fig.suptitle(f"Subgoals before and after {result.mode} (operator {result.operator})")
+    fig.suptitle(title)
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def plot_subgoal_adjustment(result, path: Path) -> Path:
+    """Fig. 15 analog of a trial: (a) initial subgoals, (b) adjusted subgoals."""
+    return plot_subgoals_before_after(
+        result.subgoals_initial.subgoals,
+        result.subgoals_final.subgoals,
+        result.heights_initial,
+        result.heights_final,
+        f"Subgoals before and after {result.mode} (operator {result.operator})",
+        path,
+    )
