@@ -307,6 +307,10 @@ class OperatorState:
     records: list[CycleRecord] = field(default_factory=list)
 
     _shared: bool = field(default=False, repr=False, compare=False)
+    # values derived from members that are replaced (never changed in place), with the member
+    # they were derived from: recomputed when it is replaced
+    _goal_edge: tuple | None = field(default=None, repr=False, compare=False)
+    _tolerance_time: tuple | None = field(default=None, repr=False, compare=False)
 
     def __deepcopy__(self, memo: dict) -> OperatorState:
         new = object.__new__(OperatorState)
@@ -470,6 +474,8 @@ class HumanOperator:
         self.n_cmd = self.cmd_window[1] + 1
         # plain-float copies and tables for the per-step arithmetic
         self._v_max_list = self.v_max.tolist()
+        self._lower_list = self.lower.tolist()
+        self._upper_list = self.upper.tolist()
         self._gain_list = self.gain.tolist()
         self._expect_scale = (self.machine.speed_margin * self.v_max).tolist()
         lo_k, hi_k = self.cmd_window
@@ -605,7 +611,13 @@ class HumanOperator:
 
     def _bucket_at_goal(self, state: OperatorState, q_seen: np.ndarray) -> bool:
         """Whether the operator sees the bucket at its goal (edge position and tilt)."""
-        x0, y0, z0, p0 = _edge(state.target.tolist(), self.task.geometry)
+        cached = state._goal_edge  # (target array, its edge): targets are replaced, not changed
+        if cached is None or cached[0] is not state.target:
+            cached = state._goal_edge = (
+                state.target,
+                _edge(state.target.tolist(), self.task.geometry),
+            )
+        x0, y0, z0, p0 = cached[1]
         x1, y1, z1, p1 = _edge(q_seen.tolist(), self.task.geometry)
         d_tip = math.sqrt((x0 - x1) ** 2 + (y0 - y1) ** 2 + (z0 - z1) ** 2)
         return d_tip <= self.skill.position_tolerance and abs(p0 - p1) <= self.skill.pitch_tolerance
@@ -765,10 +777,13 @@ class HumanOperator:
             return
         # patience: progress on the time-to-go
         d = self._distance(state, q_seen)
-        tol_time = min(
-            tol / vm for tol, vm in zip(state.tolerance.tolist(), self._v_max_list, strict=True)
-        )
-        if d < state.best_distance - 0.5 * tol_time:
+        cached = state._tolerance_time  # (tolerance array, min_i tol_i / v_max_i)
+        if cached is None or cached[0] is not state.tolerance:
+            tol_time = min(
+                tol / vm for tol, vm in zip(state.tolerance.tolist(), self._v_max_list, strict=True)
+            )
+            cached = state._tolerance_time = (state.tolerance, tol_time)
+        if d < state.best_distance - 0.5 * cached[1]:
             state.best_distance = d
             state.last_progress = t
         if t < state.react_until or t - state.last_progress <= sk.patience:
@@ -810,10 +825,27 @@ class HumanOperator:
             unexplained.append(v - (lo if v < lo else (hi if v > hi else v)))
         if not any(unexplained):
             return
-        unexplained = np.array(unexplained)
+        # drift <- clip(drift + reliance · unexplained · dt, ±bound), target <- clip(own target
+        # + drift, joint limits), per joint in plain floats
         bound = sk.max_reliance_drift
-        state.drift = np.clip(state.drift + sk.reliance * unexplained * self.dt, -bound, bound)
-        state.target = np.clip(state.own_target + state.drift, self.lower, self.upper)
+        rel, dt = sk.reliance, self.dt
+        drift = []
+        target = []
+        for d, u, own, lo, hi in zip(
+            state.drift.tolist(),
+            unexplained,
+            state.own_target.tolist(),
+            self._lower_list,
+            self._upper_list,
+            strict=True,
+        ):
+            d = d + rel * u * dt
+            d = -bound if d < -bound else (bound if d > bound else d)
+            drift.append(d)
+            g = own + d
+            target.append(lo if g < lo else (hi if g > hi else g))
+        state.drift = np.array(drift)
+        state.target = np.array(target)
 
     # ------------------------------------------------------------------ levers
     def _intent(self, state: OperatorState, t: float, q_seen: np.ndarray) -> list[float]:
@@ -847,9 +879,10 @@ class HumanOperator:
             out = [abs(e) > 0.5 * tol for e, tol in zip(err, state.tolerance.tolist(), strict=True)]
             active = state.active.tolist()
             if any(a and not o for a, o in zip(active, out, strict=True)):
-                state.active = np.array([a and o for a, o in zip(active, out, strict=True)])
+                active = [a and o for a, o in zip(active, out, strict=True)]
+                state.active = np.array(active)
                 state.next_switch = t + sk.switch_time
-            free = sk.max_active_joints - int(np.count_nonzero(state.active))
+            free = sk.max_active_joints - sum(active)
             if free > 0 and t >= state.next_switch:
                 out_a = np.array(out)
                 candidates = np.flatnonzero(out_a & ~state.active)
