@@ -80,6 +80,12 @@ def edge_pose(q: np.ndarray, params: SoilParams | None = None) -> EdgePose:
     Raises:
         ValueError: if ``q`` has the wrong shape or is not finite.
     """
+    x, y, z, lx, ly, pitch = _edge_values(q, params)
+    return EdgePose(center=np.array([x, y, z]), lateral=np.array([lx, ly]), bucket_pitch=pitch)
+
+
+def _edge_values(q: np.ndarray, params: SoilParams | None = None) -> tuple[float, ...]:
+    """:func:`edge_pose` as floats ``(x, y, z, lateral_x, lateral_y, bucket_pitch)``."""
     q = np.asarray(q, dtype=float)
     if q.shape != (NUM_JOINTS,):
         raise ValueError(f"q must have shape ({NUM_JOINTS},), got {q.shape}")
@@ -102,11 +108,7 @@ def edge_pose(q: np.ndarray, params: SoilParams | None = None) -> EdgePose:
         + g.bucket_length * math.sin(p_bucket)
     )
     c, s = math.cos(psi), math.sin(psi)
-    return EdgePose(
-        center=np.array([r * c, r * s, z]),
-        lateral=np.array([-s, c]),
-        bucket_pitch=p_bucket,
-    )
+    return r * c, r * s, z, -s, c, p_bucket
 
 
 _DEFAULT_PARAMS = SoilParams()
@@ -311,8 +313,14 @@ class Soil:
         Raises:
             ValueError: if ``q`` is not a finite (4,) vector or ``dt`` is not > 0.
         """
-        e = edge_pose(q, self.params)
-        self.step_edge(e.center, e.lateral, e.bucket_pitch, dt)
+        # step_edge on the pose of edge_pose, whose values are finite for a finite q (so the
+        # checks of step_edge are not repeated)
+        x, y, z, lx, ly, pitch = _edge_values(q, self.params)
+        dt = self.params.time_step if dt is None else float(dt)
+        if not dt > 0.0:
+            raise ValueError(f"dt must be > 0, got {dt}")
+        nd = math.hypot(lx, ly)
+        self._advance(np.array([x, y, z]), [x, y, z], np.array([lx / nd, ly / nd]), pitch, dt)
 
     def step_edge(
         self,
@@ -351,7 +359,11 @@ class Soil:
         dt = self.params.time_step if dt is None else float(dt)
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0, got {dt}")
+        self._advance(c, cl, d, pitch, dt)
 
+    def _advance(self, c: np.ndarray, cl: list, d: np.ndarray, pitch: float, dt: float) -> None:
+        """The step of :meth:`step_edge` on checked input: edge centre ``c`` (3,) (and as the
+        list ``cl``), unit lateral ``d`` (2,), pitch rad, dt s."""
         prev = self._prev
         if prev is not None and math.dist(prev[0].tolist(), cl) <= self.params.max_sweep:
             self._cut(prev[0], c, prev[1], d)
