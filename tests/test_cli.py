@@ -36,3 +36,11 @@ def test_models_found_from_any_directory(tmp_path: Path):
     )
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "manual"
+
+
+def test_shipped_scenarios_load():
+    """Every shipped scenario YAML loads with its mode."""
+    from sc_drake.builder import load_scenario
+
+    for mode in ("manual", "bsc", "bsc_sa"):
+        assert load_scenario(mode).mode == mode
