@@ -189,6 +189,8 @@ class TransitionDirectionPredictor:
         d_norm = np.sqrt(np.einsum("ij,ij->i", d, d))
         if a_norm < _EPS:
             cos = np.zeros(len(d_norm))
+        elif d_norm.min() > _EPS:  # no candidate at the pose: the general form, fewer calls
+            cos = (d @ a_n) / (a_norm * d_norm)
         else:
             cos = np.where(d_norm > _EPS, (d @ a_n) / (a_norm * np.maximum(d_norm, _EPS)), 0.0)
         lik = np.exp(self.params.direction_kappa * (cos - 1.0))
