@@ -96,9 +96,9 @@ class SubgoalAdjusterCore:
         self._range = j.range_array
         self._v_max = np.array(self.params.v_max)
         self._range_list = self._range.tolist()
-        # AEHR boxes (read-only) of the last subgoal array seen, by (target, last visited)
-        self._box_goals: np.ndarray | None = None
-        self._boxes: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+        # (subgoal array, its AEHR boxes (read-only) by (target, last visited)), for the last
+        # array seen; replaced as a whole, so a reader never mixes two arrays' boxes
+        self._boxes: tuple[np.ndarray | None, dict[tuple[int, int], tuple]] = (None, {})
 
     def initial_state(self, subgoals) -> AdjusterState:
         """S = False with the given (nominal) subgoal set."""
@@ -115,14 +115,15 @@ class SubgoalAdjusterCore:
     def _cached_box(self, goals: np.ndarray, target: int, last: int) -> tuple:
         """:meth:`box` of subgoals ``target`` and ``last`` of ``goals`` (K, 4), computed once
         per subgoal array (a set is never changed in place: eq. 18 makes a new one)."""
-        if goals is not self._box_goals:
-            self._box_goals, self._boxes = goals, {}
-        box = self._boxes.get((target, last))
+        cached_goals, boxes = self._boxes
+        if cached_goals is not goals:
+            cached_goals, boxes = self._boxes = (goals, {})
+        box = boxes.get((target, last))
         if box is None:
             box = self.box(goals[target], goals[last])
             for a in box:
                 a.setflags(write=False)
-            self._boxes[(target, last)] = box
+            boxes[(target, last)] = box
         return box
 
     def reached(self, q: np.ndarray, goal: np.ndarray) -> bool:

@@ -144,9 +144,9 @@ class TransitionDirectionPredictor:
         self._v_max = np.array(self.params.v_max)
         self._range = self.params.joints.range_array
         self._inv_range = 1.0 / self._range
-        # prior rows (read-only) of the last transition matrix seen, by last visited subgoal
-        self._prior_transition: np.ndarray | None = None
-        self._prior_rows: dict[int, np.ndarray] = {}
+        # (transition matrix, its prior rows (read-only) by last visited subgoal), for the last
+        # matrix seen; replaced as a whole, so a reader never mixes two matrices' rows
+        self._priors: tuple[np.ndarray | None, dict[int, np.ndarray]] = (None, {})
 
     # --- helpers -------------------------------------------------------------------------
     def prior(self, subgoals: SubgoalSet, last_visited: int) -> np.ndarray:
@@ -163,14 +163,14 @@ class TransitionDirectionPredictor:
 
     def _cached_prior(self, subgoals: SubgoalSet, last_visited: int) -> np.ndarray:
         """:meth:`prior`, computed once per transition matrix and row (read-only)."""
-        transition = subgoals.transition
-        if transition is not self._prior_transition:
-            self._prior_transition, self._prior_rows = transition, {}
-        p = self._prior_rows.get(last_visited)
+        transition, rows = self._priors
+        if transition is not subgoals.transition:
+            transition, rows = self._priors = (subgoals.transition, {})
+        p = rows.get(last_visited)
         if p is None:
             p = self.prior(subgoals, last_visited)
             p.setflags(write=False)
-            self._prior_rows[last_visited] = p
+            rows[last_visited] = p
         return p
 
     def normalized_distances(self, subgoals: SubgoalSet, q: np.ndarray) -> np.ndarray:
