@@ -61,23 +61,12 @@ NOVICE_SEED, BEHAVIOUR_SEED = 3, 0
 
 
 def demo_subgoals():
-    """Subgoals identified from a 3-cycle skilled demonstration (seed 0)."""
-    from sc_drake.conventions import COMMAND_COLUMNS, POSITION_COLUMNS
-    from sc_drake.identification.identify import SubgoalIdentifier
-    from sc_drake.identification.logio import DemoLog
+    """Subgoals identified (default parameters) from a 3-cycle skilled demonstration (seed 0)."""
+    from sc_drake.identification.identify import IdentificationParams
     from sc_drake.runs import run_trial
+    from sc_drake.study.protocol import identify_from_trial
 
-    demo = run_trial("manual", SKILLED, 0, 3)
-    t, u = demo.logs["operator_command"]
-    _, x = demo.logs["state"]
-    log = DemoLog(
-        t=t,
-        commands=u,
-        states=x[:, :4],
-        command_names=COMMAND_COLUMNS,
-        state_names=POSITION_COLUMNS,
-    )
-    return SubgoalIdentifier().fit(log)
+    return identify_from_trial(run_trial("manual", SKILLED, 0, 3), IdentificationParams())
 
 
 def closed_loop_sim(subgoals) -> Simulator:

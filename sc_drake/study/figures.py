@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from sc_drake.study.stats import GROUPS  # noqa: E402
-from sc_drake.viz.figures import plot_subgoals_before_after  # noqa: E402
+from sc_drake.viz.figures import plot_subgoals_before_after, save_figure  # noqa: E402
 
 STAGE_LABELS = {"manual": "MSt (manual)", "bsc": "BSC-St", "bsc_sa": "BSC/SA-St"}
 STAGE_COLORS = {"manual": "tab:gray", "bsc": "tab:blue", "bsc_sa": "tab:orange"}
@@ -54,11 +54,7 @@ def plot_fig13(rows, path: Path) -> Path:
     axes[0].legend(fontsize=8)
     fig.suptitle("Operator performance per three of nine cycles (mean, 95 % CI)")
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def plot_fig15(operator_result, path: Path) -> Path:

@@ -20,6 +20,15 @@ from sc_drake.kinematics import forward_kinematics  # noqa: E402
 from sc_drake.site import DEFAULT_SITE  # noqa: E402
 
 
+def save_figure(fig, path: Path) -> Path:
+    """Save ``fig`` as ``path`` (folders made), close it, return the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def _shade_hold(ax, t: np.ndarray, hold: np.ndarray | None) -> None:
     if hold is None:
         return
@@ -53,11 +62,7 @@ def plot_blending_signals(result, path: Path) -> Path:
         + (" (shaded: in AEHR)" if hold is not None else "")
     )
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def _profile(heights: np.ndarray, site=DEFAULT_SITE) -> tuple[np.ndarray, np.ndarray]:
@@ -108,11 +113,7 @@ def plot_subgoals_before_after(
     axes[0].legend(loc="upper left", fontsize=8)
     fig.suptitle(title)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def plot_subgoal_adjustment(result, path: Path) -> Path:
