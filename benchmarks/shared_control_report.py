@@ -18,7 +18,7 @@ import argparse
 import numpy as np
 
 from sc_drake.analysis import assistance_shares, dig_subgoals, subgoal_displacements
-from sc_drake.closed_loop import SharedControlParams
+from sc_drake.control.presets import SharedControlParams
 from sc_drake.kinematics import forward_kinematics
 from sc_drake.operators.params import SKILLED, novice
 from sc_drake.runs import run_trial

@@ -28,7 +28,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
 from sc_drake.builder import ExcavatorHandles, Scenario, add_excavator
-from sc_drake.control.params import AdjustParams, BlendParams, IntentParams, check_compatible
+from sc_drake.control.presets import PAPER, SharedControlParams
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.monitor import CycleResult, MonitorParams, score_log
 from sc_drake.soil.params import SoilParams
@@ -38,40 +38,6 @@ from sc_drake.systems.task_monitor import TaskMonitor
 from sc_drake.viz.shared_control_viz import SharedControlVisualizer
 
 MODES = ("manual", "bsc", "bsc_sa")
-
-
-#: The excavator task's shared-control settings (measured choices, fixed for every run):
-#: - intent: reach region 0.06 of the joint range with the ``"pass"`` visit rule (a novice's
-#:   poses scatter more than the 0.02 default allows, and the prediction must not move on
-#:   while the operator still works toward a subgoal), successors only (prior floor 0.05);
-#: - blending: ν = 20 (the paper: "a larger ν value is chosen because the hydraulic dynamics
-#:   of the excavator are slow"), p_max = 0.8, p* weighted by the action's alignment;
-#: - adjustment: AEHR edge floor 0.15 of the range (see AdjustParams.edge_floor); faithful
-#:   SWAI (eq. 16) with β = 0.05. Measured (novice:3, 9 cycles, trench reset every cycle, the
-#:   control experiment): the largest subgoal displacement is 0.138 of the joint range with
-#:   β = 0.1 (the truck-side subgoals walk ≈ 0.4 rad along the swing: eq. 16 integrates the
-#:   approach inside the AEHR), 0.065 with β = 0.03, 0.088 with the "deviation" variant at 0.1.
-#: Measured on 4 novices × 3 cycles (manual → bsc): mean cycle time 34.3 → 31.1 s and dirt per
-#: 3 cycles 0.81 → 1.07 kg; without the alignment weighting (p_max 0.7): 35.2 s, 0.83 kg.
-TASK_INTENT = IntentParams(reach_radius=0.06, prior_floor=0.05, visit_rule="pass")
-TASK_BLEND = BlendParams(nu=20.0, p_max=0.8, alignment_weighting=True)
-TASK_ADJUST = AdjustParams(edge_floor=0.15, beta=0.05)
-
-
-@dataclass(frozen=True)
-class SharedControlParams:
-    """Parameters of the shared controller, fixed once per study (paper §VI-B).
-
-    The defaults are the task settings above; ``SharedControlParams(IntentParams(),
-    BlendParams(), AdjustParams())`` gives the modules' own (paper-neutral) defaults.
-    """
-
-    intent: IntentParams = TASK_INTENT
-    blend: BlendParams = TASK_BLEND
-    adjust: AdjustParams = TASK_ADJUST
-
-    def __post_init__(self) -> None:
-        check_compatible(self.intent, self.adjust)
 
 
 class LogChannel:
@@ -160,7 +126,7 @@ def add_closed_loop(
         raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
     if mode != "manual" and subgoals is None:
         raise ValueError(f"mode {mode!r} needs a subgoal set (got None)")
-    shared = shared or SharedControlParams()
+    shared = shared or PAPER
     period = scenario.control_period
     exc = add_excavator(builder, scenario, meshcat)
     state_port = exc.plant.get_state_output_port(exc.model)

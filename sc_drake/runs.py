@@ -17,7 +17,8 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 
 from sc_drake.builder import Scenario
-from sc_drake.closed_loop import SharedControlParams, build_closed_loop
+from sc_drake.closed_loop import build_closed_loop
+from sc_drake.control.presets import SharedControlParams
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.conventions import COMMAND_COLUMNS, JOINT_NAMES, POSITION_COLUMNS
 from sc_drake.monitor import CycleResult, MonitorParams

@@ -42,7 +42,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from sc_drake.builder import Scenario, add_excavator, load_scenario
-from sc_drake.closed_loop import MODES, SharedControlParams, add_closed_loop
+from sc_drake.closed_loop import MODES, add_closed_loop
+from sc_drake.control.presets import SharedControlParams
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.conventions import COMMAND_COLUMNS, JOINT_NAMES, LB_PER_KG, POSITION_COLUMNS
 from sc_drake.devices import KEYBOARD_KEYS, LinkParams

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sc_drake.control.hstf import hstf
+from sc_drake.control.hstf import aehr_edges
 from sc_drake.control.params import AdjustParams
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.control.validation import check_command, check_dt, check_index, check_vector
@@ -108,8 +108,7 @@ class SubgoalAdjusterCore:
         """Ω ∩ Δ around ``target`` sized from ``last`` (both (4,) rad); (lo, hi) in rad."""
         prm = self.params
         d = np.abs(target - last) / self._range  # eq. 14
-        delta = np.maximum(hstf(d, prm.hstf), prm.edge_floor)  # eq. 15 (+ floor)
-        half = 0.5 * delta * self._range
+        half = 0.5 * aehr_edges(d, prm) * self._range  # eq. 15 (+ floor)
         return np.maximum(target - half, self._lower), np.minimum(target + half, self._upper)
 
     def _cached_box(self, goals: np.ndarray, target: int, last: int) -> tuple:

@@ -13,8 +13,10 @@ Definitions used here (paper §IV; choices the paper leaves open are marked *our
   action (each joystick axis in [−1, 1]), so ω ∈ [−2, 2] for 4 axes. Zero action gives ω = 0;
   a zero error (‖ε‖ < ``error_epsilon``, the robot is at the target) gives ω = 0 too (no
   direction to project on). Never NaN.
-- **Gain** (eq. 13): ``ζ = max(ν ω, ζ_min)`` (*ours* for ω < 0: the assistance switches off,
-  down to the floor ζ_min ≥ 0, instead of a negative gain that would drive away from the target).
+- **Gain** (eq. 13): ``ζ = ν ω`` as written when ``zeta_min`` is ``None`` (ω < 0 then gives a
+  negative gain: the DSC drives away from the target, along the operator). With a number,
+  ``ζ = max(ν ω, ζ_min)`` (*ours*, a departure: for ω < 0 the assistance switches off, down to
+  the floor ζ_min ≥ 0).
 - **Blending weight** p* (*ours*; the paper selects it "based on the prediction confidence"
   [5]): a gate, a linear ramp and a cap, ``p* = p_max · clip((c − c_min) / (c_full − c_min),
   0, 1)``, monotone non-decreasing in c and ≤ p_max < 1. Inside the AEHR (Remark 3) p* is the
@@ -71,8 +73,11 @@ def oem(u_h: np.ndarray, error: np.ndarray, epsilon: float = 1e-9) -> float:
     return float(np.asarray(u_h, dtype=float) @ closed_loop_direction(error, epsilon))
 
 
-def gain(omega: float, nu: float, zeta_min: float = 0.0) -> float:
-    """Controller gain, eq. 13 with our rule for ω < 0: ``ζ = max(ν ω, ζ_min)``, 1/rad."""
+def gain(omega: float, nu: float, zeta_min: float | None = 0.0) -> float:
+    """Controller gain ζ, 1/rad: eq. 13 ``ζ = ν ω`` (``zeta_min=None``), or with our floor for
+    ω < 0, ``ζ = max(ν ω, ζ_min)``."""
+    if zeta_min is None:
+        return nu * omega
     return max(nu * omega, zeta_min)
 
 

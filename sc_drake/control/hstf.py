@@ -7,7 +7,9 @@
   subgoals and → μ for far ones.
 - AEHR Δ: the box centred on the target whose **full** edge along joint r is δ_r (the paper
   calls δ_r "the edge length"), in normalised units, i.e. ``G_r ± δ_r range_r / 2`` in rad. We
-  apply a documented floor ``max(δ_r, edge_floor)`` (see :class:`AdjustParams`; 0 = paper).
+  apply a documented floor ``max(δ_r, edge_floor)`` (see :class:`AdjustParams`; 0 = paper),
+  optionally capped so that the last visited subgoal stays outside the box (Remark 1;
+  ``AdjustParams.floor_excludes_last``).
 - Ω ∩ Δ: the box clipped to the joint limits.
 """
 
@@ -39,6 +41,24 @@ def hstf(d: np.ndarray | float, params: HstfParams | None = None) -> np.ndarray:
     return xd + 0.5 * (1.0 + np.tanh(p.kappa * (xd - p.mu))) * (p.mu - xd)
 
 
+def aehr_edges(d: np.ndarray, params: AdjustParams | None = None) -> np.ndarray:
+    """Full AEHR edge lengths, normalised, (4,), from the normalised distances ``d`` (eq. 14).
+
+    ``δ = hstf(d)`` (eq. 15), floored at ``edge_floor``; with ``floor_excludes_last`` the floored
+    edge on the joint of the largest ``d_r`` is capped at ``d_r`` (never below eq. 15's δ_r), so
+    the last visited subgoal, ``d_r`` away from the target along that joint, is outside the box.
+    """
+    p = params if params is not None else AdjustParams()
+    d = np.asarray(d, dtype=float)
+    delta = hstf(d, p.hstf)
+    edges = np.maximum(delta, p.edge_floor)
+    if p.floor_excludes_last and p.edge_floor > 0.0:
+        r = int(np.argmax(d))
+        if d[r] > 0.0:
+            edges[r] = max(float(delta[r]), min(float(edges[r]), float(d[r])))
+    return edges
+
+
 def aehr_box(
     target: np.ndarray, last: np.ndarray, params: AdjustParams | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -51,8 +71,7 @@ def aehr_box(
     p = params if params is not None else AdjustParams()
     rng = p.joints.range_array
     target = np.asarray(target, dtype=float)
-    delta = np.maximum(hstf(normalized_distance(last, target, p.joints), p.hstf), p.edge_floor)
-    half = 0.5 * delta * rng
+    half = 0.5 * aehr_edges(normalized_distance(last, target, p.joints), p) * rng
     lo = np.maximum(target - half, p.joints.lower_array)
     hi = np.minimum(target + half, p.joints.upper_array)
     return lo, hi

@@ -158,10 +158,11 @@ class BlendParams:
         iota: DSC saturation ι (eq. 11), > 0; 1 puts u_a in [−1, 1] like u_h (paper §IV).
         nu: gain scale ν of ζ = ν ω (eq. 13), 1/rad, > 0. With ω = 1 the DSC slope at ε = 0 is
             ι ν / 2 = 4 per rad (saturating at ≈ 15–20° of error), "large for slow hydraulics".
-        zeta_min: floor on the gain, 1/rad, ≥ 0: ζ = max(ν ω, ζ_min). This is the rule for
-            ω < 0 (operator pushing away from the target): with the default 0 the assistance
-            switches off instead of turning into a negative gain that would push away from the
-            target.
+        zeta_min: floor on the gain, 1/rad, ≥ 0, or ``None``. ``None`` is eq. 13 as written,
+            ζ = ν ω for every ω, so an operator pushing away from the target (ω < 0) turns the
+            DSC around (it then drives away from the target, with the operator). A number is a
+            **departure** from eq. 13: ζ = max(ν ω, ζ_min); with 0 (the default) the
+            assistance switches off for ω < 0 instead of turning into a negative gain.
         confidence_gate: c_min; p* = 0 when the confidence is below it.
         confidence_full: c_full > c_min; p* reaches p_max at and above it.
         p_max: cap on p* outside the AEHR, in [0, 1), so the operator keeps authority.
@@ -181,7 +182,7 @@ class BlendParams:
 
     iota: float = 1.0
     nu: float = 8.0
-    zeta_min: float = 0.0
+    zeta_min: float | None = 0.0
     confidence_gate: float = 0.5
     confidence_full: float = 0.9
     p_max: float = 0.7
@@ -191,13 +192,15 @@ class BlendParams:
     alignment_weighting: bool = False
 
     def __post_init__(self) -> None:
-        for name in ("iota", "nu", "zeta_min", "confidence_gate", "confidence_full", "p_max"):
+        for name in ("iota", "nu", "confidence_gate", "confidence_full", "p_max"):
             _finite(f"BlendParams.{name}", float(getattr(self, name)))
+        if self.zeta_min is not None:
+            _finite("BlendParams.zeta_min", float(self.zeta_min))
         if not self.iota > 0:
             raise ValueError(f"BlendParams.iota must be > 0, got {self.iota}")
         if not self.nu > 0:
             raise ValueError(f"BlendParams.nu must be > 0, got {self.nu}")
-        if not self.zeta_min >= 0:
+        if self.zeta_min is not None and not self.zeta_min >= 0:
             raise ValueError(f"BlendParams.zeta_min must be >= 0, got {self.zeta_min}")
         if not 0.0 <= self.confidence_gate < self.confidence_full <= 1.0:
             raise ValueError(
@@ -259,6 +262,13 @@ class AdjustParams:
             Keep ``edge_floor / 2`` above ``reach_tolerance`` (and the predictor's
             ``reach_radius``; see :func:`check_compatible`) so the box is entered before the
             target counts as reached.
+        floor_excludes_last: if True, the floor never puts the last visited subgoal L inside
+            the box (Remark 1: a box that holds both subgoals shuts the prediction down). On the
+            joint along which L lies farthest from G (normalised), the floored edge is capped
+            at ``d_r`` (half-edge ``d_r / 2``), so L stays outside along that joint; the other
+            joints keep ``max(δ_r, edge_floor)``. Eq. 15's own δ never contains L (δ_r / 2 <
+            d_r for every d_r > 0), so this only limits the floor. False: the floor applies on
+            every joint.
         reach_tolerance: the target G is *reached* (X = G in eq. 17) when
             ``max_r |q_r − G_r| / range_r ≤`` this (normalised ∞-norm).
         swai_mode: ``"faithful"`` integrates the whole action ``a`` (eq. 16, the default);
@@ -273,6 +283,7 @@ class AdjustParams:
     hstf: HstfParams = field(default_factory=HstfParams)
     beta: float = 0.1
     edge_floor: float = 0.06
+    floor_excludes_last: bool = False
     reach_tolerance: float = 0.02
     swai_mode: SwaiMode = "faithful"
     clip_to_joint_space: bool = True

@@ -22,7 +22,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from sc_drake.closed_loop import SharedControlParams
+from sc_drake.control.presets import SharedControlParams
 from sc_drake.identification.identify import IdentificationParams, SubgoalIdentifier
 from sc_drake.identification.logio import DemoLog
 from sc_drake.identification.model import SubgoalModel

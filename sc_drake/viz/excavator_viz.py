@@ -44,11 +44,13 @@ class CylinderVisualizer(LeafSystem):
             self._rod_length.append(rod)
             d = cyl.piston_diameter
             meshcat.SetObject(
-                f"{CYLINDER_PATH}/{name}/barrel", Cylinder(0.6 * d + 0.004, barrel),
+                f"{CYLINDER_PATH}/{name}/barrel",
+                Cylinder(0.6 * d + 0.004, barrel),
                 Rgba(0.2, 0.2, 0.2, 1.0),
             )
             meshcat.SetObject(
-                f"{CYLINDER_PATH}/{name}/rod", Cylinder(0.3 * d + 0.002, rod),
+                f"{CYLINDER_PATH}/{name}/rod",
+                Cylinder(0.3 * d + 0.002, rod),
                 Rgba(0.85, 0.85, 0.88, 1.0),
             )
         self.recording_time_offset = 0.0

@@ -1,0 +1,148 @@
+"""Named presets of the shared controller: ``paper`` (the equations as written) and ``tuned``.
+
+A preset is one :class:`SharedControlParams` (intent prediction, DSC/OEM blending, AEHR/HSTF/
+SWAI adjustment). Every command that runs shared control takes ``--preset`` and records the
+preset's name and values in its output.
+
+``paper``: the paper's equations as written, with only what the paper leaves open filled in.
+
+- eq. 10 with p* from the prediction confidence alone (no alignment weighting);
+- eq. 13 as written, ``ζ = ν ω`` for every ω, including ω < 0 (``zeta_min=None``);
+- AEHR edges from eqs. 14–15 with the smallest floor that keeps the box enterable before its
+  target counts as reached (``edge_floor`` just above twice the largest reach radius; see
+  :func:`~sc_drake.control.params.check_compatible`), and never one that puts the last visited
+  subgoal inside the box (Remark 1, ``floor_excludes_last``);
+- SWAI eq. 16 as written (the whole action inside the AEHR, ``swai_mode="faithful"``), β = 0.05;
+- Remark 3: inside the AEHR, prediction held, p* fixed at 0.3 < 0.5, ω frozen.
+
+``tuned``: the task settings the project used before the ``paper`` preset existed, with two
+departures from the equations (both measured, see :data:`TUNED`): p* weighted by the action's
+alignment with the assistance, and ζ = max(ν ω, 0); and an AEHR floor of 0.15 of the range on
+every joint.
+
+What both share, and where it comes from (none of it is chosen from a study's outcome):
+
+- intent prediction (the paper defers it to its reference [5]; ours is in
+  :mod:`sc_drake.control.intent`): reach region 0.06 of the range with the ``"pass"`` visit rule
+  and a prior floor 0.05 (successors only), measured on novice poses (a novice's poses scatter
+  more than the module default 0.02 allows);
+- ν = 20: the paper chooses "a larger ν" for slow hydraulics; with ω = 1 the DSC slope at
+  ε = 0 is ι ν / 2 = 10 per rad, saturating at ≈ 6° of error;
+- p_max = 0.8 (the operator keeps at least 20 % of its authority);
+- β = 0.05: the control experiment against creep (a trench reset to its initial shape after
+  every cycle, so no subgoal should move): with β = 0.1 the largest subgoal displacement after
+  9 cycles of novice:3 was 0.138 of the joint range, with 0.03 it was 0.065.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, replace
+
+from sc_drake.control.params import (
+    AdjustParams,
+    BlendParams,
+    IntentParams,
+    check_compatible,
+)
+
+#: Names of the presets, in the order the CLI lists them (the first is the default).
+PRESET_NAMES: tuple[str, ...] = ("paper", "tuned")
+
+#: Intent prediction of the excavator task (both presets).
+TASK_INTENT = IntentParams(reach_radius=0.06, prior_floor=0.05, visit_rule="pass")
+
+
+@dataclass(frozen=True)
+class SharedControlParams:
+    """Parameters of the shared controller, fixed once per run or study (paper §VI-B).
+
+    Attributes:
+        intent: the intent predictor.
+        blend: DSC (eq. 11), OEM (eqs. 12–13), blending (eq. 10), Remark 3's p_hold.
+        adjust: AEHR (eqs. 14–15, 17), SWAI (eq. 16), eq. 18.
+        name: the preset this came from (``"paper"``, ``"tuned"``, or a variant's name).
+    """
+
+    intent: IntentParams = TASK_INTENT
+    blend: BlendParams = BlendParams(nu=20.0, p_max=0.8, zeta_min=None)
+    adjust: AdjustParams = AdjustParams(
+        edge_floor=0.13, floor_excludes_last=True, beta=0.05, swai_mode="faithful"
+    )
+    name: str = "paper"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.intent, IntentParams):
+            raise ValueError(f"intent must be IntentParams, got {type(self.intent).__name__}")
+        if not isinstance(self.blend, BlendParams):
+            raise ValueError(f"blend must be BlendParams, got {type(self.blend).__name__}")
+        if not isinstance(self.adjust, AdjustParams):
+            raise ValueError(f"adjust must be AdjustParams, got {type(self.adjust).__name__}")
+        check_compatible(self.intent, self.adjust)
+
+    def describe(self) -> dict:
+        """A JSON-able listing (name and every value)."""
+        return _clean(asdict(self))
+
+    def variant(self, name: str, **changes) -> SharedControlParams:
+        """A copy named ``name`` with ``blend=``/``adjust=``/``intent=`` field changes, e.g.
+        ``variant("no_swai", adjust={"beta": 0.0})``."""
+        parts = {}
+        for part, values in changes.items():
+            if part not in ("intent", "blend", "adjust"):
+                raise ValueError(f"variant: unknown part {part!r} (intent, blend or adjust)")
+            parts[part] = replace(getattr(self, part), **values)
+        return replace(self, name=name, **parts)
+
+
+def _clean(v):
+    if isinstance(v, dict):
+        return {k: _clean(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_clean(x) for x in v]
+    return v
+
+
+#: ``paper``: the equations as written (see the module docstring).
+PAPER = SharedControlParams()
+
+#: ``tuned``: the earlier task settings. Measured on 4 novices × 3 cycles (manual → bsc): mean
+#: cycle time 34.3 → 31.1 s and dirt per 3 cycles 0.81 → 1.07 kg with the alignment weighting;
+#: 35.2 s and 0.83 kg without it. The 0.15 floor was chosen for the predictor's reach region
+#: (0.06, so the floor must exceed 0.12) with margin.
+TUNED = SharedControlParams(
+    intent=TASK_INTENT,
+    blend=BlendParams(nu=20.0, p_max=0.8, alignment_weighting=True, zeta_min=0.0),
+    adjust=AdjustParams(edge_floor=0.15, beta=0.05),
+    name="tuned",
+)
+
+PRESETS: dict[str, SharedControlParams] = {"paper": PAPER, "tuned": TUNED}
+
+
+def preset(name: str) -> SharedControlParams:
+    """The preset called ``name`` (one of :data:`PRESET_NAMES`).
+
+    Raises:
+        ValueError: for any other name.
+    """
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise ValueError(f"preset must be one of {', '.join(PRESET_NAMES)}, got {name!r}") from None
+
+
+def departures(params: SharedControlParams) -> dict[str, bool]:
+    """Which departures from the paper's equations are switched on in ``params``.
+
+    Keys: ``alignment_weighting`` (eq. 10's p* not from the confidence alone),
+    ``zeta_floor`` (eq. 13 floored for ω < 0), ``floor_contains_last`` (an AEHR floor that may
+    put the last visited subgoal inside the box, against Remark 1), ``swai_deviation`` (eq. 16
+    integrates only part of the action).
+    """
+    b, a = params.blend, params.adjust
+    return {
+        "alignment_weighting": bool(b.alignment_weighting),
+        "zeta_floor": b.zeta_min is not None,
+        "floor_contains_last": a.edge_floor > 0.0 and not a.floor_excludes_last,
+        "swai_deviation": a.swai_mode != "faithful",
+    }
