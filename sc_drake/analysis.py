@@ -3,6 +3,8 @@
 - :func:`assistance_shares`: the share of time assistance was active (p* > 0), and, of that
   time, the share in which the predicted target was the operator's intended target — the
   subgoal nearest (in range-normalised joint space) to the goal the operator was pursuing.
+- :func:`target_changes`: how often the predicted target changed, in total and per operator
+  cycle.
 - :func:`dig_subgoals`: which subgoals are digging poses (over the trench, edge below ground).
 - :func:`subgoal_displacements`: per-subgoal displacement, rad and normalised by joint range.
 """
@@ -52,6 +54,62 @@ def assistance_shares(logs: dict, subgoals: np.ndarray) -> AssistanceShares:
     nearest = nearest_subgoal(np.asarray(subgoals, float), intended)
     match = np.mean(k[active] == nearest[active]) if np.any(active) else 0.0
     return AssistanceShares(float(np.mean(active)), float(match), int(ok.sum()), int(active.sum()))
+
+
+@dataclass(frozen=True)
+class TargetChanges:
+    """How often the predicted target changed in a trial.
+
+    Attributes:
+        total: ticks whose target index differs from the tick before, over the whole log.
+        n_cycles: operator cycles in the trial: the cycles the operator finished (1 when it
+            finished none: the log is one cycle in progress).
+        per_cycle: (n_cycles,) changes in the ticks of each cycle (cycle c: the ticks where the
+            operator had finished c cycles); changes after the last cycle count in ``total``
+            only.
+    """
+
+    total: int
+    n_cycles: int
+    per_cycle: np.ndarray
+
+    @property
+    def mean_per_cycle(self) -> float:
+        """``total / n_cycles`` (changes per cycle, averaged over the trial)."""
+        return self.total / self.n_cycles
+
+    @property
+    def max_per_cycle(self) -> int:
+        """The largest number of changes in one cycle."""
+        return int(self.per_cycle.max())
+
+
+def target_changes(target_index: np.ndarray, operator_cycle: np.ndarray) -> TargetChanges:
+    """Count the ticks where the predicted target changed (pure).
+
+    Args:
+        target_index: (N,) or (N, 1) logged target index per tick.
+        operator_cycle: (N,) or (N, 1) logged count of the operator's finished cycles per tick
+            (the tick's cycle is that count; the first tick has no previous one, so it is never
+            a change).
+
+    Raises:
+        ValueError: for logs of different lengths or an empty log.
+    """
+    k = np.asarray(target_index, float).reshape(-1)
+    c = np.asarray(operator_cycle, float).reshape(-1)
+    if k.shape != c.shape:
+        raise ValueError(f"target_changes: {k.shape[0]} target ticks but {c.shape[0]} cycle ticks")
+    if k.size == 0:
+        raise ValueError("target_changes: empty log")
+    cycle = np.round(c).astype(int)
+    changed = np.zeros(k.shape, bool)
+    changed[1:] = k[1:] != k[:-1]
+    # the ticks after the last finished cycle belong to no cycle; a log in which no cycle
+    # finished is one cycle in progress
+    n_cycles = max(int(cycle.max()), 1)
+    per_cycle = np.bincount(cycle[changed & (cycle < n_cycles)], minlength=n_cycles)
+    return TargetChanges(int(changed.sum()), n_cycles, per_cycle[:n_cycles])
 
 
 def dig_subgoals(subgoals: np.ndarray, ground_z: float = 0.0, max_swing: float = 0.3) -> np.ndarray:

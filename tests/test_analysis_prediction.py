@@ -1,0 +1,67 @@
+"""Tests of sc_drake.analysis.target_changes and assistance_shares on hand-made logs."""
+
+import numpy as np
+import pytest
+
+from sc_drake.analysis import assistance_shares, target_changes
+
+
+def test_changes_counted_per_cycle():
+    """Targets 0 0 1 1 2 | 2 0 0 | 0 1 (cycles 0, 1, then after the last of 2 cycles): cycle 0
+    has 2 changes (0→1, 1→2), cycle 1 has 1 (2→0), the tail 1 (0→1), total 4."""
+    k = np.array([0, 0, 1, 1, 2, 2, 0, 0, 0, 1], float)
+    c = np.array([0, 0, 0, 0, 0, 1, 1, 1, 2, 2], float)
+    ch = target_changes(k, c)
+    assert ch.total == 4
+    assert ch.n_cycles == 2
+    np.testing.assert_array_equal(ch.per_cycle, [2, 1])
+    assert ch.mean_per_cycle == 2.0
+    assert ch.max_per_cycle == 2
+
+
+def test_change_at_a_cycle_boundary_belongs_to_the_new_cycle():
+    """The tick that changes is the one counted: a change on the first tick of cycle 1 is
+    cycle 1's, not cycle 0's."""
+    ch = target_changes(np.array([[3], [3], [4], [4], [4]]), np.array([[0], [0], [1], [1], [2]]))
+    np.testing.assert_array_equal(ch.per_cycle, [0, 1])
+    assert (ch.total, ch.n_cycles) == (1, 2)
+
+
+def test_no_finished_cycle_is_one_cycle_in_progress():
+    """A log in which the operator finished no cycle: its changes are one cycle's."""
+    ch = target_changes(np.array([1, 2, 1, 1, 0]), np.zeros(5))
+    assert (ch.total, ch.n_cycles, ch.max_per_cycle) == (3, 1, 3)
+
+
+def test_constant_target_never_changes():
+    """The first tick is never a change, so a constant target gives 0 everywhere."""
+    ch = target_changes(np.full(6, 2), np.array([0, 0, 1, 1, 2, 3]))
+    assert ch.total == 0 and ch.n_cycles == 3
+    np.testing.assert_array_equal(ch.per_cycle, [0, 0, 0])
+
+
+def test_bad_logs():
+    """Different lengths and an empty log raise."""
+    with pytest.raises(ValueError, match="ticks"):
+        target_changes(np.zeros(3), np.zeros(4))
+    with pytest.raises(ValueError, match="empty"):
+        target_changes(np.zeros(0), np.zeros(0))
+
+
+def test_assistance_shares_target_match_hand_value():
+    """Two subgoals at 0 and at 0.5 of every range; intended goals nearest to subgoals 0, 0,
+    1, 1, then none (NaN, left out); p* 0 on the first tick; predicted 0, 1, 1, 0. Active ticks
+    with a goal: 1 (predicted 1, intended 0), 2 (1, 1), 3 (0, 1): 1 match of 3."""
+    from sc_drake.cylinders import JOINT_RANGE
+
+    g = np.stack([np.zeros(4), 0.5 * JOINT_RANGE])
+    intended = np.stack([g[0] + 0.01, g[0], g[1], g[1] - 0.01, np.full(4, np.nan)])
+    logs = {
+        "blend_weight": (None, np.array([[0.0], [0.5], [0.5], [0.8], [0.8]])),
+        "target_index": (None, np.array([[0.0], [1.0], [1.0], [0.0], [0.0]])),
+        "operator_intended_target": (None, intended),
+    }
+    sh = assistance_shares(logs, g)
+    assert (sh.n_samples, sh.n_active) == (4, 3)
+    assert sh.active == pytest.approx(0.75)
+    assert sh.target_match == pytest.approx(1 / 3)
