@@ -5,10 +5,24 @@ scikit-learn's :class:`~sklearn.mixture.BayesianGaussianMixture` under a Dirichl
 prior (``weight_concentration_prior_type="dirichlet_process"``), fitted by variational
 inference on the *truncated* stick-breaking representation:
 
-- ``n_components`` (:attr:`ClusteringParams.max_components`) is a **truncation bound**, not
-  the number of subgoals: the variational posterior drives the weights of unneeded
-  components toward zero, and the number of subgoals is the number of components that keep
-  a non-negligible weight and support after pruning.
+- ``n_components`` is a **truncation bound**, not the number of subgoals: the variational
+  posterior drives the weights of unneeded components toward zero, and the number of
+  subgoals K is the number of components that keep a non-negligible weight and support after
+  pruning.
+- **The bound never decides K.** The first fit uses :attr:`ClusteringParams.max_components`.
+  If its K comes within :attr:`~ClusteringParams.bound_margin` of the bound
+  (``K >= bound - margin``), the data may want more components than the bound allows: the
+  bound is multiplied by :attr:`~ClusteringParams.bound_growth` and the mixture refitted,
+  until K stays clear of the bound. The bound never exceeds the number of points (then it is
+  the points, not the truncation, that limit K) nor the hard
+  :attr:`~ClusteringParams.bound_ceiling`; a fit that stops at either with K still within the
+  margin says so (:attr:`ClusterResult.bound_limit`). Every bound tried and its K are kept
+  (:attr:`ClusterResult.bounds`, :attr:`ClusterResult.k_by_bound`).
+- **Pruning.** Of the final fit's non-empty components (at least one hard-assigned point:
+  K before pruning), those with a mixture weight below ``min_weight`` and then those with
+  fewer than ``min_support`` points are pruned, and their points go to the retained component
+  of highest responsibility; a retained component left with no point is dropped too. What was
+  pruned, and why, is kept (:attr:`ClusterResult.pruned`).
 - ``weight_concentration_prior`` (:attr:`ClusteringParams.concentration`) is the DP
   concentration alpha: each stick is Beta(1, alpha), so a small alpha puts the prior mass on
   few large components (fewer subgoals) and a large alpha on many small ones. scikit-learn's
@@ -27,7 +41,7 @@ and oversubscribed threads on a busy machine made it 10-50x slower.
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,9 +57,13 @@ class ClusteringParams:
     """Parameters of the DP Gaussian mixture and of the pruning.
 
     Attributes:
-        max_components: truncation bound of the stick-breaking DP (>= 1).
+        max_components: initial truncation bound of the stick-breaking DP (>= 1).
+        bound_margin: the bound is raised while K >= bound - bound_margin (>= 0).
+        bound_growth: factor by which the bound is raised, integer >= 2.
+        bound_ceiling: hard ceiling of the bound (>= max_components); equal to
+            ``max_components`` to keep the bound fixed (a fit that reaches it is reported).
         concentration: DP concentration alpha (``weight_concentration_prior``), > 0; None
-            for scikit-learn's default ``1 / max_components``.
+            for scikit-learn's default ``1 / bound`` (of each fit).
         min_weight: components whose mixture weight is below this are pruned, in [0, 1).
         min_support: components with fewer hard-assigned points than this are pruned (>= 1).
         reg_covar: variance added to the covariance diagonals, in eq.-9 units squared (> 0);
@@ -56,6 +74,9 @@ class ClusteringParams:
     """
 
     max_components: int = 12
+    bound_margin: int = 2
+    bound_growth: int = 2
+    bound_ceiling: int = 96
     concentration: float | None = 0.1
     min_weight: float = 0.02
     min_support: int = 5
@@ -69,6 +90,16 @@ class ClusteringParams:
             v = getattr(self, name)
             if isinstance(v, bool) or int(v) != v or v < 1:
                 raise ValueError(f"ClusteringParams.{name} must be an integer >= 1, got {v}")
+        for name, low in (("bound_margin", 0), ("bound_growth", 2)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or int(v) != v or v < low:
+                raise ValueError(f"ClusteringParams.{name} must be an integer >= {low}, got {v}")
+        v = self.bound_ceiling
+        if isinstance(v, bool) or int(v) != v or v < self.max_components:
+            raise ValueError(
+                f"ClusteringParams.bound_ceiling must be an integer >= max_components "
+                f"({self.max_components}), got {v}"
+            )
         if self.concentration is not None and not (
             np.isfinite(self.concentration) and self.concentration > 0
         ):
@@ -88,6 +119,24 @@ class ClusteringParams:
 
 
 @dataclass(frozen=True)
+class PrunedComponent:
+    """A non-empty component of the final fit that the pruning removed.
+
+    Attributes:
+        mean: its mean, shape (m,), units of the input points.
+        weight: its mixture weight in the fit (not renormalized).
+        support: number of points hard-assigned to it before pruning.
+        reason: ``"weight"`` (below ``min_weight``), ``"support"`` (below ``min_support``) or
+            ``"emptied"`` (kept by both rules but left with no point after reassignment).
+    """
+
+    mean: FloatArray
+    weight: float
+    support: int
+    reason: str
+
+
+@dataclass(frozen=True)
 class ClusterResult:
     """Retained clusters of a BNPC fit, in the (normalized) units of the input points.
 
@@ -97,8 +146,15 @@ class ClusterResult:
         covariances: cluster covariances, shape (K, m, m).
         weights: mixture weights renormalized over the retained clusters, shape (K,).
         support: number of points assigned to each cluster, shape (K,).
-        n_fitted: number of components of the truncated fit (the bound actually used).
-        converged: whether variational EM converged within max_iter.
+        n_fitted: truncation bound of the final fit.
+        converged: whether variational EM of the final fit converged within max_iter.
+        bounds: every truncation bound fitted, in order (the last is ``n_fitted``).
+        k_by_bound: K after pruning of each of those fits.
+        bound_limit: ``""`` if the final K is clear of its bound; ``"ceiling"`` if the bound
+            stopped at ``bound_ceiling`` with K still within the margin; ``"points"`` if it
+            stopped at the number of points.
+        k_before_pruning: non-empty components of the final fit (K before pruning).
+        pruned: the components the pruning removed (K before = K + len(pruned)).
     """
 
     labels: NDArray[np.int64]
@@ -108,33 +164,39 @@ class ClusterResult:
     support: NDArray[np.int64]
     n_fitted: int
     converged: bool
+    bounds: tuple[int, ...] = ()
+    k_by_bound: tuple[int, ...] = ()
+    bound_limit: str = ""
+    k_before_pruning: int = 0
+    pruned: tuple[PrunedComponent, ...] = ()
+
+    @property
+    def n_clusters(self) -> int:
+        """K, the number of retained clusters."""
+        return int(self.means.shape[0])
+
+    def pruned_count(self, reason: str) -> int:
+        """Number of components pruned for ``reason`` (weight, support, emptied)."""
+        return sum(1 for c in self.pruned if c.reason == reason)
+
+    def report(self) -> dict[str, object]:
+        """JSON-compatible record of the bound search and of the pruning."""
+        return {
+            "bounds": list(self.bounds),
+            "k_by_bound": list(self.k_by_bound),
+            "final_bound": self.n_fitted,
+            "bound_limit": self.bound_limit or None,
+            "k_before_pruning": self.k_before_pruning,
+            "k_after_pruning": self.n_clusters,
+            "pruned_by_weight": self.pruned_count("weight"),
+            "pruned_by_support": self.pruned_count("support"),
+            "pruned_emptied": self.pruned_count("emptied"),
+            "converged": self.converged,
+        }
 
 
-def cluster_states(points: np.ndarray, params: ClusteringParams) -> ClusterResult:
-    """Cluster points with a DP Gaussian mixture, prune negligible components, relabel.
-
-    Args:
-        points: the subgoal distribution, shape (P, m), eq.-9-normalized state units.
-        params: clustering parameters.
-
-    Returns:
-        :class:`ClusterResult` with K >= 1 clusters. Points of pruned components are given to
-        the retained component of highest responsibility.
-
-    Raises:
-        ValueError: if there are fewer than 2 points or they contain NaN.
-    """
-    z = np.asarray(points, dtype=float)
-    if z.ndim != 2 or z.shape[1] == 0:
-        raise ValueError(f"points must have shape (P, m), got {z.shape}")
-    if z.shape[0] < 2:
-        raise ValueError(
-            f"the subgoal distribution has {z.shape[0]} point(s); clustering needs at least 2 "
-            "(lower gamma, or check that the commands change)"
-        )
-    if not np.all(np.isfinite(z)):
-        raise ValueError("points contain NaN or infinite values")
-    k = int(min(params.max_components, z.shape[0]))
+def _fit_and_prune(z: FloatArray, k: int, params: ClusteringParams) -> ClusterResult:
+    """One truncated DP fit with ``k`` components, then the pruning (module docstring)."""
     bgm = BayesianGaussianMixture(
         n_components=k,
         covariance_type="full",
@@ -154,18 +216,34 @@ def cluster_states(points: np.ndarray, params: ClusteringParams) -> ClusterResul
         resp = bgm.predict_proba(z)
     hard = np.argmax(resp, axis=1)
     support_all = np.bincount(hard, minlength=k)
-    keep = (bgm.weights_ >= params.min_weight) & (support_all >= params.min_support)
+    heavy = bgm.weights_ >= params.min_weight
+    keep = heavy & (support_all >= params.min_support)
     if not np.any(keep):
         keep[int(np.argmax(support_all))] = True
+    reasons: dict[int, str] = {}
+    for c in np.flatnonzero((support_all > 0) & ~keep):
+        reasons[int(c)] = "weight" if not heavy[c] else "support"
     kept = np.flatnonzero(keep)
     labels = np.argmax(resp[:, kept], axis=1)
     support = np.bincount(labels, minlength=kept.size)
     # A retained component can lose all its points to the others after pruning: drop it.
     alive = support > 0
+    for c in kept[~alive]:
+        if support_all[c] > 0:
+            reasons[int(c)] = "emptied"
     kept = kept[alive]
     labels = np.argmax(resp[:, kept], axis=1)
     support = np.bincount(labels, minlength=kept.size).astype(np.int64)
     weights = bgm.weights_[kept] / bgm.weights_[kept].sum()
+    pruned = tuple(
+        PrunedComponent(
+            mean=np.array(bgm.means_[c], dtype=float),
+            weight=float(bgm.weights_[c]),
+            support=int(support_all[c]),
+            reason=reasons[c],
+        )
+        for c in sorted(reasons)
+    )
     return ClusterResult(
         labels=labels.astype(np.int64),
         means=np.array(bgm.means_[kept], dtype=float),
@@ -174,4 +252,52 @@ def cluster_states(points: np.ndarray, params: ClusteringParams) -> ClusterResul
         support=support,
         n_fitted=k,
         converged=bool(bgm.converged_),
+        k_before_pruning=int(np.count_nonzero(support_all)),
+        pruned=pruned,
     )
+
+
+def cluster_states(points: np.ndarray, params: ClusteringParams) -> ClusterResult:
+    """Cluster points with a DP Gaussian mixture, prune negligible components, relabel; raise
+    the truncation bound while K comes within the margin of it (module docstring).
+
+    Args:
+        points: the subgoal distribution, shape (P, m), eq.-9-normalized state units.
+        params: clustering parameters.
+
+    Returns:
+        :class:`ClusterResult` of the final fit, with K >= 1 clusters. Points of pruned
+        components are given to the retained component of highest responsibility.
+
+    Raises:
+        ValueError: if there are fewer than 2 points or they contain NaN.
+    """
+    z = np.asarray(points, dtype=float)
+    if z.ndim != 2 or z.shape[0] == 0 or z.shape[1] == 0:
+        raise ValueError(f"points must have shape (P, m), got {z.shape}")
+    if z.shape[0] < 2:
+        raise ValueError(
+            f"the subgoal distribution has {z.shape[0]} point(s); clustering needs at least 2 "
+            "(lower gamma, or check that the commands change)"
+        )
+    if not np.all(np.isfinite(z)):
+        raise ValueError("points contain NaN or infinite values")
+    n_points = z.shape[0]
+    bound = int(min(params.max_components, n_points))
+    bounds: list[int] = []
+    k_by_bound: list[int] = []
+    while True:
+        res = _fit_and_prune(z, bound, params)
+        bounds.append(bound)
+        k_by_bound.append(res.n_clusters)
+        limit = ""
+        if res.n_clusters >= bound - params.bound_margin:
+            if bound >= n_points:
+                limit = "points"
+            elif bound >= params.bound_ceiling:
+                limit = "ceiling"
+            else:
+                bound = int(min(bound * params.bound_growth, params.bound_ceiling, n_points))
+                continue
+        break
+    return replace(res, bounds=tuple(bounds), k_by_bound=tuple(k_by_bound), bound_limit=limit)

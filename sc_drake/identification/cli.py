@@ -3,15 +3,19 @@
 Usage (``argv`` excludes the word ``identify``)::
 
     sc-drake identify LOG --time-col T --command-cols c1,.. --state-cols s1,..
-        [--window N | --window-s S] [--gamma G] [--weights w1,..] [--method mcv|threshold]
+        [--window N | --window-s S] [--window-align start|center|cover] [--gamma G]
+        [--weights w1,..] [--method mcv|threshold|changepoint] [--bound-ceiling K]
         [--out subgoals.json] [--plot PREFIX]
 
 Writes the :class:`~sc_drake.identification.SubgoalModel` as JSON (default
-``subgoals.json``), prints a table of the subgoals with their support, and with ``--plot``
-writes ``PREFIX_mcv.png`` (MCV method), ``PREFIX_scatter.png`` and, when the states are the
-excavator's four joints (names containing swing, boom, stick, bucket in that order),
-``PREFIX_wireframes.png``. Bad input prints one line to stderr and returns 2 (no traceback).
-The threshold baseline estimates the commands' neutral (see
+``subgoals.json``), prints a table of the subgoals with their support and a line on the
+clustering (K before and after the pruning, the truncation bounds tried), and with ``--plot``
+writes ``PREFIX_mcv.png`` (MCV method), ``PREFIX_scatter.png`` (with the pruned components)
+and, when the states are the excavator's four joints (names containing swing, boom, stick,
+bucket in that order), ``PREFIX_wireframes.png``. Bad input prints one line to stderr and
+returns 2 (no traceback). A truncated final CSV row (an interrupted logger) is dropped with one
+warning line on stderr. Commands may be in raw device units (eq. 9 normalizes them with the
+demonstration's min/max). The threshold baseline estimates the commands' neutral (see
 :mod:`sc_drake.identification.threshold`); give it explicitly through the Python API.
 """
 
@@ -21,14 +25,17 @@ import argparse
 import sys
 from collections.abc import Sequence
 
+from sc_drake.identification.bnpc import ClusteringParams
 from sc_drake.identification.identify import (
     DEFAULT_GAMMA,
+    DEFAULT_WINDOW_ALIGN,
     DEFAULT_WINDOW_S,
     METHODS,
     IdentificationParams,
     SubgoalIdentifier,
 )
 from sc_drake.identification.logio import read_log
+from sc_drake.identification.mcv import ALIGNMENTS
 
 PROG = "sc-drake identify"
 
@@ -74,7 +81,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--window-s",
         type=float,
         metavar="S",
-        help=f"MCV window, seconds (default {DEFAULT_WINDOW_S})",
+        help=f"MCV window, seconds (default {DEFAULT_WINDOW_S}); converted to samples with the "
+        "median time step, n = max(2, round(S / median(diff(t)))), so irregular sampling works",
+    )
+    parser.add_argument(
+        "--window-align",
+        choices=ALIGNMENTS,
+        default=DEFAULT_WINDOW_ALIGN,
+        help="sample that receives each window's MCV: start (eq. 2, the window starts at it), "
+        "center (the window's middle sample) or cover (every sample of the window, keeping the "
+        f"largest value); default {DEFAULT_WINDOW_ALIGN}",
     )
     parser.add_argument(
         "--gamma",
@@ -86,7 +102,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--weights", type=_floats, metavar="w1,..", help="MCV weights, m values > 0 (eq. 7)"
     )
-    parser.add_argument("--method", choices=METHODS, default="mcv", help="default mcv")
+    parser.add_argument(
+        "--method",
+        choices=METHODS,
+        default="mcv",
+        help="mcv (the paper's), threshold (primitive baseline) or changepoint (PELT "
+        "baseline); default mcv",
+    )
+    parser.add_argument(
+        "--bound-ceiling",
+        type=int,
+        default=ClusteringParams.bound_ceiling,
+        metavar="K",
+        help="hard ceiling of the DP mixture's truncation bound, which is raised from "
+        f"{ClusteringParams.max_components} while K comes within "
+        f"{ClusteringParams.bound_margin} of it (default {ClusteringParams.bound_ceiling})",
+    )
     parser.add_argument(
         "--out", default="subgoals.json", metavar="JSON", help="output (default subgoals.json)"
     )
@@ -102,21 +133,69 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _warn(message: str) -> None:
+    print(f"{PROG}: warning: {' '.join(message.split())}", file=sys.stderr)
+
+
+def clustering_summary(report: dict, clustering: ClusteringParams) -> list[str]:
+    """One line on the pruning and, if the truncation bound was raised or stopped at a
+    limit, one on the bound search, from ``model.params["clustering_result"]``."""
+    by_weight, by_support = report["pruned_by_weight"], report["pruned_by_support"]
+    emptied = report["pruned_emptied"]
+    extra = f", {emptied} emptied" if emptied else ""
+    lines = [
+        f"clustering: K = {report['k_after_pruning']} after pruning, "
+        f"{report['k_before_pruning']} before ({by_weight} pruned by weight < "
+        f"{clustering.min_weight}, {by_support} by support < {clustering.min_support}{extra}); "
+        f"truncation bound {report['final_bound']}"
+    ]
+    bounds, ks = report["bounds"], report["k_by_bound"]
+    if len(bounds) > 1:
+        steps = ", ".join(f"K = {k} at {b}" for b, k in zip(bounds, ks, strict=True))
+        lines.append(
+            f"clustering: K came within {clustering.bound_margin} of the truncation bound "
+            f"{bounds[0]}, so the bound was raised and the mixture refitted: {steps}"
+        )
+    limit = report["bound_limit"]
+    if limit == "ceiling":
+        lines.append(
+            f"clustering: warning: K = {ks[-1]} is still within {clustering.bound_margin} of "
+            f"the hard ceiling {bounds[-1]} of the truncation bound, which may limit K "
+            "(raise --bound-ceiling)"
+        )
+    elif limit == "points":
+        lines.append(
+            f"clustering: K = {ks[-1]} is within {clustering.bound_margin} of the number of "
+            f"distribution points ({bounds[-1]}): too few points to tell the subgoals apart"
+        )
+    return lines
+
+
 def run(args: argparse.Namespace) -> int:
     """Run an identification from parsed arguments; raises ValueError/OSError on bad input."""
-    log = read_log(args.log, args.time_col, args.command_cols, args.state_cols)
+    if args.bound_ceiling < ClusteringParams.max_components:
+        raise ValueError(
+            f"--bound-ceiling must be an integer >= {ClusteringParams.max_components} (the "
+            f"initial truncation bound), got {args.bound_ceiling}"
+        )
+    clustering = ClusteringParams(bound_ceiling=args.bound_ceiling)
     params = IdentificationParams(
         method=args.method,
         window=args.window,
         window_s=args.window_s if args.window_s is not None else DEFAULT_WINDOW_S,
+        window_align=args.window_align,
         gamma=args.gamma,
         weights=tuple(args.weights) if args.weights is not None else None,
+        clustering=clustering,
     )
+    log = read_log(args.log, args.time_col, args.command_cols, args.state_cols, warn=_warn)
     ident = SubgoalIdentifier(params)
     model = ident.fit(log)
     path = model.save(args.out)
     print(f"{model.n_subgoals} subgoals ({args.method}) from {log.n_samples} samples of {args.log}")
     print(model.table())
+    for line in clustering_summary(model.params["clustering_result"], clustering):
+        print(line)
     print(f"wrote {path}")
     if args.plot:
         from sc_drake.identification.figures import write_figures

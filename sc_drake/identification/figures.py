@@ -4,7 +4,8 @@
   with the eq. 8 level ``gamma * max M`` and the selected samples marked.
 - :func:`plot_scatter`: the analog of Fig. 10(b, c) / 11 in joint space, every pairwise
   projection of the states: the whole trajectory, the subgoal distribution (coloured by
-  subgoal) and the identified subgoals (numbered in temporal order).
+  subgoal), the identified subgoals (numbered in temporal order) and the mixture components
+  that the pruning removed (grey crosses), with K before and after the pruning in the title.
 - :func:`plot_wireframes`: Fig. 10(a–c) proper, excavator wireframes by forward kinematics
   (:func:`sc_drake.kinematics.forward_kinematics`) when the states are the excavator's four
   joints: all configurations, the distribution, and the subgoals.
@@ -106,7 +107,9 @@ def plot_scatter(
         log: the demonstration.
         mask: (N,) distribution samples.
         labels: (P,) subgoal index of each distribution sample (temporal order).
-        model: the identified model.
+        model: the identified model; the components pruned by the clustering, recorded in
+            ``model.params["clustering_result"]["pruned"]`` (means in state units), are drawn
+            as grey crosses.
         path: PNG file to write.
         title: optional title.
     """
@@ -118,6 +121,10 @@ def plot_scatter(
     axes = np.atleast_1d(fig.subplots(nrow, ncol)).ravel()
     pts = log.states[mask]
     col = _colors(model.n_subgoals)
+    pruned = np.array(
+        [c["mean"] for c in model.params.get("clustering_result", {}).get("pruned", [])],
+        dtype=float,
+    ).reshape(-1, m)
     for ax, (a, b) in zip(axes, pairs, strict=False):
         if m == 1:
             xa, xb = log.t, log.states[:, 0]
@@ -135,6 +142,8 @@ def plot_scatter(
         ax.plot(xa, xb, color="0.8", lw=0.6, zorder=1)
         ax.scatter(da, db, s=5, c=col[labels], alpha=0.6, lw=0, zorder=2)
         ax.scatter(ga, gb, s=90, c=col, edgecolors="k", marker="*", zorder=3)
+        if pruned.shape[0] and m > 1:
+            ax.scatter(pruned[:, a], pruned[:, b], s=40, c="0.35", marker="x", zorder=3)
         for r in range(model.n_subgoals):
             ax.annotate(str(r), (ga[r], gb[r]), xytext=(4, 4), textcoords="offset points")
     for ax in axes[len(pairs) :]:
@@ -232,6 +241,14 @@ def write_figures(
     base = str(prefix)
     out = []
     method = model.params.get("method", "mcv")
+    rep = model.params.get("clustering_result")
+    k_note = (
+        f"K = {rep['k_after_pruning']} after pruning ({rep['k_before_pruning']} before: "
+        f"{rep['pruned_by_weight']} by weight, {rep['pruned_by_support']} by support, x), "
+        f"truncation bound {rep['final_bound']}"
+        if rep
+        else f"{model.n_subgoals} subgoals"
+    )
     if mcv is not None and level is not None:
         out.append(plot_mcv(log, mcv, level, mask, base + "_mcv.png"))
     out.append(
@@ -242,7 +259,7 @@ def write_figures(
             model,
             base + "_scatter.png",
             title=f"{method}: trajectory (grey), distribution ({int(mask.sum())} samples), "
-            f"{model.n_subgoals} subgoals (*, temporal order)",
+            f"{model.n_subgoals} subgoals (*, temporal order)\n{k_note}",
         )
     )
     if excavator if excavator is not None else is_excavator_states(log.state_names):

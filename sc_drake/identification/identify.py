@@ -3,11 +3,15 @@
 ``SubgoalIdentifier(params).fit(log) -> SubgoalModel`` runs, on a :class:`DemoLog`:
 
 1. eq. 9 on commands and states (range from the demonstration, or given);
-2. ``method="mcv"``: the MCV ``M(t)`` over windows of n samples (eqs. 1–7, Algorithm 1) and
-   the subgoal distribution of eq. 8, ``{x(t) | M(t) > gamma max M}``;
+2. ``method="mcv"``: the MCV ``M(t)`` over windows of n samples (eqs. 1–7, Algorithm 1), each
+   window's value attached to samples as ``window_align`` says, and the subgoal distribution
+   of eq. 8, ``{x(t) | M(t) > gamma max M}``;
    ``method="threshold"``: the primitive-based baseline (§II-A, Fig. 11), the states where the
    tuple of thresholded commands changes;
-3. BNPC of the distribution's normalized states (DP Gaussian mixture, pruned);
+   ``method="changepoint"``: the PELT change points of the normalized commands
+   (:mod:`sc_drake.identification.changepoint`, ``ruptures``), the states at them;
+3. BNPC of the distribution's normalized states (DP Gaussian mixture, pruned; the truncation
+   bound is raised until it no longer limits K);
 4. temporal ordering of the clusters (order of first visit, rotated to start at the subgoal
    nearest the initial state) and the smoothed transition matrix;
 5. a :class:`SubgoalModel` with the subgoals (cluster means) back in state units.
@@ -23,8 +27,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sc_drake.identification.bnpc import ClusteringParams, ClusterResult, cluster_states
+from sc_drake.identification.changepoint import ChangePointParams
 from sc_drake.identification.logio import DemoLog
-from sc_drake.identification.mcv import motion_command_variance, select_distribution
+from sc_drake.identification.mcv import ALIGNMENTS, motion_command_variance, select_distribution
 from sc_drake.identification.model import SubgoalModel
 from sc_drake.identification.normalize import (
     channel_range,
@@ -54,7 +59,10 @@ from sc_drake.identification.threshold import ThresholdParams, threshold_distrib
 DEFAULT_GAMMA = 0.2
 #: Default MCV window, s (ARCHITECTURE.md §5: about 0.5 s of samples).
 DEFAULT_WINDOW_S = 0.5
-METHODS = ("mcv", "threshold")
+#: Default attachment of the MCV window values to samples (Algorithm 1 step 4; see
+#: ``docs/parameters_identification.md`` for the benchmark and the rule that chose it).
+DEFAULT_WINDOW_ALIGN = "start"
+METHODS = ("mcv", "threshold", "changepoint")
 
 
 @dataclass(frozen=True)
@@ -62,9 +70,15 @@ class IdentificationParams:
     """Parameters of the identification.
 
     Attributes:
-        method: ``"mcv"`` (the paper's method) or ``"threshold"`` (the baseline).
+        method: ``"mcv"`` (the paper's method), ``"threshold"`` (the primitive baseline) or
+            ``"changepoint"`` (the PELT baseline).
         window: MCV window n in samples (>= 2); None to use ``window_s``.
-        window_s: MCV window in seconds, converted with the log's median sampling period.
+        window_s: MCV window in seconds, converted with the log's median time step:
+            ``n = max(2, round(window_s / median(diff(t))))`` (irregular sampling allowed).
+        window_align: attachment of each window's MCV to samples, one of
+            :data:`~sc_drake.identification.mcv.ALIGNMENTS` (``"start"``: eq. 2's window
+            starting at the sample; ``"center"``: centred on it; ``"cover"``: the largest value
+            of the windows that contain it); default :data:`DEFAULT_WINDOW_ALIGN`.
         gamma: MCV ratio of eq. 8, in [0, 1]; default :data:`DEFAULT_GAMMA` (0.2, chosen from
             the stability sweep, see its note).
         weights: MCV weights w (eq. 7), m values > 0; None for ones.
@@ -72,21 +86,24 @@ class IdentificationParams:
             scale); None to take the demonstration's min/max.
         state_range: given (2, m) eq. 9 range of the states; None for the demonstration's.
         threshold: parameters of the threshold baseline.
+        changepoint: parameters of the PELT change-point baseline.
         clustering: BNPC parameters.
         transition_smoothing: Laplace smoothing a of the transition matrix, > 0.
         min_visit_points: visits with fewer distribution points are dropped from the visit
             sequence (ordering module); None for 3 with MCV (its distribution is dense in
-            time) and 1 with the threshold baseline (one point per primitive change).
+            time) and 1 with the baselines (one point per primitive change or change point).
     """
 
     method: str = "mcv"
     window: int | None = None
     window_s: float = DEFAULT_WINDOW_S
+    window_align: str = DEFAULT_WINDOW_ALIGN
     gamma: float = DEFAULT_GAMMA
     weights: tuple[float, ...] | None = None
     command_range: tuple[tuple[float, ...], tuple[float, ...]] | None = None
     state_range: tuple[tuple[float, ...], tuple[float, ...]] | None = None
     threshold: ThresholdParams = field(default_factory=ThresholdParams)
+    changepoint: ChangePointParams = field(default_factory=ChangePointParams)
     clustering: ClusteringParams = field(default_factory=ClusteringParams)
     transition_smoothing: float = 1.0
     min_visit_points: int | None = None
@@ -100,6 +117,8 @@ class IdentificationParams:
             raise ValueError(f"window must be an integer >= 2 samples, got {self.window}")
         if not (np.isfinite(self.window_s) and self.window_s > 0):
             raise ValueError(f"window_s must be > 0 s, got {self.window_s}")
+        if self.window_align not in ALIGNMENTS:
+            raise ValueError(f"window_align must be one of {ALIGNMENTS}, got {self.window_align!r}")
         if not 0.0 <= self.gamma <= 1.0:
             raise ValueError(f"gamma (MCV ratio) must be in [0, 1], got {self.gamma}")
         if self.weights is not None:
@@ -126,13 +145,15 @@ class SubgoalIdentifier:
 
     Attributes set by :meth:`fit`:
         window_: MCV window n used (samples), or None for the threshold method.
-        mcv_: M(t), shape (N,) (NaN for the last n-1 samples), or None.
+        mcv_: M(t), shape (N,) (NaN where no window's value is attached), or None.
         selection_level_: ``gamma * max M`` (eq. 8 threshold), or None.
         distribution_mask_: (N,) mask of the subgoal distribution's samples.
         labels_: subgoal index (temporal order) of each distribution sample, shape (P,).
         neutral_: command neutral used by the threshold method (m,), or None.
+        penalty_: PELT penalty used by the change-point method, or None.
         command_range_, state_range_: (2, m) eq. 9 ranges used.
-        clusters_: the raw :class:`ClusterResult` (cluster ids before ordering).
+        clusters_: the raw :class:`ClusterResult` (cluster ids before ordering; the bound
+            search and the pruned components).
         model_: the returned model.
     """
 
@@ -163,20 +184,26 @@ class SubgoalIdentifier:
         self.mcv_ = None
         self.selection_level_ = None
         self.neutral_ = None
+        self.penalty_ = None
         if p.method == "mcv":
             n = int(p.window) if p.window is not None else log.window_samples(p.window_s)
             log.require_samples(n)
             if p.weights is not None and len(p.weights) != m:
                 raise ValueError(f"weights has {len(p.weights)} values, the log has m = {m}")
-            mcv = motion_command_variance(zc, n, p.weights)
+            mcv = motion_command_variance(zc, n, p.weights, p.window_align)
             mask = select_distribution(mcv, p.gamma)
             self.window_ = n
             self.mcv_ = mcv
             self.selection_level_ = p.gamma * float(np.nanmax(mcv))
             min_visit = 3 if p.min_visit_points is None else p.min_visit_points
-        else:
+        elif p.method == "threshold":
             mask, neutral = threshold_distribution(log.commands, p.threshold, cr)
             self.neutral_ = neutral
+            min_visit = 1 if p.min_visit_points is None else p.min_visit_points
+        else:
+            from sc_drake.identification.changepoint import changepoint_distribution
+
+            mask, self.penalty_ = changepoint_distribution(zc, p.changepoint)
             min_visit = 1 if p.min_visit_points is None else p.min_visit_points
         idx = np.flatnonzero(mask)
         clusters = cluster_states(zs[idx], p.clustering)
@@ -203,7 +230,7 @@ class SubgoalIdentifier:
             command_names=log.command_names,
             state_range=sr,
             command_range=cr,
-            params=self._params_record(log, mask, min_visit),
+            params=self._params_record(log, mask, min_visit, clusters, sr),
         )
         self.distribution_mask_ = mask
         self.labels_ = rank[clusters.labels]
@@ -228,9 +255,27 @@ class SubgoalIdentifier:
             raise ValueError(f"{name} must have shape (2, {m}) for this log, got {r.shape}")
         return check_range(r, m, name, names)
 
-    def _params_record(self, log: DemoLog, mask: np.ndarray, min_visit: int) -> dict:
+    def _params_record(
+        self,
+        log: DemoLog,
+        mask: np.ndarray,
+        min_visit: int,
+        clusters: ClusterResult,
+        state_range: NDArray[np.float64],
+    ) -> dict:
         p = self.params
         rec = asdict(p)
+        report = clusters.report()
+        report["pruned"] = [
+            {
+                "mean": denormalize(c.mean, state_range).tolist(),
+                "weight": c.weight,
+                "support": c.support,
+                "reason": c.reason,
+            }
+            for c in clusters.pruned
+        ]
+        rec["clustering_result"] = report
         rec["window"] = self.window_
         rec["min_visit_points"] = min_visit
         rec["sample_period"] = log.sample_period
@@ -240,9 +285,13 @@ class SubgoalIdentifier:
             rec["selection_level"] = self.selection_level_
         if self.neutral_ is not None:
             rec["neutral"] = [float(v) for v in self.neutral_]
-        if p.method == "mcv":
+        if self.penalty_ is not None:
+            rec["changepoint_penalty"] = self.penalty_
+        if p.method != "threshold":
             rec.pop("threshold")
-        else:
-            for key in ("window", "window_s", "gamma", "weights"):
+        if p.method != "changepoint":
+            rec.pop("changepoint")
+        if p.method != "mcv":
+            for key in ("window", "window_s", "window_align", "gamma", "weights"):
                 rec.pop(key)
         return rec

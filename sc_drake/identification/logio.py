@@ -12,17 +12,30 @@ File formats (chosen by the extension):
   with ``#`` are comments. An empty cell is a missing value (an error).
 - ``.npz``: one 1-D array per column, keyed by the column name (``numpy.savez``).
 
+**Interrupted loggers.** A logger killed while writing leaves a final row that is cut off:
+fewer fields than the header, or a last field that is empty or cut inside a number (``12.``
+still parses; ``1.2e`` or ``-`` does not). Such a *final* row is dropped, and the caller is
+told in one line naming the file, the data row and its line (:func:`read_log`'s ``warn``). A
+row with too few fields, an empty or a non-numeric selected cell *anywhere else* is an error.
+A final row cut inside its last number so that the rest still parses as a number (``0.12``
+from ``0.1234``) cannot be told from a complete row and is kept.
+
+**Sampling.** Times need only increase strictly; the sampling may be irregular (jitter,
+dropped samples). A window given in seconds is converted to samples with the *median* time
+step (:meth:`DemoLog.window_samples`): ``n = max(2, round(window_s / median(diff(t))))``, so a
+few long gaps do not change n.
+
 Every validation failure raises :class:`LogFormatError` (a ``ValueError``) whose message is one
-line naming the problem: a missing or duplicated column, a non-numeric or missing value (with
-its row), non-increasing time, a constant channel, a command/state count mismatch, fewer
-samples than the MCV window.
+line naming the problem: an empty file, a missing or duplicated column, a short row, a
+non-numeric or missing value (with its data row and file line), non-increasing time, a
+constant channel, a command/state count mismatch, fewer samples than the MCV window.
 """
 
 from __future__ import annotations
 
 import csv
-import io
-from collections.abc import Mapping, Sequence
+import warnings
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -37,6 +50,14 @@ _CSV_SUFFIXES = (".csv", ".txt", ".tsv")
 
 class LogFormatError(ValueError):
     """A demonstration log does not have the expected content (one-line message)."""
+
+
+class TruncatedRowWarning(UserWarning):
+    """The final row of a CSV log was cut off (logger interrupted) and has been dropped."""
+
+
+def _warn(message: str) -> None:
+    warnings.warn(message, TruncatedRowWarning, stacklevel=4)
 
 
 def _names(names: Sequence[str], what: str) -> tuple[str, ...]:
@@ -145,7 +166,12 @@ class DemoLog:
         return float(np.median(np.diff(self.t)))
 
     def window_samples(self, window_s: float) -> int:
-        """Number of samples in ``window_s`` seconds (at least 2)."""
+        """Window length in samples for ``window_s`` seconds.
+
+        Rule: ``n = max(2, round(window_s / median(diff(t))))`` -- the median time step, so
+        that jitter and a few dropped samples or long gaps of an irregular log leave n as it
+        would be at the nominal rate. ``round`` is Python's (halves to even).
+        """
         if not (np.isfinite(window_s) and window_s > 0):
             raise LogFormatError(f"window length must be > 0 s, got {window_s}")
         return max(2, int(round(window_s / self.sample_period)))
@@ -158,22 +184,86 @@ class DemoLog:
             )
 
 
-def _read_csv_table(path: Path) -> tuple[list[str], list[list[str]]]:
-    text = path.read_text(encoding="utf-8-sig")
-    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
-    if not lines:
-        raise LogFormatError(f"{path}: the file is empty")
-    header = lines[0]
+@dataclass(frozen=True)
+class _CsvTable:
+    """Parsed CSV: header names, data rows and each data row's 1-based line in the file."""
+
+    names: list[str]
+    rows: list[list[str]]
+    lines: list[int]
+
+
+def _read_csv_table(path: Path) -> _CsvTable:
+    raw = path.read_bytes()
+    if not raw:
+        raise LogFormatError(f"{path}: the file is empty (0 bytes)")
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise LogFormatError(
+            f"{path}: not a UTF-8 text file (byte {exc.start} cannot be decoded)"
+        ) from None
+    numbered = [
+        (i + 1, ln)
+        for i, ln in enumerate(text.splitlines())
+        if ln.strip() and not ln.lstrip().startswith("#")
+    ]
+    if not numbered:
+        raise LogFormatError(f"{path}: the file is empty (only blank or comment lines)")
+    header = numbered[0][1]
     counts = {d: header.count(d) for d in (",", ";", "\t")}
     delim = max(counts, key=lambda d: counts[d]) if max(counts.values()) > 0 else ","
-    reader = csv.reader(io.StringIO("\n".join(lines)), delimiter=delim)
-    rows = list(reader)
+    rows = [next(csv.reader([ln], delimiter=delim), []) for _, ln in numbered]
     names = [h.strip() for h in rows[0]]
-    return names, rows[1:]
+    return _CsvTable(
+        names=names,
+        rows=rows[1:],
+        lines=[i for i, _ in numbered[1:]],
+    )
 
 
-def _csv_columns(path: Path, wanted: Sequence[str]) -> dict[str, FloatArray]:
-    names, rows = _read_csv_table(path)
+def _row_problem(row: list[str], n_fields: int, cols: Sequence[int], wanted: Sequence[str]) -> str:
+    """Why a data row cannot be used ("" if it can): too few fields, or a selected cell that
+    is empty or not a number."""
+    if len(row) < n_fields:
+        missing = [w for w, j in zip(wanted, cols, strict=True) if j >= len(row)]
+        what = f"; no value for column {missing[0]!r}" if missing else ""
+        return f"has {len(row)} of the header's {n_fields} fields{what}"
+    for w, j in zip(wanted, cols, strict=True):
+        cell = row[j].strip()
+        if cell == "":
+            return f"has a missing value in column {w!r}"
+        try:
+            float(cell)
+        except ValueError:
+            return f"has a non-numeric value {cell!r} in column {w!r}"
+    return ""
+
+
+def _truncation(row: list[str], n_fields: int, cols: Sequence[int], wanted: Sequence[str]) -> str:
+    """How a final row shows that the logger stopped while writing it ("" if it does not):
+    fewer fields than the header, or a last field that is empty or, for a selected column, not
+    a number (cut inside it, e.g. ``1.2e`` or ``-``)."""
+    if len(row) < n_fields:
+        return _row_problem(row, n_fields, cols, wanted)
+    last = n_fields - 1
+    name = f" (column {wanted[list(cols).index(last)]!r})" if last in cols else ""
+    tail = row[last].strip()
+    if tail == "":
+        return f"has an empty last field{name}"
+    if name:
+        try:
+            float(tail)
+        except ValueError:
+            return f"ends in a cut value {tail!r}{name}"
+    return ""
+
+
+def _csv_columns(
+    path: Path, wanted: Sequence[str], warn: Callable[[str], None]
+) -> dict[str, FloatArray]:
+    table = _read_csv_table(path)
+    names, rows = table.names, table.rows
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
         raise LogFormatError(f"{path}: duplicated column name(s) {dup}")
@@ -184,31 +274,42 @@ def _csv_columns(path: Path, wanted: Sequence[str]) -> dict[str, FloatArray]:
     if not rows:
         raise LogFormatError(f"{path}: no data rows after the header")
     cols = [index[w] for w in wanted]
-    try:  # fast path: every selected cell present and numeric
-        table = np.array([[row[j] for j in cols] for row in rows], dtype=float)
-        return {w: table[:, c].copy() for c, w in enumerate(wanted)}
+    n_fields = len(names)
+    # A logger killed while writing leaves its last row short or cut inside a number: that row
+    # alone is dropped (with a warning); a bad row anywhere else is an error.
+    last = _truncation(rows[-1], n_fields, cols, wanted)
+    if last:
+        if len(rows) == 1:
+            raise LogFormatError(f"{path}: data row 1 (line {table.lines[0]}) {last}")
+        warn(
+            f"{path}: dropped the truncated final data row {len(rows)} (line "
+            f"{table.lines[-1]}), which {last}"
+        )
+        rows = rows[:-1]
+    short = [r for r, row in enumerate(rows) if len(row) < n_fields]
+    try:  # fast path: every row complete and every selected cell numeric
+        if short:
+            raise ValueError
+        data = np.array([[row[j] for j in cols] for row in rows], dtype=float)
+        return {w: data[:, c].copy() for c, w in enumerate(wanted)}
     except (ValueError, IndexError):
-        pass  # locate the offending cell below for a precise message
-    for w, j in zip(wanted, cols, strict=True):
-        for r, row in enumerate(rows):
-            if j >= len(row):
-                raise LogFormatError(f"{path}: data row {r + 1} has no value for column {w!r}")
-            cell = row[j].strip()
-            if cell == "":
-                raise LogFormatError(f"{path}: missing value in column {w!r} at data row {r + 1}")
-            try:
-                float(cell)
-            except ValueError:
-                raise LogFormatError(
-                    f"{path}: non-numeric value {cell!r} in column {w!r} at data row {r + 1}"
-                ) from None
+        pass  # locate the offending row below for a precise message
+    for r, row in enumerate(rows):
+        problem = _row_problem(row, n_fields, cols, wanted)
+        if problem:
+            raise LogFormatError(
+                f"{path}: data row {r + 1} (line {table.lines[r]}) {problem} (only a "
+                "truncated final row is dropped)"
+            )
     raise LogFormatError(f"{path}: could not parse the selected columns as numbers")
 
 
 def _npz_columns(path: Path, wanted: Sequence[str]) -> dict[str, FloatArray]:
+    if path.stat().st_size == 0:
+        raise LogFormatError(f"{path}: the file is empty (0 bytes)")
     try:
         data = np.load(path, allow_pickle=False)
-    except (OSError, ValueError) as exc:
+    except (OSError, ValueError, EOFError) as exc:
         raise LogFormatError(f"{path}: not a readable .npz file ({exc})") from None
     with data:
         out: dict[str, FloatArray] = {}
@@ -232,6 +333,7 @@ def read_log(
     time_col: str,
     command_cols: Sequence[str],
     state_cols: Sequence[str],
+    warn: Callable[[str], None] | None = None,
 ) -> DemoLog:
     """Read a demonstration log, selecting its columns by name.
 
@@ -240,6 +342,8 @@ def read_log(
         time_col: name of the time column (s).
         command_cols: names of the m command columns, in the order of the state columns.
         state_cols: names of the m state columns.
+        warn: called with a one-line message when a truncated final CSV row is dropped;
+            None to issue a :class:`TruncatedRowWarning` instead.
 
     Returns:
         The validated :class:`DemoLog`.
@@ -255,14 +359,16 @@ def read_log(
             f"m mismatch: {len(cmd)} command column(s) {list(cmd)} but {len(st)} state "
             f"column(s) {list(st)}"
         )
-    if not p.is_file():
+    if p.is_dir():
+        raise LogFormatError(f"{p}: is a directory, not a log file")
+    if not p.exists():
         raise LogFormatError(f"{p}: no such file")
     wanted = (time_col, *cmd, *st)
     if len(set(wanted)) != len(wanted):
         raise LogFormatError(f"a column is selected twice among {list(wanted)}")
     suffix = p.suffix.lower()
     if suffix in _CSV_SUFFIXES:
-        cols = _csv_columns(p, wanted)
+        cols = _csv_columns(p, wanted, warn if warn is not None else _warn)
     elif suffix == ".npz":
         cols = _npz_columns(p, wanted)
     else:

@@ -7,12 +7,24 @@ window covariance is eq. 3/4, ``Sigma_jl = E[(O_j - mu_j)(O_l - mu_l)]`` with
 diagonal is ``Sigma_d`` (eq. 5) and the MCV is ``M(t_i) = w^T Sigma_d w = sum_j w_j^2
 Sigma_jj`` (eqs. 6–7), with positive weights ``w``.
 
-**Attachment (Algorithm 1, step 4).** Following eq. 2, where the window ``O(t)`` *starts* at
-``t``, the value of the window covering samples ``i .. i+n-1`` is attached to sample ``i``
-(its first sample): ``M[i]`` belongs to the state ``x(t_i)``. There are ``N - n + 1`` complete
-windows (the paper's loop bound "1, ..., K - n" with 1-based indices leaves out the last
-complete window; we keep it). The last ``n - 1`` samples start no complete window and get
-``NaN``; eq. 8 (:func:`select_distribution`) never selects them and ``max M`` ignores them.
+**Attachment (Algorithm 1, step 4).** There are ``N - n + 1`` complete windows; window ``s``
+covers samples ``s .. s+n-1`` (the paper's loop bound "1, ..., K - n" with 1-based indices
+leaves out the last complete window; we keep it). Step 4 attaches each window's value to the
+data points; three readings are implemented (``align``, :data:`ALIGNMENTS`):
+
+- ``"start"``: eq. 2's window ``O(t)`` *starts* at ``t``, so window s's value goes to its
+  first sample: ``M[s] = v_s``. The last ``n - 1`` samples start no complete window (NaN).
+- ``"center"``: window s's value goes to its middle sample ``s + (n - 1) // 2`` (the lower
+  middle for even n). The first ``(n - 1) // 2`` and last ``n - 1 - (n - 1) // 2`` samples
+  are the middle of no complete window (NaN).
+- ``"cover"``: every sample of the window receives the value; a sample in several windows
+  keeps the largest, ``M[i] = max {v_s : s <= i <= s + n - 1}``. Every sample lies in at least
+  one window, so there is no NaN.
+
+eq. 8 (:func:`select_distribution`) never selects a NaN sample and ``max M`` ignores them.
+``"start"`` takes, for the arrival at a subgoal, states up to one window *before* it (the
+approach); ``"center"`` splits the window around the event; ``"cover"`` widens the selection
+by ``n - 1`` samples on both sides.
 
 **Cost.** :func:`motion_command_variance`, :func:`window_variances` and
 :func:`window_covariances` use running sums (blocked cumulative sums), so their cost is
@@ -30,11 +42,14 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.ndimage import maximum_filter1d
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
 _MIN_BLOCK = 128
+#: Window-value attachments of Algorithm 1 step 4 (module docstring).
+ALIGNMENTS = ("start", "center", "cover")
 
 
 def _check_commands(commands: np.ndarray, n: int) -> FloatArray:
@@ -236,8 +251,52 @@ def window_covariances(commands: np.ndarray, n: int) -> FloatArray:
     return cov
 
 
+def _check_align(align: str) -> str:
+    if align not in ALIGNMENTS:
+        raise ValueError(f"align (window alignment) must be one of {ALIGNMENTS}, got {align!r}")
+    return align
+
+
+def attach_window_values(values: np.ndarray, n: int, align: str = "start") -> FloatArray:
+    """Attach the values of the N - n + 1 complete windows to the N samples (Algorithm 1,
+    step 4; module docstring).
+
+    Args:
+        values: per-window values, shape (N - n + 1,), ``values[s]`` for samples s .. s+n-1.
+        n: window length in samples (>= 2).
+        align: ``"start"``, ``"center"`` or ``"cover"``.
+
+    Returns:
+        Array (N,), NaN where no window's value is attached. ``"cover"`` costs O(N) whatever n
+        is (a running maximum, :func:`scipy.ndimage.maximum_filter1d`).
+    """
+    v = np.asarray(values, dtype=float)
+    if v.ndim != 1 or v.size == 0:
+        raise ValueError(f"values must be 1-D (N - n + 1,) and non-empty, got shape {v.shape}")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
+        raise ValueError(f"window n must be an integer >= 2, got {n!r}")
+    align = _check_align(align)
+    num = v.size + n - 1
+    out = np.full(num, np.nan)
+    if align == "start":
+        out[: v.size] = v
+    elif align == "center":
+        half = (n - 1) // 2
+        out[half : half + v.size] = v
+    else:
+        # M[i] = max v[max(0, i-n+1) .. min(i, N-n)]: pad with -inf so that every sample sees
+        # exactly the windows that contain it, then a running maximum over n entries ending
+        # at i (origin (n - 1) // 2 shifts scipy's centred filter to a trailing one).
+        padded = np.concatenate([v, np.full(n - 1, -np.inf)])
+        trailing = maximum_filter1d(
+            padded, size=n, mode="constant", cval=-np.inf, origin=(n - 1) // 2
+        )
+        out[:] = trailing
+    return out
+
+
 def motion_command_variance(
-    commands: np.ndarray, n: int, weights: np.ndarray | None = None
+    commands: np.ndarray, n: int, weights: np.ndarray | None = None, align: str = "start"
 ) -> FloatArray:
     """MCV ``M(t) = w^T Sigma_d(t) w`` (eqs. 5–7) attached to every sample (Algorithm 1).
 
@@ -246,18 +305,20 @@ def motion_command_variance(
             identification pipeline.
         n: window length in samples (2 <= n <= N).
         weights: w (eq. 7), shape (m,), all > 0; default ones.
+        align: how window values are attached to samples (module docstring): ``"start"``
+            (eq. 2, window starting at the sample), ``"center"`` (window centred on it) or
+            ``"cover"`` (largest value over the windows containing it).
 
     Returns:
-        Array (N,): ``M[i]`` is the MCV of the window *starting* at sample i (samples
-        i .. i+n-1), attached to sample i; the last n - 1 entries are NaN (no complete window).
-        Units: commands squared. Cost O(N m), independent of n.
+        Array (N,): with ``"start"``, ``M[i]`` is the MCV of the window *starting* at sample i
+        (samples i .. i+n-1) and the last n - 1 entries are NaN (no complete window); see
+        :func:`attach_window_values` for the others. Units: commands squared. Cost O(N m),
+        independent of n.
     """
     o = _check_commands(commands, n)
     w = _check_weights(weights, o.shape[1])
-    values = _mcv_values(o, n, w)
-    out = np.full(o.shape[0], np.nan)
-    out[: values.shape[0]] = values
-    return out
+    _check_align(align)
+    return attach_window_values(_mcv_values(o, n, w), n, align)
 
 
 def mcv_algorithm1(commands: np.ndarray, n: int, weights: np.ndarray | None = None) -> FloatArray:
