@@ -41,6 +41,18 @@ def _start_meshcat(port: int | None):
     return Meshcat(params)
 
 
+def add_preset_argument(p: argparse.ArgumentParser) -> None:
+    """``--preset paper|tuned``: the shared controller's named preset (default ``paper``)."""
+    from sc_drake.control.presets import PRESET_NAMES
+
+    p.add_argument(
+        "--preset",
+        choices=PRESET_NAMES,
+        default=PRESET_NAMES[0],
+        help="shared-control preset: 'paper' (the equations as written, default) or 'tuned'",
+    )
+
+
 # ----------------------------------------------------------------------------- teleop
 def cmd_teleop(args: argparse.Namespace) -> int:
     """Drive the excavator by hand in Meshcat, in real time."""
@@ -52,9 +64,9 @@ def cmd_teleop(args: argparse.Namespace) -> int:
 # ----------------------------------------------------------------------------- demo
 def cmd_demo(args: argparse.Namespace) -> int:
     """Run the main job with embedded defaults."""
-    from sc_drake.demo import run_demo
+    from sc_drake.demo import DemoConfig, run_demo
 
-    return run_demo(out_dir=Path(args.out))
+    return run_demo(out_dir=Path(args.out), config=DemoConfig(preset=args.preset))
 
 
 # ----------------------------------------------------------------------------- identify
@@ -73,6 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("demo", help="the main job: demonstration → subgoals → assisted trials")
     p.add_argument("--out", default=str(DEFAULT_OUT / "demo"), help="output folder")
+    add_preset_argument(p)
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("teleop", help="a person drives the excavator in Meshcat, in any mode")
@@ -88,6 +101,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--realtime", type=_positive(float), default=1.0, help="target real-time rate")
     p.add_argument("--stale-timeout", type=_positive(float), default=0.25, help="link timeout, s")
+    add_preset_argument(p)
     p.set_defaults(func=cmd_teleop)
 
     sub.add_parser("identify", help="identify subgoals from a demonstration log", add_help=False)

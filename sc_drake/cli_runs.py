@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import json
+import sys
 from pathlib import Path
 
 import numpy as np
 
-from sc_drake.cli import CliError
+from sc_drake.cli import CliError, add_preset_argument
 
 
 def _skill(spec: str):
@@ -73,18 +75,41 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     meshcat = _start_meshcat(args.port) if (args.meshcat or args.record) else None
     if meshcat is not None:
         print(f"Meshcat: {meshcat.web_url()}")
+    from sc_drake.control.presets import preset
+
+    shared = preset(args.preset)
     result = run_trial(
         args.mode,
         skill,
         args.seed,
         args.cycles,
         subgoals,
+        shared=shared,
         meshcat=meshcat,
         record=args.record is not None,
     )
     print_cycles(result)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    run_json = out / f"{args.mode}_run.json"
+    run_json.write_text(
+        json.dumps(
+            {
+                "mode": args.mode,
+                "operator": result.operator,
+                "seed": result.seed,
+                "preset": shared.describe() if args.mode != "manual" else None,
+                "cycle_times": [c.cycle_time for c in result.cycles],
+                "dirt_kg": [c.dirt_kg for c in result.cycles],
+                "outcomes": [r.outcome for r in result.operator_cycles],
+                "sim_time_s": result.sim_time,
+                "wall_time_s": result.wall_time,
+            },
+            indent=1,
+            default=float,
+        )
+    )
+    print(f"wrote {run_json}")
     log, _ = write_demo_log(result, out / f"{args.mode}_log.csv")
     print(f"wrote {log}")
     if args.mode != "manual":
@@ -125,20 +150,73 @@ def add_parsers(sub) -> None:
     p.add_argument("--record", default=None, help="save a Meshcat HTML recording here")
     p.add_argument("--port", type=int, default=None)
     p.add_argument("--out", default="sc_drake_out/simulate", help="output folder")
+    add_preset_argument(p)
     p.set_defaults(func=cmd_simulate)
     add_study_parser(sub)
 
 
-def cmd_study(args: argparse.Namespace) -> int:
-    from sc_drake.study.protocol import StudyConfig
-    from sc_drake.study.runner import print_study, run_study
+def _parse_arms(text: str) -> tuple[str, ...]:
+    from sc_drake.study.protocol import ABLATION_ARMS, ARMS, STAGES
 
-    if args.operators < 1:
-        raise CliError(f"--operators must be >= 1, got {args.operators}")
+    if text == "standard":
+        return STAGES
+    if text == "ablation":
+        return ("manual", *ABLATION_ARMS)
+    arms = tuple(a.strip() for a in text.split(",") if a.strip())
+    bad = [a for a in arms if a not in ARMS]
+    if not arms or bad:
+        raise CliError(
+            f"--arms: expected a comma-separated list of {', '.join(ARMS)} (or 'standard', "
+            f"'ablation'), got {text!r}"
+        )
+    if len(set(arms)) != len(arms):
+        raise CliError(f"--arms: an arm is repeated in {text!r}")
+    return arms
+
+
+def cmd_study(args: argparse.Namespace) -> int:
+    from sc_drake.control.presets import preset
+    from sc_drake.study.protocol import StudyConfig
+    from sc_drake.study.runner import load_config, print_study, run_study
+
     if args.workers < 1:
         raise CliError(f"--workers must be >= 1, got {args.workers}")
-    config = StudyConfig(n_operators=args.operators, seed=args.seed)
-    result = run_study(config, Path(args.out), workers=args.workers, scheduler=args.scheduler)
+    if args.resume is not None:
+        try:
+            config = load_config(Path(args.resume))
+        except ValueError as err:
+            raise CliError(f"--resume: {err}") from None
+        out = Path(args.resume)
+    else:
+        if args.operators < 1:
+            raise CliError(f"--operators must be >= 1, got {args.operators}")
+        try:
+            config = StudyConfig(
+                n_operators=args.operators,
+                seed=args.seed,
+                shared=preset(args.preset),
+                arms=_parse_arms(args.arms),
+                demo_trench=args.demo_trench,
+                record_operator=0 if args.record else None,
+            )
+        except ValueError as err:
+            raise CliError(str(err)) from None
+        out = Path(args.out)
+    try:
+        result = run_study(
+            config,
+            out,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            resume=args.resume is not None,
+        )
+    except KeyboardInterrupt:
+        print(
+            f"sc-drake study: interrupted; the finished operators are kept in "
+            f"{out / 'operators'}; continue with: sc-drake study --resume {out}",
+            file=sys.stderr,
+        )
+        return 130
     print_study(result)
     return 0
 
@@ -151,4 +229,25 @@ def add_study_parser(sub) -> None:
     group.add_argument("--scheduler", default=None, help="address of an existing Dask cluster")
     p.add_argument("--seed", type=int, default=2024, help="master seed")
     p.add_argument("--out", default="sc_drake_out/study", help="output folder")
+    add_preset_argument(p)
+    p.add_argument(
+        "--arms",
+        default="standard",
+        help="arms to run: 'standard' (manual,bsc,bsc_sa), 'ablation' (manual and every "
+        "ablation arm) or a comma-separated list of manual, bsc, bsc_sa, bsc_sa_no_swai, "
+        "bsc_sa_deviation, bsc_tuned, bsc_sa_tuned",
+    )
+    p.add_argument(
+        "--demo-trench",
+        choices=("deepening", "reset"),
+        default="deepening",
+        help="the skilled demonstration digs a deepening trench (default) or one reset each cycle",
+    )
+    p.add_argument("--no-record", dest="record", action="store_false", help="no Meshcat recording")
+    p.add_argument(
+        "--resume",
+        default=None,
+        metavar="OUT",
+        help="continue the study in OUT, running only the operators it lacks",
+    )
     p.set_defaults(func=cmd_study)

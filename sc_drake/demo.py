@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -61,6 +63,7 @@ class DemoConfig:
         behaviour_seed: that novice's random seed.
         demo_seed: the skilled demonstrator's random seed.
         workers: parallel processes for the three trials.
+        preset: the shared-control preset of the assisted trials (``paper`` or ``tuned``).
     """
 
     demo_cycles: int = 3
@@ -69,10 +72,12 @@ class DemoConfig:
     behaviour_seed: int = 7
     demo_seed: int = 11
     workers: int = 2
+    preset: str = "paper"
 
 
 def _trial_job(mode: str, config: DemoConfig, model_json: str | None, record: bool):
     """One trial in a worker process; returns picklable results (and an HTML recording)."""
+    from sc_drake.control.presets import preset
     from sc_drake.identification.model import SubgoalModel
     from sc_drake.operators.params import novice
     from sc_drake.runs import run_trial
@@ -91,6 +96,7 @@ def _trial_job(mode: str, config: DemoConfig, model_json: str | None, record: bo
         config.behaviour_seed,
         config.cycles,
         model,
+        shared=preset(config.preset),
         meshcat=meshcat,
         record=record,
     )
@@ -147,8 +153,8 @@ def run_demo(
     model.save(out_dir / "subgoals.json")
     print(model.table())
     print(
-        f"3. novice:{config.novice_seed} in manual, bsc and bsc_sa, {config.cycles} cycles each "
-        f"on deepening trenches ({config.workers} processes) ..."
+        f"3. novice:{config.novice_seed} in manual, bsc and bsc_sa ({config.preset} preset), "
+        f"{config.cycles} cycles each on deepening trenches ({config.workers} processes) ..."
     )
     jobs = {
         "manual": (None, False),
@@ -173,6 +179,28 @@ def run_demo(
         rec = out_dir / "bsc_sa_recording.html"
         rec.write_text(html)
         files.append(rec)
+    from sc_drake.control.presets import preset
+
+    run_json = out_dir / "demo.json"
+    run_json.write_text(
+        json.dumps(
+            {
+                "preset": preset(config.preset).describe(),
+                "config": dataclasses.asdict(config),
+                "modes": {
+                    m: {
+                        "cycle_times": [c.cycle_time for c in r.cycles],
+                        "dirt_kg": [c.dirt_kg for c in r.cycles],
+                        "outcomes": [c.outcome for c in r.operator_cycles],
+                    }
+                    for m, r in results.items()
+                },
+            },
+            indent=1,
+            default=float,
+        )
+    )
+    files.append(run_json)
     print("files written:")
     for f in files:
         print(f"   {f}")

@@ -31,6 +31,41 @@ CAMERA_POSITION = (0.9, -0.6, 0.5)
 CAMERA_TARGET = (0.25, 0.2, 0.12)
 
 
+@dataclass(frozen=True)
+class CycleSnapshot:
+    """What the trench and the subgoal set were when an operator cycle began.
+
+    Taken at the first 0.5 s check after the operator starts the cycle (the arm is then back
+    over the trench, not digging).
+
+    Attributes:
+        cycle: the operator's cycle index (0-based) that began.
+        time: simulated time of the snapshot, s.
+        dig_line_x: x of the samples along the dig line (near to far end), (n,), m.
+        dig_line_z: surface height there, averaged over the bucket width, (n,), m.
+        subgoals: the subgoal set in force, (K, 4) rad (the adjusted one in bsc_sa), or None
+            in manual.
+    """
+
+    cycle: int
+    time: float
+    dig_line_x: np.ndarray
+    dig_line_z: np.ndarray
+    subgoals: np.ndarray | None
+
+
+def dig_line_profile(terrain, task, n: int = 16) -> tuple[np.ndarray, np.ndarray]:
+    """Surface heights along the dig line, (x (n,), z (n,)) m, each z the mean over the
+    bucket's width (as the operator perceives it)."""
+    from sc_drake.operators.plan import perceive_surface
+
+    xs = np.linspace(task.dig_x_near, task.dig_x_far, n)
+    zs = np.array(
+        [perceive_surface(terrain, float(x), task.dig_y, task.geometry.bucket_width) for x in xs]
+    )
+    return xs, zs
+
+
 @dataclass
 class TrialResult:
     """What a trial produced.
@@ -60,6 +95,7 @@ class TrialResult:
     heights_final: np.ndarray
     sim_time: float
     wall_time: float
+    snapshots: list[CycleSnapshot] = field(default_factory=list)
     extras: dict = field(default_factory=dict)
 
     @property
@@ -115,12 +151,30 @@ def run_trial(
     wall = time.perf_counter()
     t = 0.0
     done_before = 0
+    task = operator.operator.task
+    adj_ctx = None if loop.adjuster is None else loop.adjuster.GetMyContextFromRoot(context)
+    nominal = None if subgoals is None else SubgoalSet.from_any(subgoals).subgoals.copy()
+    snapshots: list[CycleSnapshot] = []
+
+    def snapshot(cycle: int) -> None:
+        terrain = loop.soil.get_soil(loop.soil.GetMyContextFromRoot(context)).terrain
+        xs, zs = dig_line_profile(terrain, task)
+        goals = nominal if adj_ctx is None else loop.adjuster.get_subgoals(adj_ctx).subgoals
+        snapshots.append(
+            CycleSnapshot(
+                cycle, float(context.get_time()), xs, zs, None if goals is None else goals.copy()
+            )
+        )
+
+    snapshot(0)
     while t < limit:
         t = min(t + 0.5, limit)
         simulator.AdvanceTo(t)
         done = int(cycle_port.Eval(op_ctx)[0])
         if reset_trench_each_cycle and done > done_before:
             loop.soil.set_heights(loop.soil.GetMyMutableContextFromRoot(context), heights0)
+        if done > done_before and done < cycles:
+            snapshot(done)
         done_before = done
         if done >= cycles:
             # let the arm swing back over the trench so the monitor closes the last cycle
@@ -150,6 +204,7 @@ def run_trial(
         heights_final=loop.soil.get_soil(soil_ctx).terrain.heights.copy(),
         sim_time=simulator.get_context().get_time(),
         wall_time=wall,
+        snapshots=snapshots,
         extras={"loop": loop, "simulator": simulator},
     )
 

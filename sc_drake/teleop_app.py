@@ -536,7 +536,13 @@ def run_teleop(args: argparse.Namespace) -> int:
     except OSError as err:
         raise CliError(f"cannot write the log or the output folder: {err}") from None
     meshcat = _start_meshcat(args.port)
-    session = TeleopSession(meshcat, config, scenario, subgoals, log)
+    from sc_drake.control.presets import preset
+
+    try:
+        shared = preset(getattr(args, "preset", "paper"))
+    except ValueError as err:
+        raise CliError(f"--preset: {err}") from None
+    session = TeleopSession(meshcat, config, scenario, subgoals, log, shared=shared)
     page = None
     try:
         page = TeleopPageServer(teleop_page_html(meshcat, link.heartbeat_period))
@@ -560,7 +566,9 @@ def run_teleop(args: argparse.Namespace) -> int:
             page.close()
     print_summary(summary)
     spath = out / f"teleop_{mode}_summary.json"
-    spath.write_text(json.dumps(summary.to_dict(), indent=1))
+    spath.write_text(
+        json.dumps({**summary.to_dict(), "preset": shared.describe()}, indent=1, default=float)
+    )
     _print(f"wrote {log} ({summary.rows} rows)\nwrote {spath}")
     if summary.subgoals_final is not None and hasattr(subgoals, "to_json"):
         fpath = out / f"teleop_{mode}_subgoals_final.json"

@@ -90,6 +90,20 @@ class MachineBelief:
         response_window: how far back (beyond the perception delay) the operator's own levers
             are taken to explain the motion it sees: the valve's lag and the arm's catching up
             [s] (0.2 s ≈ 4 spool time constants).
+        slow_margin: a joint whose levers (over the response window) all push one way beyond
+            the dead band is expected to move that way at no less than ``1 / slow_margin`` of
+            the nominal rate for that lever [-]. 3: the same pose-dependent spread of the
+            full-lever rate as ``speed_margin``, which also covers a pump shared by two levers
+            (each gets ≥ 0.6 of its solo flow). ``inf`` switches the rule off (a stall is never
+            unexplained).
+        attribution_window: a joint that moves slower than its levers call for is taken to be
+            held back *by the machine* (and adopted into the goal, like motion the levers do not
+            explain) only while the operator has seen the machine move by itself — some joint
+            outside the band its levers explain — within this time [s]. 1 s ≈ 2–3 novice
+            reaction times [est.]. So a machine that is stuck, or a joint held at an
+            obstacle, with nothing moving by itself, is not mistaken for assistance.
+        limit_margin: near a joint limit (within this, rad) a joint that stops is explained by
+            the limit, which the operator knows [rad].
     """
 
     v_max: tuple[float, ...] = (1.0, 0.45, 1.0, 1.0)
@@ -100,6 +114,9 @@ class MachineBelief:
     speed_margin: float = 3.0
     still_speed: float = 0.05
     response_window: float = 0.2
+    slow_margin: float = 3.0
+    attribution_window: float = 1.0
+    limit_margin: float = 0.02
 
     def __post_init__(self) -> None:
         v = np.asarray(self.v_max, dtype=float)
@@ -123,6 +140,12 @@ class MachineBelief:
             raise ValueError(
                 f"MachineBelief.response_window must be >= 0, got {self.response_window}"
             )
+        if not self.slow_margin >= 1.0:
+            raise ValueError(f"MachineBelief.slow_margin must be >= 1, got {self.slow_margin}")
+        for name in ("attribution_window", "limit_margin"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"MachineBelief.{name} must be finite and >= 0, got {value}")
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -303,6 +326,7 @@ class OperatorState:
     corrections: int = 0
     dump_reached_at: float = float("nan")
     dump_entry_load: float = float("nan")
+    machine_moved_at: float = -math.inf
     phase_log: list[PhaseRecord] = field(default_factory=list)
     records: list[CycleRecord] = field(default_factory=list)
 
@@ -478,6 +502,7 @@ class HumanOperator:
         self._upper_list = self.upper.tolist()
         self._gain_list = self.gain.tolist()
         self._expect_scale = (self.machine.speed_margin * self.v_max).tolist()
+        self._slow_scale = (self.v_max / self.machine.slow_margin).tolist()
         lo_k, hi_k = self.cmd_window
         self._window_rows = [
             np.array([(r - k) % self.n_cmd for k in range(lo_k, hi_k + 1)], dtype=np.intp)
@@ -582,7 +607,7 @@ class HumanOperator:
                 self._close_cycle(state, "timeout", t)
                 self._start_cycle(state, t, q_seen, terrain, bucket_load)
         if state.phase < DONE_PHASE:
-            self._rely(state, v_seen)
+            self._rely(state, t, q_seen, v_seen)
             self._check_progress(state, t, q_seen, terrain, bucket_load)
 
         intent = self._intent(state, t, q_seen) if state.phase < DONE_PHASE else _ZEROS4
@@ -798,8 +823,8 @@ class HumanOperator:
         self._plan(state, t)
 
     # ------------------------------------------------------------------ reliance
-    def _rely(self, state: OperatorState, v_seen: np.ndarray) -> None:
-        """Adopt part of the motion that the operator's own levers do not explain."""
+    def _rely(self, state: OperatorState, t: float, q_seen: np.ndarray, v_seen: np.ndarray) -> None:
+        """Adopt part of the machine motion that the operator's own levers do not explain."""
         sk = self.skill
         if sk.reliance == 0.0 or state.step < self.cmd_window[1]:
             return
@@ -813,16 +838,34 @@ class HumanOperator:
         u = state.cmd[self._window_rows[state.step % self.n_cmd]]
         db, still = m.deadband, m.still_speed
         unexplained = []
-        for c, u_lo, u_hi, v in zip(
+        short = []  # how much slower than its levers call for (0 where that is explained)
+        for c, s_slow, u_lo, u_hi, v, q, q_lo, q_hi in zip(
             self._expect_scale,
+            self._slow_scale,
             u.min(axis=0).tolist(),
             u.max(axis=0).tolist(),
             v_seen.tolist(),
+            q_seen.tolist(),
+            self._lower_list,
+            self._upper_list,
             strict=True,
         ):
-            lo = min(c * _lever_effect(u_lo, db), 0.0) - still
-            hi = max(c * _lever_effect(u_hi, db), 0.0) + still
-            unexplained.append(v - (lo if v < lo else (hi if v > hi else v)))
+            e_lo, e_hi = _lever_effect(u_lo, db), _lever_effect(u_hi, db)
+            lo = min(c * e_lo, 0.0) - still
+            hi = max(c * e_hi, 0.0) + still
+            x = v - (lo if v < lo else (hi if v > hi else v))
+            unexplained.append(x)
+            d = 0.0
+            if x == 0.0:
+                if e_lo > 0.0 and q < q_hi - m.limit_margin:
+                    d = min(v - (s_slow * e_lo - still), 0.0)
+                elif e_hi < 0.0 and q > q_lo + m.limit_margin:
+                    d = max(v - (s_slow * e_hi + still), 0.0)
+            short.append(d)
+        if any(unexplained):
+            state.machine_moved_at = t
+        if any(short) and t - state.machine_moved_at <= m.attribution_window:
+            unexplained = [x + d for x, d in zip(unexplained, short, strict=True)]
         if not any(unexplained):
             return
         # drift <- clip(drift + reliance · unexplained · dt, ±bound), target <- clip(own target

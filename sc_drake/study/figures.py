@@ -68,3 +68,87 @@ def plot_fig15(operator_result, path: Path) -> Path:
         path,
         adjusted_label="(b) adjusted subgoals (after BSC/SA)",
     )
+
+
+DIAGNOSTIC_LINES = (
+    ("floor_insert_z", "trench surface at the insertion point", "k", "-"),
+    ("nominal_insert_z", "nominal insertion subgoal (edge)", "tab:green", ":"),
+    ("insert_subgoal_z", "insertion subgoal in force (edge)", "tab:green", "-"),
+    ("scoop_subgoal_z", "scoop subgoal in force (edge)", "tab:red", "-"),
+    ("intended_insert_z", "novice's own insertion target (edge)", "tab:purple", "--"),
+    ("relied_insert_z", "novice's goal at the end of insertion", "tab:purple", "-"),
+    ("achieved_cut_z", "lowest edge reached while digging", "tab:brown", "-"),
+)
+
+
+def diagnostics_table(operators, arm: str) -> dict[str, np.ndarray]:
+    """Per cycle (rows) the mean over operators of each diagnostic, NaN where none has it.
+
+    Returns:
+        name → (n_cycles,) array, plus ``"n"``: operators with that cycle.
+    """
+    per = [op.stages[arm].diagnostics for op in operators if arm in op.stages]
+    n_cycles = max((len(d) for d in per), default=0)
+    names = [name for name, *_ in DIAGNOSTIC_LINES] + ["mean_p_dig"]
+    out = {name: np.full(n_cycles, np.nan) for name in names}
+    out["n"] = np.zeros(n_cycles, dtype=int)
+    for c in range(n_cycles):
+        rows = [d[c] for d in per if len(d) > c]
+        out["n"][c] = len(rows)
+        for name in names:
+            vals = np.array([r[name] for r in rows], dtype=float)
+            vals = vals[np.isfinite(vals)]
+            if vals.size:
+                out[name][c] = float(vals.mean())
+    return out
+
+
+def plot_diagnostics(operators, arm: str, path: Path) -> Path:
+    """Mechanism diagnostics of one arm per cycle: depths (m) and the mean p* while digging."""
+    tab = diagnostics_table(operators, arm)
+    cycles = np.arange(1, tab["n"].size + 1)
+    fig, (ax, ax2) = plt.subplots(
+        2, 1, figsize=(8, 6.5), sharex=True, gridspec_kw={"height_ratios": [3, 1]}
+    )
+    for name, label, color, style in DIAGNOSTIC_LINES:
+        if np.any(np.isfinite(tab[name])):
+            ax.plot(cycles, tab[name], style, color=color, marker="o", ms=3, label=label)
+    ax.set_ylabel("height [m] (ground = 0)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower left")
+    ax.set_title(f"{arm}: trench, subgoal and cut depths per cycle (mean over operators)")
+    if np.any(np.isfinite(tab["mean_p_dig"])):
+        ax2.plot(cycles, tab["mean_p_dig"], "o-", color="tab:blue")
+    ax2.set_ylabel("mean p* digging")
+    ax2.set_xlabel("cycle")
+    ax2.set_ylim(0.0, 1.0)
+    ax2.grid(alpha=0.3)
+    fig.tight_layout()
+    return save_figure(fig, path)
+
+
+def plot_arms(rows, arms, path: Path, metric: str = "dirt_lb") -> Path:
+    """Bars with 95 % CI of ``metric`` per three-cycle group for each arm (the ablation)."""
+    fig, ax = plt.subplots(figsize=(10, 4.5))
+    width = 0.8 / max(len(arms), 1)
+    cmap = plt.get_cmap("tab10")
+    for k, arm in enumerate(arms):
+        xs, ys, lo, hi = [], [], [], []
+        for g, group in enumerate(GROUPS):
+            r = next(
+                (r for r in rows if (r.stage, r.cycles, r.metric) == (arm, group, metric)), None
+            )
+            if r is None:
+                continue
+            xs.append(g + (k - (len(arms) - 1) / 2) * width)
+            ys.append(r.mean)
+            lo.append(r.mean - r.ci95_low if np.isfinite(r.ci95_low) else 0.0)
+            hi.append(r.ci95_high - r.mean if np.isfinite(r.ci95_high) else 0.0)
+        ax.bar(xs, ys, width, yerr=[lo, hi], capsize=3, color=cmap(k % 10), label=arm)
+    ax.set_xticks(range(len(GROUPS)), [f"cycles {g}" for g in GROUPS])
+    ax.set_ylabel({"dirt_lb": "sand moved per 3 cycles [lb]"}.get(metric, metric))
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("Ablation: the same novices and seeds in every arm (mean, 95 % CI)")
+    fig.tight_layout()
+    return save_figure(fig, path)

@@ -14,6 +14,17 @@ operator (SO):
 Each cycle's time and the dirt it delivered to the truck are scored from observation by
 :mod:`sc_drake.monitor`. Nothing is tuned per operator or per stage: one :class:`StudyConfig`
 holds every parameter for the whole study.
+
+**Arms.** The stages are *arms* (:data:`ARMS`): ``manual``, ``bsc`` and ``bsc_sa`` under the
+study's shared-control preset, plus ablation arms (``bsc_sa_no_swai``: the AEHR hold of
+Remark 3 without SWAI, β = 0; ``bsc_sa_deviation``: the deviation SWAI variant;
+``bsc_tuned`` / ``bsc_sa_tuned``: the ``tuned`` preset). Every arm runs the same novices with
+the same seeds: the manual arm the behaviour seed, every assisted arm the behaviour seed + 1,
+each on a fresh trench, so arms differ only in the controller.
+
+**Demonstration trench.** The skilled operator demonstrates on a trench that deepens as it
+digs (``demo_trench="deepening"``, the default: the paper's skilled operator dug sand during
+its demonstration) or on one reset to its initial shape after every cycle (``"reset"``).
 """
 
 from __future__ import annotations
@@ -22,13 +33,51 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from sc_drake.control.presets import SharedControlParams
+from sc_drake.control.presets import PAPER, TUNED, SharedControlParams
 from sc_drake.identification.identify import IdentificationParams, SubgoalIdentifier
 from sc_drake.identification.logio import DemoLog
 from sc_drake.identification.model import SubgoalModel
-from sc_drake.operators.params import SKILLED, novice
+from sc_drake.operators.params import NOVICE_POPULATION, SKILLED, NovicePopulation
 
 STAGES = ("manual", "bsc", "bsc_sa")
+
+#: Arm name → (mode, description). The shared-control parameters of each arm come from
+#: :func:`arm_shared`.
+ARMS: dict[str, tuple[str, str]] = {
+    "manual": ("manual", "no assistance"),
+    "bsc": ("bsc", "BSC, nominal subgoals (study preset)"),
+    "bsc_sa": ("bsc_sa", "BSC with subgoal adjustment (study preset)"),
+    "bsc_sa_no_swai": ("bsc_sa", "AEHR hold (Remark 3) without SWAI: beta = 0"),
+    "bsc_sa_deviation": ("bsc_sa", "SWAI integrates only the non-approach action"),
+    "bsc_tuned": ("bsc", "BSC under the tuned preset"),
+    "bsc_sa_tuned": ("bsc_sa", "BSC/SA under the tuned preset"),
+}
+#: The ablation's arms, in the order they are reported.
+ABLATION_ARMS: tuple[str, ...] = (
+    "bsc",
+    "bsc_sa",
+    "bsc_sa_no_swai",
+    "bsc_sa_deviation",
+    "bsc_tuned",
+    "bsc_sa_tuned",
+)
+DEMO_TRENCHES = ("deepening", "reset")
+
+
+def arm_shared(arm: str, base: SharedControlParams) -> SharedControlParams | None:
+    """The shared-control parameters of ``arm`` with the study preset ``base`` (None: manual)."""
+    if arm not in ARMS:
+        raise ValueError(f"arm must be one of {', '.join(ARMS)}, got {arm!r}")
+    if arm == "manual":
+        return None
+    if arm in ("bsc", "bsc_sa"):
+        return base
+    if arm == "bsc_sa_no_swai":
+        return base.variant(f"{base.name}_no_swai", adjust={"beta": 0.0})
+    if arm == "bsc_sa_deviation":
+        return base.variant(f"{base.name}_deviation", adjust={"swai_mode": "deviation"})
+    return TUNED
+
 
 #: Identification settings for the excavator task (used by the study and the demo):
 #: eq. 9 with the joystick's full range [-1, 1] (the device range is known, so a demonstration
@@ -57,10 +106,13 @@ class StudyConfig:
         n_operators: number of novice operators.
         seed: master seed; operator and demonstration seeds are drawn from it.
         manual_cycles, assisted_cycles, demo_cycles: cycles per stage (3, 9, 3 in the paper).
-        shared: shared-control parameters (intent, DSC/OEM blending, AEHR/HSTF/SWAI).
+        shared: the study's shared-control preset (intent, DSC/OEM blending, AEHR/HSTF/SWAI).
         identification: MCV + BNPC parameters.
         record_operator: index of the operator whose BSC/SA stage is recorded in Meshcat
             (None: no recording).
+        arms: the arms to run, names of :data:`ARMS`, in order.
+        population: the novice population the operators are drawn from.
+        demo_trench: ``"deepening"`` or ``"reset"`` (see the module docstring).
     """
 
     n_operators: int = 10
@@ -68,9 +120,12 @@ class StudyConfig:
     manual_cycles: int = 3
     assisted_cycles: int = 9
     demo_cycles: int = 3
-    shared: SharedControlParams = field(default_factory=SharedControlParams)
+    shared: SharedControlParams = PAPER
     identification: IdentificationParams = TASK_IDENTIFICATION
     record_operator: int | None = 0
+    arms: tuple[str, ...] = STAGES
+    population: NovicePopulation = NOVICE_POPULATION
+    demo_trench: str = "deepening"
 
     def __post_init__(self) -> None:
         if self.n_operators < 1:
@@ -78,12 +133,34 @@ class StudyConfig:
         for name in ("manual_cycles", "assisted_cycles", "demo_cycles"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1")
+        arms = tuple(self.arms)
+        if not arms:
+            raise ValueError("arms must name at least one arm")
+        for arm in arms:
+            if arm not in ARMS:
+                raise ValueError(f"arms: unknown arm {arm!r} (one of {', '.join(ARMS)})")
+        if len(set(arms)) != len(arms):
+            raise ValueError(f"arms must not repeat, got {arms}")
+        object.__setattr__(self, "arms", arms)
+        if self.demo_trench not in DEMO_TRENCHES:
+            raise ValueError(
+                f"demo_trench must be one of {DEMO_TRENCHES}, got {self.demo_trench!r}"
+            )
+        if self.record_operator is not None and not 0 <= self.record_operator < self.n_operators:
+            raise ValueError(
+                f"record_operator must be None or in [0, {self.n_operators}), got "
+                f"{self.record_operator}"
+            )
 
     def seeds(self) -> list[tuple[int, int, int]]:
         """(novice population seed, novice behaviour seed, skilled demo seed) per operator."""
         rng = np.random.default_rng(self.seed)
         draws = rng.integers(0, 2**31 - 1, size=(self.n_operators, 3))
         return [tuple(int(v) for v in row) for row in draws]
+
+    def cycles_of(self, arm: str) -> int:
+        """Cycles an arm runs (manual: ``manual_cycles``; assisted: ``assisted_cycles``)."""
+        return self.manual_cycles if ARMS[arm][0] == "manual" else self.assisted_cycles
 
     def describe(self) -> dict:
         """A JSON-able listing of the parameters."""
@@ -99,22 +176,44 @@ class StudyConfig:
                 return v.tolist()
             return v
 
-        return clean(asdict(self))
+        out = clean(asdict(self))
+        out["arm_presets"] = {
+            arm: (
+                None if arm_shared(arm, self.shared) is None else arm_shared(arm, self.shared).name
+            )
+            for arm in self.arms
+        }
+        return out
 
 
 @dataclass
 class StageResult:
-    """Cycle times (s) and dirt per cycle (kg) of one stage, in cycle order."""
+    """One arm of one operator: cycle times (s), dirt per cycle (kg), outcomes, diagnostics.
+
+    Attributes:
+        stage: the arm's name.
+        cycle_times: scored cycle times, s, in cycle order.
+        dirt_kg: dirt delivered per scored cycle, kg.
+        outcomes: the operator's own cycle outcomes (``completed`` / ``timeout``).
+        diagnostics: per-cycle mechanism diagnostics (dicts of
+            :class:`~sc_drake.study.diagnostics.CycleDiagnostics`).
+        target_match: share of the assisted time in which the predicted target was the
+            operator's intended subgoal (NaN in manual).
+        target_changes_per_cycle: predicted-target changes per operator cycle (NaN in manual).
+    """
 
     stage: str
     cycle_times: list[float]
     dirt_kg: list[float]
     outcomes: list[str]
+    diagnostics: list[dict] = field(default_factory=list)
+    target_match: float = float("nan")
+    target_changes_per_cycle: float = float("nan")
 
 
 @dataclass
 class OperatorResult:
-    """Everything one operator's session produced (picklable, for Dask)."""
+    """Everything one operator's session produced (picklable, for Dask; JSON for resuming)."""
 
     index: int
     operator: str
@@ -125,9 +224,45 @@ class OperatorResult:
     heights_initial: np.ndarray
     heights_after_bsc_sa: np.ndarray
     n_subgoals: int
+    roles: dict[str, int] = field(default_factory=dict)
     recording_html: str | None = None
     sim_time: float = 0.0
     wall_time: float = 0.0
+
+    def to_json(self) -> dict:
+        """A JSON-able dict (floats as Python floats; arrays as nested lists; no recording)."""
+        return {
+            "index": self.index,
+            "operator": self.operator,
+            "seeds": list(self.seeds),
+            "stages": {k: asdict(v) for k, v in self.stages.items()},
+            "subgoals": self.subgoals.tolist(),
+            "subgoals_adjusted": self.subgoals_adjusted.tolist(),
+            "heights_initial": self.heights_initial.tolist(),
+            "heights_after_bsc_sa": self.heights_after_bsc_sa.tolist(),
+            "n_subgoals": self.n_subgoals,
+            "roles": dict(self.roles),
+            "sim_time": self.sim_time,
+            "wall_time": self.wall_time,
+        }
+
+    @classmethod
+    def from_json(cls, d: dict) -> OperatorResult:
+        """Inverse of :meth:`to_json` (the recording is not kept)."""
+        return cls(
+            index=int(d["index"]),
+            operator=str(d["operator"]),
+            seeds=tuple(int(v) for v in d["seeds"]),
+            stages={k: StageResult(**v) for k, v in d["stages"].items()},
+            subgoals=np.asarray(d["subgoals"], dtype=float),
+            subgoals_adjusted=np.asarray(d["subgoals_adjusted"], dtype=float),
+            heights_initial=np.asarray(d["heights_initial"], dtype=float),
+            heights_after_bsc_sa=np.asarray(d["heights_after_bsc_sa"], dtype=float),
+            n_subgoals=int(d["n_subgoals"]),
+            roles={k: int(v) for k, v in d.get("roles", {}).items()},
+            sim_time=float(d["sim_time"]),
+            wall_time=float(d["wall_time"]),
+        )
 
 
 def identify_from_trial(trial, params: IdentificationParams) -> SubgoalModel:
@@ -146,65 +281,103 @@ def identify_from_trial(trial, params: IdentificationParams) -> SubgoalModel:
     return SubgoalIdentifier(params).fit(log)
 
 
-def _stage(trial, stage: str) -> StageResult:
+def _stage(trial, stage: str, roles, nominal) -> StageResult:
+    from sc_drake.analysis import assistance_shares
+    from sc_drake.study.diagnostics import cycle_diagnostics
+
+    diags = cycle_diagnostics(
+        trial.logs,
+        trial.operator_cycles,
+        trial.snapshots,
+        roles if nominal is not None else None,
+        nominal,
+    )
+    match = changes = float("nan")
+    if nominal is not None:
+        try:
+            match = assistance_shares(trial.logs, nominal).target_match
+        except ValueError:
+            match = float("nan")
+        _, k = trial.logs["target_index"]
+        n_cyc = max(len(trial.operator_cycles), 1)
+        changes = float(np.count_nonzero(np.diff(k[:, 0]) != 0)) / n_cyc
     return StageResult(
         stage=stage,
         cycle_times=[c.cycle_time for c in trial.cycles],
         dirt_kg=[c.dirt_kg for c in trial.cycles],
         outcomes=[r.outcome for r in trial.operator_cycles],
+        diagnostics=[d.as_dict() for d in diags],
+        target_match=float(match),
+        target_changes_per_cycle=float(changes),
     )
 
 
 def run_operator(index: int, config: StudyConfig) -> OperatorResult:
-    """One novice operator's whole session (MSt, DSt, BSC-St, BSC/SA-St); deterministic."""
+    """One novice operator's whole session (MSt, DSt and the assisted arms); deterministic."""
     import time
 
     from sc_drake.runs import run_trial
+    from sc_drake.study.diagnostics import phase_subgoals
 
     seeds = config.seeds()[index]
     pop_seed, behaviour_seed, demo_seed = seeds
-    skill = novice(pop_seed)
+    skill = config.population.sample(pop_seed)
     wall = time.perf_counter()
-    manual = run_trial("manual", skill, behaviour_seed, config.manual_cycles)
-    demo = run_trial("manual", SKILLED, demo_seed, config.demo_cycles)
+    demo = run_trial(
+        "manual",
+        SKILLED,
+        demo_seed,
+        config.demo_cycles,
+        reset_trench_each_cycle=config.demo_trench == "reset",
+    )
     model = identify_from_trial(demo, config.identification)
-    bsc = run_trial(
-        "bsc", skill, behaviour_seed + 1, config.assisted_cycles, model, shared=config.shared
-    )
-    meshcat = None
-    record = config.record_operator == index
-    if record:
-        from pydrake.geometry import Meshcat, MeshcatParams
+    nominal = model.subgoals.copy()
+    roles = phase_subgoals(demo.operator_cycles, nominal)
+    trials = [demo]
+    stages: dict[str, StageResult] = {}
+    adjusted, heights0, heights1 = nominal.copy(), None, None
+    html = None
+    for arm in config.arms:
+        mode = ARMS[arm][0]
+        shared = arm_shared(arm, config.shared)
+        meshcat = None
+        record = arm == "bsc_sa" and config.record_operator == index
+        if record:
+            from pydrake.geometry import Meshcat, MeshcatParams
 
-        params = MeshcatParams()
-        params.host = "localhost"
-        meshcat = Meshcat(params)
-    sa = run_trial(
-        "bsc_sa",
-        skill,
-        behaviour_seed + 2,
-        config.assisted_cycles,
-        model,
-        shared=config.shared,
-        meshcat=meshcat,
-        record=record,
-    )
-    html = meshcat.StaticHtml() if meshcat is not None else None
-    trials = (manual, demo, bsc, sa)
+            params = MeshcatParams()
+            params.host = "localhost"
+            meshcat = Meshcat(params)
+        trial = run_trial(
+            mode,
+            skill,
+            behaviour_seed if mode == "manual" else behaviour_seed + 1,
+            config.cycles_of(arm),
+            None if mode == "manual" else model,
+            shared=shared,
+            meshcat=meshcat,
+            record=record,
+        )
+        if meshcat is not None:
+            html = meshcat.StaticHtml()
+        trials.append(trial)
+        stages[arm] = _stage(trial, arm, roles, None if mode == "manual" else nominal)
+        if heights0 is None:
+            heights0 = trial.heights_initial
+        if arm == "bsc_sa" or (mode == "bsc_sa" and heights1 is None):
+            adjusted = trial.subgoals_final.subgoals.copy()
+            heights1 = trial.heights_final
     return OperatorResult(
         index=index,
         operator=skill.name,
         seeds=seeds,
-        stages={
-            "manual": _stage(manual, "manual"),
-            "bsc": _stage(bsc, "bsc"),
-            "bsc_sa": _stage(sa, "bsc_sa"),
-        },
-        subgoals=model.subgoals.copy(),
-        subgoals_adjusted=sa.subgoals_final.subgoals.copy(),
-        heights_initial=sa.heights_initial,
-        heights_after_bsc_sa=sa.heights_final,
-        n_subgoals=int(model.subgoals.shape[0]),
+        stages=stages,
+        subgoals=nominal,
+        subgoals_adjusted=adjusted,
+        heights_initial=heights0,
+        heights_after_bsc_sa=heights1 if heights1 is not None else heights0,
+        n_subgoals=int(nominal.shape[0]),
+        roles=roles,
         recording_html=html,
         sim_time=sum(tr.sim_time for tr in trials),
         wall_time=time.perf_counter() - wall,

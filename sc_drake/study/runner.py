@@ -4,41 +4,114 @@ Each operator's session is one Dask task (it builds its own diagrams). By defaul
 cluster of ``workers`` processes (one thread each: Drake's Python systems hold the GIL) is
 started on localhost; with ``scheduler`` an existing ``dask.distributed`` cluster is used.
 Results are put back in operator order, so the numbers do not depend on the number of workers
-or on which worker ran what.
+or on which worker ran what. A worker that dies mid-task has its task re-run by Dask on
+another worker (the result is the same: a session depends only on its seeds).
+
+**Keeping what finished.** Each operator's result is written to ``OUT/operators/NNN.json`` as
+soon as it completes (written to a temporary file, then renamed, so a file is either whole or
+absent). The study's configuration is kept in ``OUT/config.pickle`` (and readable in
+``OUT/config.json``). :func:`run_study` with ``resume=True`` loads the operators already in
+``OUT/operators`` and runs only the missing ones; the tables and figures are then the same as
+an uninterrupted run's.
 """
 
 from __future__ import annotations
 
 import json
+import os
+import pickle
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from sc_drake.study.protocol import OperatorResult, StudyConfig, run_operator
-from sc_drake.study.stats import Row, format_table, summarize, write_csv
+from sc_drake.study.protocol import ABLATION_ARMS, STAGES, OperatorResult, StudyConfig, run_operator
+from sc_drake.study.stats import (
+    Completion,
+    Row,
+    completion,
+    format_table,
+    summarize,
+    write_completion_csv,
+    write_csv,
+)
 
 
 @dataclass
 class StudyResult:
+    """A finished study: its configuration, operators (in order), tables and files."""
+
     config: StudyConfig
     operators: list[OperatorResult]
     rows: list[Row]
+    completion: list[Completion]
     wall_time: float
     files: dict[str, Path]
+    resumed: int = 0
 
 
-def _run_local(config: StudyConfig, progress: bool) -> list[OperatorResult]:
+def _atomic_write(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def operator_path(out_dir: Path, index: int) -> Path:
+    """``OUT/operators/NNN.json`` of operator ``index``."""
+    return Path(out_dir) / "operators" / f"{index:03d}.json"
+
+
+def load_config(out_dir: Path) -> StudyConfig:
+    """The configuration a study in ``out_dir`` was started with.
+
+    Raises:
+        ValueError: if ``out_dir`` holds no study configuration.
+    """
+    path = Path(out_dir) / "config.pickle"
+    if not path.is_file():
+        raise ValueError(f"{out_dir} holds no study to resume (no config.pickle)")
+    with path.open("rb") as f:
+        config = pickle.load(f)
+    if not isinstance(config, StudyConfig):
+        raise ValueError(f"{path} does not hold a study configuration")
+    return config
+
+
+def _finished(out_dir: Path, config: StudyConfig) -> dict[int, OperatorResult]:
+    done: dict[int, OperatorResult] = {}
+    for i in range(config.n_operators):
+        path = operator_path(out_dir, i)
+        if path.is_file():
+            done[i] = OperatorResult.from_json(json.loads(path.read_text()))
+    return done
+
+
+def _keep(out_dir: Path, result: OperatorResult) -> None:
+    _atomic_write(operator_path(out_dir, result.index), json.dumps(result.to_json()))
+    if result.recording_html:
+        _atomic_write(Path(out_dir) / f"bsc_sa_operator{result.index}.html", result.recording_html)
+
+
+def _run_local(config: StudyConfig, todo: list[int], out_dir: Path, progress: bool) -> dict:
     from tqdm import tqdm
 
-    out = []
-    for i in tqdm(range(config.n_operators), desc="operators", disable=not progress):
-        out.append(run_operator(i, config))
+    out = {}
+    for i in tqdm(todo, desc="operators", disable=not progress):
+        r = run_operator(i, config)
+        _keep(out_dir, r)
+        out[i] = r
     return out
 
 
-def _run_dask(config: StudyConfig, workers: int, scheduler: str | None, progress: bool):
+def _run_dask(
+    config: StudyConfig,
+    todo: list[int],
+    out_dir: Path,
+    workers: int,
+    scheduler: str | None,
+    progress: bool,
+) -> dict:
     from dask.distributed import Client, LocalCluster, as_completed
     from tqdm import tqdm
 
@@ -54,16 +127,16 @@ def _run_dask(config: StudyConfig, workers: int, scheduler: str | None, progress
         )
         client = Client(cluster)
     else:
-        client = Client(scheduler)
+        client = Client(scheduler, timeout="10s")
+    results: dict[int, OperatorResult] = {}
     try:
         futures = [
-            client.submit(run_operator, i, config, key=f"operator-{i}", pure=False)
-            for i in range(config.n_operators)
+            client.submit(run_operator, i, config, key=f"operator-{i}", pure=False) for i in todo
         ]
-        results: dict[int, OperatorResult] = {}
         bar = tqdm(total=len(futures), desc="operators", disable=not progress)
         for fut in as_completed(futures):
             r = fut.result()
+            _keep(out_dir, r)
             results[r.index] = r
             bar.update(1)
         bar.close()
@@ -71,7 +144,7 @@ def _run_dask(config: StudyConfig, workers: int, scheduler: str | None, progress
         client.close()
         if cluster is not None:
             cluster.close()
-    return [results[i] for i in range(config.n_operators)]
+    return results
 
 
 def run_study(
@@ -80,45 +153,115 @@ def run_study(
     workers: int = 2,
     scheduler: str | None = None,
     progress: bool = True,
+    resume: bool = False,
 ) -> StudyResult:
-    """Run the study and write ``results.csv``, the figures, the recording and a summary."""
-    from sc_drake.study.figures import plot_fig13, plot_fig15
+    """Run the study and write ``results.csv``, ``completion.csv``, the figures, the
+    recording and ``study.json``; with ablation arms also ``ablation.csv`` and its figure.
 
+    Args:
+        config: the study (ignored with ``resume``: the stored configuration is used).
+        out_dir: output folder.
+        workers: local Dask worker processes (1: run in this process).
+        scheduler: address of an existing Dask scheduler (instead of a local cluster).
+        progress: show a progress bar.
+        resume: continue the study in ``out_dir``, running only the operators it lacks.
+    """
     out_dir = Path(out_dir)
+    if resume:
+        config = load_config(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "operators").mkdir(exist_ok=True)
+    if not resume:
+        for stale in (out_dir / "operators").glob("*.json"):
+            stale.unlink()
+        _atomic_write(out_dir / "config.json", json.dumps(config.describe(), indent=1))
+        with (out_dir / "config.pickle").open("wb") as f:
+            pickle.dump(config, f)
+    done = _finished(out_dir, config) if resume else {}
+    todo = [i for i in range(config.n_operators) if i not in done]
     wall = time.perf_counter()
-    if scheduler is None and workers <= 1:
-        operators = _run_local(config, progress)
-    else:
-        operators = _run_dask(config, workers, scheduler, progress)
+    if todo:
+        if scheduler is None and workers <= 1:
+            done.update(_run_local(config, todo, out_dir, progress))
+        else:
+            done.update(_run_dask(config, todo, out_dir, workers, scheduler, progress))
     wall = time.perf_counter() - wall
+    operators = [done[i] for i in range(config.n_operators)]
+    resumed = len(done) - len(todo)
+    return write_outputs(config, operators, out_dir, wall, workers, scheduler, resumed)
+
+
+def write_outputs(
+    config: StudyConfig,
+    operators: list[OperatorResult],
+    out_dir: Path,
+    wall: float,
+    workers: int,
+    scheduler: str | None,
+    resumed: int = 0,
+) -> StudyResult:
+    """Tables, figures and ``study.json`` from the operators' results (in operator order)."""
+    from sc_drake.study.figures import plot_arms, plot_diagnostics, plot_fig13, plot_fig15
+
     per_op = [
-        {s: (r.stages[s].cycle_times, r.stages[s].dirt_kg) for s in r.stages} for r in operators
+        {s: (r.stages[s].cycle_times, r.stages[s].dirt_kg) for s in config.arms} for r in operators
     ]
-    cycles = {
-        "manual": config.manual_cycles,
-        "bsc": config.assisted_cycles,
-        "bsc_sa": config.assisted_cycles,
-    }
-    rows = summarize(per_op, cycles)
-    files = {"results": write_csv(rows, out_dir / "results.csv")}
-    files["fig13"] = plot_fig13(rows, out_dir / "fig13_performance.png")
-    files["fig15"] = plot_fig15(
-        operators[config.record_operator or 0], out_dir / "fig15_subgoals.png"
-    )
-    rec = next((r for r in operators if r.recording_html), None)
-    if rec is not None:
-        path = out_dir / f"bsc_sa_operator{rec.index}.html"
-        path.write_text(rec.recording_html)
-        files["recording"] = path
+    per_op_out = [
+        {
+            s: (r.stages[s].cycle_times, r.stages[s].dirt_kg, r.stages[s].outcomes)
+            for s in config.arms
+        }
+        for r in operators
+    ]
+    cycles = {arm: config.cycles_of(arm) for arm in config.arms}
+    all_rows = summarize(per_op, cycles)
+    comp = completion(per_op_out, cycles)
+    standard = [a for a in config.arms if a in STAGES]
+    rows = [r for r in all_rows if r.stage in standard]
+    files: dict[str, Path] = {}
+    if rows:
+        files["results"] = write_csv(rows, out_dir / "results.csv")
+        files["fig13"] = plot_fig13(rows, out_dir / "fig13_performance.png")
+    files["completion"] = write_completion_csv(comp, out_dir / "completion.csv")
+    extra = [a for a in config.arms if a not in STAGES]
+    if extra:
+        files["ablation"] = write_csv(all_rows, out_dir / "ablation.csv", first="arm")
+        shown = [a for a in ABLATION_ARMS if a in config.arms] + [
+            a for a in config.arms if a not in ABLATION_ARMS
+        ]
+        files["ablation_fig"] = plot_arms(all_rows, shown, out_dir / "ablation_dirt.png")
+    sa_arm = next((a for a in config.arms if a.startswith("bsc_sa")), None)
+    if sa_arm is not None:
+        files["fig15"] = plot_fig15(
+            operators[config.record_operator or 0], out_dir / "fig15_subgoals.png"
+        )
+    for arm in config.arms:
+        files[f"diagnostics_{arm}"] = plot_diagnostics(
+            operators, arm, out_dir / f"diagnostics_{arm}.png"
+        )
+    rec = [
+        out_dir / f"bsc_sa_operator{r.index}.html"
+        for r in operators
+        if (out_dir / f"bsc_sa_operator{r.index}.html").is_file()
+    ]
+    if rec:
+        files["recording"] = rec[0]
     per_operator = [
         {
             "index": r.index,
             "operator": r.operator,
             "seeds": list(r.seeds),
             "n_subgoals": r.n_subgoals,
+            "subgoal_roles": r.roles,
             "stages": {
-                s: {"cycle_times": st.cycle_times, "dirt_kg": st.dirt_kg, "outcomes": st.outcomes}
+                s: {
+                    "cycle_times": st.cycle_times,
+                    "dirt_kg": st.dirt_kg,
+                    "outcomes": st.outcomes,
+                    "target_match": st.target_match,
+                    "target_changes_per_cycle": st.target_changes_per_cycle,
+                    "diagnostics": st.diagnostics,
+                }
                 for s, st in r.stages.items()
             },
             "subgoal_displacement_rad": (r.subgoals_adjusted - r.subgoals).tolist(),
@@ -129,28 +272,44 @@ def run_study(
     ]
     summary = {
         "parameters": config.describe(),
+        "preset": config.shared.name,
         "wall_time_s": wall,
         "workers": workers if scheduler is None else f"scheduler {scheduler}",
+        "operators_resumed": resumed,
+        "completion": [c.__dict__ for c in comp],
         "operators": per_operator,
     }
     files["summary"] = out_dir / "study.json"
-    files["summary"].write_text(json.dumps(summary, indent=1, default=float))
-    return StudyResult(config, operators, rows, wall, files)
+    _atomic_write(files["summary"], json.dumps(summary, indent=1, default=float))
+    return StudyResult(config, operators, all_rows, comp, wall, files, resumed)
 
 
 def print_study(result: StudyResult) -> None:
-    print(format_table(result.rows))
+    print(f"preset: {result.config.shared.name}; arms: {', '.join(result.config.arms)}")
+    print(format_table(result.rows, completion=result.completion))
     sim = sum(r.sim_time for r in result.operators)
     print(
-        f"\n{len(result.operators)} operators, {sim:.0f} s simulated in "
-        f"{result.wall_time:.1f} s wall"
+        f"\n{len(result.operators)} operators ({result.resumed} loaded from an earlier run), "
+        f"{sim:.0f} s simulated in {result.wall_time:.1f} s wall"
     )
     for name, path in result.files.items():
         print(f"{name}: {path}")
-    disp = np.array(
-        [np.linalg.norm(r.subgoals_adjusted - r.subgoals, axis=1).max() for r in result.operators]
-    )
-    print(
-        f"largest subgoal displacement per operator after BSC/SA [rad]: "
-        f"{' '.join(f'{d:.3f}' for d in disp)}"
-    )
+    for arm in result.config.arms:
+        m = [r.stages[arm].target_match for r in result.operators]
+        c = [r.stages[arm].target_changes_per_cycle for r in result.operators]
+        if np.all(np.isfinite(m)):
+            print(
+                f"{arm}: predicted target = intended subgoal {100 * np.mean(m):.1f} % of the "
+                f"assisted time; {np.mean(c):.1f} target changes per cycle (max {np.max(c):.1f})"
+            )
+    if "bsc_sa" in result.config.arms:
+        disp = np.array(
+            [
+                np.linalg.norm(r.subgoals_adjusted - r.subgoals, axis=1).max()
+                for r in result.operators
+            ]
+        )
+        print(
+            f"largest subgoal displacement per operator after BSC/SA [rad]: "
+            f"{' '.join(f'{d:.3f}' for d in disp)}"
+        )

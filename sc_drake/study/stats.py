@@ -103,12 +103,71 @@ def summarize(per_operator: list[dict[str, tuple[list[float], list[float]]]], cy
     return rows
 
 
-def write_csv(rows: list[Row], path: Path) -> Path:
+@dataclass(frozen=True)
+class Completion:
+    """How many operators completed a group's cycles, and how many cycles timed out.
+
+    Attributes:
+        stage: the arm.
+        cycles: the group (``1-3``, ...).
+        operators: operators in the study.
+        completed: operators whose every cycle of the group was completed (not timed out) and
+            scored.
+        scored: operators whose group was scored (the ``n`` of its results rows).
+        timeouts: cycles of the group that ended in a timeout, over all operators.
+    """
+
+    stage: str
+    cycles: str
+    operators: int
+    completed: int
+    scored: int
+    timeouts: int
+
+    @property
+    def lost(self) -> bool:
+        """True if the group's mean is over fewer operators than the study has, or some
+        operator did not complete it."""
+        return self.completed < self.operators or self.scored < self.operators
+
+
+def completion(per_operator: list[dict], cycles: dict) -> list[Completion]:
+    """Per arm and group, from each operator's ``{stage: (cycle_times, dirt_kg, outcomes)}``."""
+    out = []
+    for stage, n_cycles in cycles.items():
+        for group in GROUPS[: n_cycles // 3]:
+            a, b = (int(x) for x in group.split("-"))
+            done = scored = timeouts = 0
+            for op in per_operator:
+                times, _, outcomes = op[stage]
+                got = outcomes[a - 1 : b]
+                timeouts += sum(o == "timeout" for o in got)
+                scored += len(times) >= b
+                done += (
+                    len(times) >= b and len(got) == b - a + 1 and all(o == "completed" for o in got)
+                )
+            out.append(Completion(stage, group, len(per_operator), done, scored, timeouts))
+    return out
+
+
+def write_completion_csv(items: list[Completion], path: Path) -> Path:
+    path = Path(path)
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["stage", "cycles", "operators", "completed", "scored", "timeouts"])
+        for c in items:
+            w.writerow([c.stage, c.cycles, c.operators, c.completed, c.scored, c.timeouts])
+    return path
+
+
+def write_csv(rows: list[Row], path: Path, first: str = "stage") -> Path:
+    """The long-form table; ``first`` names the first column (``stage``, or ``arm`` for the
+    ablation)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["stage", "cycles", "metric", "mean", "ci95_low", "ci95_high", "n"])
+        w.writerow([first, "cycles", "metric", "mean", "ci95_low", "ci95_high", "n"])
         for r in rows:
             w.writerow(
                 [
@@ -124,17 +183,28 @@ def write_csv(rows: list[Row], path: Path) -> Path:
     return path
 
 
-def format_table(rows: list[Row], with_paper: bool = True) -> str:
-    """A printable table, with the paper's value beside each row where it has one."""
+def format_table(
+    rows: list[Row], with_paper: bool = True, completion: list[Completion] | None = None
+) -> str:
+    """A printable table, with the paper's value beside each row where it has one.
+
+    With ``completion``, a group that lost operators (some did not complete or were not
+    scored) is flagged ``LOST k/N`` (k completed of N), and its timeouts are given.
+    """
+    comp = {(c.stage, c.cycles): c for c in completion or []}
+    width = max([7] + [len(r.stage) for r in rows])
     lines = [
-        f"{'stage':7s} {'cycles':6s} {'metric':13s} {'mean':>8s}  {'95% CI':>17s} {'n':>3s}"
+        f"{'stage':{width}s} {'cycles':6s} {'metric':13s} {'mean':>8s}  {'95% CI':>17s} {'n':>3s}"
         + ("   paper (mean ± CI)" if with_paper else "")
     ]
     for r in rows:
         ci = f"[{r.ci95_low:7.2f}, {r.ci95_high:7.2f}]"
-        line = f"{r.stage:7s} {r.cycles:6s} {r.metric:13s} {r.mean:8.2f}  {ci:>17s} {r.n:3d}"
+        line = f"{r.stage:{width}s} {r.cycles:6s} {r.metric:13s} {r.mean:8.2f}  {ci:>17s} {r.n:3d}"
         if with_paper and (r.stage, r.cycles, r.metric) in PAPER:
             pm, ph = PAPER[(r.stage, r.cycles, r.metric)]
             line += f"   {pm:.2f} ± {ph:.2f}"
+        c = comp.get((r.stage, r.cycles))
+        if c is not None and c.lost and r.metric == "cycle_time_s":
+            line += f"   LOST: {c.completed}/{c.operators} completed, {c.timeouts} timeouts"
         lines.append(line)
     return "\n".join(lines)

@@ -1,0 +1,145 @@
+"""Per-cycle mechanism diagnostics of a trial: why a stage moved the sand it moved (pure numpy).
+
+For each operator cycle of a trial:
+
+- ``floor_insert_z``: the trench surface at the insertion point (the dig line's far end) when
+  the cycle began, averaged over the bucket's width, m; ``floor_min_z``: the lowest surface
+  along the dig line then, m;
+- ``insert_subgoal_z`` / ``scoop_subgoal_z``: the cutting-edge height, by forward kinematics,
+  of the insertion and scoop subgoals in force when the cycle began (the adjusted ones in
+  bsc_sa), m; ``nominal_insert_z`` / ``nominal_scoop_z``: the same for the identified
+  (nominal) subgoals, m (NaN in manual);
+- ``intended_insert_z``: the cutting-edge height the operator aimed for when it began its
+  insertion (its own judgement of the surface minus its cut depth), m; ``relied_insert_z``: the
+  goal it pursued when the insertion ended (after any reliance on the machine), m;
+- ``achieved_cut_z``: the lowest cutting-edge height reached during the insertion and the
+  scoop, m;
+- ``mean_p_dig``: the mean blending weight p* during the insertion and the scoop (NaN in
+  manual).
+
+Which subgoals are the insertion and the scoop subgoals is read off the demonstration: the
+subgoal nearest (range-normalised joint distance) to the skilled operator's mean target of the
+phase (:func:`phase_subgoals`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from sc_drake.cylinders import JOINT_RANGE
+from sc_drake.kinematics import forward_kinematics
+from sc_drake.operators.plan import PHASES
+
+_INSERT = PHASES.index("insert")
+_SCOOP = PHASES.index("scoop")
+
+
+@dataclass(frozen=True)
+class CycleDiagnostics:
+    """One cycle's diagnostics (see the module docstring; heights in m, world frame)."""
+
+    cycle: int
+    outcome: str
+    floor_insert_z: float
+    floor_min_z: float
+    insert_subgoal_z: float
+    scoop_subgoal_z: float
+    nominal_insert_z: float
+    nominal_scoop_z: float
+    intended_insert_z: float
+    relied_insert_z: float
+    achieved_cut_z: float
+    mean_p_dig: float
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def phase_subgoals(demo_records, subgoals: np.ndarray) -> dict[str, int]:
+    """Index of the subgoal that stands for each phase of the demonstration.
+
+    Args:
+        demo_records: the skilled operator's cycle records (each with per-phase targets).
+        subgoals: identified subgoals, (K, 4) rad.
+
+    Returns:
+        phase name → index of the subgoal nearest to the mean target of that phase
+        (range-normalised distance), for every phase the demonstration entered.
+    """
+    sg = np.asarray(subgoals, dtype=float)
+    if sg.ndim != 2 or sg.shape[1] != 4 or sg.shape[0] == 0:
+        raise ValueError(f"subgoals must have shape (K, 4) with K >= 1, got {sg.shape}")
+    out: dict[str, int] = {}
+    for phase in PHASES:
+        qs = [rec.targets[phase] for rec in demo_records if phase in rec.targets]
+        if not qs:
+            continue
+        mean = np.mean(np.asarray(qs, dtype=float), axis=0)
+        d = np.linalg.norm((sg - mean) / JOINT_RANGE, axis=1)
+        out[phase] = int(np.argmin(d))
+    return out
+
+
+def _edge_z(q) -> float:
+    return float(forward_kinematics(np.asarray(q, dtype=float)).bucket_tip[2])
+
+
+def cycle_diagnostics(
+    logs: dict,
+    operator_cycles,
+    snapshots,
+    roles: dict[str, int] | None,
+    nominal: np.ndarray | None,
+) -> list[CycleDiagnostics]:
+    """Diagnostics of every cycle the operator entered in a trial.
+
+    Args:
+        logs: the trial's logs (``state``, ``operator_phase``, ``operator_cycle``, and
+            ``blend_weight`` when assisted), name → (t (N,), values (N, n)).
+        operator_cycles: the operator's cycle records.
+        snapshots: the trial's :class:`~sc_drake.runs.CycleSnapshot` list.
+        roles: phase → subgoal index (:func:`phase_subgoals`), None in manual.
+        nominal: the nominal subgoals, (K, 4) rad, None in manual.
+    """
+    _, x = logs["state"]
+    _, phase = logs["operator_phase"]
+    _, cyc = logs["operator_cycle"]
+    n = min(len(x), len(phase), len(cyc))
+    tips_z = forward_kinematics(x[:n, :4]).bucket_tip[:, 2]
+    phase = phase[:n, 0].astype(int)
+    cyc = cyc[:n, 0].astype(int)
+    p = logs["blend_weight"][1][:n, 0] if "blend_weight" in logs else None
+    snaps = {s.cycle: s for s in snapshots}
+    nan = float("nan")
+    out = []
+    for rec in operator_cycles:
+        dig = (cyc == rec.index) & ((phase == _INSERT) | (phase == _SCOOP))
+        snap = snaps.get(rec.index)
+        ins = next((ph for ph in rec.phases if ph.phase == "insert"), None)
+        sub_ins = sub_scoop = nom_ins = nom_scoop = nan
+        if roles is not None and snap is not None and snap.subgoals is not None:
+            if "insert" in roles:
+                sub_ins = _edge_z(snap.subgoals[roles["insert"]])
+                nom_ins = _edge_z(nominal[roles["insert"]])
+            if "scoop" in roles:
+                sub_scoop = _edge_z(snap.subgoals[roles["scoop"]])
+                nom_scoop = _edge_z(nominal[roles["scoop"]])
+        out.append(
+            CycleDiagnostics(
+                cycle=rec.index,
+                outcome=rec.outcome,
+                floor_insert_z=nan if snap is None else float(snap.dig_line_z[-1]),
+                floor_min_z=nan if snap is None else float(np.min(snap.dig_line_z)),
+                insert_subgoal_z=sub_ins,
+                scoop_subgoal_z=sub_scoop,
+                nominal_insert_z=nom_ins,
+                nominal_scoop_z=nom_scoop,
+                intended_insert_z=nan if ins is None else float(ins.target.tip[2]),
+                relied_insert_z=nan if ins is None else _edge_z(ins.final_target),
+                achieved_cut_z=float(np.min(tips_z[dig])) if np.any(dig) else nan,
+                mean_p_dig=(float(np.mean(p[dig])) if p is not None and np.any(dig) else nan),
+            )
+        )
+    return out
