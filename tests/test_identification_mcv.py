@@ -6,6 +6,7 @@ from numpy.lib.stride_tricks import sliding_window_view
 
 from sc_drake.identification.mcv import (
     _window_sums,
+    attach_window_values,
     mcv_algorithm1,
     motion_command_variance,
     select_distribution,
@@ -121,3 +122,80 @@ def test_bad_inputs_raise():
         select_distribution(np.ones(3), 1.5)
     with pytest.raises(ValueError, match="never change"):
         select_distribution(motion_command_variance(np.ones((10, 2)), 3), 0.5)
+
+
+def _reference_aligned(o: np.ndarray, n: int, w: np.ndarray, align: str) -> np.ndarray:
+    """Slow reference: Algorithm 1's loop, one window at a time, then step 4 by hand.
+
+    start: the window starting at s gives its value to sample s (eq. 2).
+    center: to its middle sample s + (n - 1) // 2.
+    cover: to each of its n samples; a sample keeps the largest value it receives.
+    """
+    num = o.shape[0]
+    out = [None] * num
+    for s in range(num - n + 1):
+        window = o[s : s + n]
+        mu = window.mean(axis=0)
+        value = float(sum(w[j] ** 2 * np.mean((window[:, j] - mu[j]) ** 2) for j in range(len(w))))
+        if align == "start":
+            targets = [s]
+        elif align == "center":
+            targets = [s + (n - 1) // 2]
+        else:
+            targets = list(range(s, s + n))
+        for i in targets:
+            out[i] = value if out[i] is None else max(out[i], value)
+    return np.array([np.nan if v is None else v for v in out])
+
+
+@pytest.mark.parametrize("align", ["start", "center", "cover"])
+@pytest.mark.parametrize("n", [2, 3, 4, 9, 50])
+def test_aligned_mcv_equals_reference_loop(align, n):
+    """Every alignment of the vectorized MCV equals the slow reference (NaN where it has none)."""
+    rng = np.random.default_rng(7 * n + len(align))
+    o = rng.uniform(-1.0, 1.0, size=(300, 3))
+    o[100:140] = 0.2  # a constant stretch: exact zeros
+    w = rng.uniform(0.5, 2.0, size=3)
+    fast = motion_command_variance(o, n, w, align=align)
+    slow = _reference_aligned(o, n, w, align)
+    np.testing.assert_array_equal(np.isnan(fast), np.isnan(slow))
+    assert np.nanmax(np.abs(fast - slow)) <= 1e-12
+
+
+@pytest.mark.parametrize("n", [2, 5, 6])
+def test_alignment_of_a_step(n):
+    """A step at sample s: start marks s-n+1..s-1, center shifts that by (n-1)//2, cover
+    marks s-n+1..s+n-2 (every sample of a straddling window)."""
+    s, num = 40, 100
+    o = np.zeros((num, 2))
+    o[s:, 0] = 1.0
+    half = (n - 1) // 2
+    start = np.flatnonzero(motion_command_variance(o, n, align="start") > 0)
+    center = np.flatnonzero(motion_command_variance(o, n, align="center") > 0)
+    cover = motion_command_variance(o, n, align="cover")
+    np.testing.assert_array_equal(start, np.arange(s - n + 1, s))
+    np.testing.assert_array_equal(center, np.arange(s - n + 1 + half, s + half))
+    np.testing.assert_array_equal(np.flatnonzero(cover > 0), np.arange(s - n + 1, s + n - 1))
+    assert not np.any(np.isnan(cover))
+    # the largest value (the window split evenly by the step) reaches every sample it covers
+    peak = float(np.nanmax(motion_command_variance(o, n)))
+    assert cover[s - 1] == peak and cover[s] == peak
+
+
+def test_attach_window_values_nan_layout_and_errors():
+    """NaN counts per alignment; bad alignments and shapes raise naming the input."""
+    v = np.arange(1.0, 8.0)  # N - n + 1 = 7 windows, n = 4 -> N = 10
+    start = attach_window_values(v, 4, "start")
+    center = attach_window_values(v, 4, "center")
+    cover = attach_window_values(v, 4, "cover")
+    np.testing.assert_array_equal(np.flatnonzero(np.isnan(start)), [7, 8, 9])
+    np.testing.assert_array_equal(np.flatnonzero(np.isnan(center)), [0, 8, 9])
+    np.testing.assert_array_equal(cover, [1, 2, 3, 4, 5, 6, 7, 7, 7, 7])
+    with pytest.raises(ValueError, match="align"):
+        attach_window_values(v, 4, "end")
+    with pytest.raises(ValueError, match="align"):
+        motion_command_variance(np.eye(5), 2, align="middle")
+    with pytest.raises(ValueError, match="values"):
+        attach_window_values(np.ones((2, 2)), 4)
+    with pytest.raises(ValueError, match="window n"):
+        attach_window_values(v, 1)

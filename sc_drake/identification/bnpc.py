@@ -9,15 +9,22 @@ inference on the *truncated* stick-breaking representation:
   posterior drives the weights of unneeded components toward zero, and the number of
   subgoals K is the number of components that keep a non-negligible weight and support after
   pruning.
-- **The bound never decides K.** The first fit uses :attr:`ClusteringParams.max_components`.
-  If its K comes within :attr:`~ClusteringParams.bound_margin` of the bound
-  (``K >= bound - margin``), the data may want more components than the bound allows: the
-  bound is multiplied by :attr:`~ClusteringParams.bound_growth` and the mixture refitted,
-  until K stays clear of the bound. The bound never exceeds the number of points (then it is
-  the points, not the truncation, that limit K) nor the hard
-  :attr:`~ClusteringParams.bound_ceiling`; a fit that stops at either with K still within the
-  margin says so (:attr:`ClusterResult.bound_limit`). Every bound tried and its K are kept
-  (:attr:`ClusterResult.bounds`, :attr:`ClusterResult.k_by_bound`).
+- **The bound never decides K.** The first fit uses :attr:`ClusteringParams.max_components`
+  (b). Its K is accepted only if (i) K stays clear of the bound, ``K < b - margin``
+  (:attr:`~ClusteringParams.bound_margin`), and (ii) a check fit at the larger bound
+  ``b' = growth * b`` (:attr:`~ClusteringParams.bound_growth`) does not find more than
+  ``K + margin`` components. Otherwise the bound becomes b' and the test is repeated. (ii) is
+  needed because a truncation below the number of clusters in the data can also make the
+  variational fit *collapse* to far fewer components than the bound (20 separated blobs:
+  K = 7 at b = 12, 20 at b = 24), which (i) alone would accept; the slack of ``margin`` keeps
+  one stray extra component of the larger fit (7 at b = 12, 8 at 24, 7 at 48 on the project's
+  synthetic demonstration) from raising the bound. When accepted, the fit at b is returned,
+  so a bound that does not limit K leaves the result as it was. The bound never exceeds the
+  number of points nor the hard :attr:`~ClusteringParams.bound_ceiling`; a fit accepted at
+  the ceiling with K within the margin, or raised to it (so left without a check fit), says
+  so (:attr:`ClusterResult.bound_limit`). Every
+  bound fitted and its K are kept (:attr:`ClusterResult.bounds`,
+  :attr:`ClusterResult.k_by_bound`).
 - **Pruning.** Of the final fit's non-empty components (at least one hard-assigned point:
   K before pruning), those with a mixture weight below ``min_weight`` and then those with
   fewer than ``min_support`` points are pruned, and their points go to the retained component
@@ -146,14 +153,15 @@ class ClusterResult:
         covariances: cluster covariances, shape (K, m, m).
         weights: mixture weights renormalized over the retained clusters, shape (K,).
         support: number of points assigned to each cluster, shape (K,).
-        n_fitted: truncation bound of the final fit.
-        converged: whether variational EM of the final fit converged within max_iter.
-        bounds: every truncation bound fitted, in order (the last is ``n_fitted``).
+        n_fitted: truncation bound of the accepted fit.
+        converged: whether variational EM of the accepted fit converged within max_iter.
+        bounds: every truncation bound fitted, in order (the accepted one and the check fits).
         k_by_bound: K after pruning of each of those fits.
-        bound_limit: ``""`` if the final K is clear of its bound; ``"ceiling"`` if the bound
-            stopped at ``bound_ceiling`` with K still within the margin; ``"points"`` if it
-            stopped at the number of points.
-        k_before_pruning: non-empty components of the final fit (K before pruning).
+        bound_limit: ``""`` if the accepted bound does not limit K; ``"ceiling"`` if the
+            bound stopped at ``bound_ceiling`` with K within the margin, or was raised to it
+            and could not be checked by a larger fit; ``"points"`` if it stopped at the number
+            of points with K within the margin.
+        k_before_pruning: non-empty components of the accepted fit (K before pruning).
         pruned: the components the pruning removed (K before = K + len(pruned)).
     """
 
@@ -259,14 +267,14 @@ def _fit_and_prune(z: FloatArray, k: int, params: ClusteringParams) -> ClusterRe
 
 def cluster_states(points: np.ndarray, params: ClusteringParams) -> ClusterResult:
     """Cluster points with a DP Gaussian mixture, prune negligible components, relabel; raise
-    the truncation bound while K comes within the margin of it (module docstring).
+    the truncation bound until it no longer limits K (module docstring).
 
     Args:
         points: the subgoal distribution, shape (P, m), eq.-9-normalized state units.
         params: clustering parameters.
 
     Returns:
-        :class:`ClusterResult` of the final fit, with K >= 1 clusters. Points of pruned
+        :class:`ClusterResult` of the accepted fit, with K >= 1 clusters. Points of pruned
         components are given to the retained component of highest responsibility.
 
     Raises:
@@ -283,21 +291,34 @@ def cluster_states(points: np.ndarray, params: ClusteringParams) -> ClusterResul
     if not np.all(np.isfinite(z)):
         raise ValueError("points contain NaN or infinite values")
     n_points = z.shape[0]
+    fits: dict[int, ClusterResult] = {}
+    order: list[int] = []
+
+    def fit(k: int) -> ClusterResult:
+        if k not in fits:
+            fits[k] = _fit_and_prune(z, k, params)
+            order.append(k)
+        return fits[k]
+
     bound = int(min(params.max_components, n_points))
-    bounds: list[int] = []
-    k_by_bound: list[int] = []
     while True:
-        res = _fit_and_prune(z, bound, params)
-        bounds.append(bound)
-        k_by_bound.append(res.n_clusters)
-        limit = ""
-        if res.n_clusters >= bound - params.bound_margin:
+        res = fit(bound)
+        near = res.n_clusters >= bound - params.bound_margin
+        larger = int(min(bound * params.bound_growth, params.bound_ceiling, n_points))
+        if larger <= bound:  # the bound cannot grow: accept, and say so if it may limit K
             if bound >= n_points:
-                limit = "points"
-            elif bound >= params.bound_ceiling:
-                limit = "ceiling"
-            else:
-                bound = int(min(bound * params.bound_growth, params.bound_ceiling, n_points))
-                continue
-        break
-    return replace(res, bounds=tuple(bounds), k_by_bound=tuple(k_by_bound), bound_limit=limit)
+                limit = "points" if near else ""
+            else:  # near the ceiling, or raised to it and left unchecked
+                limit = "ceiling" if near or bound != order[0] else ""
+            break
+        check = fit(larger)
+        if not near and check.n_clusters <= res.n_clusters + params.bound_margin:
+            limit = ""
+            break
+        bound = larger
+    return replace(
+        res,
+        bounds=tuple(order),
+        k_by_bound=tuple(fits[k].n_clusters for k in order),
+        bound_limit=limit,
+    )

@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 
 #: Default penalty scale of the BIC-type rule (module docstring).
-DEFAULT_PENALTY_SCALE = 4.0
+DEFAULT_PENALTY_SCALE = 0.5
 
 
 @dataclass(frozen=True)

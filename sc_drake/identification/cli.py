@@ -138,35 +138,36 @@ def _warn(message: str) -> None:
 
 
 def clustering_summary(report: dict, clustering: ClusteringParams) -> list[str]:
-    """One line on the pruning and, if the truncation bound was raised or stopped at a
-    limit, one on the bound search, from ``model.params["clustering_result"]``."""
+    """Lines on the pruning and on the truncation-bound search, from
+    ``model.params["clustering_result"]`` (:meth:`ClusterResult.report`)."""
     by_weight, by_support = report["pruned_by_weight"], report["pruned_by_support"]
     emptied = report["pruned_emptied"]
     extra = f", {emptied} emptied" if emptied else ""
+    bounds, ks, final = report["bounds"], report["k_by_bound"], report["final_bound"]
+    fits = ", ".join(f"K = {k} at {b}" for b, k in zip(bounds, ks, strict=True))
     lines = [
         f"clustering: K = {report['k_after_pruning']} after pruning, "
         f"{report['k_before_pruning']} before ({by_weight} pruned by weight < "
         f"{clustering.min_weight}, {by_support} by support < {clustering.min_support}{extra}); "
-        f"truncation bound {report['final_bound']}"
+        f"truncation bound {final} (fits: {fits})"
     ]
-    bounds, ks = report["bounds"], report["k_by_bound"]
-    if len(bounds) > 1:
-        steps = ", ".join(f"K = {k} at {b}" for b, k in zip(bounds, ks, strict=True))
+    if final != bounds[0]:
         lines.append(
-            f"clustering: K came within {clustering.bound_margin} of the truncation bound "
-            f"{bounds[0]}, so the bound was raised and the mixture refitted: {steps}"
+            f"clustering: the initial truncation bound {bounds[0]} limited K, so it was raised "
+            f"to {final}"
         )
     limit = report["bound_limit"]
     if limit == "ceiling":
         lines.append(
-            f"clustering: warning: K = {ks[-1]} is still within {clustering.bound_margin} of "
-            f"the hard ceiling {bounds[-1]} of the truncation bound, which may limit K "
-            "(raise --bound-ceiling)"
+            f"clustering: warning: K = {report['k_after_pruning']} is within "
+            f"{clustering.bound_margin} of the hard ceiling {final} of the truncation bound, "
+            "which may limit K (raise --bound-ceiling)"
         )
     elif limit == "points":
         lines.append(
-            f"clustering: K = {ks[-1]} is within {clustering.bound_margin} of the number of "
-            f"distribution points ({bounds[-1]}): too few points to tell the subgoals apart"
+            f"clustering: warning: K = {report['k_after_pruning']} is within "
+            f"{clustering.bound_margin} of the number of distribution points ({final}): too "
+            "few points to tell the subgoals apart"
         )
     return lines
 

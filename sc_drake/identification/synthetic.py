@@ -372,3 +372,72 @@ def score_subgoals(
     return SubgoalScore(
         found=found, redundant=r.shape[0] - found, missed=t.shape[0] - found, matches=matches
     )
+
+
+#: Pose tolerances of :func:`score_poses`, rad (max abs error over the joints). 0.15 is half
+#: the smallest such distance between two of the default excavator subgoals (0.30, subgoals 0
+#: and 1), so a subgoal found within it is nearer its match than any other true subgoal.
+POSE_TOLERANCES: tuple[float, ...] = (0.1, 0.15)
+
+
+@dataclass(frozen=True)
+class PoseScore:
+    """Outcome of :func:`score_poses`.
+
+    Attributes:
+        tolerances: the pose tolerances, state units (rad), increasing.
+        found: per tolerance, recovered subgoals matched to a true one within it.
+        redundant: recovered subgoals not found within the largest tolerance.
+        missed: true subgoals not found within the largest tolerance.
+        mean_error: mean over the true subgoals of the error of the nearest recovered
+            subgoal, state units (rad).
+        errors: that error per true subgoal, (K,).
+    """
+
+    tolerances: tuple[float, ...]
+    found: tuple[int, ...]
+    redundant: int
+    missed: int
+    mean_error: float
+    errors: FloatArray
+
+
+def score_poses(
+    recovered: np.ndarray, true: np.ndarray, tolerances: tuple[float, ...] = POSE_TOLERANCES
+) -> PoseScore:
+    """Score recovered subgoal poses by their largest joint error.
+
+    The error between two poses is ``max_j |a_j - b_j|`` (state units, rad for joint angles).
+    Recovered and true subgoals are matched one to one by minimum total error (Hungarian
+    assignment); a matched pair within a tolerance counts as found at that tolerance. Unlike
+    :func:`score_subgoals` (eq. 9 units), this measures how far each pose is from the truth
+    in the joints' own units.
+
+    Args:
+        recovered: (R, m) recovered subgoals.
+        true: (K, m) true subgoals.
+        tolerances: increasing tolerances (> 0), state units.
+
+    Returns:
+        :class:`PoseScore`.
+    """
+    t = np.asarray(true, dtype=float)
+    r = np.asarray(recovered, dtype=float).reshape(-1, t.shape[-1])
+    tol = tuple(float(v) for v in tolerances)
+    if not tol or any(v <= 0 for v in tol) or list(tol) != sorted(tol):
+        raise ValueError(f"tolerances must be increasing values > 0, got {tolerances}")
+    if r.shape[0] == 0:
+        raise ValueError("no recovered subgoals to score")
+    err = np.max(np.abs(r[:, None, :] - t[None]), axis=-1)
+    rows, cols = linear_sum_assignment(err)
+    matched = err[rows, cols]
+    found = tuple(int(np.count_nonzero(matched <= v)) for v in tol)
+    nearest = err.min(axis=0)
+    return PoseScore(
+        tolerances=tol,
+        found=found,
+        redundant=r.shape[0] - found[-1],
+        missed=t.shape[0] - found[-1],
+        mean_error=float(nearest.mean()),
+        errors=nearest,
+    )

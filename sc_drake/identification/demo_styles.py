@@ -1,0 +1,485 @@
+"""Further synthetic demonstration styles with known subgoals, and an RC-logger CSV format.
+
+The project's generator (:func:`sc_drake.identification.synthetic.generate_demo`) moves all
+joints of a segment together, with little command noise. Two other operator styles test how
+the identification places subgoal poses:
+
+- **Noisy** (:func:`generate_noisy_demo`): the same moves and pauses, with strong white
+  command noise (``motion_noise_std``) on every channel and sample *while the machine moves*
+  (from a departure to the next arrival) and the base noise during the pauses. The states
+  integrate the noise, so a move ends near, not on, its waypoint.
+- **Staggered** (:func:`generate_staggered_demo`): in each move the joints start one after
+  another (a random order, each start delayed by a draw in ``stagger_s`` after the previous
+  one's) with their own speed, so their moves overlap only in part; ``missing_joints`` of the
+  moving joints (a draw) stop short of or beyond the waypoint by a draw in ``miss`` and are
+  then brought onto it by one or more small corrective taps (raised-cosine pulses of amplitude
+  at most ``tap_amplitude_max``) near the subgoal, before the pause.
+
+Both return a :class:`~sc_drake.identification.synthetic.SyntheticDemo`, whose ``subgoals``
+(the nominal waypoints) are the truth; per cycle each waypoint is jittered as in the project's
+generator, and everything is drawn from one ``numpy.random.Generator`` seeded by ``seed``.
+
+**RC-logger format** (:func:`rc_format_table`, :func:`write_rc_csv`). The log of a scaled
+radio-controlled hydraulic excavator as its logger writes it: columns ``Time`` (s, 3
+decimals), the commands ``Boom Cmd, Stick Cmd, Bucket Cmd, Swing Cmd`` as raw PWM duty cycles
+in percent (neutral 7.5, full scale 7.5 +- 2.5, a small per-channel trim and direction, 2
+decimals), then the measured states ``Boom Ms, Stick Ms, Bucket Ms`` as cylinder pin-to-pin
+lengths in cm (:mod:`sc_drake.cylinders`, sensor noise, 2 decimals) and ``Swing Ms`` in rad (4
+decimals); about 19 Hz with jitter (each step ``(1 + U(-jitter, jitter)) / rate_hz``, taken on
+a 10x finer simulation grid, commands held between samples).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from sc_drake.conventions import NUM_JOINTS
+from sc_drake.cylinders import BOOM_CYLINDER, BUCKET_CYLINDER, STICK_CYLINDER
+from sc_drake.identification.logio import DemoLog, default_names
+from sc_drake.identification.synthetic import (
+    SyntheticDemo,
+    SyntheticDemoParams,
+    _move_commands,
+    _pair,
+    _pause_commands,
+)
+
+FloatArray = NDArray[np.float64]
+
+#: Column names of the RC-logger format, in file order.
+RC_TIME = "Time"
+RC_COMMANDS = ("Boom Cmd", "Stick Cmd", "Bucket Cmd", "Swing Cmd")
+RC_STATES = ("Boom Ms", "Stick Ms", "Bucket Ms", "Swing Ms")
+#: Joint index (swing, boom, stick, bucket) of each RC column (boom, stick, bucket, swing).
+RC_JOINT = (1, 2, 3, 0)
+_RC_CYLINDERS = (BOOM_CYLINDER, STICK_CYLINDER, BUCKET_CYLINDER)
+
+
+@dataclass(frozen=True)
+class NoisyDemoParams:
+    """Parameters of the noisy style (module docstring).
+
+    Attributes:
+        base: moves, pauses, waypoints and the base (pause) command noise.
+        motion_noise_std: white command noise while moving, command units (>= 0).
+    """
+
+    base: SyntheticDemoParams = field(default_factory=SyntheticDemoParams)
+    motion_noise_std: float = 0.12
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.motion_noise_std) and self.motion_noise_std >= 0):
+            raise ValueError(
+                f"NoisyDemoParams.motion_noise_std must be >= 0, got {self.motion_noise_std}"
+            )
+
+
+@dataclass(frozen=True)
+class StaggeredDemoParams:
+    """Parameters of the staggered style (module docstring).
+
+    Attributes:
+        base: waypoints, rates, limits, cycles, jitter, pauses, ramps and the white command
+            noise (its lag and tap settings are not used: this style has its own).
+        stagger_s: (min, max) delay between the starts of consecutive joints of a move, s.
+        peak_command: (min, max) command of each joint's move, in (0, 1].
+        missing_joints: (min, max) number of the moving joints whose move misses (integers,
+            0 <= min <= max); the others land on the waypoint.
+        miss: (min, max) distance by which a missing joint's move stops short of or beyond its
+            waypoint, state units (>= 0).
+        tap_amplitude_max: largest command of a corrective tap, in (0, 1].
+        tap_duration_s: (min, max) duration of a tap, s.
+        tap_gap_s: (min, max) pause between consecutive taps, s.
+    """
+
+    base: SyntheticDemoParams = field(default_factory=SyntheticDemoParams)
+    stagger_s: tuple[float, float] = (0.2, 0.7)
+    peak_command: tuple[float, float] = (0.5, 0.9)
+    missing_joints: tuple[int, int] = (1, 2)
+    miss: tuple[float, float] = (0.03, 0.08)
+    tap_amplitude_max: float = 0.3
+    tap_duration_s: tuple[float, float] = (0.15, 0.3)
+    tap_gap_s: tuple[float, float] = (0.1, 0.35)
+
+    def __post_init__(self) -> None:
+        for name in ("stagger_s", "peak_command", "tap_duration_s", "tap_gap_s"):
+            object.__setattr__(self, name, _pair(getattr(self, name), name))
+        lo, hi = (float(v) for v in self.miss)
+        if not (np.isfinite(lo) and np.isfinite(hi) and 0 <= lo <= hi):
+            raise ValueError(
+                f"StaggeredDemoParams.miss must be (lo, hi), 0 <= lo <= hi, got {self.miss}"
+            )
+        object.__setattr__(self, "miss", (lo, hi))
+        a, b = self.missing_joints
+        if any(isinstance(v, bool) or int(v) != v for v in (a, b)) or not 0 <= a <= b:
+            raise ValueError(
+                "StaggeredDemoParams.missing_joints must be integers (lo, hi), 0 <= lo <= hi, "
+                f"got {self.missing_joints}"
+            )
+        object.__setattr__(self, "missing_joints", (int(a), int(b)))
+        if self.peak_command[1] > 1.0:
+            raise ValueError(
+                f"StaggeredDemoParams.peak_command must be <= 1, got {self.peak_command}"
+            )
+        if not (np.isfinite(self.tap_amplitude_max) and 0 < self.tap_amplitude_max <= 1):
+            raise ValueError(
+                f"StaggeredDemoParams.tap_amplitude_max must be in (0, 1], got "
+                f"{self.tap_amplitude_max}"
+            )
+
+
+class _Integrator:
+    """Appends command chunks (S, m), adding white noise, and integrates the states."""
+
+    def __init__(self, q0: FloatArray, v_max: FloatArray, dt: float, rng: np.random.Generator):
+        self.q = q0.copy()
+        self.v_max = v_max
+        self.dt = dt
+        self.rng = rng
+        self.commands: list[FloatArray] = []
+        self.states: list[FloatArray] = []
+        self.count = 0
+
+    def run(self, clean: FloatArray, noise_std: float) -> None:
+        if clean.shape[0] == 0:
+            return
+        u = np.clip(clean + self.rng.normal(0.0, noise_std, clean.shape), -1.0, 1.0)
+        steps = np.cumsum(u * self.v_max * self.dt, axis=0)
+        self.states.append(self.q + np.vstack([np.zeros((1, u.shape[1])), steps[:-1]]))
+        self.q = self.q + steps[-1]
+        self.commands.append(u)
+        self.count += u.shape[0]
+
+    def demo(
+        self,
+        p: SyntheticDemoParams,
+        targets: FloatArray,
+        plan: list[tuple[int, int]],
+        arrival: list[int],
+        departure: list[int],
+    ) -> SyntheticDemo:
+        commands = np.vstack(self.commands)
+        cn, sn = default_names(p.m)
+        log = DemoLog(
+            t=np.arange(commands.shape[0]) * self.dt,
+            commands=commands,
+            states=np.vstack(self.states),
+            command_names=cn,
+            state_names=sn,
+        )
+        return SyntheticDemo(
+            log=log,
+            subgoals=np.asarray(p.waypoints, dtype=float),
+            cycle_waypoints=targets,
+            visit_labels=np.array([j for _, j in plan], dtype=np.int64),
+            arrival_index=np.array(arrival, dtype=np.int64),
+            departure_index=np.array(departure, dtype=np.int64),
+        )
+
+
+def _targets_and_plan(
+    p: SyntheticDemoParams, rng: np.random.Generator
+) -> tuple[FloatArray, list[tuple[int, int]]]:
+    """Jittered waypoints (n_cycles + 1, K, m) and the visit plan, as the project's generator."""
+    nominal = np.asarray(p.waypoints, dtype=float)
+    k, m = nominal.shape
+    targets = nominal[None] + rng.normal(0.0, p.jitter_std, size=(p.n_cycles + 1, k, m))
+    if p.limits is not None:
+        lim = np.asarray(p.limits)
+        targets = np.clip(targets, lim[0], lim[1])
+    plan = [(c, j) for c in range(p.n_cycles) for j in range(k)] + [(p.n_cycles, 0)]
+    return targets, plan
+
+
+def generate_noisy_demo(params: NoisyDemoParams | None = None, seed: int = 0) -> SyntheticDemo:
+    """A demonstration of the noisy style (module docstring).
+
+    Args:
+        params: style parameters (default: the project's 3 cycles of 7 excavator subgoals at
+            50 Hz, motion noise 0.12).
+        seed: seed of the one random generator.
+
+    Returns:
+        The :class:`SyntheticDemo` (commands in [-1, 1], states in rad, time from 0 s).
+    """
+    pp = params if params is not None else NoisyDemoParams()
+    p = pp.base
+    rng = np.random.default_rng(seed)
+    targets, plan = _targets_and_plan(p, rng)
+    v_max = np.asarray(p.v_max, dtype=float)
+    sim = _Integrator(targets[0, 0], v_max, 1.0 / p.rate_hz, rng)
+    arrival, departure = [], []
+    for v, (c, j) in enumerate(plan):
+        if v > 0:
+            sim.run(_move_commands(targets[c, j] - sim.q, p, v_max, rng), pp.motion_noise_std)
+        arrival.append(sim.count)
+        last = v == len(plan) - 1
+        pause = _pause_commands(p.final_pause_s if last else rng.uniform(*p.pause_s), p, rng)
+        sim.run(pause, p.command_noise_std)
+        departure.append(sim.count)
+    return sim.demo(p, targets, plan, arrival, departure)
+
+
+def _raised_cosine(steps: int) -> FloatArray:
+    return 0.5 * (1.0 - np.cos(2.0 * np.pi * np.arange(steps) / (steps - 1)))
+
+
+def _staggered_move(
+    delta: FloatArray, pp: StaggeredDemoParams, v_max: FloatArray, rng: np.random.Generator
+) -> tuple[FloatArray, FloatArray]:
+    """Clean commands (S, m) of a staggered move by ``delta`` that stops ``miss`` off, then
+    the corrective taps (T, m) that remove the miss exactly (Euler sums)."""
+    p = pp.base
+    dt = 1.0 / p.rate_hz
+    m = delta.size
+    active = np.flatnonzero(np.abs(delta) > p.min_move)
+    if active.size == 0:
+        return np.zeros((0, m)), np.zeros((0, m))
+    order = rng.permutation(active)
+    n_miss = min(int(rng.integers(pp.missing_joints[0], pp.missing_joints[1] + 1)), active.size)
+    missing = rng.permutation(active)[:n_miss]
+    miss = np.zeros(m)
+    miss[missing] = rng.uniform(*pp.miss, size=n_miss) * rng.choice([-1.0, 1.0], size=n_miss)
+    main = delta - miss
+    starts, profiles, t0 = [], [], 0.0
+    for j in order:
+        peak = rng.uniform(*pp.peak_command)
+        ramp = rng.uniform(*p.ramp_s)
+        dur = max(abs(main[j]) / (peak * v_max[j]) + ramp, 2.0 * ramp)
+        steps = int(np.ceil(dur / dt)) + 1
+        tau = np.arange(steps) * dt
+        prof = np.zeros(steps)
+        inside = tau <= dur
+        prof[inside] = 1.0
+        up = tau < ramp
+        down = inside & (tau > dur - ramp)
+        prof[up] = 0.5 * (1.0 - np.cos(np.pi * tau[up] / ramp))
+        prof[down] = 0.5 * (1.0 - np.cos(np.pi * (dur - tau[down]) / ramp))
+        prof *= main[j] / (np.sum(prof) * v_max[j] * dt)  # lands exactly on delta - miss
+        starts.append(int(round(t0 / dt)))
+        profiles.append((j, prof))
+        t0 += rng.uniform(*pp.stagger_s)
+    total = max(s + prof.size for s, (_, prof) in zip(starts, profiles, strict=True))
+    u = np.zeros((total, m))
+    for s, (j, prof) in zip(starts, profiles, strict=True):
+        u[s : s + prof.size, j] += prof
+    taps: list[FloatArray] = []
+    for j in missing:
+        dur = rng.uniform(*pp.tap_duration_s)
+        n_tap = max(3, int(round(dur * p.rate_hz)))
+        shape = _raised_cosine(n_tap)
+        capacity = pp.tap_amplitude_max * v_max[j] * dt * float(shape.sum())
+        count = max(1, int(np.ceil(abs(miss[j]) / capacity)))
+        for _ in range(count):
+            gap = np.zeros((max(1, int(round(rng.uniform(*pp.tap_gap_s) * p.rate_hz))), m))
+            pulse = np.zeros((n_tap, m))
+            pulse[:, j] = miss[j] / count / (v_max[j] * dt * float(shape.sum())) * shape
+            taps.extend([gap, pulse])
+    return u, np.vstack(taps) if taps else np.zeros((0, m))
+
+
+def generate_staggered_demo(
+    params: StaggeredDemoParams | None = None, seed: int = 0
+) -> SyntheticDemo:
+    """A demonstration of the staggered style with corrective taps (module docstring).
+
+    Args:
+        params: style parameters (default: the project's 3 cycles of 7 excavator subgoals at
+            50 Hz).
+        seed: seed of the one random generator.
+
+    Returns:
+        The :class:`SyntheticDemo`; ``arrival_index`` is the end of each visit's last tap.
+    """
+    pp = params if params is not None else StaggeredDemoParams()
+    p = pp.base
+    rng = np.random.default_rng(seed)
+    targets, plan = _targets_and_plan(p, rng)
+    v_max = np.asarray(p.v_max, dtype=float)
+    sim = _Integrator(targets[0, 0], v_max, 1.0 / p.rate_hz, rng)
+    arrival, departure = [], []
+    for v, (c, j) in enumerate(plan):
+        if v > 0:
+            move, taps = _staggered_move(targets[c, j] - sim.q, pp, v_max, rng)
+            sim.run(move, p.command_noise_std)
+            sim.run(taps, p.command_noise_std)
+        arrival.append(sim.count)
+        last = v == len(plan) - 1
+        seconds = p.final_pause_s if last else rng.uniform(*p.pause_s)
+        sim.run(np.zeros((max(1, int(round(seconds * p.rate_hz))), p.m)), p.command_noise_std)
+        departure.append(sim.count)
+    return sim.demo(p, targets, plan, arrival, departure)
+
+
+@dataclass(frozen=True)
+class RcLogParams:
+    """Parameters of an RC-logger log (module docstring).
+
+    Attributes:
+        style: ``"staggered"``, ``"noisy"`` or ``"project"`` (the project's generator).
+        n_cycles: task cycles (6 of the staggered style give about 3.5 min).
+        rate_hz: nominal logger rate, Hz.
+        jitter: relative jitter of each time step, in [0, 1).
+        trim: (min, max) per-channel offset of the PWM neutral from 7.5, duty percent.
+        length_noise_cm: cylinder length sensor noise (standard deviation), cm.
+        swing_noise_rad: swing angle sensor noise, rad.
+        start_time_s: time stamp of the first row, s.
+    """
+
+    style: str = "staggered"
+    n_cycles: int = 6
+    rate_hz: float = 19.0
+    jitter: float = 0.3
+    trim: tuple[float, float] = (-0.08, 0.08)
+    length_noise_cm: float = 0.02
+    swing_noise_rad: float = 0.002
+    start_time_s: float = 12.345
+
+    def __post_init__(self) -> None:
+        if self.style not in ("staggered", "noisy", "project"):
+            raise ValueError(
+                f"RcLogParams.style must be staggered, noisy or project, got {self.style!r}"
+            )
+        if (
+            isinstance(self.n_cycles, bool)
+            or int(self.n_cycles) != self.n_cycles
+            or self.n_cycles < 1
+        ):
+            raise ValueError(f"RcLogParams.n_cycles must be an integer >= 1, got {self.n_cycles}")
+        if not (np.isfinite(self.rate_hz) and self.rate_hz > 0):
+            raise ValueError(f"RcLogParams.rate_hz must be > 0, got {self.rate_hz}")
+        if not 0 <= self.jitter < 1:
+            raise ValueError(f"RcLogParams.jitter must be in [0, 1), got {self.jitter}")
+        for name in ("length_noise_cm", "swing_noise_rad"):
+            if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
+                raise ValueError(f"RcLogParams.{name} must be >= 0, got {getattr(self, name)}")
+        lo, hi = (float(v) for v in self.trim)
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
+            raise ValueError(f"RcLogParams.trim must be (lo, hi) with lo <= hi, got {self.trim}")
+        object.__setattr__(self, "trim", (lo, hi))
+
+
+@dataclass(frozen=True, eq=False)
+class RcLog:
+    """An RC-logger table and its truth.
+
+    Attributes:
+        columns: the column names in file order (time, 4 commands, 4 states).
+        table: the values as logged (rounded), shape (N, 9).
+        decimals: decimals of each column as written.
+        subgoals_joint: true subgoals in joint space (swing, boom, stick, bucket), (K, 4), rad.
+        subgoals_rc: the same in the RC state units and order (boom, stick, bucket cm; swing
+            rad), (K, 4).
+    """
+
+    columns: tuple[str, ...]
+    table: FloatArray
+    decimals: tuple[int, ...]
+    subgoals_joint: FloatArray
+    subgoals_rc: FloatArray
+
+
+def joints_to_rc_states(q: np.ndarray) -> FloatArray:
+    """Joint angles (..., 4) (swing, boom, stick, bucket), rad, to RC states (..., 4): boom,
+    stick, bucket cylinder lengths in cm, swing in rad."""
+    q = np.asarray(q, dtype=float)
+    out = np.empty_like(q)
+    for c, cyl in enumerate(_RC_CYLINDERS):
+        out[..., c] = 100.0 * cyl.length(q[..., c + 1])
+    out[..., 3] = q[..., 0]
+    return out
+
+
+def rc_states_to_joints(x: np.ndarray) -> FloatArray:
+    """Inverse of :func:`joints_to_rc_states`: RC states (..., 4) to joint angles (..., 4), rad."""
+    x = np.asarray(x, dtype=float)
+    out = np.empty_like(x)
+    for c, cyl in enumerate(_RC_CYLINDERS):
+        out[..., c + 1] = cyl.angle(x[..., c] / 100.0)
+    out[..., 0] = x[..., 3]
+    return out
+
+
+def rc_format_table(params: RcLogParams | None = None, seed: int = 0) -> RcLog:
+    """An RC-logger table of a synthetic demonstration (module docstring).
+
+    Args:
+        params: format and style parameters.
+        seed: seed of the demonstration and of the logger's jitter, trim and sensor noise.
+
+    Returns:
+        :class:`RcLog`.
+    """
+    rp = params if params is not None else RcLogParams()
+    fine = 10.0 * rp.rate_hz
+    base = SyntheticDemoParams(n_cycles=rp.n_cycles, rate_hz=fine)
+    if rp.style == "staggered":
+        demo = generate_staggered_demo(StaggeredDemoParams(base=base), seed)
+    elif rp.style == "noisy":
+        demo = generate_noisy_demo(NoisyDemoParams(base=base), seed)
+    else:
+        from sc_drake.identification.synthetic import generate_demo
+
+        demo = generate_demo(base, seed)
+    log = demo.log
+    rng = np.random.default_rng([seed, 19])
+    num = log.n_samples
+    steps = np.maximum(1, np.round(10.0 * (1.0 + rng.uniform(-rp.jitter, rp.jitter, num))))
+    idx = np.cumsum(steps).astype(np.int64) - int(steps[0])
+    idx = idx[idx < num]
+    u = log.commands[idx][:, list(RC_JOINT)]
+    direction = rng.choice([-1.0, 1.0], size=NUM_JOINTS)
+    neutral = 7.5 + rng.uniform(*rp.trim, size=NUM_JOINTS)
+    pwm = neutral + 2.5 * direction * u
+    states = joints_to_rc_states(log.states[idx])
+    states[:, :3] += rng.normal(0.0, rp.length_noise_cm, (idx.size, 3))
+    states[:, 3] += rng.normal(0.0, rp.swing_noise_rad, idx.size)
+    t = rp.start_time_s + log.t[idx]
+    decimals = (3, 2, 2, 2, 2, 2, 2, 2, 4)
+    table = np.column_stack([t, pwm, states])
+    for c, d in enumerate(decimals):
+        table[:, c] = np.round(table[:, c], d)
+    return RcLog(
+        columns=(RC_TIME, *RC_COMMANDS, *RC_STATES),
+        table=table,
+        decimals=decimals,
+        subgoals_joint=demo.subgoals,
+        subgoals_rc=joints_to_rc_states(demo.subgoals),
+    )
+
+
+def write_rc_csv(
+    path: str | Path,
+    params: RcLogParams | None = None,
+    seed: int = 0,
+    cut_final_row: bool = False,
+) -> RcLog:
+    """Write an RC-logger CSV (module docstring).
+
+    Args:
+        path: output ``.csv`` file.
+        params: format and style parameters.
+        seed: seed (see :func:`rc_format_table`).
+        cut_final_row: end the file inside a number of the last row, as a logger killed while
+            writing leaves it: the row stops after the first three characters of its 8th
+            field (``Bucket Ms``, e.g. ``13.`` of ``13.42``), so it has no ``Swing Ms``, with
+            no end of line.
+
+    Returns:
+        The :class:`RcLog` written (its table includes the full last row).
+    """
+    rc = rc_format_table(params, seed)
+    lines = [",".join(rc.columns)]
+    for row in rc.table:
+        lines.append(",".join(f"{v:.{d}f}" for v, d in zip(row, rc.decimals, strict=True)))
+    text = "\n".join(lines) + "\n"
+    if cut_final_row:
+        fields = lines[-1].split(",")
+        partial = ",".join(fields[:7]) + "," + fields[7][:3]
+        text = "\n".join(lines[:-1]) + "\n" + partial
+    Path(path).write_text(text, encoding="utf-8")
+    return rc
