@@ -11,17 +11,30 @@ stochastic transition probability"; it does not restate that algorithm. The pred
 2. **Action-direction likelihood**: with ``a = v_max ⊙ u_h`` (rad/s) and
    ``d_j = λ_j − q`` (rad), both divided by the joint ranges (range-normalised joint space),
    ``cos θ_j = â · d̂_j`` and ``L_j = exp(κ_d (cos θ_j − 1))``. A candidate at the current pose
-   (``|d_j| ≈ 0``) gets the neutral ``cos θ_j = 0``. An optional proximity factor
+   (``|d_j| ≈ 0``) gets the neutral ``cos θ_j = 0``; with ``near_radius > 0`` every candidate
+   within that normalised ∞-norm distance of the pose gets ``cos θ_j = 1`` instead (small
+   corrections around a subgoal say nothing against it). An optional proximity factor
    ``exp(−|d_j|² / 2σ²)`` (normalised distance) can be multiplied in.
 3. **Posterior** ``P_j ∝ T[L, j] · L_j`` (falls back to the prior if every score underflows).
-4. **Exponential smoothing**: ``b ← normalise((1 − λ) b + λ P)``, ``λ = 1 − exp(−dt / τ)``.
-   When the operator is idle (``max |u_h| < idle_threshold``) the belief is held: no new
-   evidence.
-5. **Output**: target ``j* = argmax b``, confidence ``b[j*]``.
+4. **Belief update**, ``belief_update="smoothing"`` (the original form): exponential
+   smoothing, ``b ← normalise((1 − λ) b + λ P)``, ``λ = 1 − exp(−dt / τ)``.
+   ``belief_update="filter"``: instead of steps 3–4, a forward filter over the subgoal the
+   operator seeks now, which accumulates the evidence: first the operator may have moved on,
+   ``b ← (1 − η) b + η · b T'`` with ``η = 1 − exp(−h dt)`` (``h = switch_rate``; T' is the
+   transition matrix without its diagonal, with ``prior_floor`` applied, rows renormalised;
+   a row left empty stays on its subgoal), then ``b ← normalise(b · L_j^(dt / τ_e))``
+   (``τ_e = evidence_time``; falls back to the propagated belief if every score underflows).
+   In both forms, when the operator is idle (``max |u_h| < idle_threshold``) the belief is
+   held: no new evidence.
+5. **Output**: target ``j* = argmax b``, confidence ``b[j*]``. With ``switch_margin = m > 0``
+   the target keeps the previous one unless ``b[j*] > b[previous] + m`` (hysteresis), and the
+   confidence is the belief of the target output.
 6. **Last visited**: when the pose enters the *region* of a subgoal, ``max_r |q_r − λ_jr| /
    range_r ≤ reach_radius`` (the nearest such subgoal, if it is not already L), L becomes that
-   subgoal and the belief restarts from the prior row ``T[L, :]``. Unknown at start (-1): the
-   first update sets L to the nearest subgoal (Algorithm 2's "robot at L"). With
+   subgoal and (``"smoothing"`` only) the belief restarts from the prior row ``T[L, :]``; the
+   ``"filter"`` keeps its belief, so reaching a subgoal's region on the way to the operator's
+   own goal does not move the prediction on. Unknown at start (-1): the first update sets L to
+   the nearest subgoal (Algorithm 2's "robot at L") and the belief to ``T[L, :]``. With
    ``visit_rule="pass"`` the subgoal also has to be *done with*: the operator idles or its
    action no longer heads toward it (``cos θ ≤ pass_cos``).
 7. **Hold** (Remark 3, from the adjuster while the robot is inside the AEHR): the prediction
@@ -147,6 +160,8 @@ class TransitionDirectionPredictor:
         # (transition matrix, its prior rows (read-only) by last visited subgoal), for the last
         # matrix seen; replaced as a whole, so a reader never mixes two matrices' rows
         self._priors: tuple[np.ndarray | None, dict[int, np.ndarray]] = (None, {})
+        # (transition matrix, its filter matrix T' (read-only)), for the last matrix seen
+        self._switch: tuple[np.ndarray | None, np.ndarray | None] = (None, None)
 
     # --- helpers -------------------------------------------------------------------------
     def prior(self, subgoals: SubgoalSet, last_visited: int) -> np.ndarray:
@@ -173,6 +188,29 @@ class TransitionDirectionPredictor:
             rows[last_visited] = p
         return p
 
+    def switch_matrix(self, subgoals: SubgoalSet) -> np.ndarray:
+        """The filter's T': ``T`` without its diagonal, entries ``≤ prior_floor`` removed,
+        rows renormalised; a row left without mass stays on its subgoal (1 on the diagonal),
+        (K, K)."""
+        t = np.array(subgoals.transition, dtype=float)
+        np.fill_diagonal(t, 0.0)
+        t = np.where(t > self.params.prior_floor, t, 0.0)
+        total = t.sum(axis=1)
+        empty = ~(total > 0)
+        t[empty] = 0.0
+        t[empty, np.flatnonzero(empty)] = 1.0
+        total[empty] = 1.0
+        return t / total[:, None]
+
+    def _cached_switch(self, subgoals: SubgoalSet) -> np.ndarray:
+        """:meth:`switch_matrix`, computed once per transition matrix (read-only)."""
+        transition, t = self._switch
+        if transition is not subgoals.transition or t is None:
+            t = self.switch_matrix(subgoals)
+            t.setflags(write=False)
+            self._switch = (subgoals.transition, t)
+        return t
+
     def normalized_distances(self, subgoals: SubgoalSet, q: np.ndarray) -> np.ndarray:
         """``max_r |q_r − λ_jr| / range_r`` for every subgoal j, (K,)."""
         return (np.abs(subgoals.subgoals - q) * self._inv_range).max(axis=1)
@@ -180,11 +218,12 @@ class TransitionDirectionPredictor:
     def likelihood(self, subgoals: SubgoalSet, q: np.ndarray, u_h: np.ndarray) -> np.ndarray:
         """Action-direction likelihood ``exp(κ_d (cos θ_j − 1))`` (× proximity), (K,)."""
         a_n = self._v_max * u_h * self._inv_range
-        return self._likelihood(a_n, (subgoals.subgoals - q) * self._inv_range)
+        d = (subgoals.subgoals - q) * self._inv_range
+        return self._likelihood(a_n, d, np.abs(d).max(axis=1))
 
-    def _likelihood(self, a_n: np.ndarray, d: np.ndarray) -> np.ndarray:
-        """:meth:`likelihood` from ``a_n = v_max u_h / range`` (4,) and ``d = (λ − q) / range``
-        (K, 4)."""
+    def _likelihood(self, a_n: np.ndarray, d: np.ndarray, dist: np.ndarray) -> np.ndarray:
+        """:meth:`likelihood` from ``a_n = v_max u_h / range`` (4,), ``d = (λ − q) / range``
+        (K, 4) and its ∞-norms ``dist`` (K,)."""
         a_norm = math.sqrt(float(a_n @ a_n))
         d_norm = np.sqrt(np.einsum("ij,ij->i", d, d))
         if a_norm < _EPS:
@@ -193,6 +232,8 @@ class TransitionDirectionPredictor:
             cos = (d @ a_n) / (a_norm * d_norm)
         else:
             cos = np.where(d_norm > _EPS, (d @ a_n) / (a_norm * np.maximum(d_norm, _EPS)), 0.0)
+        if self.params.near_radius > 0:
+            cos = np.where(dist <= self.params.near_radius, 1.0, cos)
         lik = np.exp(self.params.direction_kappa * (cos - 1.0))
         sigma = self.params.proximity_sigma
         if sigma is not None:
@@ -226,6 +267,9 @@ class TransitionDirectionPredictor:
         self, subgoals: SubgoalSet, belief: np.ndarray, last: int, previous: int
     ) -> IntentState:
         j = int(np.argmax(belief))
+        margin = self.params.switch_margin
+        if margin > 0 and 0 <= previous != j and not belief[j] > belief[previous] + margin:
+            j = previous  # hysteresis (step 5)
         return IntentState(
             belief=belief,
             last_visited=last,
@@ -306,20 +350,41 @@ class TransitionDirectionPredictor:
         nearest = int(np.argmin(dist))
         active = max(map(abs, u_h.tolist())) >= prm.idle_threshold
         a_n = self._v_max * u_h * self._inv_range if active else None
+        smoothing = prm.belief_update == "smoothing"
         if last < 0 or (
             nearest != last
             and dist[nearest] <= prm.reach_radius
             and (prm.visit_rule == "region" or not active or self._heads_away(a_n, d[nearest]))
         ):
+            if smoothing or last < 0:  # the filter keeps its belief on a visit (step 6)
+                belief = self._cached_prior(subgoals, nearest)
             last = nearest
-            belief = self._cached_prior(subgoals, last)
-        if active:
+        if active and smoothing:
             prior = self._cached_prior(subgoals, last)  # posterior
-            score = prior * self._likelihood(a_n, d)
+            score = prior * self._likelihood(a_n, d, dist)
             total = score.sum()
             post = score / total if total > 0 else prior
             tau = prm.smoothing_time
             lam = 1.0 if tau == 0 else 1.0 - math.exp(-dt / tau)
             belief = (1.0 - lam) * belief + lam * post
             belief = belief / belief.sum()
+        elif active:
+            belief = self._filter(subgoals, belief, a_n, d, dist, dt)
         return self._state(subgoals, belief, last, state.target_index)
+
+    def _filter(
+        self,
+        subgoals: SubgoalSet,
+        belief: np.ndarray,
+        a_n: np.ndarray,
+        d: np.ndarray,
+        dist: np.ndarray,
+        dt: float,
+    ) -> np.ndarray:
+        """One step of the ``"filter"`` belief update (module docstring, step 4)."""
+        prm = self.params
+        eta = 1.0 - math.exp(-prm.switch_rate * dt)
+        moved = (1.0 - eta) * belief + eta * (belief @ self._cached_switch(subgoals))
+        score = moved * self._likelihood(a_n, d, dist) ** (dt / prm.evidence_time)
+        total = score.sum()
+        return score / total if total > 0 else moved / moved.sum()

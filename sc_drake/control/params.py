@@ -111,7 +111,40 @@ class IntentParams:
             (0 keeps every candidate with positive prior).
         proximity_sigma: optional σ of a proximity factor ``exp(−|d_j|² / 2σ²)`` on the
             normalised distance to each candidate; ``None`` disables it.
+        belief_update: how the belief moves from tick to tick. ``"smoothing"`` (the original
+            form): exponential smoothing of the instantaneous posterior ``T[L, :] · L_j``, and
+            a restart from ``T[L, :]`` whenever L changes. ``"filter"``: a forward filter of
+            the subgoal the operator seeks now, which accumulates evidence over time: per tick
+            ``b ← (1 − h dt) b + h dt · b T'`` (the operator moves on from the subgoal it
+            sought, to one of that subgoal's successors, at the rate h = ``switch_rate``; T'
+            is T with the diagonal removed, the ``prior_floor`` applied, rows renormalised),
+            then ``b ← normalise(b · L_j^(dt / evidence_time))``. L is still tracked (it is an
+            output, read by the adjuster), but a change of L does not restart the belief; a
+            hold release still does (Remark 3, L ← G). Under ``"filter"``,
+            ``smoothing_time`` is not used.
+        switch_rate: h, 1/s, > 0 (``"filter"`` only): the rate at which the operator is taken
+            to move on to a successor of the subgoal it seeks; 1/h is the mean time the
+            filter expects an operator to spend on one subgoal.
+        evidence_time: τ_e, s, > 0 (``"filter"`` only): the per-tick likelihood is raised to
+            ``dt / τ_e``, so a constant action gives the odds ``exp(κ_d Δcos · t / τ_e)``
+            after t seconds, independently of the control period.
+        near_radius: candidates within this normalised ∞-norm distance of the pose get the
+            full direction likelihood (``cos θ_j = 1``): an operator at (the neighbourhood of)
+            a subgoal makes small corrections in every direction, which say nothing against
+            that subgoal. ≥ 0; 0 disables it (a candidate exactly at the pose keeps the
+            neutral ``cos θ_j = 0``).
+        switch_margin: hysteresis of the target, in belief units, in [0, 1): the target
+            changes only when another subgoal's belief exceeds the current target's by more
+            than this margin (0: the target is the argmax, the original form).
         joints: the joint space used to normalise directions and distances.
+
+    How the values of the excavator task were chosen (``PAPER_INTENT`` in
+    :mod:`sc_drake.control.presets`; ``docs/prediction.md`` has the measurements):
+    ``belief_update="filter"`` because the per-tick posterior of ``"smoothing"`` restarts from
+    the successors as soon as the pose enters a subgoal's region, while a novice still works
+    toward its own goal there (offset from the identified subgoal by ≈ 0.07–0.1 of the
+    range), and flips with every correcting lever motion. The other values are set in
+    ``PAPER_INTENT``, with their reasons, in :mod:`sc_drake.control.presets`.
     """
 
     v_max: tuple[float, ...] = DEFAULT_V_MAX
@@ -123,10 +156,30 @@ class IntentParams:
     pass_cos: float = 0.0
     prior_floor: float = 0.0
     proximity_sigma: float | None = None
+    belief_update: str = "smoothing"
+    switch_rate: float = 0.1
+    evidence_time: float = 1.0
+    near_radius: float = 0.0
+    switch_margin: float = 0.0
     joints: JointSpace = field(default_factory=JointSpace)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "v_max", _vector4("IntentParams.v_max", self.v_max, positive=True))
+        if self.belief_update not in ("smoothing", "filter"):
+            raise ValueError(
+                "IntentParams.belief_update must be 'smoothing' or 'filter', got "
+                f"{self.belief_update!r}"
+            )
+        for name in ("switch_rate", "evidence_time"):
+            value = float(getattr(self, name))
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"IntentParams.{name} must be finite and > 0, got {value}")
+        if not (math.isfinite(self.near_radius) and self.near_radius >= 0):
+            raise ValueError(f"IntentParams.near_radius must be >= 0, got {self.near_radius}")
+        if not (math.isfinite(self.switch_margin) and 0.0 <= self.switch_margin < 1.0):
+            raise ValueError(
+                f"IntentParams.switch_margin must be in [0, 1), got {self.switch_margin}"
+            )
         for name in ("direction_kappa", "smoothing_time", "idle_threshold", "reach_radius"):
             value = float(getattr(self, name))
             _finite(f"IntentParams.{name}", value)
