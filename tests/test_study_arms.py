@@ -1,0 +1,166 @@
+"""Study arms, completion counts, per-cycle diagnostics and resuming an interrupted study."""
+
+import json
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from sc_drake.control.presets import PAPER, TUNED
+from sc_drake.kinematics import forward_kinematics
+from sc_drake.study.diagnostics import cycle_diagnostics, phase_subgoals
+from sc_drake.study.protocol import ARMS, StudyConfig, arm_shared
+from sc_drake.study.runner import load_config, operator_path, run_study
+from sc_drake.study.stats import completion, format_table, summarize
+
+
+def test_arm_parameters():
+    """Ablation arms change exactly one thing against the study preset."""
+    assert arm_shared("manual", PAPER) is None
+    assert arm_shared("bsc", PAPER) is PAPER and arm_shared("bsc_sa", PAPER) is PAPER
+    no_swai = arm_shared("bsc_sa_no_swai", PAPER)
+    assert no_swai.adjust.beta == 0.0 and no_swai.blend == PAPER.blend
+    dev = arm_shared("bsc_sa_deviation", PAPER)
+    assert dev.adjust.swai_mode == "deviation" and dev.adjust.beta == PAPER.adjust.beta
+    assert arm_shared("bsc_tuned", PAPER) is TUNED and arm_shared("bsc_sa_tuned", PAPER) is TUNED
+    with pytest.raises(ValueError, match="arm must be one of"):
+        arm_shared("bsc_fast", PAPER)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"arms": ("manual", "nope")}, "unknown arm"),
+        ({"arms": ("bsc", "bsc")}, "repeat"),
+        ({"arms": ()}, "at least one"),
+        ({"demo_trench": "flat"}, "demo_trench"),
+        ({"record_operator": 5, "n_operators": 2}, "record_operator"),
+    ],
+)
+def test_config_rejects_bad_values(kwargs, match):
+    """Bad arms, demonstration trench or recorded operator are ValueErrors naming the field."""
+    with pytest.raises(ValueError, match=match):
+        StudyConfig(**kwargs)
+
+
+def test_completion_counts_and_flags_a_group_that_lost_operators():
+    """Operator 2 timed out in cycle 5: group 4-6 has 2/3 completed, 1 timeout, flagged."""
+    ok = (["completed"] * 6, [10.0] * 6, [0.1] * 6)
+    lost = (["completed"] * 4 + ["timeout", "completed"], [10.0] * 6, [0.1] * 6)
+    per_op = [{"bsc": (o[1], o[2], o[0])} for o in (ok, ok, lost)]
+    comp = {(c.stage, c.cycles): c for c in completion(per_op, {"bsc": 6})}
+    assert (comp["bsc", "1-3"].completed, comp["bsc", "1-3"].timeouts) == (3, 0)
+    assert not comp["bsc", "1-3"].lost
+    c = comp["bsc", "4-6"]
+    assert (c.completed, c.scored, c.timeouts, c.operators) == (2, 3, 1, 3) and c.lost
+    rows = summarize([{"bsc": (o[1], o[2])} for o in (ok, ok, lost)], {"bsc": 6})
+    text = format_table(rows, completion=list(comp.values()))
+    flagged = [line for line in text.splitlines() if "LOST" in line]
+    assert len(flagged) == 1 and "4-6" in flagged[0] and "2/3 completed, 1 timeouts" in flagged[0]
+
+
+def _record(index, targets, phases):
+    return SimpleNamespace(index=index, targets=targets, outcome="completed", phases=phases)
+
+
+def test_phase_subgoals_pick_the_nearest_to_the_demonstrated_targets():
+    """The insertion subgoal is the one nearest the skilled operator's mean insertion target."""
+    sg = np.array([[0.0, 0.5, 1.0, 0.5], [0.0, 0.2, 1.6, 1.2], [1.0, 0.8, 1.0, 0.2]])
+    recs = [
+        _record(0, {"insert": np.array([0.0, 0.21, 1.58, 1.19])}, ()),
+        _record(1, {"insert": np.array([0.0, 0.19, 1.62, 1.21]), "dump": sg[2] + 0.01}, ()),
+    ]
+    assert phase_subgoals(recs, sg) == {"insert": 1, "dump": 2}
+
+
+def test_cycle_diagnostics_by_hand():
+    """Depths of a two-cycle log: lowest edge while digging, mean p* digging, subgoal edges."""
+    qa = np.array([0.0, 0.3, 1.5, 1.0])
+    qb = np.array([0.0, 0.1, 1.7, 1.3])  # deeper
+    states = np.vstack([qa, qb, qa, qb, qa])
+    x = np.hstack([states, np.zeros((5, 4))])
+    phase = np.array([[0], [1], [2], [1], [4]], float)  # position, insert, scoop, insert, swing
+    cyc = np.array([[0], [0], [0], [1], [1]], float)
+    p = np.array([[0.1], [0.4], [0.6], [0.8], [0.9]])
+    t = np.arange(5) * 0.02
+    logs = {
+        "state": (t, x),
+        "operator_phase": (t, phase),
+        "operator_cycle": (t, cyc),
+        "blend_weight": (t, p),
+    }
+    ins = SimpleNamespace(
+        phase="insert", target=SimpleNamespace(tip=np.array([0.6, 0.0, -0.03])), final_target=qb
+    )
+    recs = [_record(0, {}, (ins,)), _record(1, {}, ())]
+    nominal = np.array([qa, qb])
+    adjusted = np.array([qa, qb - [0, 0.05, 0, 0]])
+    snaps = [
+        SimpleNamespace(cycle=0, dig_line_z=np.array([-0.01, -0.02]), subgoals=nominal),
+        SimpleNamespace(cycle=1, dig_line_z=np.array([-0.05, -0.03]), subgoals=adjusted),
+    ]
+    d = cycle_diagnostics(logs, recs, snaps, {"insert": 1, "scoop": 0}, nominal)
+    z = lambda q: float(forward_kinematics(q).bucket_tip[2])  # noqa: E731
+    assert d[0].achieved_cut_z == pytest.approx(min(z(qb), z(qa)))
+    assert d[0].mean_p_dig == pytest.approx(0.5)
+    assert d[1].mean_p_dig == pytest.approx(0.8)
+    assert d[0].floor_insert_z == -0.02 and d[1].floor_min_z == -0.05
+    assert d[0].insert_subgoal_z == pytest.approx(z(qb))
+    assert d[1].insert_subgoal_z == pytest.approx(z(adjusted[1]))
+    assert d[1].nominal_insert_z == pytest.approx(z(qb))
+    assert d[0].intended_insert_z == -0.03 and d[0].relied_insert_z == pytest.approx(z(qb))
+    assert np.isnan(d[1].intended_insert_z)
+
+
+TINY = StudyConfig(
+    n_operators=2,
+    seed=5,
+    manual_cycles=3,
+    assisted_cycles=3,
+    demo_cycles=2,
+    arms=("bsc", "bsc_sa_no_swai"),
+    record_operator=None,
+)
+
+
+@pytest.fixture(scope="module")
+def tiny_study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("tiny")
+    return run_study(TINY, out, workers=1, progress=False), out
+
+
+def test_each_operator_is_kept_as_it_finishes(tiny_study):
+    """OUT/operators/NNN.json per operator, with every arm and its diagnostics per cycle."""
+    result, out = tiny_study
+    for i in range(TINY.n_operators):
+        d = json.loads(operator_path(out, i).read_text())
+        assert set(d["stages"]) == {"bsc", "bsc_sa_no_swai"}
+        assert len(d["stages"]["bsc"]["diagnostics"]) >= 1
+    assert load_config(out) == TINY
+    summary = json.loads((out / "study.json").read_text())
+    assert summary["preset"] == "paper" and summary["completion"]
+    assert (out / "ablation.csv").is_file()  # a non-standard arm: the ablation table
+    assert (out / "diagnostics_bsc.png").is_file()
+
+
+def test_resume_runs_only_the_missing_operator_and_gives_the_same_tables(tiny_study, tmp_path):
+    """Delete operator 1's file; --resume runs it alone, and the tables are byte-identical."""
+    result, out = tiny_study
+    before = {n: (out / n).read_text() for n in ("ablation.csv", "completion.csv")}
+    operator_path(out, 1).unlink()
+    again = run_study(StudyConfig(), out, workers=1, progress=False, resume=True)
+    assert again.resumed == 1
+    assert again.config == TINY  # the stored configuration, not the one passed
+    for name, text in before.items():
+        assert (out / name).read_text() == text
+
+
+def test_resume_without_a_study_is_a_clear_error(tmp_path):
+    """Resuming a folder that holds no study names the missing configuration."""
+    with pytest.raises(ValueError, match="no study to resume"):
+        run_study(TINY, tmp_path, resume=True)
+
+
+def test_every_arm_is_known():
+    """The arms' modes are the closed loop's modes."""
+    assert {mode for mode, _ in ARMS.values()} == {"manual", "bsc", "bsc_sa"}
