@@ -79,7 +79,7 @@ def evaluate(demos: list[SyntheticDemo], **kw: object) -> dict[str, float]:
         red, miss = red + sc.redundant, miss + sc.missed
         errs.append(sc.mean_error)
         ks.append(model.n_subgoals)
-        raised += len(ident.clusters_.bounds) > 1
+        raised += ident.clusters_.n_fitted != ident.clusters_.bounds[0]
     return {
         "found_010": f1,
         "found_015": f2,

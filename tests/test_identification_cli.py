@@ -170,3 +170,155 @@ def test_python_dash_m_entry_point(demo_csv, tmp_path):
     assert bad.returncode == 2
     assert "missing column 'nope'" in bad.stderr and "Traceback" not in bad.stderr
     assert len(bad.stderr.strip().splitlines()) == 1
+
+
+@pytest.fixture(scope="module")
+def rc_csvs(tmp_path_factory):
+    """RC-logger CSVs (raw PWM duty around 7.5, cylinder lengths in cm, swing in rad, ~19 Hz
+    with jitter, about 3.5 min): one complete, one cut off inside a number of its last row."""
+    from sc_drake.identification.demo_styles import write_rc_csv
+
+    folder = tmp_path_factory.mktemp("rc")
+    full, cut = folder / "rc full.csv", folder / "rc_cut.csv"
+    rc = write_rc_csv(full, seed=3)
+    write_rc_csv(cut, seed=3, cut_final_row=True)
+    return full, cut, rc
+
+
+RC_ARGS = [
+    "--time-col",
+    "Time",
+    "--command-cols",
+    "Boom Cmd,Stick Cmd,Bucket Cmd,Swing Cmd",
+    "--state-cols",
+    "Boom Ms,Stick Ms,Bucket Ms,Swing Ms",
+]
+
+
+def test_rc_log_with_a_cut_final_row_is_identified(rc_csvs, tmp_path, capsys):
+    """The cut row is dropped with exactly one warning line naming the file and row; the rest
+    is identified like the complete log (raw PWM units, irregular 19 Hz sampling)."""
+    full, cut, rc = rc_csvs
+    n_rows = rc.table.shape[0]
+    out_cut, out_full = tmp_path / "cut.json", tmp_path / "full.json"
+    assert main([str(cut), *RC_ARGS, "--out", str(out_cut)]) == 0
+    captured = capsys.readouterr()
+    warning = captured.err.strip().splitlines()
+    assert len(warning) == 1 and "Traceback" not in captured.err
+    assert warning[0] == (
+        f"sc-drake identify: warning: {cut}: dropped the truncated final data row {n_rows} "
+        f"(line {n_rows + 1}), which has 8 of the header's 9 fields; no value for column "
+        "'Swing Ms'"
+    )
+    assert f"from {n_rows - 1} samples" in captured.out
+    assert main([str(full), *RC_ARGS, "--out", str(out_full)]) == 0
+    assert capsys.readouterr().err == ""
+    cut_model, full_model = SubgoalModel.load(out_cut), SubgoalModel.load(out_full)
+    assert cut_model.params["n_samples"] == full_model.params["n_samples"] - 1
+    # the window in samples follows the median step: 0.5 s at ~19 Hz
+    dt = np.median(np.diff(rc.table[:, 0]))
+    assert cut_model.params["window"] == max(2, round(0.5 / dt)) == 9
+    # raw PWM duty commands: eq. 9 range from the data, no rescaling by hand
+    cr = np.array(cut_model.command_range)
+    assert np.all((cr > 4.5) & (cr < 10.5)) and np.all(cr[1] - cr[0] > 3.0)
+    assert 4 <= cut_model.n_subgoals <= 16
+
+
+def test_rc_subgoals_lie_near_the_true_poses(rc_csvs, tmp_path, capsys):
+    """Identified in cylinder-length units, the subgoals map back near the true joint poses."""
+    from sc_drake.identification.demo_styles import rc_states_to_joints
+    from sc_drake.identification.synthetic import score_poses
+
+    full, _, rc = rc_csvs
+    out = tmp_path / "rc.json"
+    assert main([str(full), *RC_ARGS, "--window-align", "cover", "--out", str(out)]) == 0
+    model = SubgoalModel.load(out)
+    sc = score_poses(rc_states_to_joints(model.subgoals), rc.subgoals_joint)
+    assert sc.found[1] >= 5, sc  # of 7, within 0.15 rad
+    assert model.params["window_align"] == "cover"
+
+
+def test_bad_row_in_the_middle_exits_2(tmp_path, capsys):
+    """A short row that is not the last one is an error: exit 2, one line naming row and line."""
+    from sc_drake.identification.demo_styles import write_rc_csv
+
+    path = tmp_path / "mid.csv"
+    write_rc_csv(path, seed=1)
+    lines = path.read_text().splitlines()
+    lines[100] = lines[100][:20]
+    path.write_text("\n".join(lines) + "\n")
+    rc = main([str(path), *RC_ARGS, "--out", str(tmp_path / "o.json")])
+    err = capsys.readouterr().err
+    assert rc == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert "data row 100 (line 101)" in err and "only a truncated final row is dropped" in err
+
+
+def test_empty_file_says_empty(tmp_path, capsys):
+    """An empty log: exit 2, "the file is empty", not "no such file"."""
+    path = tmp_path / "empty.csv"
+    path.write_bytes(b"")
+    assert main([str(path), "--time-col", "t", "--command-cols", "a", "--state-cols", "b"]) == 2
+    err = capsys.readouterr().err
+    assert "the file is empty" in err and "no such file" not in err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_window_align_option_and_clustering_report(demo_csv, tmp_path, capsys):
+    """--window-align reaches the MCV; the JSON and the output report K before/after pruning
+    and the truncation bounds fitted."""
+    path, _ = demo_csv
+    results = {}
+    for align in ("start", "center", "cover"):
+        out = tmp_path / f"{align}.json"
+        assert main(_args(path, "--window-align", align, "--out", str(out))) == 0
+        printed = capsys.readouterr().out
+        model = SubgoalModel.load(out)
+        rep = model.params["clustering_result"]
+        assert model.params["window_align"] == align
+        assert rep["k_after_pruning"] == model.n_subgoals
+        assert rep["k_before_pruning"] == model.n_subgoals + len(rep["pruned"])
+        assert rep["bounds"][0] == 12 and len(rep["bounds"]) == len(rep["k_by_bound"]) >= 2
+        assert f"clustering: K = {model.n_subgoals} after pruning" in printed
+        assert f"truncation bound {rep['final_bound']}" in printed
+        results[align] = model.subgoals
+    assert not np.array_equal(results["start"], results["center"])
+    assert main(_args(path, "--window-align", "end")) == 2
+    assert "--window-align" in capsys.readouterr().err
+
+
+def test_plot_shows_k_before_and_after_pruning(demo_csv, tmp_path, capsys, monkeypatch):
+    """--plot: the scatter figure's title carries K before and after pruning."""
+    from sc_drake.identification import figures
+
+    titles = []
+    real = figures.plot_scatter
+
+    def spy(*args, **kw):
+        titles.append(kw.get("title"))
+        return real(*args, **kw)
+
+    monkeypatch.setattr(figures, "plot_scatter", spy)
+    path, _ = demo_csv
+    out = tmp_path / "p.json"
+    assert main(_args(path, "--out", str(out), "--plot", str(tmp_path / "fig"))) == 0
+    rep = SubgoalModel.load(out).params["clustering_result"]
+    assert len(titles) == 1
+    assert (
+        f"K = {rep['k_after_pruning']} after pruning ({rep['k_before_pruning']} before"
+        in (titles[0])
+    )
+    assert (tmp_path / "fig_scatter.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_changepoint_method_and_bound_ceiling(demo_csv, tmp_path, capsys):
+    """--method changepoint runs PELT; --bound-ceiling below the initial bound exits 2."""
+    path, _ = demo_csv
+    out = tmp_path / "cp.json"
+    assert main(_args(path, "--method", "changepoint", "--out", str(out))) == 0
+    model = SubgoalModel.load(out)
+    assert model.params["method"] == "changepoint" and model.n_subgoals == 7
+    assert model.params["changepoint_penalty"] > 0 and "window_align" not in model.params
+    capsys.readouterr()
+    assert main(_args(path, "--bound-ceiling", "5")) == 2
+    err = capsys.readouterr().err
+    assert "--bound-ceiling must be an integer >= 12" in err and len(err.splitlines()) == 1
