@@ -43,12 +43,16 @@ Two traits matter once assistance is mixed in, both driven by observation only:
   timeout abandons the cycle (outcome ``"timeout"``). Never an endless push.
 - **Reliance on automation**: the operator compares the perceived joint rates with the rates
   its own recent levers explain (its internal model :class:`MachineBelief`: dead band, nominal
-  rates up to a margin, the valve's response time). Motion that its levers do not explain (a
-  joint moving with no lever, against the lever, or faster than the lever can account for) is
-  the automation's; the operator adopts the fraction ``reliance`` of it into its goal
-  (``q* += reliance · v_unexplained · dt``, bounded by ``max_reliance_drift``), i.e. partly
-  goes along with where the machine takes it. In manual mode, with a machine that behaves as
-  the operator believes, the goal never drifts.
+  rates between ``1 / slow_margin`` and ``speed_margin`` times nominal, the valve's response
+  time). Motion that its levers do not explain (a joint moving with no lever, against the
+  lever, or faster than the lever can account for) is the machine's own; so is, while the
+  operator has seen such motion within ``attribution_window``, a joint that moves slower than
+  its lever calls for (held back, away from a joint limit). The operator adopts the fraction
+  ``reliance`` of it into its goal (``q* += reliance · v_unexplained · dt``, bounded by
+  ``max_reliance_drift``), i.e. partly lets the machine decide where the bucket goes — how
+  deep it cuts, how far it curls — and ends the phase when the bucket is at that goal. The
+  same rule runs in every mode; in manual mode, with a machine that behaves as the operator
+  believes, the goal does not drift.
 
 The paper (§VI) describes the operators only qualitatively; no equation of it is implemented
 here.

@@ -31,13 +31,23 @@ Sources:
   than pushing forever [est.: 1 s for the expert ≈ 4 choice RTs, 1.5–2.5 s for novices ≈ 4–5
   of their slower RTs].
 - Reliance on automation: people partly go along with where an automated system takes them;
-  reliance grows when trust in the automation exceeds self-confidence in manual control (Lee &
-  Moray, Int. J. Human-Computer Studies 40, 1994; Lee & See, Human Factors 46, 2004), and
-  novices are the ones prone to over-reliance ("misuse", complacency; Parasuraman & Riley,
-  Human Factors 39, 1997). Here reliance is the fraction of the machine's *unexplained* motion
-  (motion that the operator's own command does not account for) that the operator adopts into
-  its goal: [est.] 0.2 for the expert, 0.4–0.7 for novices; the adopted shift is bounded
-  (0.1 rad expert, 0.2–0.35 rad novice) because people still have their own goal.
+  whether they use the automation or their own control depends on their trust in it against
+  their self-confidence (Lee & Moray, Int. J. Human-Computer Studies 40, 1994: a
+  trust/self-confidence time-series model explained 61–87 % of the variance of automation use;
+  de Vries, Midden & Bouwhuis, IJHCS 58, 2003: trust minus self-confidence predicted the choice
+  of the automatic mode, with a bias toward one's own abilities), and novices are the ones prone
+  to over-reliance ("misuse", complacency; Parasuraman & Riley, Human Factors 39, 1997;
+  operators experienced with a vehicle relied less on its automation than novices, Sanchez,
+  Fisk & Rogers 2006; in a trenching trade study novices gained most from machine automatics).
+  Here ``reliance`` is the fraction of the machine's *unexplained* motion that the operator
+  adopts into its goal (:meth:`sc_drake.operators.human.HumanOperator` step 'reliance'):
+  motion its levers do not account for, and — while it sees the machine move by itself — a
+  joint held back below what its lever calls for. No source gives a number for it; [est.] 0.2
+  for the expert (high self-confidence), and a uniform 0.4–0.7 over novices (low
+  self-confidence, so above one half on average, short of giving the goal away); the adopted
+  shift is bounded (0.1 rad expert, 0.2–0.35 rad novice) because people keep a goal of their
+  own. In manual mode the machine does what the levers say, so nothing is adopted (measured
+  on the study's novices: at most 0.0006 rad of drift in any manual phase).
 - Cut depth: the skilled operator cuts ≈ 0.03 m below the surface it sees, a cut of
   ≈ 0.03 m × 0.08 m (bucket width) × 0.15 m (drag) ≈ 0.36 L ≈ 0.58 kg ≈ 1.3 lb of sand, within
   the 1/12-scale bucket capacity 0.46–0.58 L (research notes §1.3) and of the order of the
