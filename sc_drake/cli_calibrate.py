@@ -1,0 +1,86 @@
+"""``sc-drake calibrate``: fit the novice population to the paper's manual and BSC arms."""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+from pathlib import Path
+
+from sc_drake.cli import CliError
+
+#: The calibrated population shipped with the package (the study's default population).
+SHIPPED_POPULATION = Path(__file__).resolve().parent / "study" / "calibrated_population.json"
+
+
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    from sc_drake.study.calibrate import CalibrationConfig, calibrate
+
+    for name in ("trials", "novices", "cycles", "workers"):
+        if getattr(args, name) < 1:
+            raise CliError(f"--{name} must be >= 1, got {getattr(args, name)}")
+    try:
+        config = CalibrationConfig(
+            trials=args.trials,
+            novices=args.novices,
+            cycles=args.cycles,
+            manual_cycles=min(3, args.cycles),
+            demo_cycles=min(3, args.cycles),
+            seed=args.seed,
+            preset=args.preset,
+        )
+        result = calibrate(
+            config,
+            Path(args.out),
+            workers=args.workers,
+            scheduler=args.scheduler,
+            resume=args.resume,
+        )
+    except ValueError as err:
+        raise CliError(str(err)) from None
+    except KeyboardInterrupt:
+        print(
+            f"sc-drake calibrate: interrupted; the finished trials are kept in "
+            f"{Path(args.out) / 'calibration.db'}; continue with: sc-drake calibrate --resume "
+            f"--trials {args.trials} --novices {args.novices} --out {args.out}",
+        )
+        return 130
+    print(f"{result.n_trials} trials, best loss {result.best_loss:.3f} (mean squared z)")
+    for k, v in result.best_params.items():
+        print(f"  {k} = {v:.4g}")
+    print(f"{'quantity':28s} {'simulated':>9s} {'95% CI':>18s} {'paper':>12s} {'z':>6s}")
+    for k, f in result.fitted.items():
+        print(
+            f"{k:28s} {f['mean']:9.2f} [{f['ci95_low']:7.2f}, {f['ci95_high']:7.2f}] "
+            f"{f['paper']:6.2f} ± {f['paper_half_width']:4.2f} {f['z']:6.2f}"
+        )
+    print(f"wall time {result.wall_time:.0f} s")
+    for name, path in result.files.items():
+        print(f"{name}: {path}")
+    if args.install:
+        shutil.copyfile(result.files["population"], SHIPPED_POPULATION)
+        print(f"installed as the study's default population: {SHIPPED_POPULATION}")
+    return 0
+
+
+def add_parser(sub) -> None:
+    from sc_drake.cli import add_preset_argument
+
+    p = sub.add_parser(
+        "calibrate", help="fit the novice population to the paper's manual and BSC arms"
+    )
+    p.add_argument("--trials", type=int, default=30, help="Optuna trials (in all, with --resume)")
+    p.add_argument("--novices", type=int, default=10, help="calibration novices per trial")
+    p.add_argument("--cycles", type=int, default=9, help="BSC cycles (3 manual, 3 demo)")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--workers", type=int, default=2, help="local Dask worker processes")
+    group.add_argument("--scheduler", default=None, help="address of an existing Dask cluster")
+    p.add_argument("--seed", type=int, default=31337, help="calibration novices' master seed")
+    p.add_argument("--resume", action="store_true", help="continue the calibration in --out")
+    p.add_argument(
+        "--install",
+        action="store_true",
+        help="copy the fitted population over the package's shipped default",
+    )
+    p.add_argument("--out", required=True, help="output folder (holds the Optuna storage)")
+    add_preset_argument(p)
+    p.set_defaults(func=cmd_calibrate)

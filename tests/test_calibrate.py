@@ -1,0 +1,128 @@
+"""Calibration of the novice population: loss, parameters, seeds, end to end and resume."""
+
+import json
+
+import numpy as np
+import pytest
+
+from sc_drake.cli import main
+from sc_drake.conventions import LB_PER_KG
+from sc_drake.operators.params import NOVICE_POPULATION
+from sc_drake.study.calibrate import (
+    MISSING_PENALTY,
+    PARAMETERS,
+    CalibrationConfig,
+    calibrate,
+    load_population,
+    loss,
+    loss_inputs,
+    population_from,
+)
+from sc_drake.study.protocol import StudyConfig
+
+
+def test_the_loss_never_reads_the_bsc_sa_arm():
+    """Only manual and BSC quantities enter the loss; a BSC/SA stage in the input is ignored."""
+    assert all(stage in ("manual", "bsc") for stage, _, _ in loss_inputs())
+    op = {
+        "manual": ([45.53] * 3, [3.78 / 3 / LB_PER_KG] * 3),
+        "bsc": (
+            [31.10] * 9,
+            [4.25 / 3 / LB_PER_KG] * 3 + [2.28 / 3 / LB_PER_KG] * 3 + [2.53 / 3 / LB_PER_KG] * 3,
+        ),
+    }
+    base, _ = loss([op, op])
+    with_sa = dict(op, bsc_sa=([1.0] * 9, [99.0] * 9))
+    assert loss([with_sa, with_sa])[0] == base
+
+
+def test_loss_in_units_of_the_papers_half_widths():
+    """Exact paper means give 0; manual time one half-width (10.61 s) high gives 1/6."""
+    bsc = (
+        [31.10] * 9,
+        [4.25 / 3 / LB_PER_KG] * 3 + [2.28 / 3 / LB_PER_KG] * 3 + [2.53 / 3 / LB_PER_KG] * 3,
+    )
+    exact = {"manual": ([45.53] * 3, [3.78 / 3 / LB_PER_KG] * 3), "bsc": bsc}
+    assert loss([exact, exact])[0] == pytest.approx(0.0, abs=1e-18)
+    slow = {"manual": ([45.53 + 10.61] * 3, [3.78 / 3 / LB_PER_KG] * 3), "bsc": bsc}
+    value, fitted = loss([slow, slow])
+    assert value == pytest.approx(1.0 / 6.0)
+    assert fitted["manual/1-3/cycle_time_s"]["z"] == pytest.approx(1.0)
+    short = {"manual": ([45.53] * 3, [0.5] * 3), "bsc": ([31.1] * 3, [0.5] * 3)}
+    value, fitted = loss([short])
+    assert fitted["bsc/7-9/dirt_lb"]["n"] == 0
+    assert value >= 2 * MISSING_PENALTY / 6
+
+
+def test_population_recentred_with_the_same_half_widths_and_bounds_checked():
+    """Ranges move to the fitted centres and keep their widths; out-of-bounds is an error."""
+    pop = population_from({"reliance": 0.3, "penetration": 0.02, "two_lever_probability": 0.1})
+    lo, hi = NOVICE_POPULATION.reliance
+    assert pop.reliance == pytest.approx((0.3 - (hi - lo) / 2, 0.3 + (hi - lo) / 2))
+    assert np.mean(pop.penetration) == pytest.approx(0.02)
+    assert pop.two_lever_probability == 0.1
+    assert pop.patience == NOVICE_POPULATION.patience
+    with pytest.raises(ValueError, match="outside its bounds"):
+        population_from({"reliance": 1.5})
+    with pytest.raises(ValueError, match="unknown calibration parameter"):
+        population_from({"noise": 0.1})
+    assert {p.name for p in PARAMETERS} >= {"crossover_frequency", "penetration", "patience"}
+
+
+def test_calibration_and_evaluation_seeds_are_disjoint():
+    """The default calibration's novice seeds share none with the 20-novice evaluation."""
+    cal = {s for row in CalibrationConfig().seeds() for s in row}
+    ev = {s for row in StudyConfig(n_operators=20).seeds() for s in row}
+    assert cal and ev and not cal & ev
+
+
+TINY = CalibrationConfig(trials=2, novices=2, cycles=1, manual_cycles=1, demo_cycles=1)
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    out = tmp_path_factory.mktemp("cal")
+    return calibrate(TINY, out, workers=1, progress=False), out
+
+
+def test_tiny_calibration_writes_its_outputs(tiny):
+    """calibration.json records parameters, bounds, targets, loss, trials, seeds, wall time."""
+    result, out = tiny
+    d = json.loads((out / "calibration.json").read_text())
+    assert d["n_trials"] == 2 and result.n_trials == 2
+    assert {p["name"] for p in d["parameters"]} == {p.name for p in PARAMETERS}
+    assert set(d["targets"]) == {"/".join(k) for k in loss_inputs()}
+    cal = {s for row in d["calibration_seeds"] for s in row}
+    ev = {s for row in d["evaluation_seeds"] for s in row}
+    assert len(d["calibration_seeds"]) == 2 and not cal & ev
+    assert d["wall_time_s"] > 0 and np.isfinite(d["best_loss"])
+    for name in ("calibration_convergence.png", "calibration_fit.png", "population.json"):
+        assert (out / name).stat().st_size > 0
+    pop = load_population(out / "population.json")
+    assert pop.reliance[0] <= d["best_params"]["reliance"] <= pop.reliance[1]
+
+
+def test_resume_continues_the_stored_trials(tiny):
+    """--resume with 3 trials keeps the first 2 and runs one more."""
+    _, out = tiny
+    before = json.loads((out / "calibration.json").read_text())["trials"]
+    again = calibrate(
+        CalibrationConfig(trials=3, novices=2, cycles=1, manual_cycles=1, demo_cycles=1),
+        out,
+        workers=1,
+        progress=False,
+        resume=True,
+    )
+    after = json.loads((out / "calibration.json").read_text())["trials"]
+    assert again.n_trials == 3 and after[:2] == before
+    with pytest.raises(ValueError, match="other settings"):
+        calibrate(CalibrationConfig(trials=3, novices=3), out, resume=True)
+
+
+def test_resume_of_nothing_and_bad_counts_are_clean_cli_errors(tmp_path, capsys):
+    """exit 2 and one line naming the argument."""
+    assert main(["calibrate", "--trials", "0", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--trials" in err[0]
+    assert main(["calibrate", "--resume", "--out", str(tmp_path / "none")]) == 2
+    assert "no calibration to resume" in capsys.readouterr().err
