@@ -108,6 +108,9 @@ def build_parser() -> argparse.ArgumentParser:
     from sc_drake.cli_runs import add_parsers
 
     add_parsers(sub)
+    from sc_drake.cli_calibrate import add_parser as add_calibrate_parser
+
+    add_calibrate_parser(sub)
     return parser
 
 
