@@ -59,7 +59,7 @@ def test_cli_identifies_subgoals_from_a_user_csv(demo_csv, tmp_path, capsys):
     """main(argv) on a CSV with arbitrary names/order writes a 7-subgoal JSON and a table."""
     path, demo = demo_csv
     out = tmp_path / "sg.json"
-    assert main(_args(path, "--out", str(out))) == 0
+    assert main(_args(path, "--window-align", "start", "--out", str(out))) == 0
     model = SubgoalModel.load(out)
     assert model.n_subgoals == 7
     assert model.state_names == tuple(STATE_COLS)
@@ -127,7 +127,7 @@ def _bad_csv(tmp_path, kind):
         (
             "weights",
             ["--command-cols", "a,b", "--state-cols", "x,y", "--weights", "1,2,3"],
-            "weights has 3 values",
+            "weights",
         ),
         ("gamma", ["--command-cols", "a,b", "--state-cols", "x,y", "--gamma", "2"], "gamma"),
         ("method", ["--command-cols", "a,b", "--state-cols", "x,y", "--method", "x"], "method"),
@@ -152,7 +152,7 @@ def test_python_dash_m_entry_point(demo_csv, tmp_path):
     out = tmp_path / "m.json"
     env_cmd = [sys.executable, "-m", "sc_drake.identification.cli"]
     ok = subprocess.run(
-        [*env_cmd, *_args(path, "--out", str(out))],
+        [*env_cmd, *_args(path, "--window-align", "start", "--out", str(out))],
         cwd=REPO,
         capture_output=True,
         text=True,

@@ -15,6 +15,7 @@ from sc_drake.identification import (
     score_subgoals,
 )
 from sc_drake.identification.normalize import half_span
+from sc_drake.identification.synthetic import score_poses
 
 SEEDS = range(10)
 
@@ -32,13 +33,30 @@ def demos():
 
 @pytest.fixture(scope="module")
 def scores(demos):
-    mcv = [_score(d, method="mcv")[1] for d in demos]
+    mcv = [_score(d, method="mcv", window_align="start")[1] for d in demos]
     thr = [_score(d, method="threshold")[1] for d in demos]
     return mcv, thr
 
 
+def test_default_alignment_places_the_seven_subgoals_within_a_tenth_of_a_radian(demos):
+    """With the default ``cover`` alignment every true subgoal of the 10 seeds has a recovered
+    subgoal within 0.1 rad (max over joints); ``start`` leaves some farther (measured 51/70)."""
+    assert IdentificationParams().window_align == "cover"
+    found, redundant, found_start = 0, 0, 0
+    for demo in demos:
+        model = SubgoalIdentifier(IdentificationParams()).fit(demo.log)
+        sc = score_poses(model.subgoals, demo.subgoals)
+        found, redundant = found + sc.found[0], redundant + sc.redundant
+        start = SubgoalIdentifier(IdentificationParams(window_align="start")).fit(demo.log)
+        found_start += score_poses(start.subgoals, demo.subgoals).found[0]
+    assert found == 7 * len(SEEDS)
+    assert found_start < found
+    assert redundant <= 20  # measured 17: cover's price (start: 2)
+
+
 def test_mcv_recovers_the_seven_subgoals_over_ten_seeds(scores):
-    """MCV + BNPC finds all 7 subgoals (tolerance 0.3 eq.-9 units) in every one of 10 seeds."""
+    """MCV (start alignment) + BNPC finds all 7 subgoals (tolerance 0.3 eq.-9 units) in every
+    one of 10 seeds."""
     mcv, _ = scores
     assert [s.found for s in mcv] == [7] * len(SEEDS)
     assert sum(s.redundant for s in mcv) <= 3
@@ -55,7 +73,7 @@ def test_mcv_has_fewer_redundant_subgoals_than_the_threshold_baseline(scores):
 def test_model_order_transitions_and_round_trip(demos):
     """Subgoals follow the cycle order; the transition matrix is a smoothed shifted identity."""
     demo = demos[0]
-    model, sc = _score(demo)
+    model, sc = _score(demo, window_align="start")
     assert sc.redundant == 0 and sc.missed == 0
     assert sorted((r, t) for r, t, _ in sc.matches) == [(i, i) for i in range(7)]
     k = model.n_subgoals
@@ -72,11 +90,12 @@ def test_model_order_transitions_and_round_trip(demos):
 
 
 def test_stability_band(demos):
-    """Inside the band gamma in [0.1, 0.25], n in [15, 30] all subgoals are found (3 seeds)."""
+    """Inside the band gamma in [0.1, 0.25], n in [15, 30] all subgoals are found (3 seeds,
+    start alignment, where the band was measured)."""
     for demo in demos[:3]:
         for gamma in (0.1, 0.25):
             for n in (15, 30):
-                _, sc = _score(demo, gamma=gamma, window=n)
+                _, sc = _score(demo, gamma=gamma, window=n, window_align="start")
                 assert sc.found == 7, (gamma, n)
                 assert sc.redundant <= 1, (gamma, n)
 

@@ -61,7 +61,7 @@ DEFAULT_GAMMA = 0.2
 DEFAULT_WINDOW_S = 0.5
 #: Default attachment of the MCV window values to samples (Algorithm 1 step 4; see
 #: ``docs/parameters_identification.md`` for the benchmark and the rule that chose it).
-DEFAULT_WINDOW_ALIGN = "start"
+DEFAULT_WINDOW_ALIGN = "cover"
 METHODS = ("mcv", "threshold", "changepoint")
 
 
