@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable
 from pathlib import Path
 
 DEFAULT_OUT = Path("sc_drake_out")
@@ -18,17 +17,34 @@ class CliError(Exception):
     """A user-facing error: printed as one line, exit code 2."""
 
 
-def _positive(kind: type = float) -> Callable[[str], float]:
-    def parse(text: str):
-        try:
-            value = kind(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-        if not value > 0:
-            raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
-        return value
+class OneLineParser(argparse.ArgumentParser):
+    """argparse with one-line errors, ``sc-drake <cmd>: --arg: expected ..., got X`` (exit 2).
 
-    return parse
+    Sub-parsers made by :meth:`add_subparsers` are of the same class.
+    """
+
+    def error(self, message: str):  # type: ignore[override]
+        from sc_drake.cli_checks import format_parser_error
+
+        self.exit(2, f"{self.prog}: {format_parser_error(message)}\n")
+
+
+def add_dry_run_argument(p: argparse.ArgumentParser) -> None:
+    """``--dry-run``: check the arguments, print ``arguments OK`` and exit 0 (no simulation)."""
+    p.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="check the arguments (files, folders, ranges, scheduler), print 'arguments OK' "
+        "and exit without running anything",
+    )
+
+
+def dry_run_done(args: argparse.Namespace) -> bool:
+    """True (after printing ``arguments OK``) when ``--dry-run`` was given."""
+    if getattr(args, "dry_run", False):
+        print("arguments OK", flush=True)
+        return True
+    return False
 
 
 def _start_meshcat(port: int | None):
@@ -38,7 +54,11 @@ def _start_meshcat(port: int | None):
     params.host = "localhost"
     if port is not None:
         params.port = port
-    return Meshcat(params)
+    try:
+        return Meshcat(params)
+    except RuntimeError as err:
+        where = f"port {port}" if port is not None else "any port in 7000-7999"
+        raise CliError(f"--port: expected a free port, got {where} ({err})") from None
 
 
 def add_preset_argument(p: argparse.ArgumentParser) -> None:
@@ -66,6 +86,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
     """Run the main job with embedded defaults."""
     from sc_drake.demo import DemoConfig, run_demo
 
+    if dry_run_done(args):
+        return 0
     return run_demo(out_dir=Path(args.out), config=DemoConfig(preset=args.preset))
 
 
@@ -77,31 +99,57 @@ def cmd_identify(argv: list[str]) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    from sc_drake.cli_checks import (
+        parse_count,
+        parse_input_file,
+        parse_output_dir,
+        parse_output_file,
+        parse_port,
+        parse_positive_float,
+    )
+
+    parser = OneLineParser(
         prog="sc-drake",
         description="Blended shared control of a hydraulic excavator (Drake).",
     )
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("demo", help="the main job: demonstration → subgoals → assisted trials")
-    p.add_argument("--out", default=str(DEFAULT_OUT / "demo"), help="output folder")
+    p.add_argument(
+        "--out", type=parse_output_dir, default=str(DEFAULT_OUT / "demo"), help="output folder"
+    )
     add_preset_argument(p)
+    add_dry_run_argument(p)
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser("teleop", help="a person drives the excavator in Meshcat, in any mode")
     p.add_argument("--mode", choices=("manual", "bsc", "bsc_sa"), help="default: the scenario's")
-    p.add_argument("--subgoals", default=None, help="SubgoalModel JSON (bsc, bsc_sa)")
-    p.add_argument("--cycles", type=_positive(int), default=None, help="end after N cycles")
-    p.add_argument("--log", default=None, help="CSV log (default: OUT/teleop_<mode>.csv)")
-    p.add_argument("--out", default=str(DEFAULT_OUT / "teleop"), help="output folder")
-    p.add_argument("--duration", type=_positive(float), default=None, help="seconds to run")
-    p.add_argument("--port", type=int, default=None, help="Meshcat port (default: any free)")
+    p.add_argument(
+        "--subgoals", type=parse_input_file, default=None, help="SubgoalModel JSON (bsc, bsc_sa)"
+    )
+    p.add_argument("--cycles", type=parse_count, default=None, help="end after N cycles")
+    p.add_argument(
+        "--log",
+        type=parse_output_file,
+        default=None,
+        help="CSV log (default: OUT/teleop_<mode>.csv)",
+    )
+    p.add_argument(
+        "--out", type=parse_output_dir, default=str(DEFAULT_OUT / "teleop"), help="output folder"
+    )
+    p.add_argument("--duration", type=parse_positive_float, default=None, help="seconds to run")
+    p.add_argument("--port", type=parse_port, default=None, help="Meshcat port (default: any free)")
     p.add_argument(
         "--scenario", default="manual", help="scenario YAML file or shipped scenario name"
     )
-    p.add_argument("--realtime", type=_positive(float), default=1.0, help="target real-time rate")
-    p.add_argument("--stale-timeout", type=_positive(float), default=0.25, help="link timeout, s")
+    p.add_argument(
+        "--realtime", type=parse_positive_float, default=1.0, help="target real-time rate"
+    )
+    p.add_argument(
+        "--stale-timeout", type=parse_positive_float, default=0.25, help="link timeout, s"
+    )
     add_preset_argument(p)
+    add_dry_run_argument(p)
     p.set_defaults(func=cmd_teleop)
 
     sub.add_parser("identify", help="identify subgoals from a demonstration log", add_help=False)
@@ -123,7 +171,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except CliError as err:
-        print(f"sc-drake {args.command}: {err}", file=sys.stderr)
+        print(f"sc-drake {args.command}: {' '.join(str(err).split())}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"sc-drake {args.command}: interrupted", file=sys.stderr)

@@ -1,4 +1,14 @@
-"""``sc-drake record-demo`` and ``sc-drake simulate``."""
+"""``sc-drake record-demo``, ``sc-drake simulate`` and ``sc-drake study``.
+
+Every argument is checked before any simulation starts (:mod:`sc_drake.cli_checks`); a bad
+one ends the command with one line ``sc-drake <cmd>: --arg: expected ..., got X`` and exit code
+2. ``--dry-run`` stops after the checks (prints ``arguments OK``, exit 0).
+
+``study`` has three options left out of its ``--help`` (for short test and smoke-test
+studies): ``--manual-cycles N``, ``--assisted-cycles N`` and ``--demo-cycles N`` set
+:class:`~sc_drake.study.protocol.StudyConfig`'s ``manual_cycles``, ``assisted_cycles`` and
+``demo_cycles`` (integers >= 1; the protocol's 3, 9 and 3 by default).
+"""
 
 from __future__ import annotations
 
@@ -9,7 +19,21 @@ from pathlib import Path
 
 import numpy as np
 
-from sc_drake.cli import CliError, add_preset_argument
+from sc_drake.cli import CliError, add_dry_run_argument, add_preset_argument, dry_run_done
+from sc_drake.cli_checks import (
+    parse_count,
+    parse_input_file,
+    parse_operator,
+    parse_output_dir,
+    parse_output_file,
+    parse_port,
+    parse_scheduler,
+    parse_seed,
+    parse_workers,
+)
+
+#: Log formats of ``record-demo --out`` (by extension; see ``identification.logio.write_log``).
+LOG_SUFFIXES = (".csv", ".txt", ".tsv", ".npz")
 
 
 def _skill(spec: str):
@@ -29,12 +53,15 @@ def _load_subgoals(path: str | None):
         return None
     p = Path(path)
     if not p.exists():
-        raise CliError(f"--subgoals: no such file {path!r}")
+        raise CliError(f"--subgoals: expected an existing file, got {path!r} (no such file)")
     try:
         model = SubgoalModel.load(p)
         return SubgoalSet.from_any(model)
-    except (ValueError, KeyError) as err:
-        raise CliError(f"--subgoals {path!r}: {err}") from None
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, IndexError) as err:
+        raise CliError(
+            f"--subgoals: expected a subgoal JSON file (from sc-drake identify), got {path!r} "
+            f"({err})"
+        ) from None
 
 
 def print_cycles(result) -> None:
@@ -55,6 +82,12 @@ def cmd_record_demo(args: argparse.Namespace) -> int:
     from sc_drake.runs import run_trial, write_demo_log
 
     skill = _skill(args.operator)
+    if Path(args.out).suffix.lower() not in LOG_SUFFIXES:
+        raise CliError(
+            f"--out: expected a log file ending in {', '.join(LOG_SUFFIXES)}, got {args.out!r}"
+        )
+    if dry_run_done(args):
+        return 0
     result = run_trial("manual", skill, args.seed, args.cycles)
     print_cycles(result)
     log, targets = write_demo_log(result, Path(args.out))
@@ -72,12 +105,14 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     subgoals = _load_subgoals(args.subgoals)
     if args.mode != "manual" and subgoals is None:
         raise CliError(f"--mode {args.mode} needs --subgoals subgoals.json")
-    meshcat = _start_meshcat(args.port) if (args.meshcat or args.record) else None
-    if meshcat is not None:
-        print(f"Meshcat: {meshcat.web_url()}")
     from sc_drake.control.presets import preset
 
     shared = preset(args.preset)
+    if dry_run_done(args):
+        return 0
+    meshcat = _start_meshcat(args.port) if (args.meshcat or args.record) else None
+    if meshcat is not None:
+        print(f"Meshcat: {meshcat.web_url()}")
     result = run_trial(
         args.mode,
         skill,
@@ -134,23 +169,35 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 def add_parsers(sub) -> None:
     p = sub.add_parser("record-demo", help="record a demonstration by a simulated operator")
-    p.add_argument("--operator", default="skilled", help="skilled | novice:SEED")
-    p.add_argument("--cycles", type=int, default=3)
-    p.add_argument("--seed", type=int, default=0, help="operator's random seed")
-    p.add_argument("--out", required=True, help="log file (.csv or .npz)")
+    p.add_argument(
+        "--operator", type=parse_operator, default="skilled", help="skilled | novice:SEED"
+    )
+    p.add_argument("--cycles", type=parse_count, default=3)
+    p.add_argument("--seed", type=parse_seed, default=0, help="operator's random seed")
+    p.add_argument("--out", type=parse_output_file, required=True, help="log file (.csv or .npz)")
+    add_dry_run_argument(p)
     p.set_defaults(func=cmd_record_demo)
 
     p = sub.add_parser("simulate", help="run the closed loop with a simulated operator")
     p.add_argument("--mode", choices=("manual", "bsc", "bsc_sa"), default="bsc_sa")
-    p.add_argument("--operator", default="novice:1", help="skilled | novice:SEED")
-    p.add_argument("--subgoals", default=None, help="SubgoalModel JSON (from identify)")
-    p.add_argument("--cycles", type=int, default=9)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--operator", type=parse_operator, default="novice:1", help="skilled | novice:SEED"
+    )
+    p.add_argument(
+        "--subgoals", type=parse_input_file, default=None, help="SubgoalModel JSON (from identify)"
+    )
+    p.add_argument("--cycles", type=parse_count, default=9)
+    p.add_argument("--seed", type=parse_seed, default=0)
     p.add_argument("--meshcat", action="store_true", help="show the run in Meshcat")
-    p.add_argument("--record", default=None, help="save a Meshcat HTML recording here")
-    p.add_argument("--port", type=int, default=None)
-    p.add_argument("--out", default="sc_drake_out/simulate", help="output folder")
+    p.add_argument(
+        "--record", type=parse_output_file, default=None, help="save a Meshcat HTML recording here"
+    )
+    p.add_argument("--port", type=parse_port, default=None)
+    p.add_argument(
+        "--out", type=parse_output_dir, default="sc_drake_out/simulate", help="output folder"
+    )
     add_preset_argument(p)
+    add_dry_run_argument(p)
     p.set_defaults(func=cmd_simulate)
     add_study_parser(sub)
 
@@ -179,17 +226,32 @@ def cmd_study(args: argparse.Namespace) -> int:
     from sc_drake.study.protocol import StudyConfig
     from sc_drake.study.runner import load_config, print_study, run_study
 
-    if args.workers < 1:
-        raise CliError(f"--workers must be >= 1, got {args.workers}")
     if args.resume is not None:
         try:
+            parse_output_dir(args.resume)
+            parse_input_file(str(Path(args.resume) / "config.pickle"))
             config = load_config(Path(args.resume))
-        except ValueError as err:
-            raise CliError(f"--resume: {err}") from None
+        except (argparse.ArgumentTypeError, ValueError) as err:
+            raise CliError(
+                f"--resume: expected a study folder holding a config.pickle, got "
+                f"{args.resume!r} ({err})"
+            ) from None
+        except Exception as err:  # unpickling a damaged file raises many kinds of errors
+            raise CliError(
+                f"--resume: expected a readable study configuration in {args.resume!r}, got "
+                f"{type(err).__name__}: {err}"
+            ) from None
         out = Path(args.resume)
     else:
-        if args.operators < 1:
-            raise CliError(f"--operators must be >= 1, got {args.operators}")
+        cycles = {
+            name: value
+            for name, value in (
+                ("manual_cycles", args.manual_cycles),
+                ("assisted_cycles", args.assisted_cycles),
+                ("demo_cycles", args.demo_cycles),
+            )
+            if value is not None
+        }
         try:
             config = StudyConfig(
                 n_operators=args.operators,
@@ -198,10 +260,13 @@ def cmd_study(args: argparse.Namespace) -> int:
                 arms=_parse_arms(args.arms),
                 demo_trench=args.demo_trench,
                 record_operator=0 if args.record else None,
+                **cycles,
             )
         except ValueError as err:
             raise CliError(str(err)) from None
         out = Path(args.out)
+    if dry_run_done(args):
+        return 0
     try:
         result = run_study(
             config,
@@ -210,6 +275,14 @@ def cmd_study(args: argparse.Namespace) -> int:
             scheduler=args.scheduler,
             resume=args.resume is not None,
         )
+    except OSError as err:
+        if args.scheduler is None:
+            raise
+        # the address accepted a TCP connection but is no Dask scheduler (or went away)
+        raise CliError(
+            f"--scheduler: expected a Dask scheduler, got {args.scheduler!r} "
+            f"({type(err).__name__}: {err})"
+        ) from None
     except KeyboardInterrupt:
         print(
             f"sc-drake study: interrupted; the finished operators are kept in "
@@ -223,12 +296,25 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 def add_study_parser(sub) -> None:
     p = sub.add_parser("study", help="the virtual user study of the paper's protocol")
-    p.add_argument("--operators", type=int, default=10, help="number of novice operators")
+    p.add_argument("--operators", type=parse_count, default=10, help="number of novice operators")
     group = p.add_mutually_exclusive_group()
-    group.add_argument("--workers", type=int, default=2, help="local Dask worker processes")
-    group.add_argument("--scheduler", default=None, help="address of an existing Dask cluster")
-    p.add_argument("--seed", type=int, default=2024, help="master seed")
-    p.add_argument("--out", default="sc_drake_out/study", help="output folder")
+    group.add_argument(
+        "--workers", type=parse_workers, default=2, help="local Dask worker processes"
+    )
+    group.add_argument(
+        "--scheduler",
+        type=parse_scheduler,
+        default=None,
+        help="address of an existing Dask cluster, tcp://HOST:PORT (checked to accept a "
+        "connection within 5 s before the study starts)",
+    )
+    p.add_argument("--seed", type=parse_seed, default=2024, help="master seed")
+    p.add_argument(
+        "--out", type=parse_output_dir, default="sc_drake_out/study", help="output folder"
+    )
+    # short studies (tests, smoke runs); documented in the module docstring
+    for flag in ("--manual-cycles", "--assisted-cycles", "--demo-cycles"):
+        p.add_argument(flag, type=parse_count, default=None, help=argparse.SUPPRESS)
     add_preset_argument(p)
     p.add_argument(
         "--arms",
@@ -250,4 +336,5 @@ def add_study_parser(sub) -> None:
         metavar="OUT",
         help="continue the study in OUT, running only the operators it lacks",
     )
+    add_dry_run_argument(p)
     p.set_defaults(func=cmd_study)

@@ -500,24 +500,39 @@ def print_summary(summary: TeleopSummary) -> None:
 
 def run_teleop(args: argparse.Namespace) -> int:
     """``sc-drake teleop`` (arguments: see :mod:`sc_drake.cli`)."""
-    from sc_drake.cli import CliError, _start_meshcat
+    from sc_drake.cli import CliError, _start_meshcat, dry_run_done
     from sc_drake.viz.hud import TeleopPageServer, teleop_page_html
 
     try:
         scenario = load_scenario(args.scenario)
-    except (FileNotFoundError, ValueError) as err:
-        raise CliError(str(err)) from None
+    except (OSError, ValueError, RuntimeError) as err:
+        raise CliError(
+            f"--scenario: expected a scenario YAML file or a shipped scenario name, got "
+            f"{args.scenario!r} ({err})"
+        ) from None
     mode = getattr(args, "mode", None) or scenario.mode
     subgoals = None
     if getattr(args, "subgoals", None):
         try:
             subgoals = load_subgoals(args.subgoals)
-        except (FileNotFoundError, ValueError, KeyError) as err:
-            raise CliError(f"--subgoals: {err}") from None
+            SubgoalSet.from_any(subgoals)
+        except (OSError, ValueError, KeyError, TypeError, AttributeError, IndexError) as err:
+            raise CliError(
+                f"--subgoals: expected a subgoal JSON file (from sc-drake identify), got "
+                f"{args.subgoals!r} ({err})"
+            ) from None
     if mode != "manual" and subgoals is None:
         raise CliError(f"--mode {mode} needs --subgoals subgoals.json (from sc-drake identify)")
+    stale = getattr(args, "stale_timeout", 0.25)
     try:
-        link = LinkParams(stale_timeout=getattr(args, "stale_timeout", 0.25))
+        link = LinkParams(stale_timeout=stale)
+    except ValueError:
+        low = 2 * LinkParams.heartbeat_period
+        raise CliError(
+            f"--stale-timeout: expected a finite number >= {low:g} s (twice the heartbeat "
+            f"period), got {stale!r}"
+        ) from None
+    try:
         config = TeleopConfig(
             mode=mode,
             cycles=getattr(args, "cycles", None),
@@ -529,6 +544,14 @@ def run_teleop(args: argparse.Namespace) -> int:
         raise CliError(str(err)) from None
     out = Path(getattr(args, "out", None) or "sc_drake_out/teleop")
     log = Path(args.log) if getattr(args, "log", None) else out / f"teleop_{mode}.csv"
+    from sc_drake.control.presets import preset
+
+    try:
+        shared = preset(getattr(args, "preset", "paper"))
+    except ValueError as err:
+        raise CliError(f"--preset: {err}") from None
+    if dry_run_done(args):
+        return 0
     try:
         out.mkdir(parents=True, exist_ok=True)
         log.parent.mkdir(parents=True, exist_ok=True)
@@ -536,12 +559,6 @@ def run_teleop(args: argparse.Namespace) -> int:
     except OSError as err:
         raise CliError(f"cannot write the log or the output folder: {err}") from None
     meshcat = _start_meshcat(args.port)
-    from sc_drake.control.presets import preset
-
-    try:
-        shared = preset(getattr(args, "preset", "paper"))
-    except ValueError as err:
-        raise CliError(f"--preset: {err}") from None
     session = TeleopSession(meshcat, config, scenario, subgoals, log, shared=shared)
     page = None
     try:

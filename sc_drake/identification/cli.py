@@ -122,6 +122,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--out", default="subgoals.json", metavar="JSON", help="output (default subgoals.json)"
     )
     parser.add_argument("--plot", metavar="PREFIX", help="write figures PREFIX_*.png")
+    parser.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="read the log and check the columns and options, print 'arguments OK', no fit",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -189,7 +194,20 @@ def run(args: argparse.Namespace) -> int:
         weights=tuple(args.weights) if args.weights is not None else None,
         clustering=clustering,
     )
+    from sc_drake.cli_checks import CheckError, check, parse_output_file
+
+    try:
+        check(parse_output_file, args.out, "--out")
+        if args.plot:
+            check(parse_output_file, args.plot + "_scatter.png", "--plot")
+    except CheckError as err:
+        raise ValueError(str(err)) from None
     log = read_log(args.log, args.time_col, args.command_cols, args.state_cols, warn=_warn)
+    if args.weights is not None and len(args.weights) != log.m:
+        raise ValueError(f"--weights: expected {log.m} values (one per column), got {args.weights}")
+    if getattr(args, "dry_run", False):
+        print("arguments OK")
+        return 0
     ident = SubgoalIdentifier(params)
     model = ident.fit(log)
     path = model.save(args.out)
