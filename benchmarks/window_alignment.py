@@ -1,6 +1,7 @@
 """Window alignment of the MCV, against two baselines, over three demonstration styles.
 
     python benchmarks/window_alignment.py [--seeds 10] [--tune-seeds 5] [--rc 5]
+        [--only sweep,table,rc]
 
 Prints measured figures (nothing is asserted):
 
@@ -149,7 +150,11 @@ def table(seeds: int) -> None:
 
 def rc_fixtures(count: int) -> None:
     print(f"\n4. K on RC-logger fixtures (seeds 0..{count - 1}; seed {count - 1} cut mid-row)")
-    print("   seed | rows | K bound fixed at 12 | K with the bound search (bounds tried)")
+    print(
+        f"   default window_align {IdentificationParams().window_align}; 'near' = K within "
+        f"{ClusteringParams.bound_margin} of the fixed bound"
+    )
+    print("   seed | rows | K bound fixed at 12 | K with the bound search (bounds fitted)")
     with tempfile.TemporaryDirectory() as tmp:
         for seed in range(count):
             path = Path(tmp) / f"rc_{seed}.csv"
@@ -165,8 +170,9 @@ def rc_fixtures(count: int) -> None:
             sc = score_poses(rc_states_to_joints(model.subgoals), rc.subgoals_joint)
             note = f"; dropped: {caught[0].message}" if caught else ""
             print(
-                f"   {seed:4d} | {log.n_samples:4d} | {k_before:3d} (limit "
-                f"{before.clusters_.bound_limit or '-'}) | {model.n_subgoals:3d} "
+                f"   {seed:4d} | {log.n_samples:4d} | {k_before:3d}"
+                f"{' (near)' if before.clusters_.bound_limit else '       '} | "
+                f"{model.n_subgoals:3d} "
                 f"{list(after.clusters_.bounds)}, found within 0.15 rad {sc.found[1]}/"
                 f"{rc.subgoals_joint.shape[0]}{note}"
             )
@@ -177,15 +183,20 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--tune-seeds", type=int, default=5)
     parser.add_argument("--rc", type=int, default=5, help="number of RC-logger fixtures")
+    parser.add_argument("--only", default="sweep,table,rc", help="comma-separated sections to run")
     args = parser.parse_args()
+    sections = set(args.only.split(","))
     load = os.getloadavg()
     print(
         f"machine: {os.cpu_count()} CPUs, load average {load[0]:.1f} / {load[1]:.1f} / "
         f"{load[2]:.1f} (1 / 5 / 15 min)"
     )
-    penalty_sweep(args.tune_seeds)
-    table(args.seeds)
-    rc_fixtures(args.rc)
+    if "sweep" in sections:
+        penalty_sweep(args.tune_seeds)
+    if "table" in sections:
+        table(args.seeds)
+    if "rc" in sections:
+        rc_fixtures(args.rc)
 
 
 if __name__ == "__main__":

@@ -55,12 +55,15 @@ from sc_drake.identification.threshold import ThresholdParams, threshold_distrib
 #: from 0.3 the gentlest command changes (slow single-joint departures) fall under the level
 #: and subgoals are missed; windows of 0.8 s blur neighbouring events (12+ redundant). 0.2 at
 #: 0.5 s sits inside the band, one step from each edge, where redundant subgoals are fewest
-#: (2 over the 10 seeds).
+#: (2 over the 10 seeds). That sweep was measured with the ``start`` window alignment.
 DEFAULT_GAMMA = 0.2
 #: Default MCV window, s (ARCHITECTURE.md §5: about 0.5 s of samples).
 DEFAULT_WINDOW_S = 0.5
-#: Default attachment of the MCV window values to samples (Algorithm 1 step 4; see
-#: ``docs/parameters_identification.md`` for the benchmark and the rule that chose it).
+#: Default attachment of the MCV window values to samples (Algorithm 1 step 4), chosen by
+#: ``benchmarks/window_alignment.py`` (10 seeds x 3 demonstration styles; the rule and table
+#: are in ``docs/parameters_identification.md``): ``cover`` places the most subgoals within
+#: 0.1 rad of the true poses (199 of 210, against 169 for ``center`` and 136 for ``start``),
+#: at the price of more redundant subgoals (198 against 161 and 154).
 DEFAULT_WINDOW_ALIGN = "cover"
 METHODS = ("mcv", "threshold", "changepoint")
 
