@@ -17,11 +17,19 @@ STAGE_LABELS = {"manual": "MSt (manual)", "bsc": "BSC-St", "bsc_sa": "BSC/SA-St"
 STAGE_COLORS = {"manual": "tab:gray", "bsc": "tab:blue", "bsc_sa": "tab:orange"}
 
 
-def plot_fig13(rows, path: Path) -> Path:
-    """Bars with 95 % CI per three-cycle group and stage: cycle time (s) and dirt (lb)."""
+def plot_fig13(rows, path: Path, with_paper: bool = True) -> Path:
+    """Bars with 95 % CI per three-cycle group and stage: cycle time (s) and dirt (lb).
+
+    With ``with_paper`` the paper's value (mean and 95 % CI, §VI-B) is drawn beside each
+    simulated bar that has one, as a hatched bar of the same colour.
+    """
+    from sc_drake.study.stats import PAPER
+
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
     stages = [s for s in ("manual", "bsc", "bsc_sa") if any(r.stage == s for r in rows)]
     width = 0.8 / max(len(stages), 1)
+    if with_paper:
+        width = width / 2
     for ax, metric, label in (
         (axes[0], "cycle_time_s", "mean cycle time [s]"),
         (axes[1], "dirt_lb", "sand moved per 3 cycles [lb]"),
@@ -35,10 +43,25 @@ def plot_fig13(rows, path: Path) -> Path:
                 )
                 if r is None:
                     continue
-                xs.append(g + (k - (len(stages) - 1) / 2) * width)
+                slot = 2 if with_paper else 1
+                x = g + (slot * k - (slot * len(stages) - 1) / 2) * width
+                xs.append(x)
                 ys.append(r.mean)
                 lo.append(r.mean - r.ci95_low if np.isfinite(r.ci95_low) else 0.0)
                 hi.append(r.ci95_high - r.mean if np.isfinite(r.ci95_high) else 0.0)
+                if with_paper and (stage, group, metric) in PAPER:
+                    pm, ph = PAPER[(stage, group, metric)]
+                    ax.bar(
+                        x + width,
+                        pm,
+                        width,
+                        yerr=ph,
+                        capsize=3,
+                        color="w",
+                        edgecolor=STAGE_COLORS[stage],
+                        hatch="//",
+                        label=None,
+                    )
             ax.bar(
                 xs,
                 ys,
@@ -46,8 +69,10 @@ def plot_fig13(rows, path: Path) -> Path:
                 yerr=[lo, hi],
                 capsize=4,
                 color=STAGE_COLORS[stage],
-                label=STAGE_LABELS[stage],
+                label=STAGE_LABELS[stage] + (" (simulated)" if with_paper else ""),
             )
+        if with_paper:
+            ax.bar([], [], color="w", edgecolor="0.3", hatch="//", label="paper (§VI-B)")
         ax.set_xticks(range(len(GROUPS)), [f"cycles {g}" for g in GROUPS])
         ax.set_ylabel(label)
         ax.grid(axis="y", alpha=0.3)

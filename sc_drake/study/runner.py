@@ -273,6 +273,7 @@ def write_outputs(
     summary = {
         "parameters": config.describe(),
         "preset": config.shared.name,
+        "population_source": config.population_source,
         "wall_time_s": wall,
         "workers": workers if scheduler is None else f"scheduler {scheduler}",
         "operators_resumed": resumed,
@@ -286,7 +287,14 @@ def write_outputs(
 
 def print_study(result: StudyResult) -> None:
     print(f"preset: {result.config.shared.name}; arms: {', '.join(result.config.arms)}")
-    print(format_table(result.rows, completion=result.completion))
+    print(f"novice population: {result.config.population_source}")
+    calibrated = result.config.population_source != "hand"
+    print(format_table(result.rows, completion=result.completion, roles=calibrated))
+    if calibrated:
+        print(
+            "[calibrated]: fitted by the calibration (manual and BSC arms); "
+            "[predicted]: BSC/SA, never seen by the calibration"
+        )
     sim = sum(r.sim_time for r in result.operators)
     print(
         f"\n{len(result.operators)} operators ({result.resumed} loaded from an earlier run), "

@@ -183,13 +183,42 @@ def write_csv(rows: list[Row], path: Path, first: str = "stage") -> Path:
     return path
 
 
+#: Rows a calibration fits (the manual and BSC arms); the BSC/SA rows are then predictions.
+CALIBRATED_ROWS = frozenset(
+    {
+        ("manual", "1-3", "cycle_time_s"),
+        ("manual", "1-3", "dirt_lb"),
+        ("bsc", "1-3", "cycle_time_s"),
+        ("bsc", "1-3", "dirt_lb"),
+        ("bsc", "4-6", "dirt_lb"),
+        ("bsc", "7-9", "dirt_lb"),
+    }
+)
+
+
+def row_role(row: Row) -> str:
+    """``calibrated`` (a quantity the calibration fits), ``predicted`` (a BSC/SA quantity with
+    a paper value: out of sample) or ``""``."""
+    key = (row.stage, row.cycles, row.metric)
+    if key in CALIBRATED_ROWS:
+        return "calibrated"
+    if row.stage == "bsc_sa" and key in PAPER:
+        return "predicted"
+    return ""
+
+
 def format_table(
-    rows: list[Row], with_paper: bool = True, completion: list[Completion] | None = None
+    rows: list[Row],
+    with_paper: bool = True,
+    completion: list[Completion] | None = None,
+    roles: bool = False,
 ) -> str:
     """A printable table, with the paper's value beside each row where it has one.
 
     With ``completion``, a group that lost operators (some did not complete or were not
-    scored) is flagged ``LOST k/N`` (k completed of N), and its timeouts are given.
+    scored) is flagged ``LOST k/N`` (k completed of N), and its timeouts are given. With
+    ``roles`` (a calibrated population), each row with a paper value says whether the
+    calibration fitted it or it is a prediction.
     """
     comp = {(c.stage, c.cycles): c for c in completion or []}
     width = max([7] + [len(r.stage) for r in rows])
@@ -203,6 +232,8 @@ def format_table(
         if with_paper and (r.stage, r.cycles, r.metric) in PAPER:
             pm, ph = PAPER[(r.stage, r.cycles, r.metric)]
             line += f"   {pm:.2f} ± {ph:.2f}"
+            if roles and row_role(r):
+                line += f"  [{row_role(r)}]"
         c = comp.get((r.stage, r.cycles))
         if c is not None and c.lost and r.metric == "cycle_time_s":
             line += f"   LOST: {c.completed}/{c.operators} completed, {c.timeouts} timeouts"
