@@ -131,3 +131,27 @@ def test_invalid_parameters_raise():
         SyntheticDemoParams(pause_s=(1.0, 0.5))
     with pytest.raises(ValueError, match="peak_command"):
         SyntheticDemoParams(peak_command=(0.5, 1.5))
+
+
+def test_score_poses_by_max_joint_error():
+    """Pose scoring: one-to-one matching on the max abs joint error, found per tolerance."""
+    from sc_drake.identification.synthetic import score_poses
+
+    true = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    rec = np.array(
+        [
+            [0.05, -0.02],  # 0.05 from true 0
+            [1.0, 0.12],  # 0.12 from true 1
+            [1.0, 0.13],  # a duplicate of true 1: redundant
+            [3.0, 3.0],  # far from everything: redundant
+        ]
+    )
+    sc = score_poses(rec, true)
+    assert sc.tolerances == (0.1, 0.15) and sc.found == (1, 2)
+    assert sc.redundant == 2 and sc.missed == 1
+    np.testing.assert_allclose(sc.errors, [0.05, 0.12, 1.0])
+    assert sc.mean_error == pytest.approx((0.05 + 0.12 + 1.0) / 3)
+    with pytest.raises(ValueError, match="tolerances"):
+        score_poses(rec, true, (0.2, 0.1))
+    with pytest.raises(ValueError, match="no recovered"):
+        score_poses(np.zeros((0, 2)), true)

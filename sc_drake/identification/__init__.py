@@ -1,8 +1,10 @@
 """Subgoal identification from demonstrations (pure numpy / scikit-learn, no Drake).
 
 Pipeline (paper §III, §VI-A): eq. 9 normalization → motion command variance (eqs. 1–7,
-Algorithm 1) → subgoal distribution (eq. 8) → Bayesian nonparametric clustering (DP Gaussian
-mixture) → temporal order and transition matrix → :class:`SubgoalModel` (JSON).
+Algorithm 1, window values attached ``start``/``center``/``cover``) → subgoal distribution
+(eq. 8) → Bayesian nonparametric clustering (DP Gaussian mixture, truncation bound raised until
+it does not limit K) → temporal order and transition matrix → :class:`SubgoalModel` (JSON).
+Baselines: thresholded primitives, and PELT change points (``ruptures``).
 
 Typical use::
 
@@ -13,15 +15,30 @@ Typical use::
     model.save("subgoals.json")
 """
 
-from sc_drake.identification.bnpc import ClusteringParams, ClusterResult, cluster_states
+from sc_drake.identification.bnpc import (
+    ClusteringParams,
+    ClusterResult,
+    PrunedComponent,
+    cluster_states,
+)
+from sc_drake.identification.changepoint import ChangePointParams
 from sc_drake.identification.identify import (
     DEFAULT_GAMMA,
+    DEFAULT_WINDOW_ALIGN,
     DEFAULT_WINDOW_S,
     IdentificationParams,
     SubgoalIdentifier,
 )
-from sc_drake.identification.logio import DemoLog, LogFormatError, read_log, write_log
+from sc_drake.identification.logio import (
+    DemoLog,
+    LogFormatError,
+    TruncatedRowWarning,
+    read_log,
+    write_log,
+)
 from sc_drake.identification.mcv import (
+    ALIGNMENTS,
+    attach_window_values,
     mcv_algorithm1,
     motion_command_variance,
     select_distribution,
@@ -37,10 +54,12 @@ from sc_drake.identification.ordering import (
     visit_sequence,
 )
 from sc_drake.identification.synthetic import (
+    PoseScore,
     SubgoalScore,
     SyntheticDemo,
     SyntheticDemoParams,
     generate_demo,
+    score_poses,
     score_subgoals,
 )
 from sc_drake.identification.threshold import (
@@ -52,19 +71,26 @@ from sc_drake.identification.threshold import (
 )
 
 __all__ = [
+    "ALIGNMENTS",
     "DEFAULT_GAMMA",
+    "DEFAULT_WINDOW_ALIGN",
     "DEFAULT_WINDOW_S",
+    "ChangePointParams",
     "ClusterResult",
     "ClusteringParams",
     "DemoLog",
     "IdentificationParams",
     "LogFormatError",
+    "PoseScore",
+    "PrunedComponent",
     "SubgoalIdentifier",
     "SubgoalModel",
     "SubgoalScore",
     "SyntheticDemo",
     "SyntheticDemoParams",
     "ThresholdParams",
+    "TruncatedRowWarning",
+    "attach_window_values",
     "channel_range",
     "cluster_states",
     "denormalize",
@@ -76,6 +102,7 @@ __all__ = [
     "primitive_changes",
     "primitives",
     "read_log",
+    "score_poses",
     "score_subgoals",
     "select_distribution",
     "temporal_order",

@@ -244,7 +244,8 @@ def write_figures(
     rep = model.params.get("clustering_result")
     k_note = (
         f"K = {rep['k_after_pruning']} after pruning ({rep['k_before_pruning']} before: "
-        f"{rep['pruned_by_weight']} by weight, {rep['pruned_by_support']} by support, x), "
+        f"{rep['pruned_by_weight']} pruned by weight, {rep['pruned_by_support']} by support: "
+        f"grey x), "
         f"truncation bound {rep['final_bound']}"
         if rep
         else f"{model.n_subgoals} subgoals"
