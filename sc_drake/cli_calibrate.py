@@ -8,12 +8,9 @@ from pathlib import Path
 
 from sc_drake.cli import CliError
 
-#: The calibrated population shipped with the package (the study's default population).
-SHIPPED_POPULATION = Path(__file__).resolve().parent / "study" / "calibrated_population.json"
-
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
-    from sc_drake.study.calibrate import CalibrationConfig, calibrate
+    from sc_drake.study.calibrate import SHIPPED_POPULATION, CalibrationConfig, calibrate
 
     for name in ("trials", "novices", "cycles", "workers"):
         if getattr(args, name) < 1:

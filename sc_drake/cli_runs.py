@@ -221,6 +221,24 @@ def _parse_arms(text: str) -> tuple[str, ...]:
     return arms
 
 
+def _study_population(spec: str | None):
+    """(population, source) of ``--population``: a file, ``hand``, or the shipped default."""
+    from sc_drake.operators.params import NOVICE_POPULATION
+    from sc_drake.study.calibrate import SHIPPED_POPULATION, load_population
+
+    if spec == "hand":
+        return NOVICE_POPULATION, "hand"
+    path = Path(spec) if spec is not None else SHIPPED_POPULATION
+    if spec is None and not path.is_file():
+        return NOVICE_POPULATION, "hand"
+    try:
+        return load_population(path), ("calibrated" if spec is None else str(path))
+    except ValueError as err:
+        raise CliError(
+            f"--population: expected a population JSON, got {str(path)!r} ({err})"
+        ) from None
+
+
 def cmd_study(args: argparse.Namespace) -> int:
     from sc_drake.control.presets import preset
     from sc_drake.study.protocol import StudyConfig
@@ -252,10 +270,13 @@ def cmd_study(args: argparse.Namespace) -> int:
             )
             if value is not None
         }
+        population, source = _study_population(args.population)
         try:
             config = StudyConfig(
                 n_operators=args.operators,
                 seed=args.seed,
+                population=population,
+                population_source=source,
                 shared=preset(args.preset),
                 arms=_parse_arms(args.arms),
                 demo_trench=args.demo_trench,
@@ -330,6 +351,13 @@ def add_study_parser(sub) -> None:
         help="the skilled demonstration digs a deepening trench (default) or one reset each cycle",
     )
     p.add_argument("--no-record", dest="record", action="store_false", help="no Meshcat recording")
+    p.add_argument(
+        "--population",
+        type=lambda text: text if text == "hand" else parse_input_file(text),
+        default=None,
+        help="novice population JSON (from sc-drake calibrate); default: the calibrated "
+        "population shipped with the package, or 'hand' for the hand-set ranges",
+    )
     p.add_argument(
         "--resume",
         default=None,
