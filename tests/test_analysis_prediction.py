@@ -65,3 +65,35 @@ def test_assistance_shares_target_match_hand_value():
     assert (sh.n_samples, sh.n_active) == (4, 3)
     assert sh.active == pytest.approx(0.75)
     assert sh.target_match == pytest.approx(1 / 3)
+
+
+def test_closed_loop_log_is_the_pure_filter_and_changes_are_counted():
+    """One novice, 2 cycles of bsc with the paper preset (the forward filter): replaying the
+    pure predictor over the logged pose and command reproduces the logged target of every tick
+    (the log at t_i holds the output of the update at t_i − dt, which read the signals logged at
+    t_i − dt), and target_changes counts exactly the ticks where that target changed."""
+    from sc_drake.control.intent import TransitionDirectionPredictor
+    from sc_drake.control.presets import PAPER
+    from sc_drake.control.subgoals import SubgoalSet
+    from sc_drake.operators.params import SKILLED, novice
+    from sc_drake.runs import run_trial
+    from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
+
+    model = identify_from_trial(run_trial("manual", SKILLED, 7, 3), TASK_IDENTIFICATION)
+    trial = run_trial("bsc", novice(1), 5, 2, model, shared=PAPER)
+    t, k = trial.logs["target_index"]
+    _, x = trial.logs["state"]
+    _, u = trial.logs["operator_command"]
+    _, cycle = trial.logs["operator_cycle"]
+    dt = float(t[1] - t[0])
+    sg = SubgoalSet.from_any(model)
+    pred = TransitionDirectionPredictor(PAPER.intent)
+    s = pred.initial_state(sg)
+    replayed = np.empty(len(t), int)
+    for i in range(len(t)):
+        replayed[i] = s.target_index
+        s = pred.update(s, x[i, :4], u[i], sg, False, dt)
+    np.testing.assert_array_equal(replayed, k[:, 0].astype(int))
+    ch = target_changes(k, cycle)
+    assert ch.total == int(np.count_nonzero(np.diff(replayed)))
+    assert ch.n_cycles == 2 and ch.per_cycle.sum() <= ch.total

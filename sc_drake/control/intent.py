@@ -40,7 +40,9 @@ stochastic transition probability"; it does not restate that algorithm. The pred
 7. **Hold** (Remark 3, from the adjuster while the robot is inside the AEHR): the prediction
    stops and the target is held. When the hold is released (the robot left the AEHR or
    reached G), L ← G, the held target (Algorithm 2 / §V-C: "we update the last visited subgoal
-   L to the previous prediction result G"), and the belief restarts from ``T[L, :]``.
+   L to the previous prediction result G"), and the belief restarts from ``T[L, :]``
+   (``release_restart=False``: the belief held during the hold is kept, and the target moves
+   on from G only on the evidence).
    At the onset of a hold the target reverts to the one of the update before (the
    ``previous_target_index``): all systems update at the same periodic instants, so the
    adjuster armed its AEHR on the target it read one tick earlier, and the predictor may have
@@ -344,7 +346,8 @@ class TransitionDirectionPredictor:
         if state.held:
             # Hold released: the robot left the AEHR or reached G, so L <- G (Algorithm 2).
             last = state.target_index
-            belief = self._cached_prior(subgoals, last)
+            if prm.release_restart:
+                belief = self._cached_prior(subgoals, last)
         d = (subgoals.subgoals - q) * self._inv_range
         dist = np.abs(d).max(axis=1)  # normalized_distances
         nearest = int(np.argmin(dist))

@@ -136,6 +136,12 @@ class IntentParams:
         switch_margin: hysteresis of the target, in belief units, in [0, 1): the target
             changes only when another subgoal's belief exceeds the current target's by more
             than this margin (0: the target is the argmax, the original form).
+        release_restart: on a hold release (Remark 3: L ← G, the held target), restart the
+            belief from ``T[G, :]`` (True, the original form), or keep the belief it had when
+            the hold began (False), so the target moves on from G only when the operator's
+            action says so: leaving the AEHR, or reaching G, does not mean the operator has
+            finished with G (a novice's own goal is often outside the box of the identified
+            subgoal, or beyond it).
         joints: the joint space used to normalise directions and distances.
 
     How the values of the excavator task were chosen (``PAPER_INTENT`` in
@@ -161,6 +167,7 @@ class IntentParams:
     evidence_time: float = 1.0
     near_radius: float = 0.0
     switch_margin: float = 0.0
+    release_restart: bool = True
     joints: JointSpace = field(default_factory=JointSpace)
 
     def __post_init__(self) -> None:
@@ -179,6 +186,10 @@ class IntentParams:
         if not (math.isfinite(self.switch_margin) and 0.0 <= self.switch_margin < 1.0):
             raise ValueError(
                 f"IntentParams.switch_margin must be in [0, 1), got {self.switch_margin}"
+            )
+        if not isinstance(self.release_restart, bool):
+            raise ValueError(
+                f"IntentParams.release_restart must be a bool, got {self.release_restart!r}"
             )
         for name in ("direction_kappa", "smoothing_time", "idle_threshold", "reach_radius"):
             value = float(getattr(self, name))
