@@ -263,3 +263,191 @@ def test_pass_visit_rule_waits_until_the_operator_is_done():
     region = TransitionDirectionPredictor(IntentParams(reach_radius=0.1))
     s2 = region.update(region.initial_state(sg, 0), near, toward, sg, hold=False, dt=0.02)
     assert s2.last_visited == 1
+
+
+# --- forward filter, near radius, target hysteresis ----------------------------------------
+
+
+def filter_params(**kw) -> IntentParams:
+    return IntentParams(belief_update="filter", **kw)
+
+
+def test_switch_matrix_hand_value():
+    """T' drops the diagonal and renormalises: row 1 (0.1, 0.1, 0.8) -> (1/9, 0, 8/9); a row
+    left empty by the floor stays on its subgoal."""
+    sg = three_subgoals()
+    t = TransitionDirectionPredictor(filter_params()).switch_matrix(sg)
+    np.testing.assert_allclose(t, [[0, 0.5, 0.5], [1 / 9, 0, 8 / 9], [8 / 9, 1 / 9, 0]])
+    floored = TransitionDirectionPredictor(filter_params(prior_floor=0.85)).switch_matrix(sg)
+    np.testing.assert_array_equal(floored, np.eye(3))
+
+
+def test_filter_step_hand_value():
+    """From L = 0, b = (0, 0.5, 0.5); action +stick at g0, h = 1/s, τ_e = 0.5 s, dt = 0.01 s:
+    η = 1 − e^−0.01, moved = (1 − η) b + η (0.5, 1/18, 4/9); likelihoods (g0 at the pose and
+    g2 across: cos 0; g1 ahead: cos 1) raised to 0.02: (e^−0.08, 1, e^−0.08)."""
+    sg = three_subgoals()
+    pred = TransitionDirectionPredictor(filter_params(switch_rate=1.0, evidence_time=0.5))
+    s = pred.update(pred.initial_state(sg, 0), G0, STICK, sg, False, 0.01)
+    eta = 1.0 - math.exp(-0.01)
+    moved = (1 - eta) * np.array([0.0, 0.5, 0.5]) + eta * np.array([0.5, 1 / 18, 4 / 9])
+    score = moved * np.array([math.exp(-0.08), 1.0, math.exp(-0.08)])
+    np.testing.assert_allclose(s.belief, score / score.sum(), rtol=1e-12)
+    assert s.target_index == 1 and s.confidence == pytest.approx(score[1] / score.sum())
+
+
+def test_filter_evidence_rate_does_not_depend_on_the_period():
+    """τ_e makes the evidence a rate: 1 s of the same action at dt = 0.01 s or 0.02 s gives the
+    same belief when switching is negligible (h tiny)."""
+    sg = three_subgoals()
+    pred = TransitionDirectionPredictor(filter_params(switch_rate=1e-9, evidence_time=0.5))
+    beliefs = []
+    for dt, n in ((0.01, 100), (0.02, 50)):
+        s = pred.initial_state(sg, 0)
+        for _ in range(n):
+            s = pred.update(s, G0, STICK, sg, False, dt)
+        beliefs.append(s.belief)
+    np.testing.assert_allclose(beliefs[0], beliefs[1], rtol=1e-6, atol=1e-9)
+    # odds of g1 over g2 after 1 s: prior 1:1 times exp(κ_d · 1 · 1 s / τ_e) = e^8
+    assert beliefs[0][1] / beliefs[0][2] == pytest.approx(math.exp(8.0), rel=1e-6)
+
+
+def test_filter_keeps_belief_on_a_visit_but_updates_last_visited():
+    """Entering g1's region sets L = 1 in both forms; the smoothing restarts from T[1, :], the
+    filter keeps its belief (the operator may still be working toward a goal near g1)."""
+    sg = three_subgoals()
+    near = sg.subgoals[1] + 0.019 * JOINT_RANGE * np.array([1, -1, 1, -1])
+    smoothing = TransitionDirectionPredictor(IntentParams(reach_radius=0.02))
+    filt = TransitionDirectionPredictor(filter_params(reach_radius=0.02))
+    for pred, expected in ((smoothing, [0.1, 0.1, 0.8]), (filt, [0.0, 0.5, 0.5])):
+        s = pred.update(pred.initial_state(sg, 0), near, np.zeros(4), sg, False, 0.01)
+        assert s.last_visited == 1
+        np.testing.assert_allclose(s.belief, expected)
+
+
+def test_filter_hold_release_restarts_from_the_target_row():
+    """Remark 3 in the filter form: on release L ← G and the belief restarts from T[G, :]."""
+    sg = three_subgoals()
+    pred = TransitionDirectionPredictor(filter_params())
+    s = pred.initial_state(sg, 0)
+    for _ in range(50):
+        s = pred.update(s, G0, STICK, sg, False, 0.01)
+    assert s.target_index == 1
+    s = pred.update(s, G0, BOOM, sg, True, 0.01)
+    near_target = sg.subgoals[1] - 0.05 * JOINT_RANGE * STICK  # left the AEHR, not reached
+    s = pred.update(s, near_target, np.zeros(4), sg, False, 0.01)
+    assert s.last_visited == 1 and not s.held
+    np.testing.assert_allclose(s.belief, [0.1, 0.1, 0.8])
+
+
+def test_release_without_restart_keeps_the_held_belief():
+    """release_restart=False: on release L ← G but the belief is the one held, so the target
+    stays G until the evidence moves it."""
+    sg = three_subgoals()
+    pred = TransitionDirectionPredictor(filter_params(release_restart=False))
+    s = pred.initial_state(sg, 0)
+    for _ in range(50):
+        s = pred.update(s, G0, STICK, sg, False, 0.01)
+    held = s.belief
+    s = pred.update(s, G0, BOOM, sg, True, 0.01)
+    near_target = sg.subgoals[1] - 0.05 * JOINT_RANGE * STICK
+    s = pred.update(s, near_target, np.zeros(4), sg, False, 0.01)
+    assert (s.last_visited, s.target_index, s.held) == (1, 1, False)
+    np.testing.assert_array_equal(s.belief, held)
+
+
+def test_filter_idle_holds_belief():
+    """Idle operator: no evidence and no switching in the filter either."""
+    sg = three_subgoals()
+    pred = TransitionDirectionPredictor(filter_params())
+    s0 = pred.update(pred.initial_state(sg, 0), G0, STICK, sg, False, 0.01)
+    s1 = pred.update(s0, G0, np.full(4, 0.01), sg, False, 0.01)
+    np.testing.assert_array_equal(s1.belief, s0.belief)
+
+
+def test_near_radius_gives_full_likelihood():
+    """Pose 0.01 of the boom range above g0, action +stick: g0 (within 0.02) gets cos = 1
+    with near_radius = 0.02 and its plain cos = 0 (e^−4) without; g1 and g2 are unchanged."""
+    sg = three_subgoals()
+    q = G0 + 0.01 * JOINT_RANGE * BOOM
+    cos1 = 0.3 / math.sqrt(0.3**2 + 0.01**2)  # g1 − q = 0.3 stick − 0.01 boom (normalised)
+    expected = np.array([1.0, math.exp(4 * (cos1 - 1)), math.exp(-4.0)])
+    near = TransitionDirectionPredictor(IntentParams(near_radius=0.02))
+    np.testing.assert_allclose(near.likelihood(sg, q, STICK), expected, rtol=1e-12)
+    plain = TransitionDirectionPredictor(IntentParams())
+    np.testing.assert_allclose(
+        plain.likelihood(sg, q, STICK), [math.exp(-4.0), *expected[1:]], rtol=1e-12
+    )
+
+
+def test_switch_margin_hysteresis():
+    """Target g1 (after +stick); then a command that favours g2 by x = b2 − b1 (smoothing off):
+    with a margin above x the target stays g1 (confidence b1), below x it switches."""
+    sg = three_subgoals(t0=(0.0, 0.5, 0.5))
+    u = np.array([0.0, 1.0, 0.4, 0.0])
+    a_n = np.array(IntentParams().v_max) * u / JOINT_RANGE
+    cos1, cos2 = (a_n[2], a_n[1]) / np.linalg.norm(a_n)
+    lik = np.array([math.exp(4 * (cos1 - 1)), math.exp(4 * (cos2 - 1))])
+    b1, b2 = lik / lik.sum()
+    assert b2 > b1
+    x = b2 - b1
+    for margin, target, conf in ((x + 0.02, 1, b1), (x - 0.02, 2, b2)):
+        pred = TransitionDirectionPredictor(IntentParams(smoothing_time=0.0, switch_margin=margin))
+        s = pred.update(pred.initial_state(sg, 0), G0, STICK, sg, False, 0.01)
+        assert s.target_index == 1
+        s = pred.update(s, G0, u, sg, False, 0.01)
+        assert s.target_index == target
+        assert s.confidence == pytest.approx(conf, rel=1e-12)
+
+
+def test_defaults_are_the_original_predictor():
+    """The new parameters' defaults give bitwise the original update (TUNED's TASK_INTENT)."""
+    from sc_drake.control.presets import TASK_INTENT
+
+    sg = three_subgoals()
+    explicit = replace_intent(
+        TASK_INTENT, belief_update="smoothing", near_radius=0.0, switch_margin=0.0
+    )
+    rng = np.random.default_rng(3)
+    a, b = TransitionDirectionPredictor(TASK_INTENT), TransitionDirectionPredictor(explicit)
+    sa, sb = a.initial_state(sg), b.initial_state(sg)
+    for _ in range(200):
+        q = G0 + rng.uniform(-0.3, 0.3, 4) * JOINT_RANGE
+        u = rng.uniform(-1, 1, 4)
+        sa, sb = a.update(sa, q, u, sg, False, 0.02), b.update(sb, q, u, sg, False, 0.02)
+        np.testing.assert_array_equal(sa.belief, sb.belief)
+        assert sa.target_index == sb.target_index
+
+
+def replace_intent(params: IntentParams, **kw) -> IntentParams:
+    from dataclasses import replace
+
+    return replace(params, **kw)
+
+
+def test_presets_intent():
+    """paper uses the filter (PAPER_INTENT); tuned keeps TASK_INTENT exactly."""
+    from sc_drake.control.presets import PAPER, PAPER_INTENT, TASK_INTENT, TUNED
+
+    assert PAPER.intent == PAPER_INTENT and PAPER_INTENT.belief_update == "filter"
+    assert TUNED.intent == TASK_INTENT and TASK_INTENT.belief_update == "smoothing"
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [
+        ({"belief_update": "hmm"}, "belief_update"),
+        ({"switch_rate": 0.0}, "switch_rate"),
+        ({"switch_rate": math.inf}, "switch_rate"),
+        ({"evidence_time": -1.0}, "evidence_time"),
+        ({"near_radius": -0.01}, "near_radius"),
+        ({"near_radius": math.nan}, "near_radius"),
+        ({"switch_margin": 1.0}, "switch_margin"),
+        ({"switch_margin": -0.1}, "switch_margin"),
+        ({"release_restart": 0}, "release_restart"),
+    ],
+)
+def test_new_params_validated(kw, match):
+    """Out-of-range values of the new parameters raise, naming the parameter."""
+    with pytest.raises(ValueError, match=match):
+        IntentParams(**kw)

@@ -51,6 +51,28 @@ PRESET_NAMES: tuple[str, ...] = ("paper", "tuned")
 #: Intent prediction of the excavator task (both presets).
 TASK_INTENT = IntentParams(reach_radius=0.06, prior_floor=0.05, visit_rule="pass")
 
+#: Intent prediction of the ``paper`` preset: :data:`TASK_INTENT` with the forward filter of
+#: the sought subgoal (``docs/prediction.md``; the values were chosen from the prediction
+#: figures of the BSC arm, 3 novices x 9 cycles, and from operator facts, never from a sand
+#: outcome): the switch rate 0.1/s (an operator is expected to stay ~10 s on one subgoal, the
+#: order of a novice's phase times, 2.4-13 s median; best of 0.1/0.3/1.0), the evidence time
+#: 0.6 s (best trade-off of 0.3/0.6/1.0/2.0 s between lag and flicker, with the margin), the
+#: near radius equal to the reach radius 0.06 (the same "at the subgoal" region; 0.03 and 0.1
+#: were worse), the proximity factor sigma 0.2 and the target margin 0.2 (both cut the changes
+#: per cycle at the same match), and no restart on a hold release (leaving the AEHR or reaching
+#: G does not mean that a novice, whose own goal lies 0.07-0.1 of the range from the subgoal,
+#: is done with it).
+PAPER_INTENT = replace(
+    TASK_INTENT,
+    belief_update="filter",
+    switch_rate=0.1,
+    evidence_time=0.6,
+    near_radius=0.06,
+    proximity_sigma=0.2,
+    switch_margin=0.2,
+    release_restart=False,
+)
+
 
 @dataclass(frozen=True)
 class SharedControlParams:
@@ -63,7 +85,7 @@ class SharedControlParams:
         name: the preset this came from (``"paper"``, ``"tuned"``, or a variant's name).
     """
 
-    intent: IntentParams = TASK_INTENT
+    intent: IntentParams = PAPER_INTENT
     blend: BlendParams = BlendParams(nu=20.0, p_max=0.8, zeta_min=None)
     adjust: AdjustParams = AdjustParams(
         edge_floor=0.13, floor_excludes_last=True, beta=0.05, swai_mode="faithful"

@@ -1,0 +1,192 @@
+"""Prediction quality of the intent predictor on the virtual study's novices, before and after.
+
+    python benchmarks/prediction.py [--operators 10] [--cycles 9] [--workers 2]
+                                    [--presets paper tuned]
+
+For each operator of the study (``StudyConfig`` seeds, as in
+:func:`sc_drake.study.protocol.run_operator`): a skilled 3-cycle demonstration identified with
+``TASK_IDENTIFICATION``, then the novice's ``bsc`` (behaviour seed + 1) and ``bsc_sa``
+(behaviour seed + 2) trials of ``--cycles`` cycles, once with the intent settings of "before"
+(``TASK_INTENT``) and once with those of "after" (``PAPER_INTENT``), everything else from the
+preset. Printed per preset, intent setting and mode:
+
+- **match**: the share of the assisted time (ticks with p* > 0) in which the predicted target
+  is the operator's intended subgoal (:func:`sc_drake.analysis.assistance_shares`, against the
+  identified, nominal subgoal set), as the mean over operators and pooled over all their ticks;
+- **changes per cycle** (:func:`sc_drake.analysis.target_changes`): the mean over operators of
+  (changes / cycles), the largest count in any one cycle, and that largest count over K;
+- **K**: the number of identified subgoals (min–max over operators).
+
+The acceptance targets are match ≥ 75 % and at most 2 K changes in every cycle. Each operator is
+one Dask task on a local cluster of ``--workers`` processes (one thread each); results are put
+back in operator order, so the numbers do not depend on the number of workers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from sc_drake.control.presets import PAPER_INTENT, TASK_INTENT, preset
+
+MODES = ("bsc", "bsc_sa")
+INTENTS = {"before": TASK_INTENT, "after": PAPER_INTENT}
+
+
+@dataclass
+class TrialFigures:
+    """One trial's prediction figures."""
+
+    matched: int  # assisted ticks with predicted target = intended subgoal
+    active: int  # assisted ticks (p* > 0, operator with a goal)
+    changes: int  # ticks where the target changed
+    cycles: int  # operator cycles
+    max_per_cycle: int  # largest number of changes in one cycle
+    k: int  # number of subgoals
+    wall: float  # s
+
+
+def trial_figures(trial, subgoals: np.ndarray, wall: float) -> TrialFigures:
+    """The figures of one assisted trial (its logs, against the nominal subgoals)."""
+    from sc_drake.analysis import assistance_shares, target_changes
+
+    shares = assistance_shares(trial.logs, subgoals)
+    ch = target_changes(trial.logs["target_index"][1], trial.logs["operator_cycle"][1])
+    return TrialFigures(
+        matched=int(round(shares.target_match * shares.n_active)),
+        active=shares.n_active,
+        changes=ch.total,
+        cycles=ch.n_cycles,
+        max_per_cycle=ch.max_per_cycle,
+        k=int(subgoals.shape[0]),
+        wall=wall,
+    )
+
+
+def measure_operator(
+    index: int, configs: list[tuple[str, str, object]], cycles: int, n_operators: int
+) -> dict[tuple[str, str, str], TrialFigures]:
+    """One operator: demonstration, identification, then both modes for every config.
+
+    ``configs``: (preset name, intent label, SharedControlParams). Deterministic.
+    """
+    from sc_drake.operators.params import SKILLED, novice
+    from sc_drake.runs import run_trial
+    from sc_drake.study.protocol import TASK_IDENTIFICATION, StudyConfig, identify_from_trial
+
+    pop_seed, behaviour_seed, demo_seed = StudyConfig(n_operators=n_operators).seeds()[index]
+    skill = novice(pop_seed)
+    demo = run_trial("manual", SKILLED, demo_seed, 3)
+    model = identify_from_trial(demo, TASK_IDENTIFICATION)
+    out = {}
+    for preset_name, label, shared in configs:
+        for offset, mode in enumerate(MODES, start=1):
+            wall = time.perf_counter()
+            trial = run_trial(mode, skill, behaviour_seed + offset, cycles, model, shared=shared)
+            out[(preset_name, label, mode)] = trial_figures(
+                trial, model.subgoals, time.perf_counter() - wall
+            )
+    return out
+
+
+def configs_for(presets: list[str], intents: dict | None = None) -> list[tuple[str, str, object]]:
+    """(preset, intent label, SharedControlParams) for every preset and intent setting."""
+    intents = INTENTS if intents is None else intents
+    out = []
+    for name in presets:
+        base = preset(name)
+        for label, intent in intents.items():
+            shared = base if base.intent == intent else replace(base, intent=intent)
+            out.append((name, label, shared))
+    return out
+
+
+def run_all(configs, operators: int, cycles: int, workers: int) -> list[dict]:
+    """Every operator's figures, in operator order."""
+    if workers <= 1:
+        return [measure_operator(i, configs, cycles, operators) for i in range(operators)]
+    from dask.distributed import Client, LocalCluster
+
+    cluster = LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+        silence_logs=40,
+    )
+    client = Client(cluster)
+    try:
+        futures = [
+            client.submit(
+                measure_operator, i, configs, cycles, operators, key=f"prediction-{i}", pure=False
+            )
+            for i in range(operators)
+        ]
+        return [f.result() for f in futures]
+    finally:
+        client.close()
+        cluster.close()
+
+
+def summarize(results: list[dict], key: tuple[str, str, str]) -> dict:
+    """Mean and pooled match, changes per cycle (mean, max, max / K) and K over operators."""
+    figs = [r[key] for r in results]
+    matches = [f.matched / f.active for f in figs if f.active > 0]
+    return {
+        "match_mean": 100.0 * float(np.mean(matches)) if matches else float("nan"),
+        "match_pooled": 100.0 * sum(f.matched for f in figs) / max(sum(f.active for f in figs), 1),
+        "changes_mean": float(np.mean([f.changes / f.cycles for f in figs])),
+        "changes_max": max(f.max_per_cycle for f in figs),
+        "changes_max_over_k": max(f.max_per_cycle / f.k for f in figs),
+        "k_min": min(f.k for f in figs),
+        "k_max": max(f.k for f in figs),
+        "wall": sum(f.wall for f in figs),
+    }
+
+
+def format_table(results: list[dict], configs) -> str:
+    head = (
+        f"{'preset':7} {'intent':7} {'mode':7} {'match mean %':>12} {'pooled %':>9} "
+        f"{'chg/cycle':>9} {'max/cycle':>9} {'max/K':>6} {'K':>6}"
+    )
+    lines = [head, "-" * len(head)]
+    for preset_name, label, _ in configs:
+        for mode in MODES:
+            s = summarize(results, (preset_name, label, mode))
+            lines.append(
+                f"{preset_name:7} {label:7} {mode:7} {s['match_mean']:12.1f} "
+                f"{s['match_pooled']:9.1f} {s['changes_mean']:9.1f} {s['changes_max']:9d} "
+                f"{s['changes_max_over_k']:6.2f} {s['k_min']:>3}-{s['k_max']:<2}"
+            )
+    return "\n".join(lines)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("--operators", type=int, default=10, help="novice operators (default 10)")
+    ap.add_argument("--cycles", type=int, default=9, help="cycles per assisted trial (default 9)")
+    ap.add_argument("--workers", type=int, default=2, help="Dask worker processes (default 2)")
+    ap.add_argument(
+        "--presets", nargs="+", default=["paper", "tuned"], help="presets (default paper tuned)"
+    )
+    args = ap.parse_args()
+    if args.operators < 1 or args.cycles < 1:
+        ap.error("--operators and --cycles must be >= 1")
+    configs = configs_for(args.presets)
+    wall = time.perf_counter()
+    results = run_all(configs, args.operators, args.cycles, args.workers)
+    wall = time.perf_counter() - wall
+    print(
+        f"{args.operators} operators x {args.cycles} cycles; before = TASK_INTENT, "
+        f"after = PAPER_INTENT; targets: match >= 75 %, max/K <= 2"
+    )
+    print(format_table(results, configs))
+    print(f"\nwall {wall:.0f} s with {args.workers} worker(s)")
+
+
+if __name__ == "__main__":
+    main()
