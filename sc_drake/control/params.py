@@ -144,13 +144,34 @@ class IntentParams:
             subgoal, or beyond it).
         joints: the joint space used to normalise directions and distances.
 
-    How the values of the excavator task were chosen (``PAPER_INTENT`` in
-    :mod:`sc_drake.control.presets`; ``docs/prediction.md`` has the measurements):
-    ``belief_update="filter"`` because the per-tick posterior of ``"smoothing"`` restarts from
-    the successors as soon as the pose enters a subgoal's region, while a novice still works
-    toward its own goal there (offset from the identified subgoal by ≈ 0.07–0.1 of the
-    range), and flips with every correcting lever motion. The other values are set in
-    ``PAPER_INTENT``, with their reasons, in :mod:`sc_drake.control.presets`.
+    How the values of the ``paper`` preset were chosen (``PAPER_INTENT`` in
+    :mod:`sc_drake.control.presets`; ``docs/prediction.md`` has the measurements). They come
+    from the prediction figures (target match, changes per cycle) of the BSC arm, 3 study
+    novices × 9 cycles, and from operator facts; never from a sand outcome. The sweeps replay
+    the pure predictor over the pose and command logged in BSC trials, then the chosen values
+    were checked in closed loop.
+
+    - ``belief_update="filter"``: with ``"smoothing"`` the belief restarts from the
+      successors as soon as the pose enters a subgoal's region, while a novice, whose own goal
+      lies ≈ 0.07–0.1 of the range from the identified subgoal, still works toward it there;
+      the predicted target was the operator's intended subgoal 13 % of the assisted time on
+      the BSC arm, and L was already that intended subgoal in most of the misses.
+    - ``switch_rate=0.1`` 1/s: the filter expects ≈ 10 s on one subgoal, the order of the
+      novices' phase times (medians 2.4–13 s); of 0.1, 0.3 and 1.0, 0.1 matched best.
+    - ``evidence_time=0.6`` s: of 0.3, 0.6, 1.0 and 2.0 s, the best trade-off between the lag
+      after a change of goal (≈ 12 % of match per second of lag) and flicker.
+    - ``near_radius=0.06``: the predictor's ``reach_radius``, the same "at the subgoal" region;
+      0.03 and 0.1 matched worse.
+    - ``proximity_sigma=0.2`` and ``switch_margin=0.2``: both cut the changes per cycle (the
+      largest per cycle from 2.9 K to 2.0 K) at the same match; of σ ∈ {0.1, 0.2, 0.3} and
+      margins {0.2, 0.3}.
+    - ``release_restart=False``: leaving the AEHR, or reaching G within the adjuster's 0.02,
+      does not mean the operator is done with G (same operator fact as above), so the target
+      moves on only on the evidence.
+
+    The defaults of the new parameters (``"smoothing"``, ``near_radius=0``,
+    ``switch_margin=0``, ``release_restart=True``) give the original predictor bit for bit
+    (``TASK_INTENT``, the ``tuned`` preset).
     """
 
     v_max: tuple[float, ...] = DEFAULT_V_MAX
