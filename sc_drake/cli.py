@@ -179,4 +179,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # run the imported module's main: under ``python -m`` this file is also ``__main__``, whose
+    # CliError would be another class than the one the subcommands raise
+    from sc_drake.cli import main as _main
+
+    sys.exit(_main())
