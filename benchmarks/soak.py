@@ -26,6 +26,7 @@ cycle's samples are checked), so the log no longer grows with the run.
 
     python benchmarks/soak.py [--cycles 100] [--novice 3] [--seed 0] [--demo-seed 11]
         [--clear-log] [--json soak.json]
+    python benchmarks/soak.py --from-json soak.json   # the assessment of a saved run again
 
 Exit code 0 if every property holds, 1 otherwise.
 """
@@ -198,7 +199,7 @@ def run(args: argparse.Namespace) -> dict:
                 flush=True,
             )
         if args.clear_log:
-            sink.GetMutableLog(context).Clear()
+            sink.FindMutableLog(context).Clear()
             checked = 0
         wall_mark, cpu_mark, sim_mark = now_wall, now_cpu, now_sim
         done_before = done
@@ -289,13 +290,19 @@ def assess(result: dict, n_cycles: int) -> tuple[dict, bool]:
 
         wa, wb, wr = ratio(walls)
         ca, cb, cr = ratio(cpus)
+        share = [c / w for c, w in zip(cpus, walls, strict=True)]
+        ha, hb, _ = ratio(share)
         pa, pb, pr = ratio(per_sim)
         sa, sb, sr = ratio(sims)
         figures.update(
             wall_median_early_s=wa,
             wall_median_late_s=wb,
             wall_change=wr,
+            cpu_median_early_s=ca,
+            cpu_median_late_s=cb,
             cpu_change=cr,
+            cpu_share_early=ha,
+            cpu_share_late=hb,
             wall_per_sim_early=pa,
             wall_per_sim_late=pb,
             wall_per_sim_change=pr,
@@ -307,7 +314,9 @@ def assess(result: dict, n_cycles: int) -> tuple[dict, bool]:
             "per-cycle wall time",
             abs(wr) <= WALL_TOL,
             f"median {wa:.2f} s (cycles {lo_a}-{lo_b}) -> {wb:.2f} s (cycles {hi_a}-{hi_b}): "
-            f"{100 * wr:+.1f} % (within {100 * WALL_TOL:g} %); CPU {100 * cr:+.1f} %; wall per "
+            f"{100 * wr:+.1f} % (within {100 * WALL_TOL:g} %); CPU {ca:.2f} -> {cb:.2f} s "
+            f"({100 * cr:+.1f} %), CPU / wall {ha:.2f} -> {hb:.2f} (below 1: the process waited "
+            f"for the CPU, other processes ran); wall per "
             f"simulated s {pa:.3f} -> {pb:.3f} ({100 * pr:+.1f} %); simulated cycle length "
             f"{sa:.1f} -> {sb:.1f} s ({100 * sr:+.1f} %)",
         )
@@ -325,10 +334,18 @@ def main(argv: list[str] | None = None) -> int:
         "--clear-log", action="store_true", help="empty the log sink after each cycle"
     )
     parser.add_argument("--json", default=None, help="write the per-cycle figures here")
+    parser.add_argument(
+        "--from-json", default=None, help="assess the figures of an earlier --json (no run)"
+    )
     args = parser.parse_args(argv)
     if args.cycles < 1:
         parser.error(f"--cycles: expected an integer >= 1, got {args.cycles}")
-    result = run(args)
+    if args.from_json:
+        result = json.loads(Path(args.from_json).read_text())
+        args.cycles = result["args"]["cycles"]
+        args.json = None
+    else:
+        result = run(args)
     figures, ok = assess(result, args.cycles)
     print()
     for line in figures["verdicts"]:
