@@ -52,7 +52,10 @@ Two traits matter once assistance is mixed in, both driven by observation only:
   ``max_reliance_drift``), i.e. partly lets the machine decide where the bucket goes — how
   deep it cuts, how far it curls — and ends the phase when the bucket is at that goal. The
   same rule runs in every mode; in manual mode, with a machine that behaves as the operator
-  believes, the goal does not drift.
+  believes, the goal does not drift. Reliance also shortens the fight: when the machine, seen
+  moving by itself, stalls the bucket short of the goal, the operator waits only
+  ``(1 − reliance) · patience`` and then accepts the pose (without correcting first) once it
+  has covered ``(1 − reliance) · accept_fraction`` of the way — it lets the machine decide.
 
 The paper (§VI) describes the operators only qualitatively; no equation of it is implemented
 here.
@@ -96,7 +99,8 @@ class MachineBelief:
             [s] (0.2 s ≈ 4 spool time constants).
         slow_margin: a joint whose levers (over the response window) all push one way beyond
             the dead band is expected to move that way at no less than ``1 / slow_margin`` of
-            the nominal rate for that lever [-]. 3: the same pose-dependent spread of the
+            the nominal rate for that lever [-]; slower, it is held back, and what is held back
+            is the nominal rate minus the rate seen. 3: the same pose-dependent spread of the
             full-lever rate as ``speed_margin``, which also covers a pump shared by two levers
             (each gets ≥ 0.6 of its solo flow). ``inf`` switches the rule off (a stall is never
             unexplained).
@@ -815,10 +819,20 @@ class HumanOperator:
         if d < state.best_distance - 0.5 * cached[1]:
             state.best_distance = d
             state.last_progress = t
-        if t < state.react_until or t - state.last_progress <= sk.patience:
+        # going along: if the machine was seen moving by itself when progress stopped, the
+        # stall is the machine's doing, and the operator lets it decide in proportion to its
+        # reliance r: it acts after (1 - r) of its patience and accepts the pose, without
+        # correcting first, once it has covered (1 - r) of its usual accept fraction
+        led = (
+            sk.reliance > 0.0
+            and state.machine_moved_at >= state.last_progress - self.machine.attribution_window
+        )
+        wait = sk.patience * (1.0 - sk.reliance) if led else sk.patience
+        if t < state.react_until or t - state.last_progress <= wait:
             return
         covered = 1.0 - d / state.initial_distance if state.initial_distance > 0 else 1.0
-        if state.corrections >= sk.max_corrections and covered >= sk.accept_fraction:
+        need = sk.accept_fraction * (1.0 - sk.reliance) if led else sk.accept_fraction
+        if (led or state.corrections >= sk.max_corrections) and covered >= need:
             self._advance(state, "accepted", t, q_seen, terrain, load)
             return
         # correct: re-plan from where the machine is (beyond max_corrections the operator
@@ -843,9 +857,10 @@ class HumanOperator:
         db, still = m.deadband, m.still_speed
         unexplained = []
         short = []  # how much slower than its levers call for (0 where that is explained)
-        for c, s_slow, u_lo, u_hi, v, q, q_lo, q_hi in zip(
+        for c, s_slow, vm, u_lo, u_hi, v, q, q_lo, q_hi in zip(
             self._expect_scale,
             self._slow_scale,
+            self._v_max_list,
             u.min(axis=0).tolist(),
             u.max(axis=0).tolist(),
             v_seen.tolist(),
@@ -859,12 +874,14 @@ class HumanOperator:
             hi = max(c * e_hi, 0.0) + still
             x = v - (lo if v < lo else (hi if v > hi else v))
             unexplained.append(x)
+            # held back: slower than 1 / slow_margin of the nominal rate of the window's
+            # weakest lever; what the machine took away is measured from that nominal rate
             d = 0.0
             if x == 0.0:
-                if e_lo > 0.0 and q < q_hi - m.limit_margin:
-                    d = min(v - (s_slow * e_lo - still), 0.0)
-                elif e_hi < 0.0 and q > q_lo + m.limit_margin:
-                    d = max(v - (s_slow * e_hi + still), 0.0)
+                if e_lo > 0.0 and q < q_hi - m.limit_margin and v < s_slow * e_lo - still:
+                    d = v - vm * e_lo
+                elif e_hi < 0.0 and q > q_lo + m.limit_margin and v > s_slow * e_hi + still:
+                    d = v - vm * e_hi
             short.append(d)
         if any(unexplained):
             state.machine_moved_at = t
