@@ -20,12 +20,15 @@ departures from the equations (both measured, see :data:`TUNED`): p* weighted by
 alignment with the assistance, and ζ = max(ν ω, 0); and an AEHR floor of 0.15 of the range on
 every joint.
 
+Intent prediction (the paper defers it to its reference [5]; ours is in
+:mod:`sc_drake.control.intent`): both presets use a reach region of 0.06 of the range with the
+``"pass"`` visit rule and a prior floor 0.05 (successors only), measured on novice poses (a
+novice's poses scatter more than the module default 0.02 allows); ``paper`` adds the forward
+filter over the sought subgoal (:data:`PAPER_INTENT`, chosen on prediction quality alone),
+``tuned`` keeps the earlier per-tick smoothing (:data:`TASK_INTENT`).
+
 What both share, and where it comes from (none of it is chosen from a study's outcome):
 
-- intent prediction (the paper defers it to its reference [5]; ours is in
-  :mod:`sc_drake.control.intent`): reach region 0.06 of the range with the ``"pass"`` visit rule
-  and a prior floor 0.05 (successors only), measured on novice poses (a novice's poses scatter
-  more than the module default 0.02 allows);
 - ν = 20: the paper chooses "a larger ν" for slow hydraulics; with ω = 1 the DSC slope at
   ε = 0 is ι ν / 2 = 10 per rad, saturating at ≈ 6° of error;
 - p_max = 0.8 (the operator keeps at least 20 % of its authority);
