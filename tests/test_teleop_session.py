@@ -347,7 +347,9 @@ def test_teleop_config_and_cli_errors(tmp_path, capsys):
     assert cli.main(["teleop", "--mode", "bsc", "--duration", "0.1"]) == 2
     assert "needs --subgoals" in capsys.readouterr().err
     missing = str(tmp_path / "none.json")
-    assert cli.main(["teleop", "--mode", "bsc", "--subgoals", missing]) == 2
+    with pytest.raises(SystemExit) as exit_info:  # refused while parsing, before any work
+        cli.main(["teleop", "--mode", "bsc", "--subgoals", missing])
+    assert exit_info.value.code == 2
     assert "none.json" in capsys.readouterr().err
 
 
