@@ -108,18 +108,9 @@ def run_all(configs, operators: int, cycles: int, workers: int) -> list[dict]:
     """Every operator's figures, in operator order."""
     if workers <= 1:
         return [measure_operator(i, configs, cycles, operators) for i in range(operators)]
-    from dask.distributed import Client, LocalCluster
+    from sc_drake.study.cluster import dask_client
 
-    cluster = LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address=None,
-        silence_logs=40,
-    )
-    client = Client(cluster)
-    try:
+    with dask_client(workers) as client:
         futures = [
             client.submit(
                 measure_operator, i, configs, cycles, operators, key=f"prediction-{i}", pure=False
@@ -127,9 +118,6 @@ def run_all(configs, operators: int, cycles: int, workers: int) -> list[dict]:
             for i in range(operators)
         ]
         return [f.result() for f in futures]
-    finally:
-        client.close()
-        cluster.close()
 
 
 def summarize(results: list[dict], key: tuple[str, str, str]) -> dict:

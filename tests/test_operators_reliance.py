@@ -1,7 +1,7 @@
 """Reliance on the machine: a joint held back while the machine moves by itself is adopted."""
 
 import numpy as np
-from test_operators_human import DT, V_MAX, StandInMachine, run
+from test_operators_human import DT, V_MAX, StandInMachine
 
 from sc_drake.kinematics import forward_kinematics
 from sc_drake.operators.human import HumanOperator, MachineBelief

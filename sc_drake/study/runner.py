@@ -112,24 +112,13 @@ def _run_dask(
     scheduler: str | None,
     progress: bool,
 ) -> dict:
-    from dask.distributed import Client, LocalCluster, as_completed
+    from dask.distributed import as_completed
     from tqdm import tqdm
 
-    cluster = None
-    if scheduler is None:
-        cluster = LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-            silence_logs=40,
-        )
-        client = Client(cluster)
-    else:
-        client = Client(scheduler, timeout="10s")
+    from sc_drake.study.cluster import dask_client
+
     results: dict[int, OperatorResult] = {}
-    try:
+    with dask_client(workers, scheduler) as client:
         futures = [
             client.submit(run_operator, i, config, key=f"operator-{i}", pure=False) for i in todo
         ]
@@ -140,10 +129,6 @@ def _run_dask(
             results[r.index] = r
             bar.update(1)
         bar.close()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
     return results
 
 

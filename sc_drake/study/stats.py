@@ -183,17 +183,17 @@ def write_csv(rows: list[Row], path: Path, first: str = "stage") -> Path:
     return path
 
 
-#: Rows a calibration fits (the manual and BSC arms); the BSC/SA rows are then predictions.
-CALIBRATED_ROWS = frozenset(
-    {
-        ("manual", "1-3", "cycle_time_s"),
-        ("manual", "1-3", "dirt_lb"),
-        ("bsc", "1-3", "cycle_time_s"),
-        ("bsc", "1-3", "dirt_lb"),
-        ("bsc", "4-6", "dirt_lb"),
-        ("bsc", "7-9", "dirt_lb"),
-    }
+#: Rows a calibration fits (the manual and BSC arms), in order; the BSC/SA rows are then
+#: predictions.
+CALIBRATED_TARGETS: tuple[tuple[str, str, str], ...] = (
+    ("manual", "1-3", "cycle_time_s"),
+    ("manual", "1-3", "dirt_lb"),
+    ("bsc", "1-3", "cycle_time_s"),
+    ("bsc", "1-3", "dirt_lb"),
+    ("bsc", "4-6", "dirt_lb"),
+    ("bsc", "7-9", "dirt_lb"),
 )
+CALIBRATED_ROWS = frozenset(CALIBRATED_TARGETS)
 
 
 def row_role(row: Row) -> str:
