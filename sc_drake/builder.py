@@ -245,7 +245,7 @@ class ExcavatorDiagram:
 def make_excavator_diagram(
     scenario: Scenario | None = None, meshcat: Meshcat | None = None
 ) -> ExcavatorDiagram:
-    """The excavator diagram of issue 2: ``valve_command`` (4) in, ``state`` (8) out."""
+    """The excavator diagram: ``valve_command`` (4) in, ``state`` (8) out."""
     scenario = scenario or Scenario()
     builder = DiagramBuilder()
     handles = add_excavator(builder, scenario, meshcat)

@@ -1,6 +1,6 @@
 """Real-time hydraulic actuator model of the four functions (pure numpy, no Drake import).
 
-Signal chain per function i (research notes §2.1; issue 2):
+Signal chain per function i (valve, pump, cylinder, joint):
 
     valve command u_i ∈ [-1, 1]
       → joystick-side dead band with re-scaling   s_i = sign(u_i) · max(|u_i| - d, 0) / (1 - d)

@@ -8,7 +8,7 @@ Geometry sources (public machine data, scaled by s = 1/12; research notes §1.3)
 - Hitachi ZX200 (20 t class) URDF, ``pwri-opera/zx200_ros2``: boom 5.65 m, arm 2.89 m,
   bucket pivot to tip 1.14–1.56 m  →  0.47 m, 0.24 m, 0.12 m at 1/12.
 - The MASI RC excavator (a real ~1/12 machine): boom 0.468 m, arm 0.249 m (cross-check).
-- Boom foot ≈ 0.1 m above ground (issue 2); swing bearing on top of a 0.06 m undercarriage.
+- Boom foot ≈ 0.1 m above ground; swing bearing on top of a 0.06 m undercarriage.
 
 Frames: world x forward, y left, z up, origin on the ground at the swing axis. Joint
 conventions are those of :mod:`sc_drake.conventions`.

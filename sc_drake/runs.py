@@ -126,7 +126,7 @@ def run_trial(
         time_limit: hard limit on simulated time, s (default: the operator's cycle timeout
             × cycles + 10 s).
         reset_trench_each_cycle: restore the initial terrain whenever a cycle ends (the
-            control experiment of issue 6: nothing changes from cycle to cycle).
+            control experiment against subgoal creep: nothing changes from cycle to cycle).
     """
     scenario = Scenario(**{**scenario.__dict__, "mode": mode}) if scenario else Scenario(mode=mode)
     operator = OperatorModel(skill, seed=seed, period=scenario.control_period, max_cycles=cycles)
