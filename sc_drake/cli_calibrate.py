@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import shutil
+import sys
 from pathlib import Path
 
 from sc_drake.cli import CliError
@@ -39,6 +40,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
             f"sc-drake calibrate: interrupted; the finished trials are kept in "
             f"{Path(args.out) / 'calibration.db'}; continue with: sc-drake calibrate --resume "
             f"--trials {args.trials} --novices {args.novices} --out {args.out}",
+            file=sys.stderr,
         )
         return 130
     print(f"{result.n_trials} trials, best loss {result.best_loss:.3f} (mean squared z)")
