@@ -126,3 +126,12 @@ def test_resume_of_nothing_and_bad_counts_are_clean_cli_errors(tmp_path, capsys)
     assert len(err) == 1 and "--trials" in err[0]
     assert main(["calibrate", "--resume", "--out", str(tmp_path / "none")]) == 2
     assert "no calibration to resume" in capsys.readouterr().err
+
+
+def test_every_corner_of_the_bounds_gives_valid_novices():
+    """Each parameter at its lower and upper bound (the others at theirs) samples valid novices."""
+    for corner in ("low", "high"):
+        values = {p.name: getattr(p, corner) for p in PARAMETERS}
+        pop = population_from(values)
+        for seed in range(20):
+            pop.sample(seed)  # SkillParams validates every field

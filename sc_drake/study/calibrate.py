@@ -25,7 +25,7 @@ population's half-width around the fitted centre. Bounds (each with its source):
 - penetration 0.010–0.045 m: from a scrape to a cut of 0.045 m × 0.08 m × 0.15 m ≈ 0.54 L, the
   1/12-scale bucket's capacity (0.46–0.58 L);
 - patience 1.0–4.0 s: 2–10 novice reaction times;
-- reliance 0.05–0.95: the whole range short of no reliance or giving the goal away;
+- reliance 0.15–0.85: every centre whose ±0.15 population spread stays inside [0, 1];
 - two-lever share 0.0–0.6: "one lever, sometimes two".
 
 **Seeds**: calibration novices come from their own master seed; their seeds are checked to
@@ -82,7 +82,7 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("reaction_time", 0.30, 0.60, "s"),
     Parameter("penetration", 0.010, 0.045, "m"),
     Parameter("patience", 1.0, 4.0, "s"),
-    Parameter("reliance", 0.05, 0.95, "-"),
+    Parameter("reliance", 0.15, 0.85, "-"),
     Parameter("two_lever_probability", 0.0, 0.6, "-"),
 )
 
