@@ -13,9 +13,6 @@ from sc_drake.cli import CliError
 def cmd_calibrate(args: argparse.Namespace) -> int:
     from sc_drake.study.calibrate import SHIPPED_POPULATION, CalibrationConfig, calibrate
 
-    for name in ("trials", "novices", "cycles", "workers"):
-        if getattr(args, name) < 1:
-            raise CliError(f"--{name} must be >= 1, got {getattr(args, name)}")
     try:
         config = CalibrationConfig(
             trials=args.trials,
@@ -35,6 +32,13 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
         )
     except ValueError as err:
         raise CliError(str(err)) from None
+    except OSError as err:
+        if args.scheduler is None:
+            raise
+        raise CliError(
+            f"--scheduler: expected a Dask scheduler, got {args.scheduler!r} "
+            f"({type(err).__name__}: {err})"
+        ) from None
     except KeyboardInterrupt:
         print(
             f"sc-drake calibrate: interrupted; the finished trials are kept in "
@@ -67,19 +71,40 @@ def add_parser(sub) -> None:
     p = sub.add_parser(
         "calibrate", help="fit the novice population to the paper's manual and BSC arms"
     )
-    p.add_argument("--trials", type=int, default=30, help="Optuna trials (in all, with --resume)")
-    p.add_argument("--novices", type=int, default=10, help="calibration novices per trial")
-    p.add_argument("--cycles", type=int, default=9, help="BSC cycles (3 manual, 3 demo)")
+    from sc_drake.cli_checks import (
+        parse_count,
+        parse_output_dir,
+        parse_scheduler,
+        parse_seed,
+        parse_workers,
+    )
+
+    p.add_argument(
+        "--trials", type=parse_count, default=30, help="Optuna trials (in all, with --resume)"
+    )
+    p.add_argument("--novices", type=parse_count, default=10, help="calibration novices per trial")
+    p.add_argument("--cycles", type=parse_count, default=9, help="BSC cycles (3 manual, 3 demo)")
     group = p.add_mutually_exclusive_group()
-    group.add_argument("--workers", type=int, default=2, help="local Dask worker processes")
-    group.add_argument("--scheduler", default=None, help="address of an existing Dask cluster")
-    p.add_argument("--seed", type=int, default=31337, help="calibration novices' master seed")
+    group.add_argument(
+        "--workers", type=parse_workers, default=2, help="local Dask worker processes"
+    )
+    group.add_argument(
+        "--scheduler",
+        type=parse_scheduler,
+        default=None,
+        help="address of an existing Dask cluster (probed first, 5 s timeout)",
+    )
+    p.add_argument(
+        "--seed", type=parse_seed, default=31337, help="calibration novices' master seed"
+    )
     p.add_argument("--resume", action="store_true", help="continue the calibration in --out")
     p.add_argument(
         "--install",
         action="store_true",
         help="copy the fitted population over the package's shipped default",
     )
-    p.add_argument("--out", required=True, help="output folder (holds the Optuna storage)")
+    p.add_argument(
+        "--out", type=parse_output_dir, required=True, help="output folder (holds the storage)"
+    )
     add_preset_argument(p)
     p.set_defaults(func=cmd_calibrate)

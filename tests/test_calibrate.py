@@ -121,9 +121,18 @@ def test_resume_continues_the_stored_trials(tiny):
 
 def test_resume_of_nothing_and_bad_counts_are_clean_cli_errors(tmp_path, capsys):
     """exit 2 and one line naming the argument."""
-    assert main(["calibrate", "--trials", "0", "--out", str(tmp_path)]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "--trials" in err[0]
+    for args, name in (
+        (["--trials", "0"], "--trials"),
+        (["--seed", "-1"], "--seed"),
+        (["--scheduler", "tcp://127.0.0.1:1"], "--scheduler"),
+        (["--out", "/dev/null/x"], "--out"),
+    ):
+        argv = ["calibrate", *args] + ([] if name == "--out" else ["--out", str(tmp_path)])
+        with pytest.raises(SystemExit) as exit_info:  # refused while parsing, before any work
+            main(argv)
+        assert exit_info.value.code == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and name in err[0], err
     assert main(["calibrate", "--resume", "--out", str(tmp_path / "none")]) == 2
     assert "no calibration to resume" in capsys.readouterr().err
 
