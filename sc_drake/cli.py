@@ -17,6 +17,14 @@ class CliError(Exception):
     """A user-facing error: printed as one line, exit code 2."""
 
 
+def not_a_scheduler(scheduler: str, err: OSError) -> CliError:
+    """The error for a ``--scheduler`` that accepted a TCP connection but is no Dask scheduler
+    (or went away): one line naming the argument."""
+    return CliError(
+        f"--scheduler: expected a Dask scheduler, got {scheduler!r} ({type(err).__name__}: {err})"
+    )
+
+
 class OneLineParser(argparse.ArgumentParser):
     """argparse with one-line errors, ``sc-drake <cmd>: --arg: expected ..., got X`` (exit 2).
 

@@ -7,7 +7,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from sc_drake.cli import CliError
+from sc_drake.cli import CliError, not_a_scheduler
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
@@ -35,10 +35,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     except OSError as err:
         if args.scheduler is None:
             raise
-        raise CliError(
-            f"--scheduler: expected a Dask scheduler, got {args.scheduler!r} "
-            f"({type(err).__name__}: {err})"
-        ) from None
+        raise not_a_scheduler(args.scheduler, err) from None
     except KeyboardInterrupt:
         print(
             f"sc-drake calibrate: interrupted; the finished trials are kept in "

@@ -19,7 +19,13 @@ from pathlib import Path
 
 import numpy as np
 
-from sc_drake.cli import CliError, add_dry_run_argument, add_preset_argument, dry_run_done
+from sc_drake.cli import (
+    CliError,
+    add_dry_run_argument,
+    add_preset_argument,
+    dry_run_done,
+    not_a_scheduler,
+)
 from sc_drake.cli_checks import (
     parse_count,
     parse_input_file,
@@ -299,11 +305,7 @@ def cmd_study(args: argparse.Namespace) -> int:
     except OSError as err:
         if args.scheduler is None:
             raise
-        # the address accepted a TCP connection but is no Dask scheduler (or went away)
-        raise CliError(
-            f"--scheduler: expected a Dask scheduler, got {args.scheduler!r} "
-            f"({type(err).__name__}: {err})"
-        ) from None
+        raise not_a_scheduler(args.scheduler, err) from None
     except KeyboardInterrupt:
         print(
             f"sc-drake study: interrupted; the finished operators are kept in "
