@@ -51,9 +51,9 @@ import numpy as np  # noqa: E402
 from plant import plant_only  # noqa: E402
 from pydrake.systems.analysis import Simulator  # noqa: E402
 
-from sc_drake.builder import Scenario  # noqa: E402
-from sc_drake.closed_loop import build_closed_loop  # noqa: E402
 from sc_drake.operators.params import SKILLED, novice  # noqa: E402
+from sc_drake.sim.builder import Scenario  # noqa: E402
+from sc_drake.sim.closed_loop import build_closed_loop  # noqa: E402
 from sc_drake.systems.operator_system import OperatorModel  # noqa: E402
 
 #: The novice of the benchmark (population seed) and its behaviour seed.
@@ -63,7 +63,7 @@ NOVICE_SEED, BEHAVIOUR_SEED = 3, 0
 def demo_subgoals():
     """Subgoals identified (default parameters) from a 3-cycle skilled demonstration (seed 0)."""
     from sc_drake.identification.identify import IdentificationParams
-    from sc_drake.runs import run_trial
+    from sc_drake.sim.runs import run_trial
     from sc_drake.study.protocol import identify_from_trial
 
     return identify_from_trial(run_trial("manual", SKILLED, 0, 3), IdentificationParams())
@@ -234,7 +234,7 @@ def main() -> None:
         print(f"    {label:10s} median {np.median(v):.3f}  mean {v.mean():.3f}")
 
     if args.trials:
-        from sc_drake.runs import run_trial
+        from sc_drake.sim.runs import run_trial
 
         print("\nrun_trial real-time factors (simulation loop only)")
         for mode, skill, name in (

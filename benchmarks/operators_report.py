@@ -16,10 +16,10 @@ import argparse
 
 import numpy as np
 
-from sc_drake.conventions import LB_PER_KG
-from sc_drake.cylinders import JOINT_RANGE
+from sc_drake.machine.conventions import LB_PER_KG
+from sc_drake.machine.cylinders import JOINT_RANGE
 from sc_drake.operators.params import SKILLED, novice
-from sc_drake.runs import run_trial
+from sc_drake.sim.runs import run_trial
 from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
 from sc_drake.study.stats import mean_ci95
 

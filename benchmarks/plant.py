@@ -14,9 +14,9 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from sc_drake.builder import Scenario, add_actuation_feedforward, add_excavator, add_plant
-from sc_drake.demo import script_source
-from sc_drake.scripted import dig_and_dump_script
+from sc_drake.sim.builder import Scenario, add_actuation_feedforward, add_excavator, add_plant
+from sc_drake.sim.scripted import dig_and_dump_script
+from sc_drake.study.demo import script_source
 
 
 def plant_only(scenario: Scenario):

@@ -11,9 +11,9 @@ For each operator of the study (``StudyConfig`` seeds, as in
 preset. Printed per preset, intent setting and mode:
 
 - **match**: the share of the assisted time (ticks with p* > 0) in which the predicted target
-  is the operator's intended subgoal (:func:`sc_drake.analysis.assistance_shares`, against the
+  is the operator's intended subgoal (:func:`sc_drake.task.metrics.assistance_shares`, against the
   identified, nominal subgoal set), as the mean over operators and pooled over all their ticks;
-- **changes per cycle** (:func:`sc_drake.analysis.target_changes`): the mean over operators of
+- **changes per cycle** (:func:`sc_drake.task.metrics.target_changes`): the mean over operators of
   (changes / cycles), the largest count in any one cycle, and that largest count over K;
 - **K**: the number of identified subgoals (min–max over operators).
 
@@ -51,7 +51,7 @@ class TrialFigures:
 
 def trial_figures(trial, subgoals: np.ndarray, wall: float) -> TrialFigures:
     """The figures of one assisted trial (its logs, against the nominal subgoals)."""
-    from sc_drake.analysis import assistance_shares, target_changes
+    from sc_drake.task.metrics import assistance_shares, target_changes
 
     shares = assistance_shares(trial.logs, subgoals)
     ch = target_changes(trial.logs["target_index"][1], trial.logs["operator_cycle"][1])
@@ -74,7 +74,7 @@ def measure_operator(
     ``configs``: (preset name, intent label, SharedControlParams). Deterministic.
     """
     from sc_drake.operators.params import SKILLED, novice
-    from sc_drake.runs import run_trial
+    from sc_drake.sim.runs import run_trial
     from sc_drake.study.protocol import TASK_IDENTIFICATION, StudyConfig, identify_from_trial
 
     pop_seed, behaviour_seed, demo_seed = StudyConfig(n_operators=n_operators).seeds()[index]

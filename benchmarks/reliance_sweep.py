@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from sc_drake.control.presets import PRESET_NAMES, preset
-from sc_drake.conventions import LB_PER_KG
+from sc_drake.machine.conventions import LB_PER_KG
 from sc_drake.operators.params import NOVICE_POPULATION
 from sc_drake.study.protocol import OperatorResult, StudyConfig
 from sc_drake.study.runner import load_config, operator_path, run_study

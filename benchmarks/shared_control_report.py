@@ -17,12 +17,12 @@ import argparse
 
 import numpy as np
 
-from sc_drake.analysis import assistance_shares, dig_subgoals, subgoal_displacements
 from sc_drake.control.presets import SharedControlParams
-from sc_drake.kinematics import forward_kinematics
+from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.operators.params import SKILLED, novice
-from sc_drake.runs import run_trial
+from sc_drake.sim.runs import run_trial
 from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
+from sc_drake.task.metrics import assistance_shares, dig_subgoals, subgoal_displacements
 
 
 def main() -> None:

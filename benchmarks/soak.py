@@ -93,12 +93,12 @@ def nan_check(logs: dict, data: np.ndarray, times: np.ndarray) -> tuple[dict, di
 def run(args: argparse.Namespace) -> dict:
     from pydrake.systems.analysis import Simulator
 
-    from sc_drake.builder import Scenario
-    from sc_drake.closed_loop import build_closed_loop
     from sc_drake.control.presets import PAPER
-    from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
+    from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
     from sc_drake.operators.params import SKILLED, novice
-    from sc_drake.runs import run_trial
+    from sc_drake.sim.builder import Scenario
+    from sc_drake.sim.closed_loop import build_closed_loop
+    from sc_drake.sim.runs import run_trial
     from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
     from sc_drake.systems.operator_system import OperatorModel
 

@@ -19,7 +19,7 @@ import numpy as np
 from sc_drake.identification.mcv import ALIGNMENTS
 from sc_drake.operators.params import SKILLED
 from sc_drake.operators.plan import PHASES
-from sc_drake.runs import run_trial
+from sc_drake.sim.runs import run_trial
 from sc_drake.study.protocol import TASK_IDENTIFICATION, StudyConfig, identify_from_trial
 
 

@@ -1,9 +1,9 @@
-"""Tests of sc_drake.analysis.target_changes and assistance_shares on hand-made logs."""
+"""Tests of sc_drake.task.metrics.target_changes and assistance_shares on hand-made logs."""
 
 import numpy as np
 import pytest
 
-from sc_drake.analysis import assistance_shares, target_changes
+from sc_drake.task.metrics import assistance_shares, target_changes
 
 
 def test_changes_counted_per_cycle():
@@ -52,7 +52,7 @@ def test_assistance_shares_target_match_hand_value():
     """Two subgoals at 0 and at 0.5 of every range; intended goals nearest to subgoals 0, 0,
     1, 1, then none (NaN, left out); p* 0 on the first tick; predicted 0, 1, 1, 0. Active ticks
     with a goal: 1 (predicted 1, intended 0), 2 (1, 1), 3 (0, 1): 1 match of 3."""
-    from sc_drake.cylinders import JOINT_RANGE
+    from sc_drake.machine.cylinders import JOINT_RANGE
 
     g = np.stack([np.zeros(4), 0.5 * JOINT_RANGE])
     intended = np.stack([g[0] + 0.01, g[0], g[1], g[1] - 0.01, np.full(4, np.nan)])
@@ -76,7 +76,7 @@ def test_closed_loop_log_is_the_pure_filter_and_changes_are_counted():
     from sc_drake.control.presets import PAPER
     from sc_drake.control.subgoals import SubgoalSet
     from sc_drake.operators.params import SKILLED, novice
-    from sc_drake.runs import run_trial
+    from sc_drake.sim.runs import run_trial
     from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
 
     model = identify_from_trial(run_trial("manual", SKILLED, 7, 3), TASK_IDENTIFICATION)

@@ -35,10 +35,10 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from sc_drake.builder import Scenario, add_excavator
-from sc_drake.demo import run_open_loop, script_source
-from sc_drake.recording import save_static_html
-from sc_drake.scripted import dig_and_dump_script
+from sc_drake.sim.builder import Scenario, add_excavator
+from sc_drake.sim.scripted import dig_and_dump_script
+from sc_drake.study.demo import run_open_loop, script_source
+from sc_drake.viz.recording import save_static_html
 
 pytestmark = pytest.mark.browser
 

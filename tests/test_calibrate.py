@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sc_drake.cli import main
-from sc_drake.conventions import LB_PER_KG
+from sc_drake.machine.conventions import LB_PER_KG
 from sc_drake.operators.params import NOVICE_POPULATION
 from sc_drake.study.calibrate import (
     MISSING_PENALTY,

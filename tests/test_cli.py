@@ -25,7 +25,7 @@ def test_bad_scenario_is_a_one_line_error(capsys):
 def test_models_found_from_any_directory(tmp_path: Path):
     """The installed package, run from an unrelated directory, finds its models and scenarios."""
     code = (
-        "from sc_drake.builder import models_dir, diagrams_dir, load_scenario;"
+        "from sc_drake.sim.builder import models_dir, diagrams_dir, load_scenario;"
         "assert (models_dir() / 'excavator.urdf').exists();"
         "assert (models_dir() / 'package.xml').exists();"
         "print(load_scenario('manual').name)"
@@ -40,7 +40,7 @@ def test_models_found_from_any_directory(tmp_path: Path):
 
 def test_shipped_scenarios_load():
     """Every shipped scenario YAML loads with its mode."""
-    from sc_drake.builder import load_scenario
+    from sc_drake.sim.builder import load_scenario
 
     for mode in ("manual", "bsc", "bsc_sa"):
         assert load_scenario(mode).mode == mode

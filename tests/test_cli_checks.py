@@ -1,6 +1,6 @@
 """Every ``sc-drake`` subcommand checks its arguments before any work: one-line errors, exit 2.
 
-Unit tests of :mod:`sc_drake.cli_checks`, one reproduction per checked argument, ``--dry-run``
+Unit tests of :mod:`sc_drake.cli.checks`, one reproduction per checked argument, ``--dry-run``
 per subcommand, and a property-based test (hypothesis) drawing argument values for each
 subcommand and running the CLI in-process with ``--dry-run``.
 """
@@ -21,7 +21,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from sc_drake import cli_checks
+from sc_drake.cli import checks as cli_checks
 from sc_drake.cli import main
 
 JOINTS = ("swing", "boom", "stick", "bucket")

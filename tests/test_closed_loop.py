@@ -6,9 +6,9 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from sc_drake.builder import Scenario, make_excavator_diagram
-from sc_drake.closed_loop import build_closed_loop
 from sc_drake.operators.params import SKILLED, novice
+from sc_drake.sim.builder import Scenario, make_excavator_diagram
+from sc_drake.sim.closed_loop import build_closed_loop
 from sc_drake.systems.operator_system import OperatorModel
 
 

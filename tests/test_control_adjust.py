@@ -8,7 +8,7 @@ from sc_drake.control.dsc import DscBlenderCore
 from sc_drake.control.intent import TransitionDirectionPredictor
 from sc_drake.control.params import DEFAULT_V_MAX, AdjustParams, BlendParams
 from sc_drake.control.subgoals import SubgoalSet
-from sc_drake.cylinders import JOINT_RANGE, JOINT_UPPER
+from sc_drake.machine.cylinders import JOINT_RANGE, JOINT_UPPER
 
 DT = 0.01
 V_MAX = np.array(DEFAULT_V_MAX)

@@ -5,7 +5,7 @@ import pytest
 
 from sc_drake.control.hstf import aehr_box, hstf, in_box, normalized_distance
 from sc_drake.control.params import AdjustParams, HstfParams, JointSpace
-from sc_drake.cylinders import JOINT_LOWER, JOINT_RANGE, JOINT_UPPER
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_RANGE, JOINT_UPPER
 
 FIG7 = HstfParams(mu=0.2, kappa=20.0, xi=0.95)
 

@@ -13,7 +13,7 @@ from sc_drake.control.intent import (
 )
 from sc_drake.control.params import IntentParams
 from sc_drake.control.subgoals import SubgoalSet
-from sc_drake.cylinders import JOINT_RANGE
+from sc_drake.machine.cylinders import JOINT_RANGE
 
 E4 = math.exp(-4.0)  # = 0.01831564, the direction likelihood at cos θ = 0 with κ_d = 4
 G0 = np.array([0.0, 0.1, 1.2, 0.3])

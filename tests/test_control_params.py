@@ -10,7 +10,7 @@ from sc_drake.control.params import (
     JointSpace,
     check_compatible,
 )
-from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 
 
 def test_defaults():

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sc_drake.cylinders import (
+from sc_drake.machine.cylinders import (
     BOOM_CYLINDER,
     BUCKET_CYLINDER,
     CYLINDERS,
@@ -73,7 +73,7 @@ def test_bad_geometry_rejected():
 
 def test_pin_positions_match_lengths():
     """The drawn pins are |PQ| = L(theta) apart at random poses."""
-    from sc_drake.cylinders import cylinder_pins
+    from sc_drake.machine.cylinders import cylinder_pins
 
     rng = np.random.default_rng(3)
     for _ in range(20):

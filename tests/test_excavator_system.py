@@ -9,12 +9,12 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 
-from sc_drake.builder import Scenario, configure_parser, make_excavator_diagram, models_dir
-from sc_drake.conventions import JOINT_NAMES
-from sc_drake.cylinders import CYLINDERS, JOINT_LOWER, JOINT_UPPER
-from sc_drake.hydraulics import HydraulicModel
-from sc_drake.kinematics import forward_kinematics
-from sc_drake.urdf_gen import excavator_urdf, site_urdf
+from sc_drake.machine.conventions import JOINT_NAMES
+from sc_drake.machine.cylinders import CYLINDERS, JOINT_LOWER, JOINT_UPPER
+from sc_drake.machine.hydraulics import HydraulicModel
+from sc_drake.machine.kinematics import forward_kinematics
+from sc_drake.machine.urdf_gen import excavator_urdf, site_urdf
+from sc_drake.sim.builder import Scenario, configure_parser, make_excavator_diagram, models_dir
 
 
 def _sim(command, q0=None, scenario=None):
@@ -175,7 +175,7 @@ def test_urdf_parses_without_warnings_and_is_generated(caplog):
 
 
 def test_pure_kinematics_matches_plant():
-    """sc_drake.kinematics.forward_kinematics equals the plant's cutting-edge frame (1e-9 m)."""
+    """machine.kinematics.forward_kinematics equals the plant's cutting-edge frame (1e-9 m)."""
     ed = make_excavator_diagram()
     plant = ed.plant
     ctx = plant.CreateDefaultContext()

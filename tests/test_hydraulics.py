@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
-from sc_drake.hydraulics import HydraulicModel, HydraulicParams, validate_command
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
+from sc_drake.machine.hydraulics import HydraulicModel, HydraulicParams, validate_command
 
 Q_MID = 0.5 * (JOINT_LOWER + JOINT_UPPER)
 

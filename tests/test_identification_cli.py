@@ -1,4 +1,4 @@
-"""Tests of ``sc-drake identify`` (sc_drake.identification.cli), in-process and as a module."""
+"""Tests of ``sc-drake identify`` (sc_drake.cli.identify), in-process and as a module."""
 
 import subprocess
 import sys
@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sc_drake.cli.identify import main
 from sc_drake.identification import SubgoalModel, generate_demo
-from sc_drake.identification.cli import main
 
 REPO = Path(__file__).resolve().parents[1]
 STATE_COLS = ["Swing (rad)", "boom_angle", "Stick", "bucket q"]
@@ -147,10 +147,10 @@ def test_bad_input_exits_2_with_one_line(tmp_path, capsys, kind, cols, match):
 
 
 def test_python_dash_m_entry_point(demo_csv, tmp_path):
-    """``python -m sc_drake.identification.cli`` runs (exit 0) and fails cleanly (exit 2)."""
+    """``python -m sc_drake.cli.identify`` runs (exit 0) and fails cleanly (exit 2)."""
     path, _ = demo_csv
     out = tmp_path / "m.json"
-    env_cmd = [sys.executable, "-m", "sc_drake.identification.cli"]
+    env_cmd = [sys.executable, "-m", "sc_drake.cli.identify"]
     ok = subprocess.run(
         [*env_cmd, *_args(path, "--window-align", "start", "--out", str(out))],
         cwd=REPO,

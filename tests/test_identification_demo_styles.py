@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
 from sc_drake.identification.demo_styles import (
     RC_COMMANDS,
     RC_STATES,
@@ -20,6 +19,7 @@ from sc_drake.identification.demo_styles import (
 )
 from sc_drake.identification.logio import read_log
 from sc_drake.identification.synthetic import EXCAVATOR_SUBGOALS
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 
 
 def _visits(demo):

@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
 from sc_drake.identification.synthetic import (
     EXCAVATOR_SUBGOALS,
     NOMINAL_V_MAX,
@@ -12,6 +11,7 @@ from sc_drake.identification.synthetic import (
     normalized_distances,
     score_subgoals,
 )
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 
 
 def _planned_targets(demo):

@@ -7,8 +7,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from sc_drake.monitor import MonitorParams, score_log
 from sc_drake.systems.task_monitor import TaskMonitor
+from sc_drake.task.monitor import MonitorParams, score_log
 
 
 def _two_cycles():

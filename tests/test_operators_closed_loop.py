@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from sc_drake.cli import main as cli_main
-from sc_drake.conventions import COMMAND_COLUMNS, POSITION_COLUMNS
-from sc_drake.cylinders import JOINT_RANGE
 from sc_drake.identification.model import SubgoalModel
+from sc_drake.machine.conventions import COMMAND_COLUMNS, POSITION_COLUMNS
+from sc_drake.machine.cylinders import JOINT_RANGE
 from sc_drake.operators.params import SKILLED, novice
-from sc_drake.runs import run_trial
+from sc_drake.sim.runs import run_trial
 
 
 @pytest.fixture(scope="module")

@@ -5,8 +5,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 
-from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
-from sc_drake.kinematics import DEFAULT_GEOMETRY, forward_kinematics
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
+from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, forward_kinematics
 from sc_drake.operators.human import (
     DONE_PHASE,
     TARGET_COLUMNS,

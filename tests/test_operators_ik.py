@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
-from sc_drake.kinematics import forward_kinematics
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
+from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.operators.ik import solve_bucket_pose
 
 

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from sc_drake.kinematics import bucket_holds_soil, forward_kinematics
+from sc_drake.machine.kinematics import bucket_holds_soil, forward_kinematics
+from sc_drake.machine.site import DEFAULT_SITE
 from sc_drake.operators.params import SKILLED, with_overrides
 from sc_drake.operators.plan import (
     PHASES,
@@ -13,7 +14,6 @@ from sc_drake.operators.plan import (
     derive_target,
     perceive_surface,
 )
-from sc_drake.site import DEFAULT_SITE
 
 EXACT = with_overrides(
     SKILLED, target_position_noise=0.0, target_pitch_noise=0.0, depth_perception_noise=0.0

@@ -3,7 +3,7 @@
 import numpy as np
 from test_operators_human import DT, V_MAX, StandInMachine
 
-from sc_drake.kinematics import forward_kinematics
+from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.operators.human import HumanOperator, MachineBelief
 from sc_drake.operators.params import novice, with_overrides
 from sc_drake.operators.plan import FlatTerrain

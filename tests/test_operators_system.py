@@ -7,8 +7,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
-from sc_drake.kinematics import forward_kinematics
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
+from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.operators.params import SKILLED, novice
 from sc_drake.operators.plan import PHASES, FlatTerrain, TaskParams
 from sc_drake.systems.operator_system import OperatorModel

@@ -11,10 +11,10 @@ Stated levels (measured values are in the closing note and `benchmarks/shared_co
 import numpy as np
 import pytest
 
-from sc_drake.analysis import assistance_shares, dig_subgoals, subgoal_displacements
 from sc_drake.operators.params import SKILLED, novice
-from sc_drake.runs import run_trial
+from sc_drake.sim.runs import run_trial
 from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
+from sc_drake.task.metrics import assistance_shares, dig_subgoals, subgoal_displacements
 
 
 @pytest.fixture(scope="module")

@@ -16,7 +16,7 @@ from sc_drake.control import (
     SubgoalSet,
     TransitionDirectionPredictor,
 )
-from sc_drake.cylinders import JOINT_RANGE
+from sc_drake.machine.cylinders import JOINT_RANGE
 from sc_drake.systems.shared_control import DscBlender, IntentPredictor, SubgoalAdjuster
 
 DT = 0.01

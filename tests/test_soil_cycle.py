@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
-from sc_drake.kinematics import forward_kinematics
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
+from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.soil import Soil
 from sc_drake.soil.cycle import (
     NOMINAL_RATES,

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from sc_drake.site import DEFAULT_SITE
+from sc_drake.machine.site import DEFAULT_SITE
 from sc_drake.soil.heightmap import (
     TerrainView,
     cell_centres,

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from sc_drake.kinematics import bucket_holds_soil, forward_kinematics
+from sc_drake.machine.kinematics import bucket_holds_soil, forward_kinematics
 from sc_drake.soil import Soil, SoilParams, edge_pose
 from sc_drake.soil.cycle import edge_q
 

@@ -4,8 +4,8 @@ import math
 
 import pytest
 
-from sc_drake.conventions import SAND_BULK_DENSITY
-from sc_drake.site import SiteLayout
+from sc_drake.machine.conventions import SAND_BULK_DENSITY
+from sc_drake.machine.site import SiteLayout
 from sc_drake.soil.params import SoilParams
 
 

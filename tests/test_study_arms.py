@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from sc_drake.control.presets import PAPER, TUNED
-from sc_drake.kinematics import forward_kinematics
+from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.study.diagnostics import cycle_diagnostics, phase_subgoals
 from sc_drake.study.protocol import ARMS, StudyConfig, arm_shared
 from sc_drake.study.runner import load_config, operator_path, run_study

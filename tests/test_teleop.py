@@ -8,9 +8,17 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from sc_drake.builder import Scenario
-from sc_drake.conventions import JOINT_NAMES
-from sc_drake.devices import (
+from sc_drake.machine.conventions import JOINT_NAMES
+from sc_drake.sim.builder import Scenario
+from sc_drake.sim.teleop_session import build_teleop
+from sc_drake.systems.teleop import (
+    HEARTBEAT,
+    STOP_BUTTON,
+    MeshcatOperatorInput,
+    StreamingCsvLogger,
+    ValveGate,
+)
+from sc_drake.teleop.devices import (
     DeviceReading,
     HoldReason,
     LinkParams,
@@ -21,14 +29,6 @@ from sc_drake.devices import (
     iso_command,
     link_step,
 )
-from sc_drake.systems.teleop import (
-    HEARTBEAT,
-    STOP_BUTTON,
-    MeshcatOperatorInput,
-    StreamingCsvLogger,
-    ValveGate,
-)
-from sc_drake.teleop_app import build_teleop
 
 
 def inject_gamepad(meshcat: Meshcat, axes, index=0, buttons=None):

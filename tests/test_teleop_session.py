@@ -25,14 +25,12 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 
 import sc_drake.cli as cli
-from sc_drake.builder import Scenario
-from sc_drake.conventions import COMMAND_COLUMNS, POSITION_COLUMNS
-from sc_drake.devices import HoldReason, LinkParams, iso_axes
+import sc_drake.cli.teleop as cli_teleop
 from sc_drake.identification.logio import read_log
 from sc_drake.identification.model import SubgoalModel
-from sc_drake.monitor import score_log
-from sc_drake.systems.teleop import HEARTBEAT
-from sc_drake.teleop_app import (
+from sc_drake.machine.conventions import COMMAND_COLUMNS, POSITION_COLUMNS
+from sc_drake.sim.builder import Scenario
+from sc_drake.sim.teleop_session import (
     PAUSE_BUTTON,
     TeleopConfig,
     TeleopSession,
@@ -40,6 +38,9 @@ from sc_drake.teleop_app import (
     read_teleop_log,
     score_teleop_log,
 )
+from sc_drake.systems.teleop import HEARTBEAT
+from sc_drake.task.monitor import score_log
+from sc_drake.teleop.devices import HoldReason, LinkParams, iso_axes
 from sc_drake.viz.hud import (
     ROOT,
     TeleopPageServer,
@@ -142,7 +143,7 @@ def test_bsc_sa_teleop_assists_holds_logs_and_round_trips_identify(
 ):
     """`teleop --mode bsc_sa`: p* > 0 toward subgoals, AEHR holds, log → identify and score."""
     meshcat = Meshcat()
-    monkeypatch.setattr(cli, "_start_meshcat", lambda port: meshcat)
+    monkeypatch.setattr(cli_teleop, "start_meshcat", lambda port: meshcat)
     person = ScriptedPerson(SUBGOALS)
     injector = Injector(meshcat)
     original_run = TeleopSession.run
@@ -201,7 +202,7 @@ def test_bsc_sa_teleop_assists_holds_logs_and_round_trips_identify(
 def test_protocol_by_a_person_demonstrate_identify_then_assist(tmp_path, monkeypatch):
     """Manual demonstration → `sc-drake identify` → BSC with the identified subgoals."""
     meshcat = Meshcat()
-    monkeypatch.setattr(cli, "_start_meshcat", lambda port: meshcat)
+    monkeypatch.setattr(cli_teleop, "start_meshcat", lambda port: meshcat)
     person, injector = ScriptedPerson(SUBGOALS), Injector(meshcat)
     original_run = TeleopSession.run
 
@@ -223,7 +224,7 @@ def test_protocol_by_a_person_demonstrate_identify_then_assist(tmp_path, monkeyp
     # the demonstration's dump pose over the truck is among the identified subgoals
     assert np.min(np.linalg.norm(model.subgoals - SUBGOALS[4], axis=1)) < 0.25
     meshcat2 = Meshcat()
-    monkeypatch.setattr(cli, "_start_meshcat", lambda port: meshcat2)
+    monkeypatch.setattr(cli_teleop, "start_meshcat", lambda port: meshcat2)
     injector.meshcat = meshcat2
     trial = tmp_path / "bsc.csv"
     argv = ["teleop", "--mode", "bsc", "--subgoals", str(model_path), "--duration", "10"]

@@ -23,8 +23,8 @@ from typing import Literal
 
 import numpy as np
 
-from sc_drake.conventions import JOINT_NAMES, NUM_JOINTS
-from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
+from sc_drake.machine.conventions import JOINT_NAMES, NUM_JOINTS
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 
 #: Nominal full-command joint rates, rad/s, in joint order (``a = v_max ⊙ u_h``).
 DEFAULT_V_MAX: tuple[float, ...] = (1.0, 0.45, 1.0, 1.0)

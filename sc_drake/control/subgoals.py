@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sc_drake.conventions import JOINT_NAMES, NUM_JOINTS
+from sc_drake.machine.conventions import JOINT_NAMES, NUM_JOINTS
 
 #: Tolerance on the row sums of the transition matrix.
 ROW_SUM_TOLERANCE = 1e-6

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from sc_drake.conventions import NUM_JOINTS
+from sc_drake.machine.conventions import NUM_JOINTS
 
 
 def check_vector(name: str, value, size: int = NUM_JOINTS) -> np.ndarray:

@@ -24,9 +24,9 @@ radio-controlled hydraulic excavator as its logger writes it: columns ``Time`` (
 decimals), the commands ``Boom Cmd, Stick Cmd, Bucket Cmd, Swing Cmd`` as raw PWM duty cycles
 in percent (neutral 7.5, full scale 7.5 +- 2.5, a small per-channel trim and direction, 2
 decimals), then the measured states ``Boom Ms, Stick Ms, Bucket Ms`` as cylinder pin-to-pin
-lengths in cm (:mod:`sc_drake.cylinders`, sensor noise, 2 decimals) and ``Swing Ms`` in rad (4
-decimals); about 19 Hz with jitter (each step ``(1 + U(-jitter, jitter)) / rate_hz``, taken on
-a 10x finer simulation grid, commands held between samples).
+lengths in cm (:mod:`~sc_drake.machine.cylinders`, sensor noise, 2 decimals) and ``Swing Ms`` in
+rad (4 decimals); about 19 Hz with jitter (each step ``(1 + U(-jitter, jitter)) / rate_hz``,
+taken on a 10x finer simulation grid, commands held between samples).
 """
 
 from __future__ import annotations
@@ -37,8 +37,6 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from sc_drake.conventions import NUM_JOINTS
-from sc_drake.cylinders import BOOM_CYLINDER, BUCKET_CYLINDER, STICK_CYLINDER
 from sc_drake.identification.logio import DemoLog, default_names
 from sc_drake.identification.synthetic import (
     SyntheticDemo,
@@ -47,6 +45,8 @@ from sc_drake.identification.synthetic import (
     _pair,
     _pause_commands,
 )
+from sc_drake.machine.conventions import NUM_JOINTS
+from sc_drake.machine.cylinders import BOOM_CYLINDER, BUCKET_CYLINDER, STICK_CYLINDER
 
 FloatArray = NDArray[np.float64]
 

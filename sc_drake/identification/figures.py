@@ -7,7 +7,7 @@
   subgoal), the identified subgoals (numbered in temporal order) and the mixture components
   that the pruning removed (grey crosses), with K before and after the pruning in the title.
 - :func:`plot_wireframes`: Fig. 10(a–c) proper, excavator wireframes by forward kinematics
-  (:func:`sc_drake.kinematics.forward_kinematics`) when the states are the excavator's four
+  (:func:`sc_drake.machine.kinematics.forward_kinematics`) when the states are the excavator's four
   joints: all configurations, the distribution, and the subgoals.
 
 Figures are drawn on :class:`matplotlib.figure.Figure` with an Agg canvas, so importing this
@@ -25,10 +25,10 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from sc_drake.conventions import JOINT_NAMES, NUM_JOINTS
 from sc_drake.identification.logio import DemoLog
 from sc_drake.identification.model import SubgoalModel
-from sc_drake.kinematics import forward_kinematics
+from sc_drake.machine.conventions import JOINT_NAMES, NUM_JOINTS
+from sc_drake.machine.kinematics import forward_kinematics
 
 _MAX_WIRES = 160
 

@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from sc_drake.conventions import COMMAND_COLUMNS, NUM_JOINTS, POSITION_COLUMNS
+from sc_drake.machine.conventions import COMMAND_COLUMNS, NUM_JOINTS, POSITION_COLUMNS
 
 FloatArray = NDArray[np.float64]
 _CSV_SUFFIXES = (".csv", ".txt", ".tsv")

@@ -45,9 +45,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import linear_sum_assignment
 
-from sc_drake.conventions import NUM_JOINTS
-from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
 from sc_drake.identification.logio import DemoLog, default_names
+from sc_drake.machine.conventions import NUM_JOINTS
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 
 FloatArray = NDArray[np.float64]
 

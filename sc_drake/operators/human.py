@@ -69,9 +69,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sc_drake.conventions import JOINT_NAMES, NUM_JOINTS
-from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
-from sc_drake.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry, forward_kinematics
+from sc_drake.machine.conventions import JOINT_NAMES, NUM_JOINTS
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
+from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry, forward_kinematics
 from sc_drake.operators.params import SkillParams
 from sc_drake.operators.plan import PHASES, PhaseTarget, TaskParams, TerrainView, derive_target
 
@@ -91,8 +91,8 @@ class MachineBelief:
         speed_margin: a joint moving in the lever's direction up to this multiple of the
             nominal rate counts as explained by the lever [-]. 3: the machine's full-lever rate
             varies with the pose as 1 / moment arm, and the moment arms stay above ≈ 1/3 of
-            their peak (:mod:`sc_drake.cylinders`), so an operator who knows the machine is not
-            surprised by up to 3× the nominal rate in the direction it pushes.
+            their peak (:mod:`~sc_drake.machine.cylinders`), so an operator who knows the machine
+            is not surprised by up to 3× the nominal rate in the direction it pushes.
         still_speed: a rate below this counts as still [rad/s].
         response_window: how far back (beyond the perception delay) the operator's own levers
             are taken to explain the motion it sees: the valve's lag and the arm's catching up
@@ -421,7 +421,7 @@ def joint_tolerances(
 
 def _edge(q: np.ndarray, g: ExcavatorGeometry) -> tuple[float, float, float, float]:
     """Cutting-edge (x, y, z) and bucket pitch of pose ``q``: the scalar form of
-    :func:`sc_drake.kinematics.forward_kinematics` (a test checks that both agree)."""
+    :func:`sc_drake.machine.kinematics.forward_kinematics` (a test checks that both agree)."""
     sw, boom, stick, bucket = map(float, q)
     p_stick = boom - stick
     p_bucket = p_stick - bucket

@@ -2,7 +2,7 @@
 
 The operator thinks of its goals as bucket poses (where the cutting edge should be, how the
 bucket should be tilted) and turns them into joint-space targets with this closed-form solution,
-the inverse of :func:`sc_drake.kinematics.forward_kinematics` (it is not an equation of the
+the inverse of :func:`sc_drake.machine.kinematics.forward_kinematics` (it is not an equation of the
 paper, which works in joint space throughout; see its §VI).
 
 In the arm's vertical plane (r forward along the swing direction, z up), with the boom foot at
@@ -14,8 +14,8 @@ at ``P = (r - L3 cos phi, z - L3 sin phi)``. With ``d = P - F``:
     q_boom       = atan2(d_z, d_r) + atan2(L2 sin q_stick, L1 + L2 cos q_stick)
     q_bucket     = q_boom - q_stick - phi
 
-(link pitches per :mod:`sc_drake.conventions`: stick pitch ``q_boom - q_stick``, bucket pitch
-``q_boom - q_stick - q_bucket``).
+(link pitches per :mod:`~sc_drake.machine.conventions`: stick pitch ``q_boom - q_stick``, bucket
+pitch ``q_boom - q_stick - q_bucket``).
 """
 
 from __future__ import annotations
@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
-from sc_drake.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
+from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry
 
 
 @dataclass(frozen=True)

@@ -31,11 +31,11 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
-from sc_drake.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry, forward_kinematics
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
+from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry, forward_kinematics
+from sc_drake.machine.site import DEFAULT_SITE, SiteLayout
 from sc_drake.operators.ik import solve_bucket_pose
 from sc_drake.operators.params import SkillParams
-from sc_drake.site import DEFAULT_SITE, SiteLayout
 
 #: Phases of one cycle, in order.
 PHASES: tuple[str, ...] = (

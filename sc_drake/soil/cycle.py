@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sc_drake.cylinders import JOINT_LOWER, JOINT_UPPER
-from sc_drake.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
+from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry
 from sc_drake.soil.heightmap import TerrainView
 from sc_drake.soil.model import Soil
 
@@ -35,7 +35,7 @@ def planar_ik(
     The bucket pivot is at ``(r, z) - L_bucket (cos p, sin p)``; the boom and stick reach it
     by the law of cosines with the stick folded in (``q_stick > 0``). Then
     ``q_boom = θ_boom``, ``q_stick = θ_boom - θ_stick``, ``q_bucket = θ_stick - p`` (the
-    inverse of :func:`sc_drake.kinematics.link_pitches`).
+    inverse of :func:`sc_drake.machine.kinematics.link_pitches`).
 
     Args:
         r: edge distance from the swing axis in the arm plane, m.

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sc_drake.site import SiteLayout
+from sc_drake.machine.site import SiteLayout
 
 
 @dataclass(frozen=True, eq=False)

@@ -40,7 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sc_drake.conventions import NUM_JOINTS
+from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.soil.heightmap import (
     TerrainView,
     cell_centres,
@@ -69,8 +69,8 @@ class EdgePose:
 def edge_pose(q: np.ndarray, params: SoilParams | None = None) -> EdgePose:
     """Cutting-edge pose from joint positions.
 
-    The same planar chain as :func:`sc_drake.kinematics.forward_kinematics` (boom foot, boom,
-    stick, bucket in the arm plane, rotated by the swing), evaluated with scalar math for
+    The same planar chain as :func:`~sc_drake.machine.kinematics.forward_kinematics` (boom foot,
+    boom, stick, bucket in the arm plane, rotated by the swing), evaluated with scalar math for
     speed (a test checks that both agree).
 
     Args:

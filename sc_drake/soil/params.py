@@ -7,7 +7,8 @@ and a truck whose load is weighed. Figures are 1/12-scale values for dry sand (r
 ≈ 1600 kg/m³.
 
 Bucket orientation is described by the elevation ``e`` of the bucket opening's normal above
-horizontal, ``e = asin(-cos(bucket_pitch))`` (see :func:`sc_drake.kinematics.bucket_holds_soil`):
+horizontal, ``e = asin(-cos(bucket_pitch))`` (see
+:func:`~sc_drake.machine.kinematics.bucket_holds_soil`):
 ``e = +90°`` is a fully curled bucket opening straight up, ``e = 0`` a bucket whose line points
 straight down (the digging pose), ``e = -90°`` a bucket opening straight down.
 """
@@ -17,9 +18,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from sc_drake.conventions import SAND_BULK_DENSITY
-from sc_drake.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry
-from sc_drake.site import DEFAULT_SITE, SiteLayout
+from sc_drake.machine.conventions import SAND_BULK_DENSITY
+from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry
+from sc_drake.machine.site import DEFAULT_SITE, SiteLayout
 
 
 def _finite(name: str, value: float) -> None:

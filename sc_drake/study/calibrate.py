@@ -47,7 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sc_drake.conventions import LB_PER_KG
+from sc_drake.machine.conventions import LB_PER_KG
 from sc_drake.operators.params import NOVICE_POPULATION, NovicePopulation
 from sc_drake.study.stats import CALIBRATED_TARGETS, PAPER, mean_ci95
 
@@ -242,7 +242,7 @@ class CalibrationConfig:
 def _demo_job(index: int, config: CalibrationConfig) -> str:
     """Identify the subgoals of calibration novice ``index``'s skilled demonstration (JSON)."""
     from sc_drake.operators.params import SKILLED
-    from sc_drake.runs import run_trial
+    from sc_drake.sim.runs import run_trial
     from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
 
     _, _, demo_seed = config.seeds()[index]
@@ -254,7 +254,7 @@ def _novice_job(index: int, pop_json: dict, model_json: str, config: Calibration
     """Manual and BSC arms of one calibration novice (the BSC/SA arm is never run here)."""
     from sc_drake.control.presets import preset
     from sc_drake.identification.model import SubgoalModel
-    from sc_drake.runs import run_trial
+    from sc_drake.sim.runs import run_trial
 
     pop_seed, behaviour_seed, _ = config.seeds()[index]
     skill = population_from_json(pop_json).sample(pop_seed)

@@ -28,8 +28,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from sc_drake.cylinders import JOINT_RANGE
-from sc_drake.kinematics import forward_kinematics
+from sc_drake.machine.cylinders import JOINT_RANGE
+from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.operators.plan import PHASES
 
 _INSERT = PHASES.index("insert")
@@ -99,7 +99,7 @@ def cycle_diagnostics(
         logs: the trial's logs (``state``, ``operator_phase``, ``operator_cycle``, and
             ``blend_weight`` when assisted), name → (t (N,), values (N, n)).
         operator_cycles: the operator's cycle records.
-        snapshots: the trial's :class:`~sc_drake.runs.CycleSnapshot` list.
+        snapshots: the trial's :class:`~sc_drake.sim.runs.CycleSnapshot` list.
         roles: phase → subgoal index (:func:`phase_subgoals`), None in manual.
         nominal: the nominal subgoals, (K, 4) rad, None in manual.
     """

@@ -12,7 +12,7 @@ operator (SO):
 4. **BSC/SA-St** — the NO does 9 cycles with BSC and subgoal adjustment on a fresh trench.
 
 Each cycle's time and the dirt it delivered to the truck are scored from observation by
-:mod:`sc_drake.monitor`. Nothing is tuned per operator or per stage: one :class:`StudyConfig`
+:mod:`sc_drake.task.monitor`. Nothing is tuned per operator or per stage: one :class:`StudyConfig`
 holds every parameter for the whole study.
 
 **Arms.** The stages are *arms* (:data:`ARMS`): ``manual``, ``bsc`` and ``bsc_sa`` under the
@@ -277,7 +277,7 @@ class OperatorResult:
 
 def identify_from_trial(trial, params: IdentificationParams) -> SubgoalModel:
     """Identify subgoals (MCV + BNPC) from a demonstration trial's logs."""
-    from sc_drake.conventions import COMMAND_COLUMNS, POSITION_COLUMNS
+    from sc_drake.machine.conventions import COMMAND_COLUMNS, POSITION_COLUMNS
 
     t, u = trial.logs["operator_command"]
     _, x = trial.logs["state"]
@@ -292,8 +292,8 @@ def identify_from_trial(trial, params: IdentificationParams) -> SubgoalModel:
 
 
 def _stage(trial, stage: str, roles, nominal) -> StageResult:
-    from sc_drake.analysis import assistance_shares
     from sc_drake.study.diagnostics import cycle_diagnostics
+    from sc_drake.task.metrics import assistance_shares
 
     diags = cycle_diagnostics(
         trial.logs,
@@ -326,7 +326,7 @@ def run_operator(index: int, config: StudyConfig) -> OperatorResult:
     """One novice operator's whole session (MSt, DSt and the assisted arms); deterministic."""
     import time
 
-    from sc_drake.runs import run_trial
+    from sc_drake.sim.runs import run_trial
     from sc_drake.study.diagnostics import phase_subgoals
 
     seeds = config.seeds()[index]

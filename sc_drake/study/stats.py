@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from sc_drake.conventions import LB_PER_KG
+from sc_drake.machine.conventions import LB_PER_KG
 
 GROUPS = ("1-3", "4-6", "7-9")
 METRICS = ("cycle_time_s", "dirt_kg", "dirt_lb")

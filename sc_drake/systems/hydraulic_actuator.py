@@ -1,5 +1,5 @@
 """``HydraulicActuator`` LeafSystem: a thin adapter over
-:class:`sc_drake.hydraulics.HydraulicModel`.
+:class:`sc_drake.machine.hydraulics.HydraulicModel`.
 
 Ports (ARCHITECTURE.md §4):
 
@@ -23,9 +23,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from sc_drake.conventions import NUM_JOINTS
-from sc_drake.cylinders import CYLINDERS
-from sc_drake.hydraulics import HydraulicModel, HydraulicParams
+from sc_drake.machine.conventions import NUM_JOINTS
+from sc_drake.machine.cylinders import CYLINDERS
+from sc_drake.machine.hydraulics import HydraulicModel, HydraulicParams
 
 
 class HydraulicActuator(LeafSystem):

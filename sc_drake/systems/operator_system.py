@@ -25,7 +25,7 @@ from pydrake.systems.framework import (
     State,
 )
 
-from sc_drake.conventions import NUM_JOINTS
+from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.operators.human import (
     CycleRecord,
     HumanOperator,

@@ -57,7 +57,7 @@ from sc_drake.control.intent import IntentModel, TransitionDirectionPredictor
 from sc_drake.control.params import AdjustParams, BlendParams, IntentParams
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.control.validation import check_command
-from sc_drake.conventions import NUM_JOINTS
+from sc_drake.machine.conventions import NUM_JOINTS
 
 #: Default control period, s.
 DEFAULT_PERIOD = 0.01

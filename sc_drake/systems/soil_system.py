@@ -34,8 +34,8 @@ from pydrake.common.value import AbstractValue
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import LeafSystem
 
-from sc_drake.conventions import NUM_JOINTS
-from sc_drake.kinematics import forward_kinematics
+from sc_drake.machine.conventions import NUM_JOINTS
+from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.soil import Soil, SoilParams, TerrainView
 
 

@@ -1,9 +1,9 @@
 """``TaskMonitor`` LeafSystem: cycles and dirt per cycle from observation (see
-:mod:`sc_drake.monitor`).
+:mod:`sc_drake.task.monitor`).
 
 Inputs ``state`` (8) and ``truck_load`` (1, m³). Outputs (from state): ``cycle`` (1, cycles
 finished), ``last_cycle_time`` (1, s), ``last_cycle_dirt`` (1, kg). The per-cycle table comes
-from :func:`sc_drake.monitor.score_log` on the logged swing and truck load — the same code
+from :func:`sc_drake.task.monitor.score_log` on the logged swing and truck load — the same code
 scores simulated and human runs.
 """
 
@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from pydrake.systems.framework import LeafSystem
 
-from sc_drake.conventions import NUM_JOINTS, SWING
-from sc_drake.monitor import MonitorParams, initial_monitor_state, monitor_step
+from sc_drake.machine.conventions import NUM_JOINTS, SWING
+from sc_drake.task.monitor import MonitorParams, initial_monitor_state, monitor_step
 
 
 class TaskMonitor(LeafSystem):

@@ -5,10 +5,10 @@ same ``operator_command`` output (4), sampled at the control period into discret
 no algebraic loop forms).
 
 Devices. A connected gamepad (``Meshcat.GetGamepad()``, ISO pattern) drives the machine;
-without one the keyboard sliders do (see :data:`sc_drake.devices.KEYBOARD_KEYS`; Space or the
+without one the keyboard sliders do (see :data:`sc_drake.teleop.devices.KEYBOARD_KEYS`; Space or the
 "Stop" button zeroes them).
 
-Link safety (rules in :func:`sc_drake.devices.link_step`). Drake's Meshcat page sends a
+Link safety (rules in :func:`sc_drake.teleop.devices.link_step`). Drake's Meshcat page sends a
 gamepad message only when a (rounded) axis or button value *changes*, and Meshcat keeps no
 timestamps, so a stalled browser and a stick held perfectly still look alike. This system
 counts messages by watching ``GetGamepad()`` and the heartbeat slider :data:`HEARTBEAT` for
@@ -39,8 +39,8 @@ import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
-from sc_drake.conventions import JOINT_NAMES, NUM_JOINTS
-from sc_drake.devices import (
+from sc_drake.machine.conventions import JOINT_NAMES, NUM_JOINTS
+from sc_drake.teleop.devices import (
     GAMEPAD_DEAD_ZONE,
     KEYBOARD_KEYS,
     DeviceReading,
@@ -63,9 +63,9 @@ class MeshcatOperatorInput(LeafSystem):
 
     Outputs:
         operator_command (4): u_h in [-1, 1], joint order; zero while the link holds.
-        input_source (1): :class:`~sc_drake.devices.Source` (0 none, 1 gamepad, 2 keyboard).
+        input_source (1): :class:`~sc_drake.teleop.devices.Source` (0 none, 1 gamepad, 2 keyboard).
         link_status (4): [live (1: the device drives the machine, 0: held), hold reason
-            (:class:`~sc_drake.devices.HoldReason`), age of the last message s (inf: none
+            (:class:`~sc_drake.teleop.devices.HoldReason`), age of the last message s (inf: none
             yet), number of messages seen].
 
     Args:
@@ -73,7 +73,7 @@ class MeshcatOperatorInput(LeafSystem):
         period: control period, s.
         dead_zone: gamepad dead zone, fraction of the stick travel.
         keyboard: add the keyboard sliders (fallback when there is no gamepad).
-        link: :class:`~sc_drake.devices.LinkParams` (stale timeout, re-arm rule).
+        link: :class:`~sc_drake.teleop.devices.LinkParams` (stale timeout, re-arm rule).
         clock: the wall clock, s (monotonic); injectable for tests.
     """
 

@@ -1,7 +1,7 @@
 """Meshcat drawing of the hydraulic cylinders, which extend and retract with the joints.
 
 The plant's tree is serial (the cylinders close kinematic loops), so the cylinders are drawn
-as Meshcat objects placed from the joint angles by :func:`sc_drake.cylinders.cylinder_pins`:
+as Meshcat objects placed from the joint angles by :func:`sc_drake.machine.cylinders.cylinder_pins`:
 a barrel from the base pin toward the rod pin, and a rod from the rod pin back into the
 barrel. Transforms are also written into an active Meshcat recording.
 """
@@ -13,8 +13,8 @@ from pydrake.geometry import Cylinder, Meshcat, Rgba
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import LeafSystem
 
-from sc_drake.conventions import NUM_JOINTS
-from sc_drake.cylinders import CYLINDERS, cylinder_pins
+from sc_drake.machine.conventions import NUM_JOINTS
+from sc_drake.machine.cylinders import CYLINDERS, cylinder_pins
 
 CYLINDER_PATH = "/cylinders"
 _NAMES = ("boom", "stick", "bucket")

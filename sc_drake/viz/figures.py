@@ -16,8 +16,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from sc_drake.kinematics import forward_kinematics  # noqa: E402
-from sc_drake.site import DEFAULT_SITE  # noqa: E402
+from sc_drake.machine.kinematics import forward_kinematics  # noqa: E402
+from sc_drake.machine.site import DEFAULT_SITE  # noqa: E402
 
 
 def save_figure(fig, path: Path) -> Path:

@@ -37,10 +37,10 @@ from pydrake.geometry import Box, Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import Context, LeafSystem
 
-from sc_drake.conventions import NUM_JOINTS, SAND_BULK_DENSITY
-from sc_drake.devices import HoldReason
-from sc_drake.kinematics import forward_kinematics
+from sc_drake.machine.conventions import NUM_JOINTS, SAND_BULK_DENSITY
+from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.systems.teleop import HEARTBEAT, HEARTBEAT_MODULUS
+from sc_drake.teleop.devices import HoldReason
 
 ROOT = "/hud"
 #: Cycle time at which the cycle-time bar is full, s.

@@ -23,7 +23,7 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
 from sc_drake.control.subgoals import SubgoalSet
-from sc_drake.kinematics import forward_kinematics
+from sc_drake.machine.kinematics import forward_kinematics
 
 ROOT = "/shared_control"
 BAR_HEIGHT = 0.2

@@ -23,7 +23,7 @@ import numpy as np
 from pydrake.geometry import Box, Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform
 
-from sc_drake.site import DEFAULT_SITE, SiteLayout
+from sc_drake.machine.site import DEFAULT_SITE, SiteLayout
 from sc_drake.soil.heightmap import TerrainView
 
 #: Colour of dry sand (RGB in [0, 1]).

@@ -1,7 +1,7 @@
-"""``sc-drake teleop``: a person at the controls, in every mode, logged and scored like the
+"""The teleoperation session: a person at the controls, in every mode, logged and scored like the
 simulated operators.
 
-A :class:`TeleopSession` is the closed loop of :func:`sc_drake.closed_loop.add_closed_loop`
+A :class:`TeleopSession` is the closed loop of :func:`sc_drake.sim.closed_loop.add_closed_loop`
 (soil, intent predictor, DSC blender, subgoal adjuster, task monitor: exactly as for a
 simulated operator) with the person's device (:class:`~sc_drake.systems.teleop.
 MeshcatOperatorInput`) in the operator's place, plus four teleop parts:
@@ -19,15 +19,12 @@ MeshcatOperatorInput`) in the operator's place, plus four teleop parts:
 
 The session runs in real time (the simulator's target rate) until ``duration`` s, ``cycles``
 scored cycles, or Ctrl-C (SIGINT) / SIGTERM, which end it cleanly. The finished log is scored
-by :func:`sc_drake.monitor.score_log` (the virtual study's code) from its own columns.
+by :func:`sc_drake.task.monitor.score_log` (the virtual study's code) from its own columns.
 """
 
 from __future__ import annotations
 
-import argparse
-import contextlib
 import dataclasses
-import json
 import math
 import signal
 import threading
@@ -41,15 +38,15 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from sc_drake.builder import Scenario, add_excavator, load_scenario
-from sc_drake.closed_loop import MODES, add_closed_loop
 from sc_drake.control.presets import SharedControlParams
 from sc_drake.control.subgoals import SubgoalSet
-from sc_drake.conventions import COMMAND_COLUMNS, JOINT_NAMES, LB_PER_KG, POSITION_COLUMNS
-from sc_drake.devices import KEYBOARD_KEYS, LinkParams
-from sc_drake.monitor import CycleResult, MonitorParams, score_log
+from sc_drake.machine.conventions import COMMAND_COLUMNS, JOINT_NAMES, POSITION_COLUMNS
+from sc_drake.sim.builder import Scenario, add_excavator
+from sc_drake.sim.closed_loop import MODES, add_closed_loop
 from sc_drake.soil.params import SoilParams
 from sc_drake.systems.teleop import MeshcatOperatorInput, StreamingCsvLogger, ValveGate
+from sc_drake.task.monitor import CycleResult, MonitorParams, score_log
+from sc_drake.teleop.devices import LinkParams
 
 PAUSE_BUTTON = "Pause / resume (P)"
 PAUSE_KEY = "KeyP"
@@ -139,7 +136,7 @@ class TeleopSummary:
         active_wall: wall time while running (pauses excluded), s.
         paused_wall: wall time spent paused, s.
         realtime_rate: achieved real-time rate, simulated time / active wall time.
-        cycles: cycles scored from the log by :func:`sc_drake.monitor.score_log`.
+        cycles: cycles scored from the log by :func:`sc_drake.task.monitor.score_log`.
         ended_by: ``duration``, ``cycles``, ``signal`` or ``callback``.
         subgoals_final: the adjusted subgoal set at the end (bsc_sa), else None.
     """
@@ -226,7 +223,8 @@ class TeleopSession:
         subgoals: the subgoal set or model (required in ``bsc`` and ``bsc_sa``; optional in
             ``manual``, where it is only drawn).
         log_path: the CSV log to write as the session goes (None: no file).
-        shared, soil_params, monitor_params: as for :func:`~sc_drake.closed_loop.add_closed_loop`.
+        shared, soil_params, monitor_params: as for
+            :func:`~sc_drake.sim.closed_loop.add_closed_loop`.
         clock: the wall clock of the link's staleness rule (monotonic s).
     """
 
@@ -479,123 +477,3 @@ class TeleopSession:
         if handlers:
             for s, h in handlers.items():
                 signal.signal(s, h)
-
-
-# ----------------------------------------------------------------------------- CLI
-def _print(*args) -> None:
-    print(*args, flush=True)
-
-
-def print_summary(summary: TeleopSummary) -> None:
-    """The cycle table and the session's figures."""
-    _print(f"{'cycle':>5s} {'time [s]':>9s} {'dirt [kg]':>10s} {'dirt [lb]':>10s}")
-    for c in summary.cycles:
-        _print(f"{c.index:5d} {c.cycle_time:9.2f} {c.dirt_kg:10.3f} {c.dirt_kg * LB_PER_KG:10.3f}")
-    _print(
-        f"teleop: simulated {summary.sim_time:.1f} s in {summary.active_wall:.1f} s wall "
-        f"(achieved real-time rate {summary.realtime_rate:.3f}; paused {summary.paused_wall:.1f}"
-        f" s); {len(summary.cycles)} cycles scored; ended by {summary.ended_by}"
-    )
-
-
-def run_teleop(args: argparse.Namespace) -> int:
-    """``sc-drake teleop`` (arguments: see :mod:`sc_drake.cli`)."""
-    from sc_drake.cli import CliError, _start_meshcat, dry_run_done
-    from sc_drake.viz.hud import TeleopPageServer, teleop_page_html
-
-    try:
-        scenario = load_scenario(args.scenario)
-    except (OSError, ValueError, RuntimeError) as err:
-        raise CliError(
-            f"--scenario: expected a scenario YAML file or a shipped scenario name, got "
-            f"{args.scenario!r} ({err})"
-        ) from None
-    mode = getattr(args, "mode", None) or scenario.mode
-    subgoals = None
-    if getattr(args, "subgoals", None):
-        try:
-            subgoals = load_subgoals(args.subgoals)
-            SubgoalSet.from_any(subgoals)
-        except (OSError, ValueError, KeyError, TypeError, AttributeError, IndexError) as err:
-            raise CliError(
-                f"--subgoals: expected a subgoal JSON file (from sc-drake identify), got "
-                f"{args.subgoals!r} ({err})"
-            ) from None
-    if mode != "manual" and subgoals is None:
-        raise CliError(f"--mode {mode} needs --subgoals subgoals.json (from sc-drake identify)")
-    stale = getattr(args, "stale_timeout", 0.25)
-    try:
-        link = LinkParams(stale_timeout=stale)
-    except ValueError:
-        low = 2 * LinkParams.heartbeat_period
-        raise CliError(
-            f"--stale-timeout: expected a finite number >= {low:g} s (twice the heartbeat "
-            f"period), got {stale!r}"
-        ) from None
-    try:
-        config = TeleopConfig(
-            mode=mode,
-            cycles=getattr(args, "cycles", None),
-            duration=args.duration,
-            realtime=args.realtime,
-            link=link,
-        )
-    except ValueError as err:
-        raise CliError(str(err)) from None
-    out = Path(getattr(args, "out", None) or "sc_drake_out/teleop")
-    log = Path(args.log) if getattr(args, "log", None) else out / f"teleop_{mode}.csv"
-    from sc_drake.control.presets import preset
-
-    try:
-        shared = preset(getattr(args, "preset", "paper"))
-    except ValueError as err:
-        raise CliError(f"--preset: {err}") from None
-    if dry_run_done(args):
-        return 0
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        log.parent.mkdir(parents=True, exist_ok=True)
-        log.touch()
-    except OSError as err:
-        raise CliError(f"cannot write the log or the output folder: {err}") from None
-    meshcat = _start_meshcat(args.port)
-    session = TeleopSession(meshcat, config, scenario, subgoals, log, shared=shared)
-    page = None
-    try:
-        page = TeleopPageServer(teleop_page_html(meshcat, link.heartbeat_period))
-    except (OSError, ValueError) as err:
-        _print(f"teleop: no teleop page ({err}); use Drake's page (no heartbeat)")
-    _print(f"Meshcat: {meshcat.web_url()}")
-    if page is not None:
-        _print(f"Teleop page (open this one; it sends the link heartbeat): {page.url}")
-    _print(f"mode {mode}; log {log} (written as it goes)")
-    _print("Gamepad (ISO): left stick = swing / stick, right stick = boom / bucket; Start pauses.")
-    keys = ", ".join(f"{j}: {a[-1]}/{b[-1]}" for j, (a, b) in KEYBOARD_KEYS.items())
-    _print(f"Keyboard: {keys} (decrease/increase); Space stops; P pauses / resumes.")
-    _print(
-        f"Safety: no message from the browser for {link.stale_timeout:.2f} s, a lost gamepad "
-        "or a closed browser holds the machine. Ctrl-C ends the session."
-    )
-    try:
-        summary = session.run()
-    finally:
-        if page is not None:
-            page.close()
-    print_summary(summary)
-    spath = out / f"teleop_{mode}_summary.json"
-    spath.write_text(
-        json.dumps({**summary.to_dict(), "preset": shared.describe()}, indent=1, default=float)
-    )
-    _print(f"wrote {log} ({summary.rows} rows)\nwrote {spath}")
-    if summary.subgoals_final is not None and hasattr(subgoals, "to_json"):
-        fpath = out / f"teleop_{mode}_subgoals_final.json"
-        with contextlib.suppress(ValueError):
-            dataclasses.replace(subgoals, subgoals=summary.subgoals_final.subgoals).save(fpath)
-            _print(f"wrote {fpath} (the adjusted subgoals; --subgoals of a next trial)")
-    if mode == "manual":
-        _print(
-            "identify subgoals from this demonstration:\n  sc-drake identify "
-            f"{log} --time-col time --command-cols {','.join(COMMAND_COLUMNS)} "
-            f"--state-cols {','.join(POSITION_COLUMNS)} --out subgoals.json"
-        )
-    return 0

@@ -31,9 +31,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sc_drake.conventions import NUM_JOINTS
-from sc_drake.cylinders import CYLINDERS, JOINT_LOWER, JOINT_UPPER
-from sc_drake.urdf_gen import NOMINAL_RATES
+from sc_drake.machine.conventions import NUM_JOINTS
+from sc_drake.machine.cylinders import CYLINDERS, JOINT_LOWER, JOINT_UPPER
+from sc_drake.machine.urdf_gen import NOMINAL_RATES
 
 
 @dataclass(frozen=True)
@@ -150,7 +150,7 @@ class HydraulicModel:
     def _moment_arms(self, q: np.ndarray) -> np.ndarray:
         """Moment arm per function, m/rad (1 for the swing motor), shape (4,).
 
-        Same formula as :meth:`sc_drake.cylinders.TriangleCylinder.moment_arm`, vectorised.
+        Same formula as :meth:`sc_drake.machine.cylinders.TriangleCylinder.moment_arm`, vectorised.
         """
         phi = self._theta0 + self._gain * q[1:]
         length = np.sqrt(self._a2b2 - self._ab2 * np.cos(phi))

@@ -10,7 +10,7 @@ The **ISO control pattern** (ISO 10968; the pattern of most excavators):
 Browser gamepads report the standard mapping (W3C Gamepad "standard" layout, as Meshcat's
 ``GetGamepad()`` returns it): ``axes[0]`` left x (+right), ``axes[1]`` left y (+down, i.e. back),
 ``axes[2]`` right x (+right), ``axes[3]`` right y (+down). With the sign conventions of
-:mod:`sc_drake.conventions` (+swing = left, +stick = in, +boom = up, +bucket = curl):
+:mod:`sc_drake.machine.conventions` (+swing = left, +stick = in, +boom = up, +bucket = curl):
 
     u_swing = -axes[0],  u_boom = +axes[3],  u_stick = +axes[1],  u_bucket = -axes[2].
 
@@ -32,7 +32,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from sc_drake.conventions import BOOM, BUCKET, NUM_JOINTS, STICK, SWING
+from sc_drake.machine.conventions import BOOM, BUCKET, NUM_JOINTS, STICK, SWING
 
 #: (joint index, gamepad axis, sign) of the ISO pattern.
 ISO_PATTERN: tuple[tuple[int, int, float], ...] = (

@@ -25,15 +25,15 @@ from pydrake.systems.controllers import InverseDynamics
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from sc_drake.conventions import JOINT_NAMES, NUM_JOINTS
-from sc_drake.hydraulics import HydraulicParams
+from sc_drake.machine.conventions import JOINT_NAMES, NUM_JOINTS
+from sc_drake.machine.hydraulics import HydraulicParams
 from sc_drake.systems.hydraulic_actuator import HydraulicActuator
 from sc_drake.viz.excavator_viz import CylinderVisualizer
 
 
 @dataclass
 class HydraulicsConfig:
-    """YAML view of :class:`sc_drake.hydraulics.HydraulicParams` (see its docstring)."""
+    """YAML view of :class:`sc_drake.machine.hydraulics.HydraulicParams` (see its docstring)."""
 
     rated_rates: list[float] = field(default_factory=lambda: list(HydraulicParams().rated_rates))
     dead_band: list[float] = field(default_factory=lambda: list(HydraulicParams().dead_band))
@@ -103,7 +103,7 @@ def _data_dir(package: str, source_folder: str) -> Path:
     try:
         return Path(str(resources.files(package)))
     except ModuleNotFoundError:
-        return Path(__file__).resolve().parent.parent / source_folder
+        return Path(__file__).resolve().parents[2] / source_folder
 
 
 def diagrams_dir() -> Path:

@@ -14,8 +14,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from sc_drake.builder import Scenario, add_excavator
-from sc_drake.scripted import CommandScript
+from sc_drake.sim.builder import Scenario, add_excavator
+from sc_drake.sim.scripted import CommandScript
 
 
 def script_source(script: CommandScript) -> TrajectorySource:
@@ -80,7 +80,7 @@ def _trial_job(mode: str, config: DemoConfig, model_json: str | None, record: bo
     from sc_drake.control.presets import preset
     from sc_drake.identification.model import SubgoalModel
     from sc_drake.operators.params import novice
-    from sc_drake.runs import run_trial
+    from sc_drake.sim.runs import run_trial
 
     model = SubgoalModel.from_json(model_json) if model_json else None
     meshcat = None
@@ -106,7 +106,7 @@ def _trial_job(mode: str, config: DemoConfig, model_json: str | None, record: bo
 
 
 def _comparison(results: dict) -> str:
-    from sc_drake.conventions import LB_PER_KG
+    from sc_drake.machine.conventions import LB_PER_KG
 
     lines = [
         f"{'mode':7s} {'cycles':>6s} {'mean cycle time [s]':>20s} "
@@ -132,7 +132,7 @@ def run_demo(
     from multiprocessing import get_context
 
     from sc_drake.operators.params import SKILLED
-    from sc_drake.runs import run_trial, write_demo_log
+    from sc_drake.sim.runs import run_trial, write_demo_log
     from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
     from sc_drake.viz.figures import plot_blending_signals, plot_subgoal_adjustment
 

@@ -27,14 +27,14 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
-from sc_drake.builder import ExcavatorHandles, Scenario, add_excavator
 from sc_drake.control.presets import PAPER, SharedControlParams
 from sc_drake.control.subgoals import SubgoalSet
-from sc_drake.monitor import CycleResult, MonitorParams, score_log
+from sc_drake.sim.builder import ExcavatorHandles, Scenario, add_excavator
 from sc_drake.soil.params import SoilParams
 from sc_drake.systems.shared_control import DscBlender, IntentPredictor, SubgoalAdjuster
 from sc_drake.systems.soil_system import SoilModel
 from sc_drake.systems.task_monitor import TaskMonitor
+from sc_drake.task.monitor import CycleResult, MonitorParams, score_log
 from sc_drake.viz.shared_control_viz import SharedControlVisualizer
 
 MODES = ("manual", "bsc", "bsc_sa")

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sc_drake.cylinders import JOINT_RANGE
-from sc_drake.kinematics import forward_kinematics
+from sc_drake.machine.cylinders import JOINT_RANGE
+from sc_drake.machine.kinematics import forward_kinematics
 
 
 @dataclass(frozen=True)

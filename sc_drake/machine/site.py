@@ -1,7 +1,7 @@
 """Layout of the work site: the dig area with its trench, and the truck bed (pure python).
 
 World frame: x forward from the machine, y to its left, z up, origin on the ground at the
-swing axis (see :mod:`sc_drake.conventions`). All lengths in m, 1/12 scale.
+swing axis (see :mod:`sc_drake.machine.conventions`). All lengths in m, 1/12 scale.
 
 The trench lies straight ahead of the machine (swing = 0), within the arm's digging reach
 (the cutting edge reaches ≈ 0.30–0.80 m forward at ground level); the truck bed lies to the

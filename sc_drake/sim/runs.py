@@ -16,15 +16,15 @@ import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 
-from sc_drake.builder import Scenario
-from sc_drake.closed_loop import build_closed_loop
 from sc_drake.control.presets import SharedControlParams
 from sc_drake.control.subgoals import SubgoalSet
-from sc_drake.conventions import COMMAND_COLUMNS, JOINT_NAMES, POSITION_COLUMNS
-from sc_drake.monitor import CycleResult, MonitorParams
+from sc_drake.machine.conventions import COMMAND_COLUMNS, JOINT_NAMES, POSITION_COLUMNS
 from sc_drake.operators.params import SkillParams
+from sc_drake.sim.builder import Scenario
+from sc_drake.sim.closed_loop import build_closed_loop
 from sc_drake.soil.params import SoilParams
 from sc_drake.systems.operator_system import OperatorModel
+from sc_drake.task.monitor import CycleResult, MonitorParams
 
 #: A Meshcat camera that frames the machine, the trench and the truck, m.
 CAMERA_POSITION = (0.9, -0.6, 0.5)

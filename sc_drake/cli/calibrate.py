@@ -7,7 +7,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from sc_drake.cli import CliError, not_a_scheduler
+from sc_drake.cli.common import CliError, not_a_scheduler
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
@@ -63,12 +63,12 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 
 
 def add_parser(sub) -> None:
-    from sc_drake.cli import add_preset_argument
+    from sc_drake.cli.common import add_preset_argument
 
     p = sub.add_parser(
         "calibrate", help="fit the novice population to the paper's manual and BSC arms"
     )
-    from sc_drake.cli_checks import (
+    from sc_drake.cli.checks import (
         parse_count,
         parse_output_dir,
         parse_scheduler,

@@ -194,7 +194,7 @@ def run(args: argparse.Namespace) -> int:
         weights=tuple(args.weights) if args.weights is not None else None,
         clustering=clustering,
     )
-    from sc_drake.cli_checks import CheckError, check, parse_output_file
+    from sc_drake.cli.checks import CheckError, check, parse_output_file
 
     try:
         check(parse_output_file, args.out, "--out")

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sc_drake.conventions import LB_PER_KG, SAND_BULK_DENSITY
+from sc_drake.machine.conventions import LB_PER_KG, SAND_BULK_DENSITY
 
 
 @dataclass(frozen=True)

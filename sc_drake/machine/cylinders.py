@@ -180,12 +180,12 @@ def cylinder_pins(q: np.ndarray, geometry=None) -> list[tuple[np.ndarray, np.nda
 
     Args:
         q: joint positions, shape (4,), rad.
-        geometry: :class:`sc_drake.kinematics.ExcavatorGeometry` (default geometry if None).
+        geometry: :class:`sc_drake.machine.kinematics.ExcavatorGeometry` (default geometry if None).
 
     Returns:
         ``[(P, Q)]`` for boom, stick, bucket; each point shape (3,).
     """
-    from sc_drake.kinematics import DEFAULT_GEOMETRY, forward_kinematics, link_pitches
+    from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, forward_kinematics, link_pitches
 
     g = geometry or DEFAULT_GEOMETRY
     q = np.asarray(q, dtype=float)

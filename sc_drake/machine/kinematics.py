@@ -1,6 +1,6 @@
 """Pure-numpy geometry and forward kinematics of the 1/12-scale excavator (no Drake import).
 
-The same numbers generate ``models/excavator.urdf`` (see :mod:`sc_drake.urdf_gen`), and a
+The same numbers generate ``models/excavator.urdf`` (see :mod:`sc_drake.machine.urdf_gen`), and a
 system test checks that these functions agree with Drake's MultibodyPlant to 1e-9 m.
 
 Geometry sources (public machine data, scaled by s = 1/12; research notes §1.3):
@@ -11,7 +11,7 @@ Geometry sources (public machine data, scaled by s = 1/12; research notes §1.3)
 - Boom foot ≈ 0.1 m above ground; swing bearing on top of a 0.06 m undercarriage.
 
 Frames: world x forward, y left, z up, origin on the ground at the swing axis. Joint
-conventions are those of :mod:`sc_drake.conventions`.
+conventions are those of :mod:`sc_drake.machine.conventions`.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sc_drake.conventions import NUM_JOINTS
+from sc_drake.machine.conventions import NUM_JOINTS
 
 
 @dataclass(frozen=True)
