@@ -1,4 +1,4 @@
-"""Real-time factor of the whole ``bsc_sa`` closed loop against the plant alone (issue 6).
+"""Real-time factor of the whole ``bsc_sa`` closed loop against the plant alone.
 
 Prints, from one run:
 
@@ -28,8 +28,8 @@ demonstration recorded first, unless ``--subgoals`` names a ``SubgoalModel`` JSO
     python benchmarks/closed_loop.py [--seconds 60] [--repeats 3] [--subgoals sg.json]
         [--trials]
 
-``--trials`` also times ``run_trial('bsc_sa', novice(3), 0, 3)`` and
-``run_trial('manual', SKILLED, 0, 3)`` (the trials of the study) and prints their RTFs.
+``--trials`` also times two ``run_trial`` calls, novice(3) in ``bsc_sa`` and SKILLED in
+``manual``, 3 cycles each (the trials of the study), and prints their RTFs.
 """
 
 from __future__ import annotations
@@ -52,8 +52,8 @@ from plant import plant_only  # noqa: E402
 from pydrake.systems.analysis import Simulator  # noqa: E402
 
 from sc_drake.operators.params import SKILLED, novice  # noqa: E402
-from sc_drake.sim.builder import Scenario  # noqa: E402
 from sc_drake.sim.closed_loop import build_closed_loop  # noqa: E402
+from sc_drake.sim.scenario import Scenario  # noqa: E402
 from sc_drake.systems.operator_system import OperatorModel  # noqa: E402
 
 #: The novice of the benchmark (population seed) and its behaviour seed.
@@ -66,7 +66,8 @@ def demo_subgoals():
     from sc_drake.sim.runs import run_trial
     from sc_drake.study.protocol import identify_from_trial
 
-    return identify_from_trial(run_trial("manual", SKILLED, 0, 3), IdentificationParams())
+    demo = run_trial(Scenario(mode="manual"), SKILLED, 0, 3)
+    return identify_from_trial(demo, IdentificationParams())
 
 
 def closed_loop_sim(subgoals) -> Simulator:
@@ -241,7 +242,8 @@ def main() -> None:
             ("bsc_sa", novice(NOVICE_SEED), f"novice({NOVICE_SEED})"),
             ("manual", SKILLED, "SKILLED"),
         ):
-            r = run_trial(mode, skill, 0, 3, subgoals if mode != "manual" else None)
+            sc = Scenario(mode=mode)
+            r = run_trial(sc, skill, 0, 3, subgoals if mode != "manual" else None)
             print(
                 f"  run_trial({mode!r}, {name}, 0, 3): {r.sim_time:.1f} s simulated in "
                 f"{r.wall_time:.1f} s, RTF {r.real_time_factor:.2f}"

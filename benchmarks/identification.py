@@ -1,4 +1,4 @@
-"""Benchmark and evaluation of subgoal identification (issue 3). Prints measured figures.
+"""Benchmark and evaluation of subgoal identification (MCV + BNPC). Prints measured figures.
 
     python benchmarks/identification.py [--out-dir DIR] [--seeds 10] [--quick]
 
@@ -36,7 +36,7 @@ from sc_drake.identification import (
     motion_command_variance,
     score_subgoals,
 )
-from sc_drake.identification.figures import write_figures
+from sc_drake.identification.figures import write_fit_figures
 from sc_drake.identification.normalize import half_span
 from sc_drake.identification.synthetic import DEFAULT_TOLERANCE
 
@@ -171,16 +171,8 @@ def figures(out_dir: Path) -> None:
     print(f"\nFigures of seed 0 in {out_dir}:")
     for method in ("mcv", "threshold"):
         ident = SubgoalIdentifier(IdentificationParams(method=method))
-        model = ident.fit(demo.log)
-        for p in write_figures(
-            out_dir / method,
-            demo.log,
-            model,
-            ident.distribution_mask_,
-            ident.labels_,
-            ident.mcv_,
-            ident.selection_level_,
-        ):
+        ident.fit(demo.log)
+        for p in write_fit_figures(out_dir / method, demo.log, ident):
             print(f"  {p}")
 
 

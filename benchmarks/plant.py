@@ -1,7 +1,10 @@
 """Real-time factor of (a) the plant alone tracking a fixed desired state with Drake's PD
 actuators and (b) plant + HydraulicActuator under a varying command; prints both and b/a.
 
-    python benchmarks/plant.py [--seconds 20]
+The two runs alternate ``--repeats`` times and each one's best is kept (the least disturbed
+estimate on a shared machine). Target: b/a >= 0.5.
+
+    python benchmarks/plant.py [--seconds 10] [--repeats 5]
 """
 
 from __future__ import annotations
@@ -14,9 +17,9 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from sc_drake.sim.builder import Scenario, add_actuation_feedforward, add_excavator, add_plant
-from sc_drake.sim.scripted import dig_and_dump_script
-from sc_drake.study.demo import script_source
+from sc_drake.sim.builder import add_actuation_feedforward, add_excavator, add_plant
+from sc_drake.sim.scenario import Scenario
+from sc_drake.sim.scripted import dig_and_dump_script, script_source
 
 
 def plant_only(scenario: Scenario):
@@ -24,7 +27,7 @@ def plant_only(scenario: Scenario):
     builder = DiagramBuilder()
     plant, _, model = add_plant(builder, scenario)
     add_actuation_feedforward(builder, plant, model, scenario)
-    q0 = np.array(scenario.initial_q)
+    q0 = np.array(scenario.plant.initial_q)
     src = builder.AddSystem(ConstantVectorSource(np.concatenate([q0, np.zeros(4)])))
     builder.Connect(src.get_output_port(), plant.get_desired_state_input_port(model))
     diagram = builder.Build()

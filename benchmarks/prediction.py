@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import argparse
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -71,21 +71,23 @@ def measure_operator(
 ) -> dict[tuple[str, str, str], TrialFigures]:
     """One operator: demonstration, identification, then both modes for every config.
 
-    ``configs``: (preset name, intent label, SharedControlParams). Deterministic.
+    ``configs``: (preset name, intent label, SharedControlConfig). Deterministic.
     """
     from sc_drake.operators.params import SKILLED, novice
     from sc_drake.sim.runs import run_trial
+    from sc_drake.sim.scenario import Scenario
     from sc_drake.study.protocol import TASK_IDENTIFICATION, StudyConfig, identify_from_trial
 
     pop_seed, behaviour_seed, demo_seed = StudyConfig(n_operators=n_operators).seeds()[index]
     skill = novice(pop_seed)
-    demo = run_trial("manual", SKILLED, demo_seed, 3)
+    demo = run_trial(Scenario(mode="manual"), SKILLED, demo_seed, 3)
     model = identify_from_trial(demo, TASK_IDENTIFICATION)
     out = {}
     for preset_name, label, shared in configs:
         for offset, mode in enumerate(MODES, start=1):
             wall = time.perf_counter()
-            trial = run_trial(mode, skill, behaviour_seed + offset, cycles, model, shared=shared)
+            scenario = Scenario(mode=mode, shared_control=shared)
+            trial = run_trial(scenario, skill, behaviour_seed + offset, cycles, model)
             out[(preset_name, label, mode)] = trial_figures(
                 trial, model.subgoals, time.perf_counter() - wall
             )
@@ -93,14 +95,21 @@ def measure_operator(
 
 
 def configs_for(presets: list[str], intents: dict | None = None) -> list[tuple[str, str, object]]:
-    """(preset, intent label, SharedControlParams) for every preset and intent setting."""
+    """(preset, intent label, SharedControlConfig) for every preset and intent setting: the
+    preset with the intent fields that differ from its own overridden."""
+    from sc_drake.sim.scenario import SharedControlConfig
+
     intents = INTENTS if intents is None else intents
     out = []
     for name in presets:
         base = preset(name)
         for label, intent in intents.items():
-            shared = base if base.intent == intent else replace(base, intent=intent)
-            out.append((name, label, shared))
+            changes = {
+                f.name: getattr(intent, f.name)
+                for f in fields(intent)
+                if getattr(intent, f.name) != getattr(base.intent, f.name)
+            }
+            out.append((name, label, SharedControlConfig(preset=name, intent=changes)))
     return out
 
 

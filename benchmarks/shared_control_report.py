@@ -1,4 +1,4 @@
-"""Issue 6 system-level figures: assistance share, target match, subgoal adjustment, creep.
+"""Shared control at system level: assistance share, target match, subgoal adjustment, creep.
 
     python benchmarks/shared_control_report.py [--cycles 9] [--novice 3] [--seed 0]
 
@@ -17,10 +17,10 @@ import argparse
 
 import numpy as np
 
-from sc_drake.control.presets import SharedControlParams
 from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.operators.params import SKILLED, novice
 from sc_drake.sim.runs import run_trial
+from sc_drake.sim.scenario import Scenario
 from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
 from sc_drake.task.metrics import assistance_shares, dig_subgoals, subgoal_displacements
 
@@ -31,14 +31,13 @@ def main() -> None:
     ap.add_argument("--novice", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
-    shared = SharedControlParams()
-    demo = run_trial("manual", SKILLED, 11, 3)
+    demo = run_trial(Scenario(mode="manual"), SKILLED, 11, 3)
     model = identify_from_trial(demo, TASK_IDENTIFICATION)
     sg = model.subgoals
     print(f"{sg.shape[0]} subgoals identified from a 3-cycle skilled demonstration")
     skill = novice(args.novice)
 
-    bsc = run_trial("bsc", skill, args.seed, args.cycles, model, shared=shared)
+    bsc = run_trial(Scenario(mode="bsc"), skill, args.seed, args.cycles, model)
     shares = assistance_shares(bsc.logs, sg)
     print(
         f"\n1. bsc, {skill.name}, {len(bsc.cycles)} cycles ({bsc.real_time_factor:.1f}x real time):"
@@ -51,7 +50,7 @@ def main() -> None:
         f"of the active time"
     )
 
-    sa = run_trial("bsc_sa", skill, args.seed, args.cycles, model, shared=shared)
+    sa = run_trial(Scenario(mode="bsc_sa"), skill, args.seed, args.cycles, model)
     d, dn = subgoal_displacements(sa.subgoals_initial.subgoals, sa.subgoals_final.subgoals)
     digs = dig_subgoals(sg)
     z0 = forward_kinematics(sa.subgoals_initial.subgoals).bucket_tip[:, 2]
@@ -68,7 +67,7 @@ def main() -> None:
         )
 
     ctl = run_trial(
-        "bsc_sa", skill, args.seed, args.cycles, model, shared=shared, reset_trench_each_cycle=True
+        Scenario(mode="bsc_sa"), skill, args.seed, args.cycles, model, reset_trench_each_cycle=True
     )
     d, dn = subgoal_displacements(ctl.subgoals_initial.subgoals, ctl.subgoals_final.subgoals)
     print(f"\n3. control experiment (trench reset every cycle), {len(ctl.cycles)} cycles:")

@@ -93,18 +93,17 @@ def nan_check(logs: dict, data: np.ndarray, times: np.ndarray) -> tuple[dict, di
 def run(args: argparse.Namespace) -> dict:
     from pydrake.systems.analysis import Simulator
 
-    from sc_drake.control.presets import PAPER
     from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
     from sc_drake.operators.params import SKILLED, novice
-    from sc_drake.sim.builder import Scenario
     from sc_drake.sim.closed_loop import build_closed_loop
     from sc_drake.sim.runs import run_trial
+    from sc_drake.sim.scenario import Scenario
     from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
     from sc_drake.systems.operator_system import OperatorModel
 
     proc = psutil.Process()
     t0 = time.perf_counter()
-    demo = run_trial("manual", SKILLED, args.demo_seed, 3)
+    demo = run_trial(Scenario(mode="manual"), SKILLED, args.demo_seed, 3)
     model = identify_from_trial(demo, TASK_IDENTIFICATION)
     del demo
     print(
@@ -118,7 +117,7 @@ def run(args: argparse.Namespace) -> dict:
     operator = OperatorModel(
         skill, seed=args.seed, period=scenario.control_period, max_cycles=args.cycles
     )
-    loop = build_closed_loop(scenario, operator, model, shared=PAPER)
+    loop = build_closed_loop(scenario, operator, model)
     simulator = Simulator(loop.diagram)
     context = simulator.get_mutable_context()
     simulator.Initialize()

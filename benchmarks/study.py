@@ -2,7 +2,8 @@
 
     python benchmarks/study.py [--operators 10] [--skip-one-worker] [--out DIR]
 
-Targets (issue 7): ≤ 5 min with 2 workers on a 2-core machine, scaling ≥ 1.7×; demo ≤ 2 min.
+Targets: ≤ 5 min with 2 workers on a 2-core machine, scaling ≥ 1.7× from 1 to 2 workers;
+`sc-drake demo` ≤ 2 min.
 Both studies must give identical numbers; the script checks it.
 """
 
@@ -40,7 +41,7 @@ def main() -> None:
         print(f"identical results.csv with 1 and 2 workers: {same}")
     t0 = time.perf_counter()
     proc = subprocess.run(
-        [sys.executable, "-m", "sc_drake.cli", "demo", "--out", str(out / "demo")],
+        [sys.executable, "-m", "sc_drake", "demo", "--out", str(out / "demo")],
         capture_output=True,
         text=True,
     )

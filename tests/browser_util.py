@@ -134,7 +134,8 @@ class HeadlessChromium:
             "about:blank",
         ]
         # posix_spawn, not subprocess with preexec_fn: no Python runs between fork and exec,
-        # which is what makes it safe next to Drake's Meshcat threads.
+        # which is what makes it safe next to Drake's Meshcat threads. In a session of its own,
+        # the browser and its renderer, GPU and network processes form one process group.
         actions = [
             (os.POSIX_SPAWN_OPEN, 0, os.devnull, os.O_RDONLY, 0),
             (os.POSIX_SPAWN_OPEN, 1, os.devnull, os.O_WRONLY, 0),
@@ -143,7 +144,9 @@ class HeadlessChromium:
             (os.POSIX_SPAWN_DUP2, from_child_w, 4),
         ]
         try:
-            self._pid = os.posix_spawn(self.binary, args, dict(os.environ), file_actions=actions)
+            self._pid = os.posix_spawn(
+                self.binary, args, dict(os.environ), file_actions=actions, setsid=True
+            )
         finally:
             os.close(to_child_r)
             os.close(from_child_w)
@@ -179,6 +182,16 @@ class HeadlessChromium:
             self._returncode = os.waitstatus_to_exitcode(status)
         return False
 
+    def signal_group(self, sig: int) -> None:
+        """Send ``sig`` to the browser and all its child processes (their process group).
+
+        ``signal.SIGSTOP`` freezes the page with its sockets open (a stalled browser, not a
+        closed one); ``signal.SIGCONT`` resumes it.
+        """
+        if self._pid is None or not self.alive():
+            raise BrowserError("chromium is not running")
+        os.killpg(self._pid, sig)
+
     def _wait(self, timeout: float) -> bool:
         deadline = time.monotonic() + timeout
         while self.alive():
@@ -196,7 +209,10 @@ class HeadlessChromium:
                 except BrowserError:
                     pass
                 if not self._wait(10.0):
-                    os.kill(self._pid, signal.SIGKILL)
+                    try:
+                        os.killpg(self._pid, signal.SIGKILL)
+                    except ProcessLookupError:
+                        pass
                     self._wait(10.0)
             for fd in (self._write_fd, self._read_fd):
                 try:

@@ -67,6 +67,7 @@ def test_assistance_shares_target_match_hand_value():
     assert sh.target_match == pytest.approx(1 / 3)
 
 
+@pytest.mark.slow
 def test_closed_loop_log_is_the_pure_filter_and_changes_are_counted():
     """One novice, 2 cycles of bsc with the paper preset (the forward filter): replaying the
     pure predictor over the logged pose and command reproduces the logged target of every tick
@@ -77,10 +78,12 @@ def test_closed_loop_log_is_the_pure_filter_and_changes_are_counted():
     from sc_drake.control.subgoals import SubgoalSet
     from sc_drake.operators.params import SKILLED, novice
     from sc_drake.sim.runs import run_trial
+    from sc_drake.sim.scenario import Scenario
     from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
 
-    model = identify_from_trial(run_trial("manual", SKILLED, 7, 3), TASK_IDENTIFICATION)
-    trial = run_trial("bsc", novice(1), 5, 2, model, shared=PAPER)
+    demo = run_trial(Scenario(mode="manual"), SKILLED, 7, 3)
+    model = identify_from_trial(demo, TASK_IDENTIFICATION)
+    trial = run_trial(Scenario(mode="bsc"), novice(1), 5, 2, model)
     t, k = trial.logs["target_index"]
     _, x = trial.logs["state"]
     _, u = trial.logs["operator_command"]

@@ -10,9 +10,9 @@ pipe (:mod:`browser_util`). Every screenshot is checked for what a person would 
 - it moves: two screenshots at different times differ in more than ``MIN_MOTION_SHARE`` of the
   pixels.
 
-Without chromium a local run skips with the reason; with the environment variable ``CI`` set
-the missing browser is a failure (CI never skips). ``SC_DRAKE_CHROMIUM`` names another browser
-executable; set ``SC_DRAKE_SCREENSHOT_DIR`` to keep the screenshots.
+The ``chromium`` fixture (``conftest.py``) skips without chromium locally and fails under
+``.ci/run``. ``SC_DRAKE_CHROMIUM`` names another browser executable; set
+``SC_DRAKE_SCREENSHOT_DIR`` to keep the screenshots.
 """
 
 from __future__ import annotations
@@ -23,21 +23,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from browser_util import (
-    JS_MESH_COUNT,
-    HeadlessChromium,
-    changed_share,
-    find_chromium,
-    gray_std,
-    load_rgb,
-)
+from browser_util import JS_MESH_COUNT, HeadlessChromium, changed_share, gray_std, load_rgb
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from sc_drake.sim.builder import Scenario, add_excavator
-from sc_drake.sim.scripted import dig_and_dump_script
-from sc_drake.study.demo import run_open_loop, script_source
+from sc_drake.sim.scripted import dig_and_dump_script, run_open_loop, script_source
 from sc_drake.viz.recording import save_static_html
 
 pytestmark = pytest.mark.browser
@@ -57,25 +49,6 @@ MIN_MOTION_SHARE = 0.005
 #: The scene has arrived: the excavator's, the site's and the cylinders' meshes (31 in all).
 MIN_MESHES = 20
 EXCAVATOR_PATHS = (("drake", "visualizer", "excavator"), ("cylinders",))
-
-
-def _ci() -> bool:
-    return os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
-
-
-@pytest.fixture(scope="module")
-def chromium() -> str:
-    """Path of Debian's chromium; skip locally, fail in CI, when it is missing."""
-    path = find_chromium()
-    if path is None:
-        reason = (
-            "chromium is not installed (Debian: apt-get install chromium chromium-driver; "
-            ".ci/run does it)"
-        )
-        if _ci():
-            pytest.fail(f"CI never skips the browser tests: {reason}")
-        pytest.skip(reason)
-    return path
 
 
 def _keep(paths: list[Path], name: str) -> None:

@@ -17,6 +17,7 @@ from sc_drake.study.calibrate import (
     loss,
     loss_inputs,
     population_from,
+    resolve_population,
 )
 from sc_drake.study.protocol import StudyConfig
 
@@ -85,6 +86,7 @@ def tiny(tmp_path_factory):
     return calibrate(TINY, out, workers=1, progress=False), out
 
 
+@pytest.mark.slow
 def test_tiny_calibration_writes_its_outputs(tiny):
     """calibration.json records parameters, bounds, targets, loss, trials, seeds, wall time."""
     result, out = tiny
@@ -102,6 +104,7 @@ def test_tiny_calibration_writes_its_outputs(tiny):
     assert pop.reliance[0] <= d["best_params"]["reliance"] <= pop.reliance[1]
 
 
+@pytest.mark.slow
 def test_resume_continues_the_stored_trials(tiny):
     """--resume with 3 trials keeps the first 2 and runs one more."""
     _, out = tiny
@@ -144,3 +147,21 @@ def test_every_corner_of_the_bounds_gives_valid_novices():
         pop = population_from(values)
         for seed in range(20):
             pop.sample(seed)  # SkillParams validates every field
+
+
+def test_population_specs_resolve(tmp_path):
+    """'hand' is the hand-set population, 'calibrated' the shipped one (while there is one), a
+    path its file; a missing or bad file is a ValueError naming it."""
+    from sc_drake.study.calibrate import SHIPPED_POPULATION
+
+    assert resolve_population("hand") == (NOVICE_POPULATION, "hand")
+    pop, source = resolve_population("calibrated")
+    if SHIPPED_POPULATION.is_file():
+        assert (pop, source) == (load_population(SHIPPED_POPULATION), "calibrated")
+    else:
+        assert (pop, source) == (NOVICE_POPULATION, "hand")
+    bad = tmp_path / "bad.json"
+    bad.write_text("[1, 2]")
+    for spec in (str(tmp_path / "none.json"), str(bad)):
+        with pytest.raises(ValueError, match=spec.rsplit("/", 1)[-1]):
+            resolve_population(spec)

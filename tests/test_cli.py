@@ -1,11 +1,15 @@
-"""The sc-drake command line: demo output, teleop duration, install-independent data paths."""
+"""The sc-drake command line: teleop duration, install-independent data paths, and the
+scenario options (``--scenario``, ``--dump-scenario``, ``demo --cycles``)."""
 
 import os
 import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from sc_drake.cli import main
+from sc_drake.sim.scenario import Scenario, dump_scenario, load_scenario
 
 
 def test_teleop_runs_for_a_duration(capsys):
@@ -25,7 +29,8 @@ def test_bad_scenario_is_a_one_line_error(capsys):
 def test_models_found_from_any_directory(tmp_path: Path):
     """The installed package, run from an unrelated directory, finds its models and scenarios."""
     code = (
-        "from sc_drake.sim.builder import models_dir, diagrams_dir, load_scenario;"
+        "from sc_drake.sim.builder import models_dir;"
+        "from sc_drake.sim.scenario import diagrams_dir, load_scenario;"
         "assert (models_dir() / 'excavator.urdf').exists();"
         "assert (models_dir() / 'package.xml').exists();"
         "print(load_scenario('manual').name)"
@@ -39,8 +44,95 @@ def test_models_found_from_any_directory(tmp_path: Path):
 
 
 def test_shipped_scenarios_load():
-    """Every shipped scenario YAML loads with its mode."""
-    from sc_drake.sim.builder import load_scenario
-
+    """Every shipped scenario YAML loads with its mode; the mode scenarios' values are the
+    defaults, so they run the same trials as ``Scenario(mode=...)``."""
     for mode in ("manual", "bsc", "bsc_sa"):
-        assert load_scenario(mode).mode == mode
+        assert load_scenario(mode) == Scenario(name=mode, mode=mode)
+    demo = load_scenario("demo")
+    assert (demo.operator.spec, demo.operator.seed, demo.operator.cycles) == ("novice:1", 7, 9)
+    assert (demo.demonstrator.spec, demo.demonstrator.seed, demo.demonstrator.cycles) == (
+        "skilled",
+        11,
+        3,
+    )
+
+
+def _dump(argv: list[str], path: Path, capsys) -> Scenario:
+    assert main([*argv, "--dump-scenario", str(path)]) == 0
+    assert f"wrote {path}" in capsys.readouterr().out
+    return load_scenario(path)
+
+
+def test_dump_scenario_writes_the_effective_scenario_and_runs_nothing(tmp_path, capsys):
+    """``--dump-scenario FILE``: the scenario with the options applied is written, exit 0, and
+    no output folder is made."""
+    out = tmp_path / "never"
+    sim = _dump(
+        ["simulate", "--mode", "bsc", "--operator", "novice:2", "--seed", "5", "--cycles", "2"]
+        + ["--preset", "tuned", "--out", str(out)],
+        tmp_path / "sim.yaml",
+        capsys,
+    )
+    assert sim.mode == "bsc" and sim.shared_control.preset == "tuned"
+    assert (sim.operator.spec, sim.operator.seed, sim.operator.cycles) == ("novice:2", 5, 2)
+    study = _dump(
+        ["study", "--operators", "3", "--arms", "manual,bsc_tuned", "--no-record"]
+        + ["--population", "hand", "--assisted-cycles", "4", "--out", str(out)],
+        tmp_path / "study.yaml",
+        capsys,
+    )
+    st = study.study
+    assert (st.n_operators, st.arms, st.record, st.population, st.assisted_cycles) == (
+        3,
+        ("manual", "bsc_tuned"),
+        False,
+        "hand",
+        4,
+    )
+    demo = _dump(["demo", "--cycles", "1", "--out", str(out)], tmp_path / "demo.yaml", capsys)
+    assert demo.operator.cycles == 1 and demo.demonstrator.cycles == 1
+    assert demo.operator.seed == 7 and demo.demonstrator.seed == 11
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("command", ["simulate", "study", "demo"])
+def test_a_dumped_scenario_reproduces_itself(command, tmp_path, capsys):
+    """``--scenario`` of a dumped scenario gives the same effective scenario, value by value."""
+    first = _dump([command, "--preset", "tuned"], tmp_path / "a.yaml", capsys)
+    again = _dump([command, "--scenario", str(tmp_path / "a.yaml")], tmp_path / "b.yaml", capsys)
+    assert again == first and dump_scenario(again) == dump_scenario(first)
+
+
+BAD_SCENARIOS = {
+    "unknown_field.yaml": "plant:\n  wheels: 4\n",
+    "short_pose.yaml": "plant:\n  initial_q: [0.0, 0.3]\n",
+    "bad_mode.yaml": "mode: auto\n",
+    "not_yaml.yaml": "plant: [1, 2\n",
+    "bad_preset.yaml": "shared_control:\n  preset: fast\n",
+}
+
+
+@pytest.mark.parametrize("command", ["simulate", "study", "demo", "teleop"])
+def test_bad_scenario_input_is_a_one_line_error(command, tmp_path, capsys):
+    """A scenario that does not load exits 2 with one line naming ``--scenario`` and the file."""
+    files = {name: tmp_path / name for name in BAD_SCENARIOS}
+    for name, text in BAD_SCENARIOS.items():
+        files[name].write_text(text)
+    files["missing.yaml"] = tmp_path / "missing.yaml"
+    for name, path in files.items():
+        code = main([command, "--scenario", str(path), "--dump-scenario", str(tmp_path / "o")])
+        err = capsys.readouterr().err
+        assert code == 2, (name, err)
+        assert err.count("\n") == 1 and "Traceback" not in err, err
+        assert err.startswith(f"sc-drake {command}: --scenario:") and name in err, err
+    assert not (tmp_path / "o").exists()
+
+
+def test_demo_cycles_is_hidden_and_checked(capsys):
+    """``demo --cycles`` is left out of the help and takes integers >= 1 only."""
+    with pytest.raises(SystemExit):
+        main(["demo", "--help"])
+    assert "--cycles" not in capsys.readouterr().out
+    with pytest.raises(SystemExit) as exit_info:
+        main(["demo", "--cycles", "0"])
+    assert exit_info.value.code == 2 and "--cycles" in capsys.readouterr().err

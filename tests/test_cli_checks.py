@@ -13,7 +13,7 @@ import io
 import os
 import re
 import socket
-import time
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -219,25 +219,29 @@ def test_scheduler_probe(closed_port):
         server.listen()
         addr = f"tcp://127.0.0.1:{server.getsockname()[1]}"
         assert cli_checks.parse_scheduler(addr) == addr
-    t0 = time.perf_counter()
-    with pytest.raises(argparse.ArgumentTypeError, match="reachable scheduler"):
+    # the reason is the refused connection itself, not the probe's timeout running out
+    with pytest.raises(argparse.ArgumentTypeError, match="reachable scheduler.*Connection refused"):
         cli_checks.parse_scheduler(f"tcp://127.0.0.1:{closed_port}")
-    assert time.perf_counter() - t0 < cli_checks.SCHEDULER_TIMEOUT_S
 
 
 def test_probe_gives_up_after_its_timeout(monkeypatch):
     """A probe that hangs (slow name resolution, a silent host) is given up on after the
     timeout, whatever the socket layer does."""
 
+    release, returned = threading.Event(), threading.Event()
+
     def hang(address, timeout=None):
-        time.sleep(3.0)
+        release.wait(60.0)
+        returned.set()
         raise OSError("too late")
 
     monkeypatch.setattr(cli_checks.socket, "create_connection", hang)
-    t0 = time.perf_counter()
-    reason = cli_checks.probe_tcp("sched.example.org", 8786, timeout=0.3)
-    assert reason == "no answer within 0.3 s"
-    assert time.perf_counter() - t0 < 1.0
+    try:
+        reason = cli_checks.probe_tcp("sched.example.org", 8786, timeout=0.3)
+        assert reason == "no answer within 0.3 s"
+        assert not returned.is_set()  # given up on while the socket layer still hangs
+    finally:
+        release.set()
 
 
 def test_parser_error_format():
@@ -310,29 +314,45 @@ def _cases(files: dict[str, str], closed_port: int) -> list[tuple[list[str], str
     ]  # fmt: skip
 
 
-def test_each_argument_is_a_one_line_error(files, closed_port):
+@pytest.fixture
+def diagrams_built(monkeypatch) -> list[str]:
+    """Every Drake diagram built while the test runs (there is no simulation without one)."""
+    from pydrake.systems.framework import DiagramBuilder
+
+    built: list[str] = []
+    build = DiagramBuilder.Build
+
+    def record(self):
+        built.append("DiagramBuilder.Build")
+        return build(self)
+
+    monkeypatch.setattr(DiagramBuilder, "Build", record)
+    return built
+
+
+def test_each_argument_is_a_one_line_error(files, closed_port, diagrams_built):
     """Every checked argument, given a bad value, ends in one line naming it (exit 2), with
-    and without ``--dry-run``, before any simulation."""
+    and without ``--dry-run``, before any simulation (no diagram is built)."""
     for argv, name in _cases(files, closed_port):
         for extra in ([], ["--dry-run"]):
-            t0 = time.perf_counter()
             code, out, err = run_cli([*argv, *extra])
             assert code == 2, (argv, out, err)
             assert_clean(argv, code, out, err)
             assert name in err, (argv, err)
-            assert time.perf_counter() - t0 < cli_checks.SCHEDULER_TIMEOUT_S + 1, argv
+            assert not diagrams_built, (argv, diagrams_built)
 
 
-def test_scheduler_unreachable_within_the_timeout(closed_port):
-    """``study --scheduler`` to a port nobody listens on: exit 2 well within 5 s."""
-    t0 = time.perf_counter()
+def test_scheduler_unreachable_is_refused_not_timed_out(closed_port):
+    """``study --scheduler`` to a port nobody listens on: exit 2 with the refused connection as
+    the reason (not the probe's timeout running out)."""
     code, _, err = run_cli(["study", "--scheduler", f"tcp://127.0.0.1:{closed_port}"])
     assert code == 2 and "--scheduler" in err and "Connection refused" in err
-    assert time.perf_counter() - t0 < cli_checks.SCHEDULER_TIMEOUT_S
+    assert "no answer within" not in err
 
 
-def test_dry_run_of_each_subcommand(files, tmp_path):
-    """``--dry-run`` with good arguments: 'arguments OK', exit 0, no output written."""
+def test_dry_run_of_each_subcommand(files, tmp_path, diagrams_built):
+    """``--dry-run`` with good arguments: 'arguments OK', exit 0, no output written, no
+    diagram built."""
     out = tmp_path / "never"
     with socket.socket() as server:
         server.bind(("127.0.0.1", 0))
@@ -353,6 +373,7 @@ def test_dry_run_of_each_subcommand(files, tmp_path):
             assert code == 0, (argv, err)
             assert stdout.strip().splitlines()[-1] == "arguments OK", (argv, stdout)
     assert not out.exists()
+    assert not diagrams_built
 
 
 # ----------------------------------------------------------------------------- property test

@@ -1,4 +1,4 @@
-"""System-level tests of the closed loop (issue 6): modes wired as specified."""
+"""System-level tests of the closed loop: modes wired as specified."""
 
 import numpy as np
 import pytest
@@ -7,8 +7,9 @@ from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from sc_drake.operators.params import SKILLED, novice
-from sc_drake.sim.builder import Scenario, make_excavator_diagram
-from sc_drake.sim.closed_loop import build_closed_loop
+from sc_drake.sim.builder import make_excavator_diagram
+from sc_drake.sim.closed_loop import ClosedLoop, ClosedLoopParts, build_closed_loop
+from sc_drake.sim.scenario import Scenario
 from sc_drake.systems.operator_system import OperatorModel
 
 
@@ -58,3 +59,53 @@ def test_assisted_modes_need_subgoals_and_valid_mode():
         build_closed_loop(Scenario(mode="bsc"), op)
     with pytest.raises(ValueError, match="mode"):
         Scenario(mode="auto")
+
+
+def test_build_closed_loop_returns_typed_parts_from_the_scenario():
+    """build_closed_loop gives a typed ClosedLoop whose systems take the scenario's values."""
+    from sc_drake.sim.scenario import MonitorConfig, SoilConfig
+
+    sc = Scenario(
+        mode="manual",
+        soil=SoilConfig(capacity=4.0e-4),
+        monitor=MonitorConfig(truck_swing=1.1),
+    )
+    op = OperatorModel(novice(1), seed=1, period=sc.control_period, max_cycles=1)
+    loop = build_closed_loop(sc, op)
+    assert isinstance(loop, ClosedLoop) and isinstance(loop, ClosedLoopParts)
+    assert loop.mode == "manual" and loop.scenario is sc
+    assert loop.predictor is None and loop.blender is None and loop.adjuster is None
+    assert loop.soil.params.capacity == 4.0e-4 and loop.monitor.params.truck_swing == 1.1
+    assert {"state", "operator_command", "blended_command", "truck_load"} <= set(loop.logs)
+
+
+def test_scenario_yaml_round_trip_and_frozen():
+    """A scenario dumps to YAML and loads back equal; configs are frozen, tuples stay tuples."""
+    import dataclasses
+
+    from sc_drake.sim.scenario import (
+        PlantConfig,
+        SharedControlConfig,
+        dump_scenario,
+        load_scenario,
+    )
+
+    sc = Scenario(
+        name="x",
+        mode="bsc_sa",
+        plant=PlantConfig(initial_q=[0.1, 0.3, 1.4, 1.1]),
+        shared_control=SharedControlConfig(preset="tuned", adjust={"beta": 0.02}),
+    )
+    assert sc.plant.initial_q == (0.1, 0.3, 1.4, 1.1)
+    again = load_scenario(data=dump_scenario(sc))
+    assert again == sc and isinstance(again.plant.initial_q, tuple)
+    assert again.shared_control.to_params().adjust.beta == 0.02
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        sc.mode = "manual"  # type: ignore[misc]
+    partial = load_scenario(data="mode: bsc\nplant:\n  time_step: 0.004\n")
+    assert partial.plant.time_step == 0.004 and partial.plant.pd_kp == Scenario().plant.pd_kp
+    assert load_scenario(data="# nothing\n") == Scenario()
+    with pytest.raises(ValueError, match="unknown"):
+        load_scenario(data="plant:\n  wheels: 4\n")
+    with pytest.raises(ValueError, match="betta"):
+        SharedControlConfig(adjust={"betta": 0.0})

@@ -28,6 +28,14 @@ def three_subgoals(t0=(0.0, 0.5, 0.5)) -> SubgoalSet:
     return SubgoalSet(g, t)
 
 
+def pushed(pred, sg, u, steps, dt=0.01):
+    """The state after ``steps`` updates at g0 with command ``u``, from L = g0."""
+    s = pred.initial_state(sg, 0)
+    for _ in range(steps):
+        s = pred.update(s, G0, u, sg, False, dt)
+    return s
+
+
 def test_protocols():
     """The default predictor satisfies IntentModel and its state IntentStateLike."""
     pred = TransitionDirectionPredictor()
@@ -85,11 +93,7 @@ def test_exponential_smoothing():
 
 def test_belief_converges_to_directed_target():
     """Pushing toward g2 for 1 s makes g2 the target with a high confidence."""
-    sg = three_subgoals()
-    pred = TransitionDirectionPredictor()
-    s = pred.initial_state(sg, 0)
-    for _ in range(100):
-        s = pred.update(s, G0, BOOM, sg, False, 0.01)
+    s = pushed(TransitionDirectionPredictor(), three_subgoals(), BOOM, 100)
     assert s.target_index == 2 and s.confidence > 0.95
 
 
@@ -130,9 +134,7 @@ def test_hold_freezes_target_and_release_sets_last_visited():
     """Remark 3: under hold the target and confidence are held; on release L ← target."""
     sg = three_subgoals()
     pred = TransitionDirectionPredictor()
-    s = pred.initial_state(sg, 0)
-    for _ in range(50):
-        s = pred.update(s, G0, STICK, sg, False, 0.01)
+    s = pushed(pred, sg, STICK, 50)
     target, conf = s.target_index, s.confidence
     assert target == 1
     for _ in range(50):
@@ -301,12 +303,7 @@ def test_filter_evidence_rate_does_not_depend_on_the_period():
     same belief when switching is negligible (h tiny)."""
     sg = three_subgoals()
     pred = TransitionDirectionPredictor(filter_params(switch_rate=1e-9, evidence_time=0.5))
-    beliefs = []
-    for dt, n in ((0.01, 100), (0.02, 50)):
-        s = pred.initial_state(sg, 0)
-        for _ in range(n):
-            s = pred.update(s, G0, STICK, sg, False, dt)
-        beliefs.append(s.belief)
+    beliefs = [pushed(pred, sg, STICK, n, dt).belief for dt, n in ((0.01, 100), (0.02, 50))]
     np.testing.assert_allclose(beliefs[0], beliefs[1], rtol=1e-6, atol=1e-9)
     # odds of g1 over g2 after 1 s: prior 1:1 times exp(κ_d · 1 · 1 s / τ_e) = e^8
     assert beliefs[0][1] / beliefs[0][2] == pytest.approx(math.exp(8.0), rel=1e-6)
@@ -329,9 +326,7 @@ def test_filter_hold_release_restarts_from_the_target_row():
     """Remark 3 in the filter form: on release L ← G and the belief restarts from T[G, :]."""
     sg = three_subgoals()
     pred = TransitionDirectionPredictor(filter_params())
-    s = pred.initial_state(sg, 0)
-    for _ in range(50):
-        s = pred.update(s, G0, STICK, sg, False, 0.01)
+    s = pushed(pred, sg, STICK, 50)
     assert s.target_index == 1
     s = pred.update(s, G0, BOOM, sg, True, 0.01)
     near_target = sg.subgoals[1] - 0.05 * JOINT_RANGE * STICK  # left the AEHR, not reached
@@ -345,9 +340,7 @@ def test_release_without_restart_keeps_the_held_belief():
     stays G until the evidence moves it."""
     sg = three_subgoals()
     pred = TransitionDirectionPredictor(filter_params(release_restart=False))
-    s = pred.initial_state(sg, 0)
-    for _ in range(50):
-        s = pred.update(s, G0, STICK, sg, False, 0.01)
+    s = pushed(pred, sg, STICK, 50)
     held = s.belief
     s = pred.update(s, G0, BOOM, sg, True, 0.01)
     near_target = sg.subgoals[1] - 0.05 * JOINT_RANGE * STICK

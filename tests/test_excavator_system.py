@@ -1,5 +1,6 @@
-"""System-level tests of the excavator diagram: plant + hydraulics (issue 2 acceptance)."""
+"""System-level tests of the excavator diagram: plant + hydraulics."""
 
+import dataclasses
 import logging
 
 import numpy as np
@@ -14,13 +15,14 @@ from sc_drake.machine.cylinders import CYLINDERS, JOINT_LOWER, JOINT_UPPER
 from sc_drake.machine.hydraulics import HydraulicModel
 from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.machine.urdf_gen import excavator_urdf, site_urdf
-from sc_drake.sim.builder import Scenario, configure_parser, make_excavator_diagram, models_dir
+from sc_drake.sim.builder import configure_parser, make_excavator_diagram, models_dir
+from sc_drake.sim.scenario import Scenario
 
 
 def _sim(command, q0=None, scenario=None):
     sc = scenario or Scenario()
     if q0 is not None:
-        sc.initial_q = list(q0)
+        sc = dataclasses.replace(sc, plant=dataclasses.replace(sc.plant, initial_q=tuple(q0)))
     ed = make_excavator_diagram(sc)
     sim = Simulator(ed.diagram)
     ctx = sim.get_mutable_context()
@@ -40,7 +42,7 @@ def test_full_command_moves_at_rated_rate(k):
     """A full command crosses the rated angle at the rated rate (3 %); other joints hold."""
     sc = Scenario()
     model = HydraulicModel(sc.hydraulics.to_params())
-    q0 = np.array(sc.initial_q)
+    q0 = np.array(sc.plant.initial_q)
     rated_angle = model.params.rated_angles[k]
     q0[k] = rated_angle - 0.25  # 0.25 rad before the rated angle: lag settled on arrival
     u = np.zeros(4)

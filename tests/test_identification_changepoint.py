@@ -42,7 +42,8 @@ def test_penalty_rule_and_noise_floor():
     assert default_penalty(z, p) == pytest.approx(expected)
     flat = np.repeat(np.arange(4.0), 50)[:, None] / 4  # quantized: differences mostly 0
     np.testing.assert_array_equal(noise_std(flat, 0.01), [0.01])
-    assert change_points(z, ChangePointParams(penalty=1e6))[0].size == 0  # huge penalty
+    # huge penalty: no change point (300 samples: PELT prunes nothing here, so it is quadratic)
+    assert change_points(z[:300], ChangePointParams(penalty=1e6))[0].size == 0
 
 
 def test_identifies_the_project_demo():

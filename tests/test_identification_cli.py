@@ -146,6 +146,7 @@ def test_bad_input_exits_2_with_one_line(tmp_path, capsys, kind, cols, match):
     assert not (tmp_path / "o.json").exists()
 
 
+@pytest.mark.slow
 def test_python_dash_m_entry_point(demo_csv, tmp_path):
     """``python -m sc_drake.cli.identify`` runs (exit 0) and fails cleanly (exit 2)."""
     path, _ = demo_csv

@@ -12,7 +12,7 @@ from sc_drake.identification import (
 from sc_drake.identification.figures import (
     is_excavator_states,
     plot_wireframes,
-    write_figures,
+    write_fit_figures,
 )
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -30,16 +30,8 @@ def test_excavator_figures_are_written(tmp_path):
     """An excavator demo gives the MCV, scatter and wireframe PNGs."""
     demo = generate_demo(SyntheticDemoParams(n_cycles=1), seed=0)
     ident = SubgoalIdentifier(IdentificationParams())
-    model = ident.fit(demo.log)
-    paths = write_figures(
-        tmp_path / "ex",
-        demo.log,
-        model,
-        ident.distribution_mask_,
-        ident.labels_,
-        ident.mcv_,
-        ident.selection_level_,
-    )
+    ident.fit(demo.log)
+    paths = write_fit_figures(tmp_path / "ex", demo.log, ident)
     assert [p.name for p in paths] == ["ex_mcv.png", "ex_scatter.png", "ex_wireframes.png"]
     assert all(p.read_bytes()[:8] == PNG and p.stat().st_size > 10_000 for p in paths)
 
@@ -52,9 +44,7 @@ def test_low_dimensional_figures_have_no_wireframes(tmp_path, m):
     ident = SubgoalIdentifier(IdentificationParams())
     model = ident.fit(demo.log)
     mask, labels = ident.distribution_mask_, ident.labels_
-    paths = write_figures(
-        tmp_path / "p", demo.log, model, mask, labels, ident.mcv_, ident.selection_level_
-    )
+    paths = write_fit_figures(tmp_path / "p", demo.log, ident)
     assert [p.name for p in paths] == ["p_mcv.png", "p_scatter.png"]
     assert all(p.read_bytes()[:8] == PNG for p in paths)
     with pytest.raises(ValueError, match="4 excavator joints"):

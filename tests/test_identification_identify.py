@@ -38,6 +38,7 @@ def scores(demos):
     return mcv, thr
 
 
+@pytest.mark.slow
 def test_default_alignment_places_the_seven_subgoals_within_a_tenth_of_a_radian(demos):
     """With the default ``cover`` alignment every true subgoal of the 10 seeds has a recovered
     subgoal within 0.1 rad (max over joints); ``start`` leaves some farther (measured 51/70)."""
@@ -54,6 +55,7 @@ def test_default_alignment_places_the_seven_subgoals_within_a_tenth_of_a_radian(
     assert redundant <= 20  # measured 17: cover's price (start: 2)
 
 
+@pytest.mark.slow
 def test_mcv_recovers_the_seven_subgoals_over_ten_seeds(scores):
     """MCV (start alignment) + BNPC finds all 7 subgoals (tolerance 0.3 eq.-9 units) in every
     one of 10 seeds."""
@@ -62,6 +64,7 @@ def test_mcv_recovers_the_seven_subgoals_over_ten_seeds(scores):
     assert sum(s.redundant for s in mcv) <= 3
 
 
+@pytest.mark.slow
 def test_mcv_has_fewer_redundant_subgoals_than_the_threshold_baseline(scores):
     """On the same data the threshold baseline yields more redundant subgoals (Fig. 10 vs 11)."""
     mcv, thr = scores

@@ -5,12 +5,12 @@ import pytest
 
 from sc_drake.identification.synthetic import (
     EXCAVATOR_SUBGOALS,
-    NOMINAL_V_MAX,
     SyntheticDemoParams,
     generate_demo,
     normalized_distances,
     score_subgoals,
 )
+from sc_drake.machine.conventions import NOMINAL_RATES
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 
 
@@ -34,7 +34,7 @@ def test_states_integrate_v_max_times_command():
     log = demo.log
     dt = 1.0 / 50.0
     np.testing.assert_allclose(
-        np.diff(log.states, axis=0), dt * log.commands[:-1] * NOMINAL_V_MAX, atol=1e-12
+        np.diff(log.states, axis=0), dt * log.commands[:-1] * NOMINAL_RATES, atol=1e-12
     )
     assert np.max(np.abs(log.commands)) <= 1.0
     np.testing.assert_allclose(np.diff(log.t), dt)

@@ -5,14 +5,14 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 
+from sc_drake.machine.conventions import NOMINAL_RATES
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
-from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, forward_kinematics
+from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, cutting_edge, forward_kinematics
 from sc_drake.operators.human import (
     DONE_PHASE,
     TARGET_COLUMNS,
     HumanOperator,
     MachineBelief,
-    _edge,
     _min_jerk,
     joint_tolerances,
     target_rows,
@@ -22,7 +22,7 @@ from sc_drake.operators.plan import PHASES, FlatTerrain
 
 DT = 0.01
 Q_HOME = np.array([0.0, 0.6, 1.3, 0.6])
-V_MAX = np.array([1.0, 0.45, 1.0, 1.0])
+V_MAX = np.array(NOMINAL_RATES)
 NOVICE_SEEDS = range(10)
 
 
@@ -365,14 +365,16 @@ def test_reaction_times_have_the_documented_mean_and_spread():
     assert rts.std() / rts.mean() == pytest.approx(novice(6).reaction_time_cv, rel=0.05)
 
 
-def test_scalar_edge_matches_forward_kinematics():
-    """The scalar cutting-edge/pitch helper agrees with kinematics.forward_kinematics."""
+def test_scalar_cutting_edge_matches_forward_kinematics():
+    """kinematics.cutting_edge (the operator's per-step edge) agrees with forward_kinematics."""
     rng = np.random.default_rng(1)
     for _ in range(50):
         q = JOINT_LOWER + (JOINT_UPPER - JOINT_LOWER) * rng.random(4)
         pts = forward_kinematics(q)
-        np.testing.assert_allclose(_edge(q, DEFAULT_GEOMETRY)[:3], pts.bucket_tip, atol=1e-12)
-        assert _edge(q, DEFAULT_GEOMETRY)[3] == pytest.approx(float(pts.bucket_pitch), abs=1e-12)
+        x, y, z, c, s, pitch = cutting_edge(q.tolist(), DEFAULT_GEOMETRY)
+        np.testing.assert_allclose([x, y, z], pts.bucket_tip, atol=1e-12)
+        assert pitch == pytest.approx(float(pts.bucket_pitch), abs=1e-12)
+        assert (c, s) == pytest.approx((np.cos(q[0]), np.sin(q[0])), abs=1e-15)
 
 
 def test_joint_tolerances_are_the_edge_and_tilt_tolerances_in_joint_angles():

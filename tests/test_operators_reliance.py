@@ -1,6 +1,7 @@
 """Reliance on the machine: a joint held back while the machine moves by itself is adopted."""
 
 import numpy as np
+import pytest
 from test_operators_human import DT, V_MAX, StandInMachine
 
 from sc_drake.machine.kinematics import forward_kinematics
@@ -113,6 +114,7 @@ def _dig(skill, machine, seed=3):
     return None  # still not done: abandoned as far as this test is concerned
 
 
+@pytest.mark.slow  # 16 closed-loop digs, operator against a blending stand-in machine
 def test_more_reliance_brings_the_cut_closer_to_the_assisted_subgoal():
     """Closed loop operator ↔ blended machine (eq. 10, p = 0.6, assisting while the operator
     digs) whose scoop subgoal lies 0.2 rad of boom above each novice's own scoop target (a

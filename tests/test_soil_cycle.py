@@ -8,11 +8,11 @@ import math
 import numpy as np
 import pytest
 
+from sc_drake.machine.conventions import NOMINAL_RATES
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.soil import Soil
 from sc_drake.soil.cycle import (
-    NOMINAL_RATES,
     DigCycle,
     cycle_trajectory,
     cycle_waypoints,
@@ -75,7 +75,7 @@ def test_sampled_trajectory_respects_rates():
     wp = cycle_waypoints(-0.05)
     q = sample_waypoints(wp, 0.01, 0.8)
     rate = np.abs(np.diff(q, axis=0)) / 0.01
-    assert np.all(rate <= 0.8 * NOMINAL_RATES + 1e-9)
+    assert np.all(rate <= 0.8 * np.array(NOMINAL_RATES) + 1e-9)
     np.testing.assert_allclose(q[0], wp[0])
     np.testing.assert_allclose(q[-1], wp[-1])
 

@@ -9,7 +9,7 @@ from sc_drake.machine.site import SiteLayout
 from sc_drake.soil.params import SoilParams
 
 
-def test_defaults_are_the_issue_values():
+def test_defaults_are_the_scale_sand_values():
     """Defaults: 5 mm cells, 0.5 L heaped, repose in 30–35°, sand bulk density, 120x80 grid."""
     p = SoilParams()
     assert p.cell_size == 0.005

@@ -30,6 +30,18 @@ def _diagram(q, **kwargs):
     return builder.Build(), soil, t[-1]
 
 
+def _held_above_ground(soil: SoilModel, t_end: float) -> Simulator:
+    """The simulator of ``soil`` alone, advanced to ``t_end`` s with the bucket held still
+    above the ground (it owns the context)."""
+    ctx = soil.CreateDefaultContext()
+    x = np.zeros(8)
+    x[:4] = [0.0, 0.6, 1.0, 0.0]
+    soil.get_input_port(0).FixValue(ctx, x)
+    sim = Simulator(soil, ctx)
+    sim.AdvanceTo(t_end)
+    return sim
+
+
 @pytest.fixture(scope="module")
 def one_cycle():
     """One scripted cycle simulated through the LeafSystem."""
@@ -45,7 +57,7 @@ def test_ports_and_no_direct_feedthrough():
     s = SoilModel()
     assert s.get_input_port(0).get_name() == "state"
     assert s.get_input_port(0).size() == 8
-    sizes = {"bucket_load": 1, "truck_load": 1, "spilled": 1, "dirt_mass": 3}
+    sizes = {"terrain_version": 1, "bucket_load": 1, "truck_load": 1, "spilled": 1, "dirt_mass": 3}
     for name, n in sizes.items():
         assert s.GetOutputPort(name).size() == n
     s.GetOutputPort("terrain")
@@ -55,15 +67,12 @@ def test_ports_and_no_direct_feedthrough():
 def test_fixed_input_keeps_the_initial_terrain():
     """With the state input fixed above the ground, nothing is cut and outputs are initial."""
     s = SoilModel()
-    ctx = s.CreateDefaultContext()
-    x = np.zeros(8)
-    x[:4] = [0.0, 0.6, 1.0, 0.0]
-    s.get_input_port(0).FixValue(ctx, x)
-    sim = Simulator(s, ctx)
-    sim.AdvanceTo(0.5)
+    sim = _held_above_ground(s, 0.5)
+    ctx = sim.get_context()
     t = s.GetOutputPort("terrain").Eval(ctx)
     assert isinstance(t, TerrainView)
     np.testing.assert_array_equal(t.heights, Soil().terrain.heights)
+    assert s.GetOutputPort("terrain_version").Eval(ctx)[0] == s.get_soil(ctx).version
     assert s.GetOutputPort("bucket_load").Eval(ctx)[0] == 0.0
     assert s.GetOutputPort("truck_load").Eval(ctx)[0] == 0.0
 
@@ -120,6 +129,7 @@ def test_terrain_output_is_an_immutable_snapshot():
     sim = Simulator(diagram)
     ctx = soil_sys.GetMyContextFromRoot(sim.get_context())
     before = soil_sys.GetOutputPort("terrain").Eval(ctx)
+    version0 = soil_sys.GetOutputPort("terrain_version").Eval(ctx)[0]
     h0 = before.heights.copy()
     with pytest.raises(ValueError):
         before.heights[0, 0] = 1.0
@@ -127,6 +137,7 @@ def test_terrain_output_is_an_immutable_snapshot():
     after = soil_sys.GetOutputPort("terrain").Eval(ctx)
     np.testing.assert_array_equal(before.heights, h0)
     assert after.heights.min() < h0.min()
+    assert soil_sys.GetOutputPort("terrain_version").Eval(ctx)[0] != version0
 
 
 def test_nan_state_raises_naming_the_port():
@@ -143,20 +154,14 @@ def test_bad_period_raises():
     """A non-positive period raises."""
     with pytest.raises(ValueError, match="period"):
         SoilModel(period=0.0)
-    with pytest.raises(ValueError, match="snapshot_period"):
-        SoilModel(snapshot_period=-1.0)
 
 
 def test_none_params_and_custom_period():
     """params=None means the defaults; the update period can differ from params.time_step."""
     s = SoilModel(None, period=0.02)
     assert s.params == SoilParams() and s.period == 0.02
-    ctx = s.CreateDefaultContext()
-    x = np.zeros(8)
-    x[:4] = [0.0, 0.6, 1.0, 0.0]
-    s.get_input_port(0).FixValue(ctx, x)
-    sim = Simulator(s, ctx)
-    sim.AdvanceTo(0.1)
+    sim = _held_above_ground(s, 0.1)
+    ctx = sim.get_context()
     assert s.GetOutputPort("truck_load").Eval(ctx)[0] == 0.0
 
 

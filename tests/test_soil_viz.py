@@ -15,7 +15,12 @@ from pydrake.trajectories import PiecewisePolynomial
 from sc_drake.soil import Soil
 from sc_drake.soil.cycle import DigCycle, cycle_trajectory, dig_height_for_volume
 from sc_drake.systems.soil_system import SoilModel
-from sc_drake.viz.terrain import TerrainMeshcat, terrain_mesh
+from sc_drake.viz.terrain import (
+    TerrainMeshcat,
+    TerrainVisualizer,
+    add_terrain_visualizer,
+    terrain_mesh,
+)
 
 
 @pytest.fixture(scope="module")
@@ -39,6 +44,21 @@ def _tracks(html):
                 for tr in anim["clip"]["tracks"]:
                     out[(anim["path"], tr["name"])] = [(k["time"], k["value"]) for k in tr["keys"]]
     return out
+
+
+def _cycle_diagram(meshcat, **kwargs):
+    """One scripted dig-and-dump cycle (TrajectorySource) -> SoilModel, with a terrain
+    visualizer (``kwargs``); returns (diagram, soil, visualizer, end time s)."""
+    z = dig_height_for_volume(Soil().terrain, 4e-4, DigCycle())
+    q = cycle_trajectory(z, 0.01)
+    t = np.arange(len(q)) * 0.01
+    builder = DiagramBuilder()
+    x = np.hstack([q, np.zeros_like(q)]).T
+    src = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(t, x)))
+    soil = builder.AddSystem(SoilModel())
+    builder.Connect(src.get_output_port(), soil.get_input_port())
+    viz = add_terrain_visualizer(builder, soil, src.get_output_port(), meshcat, **kwargs)
+    return builder.Build(), soil, viz, t[-1]
 
 
 def test_terrain_mesh_grid_and_heights():
@@ -77,20 +97,12 @@ def test_snapshot_times_must_not_decrease(meshcat):
 def test_recorded_cycle_keyframes_terrain_snapshots_and_loads():
     """A recorded simulated cycle keyframes snapshot visibility and the truck-load scale."""
     mc = Meshcat()
-    z = dig_height_for_volume(Soil().terrain, 4e-4, DigCycle())
-    q = cycle_trajectory(z, 0.01)
-    t = np.arange(len(q)) * 0.01
-    builder = DiagramBuilder()
-    x = np.hstack([q, np.zeros_like(q)]).T
-    src = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(t, x)))
-    soil = builder.AddSystem(SoilModel(meshcat=mc, record=True, snapshot_period=2.0))
-    builder.Connect(src.get_output_port(), soil.get_input_port())
-    diagram = builder.Build()
+    diagram, soil, viz, t_end = _cycle_diagram(mc, record=True, snapshot_period=2.0)
     mc.StartRecording(frames_per_second=20.0)
-    Simulator(diagram).AdvanceTo(t[-1])
+    Simulator(diagram).AdvanceTo(t_end)
     mc.StopRecording()
     mc.PublishRecording()
-    snaps = soil.viz.snapshots
+    snaps = viz.snapshots
     assert len(snaps) >= 2
     assert all(mc.HasPath(p) for p, _ in snaps)
     assert mc.HasPath("/terrain/live")
@@ -114,3 +126,30 @@ def test_recorded_cycle_keyframes_terrain_snapshots_and_loads():
     assert np.all(np.diff(heights) >= -1e-15)
     # the bucket sphere is keyframed too
     assert ("/terrain/bucket_load", ".position") in tracks
+
+
+def test_visualizer_ports_and_bad_periods(meshcat):
+    """The visualizer reads the soil's ports by name; non-positive periods raise."""
+    viz = TerrainVisualizer(meshcat, prefix="/t_ports")
+    names = [viz.get_input_port(i).get_name() for i in range(viz.num_input_ports())]
+    assert names == ["state", "terrain", "terrain_version", "bucket_load", "truck_load"]
+    assert viz.num_output_ports() == 0
+    for name in ("publish_period", "mesh_period", "snapshot_period"):
+        with pytest.raises(ValueError, match=name):
+            TerrainVisualizer(meshcat, prefix="/t_bad", **{name: 0.0})
+
+
+def test_live_mesh_follows_the_surface_version(meshcat):
+    """The live mesh is redrawn only when the soil's surface version changes (throttled)."""
+    diagram, soil, viz, t_end = _cycle_diagram(meshcat, prefix="/t_ver")
+    drawn = []
+    draw_live = viz.drawing.draw_live
+    viz.drawing.draw_live = lambda view: (drawn.append(view), draw_live(view))
+    sim = Simulator(diagram)
+    sim.AdvanceTo(t_end)
+    soil_ctx = soil.GetMyContextFromRoot(sim.get_context())
+    version = soil.GetOutputPort("terrain_version").Eval(soil_ctx)[0]
+    assert version == soil.get_soil(soil_ctx).version
+    assert 2 <= len(drawn) < t_end / 0.1 + 1
+    assert all(a is not b for a, b in zip(drawn[:-1], drawn[1:], strict=True))
+    assert meshcat.HasPath("/t_ver/live")

@@ -1,4 +1,4 @@
-"""The virtual study (issue 7): determinism across worker counts, table, figures, recording."""
+"""The virtual study: determinism across worker counts, table, figures, recording."""
 
 import csv
 import shutil
@@ -49,6 +49,7 @@ def studies(tmp_path_factory):
     shutil.rmtree(out2, ignore_errors=True)
 
 
+@pytest.mark.slow
 def test_one_and_two_workers_give_identical_numbers(studies):
     """results.csv is byte-identical with --workers 1 and --workers 2."""
     r1, r2 = studies
@@ -60,6 +61,7 @@ def test_one_and_two_workers_give_identical_numbers(studies):
         np.testing.assert_array_equal(a.subgoals_adjusted, b.subgoals_adjusted)
 
 
+@pytest.mark.slow
 def test_results_table_long_form(studies):
     """results.csv has the long-form columns and every stage × group × metric with its CI."""
     r1, _ = studies
@@ -81,6 +83,7 @@ def _not_blank(path):
     return img.std() > 0.05 and (img.mean(axis=2) < 0.9).mean() > 0.02
 
 
+@pytest.mark.slow
 def test_figures_have_content(studies):
     """Fig. 13 has one bar colour per stage; Fig. 15 draws wireframes; neither is blank."""
     r1, _ = studies
@@ -95,6 +98,7 @@ def test_figures_have_content(studies):
         assert (np.abs(img - c).max(axis=2) < 0.03).sum() > 200, f"no bars of colour {color}"
 
 
+@pytest.mark.slow
 def test_recording_written(studies):
     """A Meshcat recording of operator 0's BSC/SA stage is saved as standalone HTML."""
     r1, _ = studies
@@ -102,20 +106,12 @@ def test_recording_written(studies):
     assert "data:application/octet-binary;base64" in html and len(html) > 100_000
 
 
-def test_recording_renders_in_headless_chromium(studies, tmp_path):
+@pytest.mark.slow
+@pytest.mark.browser
+def test_recording_renders_in_headless_chromium(studies, chromium, tmp_path):
     """The study's HTML recording opens in headless Chromium and renders a non-blank scene."""
-    import os
-    import sys
-    from pathlib import Path
+    from browser_util import JS_MESH_COUNT, HeadlessChromium, gray_std, load_rgb
 
-    sys.path.insert(0, str(Path(__file__).parent))
-    from browser_util import JS_MESH_COUNT, HeadlessChromium, find_chromium, gray_std, load_rgb
-
-    chromium = find_chromium()
-    if chromium is None:
-        if os.environ.get("CI"):
-            pytest.fail("CI never skips the browser tests: chromium is not installed")
-        pytest.skip("chromium is not installed (Debian: apt-get install chromium)")
     r1, _ = studies
     with HeadlessChromium(800, 600, binary=chromium) as browser:
         browser.navigate(r1.files["recording"].resolve().as_uri(), timeout=60)

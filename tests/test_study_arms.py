@@ -8,23 +8,57 @@ import pytest
 
 from sc_drake.control.presets import PAPER, TUNED
 from sc_drake.machine.kinematics import forward_kinematics
+from sc_drake.sim.scenario import Scenario, SharedControlConfig, load_scenario
 from sc_drake.study.diagnostics import cycle_diagnostics, phase_subgoals
-from sc_drake.study.protocol import ARMS, StudyConfig, arm_shared
+from sc_drake.study.protocol import ARMS, StudyConfig, arm_scenario, arm_shared
 from sc_drake.study.runner import load_config, operator_path, run_study
 from sc_drake.study.stats import completion, format_table, summarize
 
 
 def test_arm_parameters():
     """Ablation arms change exactly one thing against the study preset."""
-    assert arm_shared("manual", PAPER) is None
-    assert arm_shared("bsc", PAPER) is PAPER and arm_shared("bsc_sa", PAPER) is PAPER
-    no_swai = arm_shared("bsc_sa_no_swai", PAPER)
+    base = SharedControlConfig(preset="paper")
+    assert arm_shared("manual", base) is None
+    assert arm_shared("bsc", base) is base and arm_shared("bsc_sa", base) is base
+    assert base.to_params() is PAPER
+    no_swai = arm_shared("bsc_sa_no_swai", base).to_params()
     assert no_swai.adjust.beta == 0.0 and no_swai.blend == PAPER.blend
-    dev = arm_shared("bsc_sa_deviation", PAPER)
+    assert no_swai.name == "paper_no_swai"
+    dev = arm_shared("bsc_sa_deviation", base).to_params()
     assert dev.adjust.swai_mode == "deviation" and dev.adjust.beta == PAPER.adjust.beta
-    assert arm_shared("bsc_tuned", PAPER) is TUNED and arm_shared("bsc_sa_tuned", PAPER) is TUNED
+    for arm in ("bsc_tuned", "bsc_sa_tuned"):
+        assert arm_shared(arm, base).to_params() is TUNED
     with pytest.raises(ValueError, match="arm must be one of"):
-        arm_shared("bsc_fast", PAPER)
+        arm_shared("bsc_fast", base)
+
+
+def test_arm_scenario_sets_mode_and_controller_only():
+    """An arm's trials run the study's scenario with the arm's mode and shared controller."""
+    study = Scenario(name="s", control_period=0.01)
+    sc = arm_scenario("bsc_sa_no_swai", study)
+    assert sc.mode == "bsc_sa" and sc.control_period == 0.01 and sc.plant == study.plant
+    assert sc.shared_control.adjust == {"beta": 0.0}
+    assert arm_scenario("manual", study).shared_control == study.shared_control
+
+
+def test_config_scenario_holds_the_study_settings():
+    """StudyConfig's scenario carries its settings; from_scenario gives the same config back,
+    and the YAML round trip too."""
+    config = StudyConfig(n_operators=3, seed=9, arms=("manual", "bsc_tuned"), demo_trench="reset")
+    st = config.scenario.study
+    assert (st.n_operators, st.seed, st.arms, st.demo_trench) == (
+        3,
+        9,
+        ("manual", "bsc_tuned"),
+        "reset",
+    )
+    assert st.population == "hand" and st.record
+    assert StudyConfig.from_scenario(config.scenario) == config
+    from sc_drake.sim.scenario import dump_scenario
+
+    again = load_scenario(data=dump_scenario(config.scenario))
+    assert StudyConfig.from_scenario(again) == config
+    assert config.shared is PAPER and config.describe()["shared"]["name"] == "paper"
 
 
 @pytest.mark.parametrize(
@@ -129,6 +163,7 @@ def tiny_study(tmp_path_factory):
     return run_study(TINY, out, workers=1, progress=False), out
 
 
+@pytest.mark.slow
 def test_each_operator_is_kept_as_it_finishes(tiny_study):
     """OUT/operators/NNN.json per operator, with every arm and its diagnostics per cycle."""
     result, out = tiny_study
@@ -137,12 +172,14 @@ def test_each_operator_is_kept_as_it_finishes(tiny_study):
         assert set(d["stages"]) == {"bsc", "bsc_sa_no_swai"}
         assert len(d["stages"]["bsc"]["diagnostics"]) >= 1
     assert load_config(out) == TINY
+    assert StudyConfig.from_scenario(load_scenario(out / "scenario.yaml")) == TINY
     summary = json.loads((out / "study.json").read_text())
     assert summary["preset"] == "paper" and summary["completion"]
     assert (out / "ablation.csv").is_file()  # a non-standard arm: the ablation table
     assert (out / "diagnostics_bsc.png").is_file()
 
 
+@pytest.mark.slow
 def test_resume_runs_only_the_missing_operator_and_gives_the_same_tables(tiny_study, tmp_path):
     """Delete operator 1's file; --resume runs it alone, and the tables are byte-identical."""
     result, out = tiny_study

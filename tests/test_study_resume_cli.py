@@ -36,7 +36,7 @@ TIMEOUT_S = 900
 
 
 def _cli(*args: str) -> list[str]:
-    return [sys.executable, "-m", "sc_drake.cli", "study", *args]
+    return [sys.executable, "-m", "sc_drake", "study", *args]
 
 
 def _tables(out: Path) -> dict[str, bytes]:

@@ -11,14 +11,10 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from sc_drake.machine.conventions import JOINT_NAMES
 from sc_drake.sim.builder import Scenario
 from sc_drake.sim.teleop_session import build_teleop
-from sc_drake.systems.teleop import (
+from sc_drake.systems.teleop import MeshcatOperatorInput, StreamingCsvLogger, ValveGate
+from sc_drake.teleop.devices import (
     HEARTBEAT,
     STOP_BUTTON,
-    MeshcatOperatorInput,
-    StreamingCsvLogger,
-    ValveGate,
-)
-from sc_drake.teleop.devices import (
     DeviceReading,
     HoldReason,
     LinkParams,

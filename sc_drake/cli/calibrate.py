@@ -103,5 +103,5 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--out", type=parse_output_dir, required=True, help="output folder (holds the storage)"
     )
-    add_preset_argument(p)
+    add_preset_argument(p, default="paper")
     p.set_defaults(func=cmd_calibrate)

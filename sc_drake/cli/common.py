@@ -1,5 +1,6 @@
 """Helpers shared by the ``sc-drake`` subcommands: the one-line error, the parser class,
-``--dry-run`` and ``--preset``, Meshcat start-up, operator and subgoal arguments."""
+``--dry-run``, ``--preset``, ``--scenario`` and ``--dump-scenario``, Meshcat start-up, operator
+and subgoal arguments."""
 
 from __future__ import annotations
 
@@ -52,29 +53,108 @@ def dry_run_done(args: argparse.Namespace) -> bool:
 
 
 def start_meshcat(port: int | None):
-    from pydrake.geometry import Meshcat, MeshcatParams
+    """:func:`sc_drake.viz.meshcat.start_meshcat` on localhost; a taken port is a ``--port``
+    error (one line)."""
+    from sc_drake.viz.meshcat import start_meshcat as start
 
-    params = MeshcatParams()
-    params.host = "localhost"
-    if port is not None:
-        params.port = port
     try:
-        return Meshcat(params)
-    except RuntimeError as err:
-        where = f"port {port}" if port is not None else "any port in 7000-7999"
-        raise CliError(f"--port: expected a free port, got {where} ({err})") from None
+        return start(port)
+    except ValueError as err:
+        raise CliError(f"--port: {err}") from None
 
 
-def add_preset_argument(p: argparse.ArgumentParser) -> None:
-    """``--preset paper|tuned``: the shared controller's named preset (default ``paper``)."""
+def add_preset_argument(p: argparse.ArgumentParser, default: str | None = None) -> None:
+    """``--preset paper|tuned``: the shared controller's named preset.
+
+    Args:
+        p: the subcommand's parser.
+        default: the value when the option is not given; None (for the subcommands that run
+            a scenario): the scenario's preset (:func:`with_preset`).
+    """
     from sc_drake.control.presets import PRESET_NAMES
 
     p.add_argument(
         "--preset",
         choices=PRESET_NAMES,
-        default=PRESET_NAMES[0],
-        help="shared-control preset: 'paper' (the equations as written, default) or 'tuned'",
+        default=default,
+        help="shared-control preset: 'paper' (the equations as written) or 'tuned' (default: "
+        + (f"{default})" if default is not None else "the scenario's, paper in the shipped ones)"),
     )
+
+
+def add_scenario_arguments(p: argparse.ArgumentParser, default: str) -> None:
+    """``--scenario FILE|NAME`` (the run's scenario; ``default`` names the one used without
+    it) and ``--dump-scenario FILE`` (write the effective scenario and exit 0)."""
+    from sc_drake.cli.checks import parse_output_file
+
+    p.add_argument(
+        "--scenario",
+        default=None,
+        metavar="FILE",
+        help="scenario YAML file (e.g. a run's scenario.yaml) or the name of a shipped "
+        f"scenario; the options given override it (default: {default})",
+    )
+    p.add_argument(
+        "--dump-scenario",
+        type=parse_output_file,
+        default=None,
+        metavar="FILE",
+        help="write the effective scenario (every value) to FILE as YAML and exit",
+    )
+
+
+def load_scenario_arg(spec: str | None, default: str):
+    """The scenario of ``--scenario`` (``default``, a shipped name, without it).
+
+    Raises:
+        CliError: a missing file, or one that is not a scenario (one line naming it).
+    """
+    from sc_drake.sim.scenario import load_scenario
+
+    try:
+        return load_scenario(spec if spec is not None else default)
+    except ValueError as err:
+        raise CliError(
+            f"--scenario: expected a scenario YAML file or a shipped scenario name, got "
+            f"{spec if spec is not None else default!r} ({err})"
+        ) from None
+
+
+def with_preset(scenario, name: str | None):
+    """``scenario`` with the shared-control preset ``name`` (None: unchanged); the preset
+    replaces the scenario's shared-control settings, overrides included."""
+    import dataclasses
+
+    from sc_drake.sim.scenario import SharedControlConfig
+
+    if name is None:
+        return scenario
+    return dataclasses.replace(scenario, shared_control=SharedControlConfig(preset=name))
+
+
+def replace_scenario(scenario, what: str, **changes):
+    """``dataclasses.replace(scenario, **changes)``, a rejected value a one-line error naming
+    ``what`` (the options that made the changes)."""
+    import dataclasses
+
+    try:
+        return dataclasses.replace(scenario, **changes)
+    except ValueError as err:
+        raise CliError(f"{what}: {err}") from None
+
+
+def dump_scenario_done(args: argparse.Namespace, scenario) -> bool:
+    """True (after writing the scenario and printing where) when ``--dump-scenario`` was given."""
+    from sc_drake.sim.scenario import save_scenario
+
+    path = getattr(args, "dump_scenario", None)
+    if path is None:
+        return False
+    try:
+        print(f"wrote {save_scenario(scenario, Path(path))}", flush=True)
+    except OSError as err:
+        raise CliError(f"--dump-scenario: cannot write {path!r} ({err})") from None
+    return True
 
 
 #: Log formats of ``record-demo --out`` (by extension; see ``identification.logio.write_log``).

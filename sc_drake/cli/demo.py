@@ -1,28 +1,63 @@
-"""``sc-drake demo``: the main job (demonstration, identification, three assisted modes)."""
+"""``sc-drake demo``: the main job (demonstration, identification, three assisted modes).
+
+``demo`` has one option left out of its ``--help`` (for smoke tests): ``--cycles N`` (an
+integer >= 1, default the scenario's 9) sets the cycles of each novice trial to N and those of
+the skilled demonstration to min(3, N).
+"""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from sc_drake.cli.checks import parse_output_dir
-from sc_drake.cli.common import DEFAULT_OUT, add_dry_run_argument, add_preset_argument, dry_run_done
+from sc_drake.cli.checks import parse_count, parse_output_dir
+from sc_drake.cli.common import (
+    DEFAULT_OUT,
+    add_dry_run_argument,
+    add_preset_argument,
+    add_scenario_arguments,
+    dry_run_done,
+    dump_scenario_done,
+    load_scenario_arg,
+    with_preset,
+)
+
+
+def demo_scenario(args: argparse.Namespace):
+    """The effective scenario of ``demo``: ``--scenario`` (default: the shipped ``demo``
+    scenario), then ``--cycles`` and ``--preset`` where given."""
+    from sc_drake.study.demo import DEMO_SCENARIO, with_cycles
+
+    scenario = load_scenario_arg(args.scenario, DEMO_SCENARIO)
+    if args.cycles is not None:
+        scenario = with_cycles(scenario, args.cycles)
+    return with_preset(scenario, args.preset)
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
-    """Run the main job with embedded defaults."""
-    from sc_drake.study.demo import DemoConfig, run_demo
+    """Run the main job."""
+    from sc_drake.study.demo import run_demo
 
-    if dry_run_done(args):
+    scenario = demo_scenario(args)
+    if dry_run_done(args) or dump_scenario_done(args, scenario):
         return 0
-    return run_demo(out_dir=Path(args.out), config=DemoConfig(preset=args.preset))
+    return run_demo(Path(args.out), scenario)
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("demo", help="the main job: demonstration → subgoals → assisted trials")
+    p = sub.add_parser(
+        "demo",
+        help="the main job: demonstration → subgoals → assisted trials",
+        description="The main job: a skilled demonstration, subgoals identified from it, one "
+        "novice in manual, bsc and bsc_sa. The effective scenario is written to "
+        "OUT/scenario.yaml (--scenario OUT/scenario.yaml runs it again).",
+    )
     p.add_argument(
         "--out", type=parse_output_dir, default=str(DEFAULT_OUT / "demo"), help="output folder"
     )
+    add_scenario_arguments(p, "the shipped demo scenario")
     add_preset_argument(p)
+    # a short demo (smoke tests); documented in the module docstring
+    p.add_argument("--cycles", type=parse_count, default=None, help=argparse.SUPPRESS)
     add_dry_run_argument(p)
     p.set_defaults(func=cmd_demo)

@@ -217,17 +217,9 @@ def run(args: argparse.Namespace) -> int:
         print(line)
     print(f"wrote {path}")
     if args.plot:
-        from sc_drake.identification.figures import write_figures
+        from sc_drake.identification.figures import write_fit_figures
 
-        for fig in write_figures(
-            args.plot,
-            log,
-            model,
-            ident.distribution_mask_,
-            ident.labels_,
-            ident.mcv_,
-            ident.selection_level_,
-        ):
+        for fig in write_fit_figures(args.plot, log, ident):
             print(f"wrote {fig}")
     return 0
 

@@ -1,4 +1,5 @@
-"""``sc-drake simulate``: the closed loop with a simulated operator, its logs and figures."""
+"""``sc-drake simulate``: the closed loop of a scenario with its simulated operator, its logs
+and figures."""
 
 from __future__ import annotations
 
@@ -21,52 +22,80 @@ from sc_drake.cli.common import (
     CliError,
     add_dry_run_argument,
     add_preset_argument,
+    add_scenario_arguments,
     dry_run_done,
+    dump_scenario_done,
+    load_scenario_arg,
     load_subgoals_arg,
-    parse_skill,
     print_cycles,
+    replace_scenario,
     start_meshcat,
+    with_preset,
 )
+
+#: The mode (and shipped scenario) of ``simulate`` without ``--mode`` or ``--scenario``.
+DEFAULT_MODE = "bsc_sa"
+
+
+def simulate_scenario(args: argparse.Namespace):
+    """The effective scenario of ``simulate``: ``--scenario`` (default: the shipped scenario of
+    ``--mode``, ``bsc_sa`` without it), then ``--mode``, ``--operator``, ``--seed``,
+    ``--cycles`` and ``--preset`` where given."""
+    scenario = load_scenario_arg(args.scenario, args.mode or DEFAULT_MODE)
+    if args.mode is not None:
+        scenario = replace_scenario(scenario, "--mode", mode=args.mode)
+    changes = {
+        key: value
+        for key, value in (("spec", args.operator), ("seed", args.seed), ("cycles", args.cycles))
+        if value is not None
+    }
+    if changes:
+        operator = replace_scenario(scenario.operator, "--operator/--seed/--cycles", **changes)
+        scenario = replace_scenario(scenario, "--operator", operator=operator)
+    return with_preset(scenario, args.preset)
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     from sc_drake.sim.runs import run_trial, write_demo_log
+    from sc_drake.sim.scenario import save_scenario
     from sc_drake.viz.figures import plot_blending_signals, plot_subgoal_adjustment
     from sc_drake.viz.recording import save_static_html
 
-    skill = parse_skill(args.operator)
+    scenario = simulate_scenario(args)
+    mode, op = scenario.mode, scenario.operator
     subgoals = load_subgoals_arg(args.subgoals)
-    if args.mode != "manual" and subgoals is None:
-        raise CliError(f"--mode {args.mode} needs --subgoals subgoals.json")
-    from sc_drake.control.presets import preset
-
-    shared = preset(args.preset)
-    if dry_run_done(args):
+    needs_subgoals = mode != "manual" and subgoals is None
+    if needs_subgoals and (args.dump_scenario is None or args.dry_run):
+        raise CliError(f"--mode {mode} needs --subgoals subgoals.json")
+    if dry_run_done(args) or dump_scenario_done(args, scenario):
         return 0
     meshcat = start_meshcat(args.port) if (args.meshcat or args.record) else None
     if meshcat is not None:
         print(f"Meshcat: {meshcat.web_url()}")
     result = run_trial(
-        args.mode,
-        skill,
-        args.seed,
-        args.cycles,
+        scenario,
+        op.skill(),
+        op.seed,
+        op.cycles,
         subgoals,
-        shared=shared,
         meshcat=meshcat,
         record=args.record is not None,
     )
     print_cycles(result)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    run_json = out / f"{args.mode}_run.json"
+    print(f"wrote {save_scenario(scenario, out / 'scenario.yaml')}")
+    run_json = out / f"{mode}_run.json"
+    shared = scenario.shared_control.to_params()
     run_json.write_text(
         json.dumps(
             {
-                "mode": args.mode,
+                "mode": mode,
+                "scenario": "scenario.yaml",
+                "subgoals": args.subgoals,
                 "operator": result.operator,
                 "seed": result.seed,
-                "preset": shared.describe() if args.mode != "manual" else None,
+                "preset": shared.describe() if mode != "manual" else None,
                 "cycle_times": [c.cycle_time for c in result.cycles],
                 "dirt_kg": [c.dirt_kg for c in result.cycles],
                 "outcomes": [r.outcome for r in result.operator_cycles],
@@ -78,12 +107,12 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         )
     )
     print(f"wrote {run_json}")
-    log, _ = write_demo_log(result, out / f"{args.mode}_log.csv")
+    log, _ = write_demo_log(result, out / f"{mode}_log.csv")
     print(f"wrote {log}")
-    if args.mode != "manual":
-        fig = plot_blending_signals(result, out / f"{args.mode}_blending.png")
+    if mode != "manual":
+        fig = plot_blending_signals(result, out / f"{mode}_blending.png")
         print(f"wrote {fig}")
-        fig = plot_subgoal_adjustment(result, out / f"{args.mode}_subgoals.png")
+        fig = plot_subgoal_adjustment(result, out / f"{mode}_subgoals.png")
         print(f"wrote {fig}")
         if result.subgoals_final is not None and result.subgoals_initial is not None:
             d = result.subgoals_final.subgoals - result.subgoals_initial.subgoals
@@ -101,16 +130,35 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("simulate", help="run the closed loop with a simulated operator")
-    p.add_argument("--mode", choices=("manual", "bsc", "bsc_sa"), default="bsc_sa")
+    p = sub.add_parser(
+        "simulate",
+        help="run the closed loop with a simulated operator",
+        description="Run the closed loop of a scenario with its simulated operator; the "
+        "options given override the scenario's values. The effective scenario is written to "
+        "OUT/scenario.yaml (--scenario OUT/scenario.yaml --subgoals FILE runs it again).",
+    )
     p.add_argument(
-        "--operator", type=parse_operator, default="novice:1", help="skilled | novice:SEED"
+        "--mode",
+        choices=("manual", "bsc", "bsc_sa"),
+        default=None,
+        help=f"default: the scenario's ({DEFAULT_MODE} without --scenario)",
+    )
+    p.add_argument(
+        "--operator",
+        type=parse_operator,
+        default=None,
+        help="skilled | novice:SEED (default: the scenario's, novice:1)",
     )
     p.add_argument(
         "--subgoals", type=parse_input_file, default=None, help="SubgoalModel JSON (from identify)"
     )
-    p.add_argument("--cycles", type=parse_count, default=9)
-    p.add_argument("--seed", type=parse_seed, default=0)
+    p.add_argument("--cycles", type=parse_count, default=None, help="default: the scenario's (9)")
+    p.add_argument(
+        "--seed",
+        type=parse_seed,
+        default=None,
+        help="operator's behaviour seed (default: the scenario's, 0)",
+    )
     p.add_argument("--meshcat", action="store_true", help="show the run in Meshcat")
     p.add_argument(
         "--record", type=parse_output_file, default=None, help="save a Meshcat HTML recording here"
@@ -119,6 +167,7 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--out", type=parse_output_dir, default="sc_drake_out/simulate", help="output folder"
     )
+    add_scenario_arguments(p, f"the shipped scenario of --mode, {DEFAULT_MODE} without it")
     add_preset_argument(p)
     add_dry_run_argument(p)
     p.set_defaults(func=cmd_simulate)

@@ -1,9 +1,9 @@
 """``sc-drake study``: the virtual user study of the paper's protocol, on Dask.
 
 ``study`` has three options left out of its ``--help`` (for short test and smoke-test
-studies): ``--manual-cycles N``, ``--assisted-cycles N`` and ``--demo-cycles N`` set
-:class:`~sc_drake.study.protocol.StudyConfig`'s ``manual_cycles``, ``assisted_cycles`` and
-``demo_cycles`` (integers >= 1; the protocol's 3, 9 and 3 by default).
+studies): ``--manual-cycles N``, ``--assisted-cycles N`` and ``--demo-cycles N`` set the
+scenario's ``study.manual_cycles``, ``study.assisted_cycles`` and ``study.demo_cycles``
+(integers >= 1; the protocol's 3, 9 and 3 by default).
 """
 
 from __future__ import annotations
@@ -24,8 +24,13 @@ from sc_drake.cli.common import (
     CliError,
     add_dry_run_argument,
     add_preset_argument,
+    add_scenario_arguments,
     dry_run_done,
+    dump_scenario_done,
+    load_scenario_arg,
     not_a_scheduler,
+    replace_scenario,
+    with_preset,
 )
 
 
@@ -48,27 +53,57 @@ def _parse_arms(text: str) -> tuple[str, ...]:
     return arms
 
 
-def _study_population(spec: str | None):
-    """(population, source) of ``--population``: a file, ``hand``, or the shipped default."""
-    from sc_drake.operators.params import NOVICE_POPULATION
-    from sc_drake.study.calibrate import SHIPPED_POPULATION, load_population
+def study_scenario(args: argparse.Namespace):
+    """The effective scenario of a new study: ``--scenario`` (default: ``Scenario(name=
+    "study")``, every value its default), its ``study`` section changed by the options given,
+    then ``--preset``."""
+    import dataclasses
 
-    if spec == "hand":
-        return NOVICE_POPULATION, "hand"
-    path = Path(spec) if spec is not None else SHIPPED_POPULATION
-    if spec is None and not path.is_file():
-        return NOVICE_POPULATION, "hand"
+    from sc_drake.sim.scenario import Scenario
+
+    if args.scenario is None:
+        scenario = Scenario(name="study")
+    else:
+        scenario = load_scenario_arg(args.scenario, args.scenario)
+    changes = {
+        name: value
+        for name, value in (
+            ("n_operators", args.operators),
+            ("seed", args.seed),
+            ("manual_cycles", args.manual_cycles),
+            ("assisted_cycles", args.assisted_cycles),
+            ("demo_cycles", args.demo_cycles),
+            ("arms", None if args.arms is None else _parse_arms(args.arms)),
+            ("demo_trench", args.demo_trench),
+            ("record", args.record),
+            ("population", args.population),
+        )
+        if value is not None
+    }
+    study = replace_scenario(scenario.study, "--scenario", **changes)
+    return with_preset(dataclasses.replace(scenario, study=study), args.preset)
+
+
+def _study_config(args: argparse.Namespace, scenario):
+    """The :class:`~sc_drake.study.protocol.StudyConfig` of ``scenario``; a population that
+    does not load is a one-line error naming ``--population`` (or ``--scenario``, whose
+    population it is), any other rejected value one naming ``--scenario``."""
+    from sc_drake.study.calibrate import resolve_population
+    from sc_drake.study.protocol import StudyConfig
+
+    spec = scenario.study.population
     try:
-        return load_population(path), ("calibrated" if spec is None else str(path))
+        resolve_population(spec)
     except ValueError as err:
-        raise CliError(
-            f"--population: expected a population JSON, got {str(path)!r} ({err})"
-        ) from None
+        name = "--population" if args.population is not None else "--scenario"
+        raise CliError(f"{name}: expected a population JSON, got {spec!r} ({err})") from None
+    try:
+        return StudyConfig.from_scenario(scenario)
+    except ValueError as err:
+        raise CliError(f"--scenario: {err}") from None
 
 
 def cmd_study(args: argparse.Namespace) -> int:
-    from sc_drake.control.presets import preset
-    from sc_drake.study.protocol import StudyConfig
     from sc_drake.study.runner import load_config, print_study, run_study
 
     if args.resume is not None:
@@ -88,32 +123,9 @@ def cmd_study(args: argparse.Namespace) -> int:
             ) from None
         out = Path(args.resume)
     else:
-        cycles = {
-            name: value
-            for name, value in (
-                ("manual_cycles", args.manual_cycles),
-                ("assisted_cycles", args.assisted_cycles),
-                ("demo_cycles", args.demo_cycles),
-            )
-            if value is not None
-        }
-        population, source = _study_population(args.population)
-        try:
-            config = StudyConfig(
-                n_operators=args.operators,
-                seed=args.seed,
-                population=population,
-                population_source=source,
-                shared=preset(args.preset),
-                arms=_parse_arms(args.arms),
-                demo_trench=args.demo_trench,
-                record_operator=0 if args.record else None,
-                **cycles,
-            )
-        except ValueError as err:
-            raise CliError(str(err)) from None
+        config = _study_config(args, study_scenario(args))
         out = Path(args.out)
-    if dry_run_done(args):
+    if dry_run_done(args) or dump_scenario_done(args, config.scenario):
         return 0
     try:
         result = run_study(
@@ -139,8 +151,19 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("study", help="the virtual user study of the paper's protocol")
-    p.add_argument("--operators", type=parse_count, default=10, help="number of novice operators")
+    p = sub.add_parser(
+        "study",
+        help="the virtual user study of the paper's protocol",
+        description="The virtual user study of the paper's protocol. Its settings are the "
+        "scenario's study section, changed by the options given; the effective scenario is "
+        "written to OUT/scenario.yaml (--scenario OUT/scenario.yaml runs the same study).",
+    )
+    p.add_argument(
+        "--operators",
+        type=parse_count,
+        default=None,
+        help="number of novice operators (default: the scenario's, 10)",
+    )
     group = p.add_mutually_exclusive_group()
     group.add_argument(
         "--workers", type=parse_workers, default=2, help="local Dask worker processes"
@@ -152,34 +175,45 @@ def add_parser(sub) -> None:
         help="address of an existing Dask cluster, tcp://HOST:PORT (checked to accept a "
         "connection within 5 s before the study starts)",
     )
-    p.add_argument("--seed", type=parse_seed, default=2024, help="master seed")
+    p.add_argument(
+        "--seed", type=parse_seed, default=None, help="master seed (default: the scenario's, 2024)"
+    )
     p.add_argument(
         "--out", type=parse_output_dir, default="sc_drake_out/study", help="output folder"
     )
     # short studies (tests, smoke runs); documented in the module docstring
     for flag in ("--manual-cycles", "--assisted-cycles", "--demo-cycles"):
         p.add_argument(flag, type=parse_count, default=None, help=argparse.SUPPRESS)
+    add_scenario_arguments(p, "every value its default")
     add_preset_argument(p)
     p.add_argument(
         "--arms",
-        default="standard",
+        default=None,
         help="arms to run: 'standard' (manual,bsc,bsc_sa), 'ablation' (manual and every "
         "ablation arm) or a comma-separated list of manual, bsc, bsc_sa, bsc_sa_no_swai, "
-        "bsc_sa_deviation, bsc_tuned, bsc_sa_tuned",
+        "bsc_sa_deviation, bsc_tuned, bsc_sa_tuned (default: the scenario's, standard)",
     )
     p.add_argument(
         "--demo-trench",
         choices=("deepening", "reset"),
-        default="deepening",
-        help="the skilled demonstration digs a deepening trench (default) or one reset each cycle",
+        default=None,
+        help="the skilled demonstration digs a deepening trench or one reset each cycle "
+        "(default: the scenario's, deepening)",
     )
-    p.add_argument("--no-record", dest="record", action="store_false", help="no Meshcat recording")
+    p.add_argument(
+        "--no-record",
+        dest="record",
+        action="store_false",
+        default=None,
+        help="no Meshcat recording",
+    )
     p.add_argument(
         "--population",
-        type=lambda text: text if text == "hand" else parse_input_file(text),
+        type=lambda text: text if text in ("hand", "calibrated") else parse_input_file(text),
         default=None,
-        help="novice population JSON (from sc-drake calibrate); default: the calibrated "
-        "population shipped with the package, or 'hand' for the hand-set ranges",
+        help="novice population JSON (from sc-drake calibrate), 'calibrated' (the population "
+        "shipped with the package) or 'hand' (the hand-set ranges); default: the scenario's, "
+        "calibrated",
     )
     p.add_argument(
         "--resume",

@@ -21,14 +21,22 @@ from sc_drake.cli.common import (
     CliError,
     add_dry_run_argument,
     add_preset_argument,
+    add_scenario_arguments,
     dry_run_done,
+    dump_scenario_done,
+    load_scenario_arg,
+    replace_scenario,
     start_meshcat,
+    with_preset,
 )
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.machine.conventions import COMMAND_COLUMNS, LB_PER_KG, POSITION_COLUMNS
-from sc_drake.sim.builder import load_scenario
+from sc_drake.sim.scenario import save_scenario
 from sc_drake.sim.teleop_session import TeleopConfig, TeleopSession, TeleopSummary, load_subgoals
 from sc_drake.teleop.devices import KEYBOARD_KEYS, LinkParams
+
+#: The shipped scenario of ``teleop`` without ``--scenario``.
+DEFAULT_SCENARIO = "manual"
 
 
 def cmd_teleop(args: argparse.Namespace) -> int:
@@ -56,14 +64,11 @@ def run_teleop(args: argparse.Namespace) -> int:
     """``sc-drake teleop`` (arguments: see :func:`add_parser`)."""
     from sc_drake.viz.hud import TeleopPageServer, teleop_page_html
 
-    try:
-        scenario = load_scenario(args.scenario)
-    except (OSError, ValueError, RuntimeError) as err:
-        raise CliError(
-            f"--scenario: expected a scenario YAML file or a shipped scenario name, got "
-            f"{args.scenario!r} ({err})"
-        ) from None
-    mode = getattr(args, "mode", None) or scenario.mode
+    scenario = load_scenario_arg(getattr(args, "scenario", None), DEFAULT_SCENARIO)
+    if getattr(args, "mode", None):
+        scenario = replace_scenario(scenario, "--mode", mode=args.mode)
+    scenario = with_preset(scenario, getattr(args, "preset", None))
+    mode = scenario.mode
     subgoals = None
     if getattr(args, "subgoals", None):
         try:
@@ -87,7 +92,6 @@ def run_teleop(args: argparse.Namespace) -> int:
         ) from None
     try:
         config = TeleopConfig(
-            mode=mode,
             cycles=getattr(args, "cycles", None),
             duration=args.duration,
             realtime=args.realtime,
@@ -97,22 +101,18 @@ def run_teleop(args: argparse.Namespace) -> int:
         raise CliError(str(err)) from None
     out = Path(getattr(args, "out", None) or "sc_drake_out/teleop")
     log = Path(args.log) if getattr(args, "log", None) else out / f"teleop_{mode}.csv"
-    from sc_drake.control.presets import preset
-
-    try:
-        shared = preset(getattr(args, "preset", "paper"))
-    except ValueError as err:
-        raise CliError(f"--preset: {err}") from None
-    if dry_run_done(args):
+    shared = scenario.shared_control.to_params()
+    if dry_run_done(args) or dump_scenario_done(args, scenario):
         return 0
     try:
         out.mkdir(parents=True, exist_ok=True)
         log.parent.mkdir(parents=True, exist_ok=True)
         log.touch()
+        save_scenario(scenario, out / "scenario.yaml")
     except OSError as err:
         raise CliError(f"cannot write the log or the output folder: {err}") from None
     meshcat = start_meshcat(args.port)
-    session = TeleopSession(meshcat, config, scenario, subgoals, log, shared=shared)
+    session = TeleopSession(meshcat, config, scenario, subgoals, log)
     page = None
     try:
         page = TeleopPageServer(teleop_page_html(meshcat, link.heartbeat_period))
@@ -173,14 +173,12 @@ def add_parser(sub) -> None:
     p.add_argument("--duration", type=parse_positive_float, default=None, help="seconds to run")
     p.add_argument("--port", type=parse_port, default=None, help="Meshcat port (default: any free)")
     p.add_argument(
-        "--scenario", default="manual", help="scenario YAML file or shipped scenario name"
-    )
-    p.add_argument(
         "--realtime", type=parse_positive_float, default=1.0, help="target real-time rate"
     )
     p.add_argument(
         "--stale-timeout", type=parse_positive_float, default=0.25, help="link timeout, s"
     )
+    add_scenario_arguments(p, f"the shipped {DEFAULT_SCENARIO} scenario")
     add_preset_argument(p)
     add_dry_run_argument(p)
     p.set_defaults(func=cmd_teleop)

@@ -36,15 +36,16 @@ import numpy as np
 
 from sc_drake.control.hstf import aehr_edges
 from sc_drake.control.params import AdjustParams
-from sc_drake.control.subgoals import SubgoalSet
-from sc_drake.control.validation import check_command, check_dt, check_index, check_vector
+from sc_drake.control.subgoals import ImmutableValue, SubgoalSet
+from sc_drake.control.validation import check_command, check_dt, check_index
+from sc_drake.machine.checks import check_vector
 
 _NO_BOX = np.full(4, np.nan)
 _NO_BOX.setflags(write=False)
 
 
 @dataclass(frozen=True, eq=False)
-class AdjusterState:
+class AdjusterState(ImmutableValue):
     """State of :class:`SubgoalAdjusterCore` (immutable).
 
     Attributes:
@@ -72,13 +73,6 @@ class AdjusterState:
     def __post_init__(self) -> None:
         for arr in (self.box_lo, self.box_hi, self.rho, self.last_shift):
             arr.setflags(write=False)
-
-    def __deepcopy__(self, memo) -> AdjusterState:
-        """Immutable: a deep copy is the object itself (Drake clones abstract values often)."""
-        return self
-
-    def __copy__(self) -> AdjusterState:
-        return self
 
 
 class SubgoalAdjusterCore:

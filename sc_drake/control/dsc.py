@@ -3,7 +3,8 @@
 Definitions used here (paper §IV; choices the paper leaves open are marked *ours*):
 
 - **Error** ``ε = λ_G − q`` (rad, per joint): target minus current, so a positive error drives
-  the joint in its positive direction (``u = +1`` raises the joint, ARCHITECTURE.md §2).
+  the joint in its positive direction (``u = +1`` moves the joint toward larger angles; sign
+  conventions in :mod:`sc_drake.machine.conventions`).
 - **DSC** (eq. 11), per joint: ``u_a = 2ι / (1 + exp(−ζ ε)) − ι = ι tanh(ζ ε / 2)``; odd in ε,
   saturating at ±ι, slope ``ι ζ / 2`` at ε = 0.
 - **Closed-loop action direction** (*ours*, precise form of the paper's a_CL): the unit error
@@ -32,7 +33,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from sc_drake.control.params import BlendParams
-from sc_drake.control.validation import check_command, check_dt, check_vector
+from sc_drake.control.validation import check_command, check_dt
+from sc_drake.machine.checks import check_vector
 
 
 def dsc(error: np.ndarray | float, zeta: float, iota: float = 1.0) -> np.ndarray:

@@ -3,7 +3,7 @@
 The paper (Jin & Pagilla, §IV–V and Algorithm 2 line 4) predicts the target subgoal "via the
 algorithm in [5]" (Jin, Pagilla, Maske, Chowdhary, IEEE TCST 2021), with an "empirical
 stochastic transition probability"; it does not restate that algorithm. The predictor here is
-**our construction** in that spirit (ARCHITECTURE.md §5, research notes §5.2), not the paper's:
+**our construction** in that spirit, not the paper's:
 
 1. **Prior**: the transition row ``T[L, :]`` out of the last visited subgoal L (learned from the
    demonstration's subgoal order by the identification step). Candidates with
@@ -63,8 +63,9 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from sc_drake.control.params import IntentParams
-from sc_drake.control.subgoals import SubgoalSet
-from sc_drake.control.validation import check_command, check_dt, check_vector
+from sc_drake.control.subgoals import ImmutableValue, SubgoalSet
+from sc_drake.control.validation import check_command, check_dt
+from sc_drake.machine.checks import check_vector
 
 _EPS = 1e-12
 
@@ -114,7 +115,7 @@ class IntentModel(Protocol):
 
 
 @dataclass(frozen=True, eq=False)
-class IntentState:
+class IntentState(ImmutableValue):
     """State of :class:`TransitionDirectionPredictor` (immutable).
 
     Attributes:
@@ -138,13 +139,6 @@ class IntentState:
     def __post_init__(self) -> None:
         self.belief.setflags(write=False)
         self.target.setflags(write=False)
-
-    def __deepcopy__(self, memo) -> IntentState:
-        """Immutable: a deep copy is the object itself (Drake clones abstract values often)."""
-        return self
-
-    def __copy__(self) -> IntentState:
-        return self
 
 
 class TransitionDirectionPredictor:
@@ -213,10 +207,6 @@ class TransitionDirectionPredictor:
             self._switch = (subgoals.transition, t)
         return t
 
-    def normalized_distances(self, subgoals: SubgoalSet, q: np.ndarray) -> np.ndarray:
-        """``max_r |q_r − λ_jr| / range_r`` for every subgoal j, (K,)."""
-        return (np.abs(subgoals.subgoals - q) * self._inv_range).max(axis=1)
-
     def likelihood(self, subgoals: SubgoalSet, q: np.ndarray, u_h: np.ndarray) -> np.ndarray:
         """Action-direction likelihood ``exp(κ_d (cos θ_j − 1))`` (× proximity), (K,)."""
         a_n = self._v_max * u_h * self._inv_range
@@ -242,28 +232,11 @@ class TransitionDirectionPredictor:
             lik = lik * np.exp(-(d_norm**2) / (2.0 * sigma**2))
         return lik
 
-    def _done_with(self, subgoals: SubgoalSet, q: np.ndarray, u_h: np.ndarray, j: int) -> bool:
-        """``"pass"`` rule: the operator idles or no longer heads toward subgoal j."""
-        if np.abs(u_h).max() < self.params.idle_threshold:
-            return True
-        a_n = self._v_max * u_h * self._inv_range
-        return self._heads_away(a_n, (subgoals.subgoals[j] - q) * self._inv_range)
-
     def _heads_away(self, a_n: np.ndarray, d: np.ndarray) -> bool:
-        """The non-idle part of :meth:`_done_with`, from ``a_n`` and the subgoal's ``d`` (4,)."""
+        """``"pass"`` rule for an active operator: its action ``a_n`` no longer heads toward
+        the subgoal at normalised offset ``d`` (4,) (``cos θ ≤ pass_cos``, step 6)."""
         den = math.sqrt(float(a_n @ a_n) * float(d @ d))
         return den < _EPS or float(a_n @ d) / den <= self.params.pass_cos
-
-    def posterior(
-        self, subgoals: SubgoalSet, q: np.ndarray, u_h: np.ndarray, last_visited: int
-    ) -> np.ndarray:
-        """Instantaneous posterior ``P_j ∝ T[L, j] · L_j`` (no smoothing), (K,)."""
-        prior = self.prior(subgoals, last_visited)
-        score = prior * self.likelihood(subgoals, q, u_h)
-        total = score.sum()
-        if not total > 0:
-            return prior
-        return score / total
 
     def _state(
         self, subgoals: SubgoalSet, belief: np.ndarray, last: int, previous: int
@@ -349,7 +322,7 @@ class TransitionDirectionPredictor:
             if prm.release_restart:
                 belief = self._cached_prior(subgoals, last)
         d = (subgoals.subgoals - q) * self._inv_range
-        dist = np.abs(d).max(axis=1)  # normalized_distances
+        dist = np.abs(d).max(axis=1)  # max_r |q_r − λ_jr| / range_r, (K,)
         nearest = int(np.argmin(dist))
         active = max(map(abs, u_h.tolist())) >= prm.idle_threshold
         a_n = self._v_max * u_h * self._inv_range if active else None
@@ -363,7 +336,7 @@ class TransitionDirectionPredictor:
                 belief = self._cached_prior(subgoals, nearest)
             last = nearest
         if active and smoothing:
-            prior = self._cached_prior(subgoals, last)  # posterior
+            prior = self._cached_prior(subgoals, last)  # step 3, the posterior
             score = prior * self._likelihood(a_n, d, dist)
             total = score.sum()
             post = score / total if total > 0 else prior

@@ -1,6 +1,6 @@
 """Parameters of the shared controller (frozen dataclasses, validated on construction).
 
-One dataclass per component (STYLE.md):
+One dataclass per component:
 
 - :class:`JointSpace`: the joint space Ω (joint limits, rad), whose ranges normalise distances
   (eq. 14) and bound the AEHR (eq. 17).
@@ -23,25 +23,26 @@ from typing import Literal
 
 import numpy as np
 
-from sc_drake.machine.conventions import JOINT_NAMES, NUM_JOINTS
+from sc_drake.machine.checks import (
+    check_limits,
+    check_vector,
+    require_fraction,
+    require_nonnegative,
+    require_positive,
+)
+from sc_drake.machine.conventions import NOMINAL_RATES
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 
-#: Nominal full-command joint rates, rad/s, in joint order (``a = v_max ⊙ u_h``).
-DEFAULT_V_MAX: tuple[float, ...] = (1.0, 0.45, 1.0, 1.0)
+#: Full-command joint rates the controller assumes, rad/s, in joint order (``a = v_max ⊙ u_h``):
+#: the machine's :data:`~sc_drake.machine.conventions.NOMINAL_RATES`.
+DEFAULT_V_MAX: tuple[float, ...] = NOMINAL_RATES
 
 SwaiMode = Literal["faithful", "deviation"]
 
 
-def _vector4(name: str, value, *, positive: bool = False) -> tuple[float, ...]:
-    """Validate a 4-vector parameter and return it as a tuple of floats."""
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != (NUM_JOINTS,):
-        raise ValueError(f"{name} must have shape ({NUM_JOINTS},) {JOINT_NAMES}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {arr.tolist()}")
-    if positive and not np.all(arr > 0):
-        raise ValueError(f"{name} must be > 0 on every joint, got {arr.tolist()}")
-    return tuple(float(x) for x in arr)
+def _rates(name: str, value) -> tuple[float, ...]:
+    """Validate joint rates (4 values > 0, joint order) and return them as a tuple of floats."""
+    return tuple(check_vector(name, value, positive=True).tolist())
 
 
 def _finite(name: str, value: float) -> None:
@@ -62,12 +63,9 @@ class JointSpace:
     upper: tuple[float, ...] = tuple(float(x) for x in JOINT_UPPER)
 
     def __post_init__(self) -> None:
-        lo = _vector4("JointSpace.lower", self.lower)
-        hi = _vector4("JointSpace.upper", self.upper)
-        object.__setattr__(self, "lower", lo)
-        object.__setattr__(self, "upper", hi)
-        if not all(h > low for low, h in zip(lo, hi, strict=True)):
-            raise ValueError(f"JointSpace.upper must exceed lower on every joint, got {lo}, {hi}")
+        lo, hi = check_limits("JointSpace", self.lower, self.upper)
+        object.__setattr__(self, "lower", tuple(lo.tolist()))
+        object.__setattr__(self, "upper", tuple(hi.tolist()))
 
     @property
     def lower_array(self) -> np.ndarray:
@@ -192,18 +190,22 @@ class IntentParams:
     joints: JointSpace = field(default_factory=JointSpace)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "v_max", _vector4("IntentParams.v_max", self.v_max, positive=True))
+        object.__setattr__(self, "v_max", _rates("IntentParams.v_max", self.v_max))
         if self.belief_update not in ("smoothing", "filter"):
             raise ValueError(
                 "IntentParams.belief_update must be 'smoothing' or 'filter', got "
                 f"{self.belief_update!r}"
             )
-        for name in ("switch_rate", "evidence_time"):
-            value = float(getattr(self, name))
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"IntentParams.{name} must be finite and > 0, got {value}")
-        if not (math.isfinite(self.near_radius) and self.near_radius >= 0):
-            raise ValueError(f"IntentParams.near_radius must be >= 0, got {self.near_radius}")
+        require_positive(self, "switch_rate", "evidence_time")
+        require_positive(self, "proximity_sigma", optional=True)
+        require_nonnegative(
+            self,
+            "near_radius",
+            "direction_kappa",
+            "smoothing_time",
+            "idle_threshold",
+            "reach_radius",
+        )
         if not (math.isfinite(self.switch_margin) and 0.0 <= self.switch_margin < 1.0):
             raise ValueError(
                 f"IntentParams.switch_margin must be in [0, 1), got {self.switch_margin}"
@@ -212,11 +214,6 @@ class IntentParams:
             raise ValueError(
                 f"IntentParams.release_restart must be a bool, got {self.release_restart!r}"
             )
-        for name in ("direction_kappa", "smoothing_time", "idle_threshold", "reach_radius"):
-            value = float(getattr(self, name))
-            _finite(f"IntentParams.{name}", value)
-            if value < 0:
-                raise ValueError(f"IntentParams.{name} must be >= 0, got {value}")
         if self.visit_rule not in ("region", "pass"):
             raise ValueError(
                 f"IntentParams.visit_rule must be 'region' or 'pass', got {self.visit_rule!r}"
@@ -225,12 +222,6 @@ class IntentParams:
             raise ValueError(f"IntentParams.pass_cos must be in [-1, 1], got {self.pass_cos}")
         if not 0.0 <= self.prior_floor < 1.0:
             raise ValueError(f"IntentParams.prior_floor must be in [0, 1), got {self.prior_floor}")
-        if self.proximity_sigma is not None and not (
-            math.isfinite(self.proximity_sigma) and self.proximity_sigma > 0
-        ):
-            raise ValueError(
-                f"IntentParams.proximity_sigma must be None or > 0, got {self.proximity_sigma}"
-            )
         if not isinstance(self.joints, JointSpace):
             raise ValueError(f"IntentParams.joints must be a JointSpace, got {type(self.joints)}")
 
@@ -277,16 +268,12 @@ class BlendParams:
     alignment_weighting: bool = False
 
     def __post_init__(self) -> None:
-        for name in ("iota", "nu", "confidence_gate", "confidence_full", "p_max"):
+        for name in ("confidence_gate", "confidence_full", "p_max"):
             _finite(f"BlendParams.{name}", float(getattr(self, name)))
+        require_positive(self, "iota", "nu", "error_epsilon")
+        require_positive(self, "p_rate_limit", optional=True)
         if self.zeta_min is not None:
-            _finite("BlendParams.zeta_min", float(self.zeta_min))
-        if not self.iota > 0:
-            raise ValueError(f"BlendParams.iota must be > 0, got {self.iota}")
-        if not self.nu > 0:
-            raise ValueError(f"BlendParams.nu must be > 0, got {self.nu}")
-        if self.zeta_min is not None and not self.zeta_min >= 0:
-            raise ValueError(f"BlendParams.zeta_min must be >= 0, got {self.zeta_min}")
+            require_nonnegative(self, "zeta_min")
         if not 0.0 <= self.confidence_gate < self.confidence_full <= 1.0:
             raise ValueError(
                 "BlendParams needs 0 <= confidence_gate < confidence_full <= 1, got "
@@ -299,14 +286,6 @@ class BlendParams:
                 f"BlendParams.p_hold must be in [0, 0.5) (operator-dominant, Remark 3), "
                 f"got {self.p_hold}"
             )
-        if self.p_rate_limit is not None and not (
-            math.isfinite(self.p_rate_limit) and self.p_rate_limit > 0
-        ):
-            raise ValueError(
-                f"BlendParams.p_rate_limit must be None or > 0, got {self.p_rate_limit}"
-            )
-        if not (math.isfinite(self.error_epsilon) and self.error_epsilon > 0):
-            raise ValueError(f"BlendParams.error_epsilon must be > 0, got {self.error_epsilon}")
 
 
 @dataclass(frozen=True)
@@ -326,8 +305,7 @@ class HstfParams:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.mu) and 0.0 < self.mu < 1.0):
             raise ValueError(f"HstfParams.mu must be in (0, 1), got {self.mu}")
-        if not (math.isfinite(self.kappa) and self.kappa > 0):
-            raise ValueError(f"HstfParams.kappa must be > 0, got {self.kappa}")
+        require_positive(self, "kappa")
         if not (math.isfinite(self.xi) and 0.0 < self.xi < 1.0):
             raise ValueError(f"HstfParams.xi must be in (0, 1), got {self.xi}")
 
@@ -378,19 +356,13 @@ class AdjustParams:
     def __post_init__(self) -> None:
         if not isinstance(self.hstf, HstfParams):
             raise ValueError(f"AdjustParams.hstf must be HstfParams, got {type(self.hstf)}")
-        if not (math.isfinite(self.beta) and self.beta >= 0):
-            raise ValueError(f"AdjustParams.beta must be finite and >= 0, got {self.beta}")
-        if not (math.isfinite(self.edge_floor) and 0.0 <= self.edge_floor <= 1.0):
-            raise ValueError(f"AdjustParams.edge_floor must be in [0, 1], got {self.edge_floor}")
-        if not (math.isfinite(self.reach_tolerance) and self.reach_tolerance >= 0):
-            raise ValueError(
-                f"AdjustParams.reach_tolerance must be >= 0, got {self.reach_tolerance}"
-            )
+        require_nonnegative(self, "beta", "reach_tolerance")
+        require_fraction(self, "edge_floor")
         if self.swai_mode not in ("faithful", "deviation"):
             raise ValueError(
                 f"AdjustParams.swai_mode must be 'faithful' or 'deviation', got {self.swai_mode!r}"
             )
-        object.__setattr__(self, "v_max", _vector4("AdjustParams.v_max", self.v_max, positive=True))
+        object.__setattr__(self, "v_max", _rates("AdjustParams.v_max", self.v_max))
         if not isinstance(self.joints, JointSpace):
             raise ValueError(f"AdjustParams.joints must be a JointSpace, got {type(self.joints)}")
 

@@ -20,8 +20,22 @@ from sc_drake.machine.conventions import JOINT_NAMES, NUM_JOINTS
 ROW_SUM_TOLERANCE = 1e-6
 
 
+class ImmutableValue:
+    """Base of the controller's immutable values (states and subgoal sets passed through Drake
+    abstract ports): a copy, shallow or deep, is the object itself, since Drake clones abstract
+    values often and nothing can change them."""
+
+    __slots__ = ()
+
+    def __deepcopy__(self, memo: dict) -> ImmutableValue:
+        return self
+
+    def __copy__(self) -> ImmutableValue:
+        return self
+
+
 @dataclass(frozen=True, eq=False)
-class SubgoalSet:
+class SubgoalSet(ImmutableValue):
     """K subgoals in joint space with their transition probabilities.
 
     Attributes:
@@ -77,13 +91,6 @@ class SubgoalSet:
         object.__setattr__(self, "subgoals", g)
         object.__setattr__(self, "transition", t)
         object.__setattr__(self, "covariances", cov)
-
-    def __deepcopy__(self, memo) -> SubgoalSet:
-        """Immutable: a deep copy is the object itself (Drake clones abstract values often)."""
-        return self
-
-    def __copy__(self) -> SubgoalSet:
-        return self
 
     @property
     def num_subgoals(self) -> int:

@@ -1,4 +1,8 @@
-"""Input checks shared by the control modules (clear ValueErrors naming the input)."""
+"""Input checks of the control modules (clear ValueErrors naming the input).
+
+The shape-and-finiteness check of a joint vector is
+:func:`sc_drake.machine.checks.check_vector`, shared by all pure layers.
+"""
 
 from __future__ import annotations
 
@@ -6,18 +10,7 @@ import math
 
 import numpy as np
 
-from sc_drake.machine.conventions import NUM_JOINTS
-
-
-def check_vector(name: str, value, size: int = NUM_JOINTS) -> np.ndarray:
-    """Return ``value`` as a float array of shape (size,), or raise a clear ValueError."""
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != (size,):
-        raise ValueError(f"{name} must have shape ({size},), got {arr.shape}")
-    # plain floats: for a handful of values numpy's per-call cost dominates
-    if not all(map(math.isfinite, arr.tolist())):
-        raise ValueError(f"{name} must be finite (no NaN/inf), got {arr.tolist()}")
-    return arr
+from sc_drake.machine.checks import check_vector
 
 
 def check_command(name: str, value, tolerance: float = 1e-6) -> np.ndarray:

@@ -56,6 +56,8 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.mixture import BayesianGaussianMixture
 from threadpoolctl import threadpool_limits
 
+from sc_drake.machine.checks import is_integer, require_count, require_positive
+
 FloatArray = NDArray[np.float64]
 
 
@@ -93,33 +95,17 @@ class ClusteringParams:
     random_state: int = 0
 
     def __post_init__(self) -> None:
-        for name in ("max_components", "min_support", "max_iter", "n_init"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or int(v) != v or v < 1:
-                raise ValueError(f"ClusteringParams.{name} must be an integer >= 1, got {v}")
-        for name, low in (("bound_margin", 0), ("bound_growth", 2)):
-            v = getattr(self, name)
-            if isinstance(v, bool) or int(v) != v or v < low:
-                raise ValueError(f"ClusteringParams.{name} must be an integer >= {low}, got {v}")
-        v = self.bound_ceiling
-        if isinstance(v, bool) or int(v) != v or v < self.max_components:
-            raise ValueError(
-                f"ClusteringParams.bound_ceiling must be an integer >= max_components "
-                f"({self.max_components}), got {v}"
-            )
-        if self.concentration is not None and not (
-            np.isfinite(self.concentration) and self.concentration > 0
-        ):
-            raise ValueError(
-                f"ClusteringParams.concentration must be > 0 or None, got {self.concentration}"
-            )
+        require_count(self, "max_components", "min_support", "max_iter", "n_init")
+        require_count(self, "bound_margin", minimum=0)
+        require_count(self, "bound_growth", minimum=2)
+        require_count(self, "bound_ceiling", minimum=self.max_components)
+        require_positive(self, "concentration", optional=True)
+        require_positive(self, "reg_covar")
         if not 0.0 <= self.min_weight < 1.0:
             raise ValueError(
                 f"ClusteringParams.min_weight must be in [0, 1), got {self.min_weight}"
             )
-        if not (np.isfinite(self.reg_covar) and self.reg_covar > 0):
-            raise ValueError(f"ClusteringParams.reg_covar must be > 0, got {self.reg_covar}")
-        if int(self.random_state) != self.random_state:
+        if not is_integer(self.random_state):
             raise ValueError(
                 f"ClusteringParams.random_state must be an integer, got {self.random_state}"
             )

@@ -24,6 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from sc_drake.machine.checks import require_count, require_positive
+
 FloatArray = NDArray[np.float64]
 
 #: Default penalty scale of the BIC-type rule (module docstring).
@@ -52,16 +54,9 @@ class ChangePointParams:
     jump: int = 2
 
     def __post_init__(self) -> None:
-        if self.penalty is not None and not (np.isfinite(self.penalty) and self.penalty > 0):
-            raise ValueError(f"ChangePointParams.penalty must be > 0 or None, got {self.penalty}")
-        for name in ("penalty_scale", "noise_floor"):
-            v = getattr(self, name)
-            if not (np.isfinite(v) and v > 0):
-                raise ValueError(f"ChangePointParams.{name} must be > 0, got {v}")
-        for name in ("min_size", "jump"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or int(v) != v or v < 1:
-                raise ValueError(f"ChangePointParams.{name} must be an integer >= 1, got {v}")
+        require_positive(self, "penalty", optional=True)
+        require_positive(self, "penalty_scale", "noise_floor")
+        require_count(self, "min_size", "jump")
 
 
 def noise_std(z: np.ndarray, floor: float) -> FloatArray:

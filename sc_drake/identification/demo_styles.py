@@ -37,13 +37,20 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from sc_drake.identification.logio import DemoLog, default_names
 from sc_drake.identification.synthetic import (
     SyntheticDemo,
     SyntheticDemoParams,
-    _move_commands,
-    _pair,
-    _pause_commands,
+    _Integrator,
+    _moves_and_pauses,
+    _raised_cosine,
+    _simulate,
+    _smooth_trapezoid,
+)
+from sc_drake.machine.checks import (
+    require_count,
+    require_interval,
+    require_nonnegative,
+    require_positive,
 )
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.machine.cylinders import BOOM_CYLINDER, BUCKET_CYLINDER, STICK_CYLINDER
@@ -72,10 +79,7 @@ class NoisyDemoParams:
     motion_noise_std: float = 0.12
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.motion_noise_std) and self.motion_noise_std >= 0):
-            raise ValueError(
-                f"NoisyDemoParams.motion_noise_std must be >= 0, got {self.motion_noise_std}"
-            )
+        require_nonnegative(self, "motion_noise_std")
 
 
 @dataclass(frozen=True)
@@ -107,13 +111,8 @@ class StaggeredDemoParams:
 
     def __post_init__(self) -> None:
         for name in ("stagger_s", "peak_command", "tap_duration_s", "tap_gap_s"):
-            object.__setattr__(self, name, _pair(getattr(self, name), name))
-        lo, hi = (float(v) for v in self.miss)
-        if not (np.isfinite(lo) and np.isfinite(hi) and 0 <= lo <= hi):
-            raise ValueError(
-                f"StaggeredDemoParams.miss must be (lo, hi), 0 <= lo <= hi, got {self.miss}"
-            )
-        object.__setattr__(self, "miss", (lo, hi))
+            require_interval(self, name, 0.0)
+        require_interval(self, "miss", 0.0, strict=False)
         a, b = self.missing_joints
         if any(isinstance(v, bool) or int(v) != v for v in (a, b)) or not 0 <= a <= b:
             raise ValueError(
@@ -132,69 +131,6 @@ class StaggeredDemoParams:
             )
 
 
-class _Integrator:
-    """Appends command chunks (S, m), adding white noise, and integrates the states."""
-
-    def __init__(self, q0: FloatArray, v_max: FloatArray, dt: float, rng: np.random.Generator):
-        self.q = q0.copy()
-        self.v_max = v_max
-        self.dt = dt
-        self.rng = rng
-        self.commands: list[FloatArray] = []
-        self.states: list[FloatArray] = []
-        self.count = 0
-
-    def run(self, clean: FloatArray, noise_std: float) -> None:
-        if clean.shape[0] == 0:
-            return
-        u = np.clip(clean + self.rng.normal(0.0, noise_std, clean.shape), -1.0, 1.0)
-        steps = np.cumsum(u * self.v_max * self.dt, axis=0)
-        self.states.append(self.q + np.vstack([np.zeros((1, u.shape[1])), steps[:-1]]))
-        self.q = self.q + steps[-1]
-        self.commands.append(u)
-        self.count += u.shape[0]
-
-    def demo(
-        self,
-        p: SyntheticDemoParams,
-        targets: FloatArray,
-        plan: list[tuple[int, int]],
-        arrival: list[int],
-        departure: list[int],
-    ) -> SyntheticDemo:
-        commands = np.vstack(self.commands)
-        cn, sn = default_names(p.m)
-        log = DemoLog(
-            t=np.arange(commands.shape[0]) * self.dt,
-            commands=commands,
-            states=np.vstack(self.states),
-            command_names=cn,
-            state_names=sn,
-        )
-        return SyntheticDemo(
-            log=log,
-            subgoals=np.asarray(p.waypoints, dtype=float),
-            cycle_waypoints=targets,
-            visit_labels=np.array([j for _, j in plan], dtype=np.int64),
-            arrival_index=np.array(arrival, dtype=np.int64),
-            departure_index=np.array(departure, dtype=np.int64),
-        )
-
-
-def _targets_and_plan(
-    p: SyntheticDemoParams, rng: np.random.Generator
-) -> tuple[FloatArray, list[tuple[int, int]]]:
-    """Jittered waypoints (n_cycles + 1, K, m) and the visit plan, as the project's generator."""
-    nominal = np.asarray(p.waypoints, dtype=float)
-    k, m = nominal.shape
-    targets = nominal[None] + rng.normal(0.0, p.jitter_std, size=(p.n_cycles + 1, k, m))
-    if p.limits is not None:
-        lim = np.asarray(p.limits)
-        targets = np.clip(targets, lim[0], lim[1])
-    plan = [(c, j) for c in range(p.n_cycles) for j in range(k)] + [(p.n_cycles, 0)]
-    return targets, plan
-
-
 def generate_noisy_demo(params: NoisyDemoParams | None = None, seed: int = 0) -> SyntheticDemo:
     """A demonstration of the noisy style (module docstring).
 
@@ -207,25 +143,7 @@ def generate_noisy_demo(params: NoisyDemoParams | None = None, seed: int = 0) ->
         The :class:`SyntheticDemo` (commands in [-1, 1], states in rad, time from 0 s).
     """
     pp = params if params is not None else NoisyDemoParams()
-    p = pp.base
-    rng = np.random.default_rng(seed)
-    targets, plan = _targets_and_plan(p, rng)
-    v_max = np.asarray(p.v_max, dtype=float)
-    sim = _Integrator(targets[0, 0], v_max, 1.0 / p.rate_hz, rng)
-    arrival, departure = [], []
-    for v, (c, j) in enumerate(plan):
-        if v > 0:
-            sim.run(_move_commands(targets[c, j] - sim.q, p, v_max, rng), pp.motion_noise_std)
-        arrival.append(sim.count)
-        last = v == len(plan) - 1
-        pause = _pause_commands(p.final_pause_s if last else rng.uniform(*p.pause_s), p, rng)
-        sim.run(pause, p.command_noise_std)
-        departure.append(sim.count)
-    return sim.demo(p, targets, plan, arrival, departure)
-
-
-def _raised_cosine(steps: int) -> FloatArray:
-    return 0.5 * (1.0 - np.cos(2.0 * np.pi * np.arange(steps) / (steps - 1)))
+    return _moves_and_pauses(pp.base, np.random.default_rng(seed), pp.motion_noise_std)
 
 
 def _staggered_move(
@@ -252,13 +170,7 @@ def _staggered_move(
         dur = max(abs(main[j]) / (peak * v_max[j]) + ramp, 2.0 * ramp)
         steps = int(np.ceil(dur / dt)) + 1
         tau = np.arange(steps) * dt
-        prof = np.zeros(steps)
-        inside = tau <= dur
-        prof[inside] = 1.0
-        up = tau < ramp
-        down = inside & (tau > dur - ramp)
-        prof[up] = 0.5 * (1.0 - np.cos(np.pi * tau[up] / ramp))
-        prof[down] = 0.5 * (1.0 - np.cos(np.pi * (dur - tau[down]) / ramp))
+        prof = _smooth_trapezoid(tau, dur, ramp)
         prof *= main[j] / (np.sum(prof) * v_max[j] * dt)  # lands exactly on delta - miss
         starts.append(int(round(t0 / dt)))
         profiles.append((j, prof))
@@ -298,21 +210,16 @@ def generate_staggered_demo(
     pp = params if params is not None else StaggeredDemoParams()
     p = pp.base
     rng = np.random.default_rng(seed)
-    targets, plan = _targets_and_plan(p, rng)
-    v_max = np.asarray(p.v_max, dtype=float)
-    sim = _Integrator(targets[0, 0], v_max, 1.0 / p.rate_hz, rng)
-    arrival, departure = [], []
-    for v, (c, j) in enumerate(plan):
-        if v > 0:
-            move, taps = _staggered_move(targets[c, j] - sim.q, pp, v_max, rng)
-            sim.run(move, p.command_noise_std)
-            sim.run(taps, p.command_noise_std)
-        arrival.append(sim.count)
-        last = v == len(plan) - 1
-        seconds = p.final_pause_s if last else rng.uniform(*p.pause_s)
+
+    def move(sim: _Integrator, delta: FloatArray) -> None:
+        clean, taps = _staggered_move(delta, pp, sim.v_max, rng)
+        sim.run(clean, p.command_noise_std)
+        sim.run(taps, p.command_noise_std)
+
+    def pause(sim: _Integrator, seconds: float) -> None:
         sim.run(np.zeros((max(1, int(round(seconds * p.rate_hz))), p.m)), p.command_noise_std)
-        departure.append(sim.count)
-    return sim.demo(p, targets, plan, arrival, departure)
+
+    return _simulate(p, rng, move, pause)
 
 
 @dataclass(frozen=True)
@@ -344,23 +251,12 @@ class RcLogParams:
             raise ValueError(
                 f"RcLogParams.style must be staggered, noisy or project, got {self.style!r}"
             )
-        if (
-            isinstance(self.n_cycles, bool)
-            or int(self.n_cycles) != self.n_cycles
-            or self.n_cycles < 1
-        ):
-            raise ValueError(f"RcLogParams.n_cycles must be an integer >= 1, got {self.n_cycles}")
-        if not (np.isfinite(self.rate_hz) and self.rate_hz > 0):
-            raise ValueError(f"RcLogParams.rate_hz must be > 0, got {self.rate_hz}")
+        require_count(self, "n_cycles")
+        require_positive(self, "rate_hz")
         if not 0 <= self.jitter < 1:
             raise ValueError(f"RcLogParams.jitter must be in [0, 1), got {self.jitter}")
-        for name in ("length_noise_cm", "swing_noise_rad"):
-            if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
-                raise ValueError(f"RcLogParams.{name} must be >= 0, got {getattr(self, name)}")
-        lo, hi = (float(v) for v in self.trim)
-        if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
-            raise ValueError(f"RcLogParams.trim must be (lo, hi) with lo <= hi, got {self.trim}")
-        object.__setattr__(self, "trim", (lo, hi))
+        require_nonnegative(self, "length_noise_cm", "swing_noise_rad")
+        require_interval(self, "trim")
 
 
 @dataclass(frozen=True, eq=False)

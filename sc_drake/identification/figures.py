@@ -19,7 +19,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from itertools import combinations
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -29,6 +29,9 @@ from sc_drake.identification.logio import DemoLog
 from sc_drake.identification.model import SubgoalModel
 from sc_drake.machine.conventions import JOINT_NAMES, NUM_JOINTS
 from sc_drake.machine.kinematics import forward_kinematics
+
+if TYPE_CHECKING:
+    from sc_drake.identification.identify import SubgoalIdentifier
 
 _MAX_WIRES = 160
 
@@ -275,3 +278,29 @@ def write_figures(
             )
         )
     return out
+
+
+def write_fit_figures(
+    prefix: str | Path,
+    log: DemoLog,
+    identifier: SubgoalIdentifier,
+    excavator: bool | None = None,
+) -> list[Path]:
+    """:func:`write_figures` of an identifier fitted on ``log``: its model, distribution mask,
+    labels, M(t) and eq. 8 level (``model_``, ``distribution_mask_``, ``labels_``, ``mcv_``,
+    ``selection_level_``).
+
+    Returns:
+        The paths written.
+    """
+    i = identifier
+    return write_figures(
+        prefix,
+        log,
+        i.model_,
+        i.distribution_mask_,
+        i.labels_,
+        i.mcv_,
+        i.selection_level_,
+        excavator,
+    )

@@ -45,6 +45,7 @@ from sc_drake.identification.ordering import (
     visit_sequence,
 )
 from sc_drake.identification.threshold import ThresholdParams, threshold_distribution
+from sc_drake.machine.checks import require_count, require_positive
 
 #: Default MCV ratio gamma of eq. 8, chosen from the gamma x n sweep of
 #: ``benchmarks/identification.py`` (10 seeds of synthetic 3-cycle, 7-subgoal excavator
@@ -57,7 +58,8 @@ from sc_drake.identification.threshold import ThresholdParams, threshold_distrib
 #: 0.5 s sits inside the band, one step from each edge, where redundant subgoals are fewest
 #: (2 over the 10 seeds). That sweep was measured with the ``start`` window alignment.
 DEFAULT_GAMMA = 0.2
-#: Default MCV window, s (ARCHITECTURE.md §5: about 0.5 s of samples).
+#: Default MCV window, s (25 samples at 50 Hz): the longest window of the stable band of the
+#: sweep above, where gamma 0.2 finds every subgoal with the fewest redundant ones.
 DEFAULT_WINDOW_S = 0.5
 #: Default attachment of the MCV window values to samples (Algorithm 1 step 4), chosen by
 #: ``benchmarks/window_alignment.py`` (10 seeds x 3 demonstration styles; the rule and table
@@ -114,12 +116,8 @@ class IdentificationParams:
     def __post_init__(self) -> None:
         if self.method not in METHODS:
             raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
-        if self.window is not None and (
-            isinstance(self.window, bool) or int(self.window) != self.window or self.window < 2
-        ):
-            raise ValueError(f"window must be an integer >= 2 samples, got {self.window}")
-        if not (np.isfinite(self.window_s) and self.window_s > 0):
-            raise ValueError(f"window_s must be > 0 s, got {self.window_s}")
+        require_count(self, "window", minimum=2, optional=True)
+        require_positive(self, "window_s")
         if self.window_align not in ALIGNMENTS:
             raise ValueError(f"window_align must be one of {ALIGNMENTS}, got {self.window_align!r}")
         if not 0.0 <= self.gamma <= 1.0:
@@ -137,10 +135,8 @@ class IdentificationParams:
                     raise ValueError(f"{name} must be (2, m) (min row, max row), got {arr.shape}")
                 check_range(arr, arr.shape[1], name)
                 object.__setattr__(self, name, tuple(tuple(row) for row in arr.tolist()))
-        if not (np.isfinite(self.transition_smoothing) and self.transition_smoothing > 0):
-            raise ValueError(f"transition_smoothing must be > 0, got {self.transition_smoothing}")
-        if self.min_visit_points is not None and self.min_visit_points < 1:
-            raise ValueError(f"min_visit_points must be >= 1, got {self.min_visit_points}")
+        require_positive(self, "transition_smoothing")
+        require_count(self, "min_visit_points", optional=True)
 
 
 class SubgoalIdentifier:

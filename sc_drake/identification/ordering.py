@@ -25,14 +25,6 @@ from numpy.typing import NDArray
 IntArray = NDArray[np.int64]
 
 
-def _merge_runs(labels: np.ndarray, sizes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Merge consecutive equal labels, summing their sizes."""
-    if labels.size == 0:
-        return labels, sizes
-    starts = np.flatnonzero(np.r_[True, labels[1:] != labels[:-1]])
-    return labels[starts], np.add.reduceat(sizes, starts)
-
-
 def visit_sequence(
     labels: np.ndarray, sample_index: np.ndarray, min_visit_points: int = 1
 ) -> tuple[IntArray, IntArray]:

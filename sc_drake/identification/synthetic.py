@@ -5,7 +5,8 @@ through K known waypoints (default: 7 excavator subgoals of a trenching and truc
 cycle, in joint space within ``JOINT_LOWER .. JOINT_UPPER``) for ``n_cycles`` cycles and
 returns to the first waypoint at the end. Per cycle, every waypoint is jittered by
 ``N(0, jitter_std^2)`` per joint. The commands are joint velocities over ``v_max``
-(``a = v_max * u``, ARCHITECTURE.md §2), so the states integrate ``v_max * u``:
+(``a = v_max * u``, the joint-rate convention of the whole project), so the states integrate
+``v_max * u``:
 
 - a move from the *current* state to the next (jittered) waypoint: every joint that must move
   more than ``min_move`` follows a smooth trapezoidal velocity (raised-cosine ramps of
@@ -39,6 +40,7 @@ path (the approach samples whose forward window sees the arrival).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,7 +48,15 @@ from numpy.typing import NDArray
 from scipy.optimize import linear_sum_assignment
 
 from sc_drake.identification.logio import DemoLog, default_names
-from sc_drake.machine.conventions import NUM_JOINTS
+from sc_drake.machine.checks import (
+    check_vector,
+    require_count,
+    require_fraction,
+    require_interval,
+    require_nonnegative,
+    require_positive,
+)
+from sc_drake.machine.conventions import NOMINAL_RATES, NUM_JOINTS
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 
 FloatArray = NDArray[np.float64]
@@ -63,17 +73,8 @@ EXCAVATOR_SUBGOALS: tuple[tuple[float, ...], ...] = (
     (1.50, 0.70, 1.20, -0.45),
     (0.60, 0.55, 1.15, 0.10),
 )
-#: Nominal full-command joint rates, rad/s (swing, boom, stick, bucket).
-NOMINAL_V_MAX: tuple[float, ...] = (1.0, 0.45, 1.0, 1.0)
 #: Default scoring tolerance, eq. 9 units (see the module docstring).
 DEFAULT_TOLERANCE = 0.3
-
-
-def _pair(v: tuple[float, float], name: str, positive: bool = True) -> tuple[float, float]:
-    lo, hi = (float(x) for x in v)
-    if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi) or (positive and lo <= 0):
-        raise ValueError(f"SyntheticDemoParams.{name} must be (lo, hi) with 0 < lo <= hi, got {v}")
-    return lo, hi
 
 
 @dataclass(frozen=True)
@@ -83,7 +84,7 @@ class SyntheticDemoParams:
     Attributes:
         waypoints: K nominal subgoals, (K, m), state units (rad); K >= 2.
         v_max: full-command rate per channel, (m,), state units/s; None for
-            :data:`NOMINAL_V_MAX` when m = 4, ones otherwise.
+            :data:`~sc_drake.machine.conventions.NOMINAL_RATES` when m = 4, ones otherwise.
         limits: ((lower...), (upper...)) bounds of the states; None for the joint limits
             when m = 4, unbounded otherwise. Waypoints must lie inside; jitter is clipped.
         n_cycles: number of task cycles (>= 1).
@@ -125,11 +126,9 @@ class SyntheticDemoParams:
         m = w.shape[1]
         object.__setattr__(self, "waypoints", tuple(tuple(r) for r in w.tolist()))
         if self.v_max is None:
-            v = np.asarray(NOMINAL_V_MAX if m == NUM_JOINTS else np.ones(m))
+            v = np.asarray(NOMINAL_RATES if m == NUM_JOINTS else np.ones(m))
         else:
-            v = np.asarray(self.v_max, dtype=float)
-        if v.shape != (m,) or not np.all(np.isfinite(v)) or np.any(v <= 0):
-            raise ValueError(f"v_max must be {m} finite values > 0, got {self.v_max}")
+            v = check_vector("SyntheticDemoParams.v_max", self.v_max, m, positive=True)
         object.__setattr__(self, "v_max", tuple(v.tolist()))
         if self.limits is None and m == NUM_JOINTS:
             object.__setattr__(self, "limits", (tuple(JOINT_LOWER), tuple(JOINT_UPPER)))
@@ -140,26 +139,12 @@ class SyntheticDemoParams:
             if np.any(w < lim[0]) or np.any(w > lim[1]):
                 raise ValueError("waypoints must lie within limits")
             object.__setattr__(self, "limits", (tuple(lim[0].tolist()), tuple(lim[1].tolist())))
-        if (
-            isinstance(self.n_cycles, bool)
-            or int(self.n_cycles) != self.n_cycles
-            or self.n_cycles < 1
-        ):
-            raise ValueError(f"n_cycles must be an integer >= 1, got {self.n_cycles}")
-        for name in ("rate_hz", "final_pause_s"):
-            if not (np.isfinite(getattr(self, name)) and getattr(self, name) > 0):
-                raise ValueError(
-                    f"SyntheticDemoParams.{name} must be > 0, got {getattr(self, name)}"
-                )
-        for name in ("jitter_std", "command_noise_std", "lag_s", "min_move"):
-            if not (np.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
-                raise ValueError(
-                    f"SyntheticDemoParams.{name} must be >= 0, got {getattr(self, name)}"
-                )
-        if not 0.0 <= self.tap_probability <= 1.0:
-            raise ValueError(f"tap_probability must be in [0, 1], got {self.tap_probability}")
+        require_count(self, "n_cycles")
+        require_positive(self, "rate_hz", "final_pause_s")
+        require_nonnegative(self, "jitter_std", "command_noise_std", "lag_s", "min_move")
+        require_fraction(self, "tap_probability")
         for name in ("pause_s", "ramp_s", "tap_duration_s", "peak_command", "tap_amplitude"):
-            object.__setattr__(self, name, _pair(getattr(self, name), name))
+            require_interval(self, name, 0.0)
         for name in ("peak_command", "tap_amplitude"):
             if getattr(self, name)[1] > 1.0:
                 raise ValueError(
@@ -192,6 +177,11 @@ class SyntheticDemo:
     visit_labels: NDArray[np.int64]
     arrival_index: NDArray[np.int64]
     departure_index: NDArray[np.int64]
+
+
+def _raised_cosine(steps: int) -> FloatArray:
+    """A raised-cosine pulse of ``steps`` samples (>= 2), 0 at both ends and 1 at its middle."""
+    return 0.5 * (1.0 - np.cos(2.0 * np.pi * np.arange(steps) / (steps - 1)))
 
 
 def _smooth_trapezoid(tau: FloatArray, duration: float, ramp: float) -> FloatArray:
@@ -245,9 +235,107 @@ def _pause_commands(seconds: float, p: SyntheticDemoParams, rng: np.random.Gener
             j = int(rng.integers(p.m))
             amp = rng.uniform(*p.tap_amplitude) * rng.choice([-1.0, 1.0])
             start = int(rng.integers(1, steps - n_tap))
-            shape = 0.5 * (1.0 - np.cos(2.0 * np.pi * np.arange(n_tap) / (n_tap - 1)))
-            u[start : start + n_tap, j] = amp * shape
+            u[start : start + n_tap, j] = amp * _raised_cosine(n_tap)
     return u
+
+
+class _Integrator:
+    """Appends command chunks (S, m), adding white noise, and integrates the states."""
+
+    def __init__(self, q0: FloatArray, v_max: FloatArray, dt: float, rng: np.random.Generator):
+        self.q = q0.copy()
+        self.v_max = v_max
+        self.dt = dt
+        self.rng = rng
+        self.commands: list[FloatArray] = []
+        self.states: list[FloatArray] = []
+        self.count = 0
+
+    def run(self, clean: FloatArray, noise_std: float) -> None:
+        """Append ``clean`` (S, m) plus white noise of ``noise_std``, clipped to [-1, 1]."""
+        if clean.shape[0] == 0:
+            return
+        u = np.clip(clean + self.rng.normal(0.0, noise_std, clean.shape), -1.0, 1.0)
+        steps = np.cumsum(u * self.v_max * self.dt, axis=0)
+        self.states.append(self.q + np.vstack([np.zeros((1, u.shape[1])), steps[:-1]]))
+        self.q = self.q + steps[-1]
+        self.commands.append(u)
+        self.count += u.shape[0]
+
+    def demo(
+        self,
+        p: SyntheticDemoParams,
+        targets: FloatArray,
+        plan: list[tuple[int, int]],
+        arrival: list[int],
+        departure: list[int],
+    ) -> SyntheticDemo:
+        """The demonstration integrated so far and its ground truth."""
+        commands = np.vstack(self.commands)
+        cn, sn = default_names(p.m)
+        log = DemoLog(
+            t=np.arange(commands.shape[0]) * self.dt,
+            commands=commands,
+            states=np.vstack(self.states),
+            command_names=cn,
+            state_names=sn,
+        )
+        return SyntheticDemo(
+            log=log,
+            subgoals=np.asarray(p.waypoints, dtype=float),
+            cycle_waypoints=targets,
+            visit_labels=np.array([j for _, j in plan], dtype=np.int64),
+            arrival_index=np.array(arrival, dtype=np.int64),
+            departure_index=np.array(departure, dtype=np.int64),
+        )
+
+
+def _simulate(
+    p: SyntheticDemoParams,
+    rng: np.random.Generator,
+    move: Callable[[_Integrator, FloatArray], None],
+    pause: Callable[[_Integrator, float], None],
+) -> SyntheticDemo:
+    """The visits of a demonstration style: jittered targets, then per visit a move to it
+    (``move(sim, delta)``, not before the first) and a pause (``pause(sim, seconds)``).
+
+    Args:
+        p: waypoints, rates, cycles, jitter and pauses.
+        rng: the one random generator (draws in the same order for every style).
+        move: appends the commands of a move by ``delta`` (m,) to ``sim``.
+        pause: appends the commands of a pause of ``seconds`` to ``sim``.
+    """
+    nominal = np.asarray(p.waypoints, dtype=float)
+    k, m = nominal.shape
+    targets = nominal[None] + rng.normal(0.0, p.jitter_std, size=(p.n_cycles + 1, k, m))
+    if p.limits is not None:
+        lim = np.asarray(p.limits)
+        targets = np.clip(targets, lim[0], lim[1])
+    plan = [(c, j) for c in range(p.n_cycles) for j in range(k)] + [(p.n_cycles, 0)]
+    sim = _Integrator(targets[0, 0], np.asarray(p.v_max, dtype=float), 1.0 / p.rate_hz, rng)
+    arrival, departure = [], []
+    for v, (c, j) in enumerate(plan):
+        if v > 0:
+            move(sim, targets[c, j] - sim.q)
+        arrival.append(sim.count)
+        pause(sim, p.final_pause_s if v == len(plan) - 1 else rng.uniform(*p.pause_s))
+        departure.append(sim.count)
+    return sim.demo(p, targets, plan, arrival, departure)
+
+
+def _moves_and_pauses(
+    p: SyntheticDemoParams, rng: np.random.Generator, motion_noise_std: float
+) -> SyntheticDemo:
+    """The project's style (:func:`generate_demo`) with white command noise of
+    ``motion_noise_std`` while moving and ``p.command_noise_std`` while pausing."""
+
+    def move(sim: _Integrator, delta: FloatArray) -> None:
+        sim.run(_move_commands(delta, p, sim.v_max, rng), motion_noise_std)
+
+    def pause(sim: _Integrator, seconds: float) -> None:
+        sim.run(_pause_commands(seconds, p, rng), p.command_noise_std)
+
+    return _simulate(p, rng, move, pause)
 
 
 def generate_demo(params: SyntheticDemoParams | None = None, seed: int = 0) -> SyntheticDemo:
@@ -262,60 +350,7 @@ def generate_demo(params: SyntheticDemoParams | None = None, seed: int = 0) -> S
         0 s) and the ground truth.
     """
     p = params if params is not None else SyntheticDemoParams()
-    rng = np.random.default_rng(seed)
-    nominal = np.asarray(p.waypoints, dtype=float)
-    k, m = nominal.shape
-    v_max = np.asarray(p.v_max, dtype=float)
-    jitter = rng.normal(0.0, p.jitter_std, size=(p.n_cycles + 1, k, m))
-    targets = nominal[None] + jitter
-    if p.limits is not None:
-        lim = np.asarray(p.limits)
-        targets = np.clip(targets, lim[0], lim[1])
-    plan = [(c, j) for c in range(p.n_cycles) for j in range(k)] + [(p.n_cycles, 0)]
-    dt = 1.0 / p.rate_hz
-    q = targets[0, 0].copy()
-    cmd_chunks: list[FloatArray] = []
-    state_chunks: list[FloatArray] = []
-    arrival, departure = [], []
-    count = 0
-
-    def run(clean: FloatArray) -> None:
-        nonlocal q, count
-        if clean.shape[0] == 0:
-            return
-        u = np.clip(clean + rng.normal(0.0, p.command_noise_std, clean.shape), -1.0, 1.0)
-        steps = np.cumsum(u * v_max * dt, axis=0)
-        x = q + np.vstack([np.zeros((1, m)), steps[:-1]])
-        q = q + steps[-1]
-        cmd_chunks.append(u)
-        state_chunks.append(x)
-        count += u.shape[0]
-
-    for v, (c, j) in enumerate(plan):
-        if v > 0:
-            run(_move_commands(targets[c, j] - q, p, v_max, rng))
-        arrival.append(count)
-        last = v == len(plan) - 1
-        run(_pause_commands(p.final_pause_s if last else rng.uniform(*p.pause_s), p, rng))
-        departure.append(count)
-    commands = np.vstack(cmd_chunks)
-    states = np.vstack(state_chunks)
-    cn, sn = default_names(m)
-    log = DemoLog(
-        t=np.arange(commands.shape[0]) * dt,
-        commands=commands,
-        states=states,
-        command_names=cn,
-        state_names=sn,
-    )
-    return SyntheticDemo(
-        log=log,
-        subgoals=nominal,
-        cycle_waypoints=targets,
-        visit_labels=np.array([j for _, j in plan], dtype=np.int64),
-        arrival_index=np.array(arrival, dtype=np.int64),
-        departure_index=np.array(departure, dtype=np.int64),
-    )
+    return _moves_and_pauses(p, np.random.default_rng(seed), p.command_noise_std)
 
 
 @dataclass(frozen=True)

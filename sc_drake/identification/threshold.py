@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sc_drake.identification.normalize import channel_range, check_range, normalize
+from sc_drake.machine.checks import require_count
 
 FloatArray = NDArray[np.float64]
 
@@ -52,8 +53,7 @@ class ThresholdParams:
             if not neutral or not all(np.isfinite(neutral)):
                 raise ValueError(f"neutral must be finite values, one per channel, got {neutral}")
             object.__setattr__(self, "neutral", neutral)
-        if int(self.neutral_bins) != self.neutral_bins or self.neutral_bins < 3:
-            raise ValueError(f"neutral_bins must be an integer >= 3, got {self.neutral_bins}")
+        require_count(self, "neutral_bins", minimum=3)
 
 
 def estimate_neutral(commands: np.ndarray, bins: int = 101) -> FloatArray:

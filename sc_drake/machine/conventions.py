@@ -1,4 +1,4 @@
-"""Conventions shared by every part of sc_drake (ARCHITECTURE.md §2).
+"""Conventions shared by every part of sc_drake.
 
 Joint order everywhere (vectors, ports, files, plots) is :data:`JOINT_NAMES`:
 ``swing, boom, stick, bucket`` (base to tip). Units are SI: rad, rad/s, m, m³, s.
@@ -37,7 +37,16 @@ COMMAND_COLUMNS: Final[tuple[str, ...]] = tuple(f"u_{n}" for n in JOINT_NAMES)
 #: Column names used in logs for the joint positions (rad).
 POSITION_COLUMNS: Final[tuple[str, ...]] = tuple(f"q_{n}" for n in JOINT_NAMES)
 
-#: Bulk density of dry sand, kg/m³ (loose dry sand 1500–1700 kg/m³; research notes §3.3).
+#: Nominal full-command joint rates, rad/s, in joint order (swing, boom, stick, bucket): the
+#: Hitachi ZX200's real-machine joint velocity limits (pwri-opera/zx200_ros2
+#: ``joint_limits.yaml``: boom 0.45 rad/s, the others 1.1 rad/s), with 1.1 rounded to 1.0. They
+#: stay at full-size angular rates on the 1/12-scale machine, so that human timing models made
+#: for full-size machines stay valid. The hydraulic model's rated rates, the URDF velocity
+#: limits, the operator's belief about the machine and the shared controller's ``v_max`` all
+#: default to these.
+NOMINAL_RATES: Final[tuple[float, ...]] = (1.0, 0.45, 1.0, 1.0)
+
+#: Bulk density of dry sand, kg/m³ (loose dry sand is 1500–1700 kg/m³).
 SAND_BULK_DENSITY: Final[float] = 1600.0
 #: Pounds per kilogram, to report dirt beside the paper's figures.
 LB_PER_KG: Final[float] = 2.2046226218487757

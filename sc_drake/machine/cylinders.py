@@ -26,9 +26,45 @@ stroke ≈ 1.3 m → 0.106 m; arm ≈ 1.2 m → 0.102 m; bucket ≈ 0.7 m → 0.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+
+from sc_drake.machine.checks import require_positive
+
+#: A float or an array of floats (broadcast elementwise).
+Value = np.ndarray | float
+
+
+def pin_triangle(
+    phi: Value,
+    a2b2: Value,
+    ab2: Value,
+    gain: Value,
+    cos: Callable = np.cos,
+    sin: Callable = np.sin,
+    sqrt: Callable = np.sqrt,
+) -> tuple[Value, Value]:
+    """Cylinder length ``L`` (m) and moment arm ``dL/dtheta`` (m/rad) of a pin triangle.
+
+    ``L = sqrt(a² + b² - 2ab cos phi)`` and ``dL/dtheta = gain · ab · sin(phi) / L`` (module
+    docstring), from the triangle constants ``a2b2 = a² + b²`` and ``ab2 = 2ab``
+    (:attr:`TriangleCylinder.triangle_constants`). The one formula serves arrays (the default
+    numpy functions, any broadcastable shapes) and plain floats (pass ``math.cos``,
+    ``math.sin``, ``math.sqrt``: cheaper per call for a handful of values).
+
+    Args:
+        phi: pin angle(s), rad.
+        a2b2, ab2: triangle constants, m².
+        gain: d(phi)/d(theta) of each triangle.
+        cos, sin, sqrt: the elementary functions to evaluate with.
+
+    Returns:
+        ``(L, dL/dtheta)``, each the broadcast shape of the inputs (floats for floats).
+    """
+    length = sqrt(a2b2 - ab2 * cos(phi))
+    return length, gain * 0.5 * ab2 * sin(phi) / length
 
 
 @dataclass(frozen=True)
@@ -54,8 +90,7 @@ class TriangleCylinder:
     piston_diameter: float
 
     def __post_init__(self) -> None:
-        if not (self.a > 0 and self.b > 0):
-            raise ValueError(f"pin distances a, b must be > 0, got a={self.a}, b={self.b}")
+        require_positive(self, "a", "b", "piston_diameter")
         if self.gain == 0:
             raise ValueError("gain must be non-zero")
         lo, hi = abs(self.a - self.b), self.a + self.b
@@ -64,8 +99,6 @@ class TriangleCylinder:
                 f"stroke [{self.length_min}, {self.length_max}] m must lie strictly inside the "
                 f"triangle's range ({lo}, {hi}) m"
             )
-        if not self.piston_diameter > 0:
-            raise ValueError(f"piston_diameter must be > 0, got {self.piston_diameter}")
 
     @property
     def piston_area(self) -> float:
@@ -78,6 +111,11 @@ class TriangleCylinder:
         return self.length_max - self.length_min
 
     @property
+    def triangle_constants(self) -> tuple[float, float]:
+        """``(a² + b², 2ab)``, m², the constants of :func:`pin_triangle`."""
+        return self.a**2 + self.b**2, 2.0 * self.a * self.b
+
+    @property
     def joint_limits(self) -> tuple[float, float]:
         """Joint angle range (rad) set by the stroke limits, (lower, upper)."""
         t0 = float(self.angle(self.length_min))
@@ -86,8 +124,7 @@ class TriangleCylinder:
 
     def length(self, theta: np.ndarray | float) -> np.ndarray:
         """Cylinder length L(theta), m; theta in rad, any shape."""
-        phi = self.theta0 + self.gain * np.asarray(theta, dtype=float)
-        return np.sqrt(self.a**2 + self.b**2 - 2.0 * self.a * self.b * np.cos(phi))
+        return self._evaluate(theta)[0]
 
     def angle(self, length: np.ndarray | float) -> np.ndarray:
         """Joint angle theta(L), rad, the inverse of :meth:`length` on the stroke branch.
@@ -105,9 +142,14 @@ class TriangleCylinder:
         return (np.arccos(np.clip(c, -1.0, 1.0)) - self.theta0) / self.gain
 
     def moment_arm(self, theta: np.ndarray | float) -> np.ndarray:
-        """dL/dtheta at theta, m/rad (the cylinder's moment arm about the joint)."""
+        """dL/dtheta at theta, m/rad (the cylinder's moment arm about the joint); any shape."""
+        return self._evaluate(theta)[1]
+
+    def _evaluate(self, theta: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+        """:func:`pin_triangle` at joint angle(s) ``theta`` (rad): (length, moment arm)."""
         phi = self.theta0 + self.gain * np.asarray(theta, dtype=float)
-        return self.gain * self.a * self.b * np.sin(phi) / self.length(theta)
+        a2b2, ab2 = self.triangle_constants
+        return pin_triangle(phi, a2b2, ab2, self.gain)
 
 
 #: Boom cylinder: base pin 0.07 m below-behind the boom foot, rod pin 0.20 m up the boom.

@@ -14,7 +14,8 @@ Signal chain per function i (valve, pump, cylinder, joint):
 
 The swing is driven by a hydraulic motor: dθ/dt = Q / D (displacement D per radian).
 The reference ``[θ_ref, dθ_ref/dt]`` is tracked by the plant's PD-controlled actuators, so the
-arm holds its pose against gravity at zero command (a velocity-only model sags; research §5.4).
+arm holds its pose against gravity at zero command (a velocity-only model, integrating no
+position, lets the arm sag under its weight).
 
 **Out-of-range commands** are clipped to [-1, 1] (a valve cannot open past full); NaN or a
 wrong size raises ``ValueError``.
@@ -31,9 +32,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sc_drake.machine.conventions import NUM_JOINTS
-from sc_drake.machine.cylinders import CYLINDERS, JOINT_LOWER, JOINT_UPPER
-from sc_drake.machine.urdf_gen import NOMINAL_RATES
+from sc_drake.machine.checks import require_positive
+from sc_drake.machine.conventions import NOMINAL_RATES, NUM_JOINTS
+from sc_drake.machine.cylinders import CYLINDERS, JOINT_LOWER, JOINT_UPPER, pin_triangle
 
 
 @dataclass(frozen=True)
@@ -41,18 +42,17 @@ class HydraulicParams:
     """Parameters of :class:`HydraulicModel`.
 
     Attributes:
-        rated_rates: full-command joint rate at the rated angle, rad/s, joint order.
-            ZX200 real-machine limits (boom 0.45, others 1.1 rad/s) kept at full-size angular
-            rates so that human timing models stay valid (research §1.3), rounded to 1.0.
+        rated_rates: full-command joint rate at the rated angle, rad/s, joint order; default
+            :data:`~sc_drake.machine.conventions.NOMINAL_RATES` (the ZX200's joint limits).
         rated_angles: angle at which ``rated_rates`` hold, rad; default mid-stroke.
         dead_band: joystick-side dead band as a fraction of the lever, per function. 0.1 is
-            the low end of 0.1–0.15 for full-size machines (research §2.2, estimate).
-        spool_tau: spool time constant, s. 0.05 s: the slow end of RC servo valves and the fast
-            end of pilot-operated spools (research §2.2: 0.02–0.05 RC, 0.05–0.15 full size).
+            the low end of the 0.1–0.15 typical of full-size machines (estimate).
+        spool_tau: spool time constant, s. 0.05 s: the slow end of RC servo valves
+            (0.02–0.05 s) and the fast end of full-size pilot-operated spools (0.05–0.15 s).
         pump_share: pump flow limit as a fraction of the sum of the four functions' maximum
             flows. A single-pump machine cannot feed every function at full speed at once;
             0.6 (≈ the flow of two and a half functions) is an estimate for a fixed-
-            displacement hobby pump (research §2.3 flow sharing).
+            displacement hobby pump.
         period: update period of the discrete model, s (the 20 ms control period).
         swing_displacement: swing motor displacement referred to the swing, m³/rad (sets the
             swing flow; 1/12-scale estimate).
@@ -77,14 +77,9 @@ class HydraulicParams:
             raise ValueError(f"HydraulicParams.rated_rates must be > 0, got {self.rated_rates}")
         if not all(0 <= d < 1 for d in self.dead_band):
             raise ValueError(f"HydraulicParams.dead_band must be in [0, 1), got {self.dead_band}")
-        if not self.spool_tau > 0:
-            raise ValueError(f"HydraulicParams.spool_tau must be > 0, got {self.spool_tau}")
+        require_positive(self, "spool_tau", "period", "swing_displacement")
         if not 0 < self.pump_share <= 1:
             raise ValueError(f"HydraulicParams.pump_share must be in (0, 1], got {self.pump_share}")
-        if not self.period > 0:
-            raise ValueError(f"HydraulicParams.period must be > 0, got {self.period}")
-        if not self.swing_displacement > 0:
-            raise ValueError("HydraulicParams.swing_displacement must be > 0")
 
 
 def validate_command(u: np.ndarray, name: str = "valve_command") -> np.ndarray:
@@ -122,12 +117,10 @@ class HydraulicModel:
         # Pin-triangle constants of the three cylinders, as arrays for one vectorised
         # moment-arm evaluation per step (the swing motor's "moment arm" is 1).
         cyl = CYLINDERS[1:]
-        self._a = np.array([c.a for c in cyl])
-        self._b = np.array([c.b for c in cyl])
         self._theta0 = np.array([c.theta0 for c in cyl])
         self._gain = np.array([c.gain for c in cyl])
-        self._ab2 = 2.0 * self._a * self._b
-        self._a2b2 = self._a**2 + self._b**2
+        self._a2b2 = np.array([c.triangle_constants[0] for c in cyl])
+        self._ab2 = np.array([c.triangle_constants[1] for c in cyl])
         r_rated = self._moment_arms(np.array(p.rated_angles))
         #: maximum flow per function, m³/s
         self.q_max = np.array(p.rated_rates) * self.areas * r_rated
@@ -148,14 +141,10 @@ class HydraulicModel:
         self._a2b2_list = self._a2b2.tolist()
 
     def _moment_arms(self, q: np.ndarray) -> np.ndarray:
-        """Moment arm per function, m/rad (1 for the swing motor), shape (4,).
-
-        Same formula as :meth:`sc_drake.machine.cylinders.TriangleCylinder.moment_arm`, vectorised.
-        """
+        """Moment arm per function, m/rad (1 for the swing motor), shape (4,)."""
         phi = self._theta0 + self._gain * q[1:]
-        length = np.sqrt(self._a2b2 - self._ab2 * np.cos(phi))
         out = np.ones(NUM_JOINTS)
-        out[1:] = self._gain * 0.5 * self._ab2 * np.sin(phi) / length
+        out[1:] = pin_triangle(phi, self._a2b2, self._ab2, self._gain)[1]
         return out
 
     def shape(self, u: np.ndarray) -> np.ndarray:
@@ -229,9 +218,16 @@ class HydraulicModel:
                 arm = 1.0
             else:
                 k = i - 1
-                phi = self._theta0_list[k] + self._gain_list[k] * q[i]
-                length = math.sqrt(self._a2b2_list[k] - self._ab2_list[k] * math.cos(phi))
-                arm = self._gain_list[k] * 0.5 * self._ab2_list[k] * math.sin(phi) / length
+                gain = self._gain_list[k]
+                _, arm = pin_triangle(
+                    self._theta0_list[k] + gain * q[i],
+                    self._a2b2_list[k],
+                    self._ab2_list[k],
+                    gain,
+                    math.cos,
+                    math.sin,
+                    math.sqrt,
+                )
             r = demand[i] * scale / (self._area_list[i] * arm)
             qf = q[i] + r * h
             lo, hi = self._lower_list[i], self._upper_list[i]

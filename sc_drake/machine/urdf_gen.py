@@ -4,8 +4,8 @@ Run ``python -m sc_drake.machine.urdf_gen`` to regenerate the model; a test chec
 URDF equals what this module writes, so the URDF, :mod:`sc_drake.machine.kinematics` and
 :mod:`sc_drake.machine.cylinders` cannot drift apart.
 
-Masses (1/12 scale of a 20 t class machine, mass × s³; research notes §1.3, from component
-weights of 20 t excavators, cross-checked with the measured MASI RC machine):
+Masses (1/12 scale of a 20 t class machine, mass × s³, from component weights of 20 t
+excavators, cross-checked with the measured MASI RC machine):
 undercarriage 3.9 kg, upper structure 5.6 kg, boom 0.80 kg, stick 0.55 kg, bucket 0.45 kg —
 11.3 kg in all. Each body's inertia is that of its visual boxes, solid, with the body's mass
 spread over them in proportion to their volumes (no placeholder inertias).
@@ -19,15 +19,13 @@ from pathlib import Path
 
 import numpy as np
 
+from sc_drake.machine.conventions import NOMINAL_RATES
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry
 from sc_drake.machine.site import DEFAULT_SITE, SiteLayout
 
-#: Nominal full-command joint rates (rad/s), swing, boom, stick, bucket: the ZX200's
-#: real-machine limits (pwri-opera/zx200_ros2 joint_limits.yaml: boom 0.45, others 1.1),
-#: rounded to 1.0 for swing/stick/bucket; kept at full-size angular rates (research §1.3).
-NOMINAL_RATES = (1.0, 0.45, 1.0, 1.0)
-#: Joint effort limits, N·m: relief pressure ≈ 29 bar at 1/12 (p ∝ s; research §1.3) times
+#: Joint effort limits, N·m: relief pressure ≈ 29 bar at 1/12 (≈ 350 bar of a 20 t machine
+#: times s: gravity loads scale with s³ and piston areas with s², so pressures with s) times
 #: piston area times peak moment arm, rounded (boom 2×150 mm bores/12, stick 170/12, bucket
 #: 145/12); swing: a 1/12 slewing motor, estimate.
 EFFORT_LIMITS = (20.0, 50.0, 25.0, 8.0)

@@ -6,8 +6,7 @@ rates, the terrain, optionally the bucket's load — and returns its lever comma
 (shape (4,), joint order swing, boom, stick, bucket, in [-1, 1]). It never sees a mode flag:
 assistance can change its behaviour only through what the machine does.
 
-Per step (all per joint, research notes §4.1; parameter values and sources in
-:mod:`sc_drake.operators.params`):
+Per step (all per joint; parameter values and sources in :mod:`sc_drake.operators.params`):
 
 1. **Perception delay**: the feedback acts on the state observed ``perception_delay`` ago
    (a ring buffer of observations).
@@ -69,9 +68,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sc_drake.machine.conventions import JOINT_NAMES, NUM_JOINTS
+from sc_drake.machine.checks import check_limits, check_vector, require_nonnegative
+from sc_drake.machine.conventions import JOINT_NAMES, NOMINAL_RATES, NUM_JOINTS
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
-from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry, forward_kinematics
+from sc_drake.machine.kinematics import (
+    DEFAULT_GEOMETRY,
+    ExcavatorGeometry,
+    cutting_edge,
+    forward_kinematics,
+)
 from sc_drake.operators.params import SkillParams
 from sc_drake.operators.plan import PHASES, PhaseTarget, TaskParams, TerrainView, derive_target
 
@@ -84,7 +89,8 @@ class MachineBelief:
     """The operator's internal model of the machine it drives.
 
     Attributes:
-        v_max: full-lever joint rates, shape (4,), rad/s (nominal 1.0, 0.45, 1.0, 1.0).
+        v_max: full-lever joint rates, shape (4,), rad/s (default the machine's
+            :data:`~sc_drake.machine.conventions.NOMINAL_RATES`).
         deadband: lever fraction inside which the valve stays closed [-].
         spool_lag: time constant of the valve's response [s].
         lower, upper: joint limits the operator respects, each shape (4,), rad.
@@ -114,7 +120,7 @@ class MachineBelief:
             the limit, which the operator knows [rad].
     """
 
-    v_max: tuple[float, ...] = (1.0, 0.45, 1.0, 1.0)
+    v_max: tuple[float, ...] = NOMINAL_RATES
     deadband: float = 0.1
     spool_lag: float = 0.05
     lower: tuple[float, ...] = tuple(float(x) for x in JOINT_LOWER)
@@ -127,33 +133,22 @@ class MachineBelief:
     limit_margin: float = 0.02
 
     def __post_init__(self) -> None:
-        v = np.asarray(self.v_max, dtype=float)
-        if v.shape != (NUM_JOINTS,) or not np.all(np.isfinite(v)) or not np.all(v > 0):
-            raise ValueError(f"MachineBelief.v_max must be 4 positive rates, got {self.v_max}")
-        lo, hi = np.asarray(self.lower, float), np.asarray(self.upper, float)
-        if lo.shape != (4,) or hi.shape != (4,) or not np.all(lo < hi):
-            raise ValueError(
-                f"MachineBelief.lower/upper must be shape (4,) with lower < upper, got "
-                f"{self.lower}, {self.upper}"
-            )
+        check_vector("MachineBelief.v_max", self.v_max, positive=True)
+        check_limits("MachineBelief joint limits", self.lower, self.upper)
         if not 0.0 <= self.deadband < 1.0:
             raise ValueError(f"MachineBelief.deadband must be in [0, 1), got {self.deadband}")
-        if not self.spool_lag >= 0.0:
-            raise ValueError(f"MachineBelief.spool_lag must be >= 0, got {self.spool_lag}")
+        require_nonnegative(
+            self,
+            "spool_lag",
+            "still_speed",
+            "response_window",
+            "attribution_window",
+            "limit_margin",
+        )
         if not self.speed_margin >= 1.0:
             raise ValueError(f"MachineBelief.speed_margin must be >= 1, got {self.speed_margin}")
-        if not self.still_speed >= 0.0:
-            raise ValueError(f"MachineBelief.still_speed must be >= 0, got {self.still_speed}")
-        if not self.response_window >= 0.0:
-            raise ValueError(
-                f"MachineBelief.response_window must be >= 0, got {self.response_window}"
-            )
         if not self.slow_margin >= 1.0:
             raise ValueError(f"MachineBelief.slow_margin must be >= 1, got {self.slow_margin}")
-        for name in ("attribution_window", "limit_margin"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0.0):
-                raise ValueError(f"MachineBelief.{name} must be finite and >= 0, got {value}")
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -402,9 +397,7 @@ def joint_tolerances(
     Returns:
         tolerances, shape (4,), rad.
     """
-    q = np.asarray(q, dtype=float)
-    if q.shape != (NUM_JOINTS,) or not np.all(np.isfinite(q)):
-        raise ValueError(f"q must be a finite shape-(4,) array, got {q}")
+    q = check_vector("q", q)
     if not (position_tolerance > 0 and pitch_tolerance > 0):
         raise ValueError(
             f"position_tolerance and pitch_tolerance must be > 0, got {position_tolerance}, "
@@ -419,36 +412,11 @@ def joint_tolerances(
     return tol
 
 
-def _edge(q: np.ndarray, g: ExcavatorGeometry) -> tuple[float, float, float, float]:
-    """Cutting-edge (x, y, z) and bucket pitch of pose ``q``: the scalar form of
-    :func:`sc_drake.machine.kinematics.forward_kinematics` (a test checks that both agree)."""
-    sw, boom, stick, bucket = map(float, q)
-    p_stick = boom - stick
-    p_bucket = p_stick - bucket
-    r = (
-        g.boom_foot_x
-        + g.boom_length * math.cos(boom)
-        + g.stick_length * math.cos(p_stick)
-        + g.bucket_length * math.cos(p_bucket)
-    )
-    z = (
-        g.boom_foot_height
-        + g.boom_length * math.sin(boom)
-        + g.stick_length * math.sin(p_stick)
-        + g.bucket_length * math.sin(p_bucket)
-    )
-    return r * math.cos(sw), r * math.sin(sw), z, p_bucket
-
-
 def _lever_effect(u: float, deadband: float) -> float:
     """``sign(u) · clip((|u| - deadband) / (1 - deadband), 0, 1)`` for one lever."""
     c = (abs(u) - deadband) / (1.0 - deadband)
     c = 0.0 if c < 0.0 else (1.0 if c > 1.0 else c)
     return (1.0 if u > 0.0 else (-1.0 if u < 0.0 else 0.0)) * c
-
-
-def _all_finite(values: list[float]) -> bool:
-    return all(map(math.isfinite, values))
 
 
 #: Lever intent of a released (or finished) operator.
@@ -562,12 +530,8 @@ class HumanOperator:
         Returns:
             The lever command ``u_h``, shape (4,), in [-1, 1] (also ``state.command``).
         """
-        q = np.asarray(q, dtype=float)
-        v = np.asarray(v, dtype=float)
-        if q.shape != (NUM_JOINTS,) or not _all_finite(q.tolist()):
-            raise ValueError(f"q must be a finite shape-(4,) array, got {q}")
-        if v.shape != (NUM_JOINTS,) or not _all_finite(v.tolist()):
-            raise ValueError(f"v must be a finite shape-(4,) array, got {v}")
+        q = check_vector("q", q)
+        v = check_vector("v", v)
         if bucket_load is not None and not (
             math.isfinite(bucket_load) if type(bucket_load) is float else np.isfinite(bucket_load)
         ):
@@ -648,10 +612,10 @@ class HumanOperator:
         if cached is None or cached[0] is not state.target:
             cached = state._goal_edge = (
                 state.target,
-                _edge(state.target.tolist(), self.task.geometry),
+                cutting_edge(state.target.tolist(), self.task.geometry),
             )
-        x0, y0, z0, p0 = cached[1]
-        x1, y1, z1, p1 = _edge(q_seen.tolist(), self.task.geometry)
+        x0, y0, z0, _, _, p0 = cached[1]
+        x1, y1, z1, _, _, p1 = cutting_edge(q_seen.tolist(), self.task.geometry)
         d_tip = math.sqrt((x0 - x1) ** 2 + (y0 - y1) ** 2 + (z0 - z1) ** 2)
         return d_tip <= self.skill.position_tolerance and abs(p0 - p1) <= self.skill.pitch_tolerance
 

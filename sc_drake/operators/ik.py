@@ -1,21 +1,9 @@
-"""Planar inverse kinematics of the arm (pure numpy, no Drake import).
+"""Bucket-pose goals to joint-space targets within the joint limits (pure numpy, no Drake import).
 
 The operator thinks of its goals as bucket poses (where the cutting edge should be, how the
-bucket should be tilted) and turns them into joint-space targets with this closed-form solution,
-the inverse of :func:`sc_drake.machine.kinematics.forward_kinematics` (it is not an equation of the
-paper, which works in joint space throughout; see its §VI).
-
-In the arm's vertical plane (r forward along the swing direction, z up), with the boom foot at
-``F = (boom_foot_x, boom_foot_height)``, boom length ``L1``, stick length ``L2`` and bucket length
-``L3``, a cutting-edge target ``(r, z)`` with absolute bucket pitch ``phi`` puts the bucket pivot
-at ``P = (r - L3 cos phi, z - L3 sin phi)``. With ``d = P - F``:
-
-    cos(q_stick) = (|d|^2 - L1^2 - L2^2) / (2 L1 L2)          (q_stick > 0: stick pulled in)
-    q_boom       = atan2(d_z, d_r) + atan2(L2 sin q_stick, L1 + L2 cos q_stick)
-    q_bucket     = q_boom - q_stick - phi
-
-(link pitches per :mod:`~sc_drake.machine.conventions`: stick pitch ``q_boom - q_stick``, bucket
-pitch ``q_boom - q_stick - q_bucket``).
+bucket should be tilted) and turns them into joint-space targets with the closed-form inverse
+kinematics :func:`sc_drake.machine.kinematics.arm_inverse` (it is not an equation of the paper,
+which works in joint space throughout; see its §VI), checked against the joint limits.
 """
 
 from __future__ import annotations
@@ -24,8 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sc_drake.machine.checks import check_limits
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
-from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry
+from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry, arm_inverse
 
 
 @dataclass(frozen=True)
@@ -71,19 +60,8 @@ def solve_bucket_pose(
     for name, val in (("swing", swing), ("radius", radius), ("height", height), ("pitch", pitch)):
         if not np.isfinite(val):
             raise ValueError(f"{name} must be finite, got {val}")
-    lower = np.asarray(lower, dtype=float)
-    upper = np.asarray(upper, dtype=float)
-    if lower.shape != (4,) or upper.shape != (4,) or not np.all(lower < upper):
-        raise ValueError(f"lower/upper must be shape (4,) with lower < upper, got {lower}, {upper}")
-    g = geometry
-    l1, l2, l3 = g.boom_length, g.stick_length, g.bucket_length
-    dr = radius - l3 * np.cos(pitch) - g.boom_foot_x
-    dz = height - l3 * np.sin(pitch) - g.boom_foot_height
-    c = (dr * dr + dz * dz - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
-    in_annulus = bool(-1.0 <= c <= 1.0)
-    q_stick = float(np.arccos(np.clip(c, -1.0, 1.0)))
-    q_boom = float(np.arctan2(dz, dr) + np.arctan2(l2 * np.sin(q_stick), l1 + l2 * np.cos(q_stick)))
-    q_bucket = q_boom - q_stick - pitch
+    lower, upper = check_limits("lower/upper", lower, upper)
+    q_boom, q_stick, q_bucket, in_annulus = arm_inverse(radius, height, pitch, geometry)
     q = np.array([swing, q_boom, q_stick, q_bucket])
     within = bool(np.all(q >= lower) and np.all(q <= upper))
     return IkResult(q=np.clip(q, lower, upper), reachable=in_annulus and within)

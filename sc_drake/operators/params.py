@@ -2,30 +2,29 @@
 
 The paper's experiments (§VI) have one skilled operator (SO) who demonstrates the task and ten
 novice operators (NOs). Here the difference between them is a set of human-operator parameters,
-each documented with where its value comes from. "Research notes" means
-``research/excavator_models.md`` §4 (its table §4.2 synthesises the human-operator literature);
+each documented with where its value comes from (the human-operator literature cited below);
 **[est.]** marks engineering estimates that no source fixes exactly (chosen inside the ranges
 the cited literature describes, and said so).
 
 Sources:
 
 - Reaction / perception delay: choice reaction time of novices 0.35–0.5 s, of experts
-  0.2–0.25 s (research notes §4.2, from the choice-RT literature; Hick–Hyman). Reaction times
-  are right-skewed with a coefficient of variation ≈ 0.1–0.3 (Luce, *Response Times*, 1986).
+  0.2–0.25 s (the choice-RT literature; Hick–Hyman law). Reaction times are right-skewed with a
+  coefficient of variation ≈ 0.1–0.3 (Luce, *Response Times*, 1986).
 - Feedback law: McRuer's crossover model, ``Y_p Y_c ≈ ω_c e^{-jωτ_e} / (jω)`` (McRuer,
-  "Man-Machine Systems", CRC EE Handbook 2000; research notes §4.1). The excavator is
-  rate-controlled (``q̇ ≈ v_max u``, an integrator), so the operator adopts a pure gain
-  ``K = ω_c / v_max`` with an effective delay τ_e; ω_c ≈ 3–4 rad/s (expert) and 1.5–2 rad/s
-  (novice), τ_e ≈ 0.15–0.2 s (expert) and ≈ 0.35 s (novice) (research notes §4.2). Here
+  "Man-Machine Systems", CRC EE Handbook 2000). The excavator is rate-controlled
+  (``q̇ ≈ v_max u``, an integrator), so the operator adopts a pure gain ``K = ω_c / v_max`` with
+  an effective delay τ_e; typical crossover-model values are ω_c ≈ 3–4 rad/s (expert) and
+  1.5–2 rad/s (novice), τ_e ≈ 0.15–0.2 s (expert) and ≈ 0.35 s (novice). Here
   τ_e ≈ ``perception_delay + neuromuscular_lag``.
-- Neuromuscular lag T_N ≈ 0.08–0.1 s (expert), 0.15 s (novice) (McRuer's precision model;
-  research notes §4.1–4.2).
+- Neuromuscular lag T_N ≈ 0.08–0.1 s (expert), 0.15 s (novice) (McRuer's precision model).
 - Signal-dependent noise ``σ = σ₀ + k |u|``: σ₀/k = 0.02/0.05 (expert), 0.05/0.15 (novice)
-  (research notes §4.2; remnant ≈ 10–20 % of control variance, §4.1).
-- Levers at a time: experts 2–4 coordinated, novices 1 (sometimes 2), sequential (research
-  notes §4.2; log-loader study, Ergonomics 36(8) 1993; Bernold 2007). Experts grade the lever
-  along smooth minimum-jerk sub-movements (Flash & Hogan 1985); novices tend to bang-bang near
-  full deflection, overshoot and correct (research notes §4.2).
+  (the remnant, the part of the operator's output no linear model explains, is ≈ 10–20 % of
+  the control variance in the manual-control literature).
+- Levers at a time: experts 2–4 coordinated, novices 1 (sometimes 2), sequential (log-loader
+  study, Ergonomics 36(8) 1993; Bernold 2007). Experts grade the lever along smooth
+  minimum-jerk sub-movements (Flash & Hogan 1985); novices tend to bang-bang near full
+  deflection, overshoot and correct (same sources).
 - Patience: when the machine stops making progress toward the operator's goal, the operator
   notices after a few reaction times and either corrects or accepts the pose reached rather
   than pushing forever [est.: 1 s for the expert ≈ 4 choice RTs, 1.5–2.5 s for novices ≈ 4–5
@@ -50,11 +49,11 @@ Sources:
   on the study's novices: at most 0.0006 rad of drift in any manual phase).
 - Cut depth: the skilled operator cuts ≈ 0.03 m below the surface it sees, a cut of
   ≈ 0.03 m × 0.08 m (bucket width) × 0.15 m (drag) ≈ 0.36 L ≈ 0.58 kg ≈ 1.3 lb of sand, within
-  the 1/12-scale bucket capacity 0.46–0.58 L (research notes §1.3) and of the order of the
+  the 1/12-scale bucket capacity 0.46–0.58 L (0.8–1.0 m³ at full size) and of the order of the
   paper's dirt per cycle (3.78–4.55 lb per three cycles, §VI-B); novices cut shallower and less
   evenly [est.].
 - Target precision and tolerances [est.]: skill reduces the fitting error of positioning
-  moves with RC construction machines (research notes §4.1, Fitts'-law study). Operators judge
+  moves with RC construction machines (a Fitts'-law study). Operators judge
   a goal by what they see — where the cutting edge is and how the bucket is tilted — so the
   tolerance is a cutting-edge distance and a tilt: the expert works to ≈ 12 mm (≈ 15 cm at full
   size, a few teeth widths) and ≈ 0.05 rad (3°), novices to 25–40 mm and 0.08–0.15 rad, with
@@ -69,6 +68,13 @@ from __future__ import annotations
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
+
+from sc_drake.machine.checks import (
+    require_fraction,
+    require_interval,
+    require_nonnegative,
+    require_positive,
+)
 
 
 @dataclass(frozen=True)
@@ -151,7 +157,8 @@ class SkillParams:
             val = getattr(self, f.name)
             if not np.isfinite(val):
                 raise ValueError(f"SkillParams.{f.name} must be finite, got {val}")
-        positive = (
+        require_positive(
+            self,
             "reaction_time",
             "crossover_frequency",
             "neuromuscular_lag",
@@ -164,10 +171,8 @@ class SkillParams:
             "phase_timeout",
             "cycle_timeout",
         )
-        for name in positive:
-            if not getattr(self, name) > 0.0:
-                raise ValueError(f"SkillParams.{name} must be > 0, got {getattr(self, name)}")
-        non_negative = (
+        require_nonnegative(
+            self,
             "reaction_time_cv",
             "perception_delay",
             "noise_base",
@@ -180,13 +185,7 @@ class SkillParams:
             "max_reliance_drift",
             "dump_dwell",
         )
-        for name in non_negative:
-            if not getattr(self, name) >= 0.0:
-                raise ValueError(f"SkillParams.{name} must be >= 0, got {getattr(self, name)}")
-        unit = ("peak_lever", "deadband_compensation", "accept_fraction", "reliance")
-        for name in unit:
-            if not 0.0 <= getattr(self, name) <= 1.0:
-                raise ValueError(f"SkillParams.{name} must be in [0, 1], got {getattr(self, name)}")
+        require_fraction(self, "peak_lever", "deadband_compensation", "accept_fraction", "reliance")
         if self.max_active_joints not in (1, 2, 3, 4):
             raise ValueError(
                 f"SkillParams.max_active_joints must be 1..4, got {self.max_active_joints}"
@@ -212,7 +211,7 @@ class SkillParams:
         return self.perception_delay + self.neuromuscular_lag
 
 
-#: The skilled demonstrator (SO): expert values of research notes §4.2 (see module docstring).
+#: The skilled demonstrator (SO): the expert values of the module docstring's sources.
 SKILLED = SkillParams(
     name="skilled",
     reaction_time=0.22,  # expert choice RT 0.2–0.25 s
@@ -251,7 +250,7 @@ class NovicePopulation:
     """Distribution of novice operators (NOs); :meth:`sample` draws one by its seed.
 
     Each ``(low, high)`` pair is a uniform range (values per the module docstring: the novice
-    column of research notes §4.2, and [est.] ranges around it). ``two_lever_probability`` is
+    values of its sources, and [est.] ranges around them). ``two_lever_probability`` is
     the share of novices who move two levers at once ("1 (sometimes 2)").
     """
 
@@ -284,19 +283,9 @@ class NovicePopulation:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            val = getattr(self, f.name)
-            if isinstance(val, tuple):
-                lo, hi = val
-                if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
-                    raise ValueError(
-                        f"NovicePopulation.{f.name} must be a finite (low, high) with low <= "
-                        f"high, got {val}"
-                    )
-        if not 0.0 <= self.two_lever_probability <= 1.0:
-            raise ValueError(
-                "NovicePopulation.two_lever_probability must be in [0, 1], got "
-                f"{self.two_lever_probability}"
-            )
+            if isinstance(getattr(self, f.name), tuple):
+                require_interval(self, f.name)
+        require_fraction(self, "two_lever_probability")
 
     def sample(self, seed: int) -> SkillParams:
         """Draw one novice operator.

@@ -31,6 +31,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from sc_drake.machine.checks import check_vector, require_positive
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry, forward_kinematics
 from sc_drake.machine.site import DEFAULT_SITE, SiteLayout
@@ -151,9 +152,7 @@ class TaskParams:
             )
         if not s.trench_y[0] <= self.dig_y <= s.trench_y[1]:
             raise ValueError(f"TaskParams.dig_y = {self.dig_y} must lie in the trench {s.trench_y}")
-        for name in ("position_clearance", "lift_clearance", "lift_radius", "dump_radius"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"TaskParams.{name} must be > 0, got {getattr(self, name)}")
+        require_positive(self, "position_clearance", "lift_clearance", "lift_radius", "dump_radius")
         if not np.cos(self.scoop_pitch) < 0 or not np.cos(self.carry_pitch) < 0:
             raise ValueError(
                 "TaskParams.scoop_pitch and carry_pitch must hold soil (|pitch| > pi/2), got "
@@ -259,9 +258,7 @@ def derive_target(
     """
     if phase not in PHASES:
         raise ValueError(f"phase must be one of {PHASES}, got {phase!r}")
-    q_now = np.asarray(q_now, dtype=float)
-    if q_now.shape != (4,) or not np.all(np.isfinite(q_now)):
-        raise ValueError(f"q_now must be a finite shape-(4,) array, got {q_now}")
+    q_now = check_vector("q_now", q_now)
     g = task.geometry
     d_pos = skill.target_position_noise * rng.standard_normal(2)
     d_pitch = skill.target_pitch_noise * rng.standard_normal()

@@ -1,4 +1,4 @@
-"""One builder for the closed loop in the three modes (ARCHITECTURE.md §1).
+"""One builder for the closed loop in the three modes, from the run's scenario.
 
     operator ──u_h──► [IntentPredictor ─► DscBlender] ──u_b──► HydraulicActuator ─► plant
        ▲  ▲                ▲        ▲ hold / subgoals                                  │
@@ -15,29 +15,30 @@ The operator is any system with an ``operator_command`` output (4) — the simul
 :class:`~sc_drake.systems.operator_system.OperatorModel`, or a person's device
 (:class:`~sc_drake.systems.teleop.MeshcatOperatorInput`) — and optional ``state``,
 ``terrain`` and ``bucket_load`` inputs, which are connected when present.
+
+Everything else comes from the :class:`~sc_drake.sim.scenario.Scenario`: the mode, the
+control period, the machine, the soil, the task monitor and the shared controller.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import Meshcat
-from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
-from sc_drake.control.presets import PAPER, SharedControlParams
 from sc_drake.control.subgoals import SubgoalSet
-from sc_drake.sim.builder import ExcavatorHandles, Scenario, add_excavator
-from sc_drake.soil.params import SoilParams
+from sc_drake.sim.builder import ExcavatorHandles, add_excavator
+from sc_drake.sim.scenario import Scenario
 from sc_drake.systems.shared_control import DscBlender, IntentPredictor, SubgoalAdjuster
 from sc_drake.systems.soil_system import SoilModel
 from sc_drake.systems.task_monitor import TaskMonitor
 from sc_drake.task.monitor import CycleResult, MonitorParams, score_log
 from sc_drake.viz.shared_control_viz import SharedControlVisualizer
-
-MODES = ("manual", "bsc", "bsc_sa")
+from sc_drake.viz.terrain import add_terrain_visualizer
 
 
 class LogChannel:
@@ -76,12 +77,22 @@ class _ChannelLog:
         return self._log.data()[self._rows]
 
 
-@dataclass
-class ClosedLoop:
-    """A built closed-loop diagram and handles to its parts and logs."""
+@dataclass(frozen=True)
+class ClosedLoopParts:
+    """The systems :func:`add_closed_loop` added, and the loop's logs.
 
-    diagram: Diagram
-    mode: str
+    Attributes:
+        scenario: the scenario the loop was built from.
+        excavator: the plant, scene graph, hydraulics and visualizer.
+        operator: the operator system (simulated or a person's device).
+        soil: the soil model.
+        monitor: the task monitor.
+        predictor, blender: the intent predictor and DSC blender (None in ``manual``).
+        adjuster: the subgoal adjuster (``bsc_sa`` only, else None).
+        logs: signal name → its channel of the loop's log sink (see :class:`LogChannel`).
+    """
+
+    scenario: Scenario
     excavator: ExcavatorHandles
     operator: LeafSystem
     soil: SoilModel
@@ -90,7 +101,11 @@ class ClosedLoop:
     blender: DscBlender | None
     adjuster: SubgoalAdjuster | None
     logs: dict[str, LogChannel]
-    scenario: Scenario
+
+    @property
+    def mode(self) -> str:
+        """``manual``, ``bsc`` or ``bsc_sa``."""
+        return self.scenario.mode
 
     def log(self, context, name: str) -> tuple[np.ndarray, np.ndarray]:
         """(t (N,), values (N, n)) of a logged signal."""
@@ -104,6 +119,13 @@ class ClosedLoop:
         return score_log(t, x[:, 0], load[:, 0], params or self.monitor.params)
 
 
+@dataclass(frozen=True)
+class ClosedLoop(ClosedLoopParts):
+    """A built closed-loop diagram: :class:`ClosedLoopParts` and the ``diagram``."""
+
+    diagram: Diagram
+
+
 def _connect_if_present(builder, src_port, system: LeafSystem, name: str) -> None:
     if system.HasInputPort(name):
         builder.Connect(src_port, system.GetInputPort(name))
@@ -114,24 +136,33 @@ def add_closed_loop(
     scenario: Scenario,
     operator: LeafSystem,
     subgoals=None,
-    shared: SharedControlParams | None = None,
-    soil_params: SoilParams | None = None,
-    monitor_params: MonitorParams | None = None,
     meshcat: Meshcat | None = None,
-    record: bool = False,
-) -> dict:
-    """Add the closed loop of ``scenario.mode`` to ``builder``; returns the parts and logs."""
+) -> ClosedLoopParts:
+    """Add the closed loop of ``scenario`` (its mode) to ``builder``.
+
+    Args:
+        builder: the diagram builder.
+        scenario: the run's scenario.
+        operator: the operator system (see the module docstring); added to ``builder`` here.
+        subgoals: the nominal subgoal set, (K, 4) rad, or anything
+            :meth:`~sc_drake.control.subgoals.SubgoalSet.from_any` reads (required in ``bsc``
+            and ``bsc_sa``; in ``manual`` only drawn).
+        meshcat: draw the machine, the terrain and the shared control in Meshcat.
+
+    Raises:
+        ValueError: an assisted mode without subgoals.
+    """
     mode = scenario.mode
-    if mode not in MODES:
-        raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
     if mode != "manual" and subgoals is None:
         raise ValueError(f"mode {mode!r} needs a subgoal set (got None)")
-    shared = shared or PAPER
+    shared = scenario.shared_control.to_params()
     period = scenario.control_period
     exc = add_excavator(builder, scenario, meshcat)
     state_port = exc.plant.get_state_output_port(exc.model)
-    soil = builder.AddNamedSystem("soil", SoilModel(soil_params, period=period, meshcat=meshcat))
+    soil = builder.AddNamedSystem("soil", SoilModel(scenario.soil.to_params(), period=period))
     builder.Connect(state_port, soil.GetInputPort("state"))
+    if meshcat is not None:
+        add_terrain_visualizer(builder, soil, state_port, meshcat)
     if not operator.get_name():
         operator.set_name("operator")
     builder.AddSystem(operator)
@@ -195,7 +226,9 @@ def add_closed_loop(
             builder.Connect(adjuster.GetOutputPort("subgoals"), viz.GetInputPort("subgoals"))
             builder.Connect(adjuster.GetOutputPort("aehr"), viz.GetInputPort("aehr"))
 
-    monitor = builder.AddNamedSystem("task_monitor", TaskMonitor(monitor_params, period=period))
+    monitor = builder.AddNamedSystem(
+        "task_monitor", TaskMonitor(scenario.monitor.to_params(), period=period)
+    )
     builder.Connect(state_port, monitor.GetInputPort("state"))
     builder.Connect(soil.GetOutputPort("truck_load"), monitor.GetInputPort("truck_load"))
 
@@ -220,7 +253,8 @@ def add_closed_loop(
     for name, size in zip(logged, sizes, strict=True):
         logs[name] = LogChannel(sink, slice(start, start + size))
         start += size
-    return dict(
+    return ClosedLoopParts(
+        scenario=scenario,
         excavator=exc,
         operator=operator,
         soil=soil,
@@ -236,23 +270,12 @@ def build_closed_loop(
     scenario: Scenario,
     operator: LeafSystem,
     subgoals=None,
-    shared: SharedControlParams | None = None,
-    soil_params: SoilParams | None = None,
-    monitor_params: MonitorParams | None = None,
     meshcat: Meshcat | None = None,
-    record: bool = False,
 ) -> ClosedLoop:
-    """Build the closed loop of ``scenario.mode`` (see the module docstring)."""
+    """Build the closed loop of ``scenario`` (arguments as :func:`add_closed_loop`)."""
     builder = DiagramBuilder()
-    parts = add_closed_loop(
-        builder, scenario, operator, subgoals, shared, soil_params, monitor_params, meshcat, record
-    )
+    parts = add_closed_loop(builder, scenario, operator, subgoals, meshcat)
     diagram = builder.Build()
     diagram.set_name(f"closed_loop_{scenario.mode}")
-    return ClosedLoop(diagram=diagram, mode=scenario.mode, scenario=scenario, **parts)
-
-
-def make_simulator(loop: ClosedLoop) -> Simulator:
-    simulator = Simulator(loop.diagram)
-    simulator.Initialize()
-    return simulator
+    fields = {f.name: getattr(parts, f.name) for f in dataclasses.fields(parts)}
+    return ClosedLoop(**fields, diagram=diagram)

@@ -1,8 +1,8 @@
 """Runs of the closed loop with a simulated operator: trials, demonstrations, their logs.
 
-A **trial** is one operator doing ``cycles`` cycles in one mode on a (fresh or given) trench;
-it ends when the operator has finished its cycles or after a time limit (every cycle has its
-own timeout in the operator model, so a trial always ends).
+A **trial** is one operator doing ``cycles`` cycles in the scenario's mode on a (fresh or
+given) trench; it ends when the operator has finished its cycles or after a time limit (every
+cycle has its own timeout in the operator model, so a trial always ends).
 """
 
 from __future__ import annotations
@@ -16,15 +16,14 @@ import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 
-from sc_drake.control.presets import SharedControlParams
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.machine.conventions import COMMAND_COLUMNS, JOINT_NAMES, POSITION_COLUMNS
+from sc_drake.operators.human import CycleRecord
 from sc_drake.operators.params import SkillParams
-from sc_drake.sim.builder import Scenario
 from sc_drake.sim.closed_loop import build_closed_loop
-from sc_drake.soil.params import SoilParams
+from sc_drake.sim.scenario import Scenario
 from sc_drake.systems.operator_system import OperatorModel
-from sc_drake.task.monitor import CycleResult, MonitorParams
+from sc_drake.task.monitor import CycleResult
 
 #: A Meshcat camera that frames the machine, the trench and the truck, m.
 CAMERA_POSITION = (0.9, -0.6, 0.5)
@@ -66,12 +65,12 @@ def dig_line_profile(terrain, task, n: int = 16) -> tuple[np.ndarray, np.ndarray
     return xs, zs
 
 
-@dataclass
+@dataclass(frozen=True)
 class TrialResult:
-    """What a trial produced.
+    """What a trial produced (plain data: it pickles, for worker processes).
 
     Attributes:
-        mode: ``manual``, ``bsc`` or ``bsc_sa``.
+        scenario: the scenario the trial ran (its mode, machine, soil, shared control).
         operator: the operator's name.
         seed: the operator's seed.
         cycles: cycles scored by the TaskMonitor rule (observation), in order.
@@ -80,14 +79,15 @@ class TrialResult:
         subgoals_initial, subgoals_final: the subgoal set before and after (bsc_sa changes it).
         heights_initial, heights_final: the terrain heightmap before and after, m, (nx, ny).
         sim_time: simulated time, s.
-        wall_time: wall-clock time, s.
+        wall_time: wall-clock time of the simulation loop, s.
+        snapshots: the trench and the subgoal set as each operator cycle began.
     """
 
-    mode: str
+    scenario: Scenario
     operator: str
     seed: int
     cycles: list[CycleResult]
-    operator_cycles: list
+    operator_cycles: list[CycleRecord]
     logs: dict[str, tuple[np.ndarray, np.ndarray]]
     subgoals_initial: SubgoalSet | None
     subgoals_final: SubgoalSet | None
@@ -96,43 +96,50 @@ class TrialResult:
     sim_time: float
     wall_time: float
     snapshots: list[CycleSnapshot] = field(default_factory=list)
-    extras: dict = field(default_factory=dict)
+
+    @property
+    def mode(self) -> str:
+        """``manual``, ``bsc`` or ``bsc_sa``."""
+        return self.scenario.mode
 
     @property
     def real_time_factor(self) -> float:
+        """Simulated time over wall-clock time."""
         return self.sim_time / self.wall_time if self.wall_time > 0 else float("inf")
 
 
 def run_trial(
-    mode: str,
+    scenario: Scenario,
     skill: SkillParams,
     seed: int,
     cycles: int,
     subgoals=None,
-    scenario: Scenario | None = None,
-    shared: SharedControlParams | None = None,
-    soil_params: SoilParams | None = None,
+    *,
     heights: np.ndarray | None = None,
-    monitor_params: MonitorParams | None = None,
-    meshcat: Meshcat | None = None,
-    record: bool = False,
     time_limit: float | None = None,
     reset_trench_each_cycle: bool = False,
+    meshcat: Meshcat | None = None,
+    record: bool = False,
 ) -> TrialResult:
-    """Run one operator for ``cycles`` cycles in ``mode``.
+    """Run one simulated operator for ``cycles`` cycles in the closed loop of ``scenario``.
 
     Args:
-        heights: initial terrain (default: the fresh trench of ``soil_params``).
+        scenario: the run's scenario (its mode, machine, soil, monitor and shared control).
+        skill: the operator's skill parameters.
+        seed: the operator's behaviour seed.
+        cycles: cycles the operator does.
+        subgoals: the nominal subgoal set (required in ``bsc`` and ``bsc_sa``).
+        heights: initial terrain, m, (nx, ny) (default: the scenario's fresh trench).
         time_limit: hard limit on simulated time, s (default: the operator's cycle timeout
             × cycles + 10 s).
         reset_trench_each_cycle: restore the initial terrain whenever a cycle ends (the
             control experiment against subgoal creep: nothing changes from cycle to cycle).
+        meshcat: show the trial in Meshcat.
+        record: with ``meshcat``, record the trial as a Meshcat animation (published at the
+            end; save it with ``meshcat.StaticHtml()``).
     """
-    scenario = Scenario(**{**scenario.__dict__, "mode": mode}) if scenario else Scenario(mode=mode)
     operator = OperatorModel(skill, seed=seed, period=scenario.control_period, max_cycles=cycles)
-    loop = build_closed_loop(
-        scenario, operator, subgoals, shared, soil_params, monitor_params, meshcat, record
-    )
+    loop = build_closed_loop(scenario, operator, subgoals, meshcat)
     simulator = Simulator(loop.diagram)
     context = simulator.get_mutable_context()
     soil_ctx = loop.soil.GetMyMutableContextFromRoot(context)
@@ -192,7 +199,7 @@ def run_trial(
     elif subgoals is not None:
         final_set = SubgoalSet.from_any(subgoals)
     return TrialResult(
-        mode=mode,
+        scenario=scenario,
         operator=skill.name,
         seed=seed,
         cycles=loop.cycles(context),
@@ -205,7 +212,6 @@ def run_trial(
         sim_time=simulator.get_context().get_time(),
         wall_time=wall,
         snapshots=snapshots,
-        extras={"loop": loop, "simulator": simulator},
     )
 
 

@@ -1,8 +1,10 @@
-"""Scripted open-loop command sequences (pure python): a timed list of valve commands.
+"""Open-loop runs: the excavator driven by a fixed lever script (no operator, no soil).
 
-Used by ``sc-drake demo``'s open-loop part and by tests: each segment holds a command for a
-duration. :func:`dig_and_dump_script` is one trenching + truck-loading cycle by hand-made
-lever moves, about 20 s long.
+A :class:`CommandScript` is a timed list of valve commands (each segment holds a command for a
+duration); :func:`script_source` plays one as a Drake source and :func:`run_open_loop` drives
+the bare excavator with it. :func:`dig_and_dump_script` is one trenching + truck-loading cycle
+by hand-made lever moves, 19.5 s long. They check the plant, the hydraulics and their
+Meshcat drawing without the closed loop (the browser test and the plant benchmark use them).
 """
 
 from __future__ import annotations
@@ -10,6 +12,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from pydrake.geometry import Meshcat
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
+
+from sc_drake.sim.builder import add_excavator
+from sc_drake.sim.scenario import Scenario
 
 
 @dataclass(frozen=True)
@@ -41,14 +51,9 @@ class CommandScript:
         """Segment start times, s, shape (S + 1,) (the last entry is the end)."""
         return np.concatenate([[0.0], np.cumsum(self.durations)])
 
-    def command_at(self, t: float) -> np.ndarray:
-        """The command at time t (the last command after the end), shape (4,)."""
-        k = int(np.searchsorted(self.breaks(), t, side="right")) - 1
-        return np.asarray(self.commands[min(max(k, 0), len(self.commands) - 1)], dtype=float)
-
 
 def dig_and_dump_script(repeat: int = 1) -> CommandScript:
-    """One (or ``repeat``) hand-made trenching and truck-loading cycles, ≈ 21 s each.
+    """One (or ``repeat``) hand-made trenching and truck-loading cycles, 19.5 s each.
 
     From the carry pose: lower the boom and open the bucket over the trench, push in, pull
     the stick in while curling, lift, swing left to the truck, dump, swing back.
@@ -67,3 +72,40 @@ def dig_and_dump_script(repeat: int = 1) -> CommandScript:
     ]
     seg = seg * repeat
     return CommandScript(tuple(d for d, _ in seg), tuple(c for _, c in seg))
+
+
+def script_source(script: CommandScript) -> TrajectorySource:
+    """A Drake source that plays ``script`` (zero-order hold; the last command after the end)."""
+    breaks = script.breaks()
+    values = np.array(list(script.commands) + [script.commands[-1]], dtype=float).T
+    return TrajectorySource(PiecewisePolynomial.ZeroOrderHold(breaks, values))
+
+
+def run_open_loop(
+    script: CommandScript, meshcat: Meshcat | None = None, scenario: Scenario | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Drive the excavator of ``scenario`` (default ``Scenario()``) with ``script``.
+
+    With ``meshcat``, the run is recorded (call ``meshcat.StaticHtml()`` afterwards).
+
+    Returns:
+        (t (N,) s, state (N, 8): q rad, v rad/s), logged at the scenario's control period.
+    """
+    scenario = scenario or Scenario()
+    builder = DiagramBuilder()
+    handles = add_excavator(builder, scenario, meshcat)
+    source = builder.AddNamedSystem("script", script_source(script))
+    builder.Connect(source.get_output_port(), handles.hydraulics.GetInputPort("valve_command"))
+    logger = LogVectorOutput(
+        handles.plant.get_state_output_port(handles.model), builder, scenario.control_period
+    )
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    if handles.visualizer is not None:
+        handles.visualizer.StartRecording(False)
+    simulator.AdvanceTo(script.total_time)
+    if handles.visualizer is not None:
+        handles.visualizer.StopRecording()
+        handles.visualizer.PublishRecording()
+    log = logger.FindLog(simulator.get_context())
+    return log.sample_times().copy(), log.data().T.copy()

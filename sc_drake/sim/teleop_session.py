@@ -24,7 +24,6 @@ by :func:`sc_drake.task.monitor.score_log` (the virtual study's code) from its o
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import signal
 import threading
@@ -38,12 +37,11 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from sc_drake.control.presets import SharedControlParams
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.machine.conventions import COMMAND_COLUMNS, JOINT_NAMES, POSITION_COLUMNS
-from sc_drake.sim.builder import Scenario, add_excavator
-from sc_drake.sim.closed_loop import MODES, add_closed_loop
-from sc_drake.soil.params import SoilParams
+from sc_drake.sim.builder import add_excavator
+from sc_drake.sim.closed_loop import add_closed_loop
+from sc_drake.sim.scenario import Scenario
 from sc_drake.systems.teleop import MeshcatOperatorInput, StreamingCsvLogger, ValveGate
 from sc_drake.task.monitor import CycleResult, MonitorParams, score_log
 from sc_drake.teleop.devices import LinkParams
@@ -92,10 +90,9 @@ def build_teleop(meshcat: Meshcat, scenario: Scenario, link: LinkParams | None =
 
 @dataclass(frozen=True)
 class TeleopConfig:
-    """How a teleop session runs.
+    """How a teleop session runs (the mode and everything simulated come from the scenario).
 
     Attributes:
-        mode: ``manual``, ``bsc`` or ``bsc_sa``.
         cycles: end after this many scored cycles (None: no limit).
         duration: end after this much simulated time, s (None: no limit).
         realtime: the simulator's target real-time rate (1: real time).
@@ -104,7 +101,6 @@ class TeleopConfig:
         link: the link's safety rules (stale timeout).
     """
 
-    mode: str = "manual"
     cycles: int | None = None
     duration: float | None = None
     realtime: float = 1.0
@@ -112,8 +108,6 @@ class TeleopConfig:
     link: LinkParams = field(default_factory=LinkParams)
 
     def __post_init__(self) -> None:
-        if self.mode not in MODES:
-            raise ValueError(f"TeleopConfig.mode must be one of {MODES}, got {self.mode!r}")
         if self.cycles is not None and not (int(self.cycles) == self.cycles and self.cycles >= 1):
             raise ValueError(f"TeleopConfig.cycles must be an integer >= 1, got {self.cycles}")
         if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
@@ -219,12 +213,12 @@ class TeleopSession:
     Args:
         meshcat: the Meshcat instance the person's browser shows.
         config: :class:`TeleopConfig`.
-        scenario: the scenario (its ``mode`` is replaced by ``config.mode``).
+        scenario: the scenario (default ``Scenario()``): the mode, the machine, the soil, the
+            monitor and the shared controller, as for
+            :func:`~sc_drake.sim.closed_loop.add_closed_loop`.
         subgoals: the subgoal set or model (required in ``bsc`` and ``bsc_sa``; optional in
             ``manual``, where it is only drawn).
         log_path: the CSV log to write as the session goes (None: no file).
-        shared, soil_params, monitor_params: as for
-            :func:`~sc_drake.sim.closed_loop.add_closed_loop`.
         clock: the wall clock of the link's staleness rule (monotonic s).
     """
 
@@ -235,15 +229,12 @@ class TeleopSession:
         scenario: Scenario | None = None,
         subgoals=None,
         log_path: str | Path | None = None,
-        shared: SharedControlParams | None = None,
-        soil_params: SoilParams | None = None,
-        monitor_params: MonitorParams | None = None,
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
         from sc_drake.viz.hud import TeleopHud
 
         self.config = config or TeleopConfig()
-        scenario = dataclasses.replace(scenario or Scenario(), mode=self.config.mode)
+        scenario = scenario or Scenario()
         self.scenario = scenario
         self.meshcat = meshcat
         self.subgoals = subgoals
@@ -252,14 +243,12 @@ class TeleopSession:
         builder = DiagramBuilder()
         device = MeshcatOperatorInput(meshcat, period=period, link=self.config.link, clock=clock)
         device.set_name("operator_input")
-        parts = add_closed_loop(
-            builder, scenario, device, subgoals, shared, soil_params, monitor_params, meshcat
-        )
+        parts = add_closed_loop(builder, scenario, device, subgoals, meshcat)
         self.parts = parts
         self.device = device
-        exc = parts["excavator"]
-        blender, predictor, adjuster = parts["blender"], parts["predictor"], parts["adjuster"]
-        soil, monitor = parts["soil"], parts["monitor"]
+        exc = parts.excavator
+        blender, predictor, adjuster = parts.blender, parts.predictor, parts.adjuster
+        soil, monitor = parts.soil, parts.monitor
         u_h = device.GetOutputPort("operator_command")
         u_b = blender.GetOutputPort("blended_command") if blender is not None else u_h
         valve_in = exc.hydraulics.GetInputPort("valve_command")
@@ -339,7 +328,7 @@ class TeleopSession:
 
     def cycles_done(self) -> int:
         """Cycles the task monitor has counted."""
-        return int(self.parts["monitor"].GetOutputPort("cycle").Eval(self._monitor_ctx)[0])
+        return int(self.parts.monitor.GetOutputPort("cycle").Eval(self._monitor_ctx)[0])
 
     def request_stop(self) -> None:
         """End the session at the next pass of the loop (what SIGINT does)."""
@@ -362,7 +351,7 @@ class TeleopSession:
 
     def joint_positions(self) -> np.ndarray:
         """q (4,) rad now."""
-        exc = self.parts["excavator"]
+        exc = self.parts.excavator
         ctx = exc.plant.GetMyContextFromRoot(self.context)
         return exc.plant.GetPositions(ctx, exc.model).copy()
 
@@ -393,17 +382,17 @@ class TeleopSession:
             self.logger.close()
             self._restore_signal_handlers(handlers)
         cycles = (
-            score_teleop_log(self.log_path, self.parts["monitor"].params)
+            score_teleop_log(self.log_path, self.parts.monitor.params)
             if self.log_path is not None
             else []
         )
         final = None
-        if self.parts["adjuster"] is not None:
-            adjuster = self.parts["adjuster"]
+        adjuster = self.parts.adjuster
+        if adjuster is not None:
             final = adjuster.get_subgoals(adjuster.GetMyContextFromRoot(self.context))
         active = self._active_wall
         return TeleopSummary(
-            mode=cfg.mode,
+            mode=self.scenario.mode,
             log_path=self.log_path,
             rows=self.logger.rows_written,
             sim_time=self.time,

@@ -1,9 +1,9 @@
 """Scripted open-loop dig-and-dump cycles for exercising the soil model (pure numpy).
 
-Not from the paper: a test and benchmark driver. It builds joint-space waypoints with a small
-planar inverse kinematics (:func:`planar_ik`), then samples a piecewise-linear joint
-trajectory whose segments run each joint at no more than a fraction of its nominal full-command
-rate (swing 1.0, boom 0.45, stick 1.0, bucket 1.0 rad/s).
+Not from the paper: a test and benchmark driver. It builds joint-space waypoints with the
+arm's planar inverse kinematics (:func:`planar_ik`), then samples a piecewise-linear joint
+trajectory whose segments run each joint at no more than a fraction of its nominal
+full-command rate (:data:`~sc_drake.machine.conventions.NOMINAL_RATES`).
 
 A cycle: start above the trench's far end with the bucket open, penetrate to the dig height,
 drag the edge toward the machine while curling, curl out of the cut, lift, swing to the truck
@@ -18,13 +18,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sc_drake.machine.conventions import NOMINAL_RATES
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
-from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry
+from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry, arm_inverse
 from sc_drake.soil.heightmap import TerrainView
 from sc_drake.soil.model import Soil
-
-#: Nominal full-command joint rates, rad/s, joint order.
-NOMINAL_RATES = np.array([1.0, 0.45, 1.0, 1.0])
 
 
 def planar_ik(
@@ -32,10 +30,8 @@ def planar_ik(
 ) -> np.ndarray:
     """Boom, stick and bucket angles that put the edge at (r, z) with bucket pitch ``pitch``.
 
-    The bucket pivot is at ``(r, z) - L_bucket (cos p, sin p)``; the boom and stick reach it
-    by the law of cosines with the stick folded in (``q_stick > 0``). Then
-    ``q_boom = θ_boom``, ``q_stick = θ_boom - θ_stick``, ``q_bucket = θ_stick - p`` (the
-    inverse of :func:`sc_drake.machine.kinematics.link_pitches`).
+    :func:`~sc_drake.machine.kinematics.arm_inverse` (stick folded in, ``q_stick > 0``),
+    refusing a point out of the boom-stick reach.
 
     Args:
         r: edge distance from the swing axis in the arm plane, m.
@@ -51,19 +47,10 @@ def planar_ik(
     """
     if not all(math.isfinite(v) for v in (r, z, pitch)):
         raise ValueError(f"planar_ik: r, z, pitch must be finite, got {(r, z, pitch)}")
-    g = geometry
-    pr = r - g.bucket_length * math.cos(pitch) - g.boom_foot_x
-    pz = z - g.bucket_length * math.sin(pitch) - g.boom_foot_height
-    dist = math.hypot(pr, pz)
-    l1, l2 = g.boom_length, g.stick_length
-    if not abs(l1 - l2) < dist < l1 + l2:
+    q_boom, q_stick, q_bucket, in_reach = arm_inverse(r, z, pitch, geometry)
+    if not in_reach:
         raise ValueError(f"planar_ik: edge ({r}, {z}) with pitch {pitch} is out of reach")
-    cos_elbow = (l1 * l1 + l2 * l2 - dist * dist) / (2.0 * l1 * l2)
-    q_stick = math.pi - math.acos(cos_elbow)
-    alpha = math.atan2(l2 * math.sin(q_stick), l1 + l2 * math.cos(q_stick))
-    boom = math.atan2(pz, pr) + alpha
-    stick_pitch = boom - q_stick
-    return np.array([boom, q_stick, stick_pitch - pitch])
+    return np.array([q_boom, q_stick, q_bucket])
 
 
 def edge_q(swing: float, r: float, z: float, pitch: float) -> np.ndarray:
@@ -135,7 +122,7 @@ def swept_volume_estimate(
     cycle: DigCycle = DigCycle(),
     width: float = DEFAULT_GEOMETRY.bucket_width,
 ) -> float:
-    """Soil above ``dig_z`` in the drag strip, m³ (research notes §3.4 swept-volume estimate).
+    """Soil above ``dig_z`` in the drag strip, m³: the swept-volume estimate of a drag.
 
     ``V = ∫∫ max(0, h(r, s) - dig_z) dr ds`` over ``r ∈ [r_end, r_start]``, ``|s| <= w/2``
     (swing 0, so the strip is ``x = r``, ``y = s``), by the midpoint rule on a grid of about
@@ -229,7 +216,7 @@ def sample_waypoints(
     waypoints: np.ndarray,
     dt: float,
     rate_fraction: float = 0.8,
-    rates: np.ndarray = NOMINAL_RATES,
+    rates: np.ndarray | tuple[float, ...] = NOMINAL_RATES,
     waits: dict[int, float] | None = None,
 ) -> np.ndarray:
     """Piecewise-linear joint trajectory through the waypoints, sampled every ``dt``.
@@ -245,6 +232,7 @@ def sample_waypoints(
         raise ValueError(f"waypoints must have shape (K >= 2, 4), got {waypoints.shape}")
     if not dt > 0:
         raise ValueError(f"dt must be > 0, got {dt}")
+    rates = np.asarray(rates, dtype=float)
     waits = waits or {}
     out = [waypoints[:1]]
     for k in range(1, len(waypoints)):

@@ -40,7 +40,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sc_drake.machine.conventions import NUM_JOINTS
+from sc_drake.machine.checks import check_vector
+from sc_drake.machine.kinematics import cutting_edge
 from sc_drake.soil.heightmap import (
     TerrainView,
     cell_centres,
@@ -67,11 +68,7 @@ class EdgePose:
 
 
 def edge_pose(q: np.ndarray, params: SoilParams | None = None) -> EdgePose:
-    """Cutting-edge pose from joint positions.
-
-    The same planar chain as :func:`~sc_drake.machine.kinematics.forward_kinematics` (boom foot,
-    boom, stick, bucket in the arm plane, rotated by the swing), evaluated with scalar math for
-    speed (a test checks that both agree).
+    """Cutting-edge pose from joint positions (:func:`~sc_drake.machine.kinematics.cutting_edge`).
 
     Args:
         q: joint positions, shape (4,), rad, joint order swing, boom, stick, bucket.
@@ -86,29 +83,9 @@ def edge_pose(q: np.ndarray, params: SoilParams | None = None) -> EdgePose:
 
 def _edge_values(q: np.ndarray, params: SoilParams | None = None) -> tuple[float, ...]:
     """:func:`edge_pose` as floats ``(x, y, z, lateral_x, lateral_y, bucket_pitch)``."""
-    q = np.asarray(q, dtype=float)
-    if q.shape != (NUM_JOINTS,):
-        raise ValueError(f"q must have shape ({NUM_JOINTS},), got {q.shape}")
-    psi, boom, stick, bucket = q.tolist()
-    if not all(map(math.isfinite, (psi, boom, stick, bucket))):
-        raise ValueError(f"q (joint pose) must be finite, got {q}")
-    g = (params or _DEFAULT_PARAMS).geometry
-    p_stick = boom - stick
-    p_bucket = p_stick - bucket
-    r = (
-        g.boom_foot_x
-        + g.boom_length * math.cos(boom)
-        + g.stick_length * math.cos(p_stick)
-        + g.bucket_length * math.cos(p_bucket)
-    )
-    z = (
-        g.boom_foot_height
-        + g.boom_length * math.sin(boom)
-        + g.stick_length * math.sin(p_stick)
-        + g.bucket_length * math.sin(p_bucket)
-    )
-    c, s = math.cos(psi), math.sin(psi)
-    return r * c, r * s, z, -s, c, p_bucket
+    pose = check_vector("q (joint pose)", q).tolist()
+    x, y, z, c, s, pitch = cutting_edge(pose, (params or _DEFAULT_PARAMS).geometry)
+    return x, y, z, -s, c, pitch
 
 
 _DEFAULT_PARAMS = SoilParams()

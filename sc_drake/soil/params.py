@@ -2,9 +2,9 @@
 
 The soil model is not part of the paper; it supplies what the paper's case for subgoal
 adjustment rests on (§II-B, Figs. 2, 13, 14): a trench that changes shape as dirt is removed,
-and a truck whose load is weighed. Figures are 1/12-scale values for dry sand (research notes
-§3.1–3.4): heaped bucket capacity ≈ 0.46–0.58 L, angle of repose 30–35°, bulk density
-≈ 1600 kg/m³.
+and a truck whose load is weighed. Figures are 1/12-scale values for dry sand: heaped bucket
+capacity ≈ 0.46–0.58 L (the 0.8–1.0 m³ buckets of 20 t machines times s³), angle of repose
+30–35°, bulk density ≈ 1600 kg/m³.
 
 Bucket orientation is described by the elevation ``e`` of the bucket opening's normal above
 horizontal, ``e = asin(-cos(bucket_pitch))`` (see
@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from sc_drake.machine.checks import require_nonnegative, require_positive
 from sc_drake.machine.conventions import SAND_BULK_DENSITY
 from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry
 from sc_drake.machine.site import DEFAULT_SITE, SiteLayout
@@ -79,31 +80,19 @@ class SoilParams:
     geometry: ExcavatorGeometry = field(default=DEFAULT_GEOMETRY)
 
     def __post_init__(self) -> None:
-        for name in (
+        for name in ("repose_angle", "dump_angle", "full_angle", "soil_depth"):
+            _finite(name, getattr(self, name))
+        require_positive(
+            self,
             "cell_size",
             "capacity",
-            "repose_angle",
-            "dump_angle",
-            "full_angle",
             "spill_rate",
             "bulk_density",
-            "soil_depth",
             "time_step",
             "max_sweep",
             "relax_tolerance",
-            "pour_radius",
-        ):
-            _finite(name, getattr(self, name))
-        for name in (
-            "cell_size",
-            "capacity",
-            "spill_rate",
-            "bulk_density",
-            "time_step",
-            "max_sweep",
-        ):
-            if not getattr(self, name) > 0.0:
-                raise ValueError(f"SoilParams.{name} must be > 0, got {getattr(self, name)}")
+        )
+        require_nonnegative(self, "pour_radius")
         if not 0.0 < self.repose_angle < 0.5 * math.pi:
             raise ValueError(
                 f"SoilParams.repose_angle must lie in (0, pi/2) rad, got {self.repose_angle}"
@@ -123,10 +112,6 @@ class SoilParams:
             raise ValueError(
                 f"SoilParams.relax_sweeps must be an int >= 0, got {self.relax_sweeps!r}"
             )
-        if not self.relax_tolerance > 0.0:
-            raise ValueError(f"SoilParams.relax_tolerance must be > 0, got {self.relax_tolerance}")
-        if not self.pour_radius >= 0.0:
-            raise ValueError(f"SoilParams.pour_radius must be >= 0, got {self.pour_radius}")
         nx, ny = self.grid_shape
         if nx < 2 or ny < 2:
             raise ValueError(

@@ -146,6 +146,23 @@ def load_population(path: Path) -> NovicePopulation:
     return population_from_json(d.get("population", d))
 
 
+def resolve_population(spec: str) -> tuple[NovicePopulation, str]:
+    """(population, source) of a population spec: ``calibrated`` (the population shipped with
+    the package, or the hand-set one while none is shipped), ``hand`` (the hand-set ranges of
+    :mod:`sc_drake.operators.params`) or a population JSON file.
+
+    Raises:
+        ValueError: a file that is missing or is not a population.
+    """
+    if spec == "hand":
+        return NOVICE_POPULATION, "hand"
+    if spec == "calibrated":
+        if not SHIPPED_POPULATION.is_file():
+            return NOVICE_POPULATION, "hand"
+        return load_population(SHIPPED_POPULATION), "calibrated"
+    return load_population(Path(spec)), str(spec)
+
+
 def group_stats(per_op: list[dict], stage: str, group: str, metric: str):
     """(mean, low, high, n) of one target over operators, from ``{stage: (times, dirt)}``."""
     a, b = (int(x) for x in group.split("-"))
@@ -243,28 +260,28 @@ def _demo_job(index: int, config: CalibrationConfig) -> str:
     """Identify the subgoals of calibration novice ``index``'s skilled demonstration (JSON)."""
     from sc_drake.operators.params import SKILLED
     from sc_drake.sim.runs import run_trial
+    from sc_drake.sim.scenario import Scenario
     from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
 
     _, _, demo_seed = config.seeds()[index]
-    demo = run_trial("manual", SKILLED, demo_seed, config.demo_cycles)
+    demo = run_trial(Scenario(mode="manual"), SKILLED, demo_seed, config.demo_cycles)
     return identify_from_trial(demo, TASK_IDENTIFICATION).to_json()
 
 
 def _novice_job(index: int, pop_json: dict, model_json: str, config: CalibrationConfig) -> dict:
     """Manual and BSC arms of one calibration novice (the BSC/SA arm is never run here)."""
-    from sc_drake.control.presets import preset
     from sc_drake.identification.model import SubgoalModel
     from sc_drake.sim.runs import run_trial
+    from sc_drake.sim.scenario import Scenario, SharedControlConfig
 
     pop_seed, behaviour_seed, _ = config.seeds()[index]
     skill = population_from_json(pop_json).sample(pop_seed)
     model = SubgoalModel.from_json(model_json)
     out = {}
-    manual = run_trial("manual", skill, behaviour_seed, config.manual_cycles)
+    manual = run_trial(Scenario(mode="manual"), skill, behaviour_seed, config.manual_cycles)
     out["manual"] = ([c.cycle_time for c in manual.cycles], [c.dirt_kg for c in manual.cycles])
-    bsc = run_trial(
-        "bsc", skill, behaviour_seed + 1, config.cycles, model, shared=preset(config.preset)
-    )
+    assisted = Scenario(mode="bsc", shared_control=SharedControlConfig(preset=config.preset))
+    bsc = run_trial(assisted, skill, behaviour_seed + 1, config.cycles, model)
     out["bsc"] = ([c.cycle_time for c in bsc.cycles], [c.dirt_kg for c in bsc.cycles])
     out["sim_time"] = manual.sim_time + bsc.sim_time
     return out

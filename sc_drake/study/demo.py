@@ -1,111 +1,73 @@
-"""``sc-drake demo``: the main job, with embedded defaults."""
+"""``sc-drake demo``: the main job, run from one scenario.
+
+A skilled demonstration (the scenario's ``demonstrator``) on a fresh trench → subgoal
+identification (MCV + BNPC) → one novice (the scenario's ``operator``) in ``manual``, ``bsc``
+and ``bsc_sa`` (the scenario's shared-control preset) on deepening trenches, the three trials
+in parallel processes → a comparison table, logs, figures, a Meshcat recording of the
+``bsc_sa`` trial and ``demo.json``. The default scenario is the shipped ``demo`` scenario
+(``diagrams/demo.yaml``: the demonstrator skilled with seed 11 for 3 cycles, the novice
+``novice:1`` with seed 7 for 9 cycles); the effective scenario is written to
+``scenario.yaml`` in the output folder.
+"""
 
 from __future__ import annotations
 
 import dataclasses
 import json
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
-from pydrake.trajectories import PiecewisePolynomial
 
-from sc_drake.sim.builder import Scenario, add_excavator
-from sc_drake.sim.scripted import CommandScript
+from sc_drake.sim.runs import TrialResult
+from sc_drake.sim.scenario import Scenario, load_scenario, save_scenario
 
+#: The shipped scenario ``sc-drake demo`` runs by default.
+DEMO_SCENARIO = "demo"
 
-def script_source(script: CommandScript) -> TrajectorySource:
-    """A Drake source that plays ``script`` (zero-order hold)."""
-    breaks = script.breaks()
-    values = np.array(list(script.commands) + [script.commands[-1]], dtype=float).T
-    return TrajectorySource(PiecewisePolynomial.ZeroOrderHold(breaks, values))
+#: The demonstration is at most this many cycles long when ``with_cycles`` shortens a demo.
+MAX_DEMO_CYCLES = 3
 
 
-def run_open_loop(
-    script: CommandScript, meshcat=None, scenario: Scenario | None = None
-) -> tuple[np.ndarray, np.ndarray]:
-    """Drive the excavator with ``script``; returns (t (N,), state (N, 8)).
+def demo_scenario() -> Scenario:
+    """The default scenario of the demo (the shipped ``demo`` scenario)."""
+    return load_scenario(DEMO_SCENARIO)
 
-    With ``meshcat``, the run is recorded (call ``meshcat.StaticHtml()`` afterwards).
+
+def with_cycles(scenario: Scenario, cycles: int) -> Scenario:
+    """``scenario`` with ``cycles`` cycles per trial and ``min(3, cycles)`` demonstration
+    cycles (a short demo for smoke tests).
+
+    Raises:
+        ValueError: ``cycles`` < 1.
     """
-    scenario = scenario or Scenario()
-    builder = DiagramBuilder()
-    handles = add_excavator(builder, scenario, meshcat)
-    source = builder.AddNamedSystem("script", script_source(script))
-    builder.Connect(source.get_output_port(), handles.hydraulics.GetInputPort("valve_command"))
-    logger = LogVectorOutput(
-        handles.plant.get_state_output_port(handles.model), builder, scenario.control_period
+    return dataclasses.replace(
+        scenario,
+        operator=dataclasses.replace(scenario.operator, cycles=cycles),
+        demonstrator=dataclasses.replace(
+            scenario.demonstrator, cycles=min(MAX_DEMO_CYCLES, cycles)
+        ),
     )
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    if handles.visualizer is not None:
-        handles.visualizer.StartRecording(False)
-    simulator.AdvanceTo(script.total_time)
-    if handles.visualizer is not None:
-        handles.visualizer.StopRecording()
-        handles.visualizer.PublishRecording()
-    log = logger.FindLog(simulator.get_context())
-    return log.sample_times().copy(), log.data().T.copy()
 
 
-@dataclass(frozen=True)
-class DemoConfig:
-    """Embedded defaults of ``sc-drake demo``.
-
-    Attributes:
-        demo_cycles: cycles of the skilled demonstration.
-        cycles: cycles of each assisted / manual trial (9: the trench deepens over them).
-        novice_seed: which novice of the population (``novice:SEED``).
-        behaviour_seed: that novice's random seed.
-        demo_seed: the skilled demonstrator's random seed.
-        workers: parallel processes for the three trials.
-        preset: the shared-control preset of the assisted trials (``paper`` or ``tuned``).
-    """
-
-    demo_cycles: int = 3
-    cycles: int = 9
-    novice_seed: int = 1
-    behaviour_seed: int = 7
-    demo_seed: int = 11
-    workers: int = 2
-    preset: str = "paper"
-
-
-def _trial_job(mode: str, config: DemoConfig, model_json: str | None, record: bool):
-    """One trial in a worker process; returns picklable results (and an HTML recording)."""
-    from sc_drake.control.presets import preset
+def _trial_job(scenario: Scenario, model_json: str | None, record: bool):
+    """One novice trial in a worker process: (TrialResult, the HTML recording or None)."""
     from sc_drake.identification.model import SubgoalModel
-    from sc_drake.operators.params import novice
     from sc_drake.sim.runs import run_trial
 
     model = SubgoalModel.from_json(model_json) if model_json else None
     meshcat = None
     if record:
-        from pydrake.geometry import Meshcat, MeshcatParams
+        from sc_drake.viz.meshcat import start_meshcat
 
-        params = MeshcatParams()
-        params.host = "localhost"
-        meshcat = Meshcat(params)
-    r = run_trial(
-        mode,
-        novice(config.novice_seed),
-        config.behaviour_seed,
-        config.cycles,
-        model,
-        shared=preset(config.preset),
-        meshcat=meshcat,
-        record=record,
-    )
-    r.extras.clear()  # drop the Drake objects so the result pickles
+        meshcat = start_meshcat()
+    op = scenario.operator
+    r = run_trial(scenario, op.skill(), op.seed, op.cycles, model, meshcat=meshcat, record=record)
     html = meshcat.StaticHtml() if meshcat is not None else None
     return r, html
 
 
-def _comparison(results: dict) -> str:
+def _comparison(results: dict[str, TrialResult]) -> str:
     from sc_drake.machine.conventions import LB_PER_KG
 
     lines = [
@@ -124,25 +86,31 @@ def _comparison(results: dict) -> str:
     return "\n".join(lines)
 
 
-def run_demo(
-    out_dir: Path, meshcat_port: int | None = None, config: DemoConfig | None = None
-) -> int:
-    """The main job: skilled demonstration → subgoals → one novice in three modes."""
+def run_demo(out_dir: Path, scenario: Scenario | None = None, workers: int = 2) -> int:
+    """The main job (see the module docstring); returns the exit code 0.
+
+    Args:
+        out_dir: output folder (created).
+        scenario: the scenario (default :func:`demo_scenario`); its mode is set per trial.
+        workers: parallel processes for the three novice trials.
+    """
     from concurrent.futures import ProcessPoolExecutor
     from multiprocessing import get_context
 
-    from sc_drake.operators.params import SKILLED
     from sc_drake.sim.runs import run_trial, write_demo_log
     from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
     from sc_drake.viz.figures import plot_blending_signals, plot_subgoal_adjustment
 
-    config = config or DemoConfig()
+    scenario = scenario or demo_scenario()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    files = [save_scenario(scenario, out_dir / "scenario.yaml")]
     wall = time.perf_counter()
-    print(f"1. skilled demonstration, {config.demo_cycles} cycles on a fresh trench ...")
-    demo = run_trial("manual", SKILLED, config.demo_seed, config.demo_cycles)
-    demo.extras.clear()
+    dem, novice = scenario.demonstrator, scenario.operator
+    print(f"1. {dem.spec} demonstration, {dem.cycles} cycles on a fresh trench ...")
+    demo = run_trial(
+        dataclasses.replace(scenario, mode="manual"), dem.skill(), dem.seed, dem.cycles
+    )
     log_path, _ = write_demo_log(demo, out_dir / "demonstration.csv")
     print(
         f"   {len(demo.cycles)} cycles, mean {np.mean([c.cycle_time for c in demo.cycles]):.1f} s;"
@@ -152,24 +120,29 @@ def run_demo(
     model = identify_from_trial(demo, TASK_IDENTIFICATION)
     model.save(out_dir / "subgoals.json")
     print(model.table())
+    shared = scenario.shared_control.to_params()
     print(
-        f"3. novice:{config.novice_seed} in manual, bsc and bsc_sa ({config.preset} preset), "
-        f"{config.cycles} cycles each on deepening trenches ({config.workers} processes) ..."
+        f"3. {novice.spec} in manual, bsc and bsc_sa ({shared.name} preset), "
+        f"{novice.cycles} cycles each on deepening trenches ({workers} processes) ..."
     )
     jobs = {
         "manual": (None, False),
         "bsc": (model.to_json(), False),
         "bsc_sa": (model.to_json(), True),
     }
-    results, html = {}, None
-    with ProcessPoolExecutor(max_workers=config.workers, mp_context=get_context("spawn")) as pool:
-        futures = {m: pool.submit(_trial_job, m, config, mj, rec) for m, (mj, rec) in jobs.items()}
+    results: dict[str, TrialResult] = {}
+    html = None
+    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+        futures = {
+            m: pool.submit(_trial_job, dataclasses.replace(scenario, mode=m), mj, rec)
+            for m, (mj, rec) in jobs.items()
+        }
         for mode, fut in futures.items():
             results[mode], h = fut.result()
             html = html or h
     print("4. comparison (dirt = sand delivered to the truck):")
     print(_comparison(results))
-    files = [out_dir / "subgoals.json", log_path]
+    files += [out_dir / "subgoals.json", log_path]
     for mode, r in results.items():
         files.append(write_demo_log(r, out_dir / f"{mode}_log.csv")[0])
     files.append(plot_blending_signals(results["bsc_sa"], out_dir / "bsc_sa_blending.png"))
@@ -179,14 +152,15 @@ def run_demo(
         rec = out_dir / "bsc_sa_recording.html"
         rec.write_text(html)
         files.append(rec)
-    from sc_drake.control.presets import preset
-
     run_json = out_dir / "demo.json"
     run_json.write_text(
         json.dumps(
             {
-                "preset": preset(config.preset).describe(),
-                "config": dataclasses.asdict(config),
+                "scenario": "scenario.yaml",
+                "preset": shared.describe(),
+                "demonstrator": dataclasses.asdict(dem),
+                "operator": dataclasses.asdict(novice),
+                "workers": workers,
                 "modes": {
                     m: {
                         "cycle_times": [c.cycle_time for c in r.cycles],

@@ -13,7 +13,9 @@ operator (SO):
 
 Each cycle's time and the dirt it delivered to the truck are scored from observation by
 :mod:`sc_drake.task.monitor`. Nothing is tuned per operator or per stage: one :class:`StudyConfig`
-holds every parameter for the whole study.
+holds every parameter for the whole study, its :class:`~sc_drake.sim.scenario.Scenario` the
+machine, soil, monitor and shared-control preset every trial runs with (and, in its ``study``
+section, the study's own settings, so that the scenario alone reproduces the study).
 
 **Arms.** The stages are *arms* (:data:`ARMS`): ``manual``, ``bsc`` and ``bsc_sa`` under the
 study's shared-control preset, plus ablation arms (``bsc_sa_no_swai``: the AEHR hold of
@@ -29,19 +31,21 @@ its demonstration) or on one reset to its initial shape after every cycle (``"re
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from sc_drake.control.presets import PAPER, TUNED, SharedControlParams
+from sc_drake.control.presets import SharedControlParams
 from sc_drake.identification.identify import IdentificationParams, SubgoalIdentifier
 from sc_drake.identification.logio import DemoLog
 from sc_drake.identification.model import SubgoalModel
 from sc_drake.operators.params import NOVICE_POPULATION, SKILLED, NovicePopulation
+from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings
 
 STAGES = ("manual", "bsc", "bsc_sa")
 
-#: Arm name → (mode, description). The shared-control parameters of each arm come from
+#: Arm name → (mode, description). The shared controller of each arm comes from
 #: :func:`arm_shared`.
 ARMS: dict[str, tuple[str, str]] = {
     "manual": ("manual", "no assistance"),
@@ -64,8 +68,8 @@ ABLATION_ARMS: tuple[str, ...] = (
 DEMO_TRENCHES = ("deepening", "reset")
 
 
-def arm_shared(arm: str, base: SharedControlParams) -> SharedControlParams | None:
-    """The shared-control parameters of ``arm`` with the study preset ``base`` (None: manual)."""
+def arm_shared(arm: str, base: SharedControlConfig) -> SharedControlConfig | None:
+    """The shared controller of ``arm`` with the study's controller ``base`` (None: manual)."""
     if arm not in ARMS:
         raise ValueError(f"arm must be one of {', '.join(ARMS)}, got {arm!r}")
     if arm == "manual":
@@ -73,10 +77,19 @@ def arm_shared(arm: str, base: SharedControlParams) -> SharedControlParams | Non
     if arm in ("bsc", "bsc_sa"):
         return base
     if arm == "bsc_sa_no_swai":
-        return base.variant(f"{base.name}_no_swai", adjust={"beta": 0.0})
+        return base.variant("no_swai", adjust={"beta": 0.0})
     if arm == "bsc_sa_deviation":
-        return base.variant(f"{base.name}_deviation", adjust={"swai_mode": "deviation"})
-    return TUNED
+        return base.variant("deviation", adjust={"swai_mode": "deviation"})
+    return SharedControlConfig(preset="tuned")
+
+
+def arm_scenario(arm: str, scenario: Scenario) -> Scenario:
+    """The scenario the trials of ``arm`` run: the study's, with the arm's mode and shared
+    controller."""
+    shared = arm_shared(arm, scenario.shared_control)
+    return dataclasses.replace(
+        scenario, mode=ARMS[arm][0], shared_control=shared or scenario.shared_control
+    )
 
 
 #: Identification settings for the excavator task (used by the study and the demo):
@@ -113,10 +126,14 @@ class StudyConfig:
         n_operators: number of novice operators.
         seed: master seed; operator and demonstration seeds are drawn from it.
         manual_cycles, assisted_cycles, demo_cycles: cycles per stage (3, 9, 3 in the paper).
-        shared: the study's shared-control preset (intent, DSC/OEM blending, AEHR/HSTF/SWAI).
+        scenario: the scenario of every trial (machine, soil, monitor and the study's shared
+            controller; each arm sets its mode and shared controller, see
+            :func:`arm_scenario`). Its ``study`` section is set to this configuration's values
+            on construction, so it is the study's effective scenario.
         identification: MCV + BNPC parameters.
         record_operator: index of the operator whose BSC/SA stage is recorded in Meshcat
-            (None: no recording).
+            (None: no recording; the scenario's ``study.record`` says only whether one is,
+            and a study started from a scenario records operator 0).
         arms: the arms to run, names of :data:`ARMS`, in order.
         population: the novice population the operators are drawn from.
         demo_trench: ``"deepening"`` or ``"reset"`` (see the module docstring).
@@ -129,7 +146,7 @@ class StudyConfig:
     manual_cycles: int = 3
     assisted_cycles: int = 9
     demo_cycles: int = 3
-    shared: SharedControlParams = PAPER
+    scenario: Scenario = field(default_factory=Scenario)
     identification: IdentificationParams = TASK_IDENTIFICATION
     record_operator: int | None = 0
     arms: tuple[str, ...] = STAGES
@@ -161,6 +178,51 @@ class StudyConfig:
                 f"record_operator must be None or in [0, {self.n_operators}), got "
                 f"{self.record_operator}"
             )
+        if not isinstance(self.scenario, Scenario):
+            raise ValueError(f"scenario must be a Scenario, got {type(self.scenario).__name__}")
+        settings = StudySettings(
+            n_operators=self.n_operators,
+            seed=self.seed,
+            manual_cycles=self.manual_cycles,
+            assisted_cycles=self.assisted_cycles,
+            demo_cycles=self.demo_cycles,
+            arms=arms,
+            demo_trench=self.demo_trench,
+            record=self.record_operator is not None,
+            population=self.population_source,
+        )
+        object.__setattr__(self, "scenario", dataclasses.replace(self.scenario, study=settings))
+
+    @classmethod
+    def from_scenario(cls, scenario: Scenario) -> StudyConfig:
+        """The study of ``scenario.study``, its trials run with ``scenario``.
+
+        Raises:
+            ValueError: an unknown arm or demonstration trench, or a population that is not
+                ``calibrated``, ``hand`` or a readable population file.
+        """
+        from sc_drake.study.calibrate import resolve_population
+
+        st = scenario.study
+        population, source = resolve_population(st.population)
+        return cls(
+            n_operators=st.n_operators,
+            seed=st.seed,
+            manual_cycles=st.manual_cycles,
+            assisted_cycles=st.assisted_cycles,
+            demo_cycles=st.demo_cycles,
+            scenario=scenario,
+            record_operator=0 if st.record else None,
+            arms=st.arms,
+            population=population,
+            demo_trench=st.demo_trench,
+            population_source=source,
+        )
+
+    @property
+    def shared(self) -> SharedControlParams:
+        """The study's shared-control parameters (of the assisted standard arms)."""
+        return self.scenario.shared_control.to_params()
 
     def seeds(self) -> list[tuple[int, int, int]]:
         """(novice population seed, novice behaviour seed, skilled demo seed) per operator."""
@@ -187,10 +249,10 @@ class StudyConfig:
             return v
 
         out = clean(asdict(self))
+        out["shared"] = self.shared.describe()
+        base = self.scenario.shared_control
         out["arm_presets"] = {
-            arm: (
-                None if arm_shared(arm, self.shared) is None else arm_shared(arm, self.shared).name
-            )
+            arm: None if arm_shared(arm, base) is None else arm_shared(arm, base).label
             for arm in self.arms
         }
         return out
@@ -334,7 +396,7 @@ def run_operator(index: int, config: StudyConfig) -> OperatorResult:
     skill = config.population.sample(pop_seed)
     wall = time.perf_counter()
     demo = run_trial(
-        "manual",
+        arm_scenario("manual", config.scenario),
         SKILLED,
         demo_seed,
         config.demo_cycles,
@@ -349,22 +411,18 @@ def run_operator(index: int, config: StudyConfig) -> OperatorResult:
     html = None
     for arm in config.arms:
         mode = ARMS[arm][0]
-        shared = arm_shared(arm, config.shared)
         meshcat = None
         record = arm == "bsc_sa" and config.record_operator == index
         if record:
-            from pydrake.geometry import Meshcat, MeshcatParams
+            from sc_drake.viz.meshcat import start_meshcat
 
-            params = MeshcatParams()
-            params.host = "localhost"
-            meshcat = Meshcat(params)
+            meshcat = start_meshcat()
         trial = run_trial(
-            mode,
+            arm_scenario(arm, config.scenario),
             skill,
             behaviour_seed if mode == "manual" else behaviour_seed + 1,
             config.cycles_of(arm),
             None if mode == "manual" else model,
-            shared=shared,
             meshcat=meshcat,
             record=record,
         )

@@ -10,9 +10,10 @@ another worker (the result is the same: a session depends only on its seeds).
 **Keeping what finished.** Each operator's result is written to ``OUT/operators/NNN.json`` as
 soon as it completes (written to a temporary file, then renamed, so a file is either whole or
 absent). The study's configuration is kept in ``OUT/config.pickle`` (and readable in
-``OUT/config.json``). :func:`run_study` with ``resume=True`` loads the operators already in
-``OUT/operators`` and runs only the missing ones; the tables and figures are then the same as
-an uninterrupted run's.
+``OUT/config.json``), its effective scenario in ``OUT/scenario.yaml`` (``sc-drake study
+--scenario OUT/scenario.yaml`` runs the same study again). :func:`run_study` with
+``resume=True`` loads the operators already in ``OUT/operators`` and runs only the missing
+ones; the tables and figures are then the same as an uninterrupted run's.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sc_drake.sim.scenario import save_scenario
 from sc_drake.study.protocol import ABLATION_ARMS, STAGES, OperatorResult, StudyConfig, run_operator
 from sc_drake.study.stats import (
     Completion,
@@ -140,8 +142,9 @@ def run_study(
     progress: bool = True,
     resume: bool = False,
 ) -> StudyResult:
-    """Run the study and write ``results.csv``, ``completion.csv``, the figures, the
-    recording and ``study.json``; with ablation arms also ``ablation.csv`` and its figure.
+    """Run the study and write ``scenario.yaml``, ``results.csv``, ``completion.csv``, the
+    figures, the recording and ``study.json``; with ablation arms also ``ablation.csv`` and its
+    figure.
 
     Args:
         config: the study (ignored with ``resume``: the stored configuration is used).
@@ -162,6 +165,7 @@ def run_study(
         _atomic_write(out_dir / "config.json", json.dumps(config.describe(), indent=1))
         with (out_dir / "config.pickle").open("wb") as f:
             pickle.dump(config, f)
+    save_scenario(config.scenario, out_dir / "scenario.yaml")
     done = _finished(out_dir, config) if resume else {}
     todo = [i for i in range(config.n_operators) if i not in done]
     wall = time.perf_counter()
@@ -204,6 +208,8 @@ def write_outputs(
     standard = [a for a in config.arms if a in STAGES]
     rows = [r for r in all_rows if r.stage in standard]
     files: dict[str, Path] = {}
+    if (out_dir / "scenario.yaml").is_file():
+        files["scenario"] = out_dir / "scenario.yaml"
     if rows:
         files["results"] = write_csv(rows, out_dir / "results.csv")
         files["fig13"] = plot_fig13(rows, out_dir / "fig13_performance.png")

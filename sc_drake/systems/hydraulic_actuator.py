@@ -1,7 +1,7 @@
 """``HydraulicActuator`` LeafSystem: a thin adapter over
 :class:`sc_drake.machine.hydraulics.HydraulicModel`.
 
-Ports (ARCHITECTURE.md §4):
+Ports:
 
 - input ``valve_command`` (4): normalised valve commands in [-1, 1] (clipped; NaN or a wrong
   size raises ``ValueError`` naming the port).
@@ -11,11 +11,12 @@ Ports (ARCHITECTURE.md §4):
 - output ``flows`` (4): function flows after pump sharing, m³/s.
 
 State: discrete ``[spool (4), q_end (4), dq_ref (4), t_k (1)]``, updated every
-``params.period`` (default: the 20 ms control period). ``q_end`` is the reference at the end of
-the current period; between updates the ``desired_state`` output interpolates the reference
-linearly, ``q_ref(t) = q_end - dq_ref · (t_k + h - t)``, so the plant (stepping at 2 ms) tracks
-a continuous ramp rather than a staircase. All outputs are computed from state and time only
-(no direct feedthrough), so the actuator breaks algebraic loops in the closed loop.
+``h = params.period`` s. ``q_end`` is the reference at the end of the current period; between
+updates the ``desired_state`` output interpolates the reference linearly,
+``q_ref(t) = q_end - dq_ref · (t_k + h - t)``, so the plant, which steps several times per
+period, tracks a continuous ramp rather than a staircase. All outputs are computed from state
+and time only (no direct feedthrough), so the actuator breaks algebraic loops in the closed
+loop.
 """
 
 from __future__ import annotations
@@ -60,15 +61,6 @@ class HydraulicActuator(LeafSystem):
             "cylinder_lengths", 3, self._calc_lengths, prerequisites_of_calc=ticket
         )
         self.DeclareVectorOutputPort("flows", n, self._calc_flows, prerequisites_of_calc=ticket)
-
-    def set_pose(self, context, q: np.ndarray) -> None:
-        """Set the reference to pose ``q`` (rad, (4,)) with spools closed and zero rate."""
-        x = np.zeros(3 * NUM_JOINTS + 1)
-        x[NUM_JOINTS : 2 * NUM_JOINTS] = np.clip(
-            np.asarray(q, float), self.model.lower, self.model.upper
-        )
-        x[-1] = context.get_time()
-        context.SetDiscreteState(self._state_index, x)
 
     def _update(self, context, discrete_state) -> None:
         x = context.get_discrete_state_vector().value().tolist()

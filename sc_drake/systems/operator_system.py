@@ -1,12 +1,12 @@
 """OperatorModel: a simulated joystick operator as a discrete Drake LeafSystem.
 
-A thin adapter over :class:`sc_drake.operators.human.HumanOperator` (ARCHITECTURE.md §4): the
-whole behaviour state (plan, phase, delay buffers, neuromuscular lag, patience and reliance
-memory, the seeded random generator and the cycle records) is one abstract state value, updated
-by a periodic unrestricted update; every output is computed from that state alone (no direct
-feedthrough), so the operator breaks the algebraic loop operator → plant → operator. Because
-the seeded generator lives in the state's model value, a context reset replays the same
-operator exactly.
+A thin adapter over :class:`sc_drake.operators.human.HumanOperator` (ports in the class
+docstring): the whole behaviour state (plan, phase, delay buffers, neuromuscular lag, patience
+and reliance memory, the seeded random generator and the cycle records) is one abstract state
+value, updated by a periodic unrestricted update; every output is computed from that state
+alone (no direct feedthrough), so the operator breaks the algebraic loop operator → plant →
+operator. Because the seeded generator lives in the state's model value, a context reset
+replays the same operator exactly.
 
 The operator reacts only to what it observes — the machine's state, the terrain and (if
 connected) the bucket's load; it never sees a mode flag.
@@ -64,7 +64,7 @@ class OperatorModel(LeafSystem):
     Args:
         skill: operator parameters (``SKILLED`` or ``novice(seed)``).
         seed: seeds the operator's random generator (noise, reaction times, aiming errors).
-        period: update period, s (default 0.01).
+        period: update period, s (the closed loop passes its control period).
         task: task geometry (default :class:`~sc_drake.operators.plan.TaskParams`).
         machine: the operator's belief about the machine (nominal rates, dead band...).
         max_cycles: after this many cycles the operator releases the levers (None: unlimited).

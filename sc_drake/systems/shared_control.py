@@ -1,7 +1,7 @@
 """Shared-control LeafSystems: thin Drake adapters over :mod:`sc_drake.control`.
 
-Three discrete-time systems, each updated by a periodic event every ``period`` s (default
-0.01 s, offset 0), with ports as ARCHITECTURE.md §4:
+Three discrete-time systems, each updated by a periodic event every ``period`` s (offset 0;
+the closed loop passes its control period), with these ports:
 
 ``IntentPredictor``
     inputs ``state`` (8: q rad, v rad/s), ``operator_command`` (4, [-1, 1]), ``subgoals``
@@ -33,10 +33,11 @@ Algebraic loops. Every output is computed from the system's own state (``prerequ
 lists only the state ticket), except ``DscBlender.blended_command`` whose default is
 ``(1 − p*) u_h + p* u_a`` with p* and u_a from state and u_h fed through from
 ``operator_command`` (prerequisites: the state and that one input). This is loop-free as long as
-the operator model's output does not depend on its inputs directly (ARCHITECTURE.md: the
-operator is discrete with outputs from state), and it keeps ``p* = 0`` transparent: u_b = u_h
-at the same instant. With ``direct_feedthrough=False`` the blended command is the one stored at
-the last update instead, which adds one control period of delay but has no feedthrough at all.
+the operator's output does not depend on its inputs directly (both operator systems, the
+simulated one and the person's device, are discrete with outputs from state), and it keeps
+``p* = 0`` transparent: u_b = u_h at the same instant. With ``direct_feedthrough=False`` the
+blended command is the one stored at the last update instead, which adds one control period of
+delay but has no feedthrough at all.
 The predictor → adjuster → predictor loop (target/last visited → hold/subgoals) is broken by
 state on both sides. Because all updates run at the same periodic instants with the pre-update
 values of the other systems, each link adds one period of latency (e.g. the blender uses the
@@ -59,7 +60,7 @@ from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.control.validation import check_command
 from sc_drake.machine.conventions import NUM_JOINTS
 
-#: Default control period, s.
+#: Update period, s, of a system built without one (the closed loop passes its own).
 DEFAULT_PERIOD = 0.01
 
 

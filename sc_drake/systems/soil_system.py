@@ -1,11 +1,14 @@
 """``SoilModel`` LeafSystem: a thin adapter over :class:`sc_drake.soil.Soil`.
 
-Ports (ARCHITECTURE.md §4):
+Ports:
 
 - input ``state`` (8): ``[q (4) rad, v (4) rad/s]`` in joint order; the cutting edge's pose
   is computed from ``q`` (forward kinematics). NaN raises ``ValueError`` naming the port.
 - output ``terrain`` (abstract): a :class:`sc_drake.soil.TerrainView` — an immutable
   snapshot (read-only arrays; the soil's own arrays are never handed out).
+- output ``terrain_version`` (1): the surface version (:attr:`sc_drake.soil.Soil.version`), an
+  integer that changes whenever the surface changes and never repeats, so a viewer redraws
+  ``terrain`` only when it changed.
 - output ``bucket_load`` (1): soil in the bucket, m³.
 - output ``truck_load`` (1): soil delivered into the truck bed, m³.
 - output ``spilled`` (1): soil poured outside the map and not into the truck, m³.
@@ -13,29 +16,21 @@ Ports (ARCHITECTURE.md §4):
   ``params.bulk_density``).
 
 State: one abstract value holding the :class:`~sc_drake.soil.Soil`, advanced by an
-unrestricted periodic update every ``period`` (default the 10 ms control period), and four
+unrestricted periodic update every ``period`` (default ``params.time_step``), and four
 discrete groups mirroring its volumes and masses (written with it), which are the vector
 output ports. Outputs are computed from that state only — no direct feedthrough from
 ``state`` — so the soil never closes an algebraic loop.
 
-Meshcat (optional): with a ``meshcat``, a periodic publish event draws the terrain (redrawn
-only when it changed, at most every ``mesh_period``), the bucket content and the truck load
-(:class:`sc_drake.viz.terrain.TerrainMeshcat`). With ``record=True`` it passes the
-simulation time as ``time_in_recording`` and adds a terrain snapshot (``/terrain/snap_k``,
-visibility keyframed) every ``snapshot_period`` in which the terrain changed.
-
-No digging resistance is applied to the plant (the issue's optional force is not built).
+No digging resistance is applied to the plant: the soil exerts no force on the bucket.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.geometry import Meshcat
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import BasicVector, LeafSystem
 
 from sc_drake.machine.conventions import NUM_JOINTS
-from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.soil import Soil, SoilParams, TerrainView
 
 
@@ -45,41 +40,15 @@ class SoilModel(LeafSystem):
     Args:
         params: soil parameters (default ``SoilParams()``).
         period: update period, s (default ``params.time_step``).
-        meshcat: optional Meshcat to draw into.
-        publish_period: Meshcat publish period, s.
-        mesh_period: minimum time between terrain mesh redraws, s.
-        record: keyframe the drawing for a Meshcat recording (see module docstring).
-        snapshot_period: minimum time between recorded terrain snapshots, s.
-        stride: mesh sub-sampling (cells).
-
-    The Meshcat throttling bookkeeping (last drawn surface version and time) lives on the
-    system, as in Drake's own visualizers; everything the outputs depend on is in the context.
     """
 
-    def __init__(
-        self,
-        params: SoilParams | None = None,
-        period: float | None = None,
-        meshcat: Meshcat | None = None,
-        publish_period: float = 0.05,
-        mesh_period: float = 0.1,
-        record: bool = False,
-        snapshot_period: float = 1.0,
-        stride: int = 2,
-    ) -> None:
+    def __init__(self, params: SoilParams | None = None, period: float | None = None) -> None:
         super().__init__()
         params = params if params is not None else SoilParams()
         self.params = params
         self.period = params.time_step if period is None else float(period)
         if not self.period > 0.0:
             raise ValueError(f"period must be > 0, got {period}")
-        for name, val in (
-            ("publish_period", publish_period),
-            ("mesh_period", mesh_period),
-            ("snapshot_period", snapshot_period),
-        ):
-            if not val > 0.0:
-                raise ValueError(f"{name} must be > 0, got {val}")
         soil = Soil(params)
         self._state_port = self.DeclareVectorInputPort("state", 2 * NUM_JOINTS)
         self._soil_index = self.DeclareAbstractState(AbstractValue.Make(soil))
@@ -96,20 +65,13 @@ class SoilModel(LeafSystem):
             self._calc_terrain,
             prerequisites_of_calc=ticket,
         )
+        self.DeclareVectorOutputPort(
+            "terrain_version", 1, self._calc_version, prerequisites_of_calc=ticket
+        )
         self._bucket_port = self.DeclareStateOutputPort("bucket_load", self._groups[0])
         self._truck_port = self.DeclareStateOutputPort("truck_load", self._groups[1])
         self._spilled_port = self.DeclareStateOutputPort("spilled", self._groups[2])
         self._mass_port = self.DeclareStateOutputPort("dirt_mass", self._groups[3])
-        self.viz = None
-        if meshcat is not None:
-            from sc_drake.viz.terrain import TerrainMeshcat
-
-            self.viz = TerrainMeshcat(meshcat, params.site, stride=stride, record=record)
-            self._mesh_period = mesh_period
-            self._snapshot_period = snapshot_period
-            self._drawn = (-1, -np.inf)  # (soil version, time) of the last live mesh
-            self._snapped = (-1, -np.inf)  # same for the last snapshot
-            self.DeclarePeriodicPublishEvent(publish_period, 0.0, self._publish)
 
     # ------------------------------------------------------------------ access
     def get_soil(self, context) -> Soil:
@@ -149,29 +111,9 @@ class SoilModel(LeafSystem):
                 state.get_mutable_discrete_state(group).SetFromVector(value)
 
     # ---------------------------------------------------------------- outputs
-    def _soil(self, context) -> Soil:
-        return context.get_abstract_state(self._soil_index).get_value()
-
     def _calc_terrain(self, context, output: AbstractValue) -> None:
-        view: TerrainView = self._soil(context).terrain
+        view: TerrainView = self.get_soil(context).terrain
         output.set_value(view)
 
-    # ---------------------------------------------------------------- meshcat
-    def _publish(self, context) -> None:
-        soil = self._soil(context)
-        t = context.get_time()
-        q = self._state_port.Eval(context)[:NUM_JOINTS]
-        if np.isfinite(q).all():
-            pts = forward_kinematics(q, self.params.geometry)
-            centre = 0.5 * (pts.bucket_pivot + pts.bucket_tip)
-        else:
-            centre = np.zeros(3)
-        self.viz.set_loads(soil.bucket_volume, soil.truck_volume, centre, time=t)
-        version = soil.version
-        if version != self._drawn[0] and t - self._drawn[1] >= self._mesh_period - 1e-9:
-            self.viz.draw_live(soil.terrain)
-            self._drawn = (version, t)
-        if self.viz.record and version != self._snapped[0]:
-            if t - self._snapped[1] >= self._snapshot_period - 1e-9:
-                self.viz.add_snapshot(soil.terrain, t)
-                self._snapped = (version, t)
+    def _calc_version(self, context, output: BasicVector) -> None:
+        output.SetAtIndex(0, float(self.get_soil(context).version))

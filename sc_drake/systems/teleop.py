@@ -5,17 +5,18 @@ same ``operator_command`` output (4), sampled at the control period into discret
 no algebraic loop forms).
 
 Devices. A connected gamepad (``Meshcat.GetGamepad()``, ISO pattern) drives the machine;
-without one the keyboard sliders do (see :data:`sc_drake.teleop.devices.KEYBOARD_KEYS`; Space or the
-"Stop" button zeroes them).
+without one the keyboard sliders do (see :data:`sc_drake.teleop.devices.KEYBOARD_KEYS`; Space
+or the "Stop" button zeroes them).
 
 Link safety (rules in :func:`sc_drake.teleop.devices.link_step`). Drake's Meshcat page sends a
 gamepad message only when a (rounded) axis or button value *changes*, and Meshcat keeps no
 timestamps, so a stalled browser and a stick held perfectly still look alike. This system
-counts messages by watching ``GetGamepad()`` and the heartbeat slider :data:`HEARTBEAT` for
-changes; the teleop page (:mod:`sc_drake.viz.hud`) sends a heartbeat from its animation loop
-every ``heartbeat_period``, so its messages never stop while the page runs. A message older
-than ``stale_timeout`` (on the stricter of the simulation and wall clocks) holds the machine:
-zero command, not the last one. So do a lost gamepad and a closed connection. After a hold the
+counts messages by watching ``GetGamepad()`` and the heartbeat slider
+:data:`sc_drake.teleop.devices.HEARTBEAT` for changes; the teleop page (Drake's Meshcat page
+with a heartbeat added) advances that slider from its animation loop every
+``heartbeat_period``, so its messages never stop while the page runs. A message older than
+``stale_timeout`` (on the stricter of the simulation and wall clocks) holds the machine: zero
+command, not the last one. So do a lost gamepad and a closed connection. After a hold the
 sticks must come back to neutral before the machine moves again. With Drake's own page (no
 heartbeat) a gamepad held perfectly still for longer than ``stale_timeout`` also holds the
 machine (it cannot be told apart from a stalled page) and the next change resumes it; the
@@ -42,7 +43,10 @@ from pydrake.systems.framework import BasicVector, Context, LeafSystem
 from sc_drake.machine.conventions import JOINT_NAMES, NUM_JOINTS
 from sc_drake.teleop.devices import (
     GAMEPAD_DEAD_ZONE,
+    HEARTBEAT,
+    HEARTBEAT_MODULUS,
     KEYBOARD_KEYS,
+    STOP_BUTTON,
     DeviceReading,
     HoldReason,
     LinkParams,
@@ -50,12 +54,6 @@ from sc_drake.teleop.devices import (
     Source,
     link_step,
 )
-
-STOP_BUTTON = "Stop (Space)"
-#: Name of the (hidden-purpose) slider the teleop page beats on.
-HEARTBEAT = "link heartbeat"
-#: Range of the heartbeat counter (the page counts modulo this).
-HEARTBEAT_MODULUS = 1000
 
 
 class MeshcatOperatorInput(LeafSystem):

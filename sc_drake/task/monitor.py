@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sc_drake.machine.checks import require_positive
 from sc_drake.machine.conventions import LB_PER_KG, SAND_BULK_DENSITY
 
 
@@ -38,8 +39,7 @@ class MonitorParams:
     def __post_init__(self) -> None:
         if not self.return_swing < self.truck_swing:
             raise ValueError("MonitorParams.return_swing must be < truck_swing")
-        if not self.bulk_density > 0:
-            raise ValueError("MonitorParams.bulk_density must be > 0")
+        require_positive(self, "bulk_density")
 
 
 @dataclass(frozen=True)

@@ -1,2 +1,3 @@
-"""Teleoperation input, pure part: gamepad/keyboard mapping to the ISO lever pattern and the
-link rules (staleness, dead-man). Pure Python; no pydrake."""
+"""Teleoperation input, pure part: gamepad/keyboard mapping to the ISO lever pattern, the link
+rules (staleness, dead-man) and the names of the Meshcat controls that the operator input and
+the teleop page share. Pure Python; no pydrake."""

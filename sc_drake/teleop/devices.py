@@ -70,6 +70,15 @@ def iso_command(axes: Sequence[float], dead_zone: float = GAMEPAD_DEAD_ZONE) -> 
     return u
 
 
+#: Name of the Meshcat button that zeroes the keyboard sliders (bound to the Space key).
+STOP_BUTTON = "Stop (Space)"
+#: Name of the Meshcat slider the teleop page beats on: the page advances it every
+#: ``LinkParams.heartbeat_period`` while its animation loop runs, and the operator input counts
+#: each change as a message from the browser.
+HEARTBEAT = "link heartbeat"
+#: Range of the heartbeat counter (the page counts modulo this).
+HEARTBEAT_MODULUS = 1000
+
 #: Keyboard fallback (Meshcat sliders with key bindings): joint → (decrement, increment) keys.
 KEYBOARD_KEYS: dict[str, tuple[str, str]] = {
     "swing": ("KeyD", "KeyA"),  # A: swing left (+), D: right

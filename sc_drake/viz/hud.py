@@ -11,7 +11,7 @@ Meshcat has no text in the 3-D scene, so the HUD uses two channels:
   cycles still to do when a target count is set), a bar that grows with the current cycle's
   time (full at :data:`CYCLE_BAR_FULL` s), and a line from the cutting edge to the predicted
   target's cutting edge while assistance is on. The terrain and the loads are drawn by
-  :class:`~sc_drake.viz.terrain.TerrainMeshcat`, the subgoals, the predicted target, the AEHR
+  :class:`~sc_drake.viz.terrain.TerrainVisualizer`, the subgoals, the predicted target, the AEHR
   and the p* bar by :class:`~sc_drake.viz.shared_control_viz.SharedControlVisualizer`.
 
 **The teleop page** (:func:`teleop_page_html`, :class:`TeleopPageServer`) is Drake's own Meshcat
@@ -19,7 +19,7 @@ page, fetched from the running server, with four changes: a ``<base>`` so that i
 and assets still load from the Meshcat server, the websocket pointed at the Meshcat server,
 the control panel opened (the status line and read-outs are there), and a heartbeat: every
 animation frame, at most every ``heartbeat_period`` s, it sends a ``slider`` message that
-advances :data:`sc_drake.systems.teleop.HEARTBEAT`. Drake's page sends gamepad messages only
+advances :data:`sc_drake.teleop.devices.HEARTBEAT`. Drake's page sends gamepad messages only
 when a value changes; with the heartbeat, a silence longer than the stale timeout means the
 page has stopped (hidden, frozen or closed).
 """
@@ -39,8 +39,7 @@ from pydrake.systems.framework import Context, LeafSystem
 
 from sc_drake.machine.conventions import NUM_JOINTS, SAND_BULK_DENSITY
 from sc_drake.machine.kinematics import forward_kinematics
-from sc_drake.systems.teleop import HEARTBEAT, HEARTBEAT_MODULUS
-from sc_drake.teleop.devices import HoldReason
+from sc_drake.teleop.devices import HEARTBEAT, HEARTBEAT_MODULUS, HoldReason
 
 ROOT = "/hud"
 #: Cycle time at which the cycle-time bar is full, s.

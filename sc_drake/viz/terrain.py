@@ -1,10 +1,13 @@
 """Meshcat drawing of the soil: the terrain mesh, the bucket's content and the truck's load.
 
-Paths (under ``prefix``, default ``/terrain``):
+:class:`TerrainVisualizer` is a LeafSystem fed by a
+:class:`~sc_drake.systems.soil_system.SoilModel`'s output ports (:func:`add_terrain_visualizer`
+adds and connects one); it draws through :class:`TerrainMeshcat`. Paths (under ``prefix``,
+default ``/terrain``):
 
 - ``{prefix}/live``: the heightmap as a triangle mesh with per-vertex colours, redrawn by
-  :meth:`TerrainMeshcat.draw_live` (the :class:`~sc_drake.systems.soil_system.SoilModel`
-  calls it at a throttled rate when the surface has changed).
+  :meth:`TerrainMeshcat.draw_live` (the visualizer calls it when the surface version has
+  changed, at most every ``mesh_period``).
 - ``{prefix}/snap_k``: for recordings. A Meshcat recording keeps transforms and properties,
   not geometry, so each snapshot of the terrain is its own mesh, and its ``visible`` property
   is keyframed: hidden until its time, shown from then until the next snapshot's time. In the
@@ -20,10 +23,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.geometry import Box, Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform
+from pydrake.systems.framework import Context, DiagramBuilder, LeafSystem, OutputPort
 
+from sc_drake.machine.conventions import NUM_JOINTS
+from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.machine.site import DEFAULT_SITE, SiteLayout
+from sc_drake.soil import Soil, SoilParams
 from sc_drake.soil.heightmap import TerrainView
 
 #: Colour of dry sand (RGB in [0, 1]).
@@ -183,3 +191,116 @@ class TerrainMeshcat:
         mc.SetProperty(
             f"{self.prefix}/bucket_load", "visible", bool(bucket_volume > 0.0), time_in_recording=t
         )
+
+
+class TerrainVisualizer(LeafSystem):
+    """Draws a soil model's terrain and loads into Meshcat from its output ports.
+
+    Input ports:
+        ``state`` (8): ``[q (4) rad, v (4) rad/s]``; places the bucket content at the middle
+            of the bucket pivot and cutting edge (at the origin while ``q`` is not finite).
+        ``terrain`` (abstract :class:`~sc_drake.soil.heightmap.TerrainView`): the surface.
+        ``terrain_version`` (1): the surface version (changes whenever the surface does).
+        ``bucket_load`` (1), ``truck_load`` (1): soil in the bucket and in the truck, m³.
+
+    A periodic publish event every ``publish_period`` (offset 0) places the loads, redraws the
+    live mesh when the version has changed and at least ``mesh_period`` has passed since the
+    last redraw and, with ``record``, adds a snapshot when the version has changed since the
+    last one and at least ``snapshot_period`` has passed. ``terrain`` is evaluated only for a
+    redraw or a snapshot. The throttling bookkeeping (the version and time last drawn) lives on
+    the system, as in Drake's own visualizers: the system has no state and changes nothing the
+    simulation computes.
+
+    Args:
+        meshcat: the Meshcat instance.
+        params: the soil's parameters (site layout, arm geometry; default ``SoilParams()``).
+        publish_period: s.
+        mesh_period: minimum time between live mesh redraws, s.
+        record: pass the simulation time as ``time_in_recording`` and add keyframed terrain
+            snapshots (use with ``meshcat.StartRecording``).
+        snapshot_period: minimum time between recorded terrain snapshots, s.
+        stride: mesh sub-sampling (cells).
+        prefix: scene-tree path under which everything is drawn.
+    """
+
+    def __init__(
+        self,
+        meshcat: Meshcat,
+        params: SoilParams | None = None,
+        publish_period: float = 0.05,
+        mesh_period: float = 0.1,
+        record: bool = False,
+        snapshot_period: float = 1.0,
+        stride: int = 2,
+        prefix: str = "/terrain",
+    ) -> None:
+        super().__init__()
+        params = params if params is not None else SoilParams()
+        for name, val in (
+            ("publish_period", publish_period),
+            ("mesh_period", mesh_period),
+            ("snapshot_period", snapshot_period),
+        ):
+            if not val > 0.0:
+                raise ValueError(f"{name} must be > 0, got {val}")
+        self._geometry = params.geometry
+        self.drawing = TerrainMeshcat(meshcat, params.site, prefix, stride=stride, record=record)
+        self._mesh_period = mesh_period
+        self._snapshot_period = snapshot_period
+        self._drawn = (-1, -np.inf)  # (surface version, time) of the last live mesh
+        self._snapped = (-1, -np.inf)  # same for the last snapshot
+        self._state_port = self.DeclareVectorInputPort("state", 2 * NUM_JOINTS)
+        self._terrain_port = self.DeclareAbstractInputPort(
+            "terrain", AbstractValue.Make(Soil(params).terrain)
+        )
+        self._version_port = self.DeclareVectorInputPort("terrain_version", 1)
+        self._bucket_port = self.DeclareVectorInputPort("bucket_load", 1)
+        self._truck_port = self.DeclareVectorInputPort("truck_load", 1)
+        self.DeclarePeriodicPublishEvent(publish_period, 0.0, self._publish)
+
+    @property
+    def snapshots(self) -> list[tuple[str, float]]:
+        """(path, time s) of each recorded terrain snapshot, in time order."""
+        return self.drawing.snapshots
+
+    def _publish(self, context: Context) -> None:
+        t = context.get_time()
+        q = self._state_port.Eval(context)[:NUM_JOINTS]
+        if np.isfinite(q).all():
+            pts = forward_kinematics(q, self._geometry)
+            centre = 0.5 * (pts.bucket_pivot + pts.bucket_tip)
+        else:
+            centre = np.zeros(3)
+        bucket = float(self._bucket_port.Eval(context)[0])
+        truck = float(self._truck_port.Eval(context)[0])
+        self.drawing.set_loads(bucket, truck, centre, time=t)
+        version = int(self._version_port.Eval(context)[0])
+        if version != self._drawn[0] and t - self._drawn[1] >= self._mesh_period - 1e-9:
+            self.drawing.draw_live(self._terrain_port.Eval(context))
+            self._drawn = (version, t)
+        if self.drawing.record and version != self._snapped[0]:
+            if t - self._snapped[1] >= self._snapshot_period - 1e-9:
+                self.drawing.add_snapshot(self._terrain_port.Eval(context), t)
+                self._snapped = (version, t)
+
+
+def add_terrain_visualizer(
+    builder: DiagramBuilder,
+    soil: LeafSystem,
+    state_port: OutputPort,
+    meshcat: Meshcat,
+    **kwargs,
+) -> TerrainVisualizer:
+    """Add a :class:`TerrainVisualizer` of ``soil`` (a ``SoilModel``) to ``builder``.
+
+    Its ``state`` input is connected to ``state_port`` (the machine state the soil reads) and
+    its other inputs to the soil's ports of the same names; ``kwargs`` go to the visualizer
+    (``params`` is the soil's).
+    """
+    viz = builder.AddNamedSystem(
+        "terrain_visualizer", TerrainVisualizer(meshcat, soil.params, **kwargs)
+    )
+    builder.Connect(state_port, viz.GetInputPort("state"))
+    for name in ("terrain", "terrain_version", "bucket_load", "truck_load"):
+        builder.Connect(soil.GetOutputPort(name), viz.GetInputPort(name))
+    return viz

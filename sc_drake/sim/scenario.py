@@ -1,0 +1,531 @@
+"""The scenario: every setting of a run, as one typed tree loaded from YAML.
+
+A :class:`Scenario` holds the machine (:class:`PlantConfig`, :class:`HydraulicsConfig`), the
+soil (:class:`SoilConfig`), the task monitor (:class:`MonitorConfig`), the shared controller
+(:class:`SharedControlConfig`: a named preset and optional overrides), the simulated operators
+(:class:`OperatorConfig`) and the virtual study (:class:`StudySettings`). Each sub-config
+converts to the runtime parameters the systems take (``to_params()``: ``HydraulicParams``,
+``SoilParams``, ``MonitorParams``, ``SharedControlParams``, ``SkillParams``).
+
+Scenarios are loaded from YAML with pydrake's typed loader (:func:`load_scenario`: the files
+in ``diagrams/`` by name, or any file) and written back with its typed dumper
+(:func:`dump_scenario`, :func:`save_scenario`). A YAML file lists only what differs from the
+defaults; a written scenario lists every value, so that it reproduces the run it came from.
+
+**Frozen configs and the typed loader.** ``pydrake.common.yaml.yaml_load_typed`` fills an
+object field by field (``setattr``) and reads YAML sequences as ``list`` only, so it cannot
+fill a frozen dataclass or a ``tuple`` field. Each config class therefore has a *loadable
+twin*, made from it by :func:`loadable_schema`: a mutable dataclass with the same field names
+and defaults, with ``list`` for ``tuple`` and twins for nested configs. YAML is loaded into the
+twin, which is then converted back into the frozen config (every ``__post_init__`` check runs);
+dumping goes the other way.
+"""
+
+# No `from __future__ import annotations`: the typed loader needs real type objects.
+
+import dataclasses as dc
+import functools
+import math
+import operator
+import types
+import typing
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import yaml
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.multibody.plant import DiscreteContactApproximation
+
+from sc_drake.control.presets import PRESET_NAMES, SharedControlParams, preset
+from sc_drake.machine.conventions import NUM_JOINTS
+from sc_drake.machine.hydraulics import HydraulicParams
+from sc_drake.operators.params import SkillParams, operator_from_spec
+from sc_drake.soil.params import SoilParams
+from sc_drake.task.monitor import MonitorParams
+
+#: The closed loop's modes: ``manual`` (u_b = u_h), ``bsc`` (intent prediction + DSC
+#: blending), ``bsc_sa`` (``bsc`` plus subgoal adjustment).
+MODES: tuple[str, ...] = ("manual", "bsc", "bsc_sa")
+
+#: A value of a shared-control override (a scalar field of IntentParams, BlendParams or
+#: AdjustParams).
+Override = float | bool | str | None
+
+
+def _count(owner: str, name: str, value: int, low: int = 1) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        raise ValueError(f"{owner}.{name} must be an integer >= {low}, got {value!r}")
+
+
+def _positive(owner: str, name: str, value: float) -> None:
+    if isinstance(value, bool) or not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{owner}.{name} must be a finite number > 0, got {value!r}")
+
+
+def _floats(owner: str, name: str, values, n: int = NUM_JOINTS) -> tuple[float, ...]:
+    out = tuple(float(v) for v in values)
+    if len(out) != n or not all(math.isfinite(v) for v in out):
+        raise ValueError(f"{owner}.{name} needs {n} finite values, got {list(values)}")
+    return out
+
+
+@dataclass(frozen=True)
+class PlantConfig:
+    """The MultibodyPlant of the excavator (welded on the site, PD-controlled joints).
+
+    Attributes:
+        time_step: the discrete plant's step, s. 5 ms: joint rates match a 2 ms step within
+            0.1 % (measured) at 2.3× the speed.
+        initial_q: initial joint positions, rad, joint order (a carry pose over the trench).
+        pd_kp: PD stiffness per joint actuator, N·m/rad. Chosen as I·ω² with I the largest
+            diagonal of the mass matrix over the workspace and ω = 100 rad/s, so that tracking
+            (≈ 10 ms) is fast against the 50 ms spool lag.
+        pd_kd: PD damping per joint actuator, N·m·s/rad: 2·I·ω (critical damping).
+        gravity_compensation: feed the plant's gravity torque forward on the actuation input
+            (Drake's InverseDynamics in gravity-compensation mode), so that the PD loop holds
+            its reference with no steady offset under any pose.
+        contact_approximation: the discrete solver (a ``DiscreteContactApproximation`` name).
+            PD-controlled actuators need a SAP-based approximation (measured on Drake 1.51:
+            with ``kTamsi`` the desired-state input is ignored and the arm does not move).
+    """
+
+    time_step: float = 0.005
+    initial_q: tuple[float, ...] = (0.0, 0.35, 1.45, 1.2)
+    pd_kp: tuple[float, ...] = (5800.0, 4900.0, 520.0, 30.0)
+    pd_kd: tuple[float, ...] = (117.0, 98.0, 10.4, 0.6)
+    gravity_compensation: bool = True
+    contact_approximation: str = "kLagged"
+
+    def __post_init__(self) -> None:
+        for name in ("initial_q", "pd_kp", "pd_kd"):
+            object.__setattr__(self, name, _floats("PlantConfig", name, getattr(self, name)))
+        _positive("PlantConfig", "time_step", self.time_step)
+        names = tuple(DiscreteContactApproximation.__members__)
+        if self.contact_approximation not in names:
+            raise ValueError(
+                f"PlantConfig.contact_approximation must be one of {', '.join(names)}, got "
+                f"{self.contact_approximation!r}"
+            )
+
+
+_HYDRAULICS = HydraulicParams()
+
+
+@dataclass(frozen=True)
+class HydraulicsConfig:
+    """The hydraulic actuator: the settable fields of
+    :class:`~sc_drake.machine.hydraulics.HydraulicParams` (see its docstring for each value's
+    source; the rated angles and the swing displacement keep their defaults).
+
+    Attributes:
+        rated_rates: full-command joint rates at the rated angles, rad/s, joint order.
+        dead_band: joystick-side dead band per function, fraction of the lever.
+        spool_tau: spool time constant, s.
+        pump_share: pump flow limit, fraction of the four functions' summed maximum flows.
+        period: update period of the discrete model, s.
+    """
+
+    rated_rates: tuple[float, ...] = _HYDRAULICS.rated_rates
+    dead_band: tuple[float, ...] = _HYDRAULICS.dead_band
+    spool_tau: float = _HYDRAULICS.spool_tau
+    pump_share: float = _HYDRAULICS.pump_share
+    period: float = _HYDRAULICS.period
+
+    def __post_init__(self) -> None:
+        for name in ("rated_rates", "dead_band"):
+            object.__setattr__(self, name, _floats("HydraulicsConfig", name, getattr(self, name)))
+        self.to_params()  # HydraulicParams checks the values
+
+    def to_params(self) -> HydraulicParams:
+        """The runtime parameters."""
+        return HydraulicParams(
+            rated_rates=self.rated_rates,
+            dead_band=self.dead_band,
+            spool_tau=self.spool_tau,
+            pump_share=self.pump_share,
+            period=self.period,
+        )
+
+
+_SOIL = SoilParams()
+
+
+@dataclass(frozen=True)
+class SoilConfig:
+    """The heightmap soil: the scalar fields of :class:`~sc_drake.soil.params.SoilParams` (see
+    its docstring for units and sources). The site layout and the arm geometry are those the
+    shipped models are built from, and the soil is stepped at the scenario's control period.
+
+    Attributes:
+        cell_size: heightmap cell edge, m.
+        capacity: heaped bucket capacity, m³.
+        repose_angle: angle of repose, rad.
+        dump_angle: bucket-opening elevation at or below which the bucket holds nothing, rad.
+        full_angle: elevation at or above which it holds its full capacity, rad.
+        spill_rate: spill rate of the excess over what a tilted bucket holds, m³/s.
+        bulk_density: soil bulk density, kg/m³.
+        soil_depth: diggable layer below the ground, m.
+        max_sweep: longest edge displacement in one step that cuts, m.
+        relax_sweeps: repose-relaxation sweeps per step, >= 0.
+        relax_tolerance: slope excess below which a neighbour pair counts as relaxed, m.
+        pour_radius: radius of the disc over which soil poured on the ground spreads, m.
+    """
+
+    cell_size: float = _SOIL.cell_size
+    capacity: float = _SOIL.capacity
+    repose_angle: float = _SOIL.repose_angle
+    dump_angle: float = _SOIL.dump_angle
+    full_angle: float = _SOIL.full_angle
+    spill_rate: float = _SOIL.spill_rate
+    bulk_density: float = _SOIL.bulk_density
+    soil_depth: float = _SOIL.soil_depth
+    max_sweep: float = _SOIL.max_sweep
+    relax_sweeps: int = _SOIL.relax_sweeps
+    relax_tolerance: float = _SOIL.relax_tolerance
+    pour_radius: float = _SOIL.pour_radius
+
+    def __post_init__(self) -> None:
+        self.to_params()  # SoilParams checks the values
+
+    def to_params(self) -> SoilParams:
+        """The runtime parameters (the default site and geometry)."""
+        return SoilParams(**{f.name: getattr(self, f.name) for f in dc.fields(self)})
+
+
+_MONITOR = MonitorParams()
+
+
+@dataclass(frozen=True)
+class MonitorConfig:
+    """The task monitor's cycle rule (:class:`~sc_drake.task.monitor.MonitorParams`).
+
+    Attributes:
+        truck_swing: swing angle beyond which the arm is over the truck side, rad.
+        return_swing: swing angle below which the arm is back over the trench, rad.
+        bulk_density: dirt bulk density for the scored mass, kg/m³.
+    """
+
+    truck_swing: float = _MONITOR.truck_swing
+    return_swing: float = _MONITOR.return_swing
+    bulk_density: float = _MONITOR.bulk_density
+
+    def __post_init__(self) -> None:
+        self.to_params()  # MonitorParams checks the values
+
+    def to_params(self) -> MonitorParams:
+        """The runtime parameters."""
+        return MonitorParams(self.truck_swing, self.return_swing, self.bulk_density)
+
+
+_PARTS = ("intent", "blend", "adjust")
+
+
+@dataclass(frozen=True)
+class SharedControlConfig:
+    """The shared controller: a named preset of :mod:`sc_drake.control.presets`, optionally
+    with some of its scalar values changed.
+
+    Attributes:
+        preset: ``paper`` (the equations as written) or ``tuned``.
+        name: the label of the resulting parameters (empty: the preset's name); recorded in
+            the outputs.
+        intent, blend, adjust: field name → value overrides of the preset's
+            :class:`~sc_drake.control.params.IntentParams`, ``BlendParams`` and
+            ``AdjustParams`` (scalar fields only), e.g. ``adjust: {beta: 0.0}``. Treat them as
+            read-only.
+    """
+
+    preset: str = PRESET_NAMES[0]
+    name: str = ""
+    intent: dict[str, Override] = field(default_factory=dict)
+    blend: dict[str, Override] = field(default_factory=dict)
+    adjust: dict[str, Override] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for part in _PARTS:
+            object.__setattr__(self, part, dict(getattr(self, part)))
+        self.to_params()  # the preset exists and the overrides fit it
+
+    @property
+    def label(self) -> str:
+        """The name of the resulting parameters."""
+        return self.name or self.preset
+
+    def to_params(self) -> SharedControlParams:
+        """The runtime parameters: the preset itself when nothing is changed.
+
+        Raises:
+            ValueError: an unknown preset, an unknown field or a value the field rejects.
+        """
+        base = preset(self.preset)
+        changes = {part: getattr(self, part) for part in _PARTS if getattr(self, part)}
+        if not changes and self.label == base.name:
+            return base
+        try:
+            return base.variant(self.label, **changes)
+        except TypeError as err:  # dataclasses.replace with an unknown field name
+            raise ValueError(f"SharedControlConfig: {err}") from None
+
+    def variant(self, suffix: str, **changes: dict[str, Override]) -> "SharedControlConfig":
+        """A copy labelled ``<label>_<suffix>`` with more overrides, e.g.
+        ``variant("no_swai", adjust={"beta": 0.0})``."""
+        parts = {}
+        for part, values in changes.items():
+            if part not in _PARTS:
+                raise ValueError(f"variant: unknown part {part!r} (intent, blend or adjust)")
+            parts[part] = {**getattr(self, part), **values}
+        return dc.replace(self, name=f"{self.label}_{suffix}", **parts)
+
+
+@dataclass(frozen=True)
+class OperatorConfig:
+    """A simulated operator.
+
+    Attributes:
+        spec: ``skilled`` or ``novice:SEED`` (the novice the hand-set population draws with
+            SEED; see :func:`~sc_drake.operators.params.operator_from_spec`).
+        seed: the operator's behaviour seed (reaction-time draws, motor noise, choices).
+        cycles: cycles to run, >= 1.
+    """
+
+    spec: str = "novice:1"
+    seed: int = 0
+    cycles: int = 9
+
+    def __post_init__(self) -> None:
+        self.skill()
+        _count("OperatorConfig", "seed", self.seed, low=0)
+        _count("OperatorConfig", "cycles", self.cycles)
+
+    def skill(self) -> SkillParams:
+        """The operator's skill parameters."""
+        return operator_from_spec(self.spec)
+
+
+@dataclass(frozen=True)
+class StudySettings:
+    """The virtual study (``sc-drake study``; see :mod:`sc_drake.study.protocol`).
+
+    Attributes:
+        n_operators: novice operators.
+        seed: master seed; the operators' and demonstrations' seeds are drawn from it.
+        manual_cycles, assisted_cycles, demo_cycles: cycles per stage (3, 9, 3 in the paper).
+        arms: the arms to run, in order (names of :data:`sc_drake.study.protocol.ARMS`).
+        demo_trench: ``deepening`` or ``reset`` (the demonstration's trench).
+        record: record the first operator's BSC/SA stage in Meshcat.
+        population: the novice population: ``calibrated`` (the one shipped with the
+            package), ``hand`` (the hand-set ranges) or a population JSON file.
+    """
+
+    n_operators: int = 10
+    seed: int = 2024
+    manual_cycles: int = 3
+    assisted_cycles: int = 9
+    demo_cycles: int = 3
+    arms: tuple[str, ...] = MODES
+    demo_trench: str = "deepening"
+    record: bool = True
+    population: str = "calibrated"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "arms", tuple(self.arms))
+        _count("StudySettings", "seed", self.seed, low=0)
+        for name in ("n_operators", "manual_cycles", "assisted_cycles", "demo_cycles"):
+            _count("StudySettings", name, getattr(self, name))
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Everything a run is made of (see the module docstring).
+
+    Attributes:
+        name: a label for outputs.
+        mode: the closed loop's mode, one of :data:`MODES` (the study and the demo run every
+            mode and set it per trial).
+        control_period: period of the operator, soil, shared-control and monitor systems and
+            of the logs, s. 50 Hz: ample for operators with 0.2–0.5 s delays and 50 ms spools,
+            and half the cost of 100 Hz.
+        plant: the excavator's plant.
+        hydraulics: the hydraulic actuator.
+        soil: the soil model.
+        monitor: the task monitor.
+        shared_control: the shared controller (used in ``bsc`` and ``bsc_sa``).
+        operator: the simulated operator of ``sc-drake simulate`` and the demo's novice.
+        demonstrator: the demo's skilled demonstrator.
+        study: the virtual study's settings.
+    """
+
+    name: str = "default"
+    mode: str = "manual"
+    control_period: float = 0.02
+    plant: PlantConfig = field(default_factory=PlantConfig)
+    hydraulics: HydraulicsConfig = field(default_factory=HydraulicsConfig)
+    soil: SoilConfig = field(default_factory=SoilConfig)
+    monitor: MonitorConfig = field(default_factory=MonitorConfig)
+    shared_control: SharedControlConfig = field(default_factory=SharedControlConfig)
+    operator: OperatorConfig = field(default_factory=OperatorConfig)
+    demonstrator: OperatorConfig = field(
+        default_factory=lambda: OperatorConfig(spec="skilled", seed=0, cycles=3)
+    )
+    study: StudySettings = field(default_factory=StudySettings)
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise ValueError(f"Scenario.mode must be one of {', '.join(MODES)}, got {self.mode!r}")
+        _positive("Scenario", "control_period", self.control_period)
+        for f in dc.fields(self):
+            if dc.is_dataclass(f.type) and not isinstance(getattr(self, f.name), f.type):
+                raise ValueError(
+                    f"Scenario.{f.name} must be a {f.type.__name__}, got "
+                    f"{type(getattr(self, f.name)).__name__}"
+                )
+
+
+# ---------------------------------------------------------------------------------- YAML
+
+
+def _loadable_type(tp):
+    """The loadable twin's type for a config field type (see the module docstring)."""
+    if dc.is_dataclass(tp):
+        return loadable_schema(tp)
+    origin, args = typing.get_origin(tp), typing.get_args(tp)
+    if origin is tuple:
+        return list[_loadable_type(args[0])]
+    if origin is dict:
+        return dict[args[0], _loadable_type(args[1])]
+    if origin in (typing.Union, types.UnionType):
+        mapped = tuple(_loadable_type(a) for a in args)
+        return tp if mapped == args else functools.reduce(operator.or_, mapped)
+    return tp
+
+
+def _thaw(value):
+    """A config value as its loadable twin's value (dataclasses → twins, tuples → lists)."""
+    if dc.is_dataclass(value) and not isinstance(value, type):
+        twin = loadable_schema(type(value))
+        return twin(**{f.name: _thaw(getattr(value, f.name)) for f in dc.fields(value)})
+    if isinstance(value, (tuple, list)):
+        return [_thaw(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _thaw(v) for k, v in value.items()}
+    return value
+
+
+def _freeze(value, tp):
+    """A loadable twin's value as the config value of type ``tp`` (runs the checks)."""
+    if dc.is_dataclass(tp):
+        return tp(**{f.name: _freeze(getattr(value, f.name), f.type) for f in dc.fields(tp)})
+    origin, args = typing.get_origin(tp), typing.get_args(tp)
+    if origin is tuple:
+        return tuple(_freeze(v, args[0]) for v in value)
+    if origin is dict:
+        return {k: _freeze(v, args[1]) for k, v in value.items()}
+    return value
+
+
+@functools.cache
+def loadable_schema(cls: type) -> type:
+    """The mutable twin of the frozen config class ``cls`` that ``yaml_load_typed`` can fill:
+    the same field names and defaults, ``list`` for ``tuple``, twins for nested configs."""
+    default = cls()
+    fields = [
+        (
+            f.name,
+            _loadable_type(f.type),
+            field(default_factory=functools.partial(_thaw, getattr(default, f.name))),
+        )
+        for f in dc.fields(cls)
+    ]
+    twin = dc.make_dataclass(cls.__name__, fields)
+    twin.__doc__ = f"Loadable twin of :class:`{cls.__module__}.{cls.__qualname__}`."
+    return twin
+
+
+def _data_dir(package: str, source_folder: str) -> Path:
+    """An installed data package's folder, or the source tree's folder when run from a clone."""
+    try:
+        return Path(str(resources.files(package)))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parents[2] / source_folder
+
+
+def diagrams_dir() -> Path:
+    """Folder of the shipped YAML scenarios."""
+    return _data_dir("sc_drake.diagrams", "diagrams")
+
+
+def shipped_scenarios() -> tuple[str, ...]:
+    """Names of the shipped scenarios (``diagrams/<name>.yaml``)."""
+    return tuple(sorted(p.stem for p in diagrams_dir().glob("*.yaml")))
+
+
+#: What the YAML parser and the typed loader raise on bad input (a section given as a scalar
+#: fails one of the loader's assertions).
+_LOAD_ERRORS = (
+    yaml.YAMLError,
+    RuntimeError,
+    ValueError,
+    TypeError,
+    KeyError,
+    AssertionError,
+    NotImplementedError,
+)
+
+
+def load_scenario(
+    filename: str | Path | None = None, data: str | None = None, name: str | None = None
+) -> Scenario:
+    """Load a :class:`Scenario` from YAML; the values it does not give keep their defaults.
+
+    Args:
+        filename: a YAML file, or the name of a shipped scenario (``manual``, ``bsc``,
+            ``bsc_sa``, ``demo``; :func:`shipped_scenarios`).
+        data: YAML text instead of a file.
+        name: top-level key to read (default: the whole document).
+
+    Raises:
+        ValueError: a missing file, YAML that does not parse, an unknown field, a value of the
+            wrong type or one a config rejects; the message names the source.
+    """
+    defaults = Scenario()
+    source = "<data>"
+    if filename is not None and data is None:
+        path = Path(filename)
+        if not path.is_file():
+            shipped = diagrams_dir() / f"{filename}.yaml"
+            if path.suffix or not shipped.is_file():
+                raise ValueError(
+                    f"no scenario file {str(filename)!r} (shipped scenarios: "
+                    f"{', '.join(shipped_scenarios())})"
+                )
+            path = shipped
+        source = str(path)
+        try:
+            data = path.read_text()
+        except (OSError, UnicodeDecodeError) as err:
+            raise ValueError(f"{source}: {err}") from None
+    if data is None:
+        return defaults
+    try:
+        if yaml.safe_load(data) is None:  # empty, or comments only: nothing changed
+            return defaults
+        twin = yaml_load_typed(
+            schema=loadable_schema(Scenario), data=data, child_name=name, defaults=_thaw(defaults)
+        )
+        return _freeze(twin, Scenario)
+    except _LOAD_ERRORS as err:
+        raise ValueError(f"{source}: {type(err).__name__}: {err}") from None
+
+
+def dump_scenario(scenario: Scenario) -> str:
+    """``scenario`` as YAML, every value written (:func:`load_scenario` reads it back)."""
+    return yaml_dump_typed(_thaw(scenario))
+
+
+def save_scenario(scenario: Scenario, path: str | Path) -> Path:
+    """Write :func:`dump_scenario` to ``path`` (its folder is created); returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(f"# sc_drake scenario {scenario.name!r}\n" + dump_scenario(scenario))
+    return path
