@@ -268,7 +268,8 @@ class StageResult:
         dirt_kg: dirt delivered per scored cycle, kg.
         outcomes: the operator's own cycle outcomes (``completed`` / ``timeout``).
         diagnostics: per-cycle mechanism diagnostics (dicts of
-            :class:`~sc_drake.study.diagnostics.CycleDiagnostics`).
+            :class:`~sc_drake.study.diagnostics.CycleDiagnostics`, with the cycle's sand
+            budget of :class:`~sc_drake.study.scale.CycleMassBalance` merged in).
         target_match: share of the assisted time in which the predicted target was the
             operator's intended subgoal (NaN in manual).
         target_changes_per_cycle: predicted-target changes per operator cycle (NaN in manual).
@@ -355,6 +356,7 @@ def identify_from_trial(trial, params: IdentificationParams) -> SubgoalModel:
 
 def _stage(trial, stage: str, roles, nominal) -> StageResult:
     from sc_drake.study.diagnostics import cycle_diagnostics
+    from sc_drake.study.scale import cycle_mass_balance
     from sc_drake.task.metrics import assistance_shares
 
     diags = cycle_diagnostics(
@@ -373,12 +375,23 @@ def _stage(trial, stage: str, roles, nominal) -> StageResult:
         _, k = trial.logs["target_index"]
         n_cyc = max(len(trial.operator_cycles), 1)
         changes = float(np.count_nonzero(np.diff(k[:, 0]) != 0)) / n_cyc
+    soil = trial.scenario.soil.to_params()
+    balance = {
+        b.cycle: b.as_dict()
+        for b in cycle_mass_balance(
+            trial.logs, trial.operator_cycles, trial.snapshots, soil.capacity, soil.bulk_density
+        )
+    }
+    rows = []
+    for d in diags:
+        extra = {k: v for k, v in balance.get(d.cycle, {}).items() if k not in ("cycle", "outcome")}
+        rows.append({**d.as_dict(), **extra})
     return StageResult(
         stage=stage,
         cycle_times=[c.cycle_time for c in trial.cycles],
         dirt_kg=[c.dirt_kg for c in trial.cycles],
         outcomes=[r.outcome for r in trial.operator_cycles],
-        diagnostics=[d.as_dict() for d in diags],
+        diagnostics=rows,
         target_match=float(match),
         target_changes_per_cycle=float(changes),
     )

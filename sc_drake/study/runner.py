@@ -276,6 +276,33 @@ def write_outputs(
     return StudyResult(config, operators, all_rows, comp, wall, files, resumed)
 
 
+def print_scale(result: StudyResult) -> None:
+    """The absolute-scale table: each arm's mean cut depth, bucket fill, spill and delivery per
+    cycle, by 3-cycle group (:mod:`sc_drake.study.scale`)."""
+    from sc_drake.machine.conventions import LB_PER_KG
+    from sc_drake.study.scale import stage_scale
+
+    print(
+        "\nsand budget per cycle (mean over operators): cut depth below the surface [mm], "
+        "peak bucket fill [% of heaped capacity], spilled and delivered [lb]"
+    )
+    density = result.config.scenario.soil.to_params().bulk_density
+    for arm in result.config.arms:
+        rows = [r.stages[arm].diagnostics for r in result.operators]
+        n_cyc = result.config.cycles_of(arm)
+        for a in range(1, n_cyc + 1, 3):
+            b = min(a + 2, n_cyc)
+            s = stage_scale(rows, (a, b))
+            if s["n"] == 0:
+                continue
+            print(
+                f"  {arm:18s} {a}-{b}: cut {1000 * s['cut_depth']:5.1f} mm, fill "
+                f"{100 * s['fill_fraction']:5.1f} %, spilled "
+                f"{s['spilled'] * density * LB_PER_KG:5.2f} lb, delivered "
+                f"{s['delivered_kg'] * LB_PER_KG:5.2f} lb  (n={s['n']})"
+            )
+
+
 def print_study(result: StudyResult) -> None:
     print(f"preset: {result.config.shared.name}; arms: {', '.join(result.config.arms)}")
     print(f"novice population: {result.config.population_source}")
@@ -301,6 +328,7 @@ def print_study(result: StudyResult) -> None:
                 f"{arm}: predicted target = intended subgoal {100 * np.mean(m):.1f} % of the "
                 f"assisted time; {np.mean(c):.1f} target changes per cycle (max {np.max(c):.1f})"
             )
+    print_scale(result)
     if "bsc_sa" in result.config.arms:
         disp = np.array(
             [

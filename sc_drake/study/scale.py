@@ -121,3 +121,45 @@ def cycle_mass_balance(
             )
         )
     return out
+
+
+#: The per-cycle budget fields summarised by :func:`stage_scale`.
+SCALE_FIELDS: tuple[str, ...] = (
+    "cut_depth",
+    "fill_fraction",
+    "peak_fill",
+    "spilled",
+    "delivered",
+    "delivered_kg",
+)
+
+
+def stage_scale(diagnostics_per_operator: list[list[dict]], cycles: tuple[int, int]) -> dict:
+    """Mean sand budget of one arm over operators and the cycles ``cycles`` (1-based, inclusive).
+
+    Args:
+        diagnostics_per_operator: per operator, the arm's per-cycle diagnostics dicts (with the
+            :class:`CycleMassBalance` fields merged in, as the study stores them).
+        cycles: first and last cycle, 1-based.
+
+    Returns:
+        field → mean over every (operator, cycle) that has the field and a finite value, plus
+        ``n`` (the number of cycles averaged). Fields with no value are NaN.
+    """
+    a, b = cycles
+    if not 1 <= a <= b:
+        raise ValueError(f"cycles must be 1 <= first <= last, got {cycles}")
+    vals: dict[str, list[float]] = {k: [] for k in SCALE_FIELDS}
+    n = 0
+    for rows in diagnostics_per_operator:
+        for row in rows:
+            if not a - 1 <= int(row["cycle"]) <= b - 1 or "delivered" not in row:
+                continue
+            n += 1
+            for k in SCALE_FIELDS:
+                v = float(row.get(k, float("nan")))
+                if np.isfinite(v):
+                    vals[k].append(v)
+    out = {k: float(np.mean(v)) if v else float("nan") for k, v in vals.items()}
+    out["n"] = n
+    return out
