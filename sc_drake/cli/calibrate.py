@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import argparse
 import shutil
-import sys
 from pathlib import Path
 
-from sc_drake.cli.common import CliError, not_a_scheduler
+from sc_drake.cli.common import CliError, run_dask_job
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
@@ -23,26 +22,22 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
             seed=args.seed,
             preset=args.preset,
         )
-        result = calibrate(
-            config,
-            Path(args.out),
-            workers=args.workers,
-            scheduler=args.scheduler,
-            resume=args.resume,
-        )
-    except ValueError as err:
-        raise CliError(str(err)) from None
-    except OSError as err:
-        if args.scheduler is None:
-            raise
-        raise not_a_scheduler(args.scheduler, err) from None
-    except KeyboardInterrupt:
-        print(
+        result = run_dask_job(
+            args,
+            lambda: calibrate(
+                config,
+                Path(args.out),
+                workers=args.workers,
+                scheduler=args.scheduler,
+                resume=args.resume,
+            ),
             f"sc-drake calibrate: interrupted; the finished trials are kept in "
             f"{Path(args.out) / 'calibration.db'}; continue with: sc-drake calibrate --resume "
             f"--trials {args.trials} --novices {args.novices} --out {args.out}",
-            file=sys.stderr,
         )
+    except ValueError as err:
+        raise CliError(str(err)) from None
+    if result is None:
         return 130
     print(f"{result.n_trials} trials, best loss {result.best_loss:.3f} (mean squared z)")
     for k, v in result.best_params.items():
@@ -63,34 +58,18 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 
 
 def add_parser(sub) -> None:
-    from sc_drake.cli.common import add_preset_argument
+    from sc_drake.cli.checks import parse_count, parse_output_dir, parse_seed
+    from sc_drake.cli.common import add_dask_arguments, add_preset_argument
 
     p = sub.add_parser(
         "calibrate", help="fit the novice population to the paper's manual and BSC arms"
     )
-    from sc_drake.cli.checks import (
-        parse_count,
-        parse_output_dir,
-        parse_scheduler,
-        parse_seed,
-        parse_workers,
-    )
-
     p.add_argument(
         "--trials", type=parse_count, default=30, help="Optuna trials (in all, with --resume)"
     )
     p.add_argument("--novices", type=parse_count, default=10, help="calibration novices per trial")
     p.add_argument("--cycles", type=parse_count, default=9, help="BSC cycles (3 manual, 3 demo)")
-    group = p.add_mutually_exclusive_group()
-    group.add_argument(
-        "--workers", type=parse_workers, default=2, help="local Dask worker processes"
-    )
-    group.add_argument(
-        "--scheduler",
-        type=parse_scheduler,
-        default=None,
-        help="address of an existing Dask cluster (probed first, 5 s timeout)",
-    )
+    add_dask_arguments(p, "address of an existing Dask cluster (probed first, 5 s timeout)")
     p.add_argument(
         "--seed", type=parse_seed, default=31337, help="calibration novices' master seed"
     )

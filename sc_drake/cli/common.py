@@ -1,11 +1,17 @@
 """Helpers shared by the ``sc-drake`` subcommands: the one-line error, the parser class,
-``--dry-run``, ``--preset``, ``--scenario`` and ``--dump-scenario``, Meshcat start-up, operator
-and subgoal arguments."""
+``--dry-run``, ``--preset``, ``--scenario`` and ``--dump-scenario`` (and the effective scenario
+they give), ``--out``, ``--workers``/``--scheduler`` and a Dask job's errors, Meshcat start-up,
+operator and subgoal arguments."""
 
 from __future__ import annotations
 
 import argparse
+import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import TypeVar
+
+T = TypeVar("T")
 
 DEFAULT_OUT = Path("sc_drake_out")
 
@@ -32,6 +38,49 @@ class OneLineParser(argparse.ArgumentParser):
         from sc_drake.cli.checks import format_parser_error
 
         self.exit(2, f"{self.prog}: {format_parser_error(message)}\n")
+
+
+def add_dask_arguments(p: argparse.ArgumentParser, scheduler_help: str) -> None:
+    """``--workers N`` (local Dask worker processes, default 2) or ``--scheduler ADDRESS`` (an
+    existing Dask cluster; ``scheduler_help`` is its help text), one of the two."""
+    from sc_drake.cli.checks import parse_scheduler, parse_workers
+
+    group = p.add_mutually_exclusive_group()
+    group.add_argument(
+        "--workers", type=parse_workers, default=2, help="local Dask worker processes"
+    )
+    group.add_argument("--scheduler", type=parse_scheduler, default=None, help=scheduler_help)
+
+
+def run_dask_job(args: argparse.Namespace, job: Callable[[], T], interrupted: str) -> T | None:
+    """``job()`` (a run on ``--workers`` or ``--scheduler``).
+
+    Returns:
+        What ``job`` returns; None after Ctrl-C, having printed ``interrupted`` (where the
+        finished work is kept and how to continue) to stderr.
+
+    Raises:
+        CliError: an OSError with ``--scheduler`` given (:func:`not_a_scheduler`); without it
+            the OSError itself.
+    """
+    try:
+        return job()
+    except OSError as err:
+        if args.scheduler is None:
+            raise
+        raise not_a_scheduler(args.scheduler, err) from None
+    except KeyboardInterrupt:
+        print(interrupted, file=sys.stderr)
+        return None
+
+
+def add_out_argument(p: argparse.ArgumentParser, name: str) -> None:
+    """``--out DIR``, the output folder (default ``sc_drake_out/<name>``)."""
+    from sc_drake.cli.checks import parse_output_dir
+
+    p.add_argument(
+        "--out", type=parse_output_dir, default=str(DEFAULT_OUT / name), help="output folder"
+    )
 
 
 def add_dry_run_argument(p: argparse.ArgumentParser) -> None:
@@ -84,7 +133,8 @@ def add_preset_argument(p: argparse.ArgumentParser, default: str | None = None) 
 
 def add_scenario_arguments(p: argparse.ArgumentParser, default: str) -> None:
     """``--scenario FILE|NAME`` (the run's scenario; ``default`` names the one used without
-    it) and ``--dump-scenario FILE`` (write the effective scenario and exit 0)."""
+    it), ``--dump-scenario FILE`` (write the effective scenario and exit 0) and ``--preset``
+    (default: the scenario's)."""
     from sc_drake.cli.checks import parse_output_file
 
     p.add_argument(
@@ -101,16 +151,20 @@ def add_scenario_arguments(p: argparse.ArgumentParser, default: str) -> None:
         metavar="FILE",
         help="write the effective scenario (every value) to FILE as YAML and exit",
     )
+    add_preset_argument(p)
 
 
-def load_scenario_arg(spec: str | None, default: str):
-    """The scenario of ``--scenario`` (``default``, a shipped name, without it).
+def load_scenario_arg(spec: str | None, default):
+    """The scenario of ``--scenario``; without it ``default``, a shipped scenario's name or a
+    :class:`~sc_drake.sim.scenario.Scenario` (returned as it is).
 
     Raises:
         CliError: a missing file, or one that is not a scenario (one line naming it).
     """
     from sc_drake.sim.scenario import load_scenario
 
+    if spec is None and not isinstance(default, str):
+        return default
     try:
         return load_scenario(spec if spec is not None else default)
     except ValueError as err:
@@ -141,6 +195,25 @@ def replace_scenario(scenario, what: str, **changes):
         return dataclasses.replace(scenario, **changes)
     except ValueError as err:
         raise CliError(f"{what}: {err}") from None
+
+
+def scenario_from_args(args: argparse.Namespace, default, edit: Callable | None = None):
+    """The effective scenario of a subcommand: ``--scenario`` (``default`` without it: see
+    :func:`load_scenario_arg`), then ``--mode`` where the subcommand has it and it is given,
+    then ``edit`` (the subcommand's other options; None: none), then ``--preset``."""
+    scenario = load_scenario_arg(getattr(args, "scenario", None), default)
+    mode = getattr(args, "mode", None)
+    if mode:
+        scenario = replace_scenario(scenario, "--mode", mode=mode)
+    if edit is not None:
+        scenario = edit(scenario)
+    return with_preset(scenario, getattr(args, "preset", None))
+
+
+def dry_run_or_dump_done(args: argparse.Namespace, scenario) -> bool:
+    """True when ``--dry-run`` (:func:`dry_run_done`) or ``--dump-scenario``
+    (:func:`dump_scenario_done`) was given and has been done."""
+    return dry_run_done(args) or dump_scenario_done(args, scenario)
 
 
 def dump_scenario_done(args: argparse.Namespace, scenario) -> bool:

@@ -10,16 +10,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from sc_drake.cli.checks import parse_count, parse_output_dir
+from sc_drake.cli.checks import parse_count
 from sc_drake.cli.common import (
-    DEFAULT_OUT,
     add_dry_run_argument,
-    add_preset_argument,
+    add_out_argument,
     add_scenario_arguments,
-    dry_run_done,
-    dump_scenario_done,
-    load_scenario_arg,
-    with_preset,
+    dry_run_or_dump_done,
+    scenario_from_args,
 )
 
 
@@ -28,10 +25,8 @@ def demo_scenario(args: argparse.Namespace):
     scenario), then ``--cycles`` and ``--preset`` where given."""
     from sc_drake.study.demo import DEMO_SCENARIO, with_cycles
 
-    scenario = load_scenario_arg(args.scenario, DEMO_SCENARIO)
-    if args.cycles is not None:
-        scenario = with_cycles(scenario, args.cycles)
-    return with_preset(scenario, args.preset)
+    edit = None if args.cycles is None else (lambda s: with_cycles(s, args.cycles))
+    return scenario_from_args(args, DEMO_SCENARIO, edit)
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
@@ -39,7 +34,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from sc_drake.study.demo import run_demo
 
     scenario = demo_scenario(args)
-    if dry_run_done(args) or dump_scenario_done(args, scenario):
+    if dry_run_or_dump_done(args, scenario):
         return 0
     return run_demo(Path(args.out), scenario)
 
@@ -52,11 +47,8 @@ def add_parser(sub) -> None:
         "novice in manual, bsc and bsc_sa. The effective scenario is written to "
         "OUT/scenario.yaml (--scenario OUT/scenario.yaml runs it again).",
     )
-    p.add_argument(
-        "--out", type=parse_output_dir, default=str(DEFAULT_OUT / "demo"), help="output folder"
-    )
+    add_out_argument(p, "demo")
     add_scenario_arguments(p, "the shipped demo scenario")
-    add_preset_argument(p)
     # a short demo (smoke tests); documented in the module docstring
     p.add_argument("--cycles", type=parse_count, default=None, help=argparse.SUPPRESS)
     add_dry_run_argument(p)

@@ -13,7 +13,6 @@ from sc_drake.cli.checks import (
     parse_count,
     parse_input_file,
     parse_operator,
-    parse_output_dir,
     parse_output_file,
     parse_port,
     parse_seed,
@@ -21,16 +20,14 @@ from sc_drake.cli.checks import (
 from sc_drake.cli.common import (
     CliError,
     add_dry_run_argument,
-    add_preset_argument,
+    add_out_argument,
     add_scenario_arguments,
-    dry_run_done,
-    dump_scenario_done,
-    load_scenario_arg,
+    dry_run_or_dump_done,
     load_subgoals_arg,
     print_cycles,
     replace_scenario,
+    scenario_from_args,
     start_meshcat,
-    with_preset,
 )
 
 #: The mode (and shipped scenario) of ``simulate`` without ``--mode`` or ``--scenario``.
@@ -41,18 +38,19 @@ def simulate_scenario(args: argparse.Namespace):
     """The effective scenario of ``simulate``: ``--scenario`` (default: the shipped scenario of
     ``--mode``, ``bsc_sa`` without it), then ``--mode``, ``--operator``, ``--seed``,
     ``--cycles`` and ``--preset`` where given."""
-    scenario = load_scenario_arg(args.scenario, args.mode or DEFAULT_MODE)
-    if args.mode is not None:
-        scenario = replace_scenario(scenario, "--mode", mode=args.mode)
     changes = {
         key: value
         for key, value in (("spec", args.operator), ("seed", args.seed), ("cycles", args.cycles))
         if value is not None
     }
-    if changes:
+
+    def edit(scenario):
+        if not changes:
+            return scenario
         operator = replace_scenario(scenario.operator, "--operator/--seed/--cycles", **changes)
-        scenario = replace_scenario(scenario, "--operator", operator=operator)
-    return with_preset(scenario, args.preset)
+        return replace_scenario(scenario, "--operator", operator=operator)
+
+    return scenario_from_args(args, args.mode or DEFAULT_MODE, edit)
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -67,7 +65,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     needs_subgoals = mode != "manual" and subgoals is None
     if needs_subgoals and (args.dump_scenario is None or args.dry_run):
         raise CliError(f"--mode {mode} needs --subgoals subgoals.json")
-    if dry_run_done(args) or dump_scenario_done(args, scenario):
+    if dry_run_or_dump_done(args, scenario):
         return 0
     meshcat = start_meshcat(args.port) if (args.meshcat or args.record) else None
     if meshcat is not None:
@@ -164,10 +162,7 @@ def add_parser(sub) -> None:
         "--record", type=parse_output_file, default=None, help="save a Meshcat HTML recording here"
     )
     p.add_argument("--port", type=parse_port, default=None)
-    p.add_argument(
-        "--out", type=parse_output_dir, default="sc_drake_out/simulate", help="output folder"
-    )
+    add_out_argument(p, "simulate")
     add_scenario_arguments(p, f"the shipped scenario of --mode, {DEFAULT_MODE} without it")
-    add_preset_argument(p)
     add_dry_run_argument(p)
     p.set_defaults(func=cmd_simulate)

@@ -9,28 +9,19 @@ scenario's ``study.manual_cycles``, ``study.assisted_cycles`` and ``study.demo_c
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
-from sc_drake.cli.checks import (
-    parse_count,
-    parse_input_file,
-    parse_output_dir,
-    parse_scheduler,
-    parse_seed,
-    parse_workers,
-)
+from sc_drake.cli.checks import parse_count, parse_input_file, parse_output_dir, parse_seed
 from sc_drake.cli.common import (
     CliError,
+    add_dask_arguments,
     add_dry_run_argument,
-    add_preset_argument,
+    add_out_argument,
     add_scenario_arguments,
-    dry_run_done,
-    dump_scenario_done,
-    load_scenario_arg,
-    not_a_scheduler,
+    dry_run_or_dump_done,
     replace_scenario,
-    with_preset,
+    run_dask_job,
+    scenario_from_args,
 )
 
 
@@ -61,10 +52,6 @@ def study_scenario(args: argparse.Namespace):
 
     from sc_drake.sim.scenario import Scenario
 
-    if args.scenario is None:
-        scenario = Scenario(name="study")
-    else:
-        scenario = load_scenario_arg(args.scenario, args.scenario)
     changes = {
         name: value
         for name, value in (
@@ -80,8 +67,12 @@ def study_scenario(args: argparse.Namespace):
         )
         if value is not None
     }
-    study = replace_scenario(scenario.study, "--scenario", **changes)
-    return with_preset(dataclasses.replace(scenario, study=study), args.preset)
+
+    def edit(scenario):
+        study = replace_scenario(scenario.study, "--scenario", **changes)
+        return dataclasses.replace(scenario, study=study)
+
+    return scenario_from_args(args, Scenario(name="study"), edit)
 
 
 def _study_config(args: argparse.Namespace, scenario):
@@ -125,26 +116,21 @@ def cmd_study(args: argparse.Namespace) -> int:
     else:
         config = _study_config(args, study_scenario(args))
         out = Path(args.out)
-    if dry_run_done(args) or dump_scenario_done(args, config.scenario):
+    if dry_run_or_dump_done(args, config.scenario):
         return 0
-    try:
-        result = run_study(
+    result = run_dask_job(
+        args,
+        lambda: run_study(
             config,
             out,
             workers=args.workers,
             scheduler=args.scheduler,
             resume=args.resume is not None,
-        )
-    except OSError as err:
-        if args.scheduler is None:
-            raise
-        raise not_a_scheduler(args.scheduler, err) from None
-    except KeyboardInterrupt:
-        print(
-            f"sc-drake study: interrupted; the finished operators are kept in "
-            f"{out / 'operators'}; continue with: sc-drake study --resume {out}",
-            file=sys.stderr,
-        )
+        ),
+        f"sc-drake study: interrupted; the finished operators are kept in "
+        f"{out / 'operators'}; continue with: sc-drake study --resume {out}",
+    )
+    if result is None:
         return 130
     print_study(result)
     return 0
@@ -164,28 +150,19 @@ def add_parser(sub) -> None:
         default=None,
         help="number of novice operators (default: the scenario's, 10)",
     )
-    group = p.add_mutually_exclusive_group()
-    group.add_argument(
-        "--workers", type=parse_workers, default=2, help="local Dask worker processes"
-    )
-    group.add_argument(
-        "--scheduler",
-        type=parse_scheduler,
-        default=None,
-        help="address of an existing Dask cluster, tcp://HOST:PORT (checked to accept a "
+    add_dask_arguments(
+        p,
+        "address of an existing Dask cluster, tcp://HOST:PORT (checked to accept a "
         "connection within 5 s before the study starts)",
     )
     p.add_argument(
         "--seed", type=parse_seed, default=None, help="master seed (default: the scenario's, 2024)"
     )
-    p.add_argument(
-        "--out", type=parse_output_dir, default="sc_drake_out/study", help="output folder"
-    )
+    add_out_argument(p, "study")
     # short studies (tests, smoke runs); documented in the module docstring
     for flag in ("--manual-cycles", "--assisted-cycles", "--demo-cycles"):
         p.add_argument(flag, type=parse_count, default=None, help=argparse.SUPPRESS)
     add_scenario_arguments(p, "every value its default")
-    add_preset_argument(p)
     p.add_argument(
         "--arms",
         default=None,

@@ -11,23 +11,18 @@ from pathlib import Path
 from sc_drake.cli.checks import (
     parse_count,
     parse_input_file,
-    parse_output_dir,
     parse_output_file,
     parse_port,
     parse_positive_float,
 )
 from sc_drake.cli.common import (
-    DEFAULT_OUT,
     CliError,
     add_dry_run_argument,
-    add_preset_argument,
+    add_out_argument,
     add_scenario_arguments,
-    dry_run_done,
-    dump_scenario_done,
-    load_scenario_arg,
-    replace_scenario,
+    dry_run_or_dump_done,
+    scenario_from_args,
     start_meshcat,
-    with_preset,
 )
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.machine.conventions import COMMAND_COLUMNS, LB_PER_KG, POSITION_COLUMNS
@@ -64,10 +59,7 @@ def run_teleop(args: argparse.Namespace) -> int:
     """``sc-drake teleop`` (arguments: see :func:`add_parser`)."""
     from sc_drake.viz.hud import TeleopPageServer, teleop_page_html
 
-    scenario = load_scenario_arg(getattr(args, "scenario", None), DEFAULT_SCENARIO)
-    if getattr(args, "mode", None):
-        scenario = replace_scenario(scenario, "--mode", mode=args.mode)
-    scenario = with_preset(scenario, getattr(args, "preset", None))
+    scenario = scenario_from_args(args, DEFAULT_SCENARIO)
     mode = scenario.mode
     subgoals = None
     if getattr(args, "subgoals", None):
@@ -102,7 +94,7 @@ def run_teleop(args: argparse.Namespace) -> int:
     out = Path(getattr(args, "out", None) or "sc_drake_out/teleop")
     log = Path(args.log) if getattr(args, "log", None) else out / f"teleop_{mode}.csv"
     shared = scenario.shared_control.to_params()
-    if dry_run_done(args) or dump_scenario_done(args, scenario):
+    if dry_run_or_dump_done(args, scenario):
         return 0
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -167,9 +159,7 @@ def add_parser(sub) -> None:
         default=None,
         help="CSV log (default: OUT/teleop_<mode>.csv)",
     )
-    p.add_argument(
-        "--out", type=parse_output_dir, default=str(DEFAULT_OUT / "teleop"), help="output folder"
-    )
+    add_out_argument(p, "teleop")
     p.add_argument("--duration", type=parse_positive_float, default=None, help="seconds to run")
     p.add_argument("--port", type=parse_port, default=None, help="Meshcat port (default: any free)")
     p.add_argument(
@@ -179,6 +169,5 @@ def add_parser(sub) -> None:
         "--stale-timeout", type=parse_positive_float, default=0.25, help="link timeout, s"
     )
     add_scenario_arguments(p, f"the shipped {DEFAULT_SCENARIO} scenario")
-    add_preset_argument(p)
     add_dry_run_argument(p)
     p.set_defaults(func=cmd_teleop)
