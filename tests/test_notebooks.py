@@ -30,8 +30,14 @@ NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
 #: Wall-clock limit per cell, s (the slowest test-mode cell takes a few seconds).
 CELL_TIMEOUT_S = 300
 KERNEL_NAME = "python3"
-#: The notebooks issue 9 asks for that exist already (03 and 04 follow their features).
-REQUIRED = ("01_subgoal_identification.ipynb", "02_blending_and_adjustment.ipynb")
+#: The notebooks the project ships: identification, blending and adjustment, the closed loop,
+#: the study.
+REQUIRED = (
+    "01_subgoal_identification.ipynb",
+    "02_blending_and_adjustment.ipynb",
+    "03_closed_loop_walkthrough.ipynb",
+    "04_study.ipynb",
+)
 
 pytestmark = pytest.mark.notebook
 
@@ -49,7 +55,7 @@ def _error_cell(nb) -> tuple[int, object] | None:  # noqa: ANN001
 
 
 def test_required_notebooks_exist():
-    """The notebooks of issue 9 that can exist now are in notebooks/ and get collected."""
+    """The shipped notebooks are in notebooks/ and get collected."""
     names = {p.name for p in NOTEBOOKS}
     missing = [n for n in REQUIRED if n not in names]
     assert not missing, f"missing notebooks: {missing} (found {sorted(names)})"

@@ -57,7 +57,8 @@ def port_names(system):
 
 
 def test_ports_match_architecture():
-    """Port names and sizes follow ARCHITECTURE.md §4 (abstract ports have size 0)."""
+    """Port names and sizes follow the port contracts of docs/architecture.md (abstract ports
+    have size 0)."""
     sg = subgoal_set()
     assert port_names(IntentPredictor(sg)) == (
         {"state": 8, "operator_command": 4, "subgoals": 0, "hold": 1},
