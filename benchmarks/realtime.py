@@ -27,7 +27,6 @@ Exit code 0 when the session ran and wrote its summary and log, 1 otherwise.
 from __future__ import annotations
 
 import argparse
-import base64
 import json
 import os
 import socket
@@ -36,139 +35,22 @@ import sys
 import tempfile
 import threading
 import time
-import urllib.parse
 from pathlib import Path
 
 _HERE = Path(__file__).resolve().parent
 ROOT = _HERE.parent
 sys.path.insert(0, str(ROOT))  # this checkout's sc_drake, not an installed copy
 
-import numpy as np  # noqa: E402
-import umsgpack  # noqa: E402
 
 from sc_drake.cli.checks import SCHEDULER_TIMEOUT_S  # noqa: E402
-from sc_drake.identification.model import SubgoalModel  # noqa: E402
-from sc_drake.machine.conventions import COMMAND_COLUMNS, POSITION_COLUMNS  # noqa: E402
+from sc_drake.identification.model import cyclic_model  # noqa: E402
 from sc_drake.sim.teleop_session import read_teleop_log  # noqa: E402
-from sc_drake.systems.teleop import HEARTBEAT  # noqa: E402
+from sc_drake.teleop.page_client import TeleopPageClient, sweep  # noqa: E402
 
 #: Target real-time rate of a session (simulated s per wall s).
 TARGET_RATE = 0.95
 #: Target share of live rows after the page connected.
 TARGET_LIVE = 0.99
-
-#: The skilled operator's poses of one trench cycle, joint angles (swing, boom, stick, bucket),
-#: rad.
-SUBGOALS = np.array(
-    [
-        [0.0, 0.47, 1.38, 0.37],
-        [0.0, 0.33, 1.55, 1.08],
-        [0.0, 0.89, 1.44, 1.46],
-        [1.57, 0.73, 1.06, 1.66],
-        [1.55, 0.73, 1.05, 0.41],
-        [0.0, 0.80, 1.57, 0.56],
-    ]
-)
-
-
-def hand_model() -> SubgoalModel:
-    """:data:`SUBGOALS` as a subgoal model: cyclic transitions, 0.03 rad standard deviations."""
-    k = len(SUBGOALS)
-    transition = np.full((k, k), 0.02)
-    for i in range(k):
-        transition[i, (i + 1) % k] = 1.0 - 0.02 * (k - 1)
-    return SubgoalModel(
-        subgoals=SUBGOALS,
-        covariances=np.array([np.eye(4) * 0.03**2] * k),
-        transition=transition,
-        support=np.full(k, 10),
-        weights=np.full(k, 1.0 / k),
-        visit_sequence=tuple(range(k)) * 2,
-        state_names=POSITION_COLUMNS,
-        command_names=COMMAND_COLUMNS,
-        state_range=np.stack([SUBGOALS.min(0) - 0.1, SUBGOALS.max(0) + 0.1]),
-        command_range=np.stack([-np.ones(4), np.ones(4)]),
-        params={"method": "by hand"},
-    )
-
-
-def sweep(t: float) -> list[float]:
-    """Gamepad axes at wall time ``t`` (s): slow sweeps of all four sticks, in [-0.6, 0.6]."""
-    return [
-        0.5 * np.sin(0.9 * t),
-        0.6 * np.sin(0.7 * t + 1),
-        0.5 * np.sin(1.1 * t),
-        0.6 * np.sin(0.5 * t),
-    ]
-
-
-class PageClient:
-    """A websocket client that sends what the teleop page sends: gamepad state and heartbeat."""
-
-    def __init__(self, ws_url: str) -> None:
-        url = urllib.parse.urlparse(ws_url)
-        self.sock = socket.create_connection((url.hostname, url.port), timeout=10)
-        key = base64.b64encode(os.urandom(16)).decode()
-        request = (
-            f"GET / HTTP/1.1\r\nHost: {url.hostname}:{url.port}\r\nUpgrade: websocket\r\n"
-            f"Connection: Upgrade\r\nSec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\n\r\n"
-        )
-        self.sock.sendall(request.encode())
-        reply = b""
-        while b"\r\n\r\n" not in reply:
-            chunk = self.sock.recv(4096)
-            if not chunk:
-                raise ConnectionError("the Meshcat server closed the connection")
-            reply += chunk
-        if b" 101 " not in reply.split(b"\r\n")[0]:
-            raise ConnectionError(f"no websocket upgrade: {reply[:200]!r}")
-        self.sock.settimeout(None)
-        self._lock = threading.Lock()
-        threading.Thread(target=self._drain, daemon=True).start()  # scene updates: discarded
-        self.beats = 0
-
-    def _drain(self) -> None:
-        try:
-            while self.sock.recv(65536):
-                pass
-        except OSError:
-            pass
-
-    def _send(self, msg: dict) -> None:
-        payload = umsgpack.packb(msg)
-        n = len(payload)
-        header = bytes([0x82])
-        header += bytes([0x80 | n]) if n < 126 else bytes([0x80 | 126]) + n.to_bytes(2, "big")
-        mask = os.urandom(4)
-        body = bytes(b ^ mask[i % 4] for i, b in enumerate(payload))
-        with self._lock:
-            self.sock.sendall(header + mask + body)
-
-    def beat(self, axes: list[float]) -> None:
-        """One gamepad message and one heartbeat."""
-        self.beats += 1
-        pad = {"index": 0, "axes": list(axes), "button_values": [0.0] * 17}
-        self._send({"type": "gamepad", "name": "", "gamepad": pad})
-        self._send({"type": "slider", "name": HEARTBEAT, "value": self.beats % 1000})
-
-    def stream(self, rate: float, stop: threading.Event) -> threading.Thread:
-        """Send :func:`sweep` ``rate`` times a second from a thread until ``stop`` is set."""
-
-        def run() -> None:
-            t0 = time.time()
-            while not stop.is_set():
-                try:
-                    self.beat(sweep(time.time() - t0))
-                except OSError:  # the session has ended
-                    return
-                time.sleep(1.0 / rate)
-
-        thread = threading.Thread(target=run, daemon=True)
-        thread.start()
-        return thread
-
-    def close(self) -> None:
-        self.sock.close()
 
 
 def _meshcat_ws_url(proc: subprocess.Popen, lines: list[str], timeout: float) -> str:
@@ -185,7 +67,7 @@ def _meshcat_ws_url(proc: subprocess.Popen, lines: list[str], timeout: float) ->
 
 def teleop_session(mode: str, duration: float, rate: float, out: Path) -> dict:
     """Run one session driven by a :class:`PageClient`; its figures as a dict."""
-    subgoals = hand_model().save(out / "subgoals.json")
+    subgoals = cyclic_model().save(out / "subgoals.json")
     log = out / "session.csv"
     argv = [sys.executable, "-m", "sc_drake", "teleop", "--mode", mode, "--log", str(log)]
     if mode != "manual":
@@ -205,8 +87,8 @@ def teleop_session(mode: str, duration: float, rate: float, out: Path) -> dict:
     reader.start()
     stop = threading.Event()
     try:
-        page = PageClient(_meshcat_ws_url(proc, lines, 120.0))
-        page.stream(rate, stop)
+        page = TeleopPageClient(_meshcat_ws_url(proc, lines, 120.0))
+        page.stream(sweep, rate, stop)
         proc.wait(duration * 4 + 120)
     finally:
         stop.set()

@@ -5,16 +5,13 @@ real websocket client that behaves like the teleop page (subprocess runs of the 
 runs the teleop page in headless Chromium when it is installed.
 """
 
-import base64
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 import threading
 import time
-import urllib.parse
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +23,7 @@ from pydrake.systems.analysis import Simulator
 import sc_drake.cli as cli
 import sc_drake.cli.teleop as cli_teleop
 from sc_drake.identification.logio import read_log
-from sc_drake.identification.model import SubgoalModel
+from sc_drake.identification.model import HAND_CYCLE, SubgoalModel, cyclic_model
 from sc_drake.machine.conventions import COMMAND_COLUMNS, POSITION_COLUMNS
 from sc_drake.sim.scenario import Scenario, load_scenario
 from sc_drake.sim.teleop_session import (
@@ -40,6 +37,7 @@ from sc_drake.sim.teleop_session import (
 from sc_drake.systems.teleop import HEARTBEAT
 from sc_drake.task.monitor import score_log
 from sc_drake.teleop.devices import HoldReason, LinkParams, iso_axes
+from sc_drake.teleop.page_client import TeleopPageClient, gamepad_message, sweep
 from sc_drake.viz.hud import (
     ROOT,
     TeleopPageServer,
@@ -55,40 +53,13 @@ TIMEOUT = LinkParams().stale_timeout
 #: the timeout, so the command is zero at most stale_timeout + 2 control periods after it.
 STOP_BOUND = TIMEOUT + 2 * PERIOD
 
-# A cycle of the trench task, by hand, from the skilled operator's plan (rad): position over
-# the trench, scoop, lift, swing to the truck, dump, swing back.
-SUBGOALS = np.array(
-    [
-        [0.0, 0.47, 1.38, 0.37],
-        [0.0, 0.33, 1.55, 1.08],
-        [0.0, 0.89, 1.44, 1.46],
-        [1.57, 0.73, 1.06, 1.66],
-        [1.55, 0.73, 1.05, 0.41],
-        [0.0, 0.80, 1.57, 0.56],
-    ]
-)
+SUBGOALS = HAND_CYCLE
 
 
 @pytest.fixture(scope="module")
 def subgoal_model() -> SubgoalModel:
     """The hand-made subgoal model: cyclic order, small covariances."""
-    k = len(SUBGOALS)
-    transition = np.full((k, k), 0.02)
-    for i in range(k):
-        transition[i, (i + 1) % k] = 1.0 - 0.02 * (k - 1)
-    return SubgoalModel(
-        subgoals=SUBGOALS,
-        covariances=np.array([np.eye(4) * 0.03**2] * k),
-        transition=transition,
-        support=np.full(k, 10),
-        weights=np.full(k, 1.0 / k),
-        visit_sequence=tuple(range(k)) * 2,
-        state_names=POSITION_COLUMNS,
-        command_names=COMMAND_COLUMNS,
-        state_range=np.stack([SUBGOALS.min(0) - 0.1, SUBGOALS.max(0) + 0.1]),
-        command_range=np.stack([-np.ones(4), np.ones(4)]),
-        params={"method": "by hand"},
-    )
+    return cyclic_model(SUBGOALS)
 
 
 @pytest.fixture(scope="module")
@@ -112,11 +83,6 @@ class ScriptedPerson:
         e = goal - q
         u = np.clip(3.0 * e, -0.8, 0.8)
         return np.where(np.abs(e) > 0.015, np.sign(e) * np.maximum(np.abs(u), 0.3), 0.0)
-
-
-def gamepad_message(axes, buttons=None) -> dict:
-    pad = {"index": 0, "axes": list(axes), "button_values": list(buttons or [0.0] * 17)}
-    return {"type": "gamepad", "name": "", "gamepad": pad}
 
 
 def inject(meshcat: Meshcat, msg: dict) -> None:
@@ -392,81 +358,6 @@ def test_teleop_page_patch_of_drakes_page():
         patch_meshcat_page("<html><head></head></html>", "http://x", "ws://x")
 
 
-class FakePage:
-    """A websocket client that behaves like the teleop page (gamepad + heartbeat messages)."""
-
-    def __init__(self, ws_url: str) -> None:
-        url = urllib.parse.urlparse(ws_url)
-        self.sock = socket.create_connection((url.hostname, url.port), timeout=10)
-        key = base64.b64encode(os.urandom(16)).decode()
-        request = (
-            f"GET / HTTP/1.1\r\nHost: {url.hostname}:{url.port}\r\nUpgrade: websocket\r\n"
-            f"Connection: Upgrade\r\nSec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\n\r\n"
-        )
-        self.sock.sendall(request.encode())
-        reply = b""
-        while b"\r\n\r\n" not in reply:
-            reply += self.sock.recv(4096)
-        assert b" 101 " in reply.split(b"\r\n")[0], reply[:200]
-        self.sock.settimeout(None)
-        self._lock = threading.Lock()
-        threading.Thread(target=self._drain, daemon=True).start()  # scene updates: discarded
-        self.beats = 0
-        self.last_send = None
-
-    def _drain(self) -> None:
-        try:
-            while self.sock.recv(65536):
-                pass
-        except OSError:
-            pass
-
-    def send(self, msg: dict) -> None:
-        payload = umsgpack.packb(msg)
-        n = len(payload)
-        header = bytes([0x82])
-        header += bytes([0x80 | n]) if n < 126 else bytes([0x80 | 126]) + n.to_bytes(2, "big")
-        mask = os.urandom(4)
-        body = bytes(b ^ mask[i % 4] for i, b in enumerate(payload))
-        with self._lock:
-            self.sock.sendall(header + mask + body)
-
-    def beat(self, axes) -> None:
-        self.beats += 1
-        self.send(gamepad_message(axes))
-        self.send({"type": "slider", "name": HEARTBEAT, "value": self.beats % 1000})
-        self.last_send = time.time()
-
-    def stream(self, axes_of_t, rate: float, stop: threading.Event) -> threading.Thread:
-        """Send ``axes_of_t(wall s)`` at ``rate`` Hz from a thread until ``stop`` is set."""
-
-        def run() -> None:
-            t0 = time.time()
-            while not stop.is_set():
-                try:
-                    self.beat(axes_of_t(time.time() - t0))
-                except OSError:  # the server has gone
-                    return
-                time.sleep(1.0 / rate)
-
-        thread = threading.Thread(target=run, daemon=True)
-        thread.start()
-        return thread
-
-    def close(self) -> None:
-        self.sock.close()
-
-
-def sweep(t: float) -> list[float]:
-    """Slow stick sweeps on all four axes (every joint moves, back and forth)."""
-    return [
-        0.5 * np.sin(0.9 * t),
-        0.6 * np.sin(0.7 * t + 1),
-        0.5 * np.sin(1.1 * t),
-        0.6 * np.sin(0.5 * t),
-    ]
-
-
 class CliProcess:
     """``python -m sc_drake teleop ...`` in a subprocess, its stdout collected."""
 
@@ -526,7 +417,7 @@ def test_killed_session_leaves_a_complete_log_and_stale_link_holds(subgoal_file,
     args = ["--mode", "bsc_sa", "--subgoals", str(subgoal_file), "--log", str(log)]
     proc = CliProcess([*args, "--out", str(tmp_path)])
     try:
-        page = FakePage(proc.ws_url())
+        page = TeleopPageClient(proc.ws_url())
         stop = threading.Event()
         thread = page.stream(sweep, 30.0, stop)
         wait_rows(log, 1.0)
@@ -604,7 +495,7 @@ def test_assisted_session_over_a_websocket_runs_its_duration_with_the_link_live(
     args = ["--mode", "bsc_sa", "--subgoals", str(subgoal_file), "--log", str(log)]
     proc = CliProcess([*args, "--duration", "30", "--out", str(tmp_path)])
     try:
-        page = FakePage(proc.ws_url())
+        page = TeleopPageClient(proc.ws_url())
         stop = threading.Event()
         page.stream(sweep, 30.0, stop)
         proc.proc.wait(120)

@@ -247,3 +247,66 @@ class SubgoalModel:
         widths = [max(len(row[c]) for row in rows) for c in range(len(head))]
         lines = ["  ".join(s.rjust(wd) for s, wd in zip(row, widths, strict=True)) for row in rows]
         return "\n".join(lines)
+
+
+#: One cycle of the trench task written down by hand from the skilled operator's plan, rad
+#: (swing, boom, stick, bucket): over the trench, scoop, lift, at the truck, dump, back.
+HAND_CYCLE: NDArray[np.float64] = np.array(
+    [
+        [0.0, 0.47, 1.38, 0.37],
+        [0.0, 0.33, 1.55, 1.08],
+        [0.0, 0.89, 1.44, 1.46],
+        [1.57, 0.73, 1.06, 1.66],
+        [1.55, 0.73, 1.05, 0.41],
+        [0.0, 0.80, 1.57, 0.56],
+    ]
+)
+
+
+def cyclic_model(
+    poses: NDArray[np.float64] = HAND_CYCLE,
+    std: float = 0.03,
+    leave: float = 0.02,
+    state_names: tuple[str, ...] | None = None,
+    command_names: tuple[str, ...] | None = None,
+) -> SubgoalModel:
+    """A subgoal model written by hand: ``poses`` visited in a cycle.
+
+    Args:
+        poses: subgoals, (K, m), in state units (rad for the excavator), K >= 2.
+        std: standard deviation of every subgoal along every state, same units (> 0).
+        leave: transition probability from a subgoal to each subgoal other than its successor;
+            the successor gets the rest, ``1 - leave (K - 1)`` (must stay > ``leave``).
+        state_names, command_names: column names (default: the excavator's
+            ``q_<joint>`` / ``u_<joint>``).
+
+    Raises:
+        ValueError: for fewer than 2 poses, a non-positive ``std`` or a ``leave`` that leaves
+            the successor no more likely than the others.
+    """
+    from sc_drake.machine.conventions import COMMAND_COLUMNS, POSITION_COLUMNS
+
+    sg = np.asarray(poses, dtype=float)
+    if sg.ndim != 2 or sg.shape[0] < 2 or not np.all(np.isfinite(sg)):
+        raise ValueError(f"poses must be a finite (K >= 2, m) array, got shape {sg.shape}")
+    k, m = sg.shape
+    if not std > 0:
+        raise ValueError(f"std must be > 0, got {std}")
+    if not (0 <= leave and 1.0 - leave * (k - 1) > leave):
+        raise ValueError(f"leave = {leave} leaves the successor no more likely than the others")
+    transition = np.full((k, k), float(leave))
+    for i in range(k):
+        transition[i, (i + 1) % k] = 1.0 - leave * (k - 1)
+    return SubgoalModel(
+        subgoals=sg,
+        covariances=np.array([np.eye(m) * std**2] * k),
+        transition=transition,
+        support=np.full(k, 10),
+        weights=np.full(k, 1.0 / k),
+        visit_sequence=tuple(range(k)) * 2,
+        state_names=tuple(state_names or POSITION_COLUMNS),
+        command_names=tuple(command_names or COMMAND_COLUMNS),
+        state_range=np.stack([sg.min(0) - 0.1, sg.max(0) + 0.1]),
+        command_range=np.stack([-np.ones(m), np.ones(m)]),
+        params={"method": "by hand"},
+    )
