@@ -113,27 +113,20 @@ def time_system(target: float) -> None:
     """Cost per update of the SoilModel LeafSystem in a Simulator, one cycle."""
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import TrajectorySource
-    from pydrake.trajectories import PiecewisePolynomial
 
-    from sc_drake.systems.soil_system import SoilModel
+    from sc_drake.sim.scripted import add_scripted_soil_cycle
 
-    z = dig_height_for_volume(Soil().terrain, target, DigCycle())
-    q = cycle_trajectory(z, 0.01)
-    t = np.arange(len(q)) * 0.01
     builder = DiagramBuilder()
-    x = np.hstack([q, np.zeros_like(q)]).T
-    src = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(t, x)))
-    soil = builder.AddSystem(SoilModel())
-    builder.Connect(src.get_output_port(), soil.get_input_port())
+    _, _, t_end = add_scripted_soil_cycle(builder, target)
+    n = int(round(t_end / 0.01)) + 1
     sim = Simulator(builder.Build())
     sim.Initialize()
     a = time.perf_counter()
-    sim.AdvanceTo(t[-1])
+    sim.AdvanceTo(t_end)
     wall = time.perf_counter() - a
     print(
-        f"SoilModel in Simulator: {len(q)} updates, {wall / len(q) * 1e6:.1f} us per update "
-        f"(incl. Drake's state copies), real-time factor {t[-1] / wall:.1f}"
+        f"SoilModel in Simulator: {n} updates, {wall / n * 1e6:.1f} us per update "
+        f"(incl. Drake's state copies), real-time factor {t_end / wall:.1f}"
     )
 
 

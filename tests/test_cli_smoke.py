@@ -11,15 +11,14 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from cli_util import identify_argv, run_sc_drake
 
 from sc_drake.identification.model import SubgoalModel
-from sc_drake.machine.conventions import COMMAND_COLUMNS, POSITION_COLUMNS
+from sc_drake.machine.conventions import COMMAND_COLUMNS
 
 pytestmark = pytest.mark.slow
 
@@ -29,16 +28,8 @@ TIMEOUT_S = 900
 
 
 def sc_drake(*args: str, cwd: Path) -> subprocess.CompletedProcess:
-    """``python -m sc_drake ARGS`` in ``cwd`` with this checkout's package first on the path."""
-    env = {**os.environ, "PYTHONPATH": str(REPO), "MPLBACKEND": "Agg"}
-    return subprocess.run(
-        [sys.executable, "-m", "sc_drake", *args],
-        cwd=cwd,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=TIMEOUT_S,
-    )
+    """``python -m sc_drake ARGS`` in ``cwd`` (see :func:`cli_util.run_sc_drake`)."""
+    return run_sc_drake(*args, cwd=cwd, timeout=TIMEOUT_S)
 
 
 def assert_ok(proc: subprocess.CompletedProcess) -> None:
@@ -58,19 +49,7 @@ def identified(tmp_path_factory) -> Path:
     assert_ok(sc_drake("record-demo", "--cycles", "2", "--out", str(demo), cwd=root))
     assert demo.stat().st_size > 0 and (root / "demo_targets.json").exists()
     subgoals = root / "subgoals.json"
-    proc = sc_drake(
-        "identify",
-        str(demo),
-        "--time-col",
-        "time",
-        "--command-cols",
-        ",".join(COMMAND_COLUMNS),
-        "--state-cols",
-        ",".join(POSITION_COLUMNS),
-        "--out",
-        str(subgoals),
-        cwd=root,
-    )
+    proc = sc_drake(*identify_argv(demo, subgoals), cwd=root)
     assert_ok(proc)
     assert SubgoalModel.load(subgoals).n_subgoals >= 2
     return subgoals

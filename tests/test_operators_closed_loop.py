@@ -4,10 +4,11 @@ import json
 
 import numpy as np
 import pytest
+from cli_util import identify_argv
 
 from sc_drake.cli import main as cli_main
 from sc_drake.identification.model import SubgoalModel
-from sc_drake.machine.conventions import COMMAND_COLUMNS, POSITION_COLUMNS
+from sc_drake.machine.conventions import COMMAND_COLUMNS
 from sc_drake.machine.cylinders import JOINT_RANGE
 from sc_drake.operators.params import SKILLED, novice
 from sc_drake.sim.runs import run_trial
@@ -49,20 +50,7 @@ def test_skilled_completes_cycles_delivering_dirt(demo):
 def test_demo_identifies_subgoals_near_the_operators_targets(demo, tmp_path):
     """record-demo → identify: every phase target has a subgoal within 0.1 of the joint range."""
     out = tmp_path / "sg.json"
-    argv = [
-        "identify",
-        str(demo),
-        "--time-col",
-        "time",
-        "--command-cols",
-        ",".join(COMMAND_COLUMNS),
-        "--state-cols",
-        ",".join(POSITION_COLUMNS),
-        "--weights",
-        "2,1,1,1",
-        "--out",
-        str(out),
-    ]
+    argv = identify_argv(demo, out, "--weights", "2,1,1,1")
     assert cli_main(argv) == 0
     model = SubgoalModel.load(out)
     targets = json.loads(demo.with_name("demo_targets.json").read_text())

@@ -20,12 +20,10 @@ and say in the commit message what changed and why the numbers moved.
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from cli_util import run_sc_drake
 
 pytestmark = pytest.mark.slow
 
@@ -41,15 +39,7 @@ def test_ten_operator_study_reproduces_the_stored_results(tmp_path):
     out = tmp_path / "study"
     args = ["study", "--operators", "10", "--workers", "2", "--population", "hand"]
     args += ["--no-record", "--out", str(out)]
-    env = {**os.environ, "PYTHONPATH": str(REPO), "MPLBACKEND": "Agg"}
-    proc = subprocess.run(
-        [sys.executable, "-m", "sc_drake", *args],
-        cwd=tmp_path,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=TIMEOUT_S,
-    )
+    proc = run_sc_drake(*args, cwd=tmp_path, timeout=TIMEOUT_S)
     assert proc.returncode == 0, f"exit {proc.returncode}\n{proc.stderr[-3000:]}"
     produced = (out / "results.csv").read_bytes()
     expected = REFERENCE.read_bytes()

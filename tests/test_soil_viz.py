@@ -9,12 +9,9 @@ import umsgpack
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import TrajectorySource
-from pydrake.trajectories import PiecewisePolynomial
 
+from sc_drake.sim.scripted import add_scripted_soil_cycle
 from sc_drake.soil import Soil
-from sc_drake.soil.cycle import DigCycle, cycle_trajectory, dig_height_for_volume
-from sc_drake.systems.soil_system import SoilModel
 from sc_drake.viz.terrain import (
     TerrainMeshcat,
     TerrainVisualizer,
@@ -49,16 +46,10 @@ def _tracks(html):
 def _cycle_diagram(meshcat, **kwargs):
     """One scripted dig-and-dump cycle (TrajectorySource) -> SoilModel, with a terrain
     visualizer (``kwargs``); returns (diagram, soil, visualizer, end time s)."""
-    z = dig_height_for_volume(Soil().terrain, 4e-4, DigCycle())
-    q = cycle_trajectory(z, 0.01)
-    t = np.arange(len(q)) * 0.01
     builder = DiagramBuilder()
-    x = np.hstack([q, np.zeros_like(q)]).T
-    src = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(t, x)))
-    soil = builder.AddSystem(SoilModel())
-    builder.Connect(src.get_output_port(), soil.get_input_port())
+    src, soil, t_end = add_scripted_soil_cycle(builder, 4e-4)
     viz = add_terrain_visualizer(builder, soil, src.get_output_port(), meshcat, **kwargs)
-    return builder.Build(), soil, viz, t[-1]
+    return builder.Build(), soil, viz, t_end
 
 
 def test_terrain_mesh_grid_and_heights():

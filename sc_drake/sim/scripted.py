@@ -20,6 +20,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from sc_drake.sim.builder import add_excavator
 from sc_drake.sim.scenario import Scenario
+from sc_drake.systems.soil_system import SoilModel
 
 
 @dataclass(frozen=True)
@@ -109,3 +110,34 @@ def run_open_loop(
         handles.visualizer.PublishRecording()
     log = logger.FindLog(simulator.get_context())
     return log.sample_times().copy(), log.data().T.copy()
+
+
+def add_scripted_soil_cycle(
+    builder: DiagramBuilder, volume: float = 4e-4, dt: float = 0.01
+) -> tuple[TrajectorySource, SoilModel, float]:
+    """One scripted dig-and-dump cycle of the bucket driving a :class:`SoilModel` (no plant).
+
+    The joint trajectory is :func:`sc_drake.soil.cycle.cycle_trajectory` through the dig height
+    that cuts ``volume`` from the fresh trench (:func:`~sc_drake.soil.cycle.
+    dig_height_for_volume`), sampled every ``dt`` and held first-order, fed to the soil as its
+    ``state`` (8: q rad, v = 0).
+
+    Args:
+        builder: the diagram builder to add the source and the soil to.
+        volume: soil to cut, m³.
+        dt: trajectory sample step, s.
+
+    Returns:
+        (the trajectory source, the soil system, the cycle's end time in s).
+    """
+    from sc_drake.soil import Soil
+    from sc_drake.soil.cycle import DigCycle, cycle_trajectory, dig_height_for_volume
+
+    z = dig_height_for_volume(Soil().terrain, volume, DigCycle())
+    q = cycle_trajectory(z, dt)
+    t = np.arange(len(q)) * dt
+    x = np.hstack([q, np.zeros_like(q)]).T
+    src = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(t, x)))
+    soil = builder.AddSystem(SoilModel())
+    builder.Connect(src.get_output_port(), soil.get_input_port())
+    return src, soil, float(t[-1])
