@@ -28,6 +28,8 @@ STUDY_ARGS = [
     "--operators",
     str(N_OPERATORS),
     "--no-record",
+    "--population",
+    "hand",  # the API's StudyConfig default, which the killed-worker run uses
     "--arms",
     ARMS,
     *(arg for name, n in CYCLES.items() for arg in (f"--{name.replace('_', '-')}", str(n))),
