@@ -11,11 +11,15 @@ Runs the loop of :mod:`closed_loop` (novice 3, identified subgoals) for ``--seco
 - **per callback**: calls per simulated second (200/s = every 5 ms plant step, 50/s = every
   20 ms control tick) and microseconds per call.
 
+``--fixed-costs`` also times what the diagram costs before any callback runs: a Python
+``LeafSystem`` with nothing declared, and the plant when the arm moves (:func:`fixed_costs`).
+
 cProfile adds a fixed cost to every Python call, so the Python shares it prints are upper
 bounds; the wall time of an unprofiled run of the same stretch is printed beside them. For a
 sampling profile without that cost, run py-spy on this script and summarise its raw output:
 
     python benchmarks/profile_loop.py [--seconds 30] [--subgoals sg.json] [--top 25]
+        [--fixed-costs]
     py-spy record -r 200 -f raw -o loop.txt -- python benchmarks/profile_loop.py --no-profile
     python benchmarks/profile_loop.py --py-spy loop.txt
 """
@@ -162,6 +166,66 @@ def summarise_py_spy(path: str) -> None:
         print(f"  {k / total:6.1%} {name}")
 
 
+def fixed_costs(seconds: float, repeats: int = 3) -> None:
+    """What a Python system costs by being in the diagram, and what the arm's motion costs the
+    plant: best-of-``repeats`` interleaved wall time per simulated second of
+
+    - the plant alone (``plant.py``'s baseline: PD actuators holding a fixed pose);
+    - the same with 10 empty Python ``LeafSystem`` s (no port, no state, no event);
+    - the same with 10 C++ ``PassThrough`` s fed by the plant's state;
+    - the plant driven through the hydraulics by ``plant.py``'s scripted dig-and-dump command
+      (the arm moving, the hydraulics' Python update every control period).
+    """
+    import numpy as np
+    from plant import plant_only, with_hydraulics
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder, LeafSystem
+    from pydrake.systems.primitives import ConstantVectorSource, PassThrough
+
+    from sc_drake.sim.builder import add_actuation_feedforward, add_plant
+    from sc_drake.sim.scenario import Scenario
+
+    sc = Scenario()
+
+    def padded(kind: str) -> Simulator:
+        builder = DiagramBuilder()
+        plant, _, model = add_plant(builder, sc)
+        add_actuation_feedforward(builder, plant, model, sc)
+        q0 = np.array(sc.plant.initial_q)
+        src = builder.AddSystem(ConstantVectorSource(np.concatenate([q0, np.zeros(4)])))
+        builder.Connect(src.get_output_port(), plant.get_desired_state_input_port(model))
+        for _ in range(10):
+            if kind == "python":
+                builder.AddSystem(LeafSystem())
+            else:
+                sys_ = builder.AddSystem(PassThrough(8))
+                builder.Connect(plant.get_state_output_port(model), sys_.get_input_port())
+        return Simulator(builder.Build())
+
+    variants = {
+        "plant alone (fixed pose)": lambda: plant_only(sc),
+        "+ 10 empty Python LeafSystems": lambda: padded("python"),
+        "+ 10 C++ PassThroughs": lambda: padded("cpp"),
+        "plant + hydraulics, scripted motion": lambda: with_hydraulics(sc),
+    }
+    best = {name: float("inf") for name in variants}
+    for _ in range(repeats):
+        for name, make in variants.items():
+            sim = make()
+            sim.Initialize()
+            w0 = time.perf_counter()
+            sim.AdvanceTo(seconds)
+            best[name] = min(best[name], (time.perf_counter() - w0) / seconds * 1e3)
+    base = best["plant alone (fixed pose)"]
+    print(f"fixed costs, ms per simulated second (best of {repeats} interleaved runs)")
+    for name, ms in best.items():
+        print(f"  {name:40s} {ms:7.2f}   (+{ms - base:5.2f})")
+    print(
+        f"  one Python LeafSystem in the diagram: "
+        f"{(best['+ 10 empty Python LeafSystems'] - base) / 10:.2f} ms per simulated s"
+    )
+
+
 def run_loop(subgoals, seconds: float) -> None:
     sim = closed_loop_sim(subgoals)
     sim.Initialize()
@@ -175,6 +239,9 @@ def main() -> None:
     ap.add_argument("--top", type=int, default=25, help="functions listed by own time")
     ap.add_argument("--no-profile", action="store_true", help="run the loop only (for py-spy)")
     ap.add_argument("--py-spy", metavar="RAW", help="summarise a py-spy raw (collapsed) file")
+    ap.add_argument(
+        "--fixed-costs", action="store_true", help="also time the diagram's fixed costs"
+    )
     args = ap.parse_args()
     if args.py_spy:
         summarise_py_spy(args.py_spy)
@@ -184,6 +251,8 @@ def main() -> None:
         run_loop(subgoals, args.seconds)
     else:
         run_profile(subgoals, args.seconds, args.top)
+    if args.fixed_costs:
+        fixed_costs(min(args.seconds, 20.0))
 
 
 if __name__ == "__main__":
