@@ -9,7 +9,7 @@ Prints, from one run:
 2. the plant-only baseline of ``benchmarks/plant.py`` (:func:`plant.plant_only`: the same
    plant, PD gains and gravity feed-forward with the desired state held fixed), timed the
    same way over the same stretch;
-3. their ratio (target >= 0.4);
+3. their ratio (target >= 0.5);
 4. the median compute per control tick of predictor + blender + adjuster *inside the
    diagram* (target <= 0.2 ms): a separate, instrumented run wraps every Python callback of
    the leaf systems (update events and output calculations) with ``time.perf_counter`` and
@@ -220,7 +220,7 @@ def main() -> None:
     ratio_cpu = max(loop_cpu) / max(plant_cpu)
     print(
         f"  ratio closed loop / plant: best {ratio_best:.3f}, median {ratio_med:.3f}, "
-        f"CPU best {ratio_cpu:.3f}   (target >= 0.4)"
+        f"CPU best {ratio_cpu:.3f}   (target >= 0.5)"
     )
 
     timer, n_ticks = instrumented_run(subgoals, min(args.seconds, 30.0))
@@ -228,7 +228,7 @@ def main() -> None:
     print(f"\ncompute per control tick inside the diagram ({n_ticks - 1} ticks, exclusive, ms)")
     print(
         f"  predictor + blender + adjuster: median {np.median(shared):.3f}, "
-        f"p90 {np.percentile(shared, 90):.3f}, mean {shared.mean():.3f}   (target <= 0.2)"
+        f"p90 {np.percentile(shared, 90):.3f}, mean {shared.mean():.3f}   (target <= 0.15)"
     )
     for label in ("predictor", "blender", "adjuster", "operator", "soil", "hydraulics", "monitor"):
         v = timer.ticks((label,), n_ticks) * 1e3
