@@ -11,7 +11,7 @@ Prints, from one run:
    same way over the same stretch;
 3. their ratio (target >= 0.5);
 4. the median compute per control tick of predictor + blender + adjuster *inside the
-   diagram* (target <= 0.2 ms): a separate, instrumented run wraps every Python callback of
+   diagram* (target <= 0.15 ms): a separate, instrumented run wraps every Python callback of
    the leaf systems (update events and output calculations) with ``time.perf_counter`` and
    books each call's *exclusive* time (nested callbacks, e.g. an upstream output evaluated
    through an input port, are booked to their own system) to its control tick. The per-tick
