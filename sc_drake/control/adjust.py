@@ -163,22 +163,52 @@ class SubgoalAdjusterCore:
             last_visited: the predictor's last visited subgoal L (-1: unknown).
             dt: control period, s.
         """
-        prm = self.params
         q = check_vector("q (joint positions)", q)
         u_h = check_command("u_h (operator command)", u_h)
-        dt = check_dt(dt)
+        k_count = state.subgoals.num_subgoals
+        return self.step(
+            state,
+            q,
+            u_h,
+            check_index("target_index", target_index, k_count),
+            check_index("last_visited", last_visited, k_count),
+            check_dt(dt),
+        )
+
+    def step(
+        self,
+        state: AdjusterState,
+        q: np.ndarray,
+        u_h: np.ndarray,
+        target_index: int,
+        last_visited: int,
+        dt: float,
+    ) -> AdjusterState:
+        """:meth:`update` on inputs already validated (the LeafSystem checks its ports once).
+
+        Returns ``state`` itself when the tick changes nothing (outside the AEHR, same box and
+        guard), so that an unchanged state is not rebuilt.
+
+        Args:
+            state: the previous :class:`AdjusterState`.
+            q: joint positions X, (4,) rad, finite.
+            u_h: operator command, (4,) in [−1, 1].
+            target_index, last_visited: G and L, integers in [-1, K).
+            dt: control period, s (> 0).
+        """
+        prm = self.params
         sg = state.subgoals
-        k_count = sg.num_subgoals
-        target_index = check_index("target_index", target_index, k_count)
-        last_visited = check_index("last_visited", last_visited, k_count)
         released = state.released if target_index == state.released else -1
         goals = sg.subgoals
 
         if not state.in_aehr:
             if target_index < 0 or last_visited < 0 or target_index == last_visited:
-                return _replace(state, box_lo=_NO_BOX, box_hi=_NO_BOX, released=released)
-            lo, hi = self._cached_box(goals, target_index, last_visited)
-            if target_index == released or not _in_box(q, lo, hi):
+                lo = hi = _NO_BOX
+            else:
+                lo, hi = self._cached_box(goals, target_index, last_visited)
+            if lo is _NO_BOX or target_index == released or not _in_box(q, lo, hi):
+                if lo is state.box_lo and hi is state.box_hi and released == state.released:
+                    return state
                 return _replace(state, box_lo=lo, box_hi=hi, released=released)
             k, rho = target_index, np.zeros(4)  # enter the AEHR: S <- True
         else:

@@ -28,6 +28,7 @@ Definitions used here (paper §IV; choices the paper leaves open are marked *our
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,13 +53,34 @@ def dsc(error: np.ndarray | float, zeta: float, iota: float = 1.0) -> np.ndarray
     return iota * np.tanh(0.5 * zeta * np.asarray(error, dtype=float))
 
 
-def closed_loop_direction(error: np.ndarray, epsilon: float = 1e-9) -> np.ndarray:
-    """Unit closed-loop action direction ``ê = ε / ‖ε‖`` (rad space), zeros if ‖ε‖ < epsilon."""
-    e = np.asarray(error, dtype=float)
-    norm = math.sqrt(float(e @ e))
+def _dot(a: Sequence[float], b: Sequence[float]) -> float:
+    """``a · b`` of two equal-length float sequences, summed in order from 0.0 (the order of
+    numpy's ``@`` on 4-vectors, so the same number; for 4 values plain floats are cheaper)."""
+    total = 0.0
+    for x, y in zip(a, b, strict=True):
+        total += x * y
+    return total
+
+
+def _direction(error: list[float], epsilon: float) -> list[float]:
+    """:func:`closed_loop_direction` of a list of floats (rad), as a list."""
+    norm = math.sqrt(_dot(error, error))
     if norm < epsilon:
-        return np.zeros_like(e)
-    return e / norm
+        return [0.0] * len(error)
+    return [e / norm for e in error]
+
+
+def closed_loop_direction(error: np.ndarray, epsilon: float = 1e-9) -> np.ndarray:
+    """Unit closed-loop action direction ``ê = ε / ‖ε‖`` (rad space), zeros if ‖ε‖ < epsilon.
+
+    Args:
+        error: ε = target − q, (n,) rad.
+        epsilon: norm (rad) below which the direction is zero.
+
+    Returns:
+        ê, (n,), dimensionless.
+    """
+    return np.array(_direction(np.asarray(error, dtype=float).tolist(), epsilon))
 
 
 def oem(u_h: np.ndarray, error: np.ndarray, epsilon: float = 1e-9) -> float:
@@ -72,7 +94,8 @@ def oem(u_h: np.ndarray, error: np.ndarray, epsilon: float = 1e-9) -> float:
     Returns:
         ω, dimensionless, in [−‖ā‖, ‖ā‖]; 0 for a zero action or a zero error.
     """
-    return float(np.asarray(u_h, dtype=float) @ closed_loop_direction(error, epsilon))
+    u_h = np.asarray(u_h, dtype=float).tolist()
+    return _dot(u_h, _direction(np.asarray(error, dtype=float).tolist(), epsilon))
 
 
 def gain(omega: float, nu: float, zeta_min: float | None = 0.0) -> float:
@@ -96,10 +119,18 @@ def blend(u_h: np.ndarray, u_a: np.ndarray, p: float) -> np.ndarray:
         return u_h.copy()
     if p == 1.0:
         return u_a.copy()
+    return (1.0 - p) * u_h + p * u_a
+
+
+def _blend(u_h: list[float], u_a: list[float], p: float) -> list[float]:
+    """:func:`blend` (eq. 10) of lists of floats with a valid ``p``, as a list (the same
+    operations: ``(1 − p*) h + p* a`` per axis)."""
+    if p == 0.0:
+        return list(u_h)
+    if p == 1.0:
+        return list(u_a)
     w = 1.0 - p
-    if u_h.ndim == 1 and u_h.shape == u_a.shape:  # plain floats: the same operations, cheaper
-        return np.array([w * h + p * a for h, a in zip(u_h.tolist(), u_a.tolist(), strict=True)])
-    return w * u_h + p * u_a
+    return [w * h + p * a for h, a in zip(u_h, u_a, strict=True)]
 
 
 def blend_weight(confidence: float, params: BlendParams) -> float:
@@ -163,24 +194,58 @@ class DscBlenderCore:
             hold: True inside the AEHR (Remark 3: p* = p_hold, ω frozen).
             dt: control period, s (used by the optional p* rate limit).
         """
-        prm = self.params
         u_h = check_command("u_h (operator command)", u_h)
         q = check_vector("q (joint positions)", q)
         target = check_vector("target", target)
-        dt = check_dt(dt)
-        error = target - q
+        return self.step(
+            state.p,
+            state.omega,
+            u_h.tolist(),
+            q.tolist(),
+            target.tolist(),
+            confidence,
+            hold,
+            check_dt(dt),
+        )
+
+    def step(
+        self,
+        p_prev: float,
+        omega_prev: float,
+        u_h: list[float],
+        q: list[float],
+        target: list[float],
+        confidence: float,
+        hold: bool,
+        dt: float,
+    ) -> BlendState:
+        """:meth:`update` on inputs already validated (the LeafSystem checks its ports once),
+        given as plain floats: for 4-vectors numpy's per-call cost dominates.
+
+        Args:
+            p_prev, omega_prev: p* and ω of the previous state.
+            u_h: operator command, 4 floats in [−1, 1].
+            q: joint positions, 4 floats, rad (finite).
+            target: predicted target subgoal, 4 floats, rad (finite).
+            confidence: prediction confidence in [0, 1] (checked by :func:`blend_weight`).
+            hold: True inside the AEHR (Remark 3: p* = p_hold, ω frozen).
+            dt: control period, s (> 0).
+        """
+        prm = self.params
+        error = [g - x for g, x in zip(target, q, strict=True)]  # ε = λ_G − q, rad
         if hold:
-            omega = state.omega
+            omega = omega_prev
             p = prm.p_hold
         else:
-            omega = oem(u_h, error, prm.error_epsilon)
+            omega = _dot(u_h, _direction(error, prm.error_epsilon))  # eq. 12
             p = blend_weight(confidence, prm)
             if prm.alignment_weighting:
-                norm = math.sqrt(float(u_h @ u_h))
+                norm = math.sqrt(_dot(u_h, u_h))
                 p = p * min(max(omega / norm, 0.0), 1.0) if norm > 0.0 else 0.0
             if prm.p_rate_limit is not None:
                 step = prm.p_rate_limit * dt
-                p = min(max(p, state.p - step), state.p + step)
-        zeta = gain(omega, prm.nu, prm.zeta_min)
-        u_a = dsc(error, zeta, prm.iota)
-        return BlendState(p=p, omega=omega, u_a=u_a, u_b=blend(u_h, u_a, p))
+                p = min(max(p, p_prev - step), p_prev + step)
+        zeta = gain(omega, prm.nu, prm.zeta_min)  # eq. 13
+        u_a = dsc(error, zeta, prm.iota)  # eq. 11
+        u_b = _blend(u_h, u_a.tolist(), p)  # eq. 10
+        return BlendState(p=p, omega=omega, u_a=u_a, u_b=np.array(u_b))

@@ -153,9 +153,6 @@ class TransitionDirectionPredictor:
         self._v_max = np.array(self.params.v_max)
         self._range = self.params.joints.range_array
         self._inv_range = 1.0 / self._range
-        # (transition matrix, its prior rows (read-only) by last visited subgoal), for the last
-        # matrix seen; replaced as a whole, so a reader never mixes two matrices' rows
-        self._priors: tuple[np.ndarray | None, dict[int, np.ndarray]] = (None, {})
         # (transition matrix, its filter matrix T' (read-only)), for the last matrix seen
         self._switch: tuple[np.ndarray | None, np.ndarray | None] = (None, None)
 
@@ -171,18 +168,6 @@ class TransitionDirectionPredictor:
             mask = row >= row.max()
         p = np.where(mask, row, 0.0)
         return p / p.sum()
-
-    def _cached_prior(self, subgoals: SubgoalSet, last_visited: int) -> np.ndarray:
-        """:meth:`prior`, computed once per transition matrix and row (read-only)."""
-        transition, rows = self._priors
-        if transition is not subgoals.transition:
-            transition, rows = self._priors = (subgoals.transition, {})
-        p = rows.get(last_visited)
-        if p is None:
-            p = self.prior(subgoals, last_visited)
-            p.setflags(write=False)
-            rows[last_visited] = p
-        return p
 
     def switch_matrix(self, subgoals: SubgoalSet) -> np.ndarray:
         """The filter's T': ``T`` without its diagonal, entries ``≤ prior_floor`` removed,
@@ -241,7 +226,7 @@ class TransitionDirectionPredictor:
     def _state(
         self, subgoals: SubgoalSet, belief: np.ndarray, last: int, previous: int
     ) -> IntentState:
-        j = int(np.argmax(belief))
+        j = int(belief.argmax())
         margin = self.params.switch_margin
         if margin > 0 and 0 <= previous != j and not belief[j] > belief[previous] + margin:
             j = previous  # hysteresis (step 5)
@@ -320,10 +305,10 @@ class TransitionDirectionPredictor:
             # Hold released: the robot left the AEHR or reached G, so L <- G (Algorithm 2).
             last = state.target_index
             if prm.release_restart:
-                belief = self._cached_prior(subgoals, last)
+                belief = self.prior(subgoals, last)
         d = (subgoals.subgoals - q) * self._inv_range
         dist = np.abs(d).max(axis=1)  # max_r |q_r − λ_jr| / range_r, (K,)
-        nearest = int(np.argmin(dist))
+        nearest = int(dist.argmin())
         active = max(map(abs, u_h.tolist())) >= prm.idle_threshold
         a_n = self._v_max * u_h * self._inv_range if active else None
         smoothing = prm.belief_update == "smoothing"
@@ -333,10 +318,10 @@ class TransitionDirectionPredictor:
             and (prm.visit_rule == "region" or not active or self._heads_away(a_n, d[nearest]))
         ):
             if smoothing or last < 0:  # the filter keeps its belief on a visit (step 6)
-                belief = self._cached_prior(subgoals, nearest)
+                belief = self.prior(subgoals, nearest)
             last = nearest
         if active and smoothing:
-            prior = self._cached_prior(subgoals, last)  # step 3, the posterior
+            prior = self.prior(subgoals, last)  # step 3, the posterior
             score = prior * self._likelihood(a_n, d, dist)
             total = score.sum()
             post = score / total if total > 0 else prior

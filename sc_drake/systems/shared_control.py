@@ -53,11 +53,11 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
 
 from sc_drake.control.adjust import SubgoalAdjusterCore
-from sc_drake.control.dsc import BlendState, DscBlenderCore
+from sc_drake.control.dsc import DscBlenderCore
 from sc_drake.control.intent import IntentModel, TransitionDirectionPredictor
 from sc_drake.control.params import AdjustParams, BlendParams, IntentParams
 from sc_drake.control.subgoals import SubgoalSet
-from sc_drake.control.validation import check_command
+from sc_drake.control.validation import check_command, check_index
 from sc_drake.machine.conventions import NUM_JOINTS
 
 #: Update period, s, of a system built without one (the closed loop passes its own).
@@ -84,6 +84,25 @@ def _eval_state(system: LeafSystem, port, context: Context) -> np.ndarray:
             f"{type(system).__name__}: input port 'state' must be finite, got {x.tolist()}"
         )
     return x[:NUM_JOINTS]
+
+
+def _eval_finite(system: LeafSystem, port, context: Context) -> np.ndarray:
+    """A vector input port's value, validated finite (a ValueError naming the port)."""
+    x = port.Eval(context)
+    if not all(map(math.isfinite, x.tolist())):
+        raise ValueError(
+            f"{type(system).__name__}: input port '{port.get_name()}' must be finite, "
+            f"got {x.tolist()}"
+        )
+    return x
+
+
+def _eval_command(system: LeafSystem, port, context: Context) -> np.ndarray:
+    """The normalised operator command (4,) of ``port``, validated (in [-1, 1])."""
+    try:
+        return check_command("u_h (operator command)", port.Eval(context))
+    except ValueError as err:
+        raise _reraise(system, err) from None
 
 
 def _reraise(system: LeafSystem, err: ValueError) -> ValueError:
@@ -162,27 +181,21 @@ class IntentPredictor(LeafSystem):
 
     def _update(self, context: Context, state: State) -> None:
         q = _eval_state(self, self._state_port, context)
-        u_h = _eval_vector(self, self._command_port, context)
+        u_h = self._command_port.Eval(context)  # validated by the model (naming u_h)
         hold = self._hold_port.HasValue(context) and self._hold_port.Eval(context)[0] > 0.5
-        prev = context.get_abstract_state(self._index).get_value()
+        # the update's copy of the state holds the previous values
+        abstract = state.get_mutable_abstract_state(self._index)
+        prev = abstract.get_value()
         try:
             new = self._model.update(prev, q, u_h, self._subgoals(context), hold, self._period)
         except ValueError as err:
             raise _reraise(self, err) from None
-        state.get_mutable_abstract_state(self._index).set_value(new)
-        # the mirrors (the update's copy of the state holds the previous values)
-        state.get_mutable_discrete_state(self._target_group).SetFromVector(new.target)
-        state.get_mutable_discrete_state(self._confidence_group).SetAtIndex(
-            0, float(new.confidence)
-        )
-        if new.target_index != prev.target_index:
-            state.get_mutable_discrete_state(self._index_group).SetAtIndex(
-                0, float(new.target_index)
-            )
-        if new.last_visited != prev.last_visited:
-            state.get_mutable_discrete_state(self._last_group).SetAtIndex(
-                0, float(new.last_visited)
-            )
+        abstract.set_value(new)
+        xd = state.get_mutable_discrete_state()  # the mirrors
+        xd.set_value(self._target_group, new.target)
+        xd.set_value(self._index_group, [float(new.target_index)])
+        xd.set_value(self._confidence_group, [float(new.confidence)])
+        xd.set_value(self._last_group, [float(new.last_visited)])
 
 
 class DscBlender(LeafSystem):
@@ -239,46 +252,40 @@ class DscBlender(LeafSystem):
 
     def _update(self, context: Context, discrete_state) -> None:
         xd = context.get_discrete_state()
-        prev = BlendState(
-            p=xd.value(self._p_group)[0],
-            omega=xd.value(self._omega_group)[0],
-            u_a=xd.value(self._ua_group),
-            u_b=xd.value(self._ub_group),
-        )
-        q = _eval_state(self, self._state_port, context)
-        u_h = _eval_vector(self, self._command_port, context)
-        target = _eval_vector(self, self._target_port, context)
-        confidence = _eval_vector(self, self._confidence_port, context)[0]
+        q = _eval_state(self, self._state_port, context).tolist()
+        u_h = _eval_command(self, self._command_port, context).tolist()
+        target = _eval_finite(self, self._target_port, context).tolist()
+        confidence = self._confidence_port.Eval(context)[0]
         hold = self._hold_port.HasValue(context) and self._hold_port.Eval(context)[0] > 0.5
         try:
-            new = self._core.update(prev, u_h, q, target, confidence, hold, self._period)
+            new = self._core.step(
+                xd.value(self._p_group)[0],
+                xd.value(self._omega_group)[0],
+                u_h,
+                q,
+                target,
+                confidence,
+                hold,
+                self._period,
+            )
         except ValueError as err:
             raise _reraise(self, err) from None
-        discrete_state.get_mutable_vector(self._p_group).SetAtIndex(0, new.p)
-        discrete_state.get_mutable_vector(self._omega_group).SetAtIndex(0, new.omega)
-        discrete_state.get_mutable_vector(self._ua_group).SetFromVector(new.u_a)
-        discrete_state.get_mutable_vector(self._ub_group).SetFromVector(new.u_b)
+        discrete_state.set_value(self._p_group, [new.p])
+        discrete_state.set_value(self._omega_group, [new.omega])
+        discrete_state.set_value(self._ua_group, new.u_a)
+        discrete_state.set_value(self._ub_group, new.u_b)
 
     def _calc_blended(self, context: Context, output: BasicVector) -> None:
         xd = context.get_discrete_state()
         if not self._feedthrough:
             output.SetFromVector(xd.value(self._ub_group))
             return
-        p = float(xd.value(self._p_group)[0])
-        try:
-            u_h = check_command("u_h (operator command)", self._command_port.Eval(context))
-        except ValueError as err:
-            raise _reraise(self, err) from None
+        u_h = _eval_command(self, self._command_port, context)
+        p = xd.value(self._p_group)[0]
         if p == 0.0:
             output.SetFromVector(u_h)
-        else:  # (1 − p*) u_h + p* u_a, in plain floats (the same operations)
-            w = 1.0 - p
-            output.SetFromVector(
-                [
-                    w * h + p * a
-                    for h, a in zip(u_h.tolist(), xd.value(self._ua_group).tolist(), strict=True)
-                ]
-            )
+        else:  # (1 − p*) u_h + p* u_a (eq. 10)
+            output.SetFromVector((1.0 - p) * u_h + p * xd.value(self._ua_group))
 
 
 class SubgoalAdjuster(LeafSystem):
@@ -340,26 +347,22 @@ class SubgoalAdjuster(LeafSystem):
         return self.get_adjuster_state(context).subgoals
 
     def _update(self, context: Context, state: State) -> None:
-        q = _eval_state(self, self._state_port, context)
-        u_h = _eval_vector(self, self._command_port, context)
-        target = _eval_vector(self, self._target_port, context)[0]
-        last = _eval_vector(self, self._last_port, context)[0]
         prev = context.get_abstract_state(self._index).get_value()
+        k = prev.subgoals.num_subgoals
+        q = _eval_state(self, self._state_port, context)
+        u_h = _eval_command(self, self._command_port, context)
         try:
-            new = self._core.update(prev, q, u_h, target, last, self._period)
+            target = check_index("target_index", self._target_port.Eval(context)[0], k)
+            last = check_index("last_visited", self._last_port.Eval(context)[0], k)
+            new = self._core.step(prev, q, u_h, target, last, self._period)
         except ValueError as err:
             raise _reraise(self, err) from None
+        if new is prev:
+            return  # nothing changed: the update's copy of the state holds the previous values
         state.get_mutable_abstract_state(self._index).set_value(new)
-        # the mirrors (the update's copy of the state holds the previous values; the box
-        # arrays are replaced, never changed in place)
-        if new.in_aehr != prev.in_aehr:
-            state.get_mutable_discrete_state(self._hold_group).SetAtIndex(
-                0, 1.0 if new.in_aehr else 0.0
-            )
-        if new.box_lo is not prev.box_lo or new.box_hi is not prev.box_hi:
-            state.get_mutable_discrete_state(self._aehr_group).SetFromVector(
-                np.concatenate([new.box_lo, new.box_hi])
-            )
+        xd = state.get_mutable_discrete_state()  # the mirrors
+        xd.set_value(self._hold_group, [1.0 if new.in_aehr else 0.0])
+        xd.set_value(self._aehr_group, np.concatenate([new.box_lo, new.box_hi]))
 
     def _calc_subgoals(self, context: Context, output: AbstractValue) -> None:
         output.set_value(self.get_adjuster_state(context).subgoals)
