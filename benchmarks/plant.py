@@ -36,9 +36,13 @@ def plant_only(scenario: Scenario):
     return sim
 
 
-def with_hydraulics(scenario: Scenario):
+def with_hydraulics(scenario: Scenario, extra=None):
+    """The plant driven through the hydraulics by the scripted dig-and-dump command;
+    ``extra(builder)``, if given, adds more systems before the diagram is built."""
     builder = DiagramBuilder()
     handles = add_excavator(builder, scenario)
+    if extra is not None:
+        extra(builder)
     src = builder.AddSystem(script_source(dig_and_dump_script(repeat=3)))
     builder.Connect(src.get_output_port(), handles.hydraulics.GetInputPort("valve_command"))
     return Simulator(builder.Build())

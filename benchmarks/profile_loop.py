@@ -174,7 +174,9 @@ def fixed_costs(seconds: float, repeats: int = 3) -> None:
     - the same with 10 empty Python ``LeafSystem`` s (no port, no state, no event);
     - the same with 10 C++ ``PassThrough`` s fed by the plant's state;
     - the plant driven through the hydraulics by ``plant.py``'s scripted dig-and-dump command
-      (the arm moving, the hydraulics' Python update every control period).
+      (the arm moving, the hydraulics' Python update every control period);
+    - the same with six Python systems whose 50 Hz update does nothing: the floor of the
+      ``bsc_sa`` loop's seven Python systems, every callback's body taking no time.
     """
     import numpy as np
     from plant import plant_only, with_hydraulics
@@ -186,6 +188,20 @@ def fixed_costs(seconds: float, repeats: int = 3) -> None:
     from sc_drake.sim.scenario import Scenario
 
     sc = Scenario()
+
+    class Idle(LeafSystem):
+        """A control-rate Python system whose update does nothing."""
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.DeclareDiscreteState(1)
+            self.DeclarePeriodicDiscreteUpdateEvent(sc.control_period, 0.0, self._update)
+
+        def _update(self, context, discrete_state) -> None:
+            pass
+
+    def moving_with_idle() -> Simulator:
+        return with_hydraulics(sc, extra=lambda b: [b.AddSystem(Idle()) for _ in range(6)])
 
     def padded(kind: str) -> Simulator:
         builder = DiagramBuilder()
@@ -207,6 +223,7 @@ def fixed_costs(seconds: float, repeats: int = 3) -> None:
         "+ 10 empty Python LeafSystems": lambda: padded("python"),
         "+ 10 C++ PassThroughs": lambda: padded("cpp"),
         "plant + hydraulics, scripted motion": lambda: with_hydraulics(sc),
+        "  + 6 Python systems, empty 50 Hz update": moving_with_idle,
     }
     best = {name: float("inf") for name in variants}
     for _ in range(repeats):
