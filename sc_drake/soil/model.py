@@ -152,7 +152,6 @@ class Soil:
                     f"heights must be >= the rigid floor {self._floor} m, got min {h.min()}"
                 )
         self._h = h
-        self._h_shared = False  # see copy()
         self._initial_volume = self._ground_volume()
         self._bucket = 0.0
         self._truck = 0.0
@@ -168,28 +167,12 @@ class Soil:
         self._view_version = -1
 
     def copy(self) -> Soil:
-        """An independent copy (parameters and grid coordinates shared).
-
-        Copy-on-write: both soils share the heightmap, read-only, until one of them changes
-        it (:meth:`_own_heights` copies it first), so copying an unchanged soil (Drake copies
-        an abstract state twice per update) costs no heightmap copy.
-        """
-        self._share_heights()
+        """An independent copy: its own heightmap; the parameters, grid coordinates and the
+        terrain snapshot (all immutable) are shared."""
         new = object.__new__(Soil)
         new.__dict__.update(self.__dict__)
+        new._h = self._h.copy()
         return new
-
-    def _share_heights(self) -> None:
-        """Mark the heightmap as shared (with a copy or a terrain view): read-only from now."""
-        if not self._h_shared:
-            self._h_shared = True
-            self._h.flags.writeable = False
-
-    def _own_heights(self) -> None:
-        """Give this soil its own writable heightmap before it changes it."""
-        if self._h_shared:
-            self._h = self._h.copy()
-            self._h_shared = False
 
     def __deepcopy__(self, memo: dict) -> Soil:
         return self.copy()
@@ -197,12 +180,13 @@ class Soil:
     # --------------------------------------------------------------- readouts
     @property
     def terrain(self) -> TerrainView:
-        """Read-only snapshot of the surface (later steps do not change it: the view shares the
-        heightmap, which the soil copies before it next changes it)."""
-        if self._view_version != self._version or self._view is None:
-            self._share_heights()
+        """Read-only snapshot of the surface, built once per surface :attr:`version` (it holds
+        its own copy of the heightmap: later steps do not change it)."""
+        if self._view is None or self._view_version != self._version:
+            heights = self._h.copy()
+            heights.flags.writeable = False
             self._view = TerrainView(
-                self._xs, self._ys, self._h, self.params.cell_size, self.params.site.ground_z
+                self._xs, self._ys, heights, self.params.cell_size, self.params.site.ground_z
             )
             self._view_version = self._version
         return self._view
@@ -429,7 +413,6 @@ class Soil:
         if total > free:
             cut *= free / total
             total = float(cut.sum()) * self._area
-        self._own_heights()
         w = self._h[i0:i1, j0:j1]
         w -= cut
         self._bucket += total
@@ -522,14 +505,12 @@ class Soil:
             k *= 2
         add = level - c
         np.maximum(add, 0.0, out=add)
-        self._own_heights()
         w = self._h[i0:i1, j0:j1]
         w += add
         self._hmax = max(self._hmax, float(w.max()))
         self._mark((i0, i1, j0, j1))
 
     def _relax(self, sweeps: int) -> None:
-        self._own_heights()
         box, done = relax(self._h, self._dirty, self._max_step, self.params.relax_tolerance, sweeps)
         self._dirty = box
         if done:

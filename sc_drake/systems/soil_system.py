@@ -105,6 +105,10 @@ class SoilModel(LeafSystem):
             soil.step(x[:NUM_JOINTS], dt=self.period)
         except ValueError as err:
             raise ValueError(f"SoilModel input 'state' is invalid: {err}") from err
+        # The terrain output is evaluated after every update (the operator reads it each tick).
+        # Build the view of the new surface here, in the soil the update writes, so that the
+        # context's soil carries it and the output is rebuilt only when the surface changed.
+        _ = soil.terrain
         # the mirrors (the update's copy of the state holds the values before the step)
         if volumes != (soil.bucket_volume, soil.truck_volume, soil.spilled_volume):
             for group, value in zip(self._groups, self._readouts(soil), strict=True):
