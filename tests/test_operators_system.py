@@ -170,3 +170,16 @@ def test_bad_state_input_raises():
     op.GetInputPort("state").FixValue(ctx, np.full(8, np.nan))
     with pytest.raises(ValueError, match="state"):
         Simulator(op, ctx).AdvanceTo(0.05)
+
+
+@pytest.mark.parametrize("port", ["state", "bucket_load"])
+def test_bad_input_names_its_port(port):
+    """A NaN on the machine-state or the bucket-load input raises a ValueError naming it."""
+    op = OperatorModel(SKILLED, seed=0)
+    ctx = op.CreateDefaultContext()
+    x = np.zeros(8)
+    x[1:4] = (0.5, 1.0, 0.5)
+    op.GetInputPort("state").FixValue(ctx, np.full(8, np.nan) if port == "state" else x)
+    op.GetInputPort("bucket_load").FixValue(ctx, [np.nan if port == "bucket_load" else 0.0])
+    with pytest.raises(ValueError, match=f"input '{port}'"):
+        Simulator(op, ctx).AdvanceTo(0.05)

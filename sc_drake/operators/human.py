@@ -281,27 +281,30 @@ class OperatorState:
     operator's own generator set to that state and stores the state it leaves (see
     :meth:`HumanOperator.step`), so a copy of the memory needs no copy of a generator.
 
-    Copies are copy-on-write: :func:`copy.deepcopy` (which Drake calls twice per update of an
-    abstract state) shares every member with the original, and :meth:`_own` — called by
-    :meth:`HumanOperator.step` before it changes anything — copies the few members a step
-    changes in place (the observation and command ring buffers, the active-lever mask and the
-    record lists). Every other member is replaced, never changed in place, so sharing it is
-    safe. While shared, the ring buffers and the mask are read-only, so a stray in-place write
-    raises instead of changing another copy.
+    :func:`copy.deepcopy` (which Drake calls twice per update of an abstract state) copies the
+    members a step changes in place — the two ring buffers and the two record lists — and
+    shares the others, which a step replaces and never changes in place (floats, tuples,
+    arrays it rebuilds, immutable records).
 
     Attributes (times in s, angles in rad):
+        obs: ring buffer of observations, ``n_obs`` tuples of 8 floats ``(q (4), v (4))``;
+            the step ``k`` writes row ``k % n_obs``.
+        cmd: ring buffer of lever commands, ``n_cmd`` tuples of 4 floats; the step ``k``
+            writes row ``k % n_cmd``.
         step: number of steps taken (the clock is ``time_origin + step * dt``).
         phase: index into :data:`~sc_drake.operators.plan.PHASES` (or :data:`DONE_PHASE`).
         cycle: cycles finished (completed or timed out).
         command: the lever command of the last step, shape (4,), in [-1, 1].
         target: the goal pursued now (own target + reliance drift), shape (4,) (NaN before
             the first step).
+        active: the levers a sequential operator is working on, 4 bools.
+        lever: the levers after the neuromuscular lag, 4 floats (``command`` as a tuple).
         records: finished cycles.
     """
 
     rng_state: dict
-    obs: np.ndarray
-    cmd: np.ndarray
+    obs: list[tuple[float, ...]]
+    cmd: list[tuple[float, ...]]
     step: int = 0
     started: bool = False
     time_origin: float = 0.0
@@ -318,10 +321,10 @@ class OperatorState:
     plan_t0: float = 0.0
     plan_duration: float = 0.0
     plan_pending: bool = False
-    active: np.ndarray = field(default_factory=lambda: np.zeros(4, dtype=bool))
+    active: tuple[bool, ...] = (False, False, False, False)
     next_switch: float = 0.0
     react_until: float = 0.0
-    lever: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    lever: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
     command: np.ndarray = field(default_factory=lambda: np.zeros(4))
     initial_distance: float = 0.0
     best_distance: float = 0.0
@@ -333,32 +336,14 @@ class OperatorState:
     phase_log: list[PhaseRecord] = field(default_factory=list)
     records: list[CycleRecord] = field(default_factory=list)
 
-    _shared: bool = field(default=False, repr=False, compare=False)
-    # values derived from members that are replaced (never changed in place), with the member
-    # they were derived from: recomputed when it is replaced
-    _goal_edge: tuple | None = field(default=None, repr=False, compare=False)
-    _tolerance_time: tuple | None = field(default=None, repr=False, compare=False)
-
     def __deepcopy__(self, memo: dict) -> OperatorState:
         new = object.__new__(OperatorState)
         new.__dict__.update(self.__dict__)
-        if not self._shared:
-            self._shared = True
-            for a in (self.obs, self.cmd, self.active):
-                a.flags.writeable = False
-        new._shared = True
+        new.obs = list(self.obs)
+        new.cmd = list(self.cmd)
+        new.phase_log = list(self.phase_log)
+        new.records = list(self.records)
         return new
-
-    def _own(self) -> None:
-        """Give this copy its own copy of every member a step changes in place."""
-        if self._shared:
-            self.obs = self.obs.copy()
-            self.cmd = self.cmd.copy()
-            self.active = self.active.copy()
-            # the records are immutable (frozen dataclasses with read-only arrays): share them
-            self.phase_log = list(self.phase_log)
-            self.records = list(self.records)
-            self._shared = False
 
     @property
     def rng(self) -> np.random.Generator:
@@ -481,11 +466,10 @@ class HumanOperator:
         self._slow_scale = (self.v_max / self.machine.slow_margin).tolist()
         lo_k, hi_k = self.cmd_window
         self._window_rows = [
-            np.array([(r - k) % self.n_cmd for k in range(lo_k, hi_k + 1)], dtype=np.intp)
-            for r in range(self.n_cmd)
+            [(r - k) % self.n_cmd for k in range(lo_k, hi_k + 1)] for r in range(self.n_cmd)
         ]
         tn = skill.neuromuscular_lag
-        self.alpha = 1.0 - np.exp(-self.dt / tn)
+        self.alpha = float(1.0 - np.exp(-self.dt / tn))
         # white input noise std that gives std 1 at the lever after the first-order lag
         self.noise_scale = float(np.sqrt((2.0 - self.alpha) / self.alpha))
         # The generator every step draws from, set to the stepped memory's ``rng_state``
@@ -502,8 +486,8 @@ class HumanOperator:
             raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
         return OperatorState(
             rng_state=np.random.default_rng(int(seed)).bit_generator.state,
-            obs=np.zeros((self.n_obs, 2 * NUM_JOINTS)),
-            cmd=np.zeros((self.n_cmd, NUM_JOINTS)),
+            obs=[(0.0,) * (2 * NUM_JOINTS)] * self.n_obs,
+            cmd=[(0.0,) * NUM_JOINTS] * self.n_cmd,
         )
 
     # ------------------------------------------------------------------ step
@@ -530,14 +514,13 @@ class HumanOperator:
         Returns:
             The lever command ``u_h``, shape (4,), in [-1, 1] (also ``state.command``).
         """
-        q = check_vector("q", q)
-        v = check_vector("v", v)
+        q = check_vector("q", q).tolist()
+        v = check_vector("v", v).tolist()
         if bucket_load is not None and not (
             math.isfinite(bucket_load) if type(bucket_load) is float else np.isfinite(bucket_load)
         ):
             raise ValueError(f"bucket_load must be finite or None, got {bucket_load}")
         with self._lock:
-            state._own()
             if state.rng_state is not self._rng_synced:
                 self._rng.bit_generator.state = state.rng_state
             self._rng_synced = None  # until the step has stored the state it leaves
@@ -548,22 +531,28 @@ class HumanOperator:
     def _step(
         self,
         state: OperatorState,
-        q: np.ndarray,
-        v: np.ndarray,
+        q: list[float],
+        v: list[float],
         terrain: TerrainView,
         bucket_load: float | None,
         time: float | None,
     ) -> np.ndarray:
-        """The body of :meth:`step` on validated input, drawing from ``self._rng``."""
+        """The body of :meth:`step` on validated input (``q``, ``v``: 4 finite floats each),
+        drawing from ``self._rng``.
+
+        The perceived pose and rates (``q_seen``, ``v_seen``, 4 floats each) are handed to the
+        per-step rules as tuples: plain-float arithmetic, as numpy's per-call cost dominates on
+        4 values (the same operations in the same order as the vector forms).
+        """
         sk = self.skill
         if not state.started:
             if time is not None and not np.isfinite(time):
                 raise ValueError(f"time must be finite or None, got {time}")
             state.time_origin = 0.0 if time is None else float(time)
         t = state.time_origin + state.step * self.dt
-        obs = np.concatenate([q, v])
+        obs = (*q, *v)
         if not state.started:
-            state.obs[:] = obs
+            state.obs = [obs] * self.n_obs
         state.obs[state.step % self.n_obs] = obs
         seen = state.obs[(state.step - self.delay_steps) % self.n_obs]
         q_seen, v_seen = seen[:NUM_JOINTS], seen[NUM_JOINTS:]
@@ -587,14 +576,13 @@ class HumanOperator:
         # operations in the same order): sigma = noise_base + noise_gain |intent|, noise =
         # sigma noise_scale z, lever <- clip(lever + alpha (intent + noise - lever), -1, 1).
         z = self._rng.standard_normal(NUM_JOINTS).tolist()
-        nb, ng, scale, alpha = sk.noise_base, sk.noise_gain, self.noise_scale, float(self.alpha)
+        nb, ng, scale, alpha = sk.noise_base, sk.noise_gain, self.noise_scale, self.alpha
         lever = []
-        for ui, zi, li in zip(intent, z, state.lever.tolist(), strict=True):
+        for ui, zi, li in zip(intent, z, state.lever, strict=True):
             x = li + alpha * (ui + (nb + ng * abs(ui)) * scale * zi - li)
             lever.append(-1.0 if x < -1.0 else (1.0 if x > 1.0 else x))
-        state.lever = np.array(lever)
+        state.lever = state.cmd[state.step % self.n_cmd] = tuple(lever)
         state.command = np.array(lever)
-        state.cmd[state.step % self.n_cmd] = lever
         state.step += 1
         return np.array(lever)
 
@@ -606,26 +594,18 @@ class HumanOperator:
             np.exp(np.log(sk.reaction_time) - 0.5 * s2 + np.sqrt(s2) * rng.standard_normal())
         )
 
-    def _bucket_at_goal(self, state: OperatorState, q_seen: np.ndarray) -> bool:
+    def _bucket_at_goal(self, state: OperatorState, q_seen: tuple[float, ...]) -> bool:
         """Whether the operator sees the bucket at its goal (edge position and tilt)."""
-        cached = state._goal_edge  # (target array, its edge): targets are replaced, not changed
-        if cached is None or cached[0] is not state.target:
-            cached = state._goal_edge = (
-                state.target,
-                cutting_edge(state.target.tolist(), self.task.geometry),
-            )
-        x0, y0, z0, _, _, p0 = cached[1]
-        x1, y1, z1, _, _, p1 = cutting_edge(q_seen.tolist(), self.task.geometry)
+        x0, y0, z0, _, _, p0 = cutting_edge(state.target.tolist(), self.task.geometry)
+        x1, y1, z1, _, _, p1 = cutting_edge(q_seen, self.task.geometry)
         d_tip = math.sqrt((x0 - x1) ** 2 + (y0 - y1) ** 2 + (z0 - z1) ** 2)
         return d_tip <= self.skill.position_tolerance and abs(p0 - p1) <= self.skill.pitch_tolerance
 
-    def _distance(self, state: OperatorState, q_seen: np.ndarray) -> float:
+    def _distance(self, state: OperatorState, q_seen: tuple[float, ...]) -> float:
         """Time-to-go ``Σ_i |q*_i - q̂_i| / v_max_i`` (s), summed in numpy's order for 4."""
         a, b, c, d = (
             abs(tg - qs) / vm
-            for tg, qs, vm in zip(
-                state.target.tolist(), q_seen.tolist(), self._v_max_list, strict=True
-            )
+            for tg, qs, vm in zip(state.target.tolist(), q_seen, self._v_max_list, strict=True)
         )
         return ((a + b) + c) + d
 
@@ -637,16 +617,16 @@ class HumanOperator:
         """
         state.react_until = t + self._sample_reaction(self._rng)
         state.plan_pending = True
-        state.active[:] = False
+        state.active = (False, False, False, False)
         state.next_switch = state.react_until
         state.last_progress = state.react_until
 
-    def _start_movement(self, state: OperatorState, t: float, q_seen: np.ndarray) -> None:
+    def _start_movement(self, state: OperatorState, t: float, q_seen: tuple[float, ...]) -> None:
         """Plan the minimum-jerk sub-movement from the perceived pose (coordinated operators)."""
         state.plan_pending = False
-        state.plan_q0 = q_seen.copy()
+        state.plan_q0 = np.array(q_seen)
         state.plan_t0 = t
-        span = np.abs(state.target - q_seen)
+        span = np.abs(state.target - state.plan_q0)
         state.plan_duration = max(
             float(np.max(1.875 * span / (self.skill.peak_lever * self.v_max))), 0.2
         )
@@ -656,7 +636,7 @@ class HumanOperator:
         state: OperatorState,
         index: int,
         t: float,
-        q_seen: np.ndarray,
+        q_seen: tuple[float, ...],
         terrain: TerrainView,
         load: float | None,
     ) -> None:
@@ -687,7 +667,7 @@ class HumanOperator:
         state.best_distance = state.initial_distance
 
     def _close_phase(
-        self, state: OperatorState, outcome: str, t: float, q_seen: np.ndarray
+        self, state: OperatorState, outcome: str, t: float, q_seen: tuple[float, ...]
     ) -> None:
         assert state.phase_target is not None
         state.phase_log.append(
@@ -722,7 +702,7 @@ class HumanOperator:
         self,
         state: OperatorState,
         t: float,
-        q_seen: np.ndarray,
+        q_seen: tuple[float, ...],
         terrain: TerrainView,
         load: float | None,
     ) -> None:
@@ -735,7 +715,7 @@ class HumanOperator:
         state: OperatorState,
         outcome: str,
         t: float,
-        q_seen: np.ndarray,
+        q_seen: tuple[float, ...],
         terrain: TerrainView,
         load: float | None,
     ) -> None:
@@ -750,20 +730,20 @@ class HumanOperator:
         self,
         state: OperatorState,
         t: float,
-        q_seen: np.ndarray,
+        q_seen: tuple[float, ...],
         terrain: TerrainView,
         load: float | None,
     ) -> None:
         sk = self.skill
         within = self._bucket_at_goal(state, q_seen)
         if PHASES[state.phase] == "dump":
-            if within and np.isnan(state.dump_reached_at):
+            if within and math.isnan(state.dump_reached_at):
                 state.dump_reached_at = t
-            if not np.isnan(state.dump_reached_at):
+            if not math.isnan(state.dump_reached_at):
                 held = t - state.dump_reached_at
                 emptied = (
                     load is None
-                    or np.isnan(state.dump_entry_load)
+                    or math.isnan(state.dump_entry_load)
                     or load <= 0.05 * state.dump_entry_load + 1e-9
                 )
                 if held >= sk.dump_dwell and (emptied or held >= sk.dump_wait_max):
@@ -774,13 +754,10 @@ class HumanOperator:
             return
         # patience: progress on the time-to-go
         d = self._distance(state, q_seen)
-        cached = state._tolerance_time  # (tolerance array, min_i tol_i / v_max_i)
-        if cached is None or cached[0] is not state.tolerance:
-            tol_time = min(
-                tol / vm for tol, vm in zip(state.tolerance.tolist(), self._v_max_list, strict=True)
-            )
-            cached = state._tolerance_time = (state.tolerance, tol_time)
-        if d < state.best_distance - 0.5 * cached[1]:
+        tol_time = min(
+            tol / vm for tol, vm in zip(state.tolerance.tolist(), self._v_max_list, strict=True)
+        )
+        if d < state.best_distance - 0.5 * tol_time:
             state.best_distance = d
             state.last_progress = t
         # going along: if the machine was seen moving by itself when progress stopped, the
@@ -805,7 +782,9 @@ class HumanOperator:
         self._plan(state, t)
 
     # ------------------------------------------------------------------ reliance
-    def _rely(self, state: OperatorState, t: float, q_seen: np.ndarray, v_seen: np.ndarray) -> None:
+    def _rely(
+        self, state: OperatorState, t: float, q_seen: tuple[float, ...], v_seen: tuple[float, ...]
+    ) -> None:
         """Adopt part of the machine motion that the operator's own levers do not explain."""
         sk = self.skill
         if sk.reliance == 0.0 or state.step < self.cmd_window[1]:
@@ -816,24 +795,23 @@ class HumanOperator:
         # expected = speed_margin v_max eff(u), eff(u) = sign(u) clip((|u| - db) / (1 - db),
         # 0, 1). eff and the product by the positive speed_margin v_max are non-decreasing in
         # u (also in floating point), so that span is reached at the window's extreme levers:
-        # two reductions, then plain floats per joint.
-        u = state.cmd[self._window_rows[state.step % self.n_cmd]]
+        # the min and max of each joint's levers over the window, then plain floats per joint.
+        window = [state.cmd[r] for r in self._window_rows[state.step % self.n_cmd]]
         db, still = m.deadband, m.still_speed
         unexplained = []
         short = []  # how much slower than its levers call for (0 where that is explained)
-        for c, s_slow, vm, u_lo, u_hi, v, q, q_lo, q_hi in zip(
+        for c, s_slow, vm, levers, v, q, q_lo, q_hi in zip(
             self._expect_scale,
             self._slow_scale,
             self._v_max_list,
-            u.min(axis=0).tolist(),
-            u.max(axis=0).tolist(),
-            v_seen.tolist(),
-            q_seen.tolist(),
+            zip(*window, strict=True),
+            v_seen,
+            q_seen,
             self._lower_list,
             self._upper_list,
             strict=True,
         ):
-            e_lo, e_hi = _lever_effect(u_lo, db), _lever_effect(u_hi, db)
+            e_lo, e_hi = _lever_effect(min(levers), db), _lever_effect(max(levers), db)
             lo = min(c * e_lo, 0.0) - still
             hi = max(c * e_hi, 0.0) + still
             x = v - (lo if v < lo else (hi if v > hi else v))
@@ -876,11 +854,11 @@ class HumanOperator:
         state.target = np.array(target)
 
     # ------------------------------------------------------------------ levers
-    def _intent(self, state: OperatorState, t: float, q_seen: np.ndarray) -> list[float]:
+    def _intent(self, state: OperatorState, t: float, q_seen: tuple[float, ...]) -> list[float]:
         """Lever intent before noise and neuromuscular lag, 4 floats.
 
         Plain-float arithmetic per joint (the same operations, in the same order, as the
-        vector form in the module docstring); the power ``|x|^γ`` stays one numpy call.
+        vector form in the module docstring).
         """
         sk = self.skill
         if t < state.react_until:
@@ -888,7 +866,7 @@ class HumanOperator:
         if state.plan_pending:
             self._start_movement(state, t, q_seen)
         target = state.target.tolist()
-        qs = q_seen.tolist()
+        qs = q_seen
         gain = self._gain_list
         if sk.coordinated:
             dur = state.plan_duration
@@ -905,30 +883,28 @@ class HumanOperator:
         else:
             err = [tg - qi for tg, qi in zip(target, qs, strict=True)]
             out = [abs(e) > 0.5 * tol for e, tol in zip(err, state.tolerance.tolist(), strict=True)]
-            active = state.active.tolist()
+            active = state.active
             if any(a and not o for a, o in zip(active, out, strict=True)):
-                active = [a and o for a, o in zip(active, out, strict=True)]
-                state.active = np.array(active)
+                active = state.active = tuple(a and o for a, o in zip(active, out, strict=True))
                 state.next_switch = t + sk.switch_time
             free = sk.max_active_joints - sum(active)
             if free > 0 and t >= state.next_switch:
                 out_a = np.array(out)
-                candidates = np.flatnonzero(out_a & ~state.active)
+                candidates = np.flatnonzero(out_a & ~np.array(active))
                 if candidates.size:
                     err_a = np.array(err)
                     order = candidates[
                         np.argsort(-np.abs(err_a[candidates]) / self.v_max[candidates])
                     ]
-                    state.active[order[:free]] = True
-            x = [
-                g * e if a else 0.0
-                for g, e, a in zip(gain, err, state.active.tolist(), strict=True)
-            ]
-        x = [-1.0 if v < -1.0 else (1.0 if v > 1.0 else v) for v in x]
-        mag = (np.array([abs(v) for v in x]) ** sk.lever_gamma).tolist()
+                    taken = set(order[:free].tolist())
+                    active = state.active = tuple(a or i in taken for i, a in enumerate(active))
+            x = [g * e if a else 0.0 for g, e, a in zip(gain, err, active, strict=True)]
+        gamma = sk.lever_gamma
         pre = sk.deadband_compensation * self.machine.deadband
-        return [
-            (1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0))
-            * (pre + (1.0 - pre) * m if m > 1e-3 else 0.0)
-            for v, m in zip(x, mag, strict=True)
-        ]
+        intent = []
+        for v in x:
+            v = -1.0 if v < -1.0 else (1.0 if v > 1.0 else v)
+            m = abs(v) ** gamma
+            sign = 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
+            intent.append(sign * (pre + (1.0 - pre) * m if m > 1e-3 else 0.0))
+        return intent

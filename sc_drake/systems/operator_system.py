@@ -141,9 +141,7 @@ class OperatorModel(LeafSystem):
 
     # ------------------------------------------------------------------ callbacks
     def _update(self, context: Context, state: State) -> EventStatus:
-        x = np.asarray(self._state_port.Eval(context), dtype=float)
-        if x.shape != (2 * NUM_JOINTS,) or not all(map(math.isfinite, x.tolist())):
-            raise ValueError(f"OperatorModel input 'state' must be 8 finite values, got {x}")
+        x = self._state_port.Eval(context)
         terrain = (
             self._terrain_port.Eval(context)
             if self._terrain_port.HasValue(context)
@@ -152,18 +150,24 @@ class OperatorModel(LeafSystem):
         load = (
             float(self._load_port.Eval(context)[0]) if self._load_port.HasValue(context) else None
         )
-        # Drake hands the update a (deep) copy of the context's state: step it in place. The
-        # copy's discrete groups hold the outputs before the step; rewrite the changed ones.
+        # Drake hands the update a (deep) copy of the context's state: step it in place (the
+        # step validates its input; a bad value is reported here by the port it came from).
         mem = state.get_mutable_abstract_state(self._state_index).get_mutable_value()
-        target, phase, cycle = mem.target, mem.phase, mem.cycle
-        self._operator.step(
-            mem, x[:NUM_JOINTS], x[NUM_JOINTS:], terrain, load, time=context.get_time()
-        )
-        state.get_mutable_discrete_state(self._command_group).SetFromVector(mem.command)
-        if mem.target is not target:  # the target is replaced, never changed in place
-            state.get_mutable_discrete_state(self._target_group).SetFromVector(mem.target)
-        if mem.phase != phase:
-            state.get_mutable_discrete_state(self._phase_group).SetAtIndex(0, float(mem.phase))
-        if mem.cycle != cycle:
-            state.get_mutable_discrete_state(self._cycle_group).SetAtIndex(0, float(mem.cycle))
+        try:
+            self._operator.step(
+                mem, x[:NUM_JOINTS], x[NUM_JOINTS:], terrain, load, time=context.get_time()
+            )
+        except ValueError as err:
+            if not all(map(math.isfinite, x.tolist())):
+                port = "state"
+            elif load is not None and not math.isfinite(load):
+                port = "bucket_load"
+            else:
+                port = "terrain"
+            raise ValueError(f"OperatorModel input {port!r} is invalid: {err}") from err
+        xd = state.get_mutable_discrete_state()
+        xd.set_value(self._command_group, mem.command)
+        xd.set_value(self._target_group, mem.target)
+        xd.set_value(self._phase_group, [float(mem.phase)])
+        xd.set_value(self._cycle_group, [float(mem.cycle)])
         return EventStatus.Succeeded()
