@@ -420,12 +420,13 @@ class Soil:
         return total
 
     def _edge_in_soil(self, c: list[float]) -> bool:
+        ground_z = self.params.site.ground_z
+        if c[2] >= self._hmax and c[2] >= ground_z:  # above every cell and the ground around
+            return False
         r = self._half_w + self.params.cell_size
         i0, i1, j0, j1 = self._index_box(c[0] - r, c[0] + r, c[1] - r, c[1] + r)
         if i0 >= i1 or j0 >= j1:
-            return bool(c[2] < self.params.site.ground_z)
-        if c[2] >= self._hmax:
-            return False
+            return bool(c[2] < ground_z)
         return bool(c[2] < self._h[i0:i1, j0:j1].max())
 
     def _pour(self, c: np.ndarray, pitch: float, dt: float) -> None:

@@ -47,7 +47,9 @@ class TaskMonitor(LeafSystem):
         state = (t_start, load_start, out, done) if initialised else initial_monitor_state(load)
         state, result = monitor_step(state, context.get_time(), swing, load, self.params)
         # the update's copy of the discrete state holds the current values: write the changes
-        discrete_state.get_mutable_vector(self._x).SetFromVector([*state[:3], 1.0])
+        x = [*state[:3], 1.0]
+        if x != [t_start, load_start, out, initialised]:
+            discrete_state.get_mutable_vector(self._x).SetFromVector(x)
         if state[3] != done:
             discrete_state.get_mutable_vector(self._cycles).SetAtIndex(0, state[3])
         if result is not None:
