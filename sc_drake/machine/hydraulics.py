@@ -129,16 +129,6 @@ class HydraulicModel:
         #: mean of exp(-t / tau) over one period: the spool's exact average over a period is
         #: s + (x_k - s) * _mean_factor (so the reference integrates the continuous lag exactly)
         self._mean_factor = float(p.spool_tau / p.period * (1.0 - self._alpha))
-        # Plain-float copies for the per-step arithmetic in :meth:`step`.
-        self._dead_band_list = self.dead_band.tolist()
-        self._q_max_list = self.q_max.tolist()
-        self._area_list = self.areas.tolist()
-        self._lower_list = self.lower.tolist()
-        self._upper_list = self.upper.tolist()
-        self._theta0_list = self._theta0.tolist()
-        self._gain_list = self._gain.tolist()
-        self._ab2_list = self._ab2.tolist()
-        self._a2b2_list = self._a2b2.tolist()
 
     def _moment_arms(self, q: np.ndarray) -> np.ndarray:
         """Moment arm per function, m/rad (1 for the swing motor), shape (4,)."""
@@ -169,69 +159,26 @@ class HydraulicModel:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Advance one period.
 
-        The arithmetic is done on Python floats (4 channels: numpy's per-call overhead would
-        dominate); :meth:`shape`, :meth:`flows` and :meth:`joint_rates` are the same steps in
-        vector form, and a test checks that both agree.
-
         Args:
             spool: spool positions, shape (4,).
             q_ref: position reference, rad, shape (4,).
             command: valve command, shape (4,), clipped to [-1, 1] (see module docstring).
 
         Returns:
-            (new spool, new q_ref, reference rate rad/s) — at a stroke limit the rate is the
-            clamped reference's actual rate (zero once the reference sits on the limit).
-        """
-        x, q, rate = self._step(list(map(float, spool)), list(map(float, q_ref)), command)
-        return np.array(x), np.array(q), np.array(rate)
+            (new spool, new q_ref, reference rate rad/s), each (4,). At a stroke limit the rate
+            is the clamped reference's actual rate (zero once the reference sits on the limit).
 
-    def _step(
-        self, x: list[float], q: list[float], command: np.ndarray
-    ) -> tuple[list[float], list[float], list[float]]:
-        """:meth:`step` on plain floats: spool ``x`` (changed in place and returned) and
-        ``q_ref`` ``q`` as 4 floats each; returns (spool, q_ref, rate) as lists."""
-        if type(command) is np.ndarray and command.shape == (NUM_JOINTS,):
-            u = command.tolist()
-        else:
-            u = [float(v) for v in command] if len(command) == NUM_JOINTS else None
-        if u is None or not all(math.isfinite(v) for v in u):
-            validate_command(command)  # raises the descriptive error
-        u = [-1.0 if v < -1.0 else (1.0 if v > 1.0 else v) for v in u]
-        alpha = self._alpha
-        demand = [0.0] * NUM_JOINTS
-        for i in range(NUM_JOINTS):
-            d = self._dead_band_list[i]
-            ui = u[i]
-            mag = abs(ui) - d
-            si = (mag / (1.0 - d) if ui > 0 else -mag / (1.0 - d)) if mag > 0.0 else 0.0
-            x0 = x[i]
-            x[i] = si + (x0 - si) * alpha
-            # the spool's exact mean over the period drives the flow of that period
-            demand[i] = (si + (x0 - si) * self._mean_factor) * self._q_max_list[i]
-        total = sum(abs(v) for v in demand)
-        scale = self.q_pump / total if total > self.q_pump else 1.0
+        Raises:
+            ValueError: a command of the wrong size or with a non-finite entry.
+        """
+        s = self.shape(validate_command(command))
+        spool = np.asarray(spool, dtype=float)
+        q_ref = np.asarray(q_ref, dtype=float)
+        new_spool = s + (spool - s) * self._alpha
+        # the spool's exact mean over the period drives the flow of that period
+        rate = self.joint_rates(self.flows(s + (spool - s) * self._mean_factor), q_ref)
         h = self.params.period
-        rate = [0.0] * NUM_JOINTS
-        q_new = [0.0] * NUM_JOINTS
-        for i in range(NUM_JOINTS):
-            if i == 0:
-                arm = 1.0
-            else:
-                k = i - 1
-                gain = self._gain_list[k]
-                _, arm = pin_triangle(
-                    self._theta0_list[k] + gain * q[i],
-                    self._a2b2_list[k],
-                    self._ab2_list[k],
-                    gain,
-                    math.cos,
-                    math.sin,
-                    math.sqrt,
-                )
-            r = demand[i] * scale / (self._area_list[i] * arm)
-            qf = q[i] + r * h
-            lo, hi = self._lower_list[i], self._upper_list[i]
-            qn = lo if qf < lo else (hi if qf > hi else qf)
-            q_new[i] = qn
-            rate[i] = r if qn == qf else (qn - q[i]) / h
-        return x, q_new, rate
+        free = q_ref + rate * h
+        q_new = np.minimum(np.maximum(free, self.lower), self.upper)
+        rate = np.where(q_new == free, rate, (q_new - q_ref) / h)
+        return new_spool, q_new, rate

@@ -25,7 +25,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from sc_drake.machine.conventions import JOINT_NAMES, NUM_JOINTS
 from sc_drake.sim.scenario import Scenario
-from sc_drake.systems.hydraulic_actuator import HydraulicActuator
+from sc_drake.systems.hydraulic_actuator import HydraulicActuator, reference_hold
 from sc_drake.viz.excavator_viz import CylinderVisualizer
 
 
@@ -47,11 +47,14 @@ def configure_parser(parser: Parser) -> Parser:
 
 @dataclass
 class ExcavatorHandles:
-    """Systems added by :func:`add_excavator`."""
+    """Systems added by :func:`add_excavator` (``reference_hold``: the C++ ramp from the
+    actuator's reference to the plant's desired state, see
+    :func:`~sc_drake.systems.hydraulic_actuator.reference_hold`)."""
 
     plant: MultibodyPlant
     scene_graph: object
     hydraulics: HydraulicActuator
+    reference_hold: object
     visualizer: MeshcatVisualizer | None
     model: object
 
@@ -109,15 +112,20 @@ def add_excavator(
     The hydraulic actuator's ``valve_command`` input is left unconnected for the caller.
     """
     plant, scene_graph, model = add_plant(builder, scenario)
+    params = scenario.hydraulics.to_params()
     hydraulics = builder.AddNamedSystem(
-        "hydraulics",
-        HydraulicActuator(
-            scenario.hydraulics.to_params(), initial_q=np.array(scenario.plant.initial_q)
+        "hydraulics", HydraulicActuator(params, initial_q=np.array(scenario.plant.initial_q))
+    )
+    hold = builder.AddNamedSystem(
+        "hydraulic_reference_hold",
+        reference_hold(
+            params.period,
+            scenario.plant.time_step,
+            hydraulics.initial_reference(np.array(scenario.plant.initial_q)),
         ),
     )
-    builder.Connect(
-        hydraulics.GetOutputPort("desired_state"), plant.get_desired_state_input_port(model)
-    )
+    builder.Connect(hydraulics.GetOutputPort("rate"), hold.get_input_port())
+    builder.Connect(hold.get_output_port(), plant.get_desired_state_input_port(model))
     add_actuation_feedforward(builder, plant, model, scenario)
     visualizer = None
     if meshcat is not None:
@@ -129,7 +137,7 @@ def add_excavator(
         )
         cylinders = builder.AddNamedSystem("cylinder_visualizer", CylinderVisualizer(meshcat))
         builder.Connect(plant.get_state_output_port(model), cylinders.get_input_port(0))
-    return ExcavatorHandles(plant, scene_graph, hydraulics, visualizer, model)
+    return ExcavatorHandles(plant, scene_graph, hydraulics, hold, visualizer, model)
 
 
 @dataclass

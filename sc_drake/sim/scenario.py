@@ -380,6 +380,12 @@ class Scenario:
                     f"Scenario.{f.name} must be a {f.type.__name__}, got "
                     f"{type(getattr(self, f.name)).__name__}"
                 )
+        steps = self.hydraulics.period / self.plant.time_step
+        if abs(steps - round(steps)) > 1e-9 or round(steps) < 1:
+            raise ValueError(
+                f"Scenario.hydraulics.period ({self.hydraulics.period} s) must be a whole "
+                f"multiple of Scenario.plant.time_step ({self.plant.time_step} s)"
+            )
 
 
 # ---------------------------------------------------------------------------------- YAML
