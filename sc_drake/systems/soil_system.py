@@ -100,7 +100,6 @@ class SoilModel(LeafSystem):
     def _update(self, context, state) -> None:
         soil = state.get_mutable_abstract_state(self._soil_index).get_value()
         x = self._state_port.Eval(context)
-        volumes = (soil.bucket_volume, soil.truck_volume, soil.spilled_volume)
         try:
             soil.step(x[:NUM_JOINTS], dt=self.period)
         except ValueError as err:
@@ -109,10 +108,9 @@ class SoilModel(LeafSystem):
         # Build the view of the new surface here, in the soil the update writes, so that the
         # context's soil carries it and the output is rebuilt only when the surface changed.
         _ = soil.terrain
-        # the mirrors (the update's copy of the state holds the values before the step)
-        if volumes != (soil.bucket_volume, soil.truck_volume, soil.spilled_volume):
-            for group, value in zip(self._groups, self._readouts(soil), strict=True):
-                state.get_mutable_discrete_state(group).SetFromVector(value)
+        # the vector outputs' groups, written with the soil they mirror
+        for group, value in zip(self._groups, self._readouts(soil), strict=True):
+            state.get_mutable_discrete_state(group).SetFromVector(value)
 
     # ---------------------------------------------------------------- outputs
     def _calc_terrain(self, context, output: AbstractValue) -> None:

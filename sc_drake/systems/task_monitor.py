@@ -46,12 +46,8 @@ class TaskMonitor(LeafSystem):
         swing = float(self._state_port.Eval(context)[SWING])
         state = (t_start, load_start, out, done) if initialised else initial_monitor_state(load)
         state, result = monitor_step(state, context.get_time(), swing, load, self.params)
-        # the update's copy of the discrete state holds the current values: write the changes
-        x = [*state[:3], 1.0]
-        if x != [t_start, load_start, out, initialised]:
-            discrete_state.get_mutable_vector(self._x).SetFromVector(x)
-        if state[3] != done:
-            discrete_state.get_mutable_vector(self._cycles).SetAtIndex(0, state[3])
+        discrete_state.get_mutable_vector(self._x).SetFromVector([*state[:3], 1.0])
+        discrete_state.get_mutable_vector(self._cycles).SetAtIndex(0, state[3])
         if result is not None:
             discrete_state.get_mutable_vector(self._last_time).SetAtIndex(0, result.cycle_time)
             discrete_state.get_mutable_vector(self._last_dirt).SetAtIndex(0, result.dirt_kg)
