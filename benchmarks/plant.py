@@ -22,14 +22,17 @@ from sc_drake.sim.scenario import Scenario
 from sc_drake.sim.scripted import dig_and_dump_script, script_source
 
 
-def plant_only(scenario: Scenario):
-    """The same plant (URDF, PD gains, gravity feed-forward), desired state held fixed."""
+def plant_only(scenario: Scenario, extra=None):
+    """The same plant (URDF, PD gains, gravity feed-forward), desired state held fixed;
+    ``extra(builder, plant, model)``, if given, adds more systems before the diagram is built."""
     builder = DiagramBuilder()
     plant, _, model = add_plant(builder, scenario)
     add_actuation_feedforward(builder, plant, model, scenario)
     q0 = np.array(scenario.plant.initial_q)
     src = builder.AddSystem(ConstantVectorSource(np.concatenate([q0, np.zeros(4)])))
     builder.Connect(src.get_output_port(), plant.get_desired_state_input_port(model))
+    if extra is not None:
+        extra(builder, plant, model)
     diagram = builder.Build()
     sim = Simulator(diagram)
     plant.SetPositions(plant.GetMyMutableContextFromRoot(sim.get_mutable_context()), q0)

@@ -178,13 +178,11 @@ def fixed_costs(seconds: float, repeats: int = 3) -> None:
     - the same with six Python systems whose 50 Hz update does nothing: the floor of the
       ``bsc_sa`` loop's seven Python systems, every callback's body taking no time.
     """
-    import numpy as np
     from plant import plant_only, with_hydraulics
     from pydrake.systems.analysis import Simulator
-    from pydrake.systems.framework import DiagramBuilder, LeafSystem
-    from pydrake.systems.primitives import ConstantVectorSource, PassThrough
+    from pydrake.systems.framework import LeafSystem
+    from pydrake.systems.primitives import PassThrough
 
-    from sc_drake.sim.builder import add_actuation_feedforward, add_plant
     from sc_drake.sim.scenario import Scenario
 
     sc = Scenario()
@@ -204,19 +202,15 @@ def fixed_costs(seconds: float, repeats: int = 3) -> None:
         return with_hydraulics(sc, extra=lambda b: [b.AddSystem(Idle()) for _ in range(6)])
 
     def padded(kind: str) -> Simulator:
-        builder = DiagramBuilder()
-        plant, _, model = add_plant(builder, sc)
-        add_actuation_feedforward(builder, plant, model, sc)
-        q0 = np.array(sc.plant.initial_q)
-        src = builder.AddSystem(ConstantVectorSource(np.concatenate([q0, np.zeros(4)])))
-        builder.Connect(src.get_output_port(), plant.get_desired_state_input_port(model))
-        for _ in range(10):
-            if kind == "python":
-                builder.AddSystem(LeafSystem())
-            else:
-                sys_ = builder.AddSystem(PassThrough(8))
-                builder.Connect(plant.get_state_output_port(model), sys_.get_input_port())
-        return Simulator(builder.Build())
+        def add(builder, plant, model) -> None:
+            for _ in range(10):
+                if kind == "python":
+                    builder.AddSystem(LeafSystem())
+                else:
+                    sys_ = builder.AddSystem(PassThrough(8))
+                    builder.Connect(plant.get_state_output_port(model), sys_.get_input_port())
+
+        return plant_only(sc, extra=add)
 
     variants = {
         "plant alone (fixed pose)": lambda: plant_only(sc),
