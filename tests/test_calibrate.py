@@ -165,3 +165,47 @@ def test_population_specs_resolve(tmp_path):
     for spec in (str(tmp_path / "none.json"), str(bad)):
         with pytest.raises(ValueError, match=spec.rsplit("/", 1)[-1]):
             resolve_population(spec)
+
+
+def test_startup_trials_asked_together_draw_what_one_by_one_draws():
+    """The random start of the sampler does not depend on results: asking its trials
+    together (as the calibration does) draws the same values as asking them one by one."""
+    import optuna
+
+    from sc_drake.study.calibrate import STARTUP_TRIALS
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+
+    def sampler_study():
+        sampler = optuna.samplers.TPESampler(seed=3, n_startup_trials=STARTUP_TRIALS)
+        return optuna.create_study(sampler=sampler)
+
+    def draw(trial):
+        return [trial.suggest_float(p.name, p.low, p.high) for p in PARAMETERS]
+
+    one_by_one, together = sampler_study(), sampler_study()
+    values_a = []
+    for _ in range(STARTUP_TRIALS + 2):
+        trial = one_by_one.ask()
+        values_a.append(draw(trial))
+        one_by_one.tell(trial, sum(values_a[-1]))
+    asked = [together.ask() for _ in range(STARTUP_TRIALS)]
+    values_b = [draw(t) for t in asked]
+    for trial, v in reversed(list(zip(asked, values_b, strict=True))):  # told in any order
+        together.tell(trial, sum(v))
+    for _ in range(2):
+        trial = together.ask()
+        values_b.append(draw(trial))
+        together.tell(trial, sum(values_b[-1]))
+    assert values_a == values_b
+
+
+@pytest.mark.slow
+def test_tiny_calibration_is_the_same_with_two_workers(tiny, tmp_path):
+    """Trials run together on two workers give the one-worker run's parameters and losses."""
+    _, out = tiny
+    calibrate(TINY, tmp_path, workers=2, progress=False)
+    one = json.loads((out / "calibration.json").read_text())
+    two = json.loads((tmp_path / "calibration.json").read_text())
+    # the fixture's directory may have been resumed to more trials by another test
+    assert one["trials"][: TINY.trials] == two["trials"]

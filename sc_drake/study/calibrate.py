@@ -268,22 +268,54 @@ def _demo_job(index: int, config: CalibrationConfig) -> str:
     return identify_from_trial(demo, TASK_IDENTIFICATION).to_json()
 
 
-def _novice_job(index: int, pop_json: dict, model_json: str, config: CalibrationConfig) -> dict:
-    """Manual and BSC arms of one calibration novice (the BSC/SA arm is never run here)."""
+#: The arms a calibration trial runs, per novice: (arm, cycles field of the config,
+#: behaviour-seed offset). The BSC/SA arm is never run here.
+CALIBRATION_ARMS: tuple[tuple[str, str, int], ...] = (
+    ("bsc", "cycles", 1),
+    ("manual", "manual_cycles", 0),
+)
+#: Trials the TPE sampler draws at random before it models the results (Optuna's default,
+#: given explicitly because :func:`calibrate` runs these trials together).
+STARTUP_TRIALS = 10
+
+
+def _arm_job(index: int, arm: str, pop_json: dict, model_json: str, config: CalibrationConfig):
+    """One arm (``"manual"`` or ``"bsc"``) of calibration novice ``index``.
+
+    Returns:
+        ``(cycle_times_s, dirt_kg, sim_time_s)`` of the arm's trial.
+    """
     from sc_drake.identification.model import SubgoalModel
     from sc_drake.sim.runs import run_trial
     from sc_drake.sim.scenario import Scenario, SharedControlConfig
 
     pop_seed, behaviour_seed, _ = config.seeds()[index]
     skill = population_from_json(pop_json).sample(pop_seed)
-    model = SubgoalModel.from_json(model_json)
-    out = {}
-    manual = run_trial(Scenario(mode="manual"), skill, behaviour_seed, config.manual_cycles)
-    out["manual"] = ([c.cycle_time for c in manual.cycles], [c.dirt_kg for c in manual.cycles])
-    assisted = Scenario(mode="bsc", shared_control=SharedControlConfig(preset=config.preset))
-    bsc = run_trial(assisted, skill, behaviour_seed + 1, config.cycles, model)
-    out["bsc"] = ([c.cycle_time for c in bsc.cycles], [c.dirt_kg for c in bsc.cycles])
-    out["sim_time"] = manual.sim_time + bsc.sim_time
+    _, cycles_field, offset = next(a for a in CALIBRATION_ARMS if a[0] == arm)
+    if arm == "manual":
+        result = run_trial(
+            Scenario(mode="manual"), skill, behaviour_seed + offset, getattr(config, cycles_field)
+        )
+    else:
+        assisted = Scenario(mode=arm, shared_control=SharedControlConfig(preset=config.preset))
+        result = run_trial(
+            assisted,
+            skill,
+            behaviour_seed + offset,
+            getattr(config, cycles_field),
+            SubgoalModel.from_json(model_json),
+        )
+    return (
+        [c.cycle_time for c in result.cycles],
+        [c.dirt_kg for c in result.cycles],
+        result.sim_time,
+    )
+
+
+def _per_operator(arm_results: dict[str, tuple]) -> dict:
+    """One novice's arms as the loss reads them (see :func:`loss`)."""
+    out = {arm: (times, dirt) for arm, (times, dirt, _) in arm_results.items()}
+    out["sim_time"] = sum(r[2] for r in arm_results.values())
     return out
 
 
@@ -350,27 +382,69 @@ def calibrate(
         study_name="novice_population",
         storage=storage,
         direction="minimize",
-        sampler=optuna.samplers.TPESampler(seed=config.sampler_seed),
+        sampler=optuna.samplers.TPESampler(
+            seed=config.sampler_seed, n_startup_trials=STARTUP_TRIALS
+        ),
         load_if_exists=True,
     )
     wall = time.perf_counter()
     with dask_client(workers, scheduler) as client:
-        models = client.gather(
-            [
-                client.submit(_demo_job, i, config, key=f"demo-{i}", pure=False)
-                for i in range(config.novices)
-            ]
-        )
+        models = [
+            client.submit(_demo_job, i, config, key=f"demo-{i}", pure=False, priority=10**6)
+            for i in range(config.novices)
+        ]
+        _run_trials(client, study, config, models, progress)
+    wall = time.perf_counter() - wall
+    return write_outputs(study, config, out_dir, wall, cal_seeds, eval_seeds)
+
+
+def _run_trials(client, study, config: CalibrationConfig, models: list, progress: bool) -> None:
+    """Ask, run and tell the trials still missing from ``study``.
+
+    While the sampler is still drawing at random (the first :data:`STARTUP_TRIALS`), the
+    values it draws do not depend on earlier results, so those trials are asked together and
+    their tasks share the workers; each is told as soon as its novices are done, so an
+    interruption keeps every finished trial. After that, trials run one after the other.
+    Within a trial the longer BSC tasks are queued before the manual ones. Neither changes a
+    result: every task's inputs are the same as in a one-by-one run.
+    """
+    import optuna
+    from dask.distributed import as_completed
+
+    stale = [t for t in study.trials if t.state == optuna.trial.TrialState.RUNNING]
+    for t in stale:  # left by an interrupted run: never told, re-drawn below
+        study.tell(t.number, state=optuna.trial.TrialState.FAIL)
+    while True:
         done = len([t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE])
-        for _ in range(max(config.trials - done, 0)):
+        missing = config.trials - done
+        if missing <= 0:
+            return
+        batch = min(missing, max(STARTUP_TRIALS - done, 1))
+        pending = {}
+        for b in range(batch):
             trial = study.ask()
             values = {p.name: trial.suggest_float(p.name, p.low, p.high) for p in PARAMETERS}
             pop = population_to_json(population_from(values))
-            futures = [
-                client.submit(_novice_job, i, pop, models[i], config, pure=False)
+            futures = {}
+            for a, (arm, _, _) in enumerate(CALIBRATION_ARMS):
+                for i in range(config.novices):
+                    priority = -(b * len(CALIBRATION_ARMS) + a)
+                    futures[(i, arm)] = client.submit(
+                        _arm_job, i, arm, pop, models[i], config, pure=False, priority=priority
+                    )
+            pending[trial.number] = (trial, values, futures)
+        owner = {f.key: n for n, (_, _, fs) in pending.items() for f in fs.values()}
+        left = {n: len(fs) for n, (_, _, fs) in pending.items()}
+        for future in as_completed([f for _, _, fs in pending.values() for f in fs.values()]):
+            number = owner[future.key]
+            left[number] -= 1
+            if left[number]:
+                continue
+            trial, values, futures = pending[number]
+            per_op = [
+                _per_operator({arm: futures[(i, arm)].result() for arm, _, _ in CALIBRATION_ARMS})
                 for i in range(config.novices)
             ]
-            per_op = client.gather(futures)
             value, fitted = loss(per_op)
             trial.set_user_attr("fitted", fitted)
             study.tell(trial, value)
@@ -381,8 +455,6 @@ def calibrate(
                     + ", ".join(f"{k} {v:.3g}" for k, v in values.items()),
                     flush=True,
                 )
-    wall = time.perf_counter() - wall
-    return write_outputs(study, config, out_dir, wall, cal_seeds, eval_seeds)
 
 
 def write_outputs(study, config, out_dir: Path, wall: float, cal_seeds, eval_seeds):
