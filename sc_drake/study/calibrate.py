@@ -389,10 +389,14 @@ def calibrate(
     )
     wall = time.perf_counter()
     with dask_client(workers, scheduler) as client:
-        models = [
-            client.submit(_demo_job, i, config, key=f"demo-{i}", pure=False, priority=10**6)
-            for i in range(config.novices)
-        ]
+        # gathered first: tasks without dependencies wait in the scheduler's queue and are
+        # handed out in priority order, where dependents would be sent to a worker at once
+        models = client.gather(
+            [
+                client.submit(_demo_job, i, config, key=f"demo-{i}", pure=False)
+                for i in range(config.novices)
+            ]
+        )
         _run_trials(client, study, config, models, progress)
     wall = time.perf_counter() - wall
     return write_outputs(study, config, out_dir, wall, cal_seeds, eval_seeds)
