@@ -1,14 +1,18 @@
 """Prediction quality of the intent predictor on the virtual study's novices, before and after.
 
     python benchmarks/prediction.py [--operators 10] [--cycles 9] [--workers 2]
-                                    [--presets paper tuned]
+                                    [--presets paper tuned] [--intents before after]
+                                    [--population hand|calibrated|FILE]
 
 For each operator of the study (``StudyConfig`` seeds, as in
 :func:`sc_drake.study.protocol.run_operator`): a skilled 3-cycle demonstration identified with
 ``TASK_IDENTIFICATION``, then the novice's ``bsc`` (behaviour seed + 1) and ``bsc_sa``
 (behaviour seed + 2) trials of ``--cycles`` cycles, once with the intent settings of "before"
 (``TASK_INTENT``) and once with those of "after" (``PAPER_INTENT``), everything else from the
-preset. Printed per preset, intent setting and mode:
+preset; ``--intents`` adds "retuned" (``RETUNED_INTENT`` below, a candidate that is not part of
+any preset). The novices come from ``--population`` (default ``hand``, the hand-set ranges;
+``calibrated`` is the study's default population). Printed per preset, intent setting and
+mode:
 
 - **match**: the share of the assisted time (ticks with p* > 0) in which the predicted target
   is the operator's intended subgoal (:func:`sc_drake.task.metrics.assistance_shares`, against the
@@ -25,6 +29,7 @@ back in operator order, so the numbers do not depend on the number of workers.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 from dataclasses import dataclass, fields
 
@@ -33,7 +38,12 @@ import numpy as np
 from sc_drake.control.presets import PAPER_INTENT, TASK_INTENT, preset
 
 MODES = ("bsc", "bsc_sa")
-INTENTS = {"before": TASK_INTENT, "after": PAPER_INTENT}
+#: A candidate for the ``paper`` preset's intent, re-examined on the calibrated novices by
+#: replaying the pure predictor over their logged ``bsc`` trials (docs/prediction.md): no
+#: near radius (``PAPER_INTENT`` uses 0.06) and a sharper direction likelihood (κ_d 8, not 4).
+RETUNED_INTENT = dataclasses.replace(PAPER_INTENT, near_radius=0.0, direction_kappa=8.0)
+ALL_INTENTS = {"before": TASK_INTENT, "after": PAPER_INTENT, "retuned": RETUNED_INTENT}
+INTENTS = {k: ALL_INTENTS[k] for k in ("before", "after")}
 
 
 @dataclass
@@ -67,19 +77,25 @@ def trial_figures(trial, subgoals: np.ndarray, wall: float) -> TrialFigures:
 
 
 def measure_operator(
-    index: int, configs: list[tuple[str, str, object]], cycles: int, n_operators: int
+    index: int,
+    configs: list[tuple[str, str, object]],
+    cycles: int,
+    n_operators: int,
+    population: str = "hand",
 ) -> dict[tuple[str, str, str], TrialFigures]:
     """One operator: demonstration, identification, then both modes for every config.
 
-    ``configs``: (preset name, intent label, SharedControlConfig). Deterministic.
+    ``configs``: (preset name, intent label, SharedControlConfig); ``population``: a
+    population spec of :func:`sc_drake.study.calibrate.resolve_population`. Deterministic.
     """
     from sc_drake.operators.params import SKILLED, novice
     from sc_drake.sim.runs import run_trial
     from sc_drake.sim.scenario import Scenario
+    from sc_drake.study.calibrate import resolve_population
     from sc_drake.study.protocol import TASK_IDENTIFICATION, StudyConfig, identify_from_trial
 
     pop_seed, behaviour_seed, demo_seed = StudyConfig(n_operators=n_operators).seeds()[index]
-    skill = novice(pop_seed)
+    skill = novice(pop_seed, resolve_population(population)[0])
     demo = run_trial(Scenario(mode="manual"), SKILLED, demo_seed, 3)
     model = identify_from_trial(demo, TASK_IDENTIFICATION)
     out = {}
@@ -113,16 +129,27 @@ def configs_for(presets: list[str], intents: dict | None = None) -> list[tuple[s
     return out
 
 
-def run_all(configs, operators: int, cycles: int, workers: int) -> list[dict]:
+def run_all(
+    configs, operators: int, cycles: int, workers: int, population: str = "hand"
+) -> list[dict]:
     """Every operator's figures, in operator order."""
     if workers <= 1:
-        return [measure_operator(i, configs, cycles, operators) for i in range(operators)]
+        return [
+            measure_operator(i, configs, cycles, operators, population) for i in range(operators)
+        ]
     from sc_drake.study.cluster import dask_client
 
     with dask_client(workers) as client:
         futures = [
             client.submit(
-                measure_operator, i, configs, cycles, operators, key=f"prediction-{i}", pure=False
+                measure_operator,
+                i,
+                configs,
+                cycles,
+                operators,
+                population,
+                key=f"prediction-{i}",
+                pure=False,
             )
             for i in range(operators)
         ]
@@ -170,16 +197,35 @@ def main() -> None:
     ap.add_argument(
         "--presets", nargs="+", default=["paper", "tuned"], help="presets (default paper tuned)"
     )
+    ap.add_argument(
+        "--intents",
+        nargs="+",
+        default=list(INTENTS),
+        choices=list(ALL_INTENTS),
+        help="intent settings (default before after)",
+    )
+    ap.add_argument(
+        "--population",
+        default="hand",
+        help="novice population: hand (default), calibrated (the study's default) or a FILE",
+    )
     args = ap.parse_args()
     if args.operators < 1 or args.cycles < 1:
         ap.error("--operators and --cycles must be >= 1")
-    configs = configs_for(args.presets)
+    from sc_drake.study.calibrate import resolve_population
+
+    try:
+        resolve_population(args.population)
+    except ValueError as exc:
+        ap.error(f"--population: {exc}")
+    configs = configs_for(args.presets, {k: ALL_INTENTS[k] for k in args.intents})
     wall = time.perf_counter()
-    results = run_all(configs, args.operators, args.cycles, args.workers)
+    results = run_all(configs, args.operators, args.cycles, args.workers, args.population)
     wall = time.perf_counter() - wall
     print(
-        f"{args.operators} operators x {args.cycles} cycles; before = TASK_INTENT, "
-        f"after = PAPER_INTENT; targets: match >= 75 %, max/K <= 2"
+        f"{args.operators} operators x {args.cycles} cycles, population {args.population}; "
+        f"before = TASK_INTENT, after = PAPER_INTENT, retuned = RETUNED_INTENT; "
+        f"targets: match >= 75 %, max/K <= 2"
     )
     print(format_table(results, configs))
     print(f"\nwall {wall:.0f} s with {args.workers} worker(s)")

@@ -1,0 +1,210 @@
+"""Replay the pure intent predictor over logged ``bsc`` trials of the study's novices.
+
+    python benchmarks/prediction_replay.py [--operators 10] [--population calibrated]
+        [--workers 2] [--logs FILE.pkl] '{}' '{"near_radius": 0.0}' ...
+
+Each positional argument is a JSON object of ``IntentParams`` fields that replace those of the
+``paper`` preset's intent (``{}``: the preset itself). The first run simulates, for every
+operator of the study (``StudyConfig`` seeds, as in :func:`sc_drake.study.protocol.run_operator`),
+the skilled 3-cycle demonstration, its identification and the novice's 9-cycle ``bsc`` trial
+under the ``paper`` preset, and keeps the logs in ``--logs`` (default
+``prediction_replay_<population>_<operators>.pkl`` in the working directory); later runs with
+the same file only replay.
+
+The replay feeds :class:`~sc_drake.control.intent.TransitionDirectionPredictor` the logged pose
+and operator command of the tick before (what the predictor system reads), so the preset's own
+settings reproduce the logged target tick for tick. Other settings are an approximation: in
+closed loop the assistance would change the trajectory. Printed per setting:
+
+- **match**: share of the assisted time (logged p* > 0) in which the replayed target is the
+  operator's intended subgoal (the subgoal nearest to the goal it pursues), pooled over the
+  operators and as their mean;
+- **changes per cycle** of the replayed target;
+- **misses**, as shares of the assisted time: *late* (the target is a subgoal the operator
+  intended in the 2 s before), *early* (one it intends in the 2 s after), *near-duplicate*
+  (a subgoal within 0.1 of the range of the intended one) and *other*.
+
+Once per run it also prints what a predictor that always knew the intended subgoal, but
+0.5 s or 1 s late, would score on the same ticks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import pickle
+import time
+from pathlib import Path
+
+import numpy as np
+
+LOGS = ("state", "operator_command", "blend_weight", "operator_intended_target")
+
+
+def simulate(index: int, n_operators: int, population: str) -> dict:
+    """Demonstration, identification and the ``bsc`` trial of one study operator."""
+    from sc_drake.operators.params import SKILLED
+    from sc_drake.sim.runs import run_trial
+    from sc_drake.study.calibrate import resolve_population
+    from sc_drake.study.protocol import StudyConfig, arm_scenario, identify_from_trial
+
+    cfg = StudyConfig(n_operators=n_operators, population=resolve_population(population)[0])
+    pop_seed, behaviour_seed, demo_seed = cfg.seeds()[index]
+    demo = run_trial(arm_scenario("manual", cfg.scenario), SKILLED, demo_seed, cfg.demo_cycles)
+    model = identify_from_trial(demo, cfg.identification)
+    trial = run_trial(
+        arm_scenario("bsc", cfg.scenario),
+        cfg.population.sample(pop_seed),
+        behaviour_seed + 1,
+        cfg.assisted_cycles,
+        model,
+    )
+    return {
+        "model": model.to_json(),
+        "logs": {k: trial.logs[k] for k in LOGS},
+        "target_index": trial.logs["target_index"],
+        "cycles": len(trial.cycles),
+        "period": cfg.scenario.control_period,
+    }
+
+
+def replay(rec: dict, params) -> np.ndarray:
+    """The predictor's target at every logged tick, (N,) subgoal indices."""
+    from sc_drake.control.intent import TransitionDirectionPredictor
+    from sc_drake.control.subgoals import SubgoalSet
+    from sc_drake.identification.model import SubgoalModel
+
+    subgoals = SubgoalSet.from_any(SubgoalModel.from_json(rec["model"]))
+    predictor = TransitionDirectionPredictor(params)
+    _, x = rec["logs"]["state"]
+    _, u = rec["logs"]["operator_command"]
+    state = predictor.initial_state(subgoals)
+    out = np.empty(len(x), dtype=int)
+    for i in range(len(x)):
+        j = max(i - 1, 0)  # the predictor reads the pose and command of the tick before
+        state = predictor.update(
+            state, x[j, :4], np.clip(u[j], -1.0, 1.0), subgoals, False, rec["period"]
+        )
+        out[i] = state.target_index
+    return out
+
+
+def figures(rec: dict, target: np.ndarray) -> dict:
+    """Matched, assisted and missed tick counts of one replayed trial (see the docstring)."""
+    from sc_drake.identification.model import SubgoalModel
+    from sc_drake.machine.cylinders import JOINT_RANGE
+    from sc_drake.task.metrics import nearest_subgoal
+
+    subgoals = SubgoalModel.from_json(rec["model"]).subgoals
+    _, p = rec["logs"]["blend_weight"]
+    _, goal = rec["logs"]["operator_intended_target"]
+    n = min(len(target), len(p), len(goal))
+    target, p, goal = target[:n], p[:n, 0], goal[:n]
+    has_goal = np.all(np.isfinite(goal), axis=1)
+    intended = np.full(n, -1)
+    intended[has_goal] = nearest_subgoal(subgoals, goal[has_goal])
+    assisted = has_goal & (p > 1e-9)
+    miss = np.flatnonzero(assisted & (target != intended))
+    w = int(round(2.0 / rec["period"]))
+    gap = np.abs((subgoals[:, None] - subgoals[None]) / JOINT_RANGE).max(axis=2)
+    late = early = dup = 0
+    for i in miss:
+        if target[i] in intended[max(0, i - w) : i]:
+            late += 1
+        elif target[i] in intended[i + 1 : i + 1 + w]:
+            early += 1
+        elif gap[target[i], intended[i]] < 0.1:
+            dup += 1
+    late_by = {}
+    for delay in (0.5, 1.0):
+        lag = int(round(delay / rec["period"]))
+        late_by[delay] = int(np.sum(assisted[lag:] & (intended[:-lag] == intended[lag:])))
+    return {
+        "oracle_0.5": late_by[0.5],
+        "oracle_1.0": late_by[1.0],
+        "assisted": int(assisted.sum()),
+        "matched": int(assisted.sum() - len(miss)),
+        "late": late,
+        "early": early,
+        "dup": dup,
+        "other": len(miss) - late - early - dup,
+        "changes": int(np.sum(target[1:] != target[:-1])),
+        "cycles": rec["cycles"],
+    }
+
+
+def evaluate(recs: list[dict], changes: dict) -> dict:
+    """Pooled figures of one setting over every operator."""
+    from sc_drake.control.presets import preset
+
+    params = dataclasses.replace(preset("paper").intent, **changes)
+    per = [figures(rec, replay(rec, params)) for rec in recs]
+    total = {k: sum(f[k] for f in per) for k in per[0]}
+    total["mean_match"] = float(np.mean([f["matched"] / max(f["assisted"], 1) for f in per]))
+    return total
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("settings", nargs="*", default=["{}"], help="JSON IntentParams overrides")
+    ap.add_argument("--operators", type=int, default=10, help="study operators (default 10)")
+    ap.add_argument("--population", default="calibrated", help="hand, calibrated or a FILE")
+    ap.add_argument("--workers", type=int, default=2, help="Dask worker processes (default 2)")
+    ap.add_argument("--logs", type=Path, default=None, help="cache of the simulated logs (.pkl)")
+    args = ap.parse_args()
+    if args.operators < 1 or args.workers < 1:
+        ap.error("--operators and --workers must be >= 1")
+    try:
+        settings = [json.loads(s) for s in args.settings]
+    except json.JSONDecodeError as exc:
+        ap.error(f"settings: not JSON ({exc})")
+    if not all(isinstance(s, dict) for s in settings):
+        ap.error("settings: each must be a JSON object of IntentParams fields")
+    from sc_drake.control.params import IntentParams
+
+    names = {f.name for f in dataclasses.fields(IntentParams)}
+    for s in settings:
+        if set(s) - names:
+            ap.error(f"settings: unknown IntentParams fields {sorted(set(s) - names)}")
+    logs = args.logs or Path(f"prediction_replay_{Path(args.population).stem}_{args.operators}.pkl")
+
+    from sc_drake.study.cluster import dask_client
+
+    wall = time.perf_counter()
+    with dask_client(args.workers) as client:
+        if logs.is_file():
+            recs = pickle.loads(logs.read_bytes())
+        else:
+            futures = [
+                client.submit(simulate, i, args.operators, args.population, pure=False)
+                for i in range(args.operators)
+            ]
+            recs = [f.result() for f in futures]
+            logs.write_bytes(pickle.dumps(recs))
+            print(f"simulated {args.operators} operators in {time.perf_counter() - wall:.0f} s")
+        scattered = client.scatter(recs, broadcast=True)
+        futures = [client.submit(evaluate, scattered, s, pure=False) for s in settings]
+        print(
+            f"{'setting':58} {'match %':>7} {'mean %':>6} {'chg/cyc':>7} "
+            f"{'late':>5} {'early':>5} {'dup':>5} {'other':>5}"
+        )
+        for s, f in zip(settings, futures, strict=True):
+            r = f.result()
+            a = r["assisted"]
+            if s is settings[0]:
+                oracle = (100 * r["oracle_0.5"] / a, 100 * r["oracle_1.0"] / a)
+            print(
+                f"{json.dumps(s):58} {100 * r['matched'] / a:7.1f} {100 * r['mean_match']:6.1f} "
+                f"{r['changes'] / r['cycles']:7.1f} "
+                + " ".join(f"{100 * r[k] / a:5.1f}" for k in ("late", "early", "dup", "other"))
+            )
+    print(
+        f"always right but late: by 0.5 s {oracle[0]:.1f} %, by 1 s {oracle[1]:.1f} % "
+        "of the assisted time"
+    )
+    print(f"wall {time.perf_counter() - wall:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
