@@ -88,7 +88,7 @@ def tiny(tmp_path_factory):
 
 @pytest.mark.slow
 def test_tiny_calibration_writes_its_outputs(tiny):
-    """calibration.json records parameters, bounds, targets, loss, trials, seeds, wall time."""
+    """calibration.json: parameters, bounds, targets, loss, trials, seeds, wall and sim time."""
     result, out = tiny
     d = json.loads((out / "calibration.json").read_text())
     assert d["n_trials"] == 2 and result.n_trials == 2
@@ -98,6 +98,8 @@ def test_tiny_calibration_writes_its_outputs(tiny):
     ev = {s for row in d["evaluation_seeds"] for s in row}
     assert len(d["calibration_seeds"]) == 2 and not cal & ev
     assert d["wall_time_s"] > 0 and np.isfinite(d["best_loss"])
+    assert all(t["sim_time_s"] > 0 for t in d["trials"])
+    assert d["sim_time_s"] == pytest.approx(sum(t["sim_time_s"] for t in d["trials"]))
     for name in ("calibration_convergence.png", "calibration_fit.png", "population.json"):
         assert (out / name).stat().st_size > 0
     pop = load_population(out / "population.json")

@@ -32,8 +32,14 @@ population's half-width around the fitted centre. Bounds (each with its source):
 be disjoint from the evaluation study's and both sets are recorded.
 
 **Storage**: the Optuna study lives in ``DIR/calibration.db`` (SQLite), so an interrupted
-calibration continues with ``resume=True``. Each trial's novices run as Dask tasks; the skilled
-demonstrations (which do not depend on the novice parameters) are identified once.
+calibration continues with ``resume=True``. The skilled demonstrations (which do not depend on
+the novice parameters) are identified once. Each trial's novices run as Dask tasks, one per
+novice and arm, the longer BSC arms queued first; the sampler's first :data:`STARTUP_TRIALS`
+trials are random draws that do not depend on earlier results, so they are asked together and
+share the workers (each is stored as soon as its novices are done). Neither changes a result,
+only how long the workers wait for the last task of a trial. ``calibration.json`` records each
+trial's simulated seconds beside the wall time: the calibration's cost is the closed loop's cost
+per simulated second times that.
 """
 
 from __future__ import annotations
@@ -450,12 +456,14 @@ def _run_trials(client, study, config: CalibrationConfig, models: list, progress
                 for i in range(config.novices)
             ]
             value, fitted = loss(per_op)
+            sim_time = float(sum(op["sim_time"] for op in per_op))
             trial.set_user_attr("fitted", fitted)
+            trial.set_user_attr("sim_time_s", sim_time)
             study.tell(trial, value)
             if progress:
                 print(
                     f"trial {trial.number + 1}/{config.trials}: loss {value:.3f} "
-                    f"(best {study.best_value:.3f}); "
+                    f"(best {study.best_value:.3f}), {sim_time:.0f} s simulated; "
                     + ", ".join(f"{k} {v:.3g}" for k, v in values.items()),
                     flush=True,
                 )
@@ -490,7 +498,16 @@ def write_outputs(study, config, out_dir: Path, wall: float, cal_seeds, eval_see
         "wall_time_s": wall,
         "wall_time_s_total": wall_total,
         "population": population_to_json(pop),
-        "trials": [{"number": t.number, "loss": t.value, "params": t.params} for t in complete],
+        "trials": [
+            {
+                "number": t.number,
+                "loss": t.value,
+                "params": t.params,
+                "sim_time_s": t.user_attrs.get("sim_time_s"),
+            }
+            for t in complete
+        ],
+        "sim_time_s": float(sum(t.user_attrs.get("sim_time_s", 0.0) for t in complete)),
     }
     files = {"calibration": out_dir / "calibration.json"}
     files["calibration"].write_text(json.dumps(summary, indent=1, default=float))
