@@ -162,11 +162,16 @@ def main() -> None:
     if not all(isinstance(s, dict) for s in settings):
         ap.error("settings: each must be a JSON object of IntentParams fields")
     from sc_drake.control.params import IntentParams
+    from sc_drake.control.presets import preset
 
     names = {f.name for f in dataclasses.fields(IntentParams)}
     for s in settings:
         if set(s) - names:
             ap.error(f"settings: unknown IntentParams fields {sorted(set(s) - names)}")
+        try:
+            dataclasses.replace(preset("paper").intent, **s)
+        except (TypeError, ValueError) as exc:
+            ap.error(f"settings: {json.dumps(s)}: {exc}")
     logs = args.logs or Path(f"prediction_replay_{Path(args.population).stem}_{args.operators}.pkl")
 
     from sc_drake.study.cluster import dask_client
