@@ -274,12 +274,9 @@ def _demo_job(index: int, config: CalibrationConfig) -> str:
     return identify_from_trial(demo, TASK_IDENTIFICATION).to_json()
 
 
-#: The arms a calibration trial runs, per novice: (arm, cycles field of the config,
-#: behaviour-seed offset). The BSC/SA arm is never run here.
-CALIBRATION_ARMS: tuple[tuple[str, str, int], ...] = (
-    ("bsc", "cycles", 1),
-    ("manual", "manual_cycles", 0),
-)
+#: The arms a calibration trial runs per novice, in the order their tasks are queued (the
+#: longer BSC arm first). The BSC/SA arm is never run here.
+CALIBRATION_ARMS: tuple[str, ...] = ("bsc", "manual")
 #: Trials the TPE sampler draws at random before it models the results (Optuna's default,
 #: given explicitly because :func:`calibrate` runs these trials together).
 STARTUP_TRIALS = 10
@@ -297,20 +294,12 @@ def _arm_job(index: int, arm: str, pop_json: dict, model_json: str, config: Cali
 
     pop_seed, behaviour_seed, _ = config.seeds()[index]
     skill = population_from_json(pop_json).sample(pop_seed)
-    _, cycles_field, offset = next(a for a in CALIBRATION_ARMS if a[0] == arm)
     if arm == "manual":
-        result = run_trial(
-            Scenario(mode="manual"), skill, behaviour_seed + offset, getattr(config, cycles_field)
-        )
+        result = run_trial(Scenario(mode="manual"), skill, behaviour_seed, config.manual_cycles)
     else:
         assisted = Scenario(mode=arm, shared_control=SharedControlConfig(preset=config.preset))
-        result = run_trial(
-            assisted,
-            skill,
-            behaviour_seed + offset,
-            getattr(config, cycles_field),
-            SubgoalModel.from_json(model_json),
-        )
+        model = SubgoalModel.from_json(model_json)
+        result = run_trial(assisted, skill, behaviour_seed + 1, config.cycles, model)
     return (
         [c.cycle_time for c in result.cycles],
         [c.dirt_kg for c in result.cycles],
@@ -436,7 +425,7 @@ def _run_trials(client, study, config: CalibrationConfig, models: list, progress
             values = {p.name: trial.suggest_float(p.name, p.low, p.high) for p in PARAMETERS}
             pop = population_to_json(population_from(values))
             futures = {}
-            for a, (arm, _, _) in enumerate(CALIBRATION_ARMS):
+            for a, arm in enumerate(CALIBRATION_ARMS):
                 for i in range(config.novices):
                     priority = -(b * len(CALIBRATION_ARMS) + a)
                     futures[(i, arm)] = client.submit(
@@ -452,7 +441,7 @@ def _run_trials(client, study, config: CalibrationConfig, models: list, progress
                 continue
             trial, values, futures = pending[number]
             per_op = [
-                _per_operator({arm: futures[(i, arm)].result() for arm, _, _ in CALIBRATION_ARMS})
+                _per_operator({arm: futures[(i, arm)].result() for arm in CALIBRATION_ARMS})
                 for i in range(config.novices)
             ]
             value, fitted = loss(per_op)
