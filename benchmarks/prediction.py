@@ -2,17 +2,19 @@
 
     python benchmarks/prediction.py [--operators 10] [--cycles 9] [--workers 2]
                                     [--presets paper tuned] [--intents before after]
-                                    [--population hand|calibrated|FILE]
+                                    [--population hand|calibrated|FILE] [--seed 2024]
 
 For each operator of the study (``StudyConfig`` seeds, as in
 :func:`sc_drake.study.protocol.run_operator`): a skilled 3-cycle demonstration identified with
-``TASK_IDENTIFICATION``, then the novice's ``bsc`` (behaviour seed + 1) and ``bsc_sa``
-(behaviour seed + 2) trials of ``--cycles`` cycles, once with the intent settings of "before"
-(``TASK_INTENT``) and once with those of "after" (``PAPER_INTENT``), everything else from the
-preset; ``--intents`` adds "retuned" (``RETUNED_INTENT`` below, a candidate that is not part of
-any preset). The novices come from ``--population`` (default ``hand``, the hand-set ranges;
-``calibrated`` is the study's default population). Printed per preset, intent setting and
-mode:
+``TASK_IDENTIFICATION``, then the novice's ``bsc`` and ``bsc_sa`` trials of ``--cycles``
+cycles, both with the behaviour seed + 1 as in the study, once with the intent settings of
+"before" (``TASK_INTENT``) and once with those of "after" (``PAPER_INTENT``), everything else
+from the preset; ``--intents`` adds "retuned" (``RETUNED_INTENT`` below, a candidate that is not
+part of any preset). The novices come from ``--population`` (default ``hand``, the hand-set ranges;
+``calibrated`` is the study's default population). ``--seed`` is the study's master seed
+(default 2024, the study's own); another seed gives operators disjoint from the study's, on
+which settings can be chosen without looking at the study's novices. Printed per preset,
+intent setting and mode:
 
 - **match**: the share of the assisted time (ticks with p* > 0) in which the predicted target
   is the operator's intended subgoal (:func:`sc_drake.task.metrics.assistance_shares`, against the
@@ -82,11 +84,13 @@ def measure_operator(
     cycles: int,
     n_operators: int,
     population: str = "hand",
+    seed: int = 2024,
 ) -> dict[tuple[str, str, str], TrialFigures]:
     """One operator: demonstration, identification, then both modes for every config.
 
     ``configs``: (preset name, intent label, SharedControlConfig); ``population``: a
-    population spec of :func:`sc_drake.study.calibrate.resolve_population`. Deterministic.
+    population spec of :func:`sc_drake.study.calibrate.resolve_population`; ``seed``: the
+    study's master seed. Deterministic.
     """
     from sc_drake.operators.params import SKILLED, novice
     from sc_drake.sim.runs import run_trial
@@ -94,16 +98,18 @@ def measure_operator(
     from sc_drake.study.calibrate import resolve_population
     from sc_drake.study.protocol import TASK_IDENTIFICATION, StudyConfig, identify_from_trial
 
-    pop_seed, behaviour_seed, demo_seed = StudyConfig(n_operators=n_operators).seeds()[index]
+    pop_seed, behaviour_seed, demo_seed = StudyConfig(n_operators=n_operators, seed=seed).seeds()[
+        index
+    ]
     skill = novice(pop_seed, resolve_population(population)[0])
     demo = run_trial(Scenario(mode="manual"), SKILLED, demo_seed, 3)
     model = identify_from_trial(demo, TASK_IDENTIFICATION)
     out = {}
     for preset_name, label, shared in configs:
-        for offset, mode in enumerate(MODES, start=1):
+        for mode in MODES:
             wall = time.perf_counter()
             scenario = Scenario(mode=mode, shared_control=shared)
-            trial = run_trial(scenario, skill, behaviour_seed + offset, cycles, model)
+            trial = run_trial(scenario, skill, behaviour_seed + 1, cycles, model)
             out[(preset_name, label, mode)] = trial_figures(
                 trial, model.subgoals, time.perf_counter() - wall
             )
@@ -130,12 +136,13 @@ def configs_for(presets: list[str], intents: dict | None = None) -> list[tuple[s
 
 
 def run_all(
-    configs, operators: int, cycles: int, workers: int, population: str = "hand"
+    configs, operators: int, cycles: int, workers: int, population: str = "hand", seed: int = 2024
 ) -> list[dict]:
     """Every operator's figures, in operator order."""
     if workers <= 1:
         return [
-            measure_operator(i, configs, cycles, operators, population) for i in range(operators)
+            measure_operator(i, configs, cycles, operators, population, seed)
+            for i in range(operators)
         ]
     from sc_drake.study.cluster import dask_client
 
@@ -148,6 +155,7 @@ def run_all(
                 cycles,
                 operators,
                 population,
+                seed,
                 key=f"prediction-{i}",
                 pure=False,
             )
@@ -209,9 +217,14 @@ def main() -> None:
         default="hand",
         help="novice population: hand (default), calibrated (the study's default) or a FILE",
     )
+    ap.add_argument(
+        "--seed", type=int, default=2024, help="the study's master seed (default 2024, the study's)"
+    )
     args = ap.parse_args()
-    if args.operators < 1 or args.cycles < 1:
-        ap.error("--operators and --cycles must be >= 1")
+    if args.operators < 1 or args.cycles < 1 or args.workers < 1:
+        ap.error("--operators, --cycles and --workers must be >= 1")
+    if args.seed < 0:
+        ap.error(f"--seed must be >= 0, got {args.seed}")
     from sc_drake.study.calibrate import resolve_population
 
     try:
@@ -220,10 +233,13 @@ def main() -> None:
         ap.error(f"--population: {exc}")
     configs = configs_for(args.presets, {k: ALL_INTENTS[k] for k in args.intents})
     wall = time.perf_counter()
-    results = run_all(configs, args.operators, args.cycles, args.workers, args.population)
+    results = run_all(
+        configs, args.operators, args.cycles, args.workers, args.population, args.seed
+    )
     wall = time.perf_counter() - wall
     print(
-        f"{args.operators} operators x {args.cycles} cycles, population {args.population}; "
+        f"{args.operators} operators x {args.cycles} cycles, population {args.population}, "
+        f"seed {args.seed}; "
         f"before = TASK_INTENT, after = PAPER_INTENT, retuned = RETUNED_INTENT; "
         f"targets: match >= 75 %, max/K <= 2"
     )

@@ -1,15 +1,17 @@
 """Replay the pure intent predictor over logged ``bsc`` trials of the study's novices.
 
     python benchmarks/prediction_replay.py [--operators 10] [--population calibrated]
-        [--workers 2] [--logs FILE.pkl] '{}' '{"near_radius": 0.0}' ...
+        [--seed 2024] [--workers 2] [--logs FILE.pkl] '{}' '{"near_radius": 0.0}' ...
 
 Each positional argument is a JSON object of ``IntentParams`` fields that replace those of the
 ``paper`` preset's intent (``{}``: the preset itself). The first run simulates, for every
 operator of the study (``StudyConfig`` seeds, as in :func:`sc_drake.study.protocol.run_operator`),
 the skilled 3-cycle demonstration, its identification and the novice's 9-cycle ``bsc`` trial
 under the ``paper`` preset, and keeps the logs in ``--logs`` (default
-``prediction_replay_<population>_<operators>.pkl`` in the working directory); later runs with
-the same file only replay.
+``prediction_replay_<population>_<operators>[_seed<seed>].pkl`` in the working directory);
+later runs with the same file only replay. ``--seed`` is the study's master seed (default
+2024, the study's own); another seed gives a development set of operators disjoint from the
+study's, so that a setting can be chosen on one set and measured on the other.
 
 The replay feeds :class:`~sc_drake.control.intent.TransitionDirectionPredictor` the logged pose
 and operator command of the tick before (what the predictor system reads), so the preset's own
@@ -24,8 +26,15 @@ closed loop the assistance would change the trajectory. Printed per setting:
   intended in the 2 s before), *early* (one it intends in the 2 s after), *near-duplicate*
   (a subgoal within 0.1 of the range of the intended one) and *other*.
 
-Once per run it also prints what a predictor that always knew the intended subgoal, but
-0.5 s or 1 s late, would score on the same ticks.
+Once per run it also prints, on the same ticks:
+
+- what a predictor that always knew the intended subgoal, but 0.5 s or 1 s late, would score;
+- what one would score that learned each new intended subgoal at the first tick on which the
+  operator's command shows motion (``max |u_h| ≥ 0.3``, above the lever noise of a novice at
+  rest), i.e. with no delay beyond the operator's own reaction;
+- the share of the assisted time in which the intended subgoal is ambiguous: the operator's
+  goal is within 0.02 of the range (normalised ∞-norm) as close to a second subgoal as to the
+  nearest one.
 """
 
 from __future__ import annotations
@@ -40,16 +49,25 @@ from pathlib import Path
 import numpy as np
 
 LOGS = ("state", "operator_command", "blend_weight", "operator_intended_target")
+#: Lever deflection (normalised) taken as the operator's first motion toward a new goal: above
+#: the lever noise of a novice at rest (novices' σ₀ 0.04–0.06; peaks near 0.2 in the logs).
+ONSET_LEVER = 0.3
+#: Two subgoals are equally near the operator's goal when their distances differ by less than
+#: this (normalised ∞-norm; 0.02 of the boom's range is 2°).
+AMBIGUOUS_GAP = 0.02
 
 
-def simulate(index: int, n_operators: int, population: str) -> dict:
-    """Demonstration, identification and the ``bsc`` trial of one study operator."""
+def simulate(index: int, n_operators: int, population: str, seed: int = 2024) -> dict:
+    """Demonstration, identification and the ``bsc`` trial of one study operator (master seed
+    ``seed``)."""
     from sc_drake.operators.params import SKILLED
     from sc_drake.sim.runs import run_trial
     from sc_drake.study.calibrate import resolve_population
     from sc_drake.study.protocol import StudyConfig, arm_scenario, identify_from_trial
 
-    cfg = StudyConfig(n_operators=n_operators, population=resolve_population(population)[0])
+    cfg = StudyConfig(
+        n_operators=n_operators, population=resolve_population(population)[0], seed=seed
+    )
     pop_seed, behaviour_seed, demo_seed = cfg.seeds()[index]
     demo = run_trial(arm_scenario("manual", cfg.scenario), SKILLED, demo_seed, cfg.demo_cycles)
     model = identify_from_trial(demo, cfg.identification)
@@ -116,6 +134,19 @@ def figures(rec: dict, target: np.ndarray) -> dict:
             early += 1
         elif gap[target[i], intended[i]] < 0.1:
             dup += 1
+    # learns each new intended subgoal at the first tick the command shows motion (it reads
+    # the tick before, as the predictor does)
+    _, u = rec["logs"]["operator_command"]
+    moving = np.abs(u[:n]).max(axis=1) >= ONSET_LEVER
+    onset = np.empty(n, dtype=int)
+    known = intended[0]
+    for i in range(n):
+        j = max(i - 1, 0)
+        if moving[j] or known < 0:
+            known = intended[j]
+        onset[i] = known
+    d = np.sort(np.abs((goal[assisted][:, None] - subgoals[None]) / JOINT_RANGE).max(axis=2), 1)
+    ambiguous = int(np.sum(d[:, 1] - d[:, 0] < AMBIGUOUS_GAP)) if len(subgoals) > 1 else 0
     late_by = {}
     for delay in (0.5, 1.0):
         lag = int(round(delay / rec["period"]))
@@ -123,6 +154,8 @@ def figures(rec: dict, target: np.ndarray) -> dict:
     return {
         "oracle_0.5": late_by[0.5],
         "oracle_1.0": late_by[1.0],
+        "oracle_onset": int(np.sum(assisted & (onset == intended))),
+        "ambiguous": ambiguous,
         "assisted": int(assisted.sum()),
         "matched": int(assisted.sum() - len(miss)),
         "late": late,
@@ -150,11 +183,16 @@ def main() -> None:
     ap.add_argument("settings", nargs="*", default=["{}"], help="JSON IntentParams overrides")
     ap.add_argument("--operators", type=int, default=10, help="study operators (default 10)")
     ap.add_argument("--population", default="calibrated", help="hand, calibrated or a FILE")
+    ap.add_argument(
+        "--seed", type=int, default=2024, help="master seed (default 2024, the study's)"
+    )
     ap.add_argument("--workers", type=int, default=2, help="Dask worker processes (default 2)")
     ap.add_argument("--logs", type=Path, default=None, help="cache of the simulated logs (.pkl)")
     args = ap.parse_args()
     if args.operators < 1 or args.workers < 1:
         ap.error("--operators and --workers must be >= 1")
+    if args.seed < 0:
+        ap.error(f"--seed must be >= 0, got {args.seed}")
     try:
         settings = [json.loads(s) for s in args.settings]
     except json.JSONDecodeError as exc:
@@ -172,7 +210,10 @@ def main() -> None:
             dataclasses.replace(preset("paper").intent, **s)
         except (TypeError, ValueError) as exc:
             ap.error(f"settings: {json.dumps(s)}: {exc}")
-    logs = args.logs or Path(f"prediction_replay_{Path(args.population).stem}_{args.operators}.pkl")
+    tag = "" if args.seed == 2024 else f"_seed{args.seed}"
+    logs = args.logs or Path(
+        f"prediction_replay_{Path(args.population).stem}_{args.operators}{tag}.pkl"
+    )
 
     from sc_drake.study.cluster import dask_client
 
@@ -182,7 +223,7 @@ def main() -> None:
             recs = pickle.loads(logs.read_bytes())
         else:
             futures = [
-                client.submit(simulate, i, args.operators, args.population, pure=False)
+                client.submit(simulate, i, args.operators, args.population, args.seed, pure=False)
                 for i in range(args.operators)
             ]
             recs = [f.result() for f in futures]
@@ -198,7 +239,8 @@ def main() -> None:
             r = f.result()
             a = r["assisted"]
             if s is settings[0]:
-                oracle = (100 * r["oracle_0.5"] / a, 100 * r["oracle_1.0"] / a)
+                oracle = [100 * r[k] / a for k in ("oracle_0.5", "oracle_1.0", "oracle_onset")]
+                ambiguous = 100 * r["ambiguous"] / a
             print(
                 f"{json.dumps(s):58} {100 * r['matched'] / a:7.1f} {100 * r['mean_match']:6.1f} "
                 f"{r['changes'] / r['cycles']:7.1f} "
@@ -207,6 +249,14 @@ def main() -> None:
     print(
         f"always right but late: by 0.5 s {oracle[0]:.1f} %, by 1 s {oracle[1]:.1f} % "
         "of the assisted time"
+    )
+    print(
+        f"right from the first lever motion after each goal change (|u| >= {ONSET_LEVER}): "
+        f"{oracle[2]:.1f} %"
+    )
+    print(
+        f"intended subgoal ambiguous (a second subgoal within {AMBIGUOUS_GAP} as near the "
+        f"goal): {ambiguous:.1f} % of the assisted time"
     )
     print(f"wall {time.perf_counter() - wall:.0f} s")
 
