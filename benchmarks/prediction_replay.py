@@ -24,7 +24,8 @@ closed loop the assistance would change the trajectory. Printed per setting:
 - **changes per cycle** of the replayed target;
 - **misses**, as shares of the assisted time: *late* (the target is a subgoal the operator
   intended in the 2 s before), *early* (one it intends in the 2 s after), *near-duplicate*
-  (a subgoal within 0.1 of the range of the intended one) and *other*.
+  (a subgoal within 0.1 of the range of the intended one) and *other*; and, overlapping with
+  those, *ambig*: the misses on ticks where the intended subgoal is ambiguous (below).
 
 Once per run it also prints, on the same ticks:
 
@@ -146,7 +147,9 @@ def figures(rec: dict, target: np.ndarray) -> dict:
             known = intended[j]
         onset[i] = known
     d = np.sort(np.abs((goal[assisted][:, None] - subgoals[None]) / JOINT_RANGE).max(axis=2), 1)
-    ambiguous = int(np.sum(d[:, 1] - d[:, 0] < AMBIGUOUS_GAP)) if len(subgoals) > 1 else 0
+    tie = np.zeros(n, dtype=bool)
+    if len(subgoals) > 1:
+        tie[assisted] = d[:, 1] - d[:, 0] < AMBIGUOUS_GAP
     late_by = {}
     for delay in (0.5, 1.0):
         lag = int(round(delay / rec["period"]))
@@ -155,7 +158,8 @@ def figures(rec: dict, target: np.ndarray) -> dict:
         "oracle_0.5": late_by[0.5],
         "oracle_1.0": late_by[1.0],
         "oracle_onset": int(np.sum(assisted & (onset == intended))),
-        "ambiguous": ambiguous,
+        "ambiguous": int(tie.sum()),
+        "missed_ambiguous": int(np.sum(tie[miss])),
         "assisted": int(assisted.sum()),
         "matched": int(assisted.sum() - len(miss)),
         "late": late,
@@ -231,9 +235,10 @@ def main() -> None:
             print(f"simulated {args.operators} operators in {time.perf_counter() - wall:.0f} s")
         scattered = client.scatter(recs, broadcast=True)
         futures = [client.submit(evaluate, scattered, s, pure=False) for s in settings]
+        width = max(len("setting"), *(len(json.dumps(s)) for s in settings))
         print(
-            f"{'setting':58} {'match %':>7} {'mean %':>6} {'chg/cyc':>7} "
-            f"{'late':>5} {'early':>5} {'dup':>5} {'other':>5}"
+            f"{'setting':{width}} {'match %':>7} {'mean %':>6} {'chg/cyc':>7} "
+            f"{'late':>5} {'early':>5} {'dup':>5} {'other':>5} {'ambig':>5}"
         )
         for s, f in zip(settings, futures, strict=True):
             r = f.result()
@@ -242,9 +247,12 @@ def main() -> None:
                 oracle = [100 * r[k] / a for k in ("oracle_0.5", "oracle_1.0", "oracle_onset")]
                 ambiguous = 100 * r["ambiguous"] / a
             print(
-                f"{json.dumps(s):58} {100 * r['matched'] / a:7.1f} {100 * r['mean_match']:6.1f} "
-                f"{r['changes'] / r['cycles']:7.1f} "
-                + " ".join(f"{100 * r[k] / a:5.1f}" for k in ("late", "early", "dup", "other"))
+                f"{json.dumps(s):{width}} {100 * r['matched'] / a:7.1f} "
+                f"{100 * r['mean_match']:6.1f} {r['changes'] / r['cycles']:7.1f} "
+                + " ".join(
+                    f"{100 * r[k] / a:5.1f}"
+                    for k in ("late", "early", "dup", "other", "missed_ambiguous")
+                )
             )
     print(
         f"always right but late: by 0.5 s {oracle[0]:.1f} %, by 1 s {oracle[1]:.1f} % "
