@@ -34,8 +34,8 @@ Once per run it also prints, on the same ticks:
   operator's command shows motion (``max |u_h| ≥ 0.3``, above the lever noise of a novice at
   rest), i.e. with no delay beyond the operator's own reaction;
 - the share of the assisted time in which the intended subgoal is ambiguous: the operator's
-  goal is within 0.02 of the range (normalised ∞-norm) as close to a second subgoal as to the
-  nearest one.
+  goal is as close, within 0.02, to a second subgoal as to the nearest one (range-normalised
+  Euclidean distances, those that define the intended subgoal).
 """
 
 from __future__ import annotations
@@ -54,7 +54,7 @@ LOGS = ("state", "operator_command", "blend_weight", "operator_intended_target")
 #: the lever noise of a novice at rest (novices' σ₀ 0.04–0.06; peaks near 0.2 in the logs).
 ONSET_LEVER = 0.3
 #: Two subgoals are equally near the operator's goal when their distances differ by less than
-#: this (normalised ∞-norm; 0.02 of the boom's range is 2°).
+#: this (range-normalised Euclidean distance; 0.02 of the boom's range is 2°).
 AMBIGUOUS_GAP = 0.02
 
 
@@ -146,7 +146,8 @@ def figures(rec: dict, target: np.ndarray) -> dict:
         if moving[j] or known < 0:
             known = intended[j]
         onset[i] = known
-    d = np.sort(np.abs((goal[assisted][:, None] - subgoals[None]) / JOINT_RANGE).max(axis=2), 1)
+    # distances as in nearest_subgoal (the intended subgoal's definition)
+    d = np.sort(np.linalg.norm((goal[assisted][:, None] - subgoals[None]) / JOINT_RANGE, axis=2), 1)
     tie = np.zeros(n, dtype=bool)
     if len(subgoals) > 1:
         tie[assisted] = d[:, 1] - d[:, 0] < AMBIGUOUS_GAP
