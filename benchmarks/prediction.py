@@ -38,6 +38,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from sc_drake.control.presets import PAPER_INTENT, TASK_INTENT, preset
+from sc_drake.study.protocol import StudyConfig
 
 MODES = ("bsc", "bsc_sa")
 #: A candidate for the ``paper`` preset's intent, re-examined on the calibrated novices by
@@ -84,7 +85,7 @@ def measure_operator(
     cycles: int,
     n_operators: int,
     population: str = "hand",
-    seed: int = 2024,
+    seed: int = StudyConfig.seed,
 ) -> dict[tuple[str, str, str], TrialFigures]:
     """One operator: demonstration, identification, then both modes for every config.
 
@@ -96,7 +97,7 @@ def measure_operator(
     from sc_drake.sim.runs import run_trial
     from sc_drake.sim.scenario import Scenario
     from sc_drake.study.calibrate import resolve_population
-    from sc_drake.study.protocol import TASK_IDENTIFICATION, StudyConfig, identify_from_trial
+    from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
 
     pop_seed, behaviour_seed, demo_seed = StudyConfig(n_operators=n_operators, seed=seed).seeds()[
         index
@@ -136,7 +137,12 @@ def configs_for(presets: list[str], intents: dict | None = None) -> list[tuple[s
 
 
 def run_all(
-    configs, operators: int, cycles: int, workers: int, population: str = "hand", seed: int = 2024
+    configs,
+    operators: int,
+    cycles: int,
+    workers: int,
+    population: str = "hand",
+    seed: int = StudyConfig.seed,
 ) -> list[dict]:
     """Every operator's figures, in operator order."""
     if workers <= 1:
@@ -218,7 +224,10 @@ def main() -> None:
         help="novice population: hand (default), calibrated (the study's default) or a FILE",
     )
     ap.add_argument(
-        "--seed", type=int, default=2024, help="the study's master seed (default 2024, the study's)"
+        "--seed",
+        type=int,
+        default=StudyConfig.seed,
+        help=f"the study's master seed (default {StudyConfig.seed}, the study's)",
     )
     args = ap.parse_args()
     if args.operators < 1 or args.cycles < 1 or args.workers < 1:

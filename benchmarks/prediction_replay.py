@@ -49,6 +49,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sc_drake.study.protocol import StudyConfig
+
 LOGS = ("state", "operator_command", "blend_weight", "operator_intended_target")
 #: Lever deflection (normalised) taken as the operator's first motion toward a new goal: above
 #: the lever noise of a novice at rest (novices' σ₀ 0.04–0.06; peaks near 0.2 in the logs).
@@ -58,13 +60,13 @@ ONSET_LEVER = 0.3
 AMBIGUOUS_GAP = 0.02
 
 
-def simulate(index: int, n_operators: int, population: str, seed: int = 2024) -> dict:
+def simulate(index: int, n_operators: int, population: str, seed: int = StudyConfig.seed) -> dict:
     """Demonstration, identification and the ``bsc`` trial of one study operator (master seed
     ``seed``)."""
     from sc_drake.operators.params import SKILLED
     from sc_drake.sim.runs import run_trial
     from sc_drake.study.calibrate import resolve_population
-    from sc_drake.study.protocol import StudyConfig, arm_scenario, identify_from_trial
+    from sc_drake.study.protocol import arm_scenario, identify_from_trial
 
     cfg = StudyConfig(
         n_operators=n_operators, population=resolve_population(population)[0], seed=seed
@@ -189,7 +191,10 @@ def main() -> None:
     ap.add_argument("--operators", type=int, default=10, help="study operators (default 10)")
     ap.add_argument("--population", default="calibrated", help="hand, calibrated or a FILE")
     ap.add_argument(
-        "--seed", type=int, default=2024, help="master seed (default 2024, the study's)"
+        "--seed",
+        type=int,
+        default=StudyConfig.seed,
+        help=f"master seed (default {StudyConfig.seed}, the study's)",
     )
     ap.add_argument("--workers", type=int, default=2, help="Dask worker processes (default 2)")
     ap.add_argument("--logs", type=Path, default=None, help="cache of the simulated logs (.pkl)")
@@ -215,7 +220,7 @@ def main() -> None:
             dataclasses.replace(preset("paper").intent, **s)
         except (TypeError, ValueError) as exc:
             ap.error(f"settings: {json.dumps(s)}: {exc}")
-    tag = "" if args.seed == 2024 else f"_seed{args.seed}"
+    tag = "" if args.seed == StudyConfig.seed else f"_seed{args.seed}"
     logs = args.logs or Path(
         f"prediction_replay_{Path(args.population).stem}_{args.operators}{tag}.pkl"
     )
