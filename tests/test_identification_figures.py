@@ -32,7 +32,8 @@ def test_excavator_figures_are_written(tmp_path):
     ident = SubgoalIdentifier(IdentificationParams())
     ident.fit(demo.log)
     paths = write_fit_figures(tmp_path / "ex", demo.log, ident)
-    assert [p.name for p in paths] == ["ex_mcv.png", "ex_scatter.png", "ex_wireframes.png"]
+    names = ["ex_mcv.png", "ex_scatter.png", "ex_visits.png", "ex_wireframes.png"]
+    assert [p.name for p in paths] == names
     assert all(p.read_bytes()[:8] == PNG and p.stat().st_size > 10_000 for p in paths)
 
 
@@ -45,7 +46,7 @@ def test_low_dimensional_figures_have_no_wireframes(tmp_path, m):
     model = ident.fit(demo.log)
     mask, labels = ident.distribution_mask_, ident.labels_
     paths = write_fit_figures(tmp_path / "p", demo.log, ident)
-    assert [p.name for p in paths] == ["p_mcv.png", "p_scatter.png"]
+    assert [p.name for p in paths] == ["p_mcv.png", "p_scatter.png", "p_visits.png"]
     assert all(p.read_bytes()[:8] == PNG for p in paths)
     with pytest.raises(ValueError, match="4 excavator joints"):
         plot_wireframes(demo.log, mask, labels, model, tmp_path / "w.png")

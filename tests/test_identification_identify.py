@@ -40,15 +40,18 @@ def scores(demos):
 
 @pytest.mark.slow
 def test_default_alignment_places_the_seven_subgoals_within_a_tenth_of_a_radian(demos):
-    """With the default ``cover`` alignment every true subgoal of the 10 seeds has a recovered
-    subgoal within 0.1 rad (max over joints); ``start`` leaves some farther (measured 51/70)."""
+    """Under the paper's rule, the default ``cover`` alignment gives every true subgoal of the
+    10 seeds a recovered subgoal within 0.1 rad (max over joints); ``start`` leaves some
+    farther (measured 51/70)."""
     assert IdentificationParams().window_align == "cover"
     found, redundant, found_start = 0, 0, 0
     for demo in demos:
-        model = SubgoalIdentifier(IdentificationParams()).fit(demo.log)
+        model = SubgoalIdentifier(IdentificationParams(subgoal_rule="paper")).fit(demo.log)
         sc = score_poses(model.subgoals, demo.subgoals)
         found, redundant = found + sc.found[0], redundant + sc.redundant
-        start = SubgoalIdentifier(IdentificationParams(window_align="start")).fit(demo.log)
+        start = SubgoalIdentifier(
+            IdentificationParams(window_align="start", subgoal_rule="paper")
+        ).fit(demo.log)
         found_start += score_poses(start.subgoals, demo.subgoals).found[0]
     assert found == 7 * len(SEEDS)
     assert found_start < found
@@ -73,10 +76,11 @@ def test_mcv_has_fewer_redundant_subgoals_than_the_threshold_baseline(scores):
     assert sum(s.found for s in mcv) >= sum(s.found for s in thr)
 
 
-def test_model_order_transitions_and_round_trip(demos):
+@pytest.mark.parametrize("rule", ["paper", "recurrent"])
+def test_model_order_transitions_and_round_trip(demos, rule):
     """Subgoals follow the cycle order; the transition matrix is a smoothed shifted identity."""
     demo = demos[0]
-    model, sc = _score(demo, window_align="start")
+    model, sc = _score(demo, window_align="start", subgoal_rule=rule)
     assert sc.redundant == 0 and sc.missed == 0
     assert sorted((r, t) for r, t, _ in sc.matches) == [(i, i) for i in range(7)]
     k = model.n_subgoals
@@ -87,7 +91,12 @@ def test_model_order_transitions_and_round_trip(demos):
     # counts: each of the V-1 observed steps plus the wrap-around, Laplace a = 1
     n_next = np.sum((seq[:-1] == 0) & (seq[1:] == 1)) + (seq[-1] == 0 and seq[0] == 1)
     assert model.transition[0, 1] == pytest.approx((n_next + 1) / (n_next + k))
-    assert model.support.sum() == model.params["n_distribution_points"]
+    if rule == "paper":
+        assert model.support.sum() == model.params["n_distribution_points"]
+    else:  # every kept event is in one subgoal
+        rec = model.params["recurrence_result"]
+        assert model.support.sum() == rec["n_events"] - rec["n_events_dropped"]
+        assert rec["recurrence_applied"] and rec["n_clusters_dropped"] == 0
     assert model.params["window"] == 25 and model.params["method"] == "mcv"
     assert SubgoalModel.from_json(model.to_json()) == model
 
@@ -143,7 +152,13 @@ def test_given_ranges_and_diagnostics(demos):
     model = ident.fit(demo.log)
     np.testing.assert_array_equal(model.command_range, rng)
     assert ident.mcv_.shape == (demo.log.n_samples,)
-    assert ident.labels_.shape == (int(ident.distribution_mask_.sum()),)
+    assert ident.labels_.shape == ident.events_.shape == ident.event_labels_.shape
+    assert np.all(np.diff(ident.events_) > 0)
+    assert ident.labels_.max() == model.n_subgoals - 1
+    paper = SubgoalIdentifier(IdentificationParams(command_range=rng, subgoal_rule="paper"))
+    paper.fit(demo.log)
+    assert paper.labels_.shape == (int(paper.distribution_mask_.sum()),)
+    assert paper.events_ is None and paper.recurrence_ is None
     assert ident.selection_level_ == pytest.approx(0.2 * np.nanmax(ident.mcv_))
 
 

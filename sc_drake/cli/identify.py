@@ -4,13 +4,16 @@ Usage (``argv`` excludes the word ``identify``)::
 
     sc-drake identify LOG --time-col T --command-cols c1,.. --state-cols s1,..
         [--window N | --window-s S] [--window-align start|center|cover] [--gamma G]
-        [--weights w1,..] [--method mcv|threshold|changepoint] [--bound-ceiling K]
-        [--out subgoals.json] [--plot PREFIX]
+        [--weights w1,..] [--method mcv|threshold|changepoint]
+        [--subgoal-rule recurrent|paper] [--bound-ceiling K] [--out subgoals.json]
+        [--plot PREFIX]
 
-Writes the :class:`~sc_drake.identification.SubgoalModel` as JSON (default
-``subgoals.json``), prints a table of the subgoals with their support and a line on the
-clustering (K before and after the pruning, the truncation bounds tried), and with ``--plot``
-writes ``PREFIX_mcv.png`` (MCV method), ``PREFIX_scatter.png`` (with the pruned components)
+Writes the :class:`~sc_drake.identification.SubgoalModel` as JSON (default ``subgoals.json``),
+prints a table of the subgoals with their support and a line on the clustering (K before and
+after the pruning, the truncation bounds tried) and, under the recurrent rule, one on the
+switching events and the visits a subgoal needed; with ``--plot`` it writes ``PREFIX_mcv.png``
+(MCV method), ``PREFIX_scatter.png`` (with the pruned components and the events that did not
+recur), ``PREFIX_visits.png`` (the visit sequence per cycle and the visits of every cluster)
 and, when the states are the excavator's four joints (names containing swing, boom, stick,
 bucket in that order), ``PREFIX_wireframes.png``. Bad input prints one line to stderr and
 returns 2 (no traceback). A truncated final CSV row (an interrupted logger) is dropped with one
@@ -24,18 +27,22 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from dataclasses import replace
 
 from sc_drake.identification.bnpc import ClusteringParams
 from sc_drake.identification.identify import (
     DEFAULT_GAMMA,
+    DEFAULT_SUBGOAL_RULE,
     DEFAULT_WINDOW_ALIGN,
     DEFAULT_WINDOW_S,
     METHODS,
+    SUBGOAL_RULES,
     IdentificationParams,
     SubgoalIdentifier,
 )
 from sc_drake.identification.logio import read_log
 from sc_drake.identification.mcv import ALIGNMENTS
+from sc_drake.identification.recurrence import RecurrenceParams
 
 PROG = "sc-drake identify"
 
@@ -110,6 +117,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "baseline); default mcv",
     )
     parser.add_argument(
+        "--subgoal-rule",
+        choices=SUBGOAL_RULES,
+        default=DEFAULT_SUBGOAL_RULE,
+        help="recurrent: one pose per switching event, and only the clusters of event poses "
+        "that recur over the cycles are subgoals; paper: every state of the eq. 8 "
+        f"distribution clustered, each cluster a subgoal; default {DEFAULT_SUBGOAL_RULE}",
+    )
+    parser.add_argument(
         "--bound-ceiling",
         type=int,
         default=ClusteringParams.bound_ceiling,
@@ -177,6 +192,24 @@ def clustering_summary(report: dict, clustering: ClusteringParams) -> list[str]:
     return lines
 
 
+def recurrence_summary(report: dict) -> str:
+    """One line on the recurrent rule, from ``model.params["recurrence_result"]``."""
+    visits = sorted(report["visits_by_cluster"], reverse=True)
+    kept = sum(1 for v in visits if v >= report["min_visits"])
+    if not report["recurrence_applied"]:
+        return (
+            f"recurrence: warning: {report['n_events']} switching events in {len(visits)} "
+            f"clusters, visited {', '.join(map(str, visits))} times: fewer than two clusters "
+            "recur (a demonstration of one cycle?), so every cluster is a subgoal"
+        )
+    return (
+        f"recurrence: {report['n_events']} switching events in {len(visits)} clusters, "
+        f"visited {', '.join(map(str, visits))} times; a subgoal needs {report['min_visits']} "
+        f"visits, so {kept} recur and {report['n_clusters_dropped']} were dropped "
+        f"({report['n_events_dropped']} events)"
+    )
+
+
 def run(args: argparse.Namespace) -> int:
     """Run an identification from parsed arguments; raises ValueError/OSError on bad input."""
     if args.bound_ceiling < ClusteringParams.max_components:
@@ -185,6 +218,10 @@ def run(args: argparse.Namespace) -> int:
             f"initial truncation bound), got {args.bound_ceiling}"
         )
     clustering = ClusteringParams(bound_ceiling=args.bound_ceiling)
+    base = RecurrenceParams()
+    recurrence = replace(
+        base, clustering=replace(base.clustering, bound_ceiling=args.bound_ceiling)
+    )
     params = IdentificationParams(
         method=args.method,
         window=args.window,
@@ -193,6 +230,8 @@ def run(args: argparse.Namespace) -> int:
         gamma=args.gamma,
         weights=tuple(args.weights) if args.weights is not None else None,
         clustering=clustering,
+        subgoal_rule=args.subgoal_rule,
+        recurrence=recurrence,
     )
     from sc_drake.cli.checks import CheckError, check, parse_output_file
 
@@ -211,10 +250,16 @@ def run(args: argparse.Namespace) -> int:
     ident = SubgoalIdentifier(params)
     model = ident.fit(log)
     path = model.save(args.out)
-    print(f"{model.n_subgoals} subgoals ({args.method}) from {log.n_samples} samples of {args.log}")
+    print(
+        f"{model.n_subgoals} subgoals ({args.method}, {args.subgoal_rule} rule) from "
+        f"{log.n_samples} samples of {args.log}"
+    )
     print(model.table())
-    for line in clustering_summary(model.params["clustering_result"], clustering):
+    used = clustering if args.subgoal_rule == "paper" else recurrence.clustering
+    for line in clustering_summary(model.params["clustering_result"], used):
         print(line)
+    if "recurrence_result" in model.params:
+        print(recurrence_summary(model.params["recurrence_result"]))
     print(f"wrote {path}")
     if args.plot:
         from sc_drake.identification.figures import write_fit_figures

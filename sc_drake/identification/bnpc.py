@@ -59,6 +59,8 @@ from threadpoolctl import threadpool_limits
 from sc_drake.machine.checks import is_integer, require_count, require_positive
 
 FloatArray = NDArray[np.float64]
+#: Component covariance forms of :class:`ClusteringParams`.
+COVARIANCE_TYPES = ("full", "spherical")
 
 
 @dataclass(frozen=True)
@@ -80,6 +82,16 @@ class ClusteringParams:
         max_iter: variational EM iterations (>= 1).
         n_init: number of initializations, the best lower bound is kept (>= 1).
         random_state: seed of the initialization (deterministic fits).
+        covariance_type: ``"full"`` (default; a subgoal distribution has hundreds of points
+            per cluster) or ``"spherical"`` (one variance per component: the few switching
+            events per subgoal of :mod:`~sc_drake.identification.recurrence` cannot support
+            m (m + 1) / 2 free entries).
+        covariance_prior: Wishart / inverse-gamma prior scale of the component covariances,
+            as a standard deviation in the points' units (its square is scikit-learn's
+            ``covariance_prior``), > 0; None for scikit-learn's default (the data's own
+            covariance, a prior that favours components as wide as the whole data set).
+        covariance_prior_weight: degrees of freedom of that prior (scikit-learn's
+            ``degrees_of_freedom_prior``), > m - 1; None for scikit-learn's default (m).
     """
 
     max_components: int = 12
@@ -93,8 +105,17 @@ class ClusteringParams:
     max_iter: int = 500
     n_init: int = 1
     random_state: int = 0
+    covariance_type: str = "full"
+    covariance_prior: float | None = None
+    covariance_prior_weight: float | None = None
 
     def __post_init__(self) -> None:
+        if self.covariance_type not in COVARIANCE_TYPES:
+            raise ValueError(
+                f"ClusteringParams.covariance_type must be one of {COVARIANCE_TYPES}, "
+                f"got {self.covariance_type!r}"
+            )
+        require_positive(self, "covariance_prior", "covariance_prior_weight", optional=True)
         require_count(self, "max_components", "min_support", "max_iter", "n_init")
         require_count(self, "bound_margin", minimum=0)
         require_count(self, "bound_growth", minimum=2)
@@ -191,9 +212,16 @@ class ClusterResult:
 
 def _fit_and_prune(z: FloatArray, k: int, params: ClusteringParams) -> ClusterResult:
     """One truncated DP fit with ``k`` components, then the pruning (module docstring)."""
+    m = z.shape[1]
+    prior = None
+    if params.covariance_prior is not None:
+        var = params.covariance_prior**2
+        prior = var if params.covariance_type == "spherical" else var * np.eye(m)
     bgm = BayesianGaussianMixture(
         n_components=k,
-        covariance_type="full",
+        covariance_type=params.covariance_type,
+        covariance_prior=prior,
+        degrees_of_freedom_prior=params.covariance_prior_weight,
         weight_concentration_prior_type="dirichlet_process",
         weight_concentration_prior=params.concentration,
         reg_covar=params.reg_covar,
@@ -229,6 +257,9 @@ def _fit_and_prune(z: FloatArray, k: int, params: ClusteringParams) -> ClusterRe
     labels = np.argmax(resp[:, kept], axis=1)
     support = np.bincount(labels, minlength=kept.size).astype(np.int64)
     weights = bgm.weights_[kept] / bgm.weights_[kept].sum()
+    covariances = np.asarray(bgm.covariances_, dtype=float)
+    if params.covariance_type == "spherical":  # (k,) variances -> (k, m, m)
+        covariances = covariances[:, None, None] * np.eye(m)[None]
     pruned = tuple(
         PrunedComponent(
             mean=np.array(bgm.means_[c], dtype=float),
@@ -241,7 +272,7 @@ def _fit_and_prune(z: FloatArray, k: int, params: ClusteringParams) -> ClusterRe
     return ClusterResult(
         labels=labels.astype(np.int64),
         means=np.array(bgm.means_[kept], dtype=float),
-        covariances=np.array(bgm.covariances_[kept], dtype=float),
+        covariances=np.array(covariances[kept], dtype=float),
         weights=weights,
         support=support,
         n_fitted=k,

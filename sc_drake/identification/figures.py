@@ -6,6 +6,9 @@
   projection of the states: the whole trajectory, the subgoal distribution (coloured by
   subgoal), the identified subgoals (numbered in temporal order) and the mixture components
   that the pruning removed (grey crosses), with K before and after the pruning in the title.
+- :func:`plot_visits`: why K is what it is under the recurrent rule: the demonstration's
+  visit sequence, one row per cycle (a cycle starts at each visit of subgoal 0), and the
+  visits of every cluster of the fit against the number a subgoal needs.
 - :func:`plot_wireframes`: Fig. 10(a–c) proper, excavator wireframes by forward kinematics
   (:func:`sc_drake.machine.kinematics.forward_kinematics`) when the states are the excavator's four
   joints: all configurations, the distribution, and the subgoals.
@@ -109,7 +112,8 @@ def plot_scatter(
     Args:
         log: the demonstration.
         mask: (N,) distribution samples.
-        labels: (P,) subgoal index of each distribution sample (temporal order).
+        labels: (P,) subgoal index of each distribution sample (temporal order); -1 for a
+            point that is in no subgoal (an event whose cluster did not recur), drawn grey.
         model: the identified model; the components pruned by the clustering, recorded in
             ``model.params["clustering_result"]["pruned"]`` (means in state units), are drawn
             as grey crosses.
@@ -124,6 +128,7 @@ def plot_scatter(
     axes = np.atleast_1d(fig.subplots(nrow, ncol)).ravel()
     pts = log.states[mask]
     col = _colors(model.n_subgoals)
+    point_col = np.vstack([col, [[0.6, 0.6, 0.6, 1.0]]])[np.where(labels < 0, -1, labels)]
     pruned = np.array(
         [c["mean"] for c in model.params.get("clustering_result", {}).get("pruned", [])],
         dtype=float,
@@ -143,7 +148,8 @@ def plot_scatter(
             ax.set_xlabel(log.state_names[a])
             ax.set_ylabel(log.state_names[b])
         ax.plot(xa, xb, color="0.8", lw=0.6, zorder=1)
-        ax.scatter(da, db, s=5, c=col[labels], alpha=0.6, lw=0, zorder=2)
+        size = 5 if pts.shape[0] > 400 else 18
+        ax.scatter(da, db, s=size, c=point_col, alpha=0.6, lw=0, zorder=2)
         ax.scatter(ga, gb, s=90, c=col, edgecolors="k", marker="*", zorder=3)
         if pruned.shape[0] and m > 1:
             ax.scatter(pruned[:, a], pruned[:, b], s=40, c="0.35", marker="x", zorder=3)
@@ -200,7 +206,8 @@ def plot_wireframes(
         if i == 0:
             _wires(ax, all_q, "0.45", 0.5, 0.5)
         elif i == 1:
-            _wires(ax, log.states[dist_idx[::step]], col[labels[::step]], 0.6, 0.6)
+            sel = labels[::step] >= 0
+            _wires(ax, log.states[dist_idx[::step][sel]], col[labels[::step][sel]], 0.6, 0.6)
         else:
             _wires(ax, model.subgoals, col, 2.0, 1.0)
             tip = forward_kinematics(model.subgoals).bucket_tip
@@ -219,6 +226,55 @@ def plot_wireframes(
     return _save(fig, path)
 
 
+def plot_visits(model: SubgoalModel, path: str | Path, title: str | None = None) -> Path:
+    """The visit sequence per cycle, and the visits per cluster against the recurrence rule.
+
+    Args:
+        model: a model of the ``"recurrent"`` rule (``params["recurrence_result"]`` holds the
+            visits of every cluster and the threshold); for another model only the sequence.
+        path: PNG file to write.
+        title: optional title.
+    """
+    seq = np.asarray(model.visit_sequence, dtype=np.int64)
+    starts = np.flatnonzero(seq == 0)
+    if starts.size == 0 or starts[0] != 0:
+        starts = np.r_[0, starts]
+    cycles = np.split(seq, starts[1:]) if seq.size else [seq]
+    rec = model.params.get("recurrence_result")
+    fig = Figure(figsize=(11, 4.2), layout="constrained")
+    ax_s, ax_v = fig.subplots(1, 2, width_ratios=[3, 2]) if rec else (fig.subplots(), None)
+    col = _colors(model.n_subgoals)
+    width = max((c.size for c in cycles), default=1)
+    for row, cyc in enumerate(cycles):
+        for pos, g in enumerate(cyc):
+            ax_s.scatter(pos, row, s=260, color=col[g], edgecolors="k", zorder=2)
+            ax_s.annotate(str(g), (pos, row), ha="center", va="center", fontsize=8, zorder=3)
+    ax_s.set_xlim(-0.6, width - 0.4)
+    ax_s.set_ylim(len(cycles) - 0.5, -0.5)
+    ax_s.set_xlabel("visit within the cycle")
+    ax_s.set_ylabel("cycle (starts at subgoal 0)")
+    ax_s.set_title(f"visit sequence: {seq.size} visits of {model.n_subgoals} subgoals")
+    if rec and ax_v is not None:
+        visits = np.asarray(rec["visits_by_cluster"], dtype=float)
+        order = np.argsort(-visits, kind="stable")
+        kept = visits[order] >= rec["min_visits"]
+        ax_v.bar(
+            np.arange(visits.size),
+            visits[order],
+            color=np.where(kept, "tab:blue", "0.65"),
+        )
+        ax_v.axhline(rec["min_visits"], color="tab:red", ls="--", label="visits a subgoal needs")
+        ax_v.set_xlabel("cluster of event poses (by visits)")
+        ax_v.set_ylabel("visits")
+        ax_v.set_title(
+            f"{rec['n_events']} events, {visits.size} clusters: {int(kept.sum())} recur "
+            f"(blue), {rec['n_clusters_dropped']} dropped"
+        )
+        ax_v.legend(loc="upper right", fontsize=8)
+    fig.suptitle(title or "Why K is what it is")
+    return _save(fig, path)
+
+
 def write_figures(
     prefix: str | Path,
     log: DemoLog,
@@ -228,15 +284,19 @@ def write_figures(
     mcv: np.ndarray | None = None,
     level: float | None = None,
     excavator: bool | None = None,
+    selection: np.ndarray | None = None,
 ) -> list[Path]:
     """Write the figures of an identification as ``PREFIX_mcv.png`` (MCV method only),
-    ``PREFIX_scatter.png`` and, for excavator joint states, ``PREFIX_wireframes.png``.
+    ``PREFIX_scatter.png``, ``PREFIX_visits.png`` and, for excavator joint states,
+    ``PREFIX_wireframes.png``.
 
     Args:
         prefix: path prefix of the PNG files.
-        log, model, mask, labels: the demonstration, its model, distribution and labels.
+        log, model, mask, labels: the demonstration, its model, the clustered points (the
+            distribution's samples, or the events of the recurrent rule) and their labels.
         mcv, level: M(t) and ``gamma max M`` (MCV method), or None.
         excavator: draw wireframes; None to decide by :func:`is_excavator_states`.
+        selection: (N,) eq. 8 selection shaded in the MCV figure; None for ``mask``.
 
     Returns:
         The paths written.
@@ -253,8 +313,11 @@ def write_figures(
         if rep
         else f"{model.n_subgoals} subgoals"
     )
+    events = "recurrence_result" in model.params
+    what = "event poses" if events else "samples"
     if mcv is not None and level is not None:
-        out.append(plot_mcv(log, mcv, level, mask, base + "_mcv.png"))
+        shaded = mask if selection is None else selection
+        out.append(plot_mcv(log, mcv, level, shaded, base + "_mcv.png"))
     out.append(
         plot_scatter(
             log,
@@ -262,10 +325,11 @@ def write_figures(
             labels,
             model,
             base + "_scatter.png",
-            title=f"{method}: trajectory (grey), distribution ({int(mask.sum())} samples), "
-            f"{model.n_subgoals} subgoals (*, temporal order)\n{k_note}",
+            title=f"{method}: trajectory (grey line), clustered {what} ({int(mask.sum())}; "
+            f"grey: did not recur), {model.n_subgoals} subgoals (*, temporal order)\n{k_note}",
         )
     )
+    out.append(plot_visits(model, base + "_visits.png", title=f"{method}: why K is what it is"))
     if excavator if excavator is not None else is_excavator_states(log.state_names):
         out.append(
             plot_wireframes(
@@ -286,21 +350,30 @@ def write_fit_figures(
     identifier: SubgoalIdentifier,
     excavator: bool | None = None,
 ) -> list[Path]:
-    """:func:`write_figures` of an identifier fitted on ``log``: its model, distribution mask,
-    labels, M(t) and eq. 8 level (``model_``, ``distribution_mask_``, ``labels_``, ``mcv_``,
+    """:func:`write_figures` of an identifier fitted on ``log``: its model, the clustered points
+    and their labels (``distribution_mask_`` and ``labels_``, or ``events_`` and
+    ``event_labels_`` under the recurrent rule), M(t) and eq. 8 level (``mcv_``,
     ``selection_level_``).
 
     Returns:
         The paths written.
     """
     i = identifier
-    return write_figures(
+    figures = write_figures(
         prefix,
         log,
         i.model_,
-        i.distribution_mask_,
+        i.distribution_mask_ if i.events_ is None else _index_mask(i.events_, log.n_samples),
         i.labels_,
         i.mcv_,
         i.selection_level_,
         excavator,
+        selection=i.distribution_mask_,
     )
+    return figures
+
+
+def _index_mask(index: np.ndarray, n: int) -> np.ndarray:
+    mask = np.zeros(n, dtype=bool)
+    mask[np.asarray(index, dtype=np.int64)] = True
+    return mask

@@ -10,8 +10,12 @@
    tuple of thresholded commands changes;
    ``method="changepoint"``: the PELT change points of the normalized commands
    (:mod:`sc_drake.identification.changepoint`, ``ruptures``), the states at them;
-3. BNPC of the distribution's normalized states (DP Gaussian mixture, pruned; the truncation
-   bound is raised until it no longer limits K);
+3. ``subgoal_rule="recurrent"`` (the default): the switching events of the distribution (the
+   MCV's local maxima, or each primitive change or change point), one pose per event, the BNPC
+   of those poses, and only the clusters that recur kept
+   (:mod:`sc_drake.identification.recurrence`); ``subgoal_rule="paper"``: the BNPC of every
+   normalized state of the distribution, each cluster a subgoal, as the paper describes (DP
+   Gaussian mixture, pruned; the truncation bound is raised until it no longer limits K);
 4. temporal ordering of the clusters (order of first visit, rotated to start at the subgoal
    nearest the initial state) and the smoothed transition matrix;
 5. a :class:`SubgoalModel` with the subgoals (cluster means) back in state units.
@@ -44,6 +48,12 @@ from sc_drake.identification.ordering import (
     transition_matrix,
     visit_sequence,
 )
+from sc_drake.identification.recurrence import (
+    RecurrenceParams,
+    RecurrentSubgoals,
+    mcv_events,
+    recurrent_subgoals,
+)
 from sc_drake.identification.threshold import ThresholdParams, threshold_distribution
 from sc_drake.machine.checks import require_count, require_positive
 
@@ -68,6 +78,14 @@ DEFAULT_WINDOW_S = 0.5
 #: at the price of more redundant subgoals (198 against 161 and 154).
 DEFAULT_WINDOW_ALIGN = "cover"
 METHODS = ("mcv", "threshold", "changepoint")
+#: How subgoals are formed from the distribution: ``"recurrent"`` (switching events that recur,
+#: :mod:`~sc_drake.identification.recurrence`) or ``"paper"`` (every distribution state
+#: clustered, each cluster a subgoal).
+SUBGOAL_RULES = ("recurrent", "paper")
+#: Default subgoal rule, chosen by ``benchmarks/identification_quality.py`` on tuning seeds
+#: (docs/parameters_identification.md): with ``"paper"`` K follows the truncation bound on
+#: long or noisy demonstrations.
+DEFAULT_SUBGOAL_RULE = "recurrent"
 
 
 @dataclass(frozen=True)
@@ -92,11 +110,14 @@ class IdentificationParams:
         state_range: given (2, m) eq. 9 range of the states; None for the demonstration's.
         threshold: parameters of the threshold baseline.
         changepoint: parameters of the PELT change-point baseline.
-        clustering: BNPC parameters.
+        clustering: BNPC parameters of the ``"paper"`` rule (the distribution's states).
+        subgoal_rule: one of :data:`SUBGOAL_RULES`; default :data:`DEFAULT_SUBGOAL_RULE`.
+        recurrence: parameters of the ``"recurrent"`` rule (its own BNPC of event poses in
+            ``recurrence.clustering``).
         transition_smoothing: Laplace smoothing a of the transition matrix, > 0.
         min_visit_points: visits with fewer distribution points are dropped from the visit
-            sequence (ordering module); None for 3 with MCV (its distribution is dense in
-            time) and 1 with the baselines (one point per primitive change or change point).
+            sequence (ordering module); None for 3 with MCV under the ``"paper"`` rule (its
+            distribution is dense in time) and 1 otherwise (one point per event).
     """
 
     method: str = "mcv"
@@ -110,6 +131,8 @@ class IdentificationParams:
     threshold: ThresholdParams = field(default_factory=ThresholdParams)
     changepoint: ChangePointParams = field(default_factory=ChangePointParams)
     clustering: ClusteringParams = field(default_factory=ClusteringParams)
+    subgoal_rule: str = DEFAULT_SUBGOAL_RULE
+    recurrence: RecurrenceParams = field(default_factory=RecurrenceParams)
     transition_smoothing: float = 1.0
     min_visit_points: int | None = None
 
@@ -118,6 +141,10 @@ class IdentificationParams:
             raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
         require_count(self, "window", minimum=2, optional=True)
         require_positive(self, "window_s")
+        if self.subgoal_rule not in SUBGOAL_RULES:
+            raise ValueError(
+                f"subgoal_rule must be one of {SUBGOAL_RULES}, got {self.subgoal_rule!r}"
+            )
         if self.window_align not in ALIGNMENTS:
             raise ValueError(f"window_align must be one of {ALIGNMENTS}, got {self.window_align!r}")
         if not 0.0 <= self.gamma <= 1.0:
@@ -147,12 +174,19 @@ class SubgoalIdentifier:
         mcv_: M(t), shape (N,) (NaN where no window's value is attached), or None.
         selection_level_: ``gamma * max M`` (eq. 8 threshold), or None.
         distribution_mask_: (N,) mask of the subgoal distribution's samples.
-        labels_: subgoal index (temporal order) of each distribution sample, shape (P,).
+        labels_: subgoal index (temporal order) of each clustered point, shape (P,): the
+            distribution's samples (``"paper"``), or the events (``"recurrent"``, -1 for a
+            dropped event).
         neutral_: command neutral used by the threshold method (m,), or None.
         penalty_: PELT penalty used by the change-point method, or None.
         command_range_, state_range_: (2, m) eq. 9 ranges used.
         clusters_: the raw :class:`ClusterResult` (cluster ids before ordering; the bound
-            search and the pruned components).
+            search and the pruned components): of the distribution's states under the
+            ``"paper"`` rule, of the event poses under ``"recurrent"``.
+        events_: sample index of each switching event's pose, (E,), or None (``"paper"``).
+        event_labels_: subgoal index (temporal order) of each event, (E,), -1 for the events
+            of clusters that did not recur; or None.
+        recurrence_: the :class:`RecurrentSubgoals` of the fit, or None.
         model_: the returned model.
     """
 
@@ -204,26 +238,49 @@ class SubgoalIdentifier:
 
             mask, self.penalty_ = changepoint_distribution(zc, p.changepoint)
             min_visit = 1 if p.min_visit_points is None else p.min_visit_points
-        idx = np.flatnonzero(mask)
-        clusters = cluster_states(zs[idx], p.clustering)
-        k = clusters.means.shape[0]
-        visits, _ = visit_sequence(clusters.labels, idx, min_visit)
-        nearest_start = int(np.argmin(np.linalg.norm(clusters.means - zs[0], axis=1)))
-        order = temporal_order(visits, clusters.labels, idx, k, first=nearest_start)
+        self.events_ = None
+        self.event_labels_ = None
+        self.recurrence_ = None
+        if p.subgoal_rule == "paper":
+            idx = np.flatnonzero(mask)
+            clusters = cluster_states(zs[idx], p.clustering)
+            labels, means, cov = clusters.labels, clusters.means, clusters.covariances
+            support, weights = clusters.support, clusters.weights
+        else:
+            n_events = log.window_samples(p.window_s) if self.window_ is None else self.window_
+            if p.method == "mcv":
+                events = mcv_events(mcv, self.selection_level_, n_events, p.recurrence)
+            else:
+                events = np.flatnonzero(mask)
+            rec = recurrent_subgoals(zs, events, n_events, p.recurrence)
+            clusters = rec.clusters
+            idx, labels, means, cov, support, weights = self._kept(rec)
+            min_visit = 1 if p.min_visit_points is None else p.min_visit_points
+            self.recurrence_ = rec
+        k = means.shape[0]
+        visits, _ = visit_sequence(labels, idx, min_visit)
+        nearest_start = int(np.argmin(np.linalg.norm(means - zs[0], axis=1)))
+        order = temporal_order(visits, labels, idx, k, first=nearest_start)
         rank = np.empty(k, dtype=np.int64)
         rank[order] = np.arange(k)
         scale = half_span(sr)
-        subgoals = denormalize(clusters.means[order], sr)
-        cov = clusters.covariances[order] * scale[None, :, None] * scale[None, None, :]
+        subgoals = denormalize(means[order], sr)
+        cov = cov[order] * scale[None, :, None] * scale[None, None, :]
         cov = 0.5 * (cov + np.swapaxes(cov, 1, 2))
         ordered_visits = rank[visits]
         counts = transition_counts(ordered_visits, k)
+        if self.recurrence_ is not None:
+            self.events_ = self.recurrence_.event_index
+            remap = np.full(self.recurrence_.visits.size, -1, dtype=np.int64)
+            remap[self.recurrence_.kept] = rank
+            ev = self.recurrence_.event_labels
+            self.event_labels_ = np.where(ev >= 0, remap[np.maximum(ev, 0)], -1)
         model = SubgoalModel(
             subgoals=subgoals,
             covariances=cov,
             transition=transition_matrix(counts, p.transition_smoothing),
-            support=clusters.support[order],
-            weights=clusters.weights[order] / clusters.weights[order].sum(),
+            support=support[order],
+            weights=weights[order] / weights[order].sum(),
             visit_sequence=tuple(int(v) for v in ordered_visits),
             state_names=log.state_names,
             command_names=log.command_names,
@@ -232,12 +289,31 @@ class SubgoalIdentifier:
             params=self._params_record(log, mask, min_visit, clusters, sr),
         )
         self.distribution_mask_ = mask
-        self.labels_ = rank[clusters.labels]
+        self.labels_ = rank[labels] if self.event_labels_ is None else self.event_labels_
         self.command_range_ = cr
         self.state_range_ = sr
         self.clusters_: ClusterResult = clusters
         self.model_ = model
         return model
+
+    @staticmethod
+    def _kept(rec: RecurrentSubgoals) -> tuple[np.ndarray, ...]:
+        """The kept events and clusters of the recurrent rule, relabelled 0..K-1: sample
+        indices (E',), labels (E',), locations (K, m), covariances (K, m, m), support (K,),
+        weights (K,)."""
+        keep = rec.event_labels >= 0
+        remap = np.full(rec.visits.size, -1, dtype=np.int64)
+        remap[rec.kept] = np.arange(rec.kept.size)
+        labels = remap[rec.event_labels[keep]]
+        support = np.bincount(labels, minlength=rec.kept.size).astype(np.int64)
+        return (
+            rec.event_index[keep],
+            labels,
+            rec.locations,
+            rec.clusters.covariances[rec.kept],
+            support,
+            rec.clusters.weights[rec.kept],
+        )
 
     @staticmethod
     def _range(
@@ -275,6 +351,11 @@ class SubgoalIdentifier:
             for c in clusters.pruned
         ]
         rec["clustering_result"] = report
+        if self.recurrence_ is not None:
+            rec["recurrence_result"] = self.recurrence_.report()
+            rec.pop("clustering")
+        else:
+            rec.pop("recurrence")
         rec["window"] = self.window_
         rec["min_visit_points"] = min_visit
         rec["sample_period"] = log.sample_period

@@ -1,0 +1,257 @@
+"""Subgoals as recurrent switching poses: the ``subgoal_rule="recurrent"`` stage (numpy, sklearn).
+
+The paper clusters every state of the subgoal distribution (eq. 8) with a BNPC and takes each
+cluster as a subgoal (``subgoal_rule="paper"``). A distribution of a real demonstration is a
+set of path pieces: each switch contributes a window's worth of approach and departure states,
+so a Gaussian mixture of those samples keeps finding structure along the paths as the data
+grow, and K follows the truncation bound rather than the task. A stray switch (a hesitation, a
+joint that starts late, a corrective tap) also becomes a cluster of its own once it has a few
+dozen samples. This module reads the same MCV differently, keeping the paper's definition of a
+subgoal as "a key point the operator reaches before initiating a different command pattern"
+(§II, §VI-A) and adding the one property of a task step that a multi-cycle demonstration
+shows: **a subgoal recurs**, the operator returns to it and switches at it every cycle.
+
+1. **Switching events.** Each local maximum of M(t) (the eq. 6 metric, as attached by
+   ``window_align``) above the eq. 8 level ``gamma max M`` marks one switch. Maxima closer than
+   ``peak_separation`` windows keep the larger, and a maximum must stand out of the surrounding
+   M by ``peak_prominence`` times the eq. 8 level (:func:`scipy.signal.find_peaks`), so that
+   command noise on a moving joint does not count as a switch. The threshold and change-point
+   baselines give their own events: each primitive change or change point is one.
+2. **The pose of an event** is where the machine is slowest near it: the sample of least
+   (smoothed, eq.-9-normalized) state speed within ``rest_reach`` windows of the event and no
+   farther than halfway to the neighbouring events. A switch at a subgoal happens where the
+   machine arrives or leaves; the window that detects it is centred on the command change, up
+   to half a window before the stop.
+3. **BNPC of the event poses** (the same Dirichlet-process mixture and truncation-bound search
+   as the paper's stage, :func:`~sc_drake.identification.bnpc.cluster_states`). The data are
+   now a few points per subgoal and cycle, so the mixture is spherical and its covariance
+   prior states the spread of one subgoal's visits (``clustering.covariance_prior``).
+4. **Recurrence.** Consecutive events of one cluster are one visit. A cluster is a subgoal
+   only if it is visited at least ``max(min_visits, min_recurrence * V_max)`` times, V_max
+   being the visits of the most visited cluster (about the number of cycles); the events of
+   the other clusters are switches that did not recur and are dropped. A demonstration of one
+   cycle shows no recurrence (at most the start pose is visited again, at the end): when fewer
+   than two clusters reach ``min_visits``, every cluster is kept and the report says that the
+   rule could not apply (``recurrence_applied`` false).
+5. **Location.** A subgoal is the per-joint median of its events' poses (``location``), robust
+   to the event of a late joint or a tap that joined a subgoal's cluster; ``"mean"`` takes the
+   cluster mean as the paper's stage does.
+
+Every setting is a field of :class:`RecurrenceParams`; the choice of each value is in
+``docs/parameters_identification.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.ndimage import uniform_filter1d
+from scipy.signal import find_peaks
+
+from sc_drake.identification.bnpc import ClusteringParams, ClusterResult, cluster_states
+from sc_drake.machine.checks import require_count, require_fraction, require_positive
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+LOCATIONS = ("median", "mean")
+
+
+def _event_clustering() -> ClusteringParams:
+    """BNPC settings for event poses: spherical components, spread prior 0.05 (eq. 9 units)."""
+    return ClusteringParams(
+        covariance_type="spherical",
+        covariance_prior=0.05,
+        covariance_prior_weight=10.0,
+        min_weight=0.0,
+        min_support=1,
+        reg_covar=1e-6,
+        max_iter=2000,
+    )
+
+
+@dataclass(frozen=True)
+class RecurrenceParams:
+    """Parameters of the recurrent-subgoal stage (module docstring).
+
+    Attributes:
+        peak_separation: least distance between two MCV events, in windows (> 0).
+        peak_prominence: least prominence of an MCV event, as a fraction of the eq. 8 level
+            ``gamma max M`` (>= 0; 0 takes every local maximum above the level).
+        rest_reach: how far from its event the pose of an event is looked for, in windows
+            (> 0); never beyond halfway to a neighbouring event.
+        speed_smoothing: length of the moving average of the state speed, in windows (> 0).
+        min_recurrence: a subgoal is visited at least this fraction of the most visited
+            cluster's visits, in [0, 1].
+        min_visits: and at least this many times (>= 1); 2 means "returned to at least once".
+        location: ``"median"`` (per-joint median of the events' poses) or ``"mean"``.
+        clustering: BNPC of the event poses (spherical, with a spread prior).
+    """
+
+    peak_separation: float = 0.5
+    peak_prominence: float = 0.5
+    rest_reach: float = 1.0
+    speed_smoothing: float = 0.5
+    min_recurrence: float = 0.5
+    min_visits: int = 2
+    location: str = "median"
+    clustering: ClusteringParams = field(default_factory=_event_clustering)
+
+    def __post_init__(self) -> None:
+        require_positive(self, "peak_separation", "rest_reach", "speed_smoothing")
+        if not (np.isfinite(self.peak_prominence) and self.peak_prominence >= 0):
+            raise ValueError(
+                f"RecurrenceParams.peak_prominence must be finite and >= 0, "
+                f"got {self.peak_prominence}"
+            )
+        require_fraction(self, "min_recurrence")
+        require_count(self, "min_visits")
+        if self.location not in LOCATIONS:
+            raise ValueError(
+                f"RecurrenceParams.location must be one of {LOCATIONS}, got {self.location!r}"
+            )
+
+
+@dataclass(frozen=True, eq=False)
+class RecurrentSubgoals:
+    """Outcome of :func:`recurrent_subgoals`, in the eq.-9 units of the states.
+
+    Attributes:
+        event_index: sample index of each event's pose, (E,), increasing.
+        event_poses: the events' poses, (E, m).
+        event_labels: cluster of each event, (E,), -1 for the dropped ones (not recurrent);
+            0..K-1 (cluster ids of :attr:`clusters`, not yet in temporal order) otherwise.
+        kept: the cluster ids that are subgoals, (K,).
+        locations: each kept cluster's subgoal, (K, m).
+        visits: visits of every cluster of the fit (before the rule), (C,).
+        min_visits: the visits a cluster needed to be kept (1 if the rule could not apply).
+        applied: False if fewer than two clusters recur, so that every cluster was kept.
+        clusters: the BNPC fit of all event poses.
+    """
+
+    event_index: IntArray
+    event_poses: FloatArray
+    event_labels: IntArray
+    kept: IntArray
+    locations: FloatArray
+    visits: IntArray
+    min_visits: int
+    applied: bool
+    clusters: ClusterResult
+
+    def report(self) -> dict[str, object]:
+        """JSON-compatible summary: events, visits per cluster, the threshold, what was dropped."""
+        return {
+            "n_events": int(self.event_index.size),
+            "n_events_dropped": int(np.count_nonzero(self.event_labels < 0)),
+            "visits_by_cluster": [int(v) for v in self.visits],
+            "min_visits": int(self.min_visits),
+            "n_clusters_dropped": int(self.visits.size - self.kept.size),
+            "recurrence_applied": bool(self.applied),
+        }
+
+
+def mcv_events(mcv: np.ndarray, level: float, window: int, params: RecurrenceParams) -> IntArray:
+    """Switching events: local maxima of M(t) above the eq. 8 level (module docstring, 1).
+
+    Args:
+        mcv: M(t), (N,), NaN where no window value is attached.
+        level: the eq. 8 level ``gamma max M``.
+        window: MCV window n, samples.
+        params: separation and prominence.
+
+    Returns:
+        Sample indices of the events, increasing.
+    """
+    m = np.nan_to_num(np.asarray(mcv, dtype=float), nan=0.0)
+    distance = max(1, int(round(params.peak_separation * window)))
+    peaks, _ = find_peaks(
+        m, height=level, distance=distance, prominence=params.peak_prominence * level
+    )
+    if peaks.size == 0:  # a single plateau (every window equal): its strongest sample
+        peaks = np.array([int(np.argmax(m))])
+    return peaks.astype(np.int64)
+
+
+def state_speed(states: np.ndarray, window: int, smoothing: float) -> FloatArray:
+    """Moving average of ``||x(t) - x(t - 1)||`` over ``smoothing`` windows, (N,)."""
+    z = np.asarray(states, dtype=float)
+    step = np.linalg.norm(np.diff(z, axis=0, prepend=z[:1]), axis=1)
+    size = max(1, int(round(smoothing * window)))
+    return uniform_filter1d(step, size, mode="nearest")
+
+
+def event_poses(events: np.ndarray, speed: np.ndarray, reach: int) -> IntArray:
+    """For each event, the slowest sample within ``reach`` samples and halfway to its
+    neighbours (module docstring, 2); duplicates merged. Returns sample indices, increasing."""
+    ev = np.asarray(events, dtype=np.int64)
+    n = speed.size
+    bounds = np.r_[0, (ev[1:] + ev[:-1]) // 2, n - 1]
+    out = np.empty(ev.size, dtype=np.int64)
+    for i, e in enumerate(ev):
+        lo = max(int(bounds[i]), int(e) - reach)
+        hi = min(int(bounds[i + 1]), int(e) + reach) + 1
+        out[i] = lo + int(np.argmin(speed[lo:hi]))
+    return np.unique(out)
+
+
+def count_visits(labels: np.ndarray, n_clusters: int) -> IntArray:
+    """Visits per cluster: runs of consecutive equal labels, (n_clusters,)."""
+    lab = np.asarray(labels, dtype=np.int64)
+    if lab.size == 0:
+        return np.zeros(n_clusters, dtype=np.int64)
+    runs = lab[np.r_[True, lab[1:] != lab[:-1]]]
+    return np.bincount(runs, minlength=n_clusters).astype(np.int64)
+
+
+def recurrent_subgoals(
+    states: np.ndarray, events: np.ndarray, window: int, params: RecurrenceParams
+) -> RecurrentSubgoals:
+    """Subgoals that recur, from switching events (module docstring, steps 2-5).
+
+    Args:
+        states: eq.-9-normalized states, (N, m).
+        events: sample indices of the switching events (MCV maxima, primitive changes or
+            change points), increasing.
+        window: MCV window n in samples (the unit of the reach and smoothing).
+        params: the stage's parameters.
+
+    Returns:
+        :class:`RecurrentSubgoals`.
+
+    Raises:
+        ValueError: if fewer than 2 events are given (nothing recurs).
+    """
+    z = np.asarray(states, dtype=float)
+    ev = np.unique(np.asarray(events, dtype=np.int64))
+    if ev.size < 2:
+        raise ValueError(
+            f"the demonstration has {ev.size} switching event(s); subgoals that recur need at "
+            "least 2 (lower gamma, or check that the commands change)"
+        )
+    speed = state_speed(z, window, params.speed_smoothing)
+    idx = event_poses(ev, speed, max(1, int(round(params.rest_reach * window))))
+    poses = z[idx]
+    clusters = cluster_states(poses, params.clustering)
+    k = clusters.n_clusters
+    visits = count_visits(clusters.labels, k)
+    applied = int(np.count_nonzero(visits >= params.min_visits)) >= 2
+    need = max(params.min_visits, int(np.ceil(params.min_recurrence * visits.max() - 1e-9)))
+    if not applied:
+        need = 1
+    kept = np.flatnonzero(visits >= need).astype(np.int64)
+    labels = np.where(np.isin(clusters.labels, kept), clusters.labels, -1).astype(np.int64)
+    reducer = np.median if params.location == "median" else np.mean
+    locations = np.array([reducer(poses[labels == c], axis=0) for c in kept])
+    return RecurrentSubgoals(
+        event_index=idx,
+        event_poses=poses,
+        event_labels=labels,
+        kept=kept,
+        locations=locations,
+        visits=visits,
+        min_visits=int(need),
+        applied=applied,
+        clusters=clusters,
+    )
