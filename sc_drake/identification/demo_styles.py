@@ -15,7 +15,15 @@ the identification places subgoal poses:
   then brought onto it by one or more small corrective taps (raised-cosine pulses of amplitude
   at most ``tap_amplitude_max``) near the subgoal, before the pause.
 
-Both return a :class:`~sc_drake.identification.synthetic.SyntheticDemo`, whose ``subgoals``
+- **Hesitant** (:func:`generate_hesitant_demo`): the project's moves, but a move is stopped,
+  with probability ``probability``, at a random fraction of its way and held at rest for a
+  while before it goes on: the machine at rest mid-phase, at a pose that is not a subgoal and
+  that differs from cycle to cycle.
+- **Deepening** (:func:`generate_deepening_demo`): the project's moves, but the waypoints of
+  the dig (in the trench, scooped) move by a fixed step per cycle, as they do when a trench
+  deepens; the truth is each waypoint's mean over the cycles.
+
+All return a :class:`~sc_drake.identification.synthetic.SyntheticDemo`, whose ``subgoals``
 (the nominal waypoints) are the truth; per cycle each waypoint is jittered as in the project's
 generator, and everything is drawn from one ``numpy.random.Generator`` seeded by ``seed``.
 
@@ -41,7 +49,9 @@ from sc_drake.identification.synthetic import (
     SyntheticDemo,
     SyntheticDemoParams,
     _Integrator,
+    _move_commands,
     _moves_and_pauses,
+    _pause_commands,
     _raised_cosine,
     _simulate,
     _smooth_trapezoid,
@@ -89,7 +99,8 @@ class StaggeredDemoParams:
     Attributes:
         base: waypoints, rates, limits, cycles, jitter, pauses, ramps and the white command
             noise (its lag and tap settings are not used: this style has its own).
-        stagger_s: (min, max) delay between the starts of consecutive joints of a move, s.
+        stagger_s: (min, max) delay between the starts of consecutive joints of a move, s
+            (>= 0; (0, 0) starts them together, leaving the misses and taps).
         peak_command: (min, max) command of each joint's move, in (0, 1].
         missing_joints: (min, max) number of the moving joints whose move misses (integers,
             0 <= min <= max); the others land on the waypoint.
@@ -110,8 +121,9 @@ class StaggeredDemoParams:
     tap_gap_s: tuple[float, float] = (0.1, 0.35)
 
     def __post_init__(self) -> None:
-        for name in ("stagger_s", "peak_command", "tap_duration_s", "tap_gap_s"):
+        for name in ("peak_command", "tap_duration_s", "tap_gap_s"):
             require_interval(self, name, 0.0)
+        require_interval(self, "stagger_s", 0.0, strict=False)
         require_interval(self, "miss", 0.0, strict=False)
         a, b = self.missing_joints
         if any(isinstance(v, bool) or int(v) != v for v in (a, b)) or not 0 <= a <= b:
@@ -220,6 +232,130 @@ def generate_staggered_demo(
         sim.run(np.zeros((max(1, int(round(seconds * p.rate_hz))), p.m)), p.command_noise_std)
 
     return _simulate(p, rng, move, pause)
+
+
+@dataclass(frozen=True)
+class HesitantDemoParams:
+    """Parameters of the hesitant style (module docstring).
+
+    Attributes:
+        base: the project's moves, pauses, waypoints and noise.
+        probability: probability that a move hesitates, in [0, 1].
+        fraction: (min, max) fraction of the move done before the hesitation, in (0, 1).
+        hold_s: (min, max) time at rest in the hesitation, s.
+    """
+
+    base: SyntheticDemoParams = field(default_factory=SyntheticDemoParams)
+    probability: float = 0.4
+    fraction: tuple[float, float] = (0.3, 0.7)
+    hold_s: tuple[float, float] = (0.3, 1.0)
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.probability) and 0.0 <= self.probability <= 1.0):
+            raise ValueError(
+                f"HesitantDemoParams.probability must be in [0, 1], got {self.probability}"
+            )
+        require_interval(self, "fraction", 0.0)
+        require_interval(self, "hold_s", 0.0)
+        if self.fraction[1] >= 1.0:
+            raise ValueError(f"HesitantDemoParams.fraction must be < 1, got {self.fraction}")
+
+
+def generate_hesitant_demo(
+    params: HesitantDemoParams | None = None, seed: int = 0
+) -> SyntheticDemo:
+    """A demonstration of the hesitant style (module docstring).
+
+    Args:
+        params: style parameters (default: the project's 3 cycles of 7 excavator subgoals at
+            50 Hz; 40 % of the moves hesitate for 0.3-1.0 s after 30-70 % of their way).
+        seed: seed of the one random generator.
+
+    Returns:
+        The :class:`SyntheticDemo`; the hesitations are inside the moves, not visits.
+    """
+    pp = params if params is not None else HesitantDemoParams()
+    p = pp.base
+    rng = np.random.default_rng(seed)
+
+    def move(sim: _Integrator, delta: FloatArray) -> None:
+        if rng.uniform() < pp.probability:
+            part = rng.uniform(*pp.fraction) * delta
+            sim.run(_move_commands(part, p, sim.v_max, rng), p.command_noise_std)
+            hold = np.zeros((max(1, int(round(rng.uniform(*pp.hold_s) * p.rate_hz))), p.m))
+            sim.run(hold, p.command_noise_std)
+            delta = delta - part
+        sim.run(_move_commands(delta, p, sim.v_max, rng), p.command_noise_std)
+
+    def pause(sim: _Integrator, seconds: float) -> None:
+        sim.run(_pause_commands(seconds, p, rng), p.command_noise_std)
+
+    return _simulate(p, rng, move, pause)
+
+
+#: Per-cycle change of the default excavator waypoints in the deepening style, rad: the
+#: bucket in the trench (1) and scooped (2) go 0.015 rad lower on the boom and 0.01 rad
+#: farther in on the stick every cycle (10 cycles: 0.135 and 0.09 rad in all).
+DEEPENING_DRIFT: tuple[tuple[int, int, float], ...] = (
+    (1, 1, -0.015),
+    (1, 2, 0.01),
+    (2, 1, -0.015),
+    (2, 2, 0.01),
+)
+
+
+@dataclass(frozen=True)
+class DeepeningDemoParams:
+    """Parameters of the deepening style (module docstring).
+
+    Attributes:
+        base: the project's moves, pauses, waypoints and noise.
+        drift: (waypoint, channel, change per cycle in state units) triples.
+    """
+
+    base: SyntheticDemoParams = field(default_factory=SyntheticDemoParams)
+    drift: tuple[tuple[int, int, float], ...] = DEEPENING_DRIFT
+
+    def __post_init__(self) -> None:
+        k, m = len(self.base.waypoints), self.base.m
+        for w, c, step in self.drift:
+            if not (0 <= int(w) < k and 0 <= int(c) < m and np.isfinite(step)):
+                raise ValueError(
+                    f"DeepeningDemoParams.drift entries must be (waypoint < {k}, channel < {m}, "
+                    f"finite step), got {(w, c, step)}"
+                )
+
+    def drift_array(self) -> FloatArray:
+        """The drift as a (K, m) array of per-cycle changes."""
+        out = np.zeros((len(self.base.waypoints), self.base.m))
+        for w, c, step in self.drift:
+            out[int(w), int(c)] += float(step)
+        return out
+
+
+def generate_deepening_demo(
+    params: DeepeningDemoParams | None = None, seed: int = 0
+) -> SyntheticDemo:
+    """A demonstration of the deepening style (module docstring).
+
+    Args:
+        params: style parameters (default: :data:`DEEPENING_DRIFT` on the project's cycle).
+        seed: seed of the one random generator.
+
+    Returns:
+        The :class:`SyntheticDemo`; ``subgoals`` is each waypoint's mean over the cycles.
+    """
+    pp = params if params is not None else DeepeningDemoParams()
+    p = pp.base
+    rng = np.random.default_rng(seed)
+
+    def move(sim: _Integrator, delta: FloatArray) -> None:
+        sim.run(_move_commands(delta, p, sim.v_max, rng), p.command_noise_std)
+
+    def pause(sim: _Integrator, seconds: float) -> None:
+        sim.run(_pause_commands(seconds, p, rng), p.command_noise_std)
+
+    return _simulate(p, rng, move, pause, drift=pp.drift_array())
 
 
 @dataclass(frozen=True)

@@ -213,7 +213,7 @@ def _move_commands(
     tau = np.arange(steps) * dt
     u = np.zeros((steps, delta.size))
     starts = rng.uniform(0.0, p.lag_s, delta.size) if p.lag_s > 0 else np.zeros(delta.size)
-    stops = total - (rng.uniform(0.0, p.lag_s, delta.size) if p.lag_s > 0 else 0.0)
+    stops = total - (rng.uniform(0.0, p.lag_s, delta.size) if p.lag_s > 0 else np.zeros(delta.size))
     for j in np.flatnonzero(active):
         dur = stops[j] - starts[j]
         r = min(ramp, 0.5 * dur)
@@ -269,8 +269,10 @@ class _Integrator:
         plan: list[tuple[int, int]],
         arrival: list[int],
         departure: list[int],
+        truth: FloatArray | None = None,
     ) -> SyntheticDemo:
-        """The demonstration integrated so far and its ground truth."""
+        """The demonstration integrated so far and its ground truth (``truth``, (K, m), or
+        the nominal waypoints)."""
         commands = np.vstack(self.commands)
         cn, sn = default_names(p.m)
         log = DemoLog(
@@ -282,7 +284,7 @@ class _Integrator:
         )
         return SyntheticDemo(
             log=log,
-            subgoals=np.asarray(p.waypoints, dtype=float),
+            subgoals=np.asarray(p.waypoints if truth is None else truth, dtype=float),
             cycle_waypoints=targets,
             visit_labels=np.array([j for _, j in plan], dtype=np.int64),
             arrival_index=np.array(arrival, dtype=np.int64),
@@ -295,6 +297,7 @@ def _simulate(
     rng: np.random.Generator,
     move: Callable[[_Integrator, FloatArray], None],
     pause: Callable[[_Integrator, float], None],
+    drift: FloatArray | None = None,
 ) -> SyntheticDemo:
     """The visits of a demonstration style: jittered targets, then per visit a move to it
     (``move(sim, delta)``, not before the first) and a pause (``pause(sim, seconds)``).
@@ -304,10 +307,18 @@ def _simulate(
         rng: the one random generator (draws in the same order for every style).
         move: appends the commands of a move by ``delta`` (m,) to ``sim``.
         pause: appends the commands of a pause of ``seconds`` to ``sim``.
+        drift: (K, m) change of each waypoint per cycle (cycle c's target moves by
+            ``c * drift``, state units), or None. The truth (``subgoals``) is then each
+            waypoint's mean over the cycles, ``nominal + (n_cycles - 1) / 2 * drift``.
     """
     nominal = np.asarray(p.waypoints, dtype=float)
     k, m = nominal.shape
     targets = nominal[None] + rng.normal(0.0, p.jitter_std, size=(p.n_cycles + 1, k, m))
+    truth = nominal
+    if drift is not None:
+        shift = np.minimum(np.arange(p.n_cycles + 1), p.n_cycles - 1)[:, None, None] * drift
+        targets = targets + shift
+        truth = nominal + 0.5 * (p.n_cycles - 1) * drift
     if p.limits is not None:
         lim = np.asarray(p.limits)
         targets = np.clip(targets, lim[0], lim[1])
@@ -320,7 +331,7 @@ def _simulate(
         arrival.append(sim.count)
         pause(sim, p.final_pause_s if v == len(plan) - 1 else rng.uniform(*p.pause_s))
         departure.append(sim.count)
-    return sim.demo(p, targets, plan, arrival, departure)
+    return sim.demo(p, targets, plan, arrival, departure, truth)
 
 
 def _moves_and_pauses(
@@ -437,12 +448,20 @@ class PoseScore:
     errors: FloatArray
 
 
-def score_poses(
-    recovered: np.ndarray, true: np.ndarray, tolerances: tuple[float, ...] = POSE_TOLERANCES
-) -> PoseScore:
-    """Score recovered subgoal poses by their largest joint error.
+#: Pose-error norms of :func:`score_poses`.
+POSE_NORMS = ("inf", "euclidean")
 
-    The error between two poses is ``max_j |a_j - b_j|`` (state units, rad for joint angles).
+
+def score_poses(
+    recovered: np.ndarray,
+    true: np.ndarray,
+    tolerances: tuple[float, ...] = POSE_TOLERANCES,
+    norm: str = "inf",
+) -> PoseScore:
+    """Score recovered subgoal poses by their joint error.
+
+    The error between two poses is ``max_j |a_j - b_j|`` (``norm="inf"``, the largest joint
+    error) or ``||a - b||_2`` (``norm="euclidean"``), in state units (rad for joint angles).
     Recovered and true subgoals are matched one to one by minimum total error (Hungarian
     assignment); a matched pair within a tolerance counts as found at that tolerance. Unlike
     :func:`score_subgoals` (eq. 9 units), this measures how far each pose is from the truth
@@ -452,10 +471,13 @@ def score_poses(
         recovered: (R, m) recovered subgoals.
         true: (K, m) true subgoals.
         tolerances: increasing tolerances (> 0), state units.
+        norm: one of :data:`POSE_NORMS`.
 
     Returns:
         :class:`PoseScore`.
     """
+    if norm not in POSE_NORMS:
+        raise ValueError(f"norm must be one of {POSE_NORMS}, got {norm!r}")
     t = np.asarray(true, dtype=float)
     r = np.asarray(recovered, dtype=float).reshape(-1, t.shape[-1])
     tol = tuple(float(v) for v in tolerances)
@@ -463,7 +485,8 @@ def score_poses(
         raise ValueError(f"tolerances must be increasing values > 0, got {tolerances}")
     if r.shape[0] == 0:
         raise ValueError("no recovered subgoals to score")
-    err = np.max(np.abs(r[:, None, :] - t[None]), axis=-1)
+    diff = r[:, None, :] - t[None]
+    err = np.max(np.abs(diff), axis=-1) if norm == "inf" else np.linalg.norm(diff, axis=-1)
     rows, cols = linear_sum_assignment(err)
     matched = err[rows, cols]
     found = tuple(int(np.count_nonzero(matched <= v)) for v in tol)

@@ -1,0 +1,331 @@
+"""Identification quality per demonstration style: MCV (each alignment, each subgoal rule)
+against the threshold and change-point baselines, for 3, 6 and 10 cycles.
+
+    python benchmarks/identification_quality.py [--seeds 6] [--tune-seeds 3]
+        [--cycles 3,6,10] [--styles clean,noise,...] [--workers 2] [--only tune,table]
+        [--out benchmarks_out/identification_quality.jsonl]
+
+Prints measured figures; asserts nothing. Two sections, on disjoint seeds:
+
+1. **tune** (seeds 100..100+T-1): the settings of the recurrent rule that are chosen here, the
+   MCV window alignment and ``RecurrenceParams.min_recurrence``, by a rule fixed before the run:
+   the most subgoals found within 0.10 rad (Euclidean) minus redundant ones, summed over every
+   style and cycle count; ties go to the smaller sum of |K - 7|, then to the code's default.
+2. **table** (seeds 0..S-1, never used to choose anything): one table per style, a row per
+   method and cycle count, mean per demonstration: found within 0.10 / 0.15 rad (Euclidean over
+   the joints, then the largest joint error), redundant (recovered subgoals not found within
+   0.15 rad, Euclidean), K, and K with the truncation bound fixed at b = 12 and at 2b = 24.
+
+Styles (7 true subgoals, the excavator cycle of :mod:`sc_drake.identification.synthetic`):
+``clean`` (no command noise, no taps, joints together), ``noise`` (white command noise 0.12
+throughout, holding included), ``staggered`` (joints start one after another), ``taps``
+(joints stop short or beyond and corrective taps bring them on), ``hesitant`` (40 % of the
+moves stop mid-way at rest for 0.3-1.0 s), ``deepening`` (the dig waypoints move 0.015 rad
+down and 0.01 rad in per cycle; truth: their mean), ``rc`` (an RC-logger CSV: PWM duty,
+cylinder lengths in cm, about 19 Hz with +-30 % jitter, of the staggered style with taps,
+read back through ``read_log``). Every demonstration is made from its seed alone, so the
+figures do not depend on ``--workers``. Results are appended to ``--out`` as each demonstration
+finishes, and a rerun with the same ``--out`` skips those already there.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import tempfile
+import time
+import warnings
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from sc_drake.identification import (
+    ClusteringParams,
+    IdentificationParams,
+    SubgoalIdentifier,
+    generate_demo,
+    read_log,
+)
+from sc_drake.identification.demo_styles import (
+    RC_COMMANDS,
+    RC_STATES,
+    RC_TIME,
+    DeepeningDemoParams,
+    HesitantDemoParams,
+    NoisyDemoParams,
+    RcLogParams,
+    StaggeredDemoParams,
+    generate_deepening_demo,
+    generate_hesitant_demo,
+    generate_noisy_demo,
+    generate_staggered_demo,
+    rc_states_to_joints,
+    write_rc_csv,
+)
+from sc_drake.identification.logio import DemoLog
+from sc_drake.identification.mcv import ALIGNMENTS
+from sc_drake.identification.recurrence import RecurrenceParams
+from sc_drake.identification.synthetic import SyntheticDemoParams, score_poses
+
+TRUE_K = 7
+BOUND = ClusteringParams.max_components
+
+
+def _base(cycles: int, **kw: float) -> SyntheticDemoParams:
+    return SyntheticDemoParams(n_cycles=cycles, **kw)
+
+
+def _synthetic(demo) -> tuple[DemoLog, np.ndarray, Callable[[np.ndarray], np.ndarray]]:
+    return demo.log, demo.subgoals, lambda x: x
+
+
+def _rc(cycles: int, seed: int) -> tuple[DemoLog, np.ndarray, Callable[[np.ndarray], np.ndarray]]:
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "rc.csv"
+        rc = write_rc_csv(path, RcLogParams(n_cycles=cycles), seed=seed)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            log = read_log(path, RC_TIME, list(RC_COMMANDS), list(RC_STATES))
+    return log, rc.subgoals_joint, rc_states_to_joints
+
+
+STYLES: dict[str, Callable[[int, int], tuple]] = {
+    "clean": lambda c, s: _synthetic(
+        generate_demo(_base(c, command_noise_std=0.0, tap_probability=0.0, lag_s=0.0), s)
+    ),
+    "noise": lambda c, s: _synthetic(
+        generate_noisy_demo(NoisyDemoParams(_base(c, command_noise_std=0.12), 0.12), s)
+    ),
+    "staggered": lambda c, s: _synthetic(
+        generate_staggered_demo(StaggeredDemoParams(_base(c), missing_joints=(0, 0)), s)
+    ),
+    "taps": lambda c, s: _synthetic(
+        generate_staggered_demo(StaggeredDemoParams(_base(c), stagger_s=(0.0, 0.0)), s)
+    ),
+    "hesitant": lambda c, s: _synthetic(generate_hesitant_demo(HesitantDemoParams(_base(c)), s)),
+    "deepening": lambda c, s: _synthetic(generate_deepening_demo(DeepeningDemoParams(_base(c)), s)),
+    "rc": _rc,
+}
+
+
+def methods() -> dict[str, IdentificationParams]:
+    """The rows of the table: MCV per alignment under each rule, and both baselines."""
+    out: dict[str, IdentificationParams] = {}
+    for rule in ("recurrent", "paper"):
+        for a in ALIGNMENTS:
+            out[f"mcv {a}, {rule}"] = IdentificationParams(window_align=a, subgoal_rule=rule)
+        for m in ("threshold", "changepoint"):
+            out[f"{m}, {rule}"] = IdentificationParams(method=m, subgoal_rule=rule)
+    return out
+
+
+def candidates() -> dict[str, IdentificationParams]:
+    """The settings of the recurrent rule compared in the tuning section."""
+    out = {}
+    for a in ALIGNMENTS:
+        for f in (0.3, 0.5, 0.7):
+            rec = RecurrenceParams(min_recurrence=f)
+            out[f"mcv {a}, min_recurrence {f}"] = IdentificationParams(
+                window_align=a, recurrence=rec
+            )
+    return out
+
+
+def _fixed_bound(params: IdentificationParams, bound: int) -> IdentificationParams:
+    """The same identification with the truncation bound fixed at ``bound`` (no search)."""
+    fix = {"max_components": bound, "bound_ceiling": bound}
+    if params.subgoal_rule == "paper":
+        return dataclasses.replace(params, clustering=dataclasses.replace(params.clustering, **fix))
+    rec = params.recurrence
+    return dataclasses.replace(
+        params,
+        recurrence=dataclasses.replace(rec, clustering=dataclasses.replace(rec.clustering, **fix)),
+    )
+
+
+def _scores(subgoals: np.ndarray, truth: np.ndarray) -> dict[str, float]:
+    eu = score_poses(subgoals, truth, norm="euclidean")
+    inf = score_poses(subgoals, truth, norm="inf")
+    return {
+        "found_010": eu.found[0],
+        "found_015": eu.found[1],
+        "found_010_inf": inf.found[0],
+        "found_015_inf": inf.found[1],
+        "redundant": eu.redundant,
+        "k": int(subgoals.shape[0]),
+    }
+
+
+def run_case(
+    style: str, cycles: int, seed: int, rows: dict[str, IdentificationParams], bounds: bool
+) -> dict:
+    """Every row on one demonstration; the K at b and 2b fits when ``bounds``."""
+    log, truth, to_joints = STYLES[style](cycles, seed)
+    out: dict = {"style": style, "cycles": cycles, "seed": seed, "rows": {}}
+    for name, params in rows.items():
+        t0 = time.perf_counter()
+        try:
+            model = SubgoalIdentifier(params).fit(log)
+        except ValueError as err:  # reported, not hidden: a method that cannot fit this log
+            out["rows"][name] = {"error": str(err)}
+            continue
+        rec = _scores(to_joints(model.subgoals), truth)
+        rec["seconds"] = time.perf_counter() - t0
+        if bounds:
+            for b in (BOUND, 2 * BOUND):
+                fixed = SubgoalIdentifier(_fixed_bound(params, b)).fit(log)
+                rec[f"k_at_{b}"] = fixed.n_subgoals
+        out["rows"][name] = rec
+    return out
+
+
+def _gather(tasks: list[tuple], rows, bounds: bool, out: Path | None, workers: int) -> list[dict]:
+    done: list[dict] = []
+    have: set[tuple] = set()
+    if out is not None and out.exists():
+        for line in out.read_text().splitlines():
+            r = json.loads(line)
+            key = (r["style"], r["cycles"], r["seed"])
+            if key in tasks and set(r["rows"]) >= set(rows):
+                done.append(r)
+                have.add(key)
+    todo = [t for t in tasks if t not in have]
+    if not todo:
+        return done
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    with (
+        LocalCluster(n_workers=workers, threads_per_worker=1, processes=True) as cluster,
+        Client(cluster) as client,
+    ):
+        futures = [client.submit(run_case, *t, rows, bounds, pure=False) for t in todo]
+        for fut in as_completed(futures):
+            r = fut.result()
+            done.append(r)
+            if out is not None:
+                out.parent.mkdir(parents=True, exist_ok=True)
+                with out.open("a") as fh:
+                    fh.write(json.dumps(r) + "\n")
+    return done
+
+
+def _mean(results: list[dict], style: str, cycles: int, row: str, key: str) -> float:
+    vals = [
+        r["rows"][row][key]
+        for r in results
+        if r["style"] == style and r["cycles"] == cycles and key in r["rows"].get(row, {})
+    ]
+    return float(np.mean(vals)) if vals else float("nan")
+
+
+def tune(args: argparse.Namespace, out: Path | None) -> None:
+    seeds = range(100, 100 + args.tune_seeds)
+    rows = candidates()
+    tasks = [(s, c, seed) for s in args.styles for c in args.cycles for seed in seeds]
+    t0 = time.perf_counter()
+    res = _gather(tasks, rows, False, out, args.workers)
+    print(
+        f"\n1. Tuning seeds {seeds.start}..{seeds.stop - 1}: recurrent-rule settings "
+        f"({len(tasks)} demonstrations, {time.perf_counter() - t0:.0f} s)"
+    )
+    print(
+        "   setting                          | found<=0.10 | redundant | found-redundant | sum|K-7|"
+    )
+    best = None
+    default = IdentificationParams()
+    for name in rows:
+        f = sum(r["rows"][name]["found_010"] for r in res if "found_010" in r["rows"][name])
+        red = sum(r["rows"][name]["redundant"] for r in res if "redundant" in r["rows"][name])
+        kerr = sum(abs(r["rows"][name]["k"] - TRUE_K) for r in res if "k" in r["rows"][name])
+        p = rows[name]
+        is_default = (
+            p.window_align == default.window_align
+            and p.recurrence.min_recurrence == default.recurrence.min_recurrence
+        )
+        key = (f - red, -kerr, is_default)
+        if best is None or key > best[0]:
+            best = (key, name)
+        print(f"   {name:32s} | {f:11d} | {red:9d} | {f - red:15d} | {kerr:8d}")
+    print(
+        f"   best by the rule: {best[1]} (code default: mcv {default.window_align}, "
+        f"min_recurrence {default.recurrence.min_recurrence})"
+    )
+
+
+def table(args: argparse.Namespace, out: Path | None) -> None:
+    seeds = range(args.seeds)
+    rows = methods()
+    tasks = [(s, c, seed) for s in args.styles for c in args.cycles for seed in seeds]
+    t0 = time.perf_counter()
+    res = _gather(tasks, rows, True, out, args.workers)
+    print(
+        f"\n2. Reported seeds 0..{args.seeds - 1}, mean per demonstration ({len(tasks)} "
+        f"demonstrations, {time.perf_counter() - t0:.0f} s); true K = {TRUE_K}"
+    )
+    cols = [
+        ("found_010", "<=0.10"),
+        ("found_015", "<=0.15"),
+        ("found_010_inf", "inf<=0.10"),
+        ("found_015_inf", "inf<=0.15"),
+        ("redundant", "redundant"),
+        ("k", "K"),
+        (f"k_at_{BOUND}", f"K@{BOUND}"),
+        (f"k_at_{2 * BOUND}", f"K@{2 * BOUND}"),
+        ("seconds", "s/fit"),
+    ]
+    for style in args.styles:
+        print(f"\n   style {style}")
+        print("   | method | cycles | " + " | ".join(h for _, h in cols) + " |")
+        print("   |---|---|" + "---|" * len(cols))
+        for name in rows:
+            for c in args.cycles:
+                vals = [_mean(res, style, c, name, k) for k, _ in cols]
+                cells = [
+                    f"{v:.2f}" if k == "seconds" else f"{v:.1f}"
+                    for (k, _), v in zip(cols, vals, strict=True)
+                ]
+                print(f"   | {name} | {c} | " + " | ".join(cells) + " |")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=6, help="reported seeds 0..S-1")
+    parser.add_argument("--tune-seeds", type=int, default=3, help="tuning seeds 100..")
+    parser.add_argument("--cycles", default="3,6,10")
+    parser.add_argument("--styles", default=",".join(STYLES))
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--only", default="tune,table")
+    parser.add_argument("--out", default="benchmarks_out/identification_quality")
+    args = parser.parse_args()
+    try:
+        args.cycles = [int(c) for c in args.cycles.split(",")]
+        if any(c < 2 for c in args.cycles):
+            raise ValueError
+    except ValueError:
+        parser.exit(
+            2, f"{parser.prog}: error: --cycles: expected integers >= 2, got {args.cycles}\n"
+        )
+    args.styles = args.styles.split(",")
+    unknown = [s for s in args.styles if s not in STYLES]
+    if unknown:
+        parser.exit(
+            2, f"{parser.prog}: error: --styles: unknown {unknown}, expected {list(STYLES)}\n"
+        )
+    load = os.getloadavg()
+    print(
+        f"machine: {os.cpu_count()} CPUs, load average {load[0]:.1f} (1 min); "
+        f"{args.workers} workers"
+    )
+    sections = set(args.only.split(","))
+    base = Path(args.out) if args.out else None
+    if "tune" in sections:
+        tune(args, None if base is None else base.with_name(base.name + "_tune.jsonl"))
+    if "table" in sections:
+        table(args, None if base is None else base.with_name(base.name + "_table.jsonl"))
+
+
+if __name__ == "__main__":
+    main()
