@@ -126,7 +126,7 @@ def candidates() -> dict[str, IdentificationParams]:
     """The settings of the recurrent rule compared in the tuning section."""
     out = {}
     for a in ALIGNMENTS:
-        for f in (0.3, 0.5, 0.7):
+        for f in (0.3, 0.5, 0.6, 0.7, 0.8, 0.9):
             rec = RecurrenceParams(min_recurrence=f)
             out[f"mcv {a}, min_recurrence {f}"] = IdentificationParams(
                 window_align=a, recurrence=rec

@@ -86,6 +86,32 @@ def test_cli_options_and_figures(demo_csv, tmp_path, capsys):
     assert p["window"] == 15 and p["weights"] == [1.0, 2.0, 1.0, 1.0] and p["gamma"] == 0.15
 
 
+def test_cli_subgoal_rules_and_why_k(demo_csv, tmp_path, capsys):
+    """The recurrent rule (default) prints its events and visits and draws the visit figure;
+    --subgoal-rule paper is the paper's own clustering; a bad rule exits 2 in one line."""
+    path, _ = demo_csv
+    out, prefix = tmp_path / "r.json", tmp_path / "fig" / "r"
+    assert main(_args(path, "--out", str(out), "--plot", str(prefix))) == 0
+    printed = capsys.readouterr().out
+    model = SubgoalModel.load(out)
+    assert model.params["subgoal_rule"] == "recurrent" and model.params["window_align"] == "start"
+    assert "recurrent rule" in printed
+    line = next(ln for ln in printed.splitlines() if ln.startswith("recurrence:"))
+    rec = model.params["recurrence_result"]
+    assert f"{rec['n_events']} switching events" in line
+    assert f"needs {rec['min_visits']} visits" in line
+    for suffix in ("_mcv.png", "_scatter.png", "_visits.png", "_wireframes.png"):
+        assert (tmp_path / "fig" / f"r{suffix}").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    paper = tmp_path / "p.json"
+    assert main(_args(path, "--subgoal-rule", "paper", "--out", str(paper))) == 0
+    p = SubgoalModel.load(paper).params
+    assert p["subgoal_rule"] == "paper" and p["window_align"] == "cover"
+    assert "recurrence_result" not in p and "recurrence:" not in capsys.readouterr().out
+    assert main(_args(path, "--subgoal-rule", "events")) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--subgoal-rule" in err[0]
+
+
 def _bad_csv(tmp_path, kind):
     rng = np.random.default_rng(0)
     n = 200

@@ -43,7 +43,7 @@ def test_default_alignment_places_the_seven_subgoals_within_a_tenth_of_a_radian(
     """Under the paper's rule, the default ``cover`` alignment gives every true subgoal of the
     10 seeds a recovered subgoal within 0.1 rad (max over joints); ``start`` leaves some
     farther (measured 51/70)."""
-    assert IdentificationParams().window_align == "cover"
+    assert IdentificationParams(subgoal_rule="paper").window_align == "cover"
     found, redundant, found_start = 0, 0, 0
     for demo in demos:
         model = SubgoalIdentifier(IdentificationParams(subgoal_rule="paper")).fit(demo.log)

@@ -33,7 +33,7 @@ from sc_drake.identification.bnpc import ClusteringParams
 from sc_drake.identification.identify import (
     DEFAULT_GAMMA,
     DEFAULT_SUBGOAL_RULE,
-    DEFAULT_WINDOW_ALIGN,
+    DEFAULT_WINDOW_ALIGNS,
     DEFAULT_WINDOW_S,
     METHODS,
     SUBGOAL_RULES,
@@ -94,10 +94,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--window-align",
         choices=ALIGNMENTS,
-        default=DEFAULT_WINDOW_ALIGN,
+        default=None,
         help="sample that receives each window's MCV: start (eq. 2, the window starts at it), "
         "center (the window's middle sample) or cover (every sample of the window, keeping the "
-        f"largest value); default {DEFAULT_WINDOW_ALIGN}",
+        "largest value); default "
+        + ", ".join(f"{a} under the {r} rule" for r, a in DEFAULT_WINDOW_ALIGNS.items()),
     )
     parser.add_argument(
         "--gamma",

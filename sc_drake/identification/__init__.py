@@ -2,8 +2,12 @@
 
 Pipeline (paper §III, §VI-A): eq. 9 normalization → motion command variance (eqs. 1–7,
 Algorithm 1, window values attached ``start``/``center``/``cover``) → subgoal distribution
-(eq. 8) → Bayesian nonparametric clustering (DP Gaussian mixture, truncation bound raised until
-it does not limit K) → temporal order and transition matrix → :class:`SubgoalModel` (JSON).
+(eq. 8) → subgoals: by default the distribution's switching events, one pose each, clustered
+by a Bayesian nonparametric mixture and kept only where they recur over the cycles
+(``subgoal_rule="recurrent"``); or, as the paper describes, every distribution state clustered
+and each cluster a subgoal (``subgoal_rule="paper"``) (DP Gaussian mixture, truncation bound
+raised until it does not limit K) → temporal order and transition matrix →
+:class:`SubgoalModel` (JSON).
 Baselines: thresholded primitives, and PELT change points (``ruptures``).
 
 Typical use::
@@ -24,8 +28,11 @@ from sc_drake.identification.bnpc import (
 from sc_drake.identification.changepoint import ChangePointParams
 from sc_drake.identification.identify import (
     DEFAULT_GAMMA,
+    DEFAULT_SUBGOAL_RULE,
     DEFAULT_WINDOW_ALIGN,
+    DEFAULT_WINDOW_ALIGNS,
     DEFAULT_WINDOW_S,
+    SUBGOAL_RULES,
     IdentificationParams,
     SubgoalIdentifier,
 )
@@ -53,6 +60,7 @@ from sc_drake.identification.ordering import (
     transition_matrix,
     visit_sequence,
 )
+from sc_drake.identification.recurrence import RecurrenceParams, RecurrentSubgoals
 from sc_drake.identification.synthetic import (
     PoseScore,
     SubgoalScore,
@@ -73,7 +81,9 @@ from sc_drake.identification.threshold import (
 __all__ = [
     "ALIGNMENTS",
     "DEFAULT_GAMMA",
+    "DEFAULT_SUBGOAL_RULE",
     "DEFAULT_WINDOW_ALIGN",
+    "DEFAULT_WINDOW_ALIGNS",
     "DEFAULT_WINDOW_S",
     "ChangePointParams",
     "ClusterResult",
@@ -83,6 +93,9 @@ __all__ = [
     "LogFormatError",
     "PoseScore",
     "PrunedComponent",
+    "RecurrenceParams",
+    "RecurrentSubgoals",
+    "SUBGOAL_RULES",
     "SubgoalIdentifier",
     "SubgoalModel",
     "SubgoalScore",

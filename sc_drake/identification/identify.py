@@ -71,12 +71,16 @@ DEFAULT_GAMMA = 0.2
 #: Default MCV window, s (25 samples at 50 Hz): the longest window of the stable band of the
 #: sweep above, where gamma 0.2 finds every subgoal with the fewest redundant ones.
 DEFAULT_WINDOW_S = 0.5
-#: Default attachment of the MCV window values to samples (Algorithm 1 step 4), chosen by
-#: ``benchmarks/window_alignment.py`` (10 seeds x 3 demonstration styles; the rule and table
-#: are in ``docs/parameters_identification.md``): ``cover`` places the most subgoals within
-#: 0.1 rad of the true poses (199 of 210, against 169 for ``center`` and 136 for ``start``),
-#: at the price of more redundant subgoals (198 against 161 and 154).
-DEFAULT_WINDOW_ALIGN = "cover"
+#: Default attachment of the MCV window values to samples (Algorithm 1 step 4), per subgoal
+#: rule. ``"paper"``: ``cover``, chosen by ``benchmarks/window_alignment.py`` (10 seeds x 3
+#: demonstration styles; the rule and table are in ``docs/parameters_identification.md``):
+#: ``cover`` places the most subgoals within 0.1 rad of the true poses (199 of 210, against 169
+#: for ``center`` and 136 for ``start``), at the price of more redundant subgoals (198 against
+#: 161 and 154). ``"recurrent"``: ``start``, chosen with ``min_recurrence`` by the tuning
+#: section of ``benchmarks/identification_quality.py`` (tuning seeds 100-102 of 7 styles x 3,
+#: 6, 10 cycles; found within 0.10 rad minus redundant: 437 for ``start``, 431 for ``center``
+#: and ``cover``).
+DEFAULT_WINDOW_ALIGNS = {"recurrent": "start", "paper": "cover"}
 METHODS = ("mcv", "threshold", "changepoint")
 #: How subgoals are formed from the distribution: ``"recurrent"`` (switching events that recur,
 #: :mod:`~sc_drake.identification.recurrence`) or ``"paper"`` (every distribution state
@@ -86,6 +90,8 @@ SUBGOAL_RULES = ("recurrent", "paper")
 #: (docs/parameters_identification.md): with ``"paper"`` K follows the truncation bound on
 #: long or noisy demonstrations.
 DEFAULT_SUBGOAL_RULE = "recurrent"
+#: The default rule's default alignment.
+DEFAULT_WINDOW_ALIGN = DEFAULT_WINDOW_ALIGNS[DEFAULT_SUBGOAL_RULE]
 
 
 @dataclass(frozen=True)
@@ -101,7 +107,9 @@ class IdentificationParams:
         window_align: attachment of each window's MCV to samples, one of
             :data:`~sc_drake.identification.mcv.ALIGNMENTS` (``"start"``: eq. 2's window
             starting at the sample; ``"center"``: centred on it; ``"cover"``: the largest value
-            of the windows that contain it); default :data:`DEFAULT_WINDOW_ALIGN`.
+            of the windows that contain it); None (the default) for the subgoal rule's own,
+            :data:`DEFAULT_WINDOW_ALIGNS` (``start`` for ``recurrent``, ``cover`` for
+            ``paper``).
         gamma: MCV ratio of eq. 8, in [0, 1]; default :data:`DEFAULT_GAMMA` (0.2, chosen from
             the stability sweep, see its note).
         weights: MCV weights w (eq. 7), m values > 0; None for ones.
@@ -123,7 +131,7 @@ class IdentificationParams:
     method: str = "mcv"
     window: int | None = None
     window_s: float = DEFAULT_WINDOW_S
-    window_align: str = DEFAULT_WINDOW_ALIGN
+    window_align: str | None = None
     gamma: float = DEFAULT_GAMMA
     weights: tuple[float, ...] | None = None
     command_range: tuple[tuple[float, ...], tuple[float, ...]] | None = None
@@ -145,6 +153,8 @@ class IdentificationParams:
             raise ValueError(
                 f"subgoal_rule must be one of {SUBGOAL_RULES}, got {self.subgoal_rule!r}"
             )
+        if self.window_align is None:
+            object.__setattr__(self, "window_align", DEFAULT_WINDOW_ALIGNS[self.subgoal_rule])
         if self.window_align not in ALIGNMENTS:
             raise ValueError(f"window_align must be one of {ALIGNMENTS}, got {self.window_align!r}")
         if not 0.0 <= self.gamma <= 1.0:

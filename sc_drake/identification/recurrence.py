@@ -93,7 +93,7 @@ class RecurrenceParams:
     peak_prominence: float = 0.5
     rest_reach: float = 1.0
     speed_smoothing: float = 0.5
-    min_recurrence: float = 0.5
+    min_recurrence: float = 0.7
     min_visits: int = 2
     location: str = "median"
     clustering: ClusteringParams = field(default_factory=_event_clustering)
