@@ -102,14 +102,31 @@ def test_model_order_transitions_and_round_trip(demos, rule):
 
 
 def test_stability_band(demos):
-    """Inside the band gamma in [0.1, 0.25], n in [15, 30] all subgoals are found (3 seeds,
-    start alignment, where the band was measured)."""
+    """Under the paper's rule, inside the band gamma in [0.1, 0.25], n in [15, 30] all
+    subgoals are found (3 seeds, start alignment, where the band was measured)."""
     for demo in demos[:3]:
         for gamma in (0.1, 0.25):
             for n in (15, 30):
-                _, sc = _score(demo, gamma=gamma, window=n, window_align="start")
+                _, sc = _score(
+                    demo, gamma=gamma, window=n, window_align="start", subgoal_rule="paper"
+                )
                 assert sc.found == 7, (gamma, n)
                 assert sc.redundant <= 1, (gamma, n)
+
+
+def test_stability_band_of_the_recurrent_rule(demos):
+    """The recurrent rule over the same band (gamma 0.1-0.25 x n 15-30, 3 seeds): never a
+    redundant subgoal, and all 7 found in 45 of the 48 settings (measured: on seed 2, at n = 15
+    with gamma 0.2 and 0.25 and at n = 20 with 0.25, one subgoal's cluster has events in only 2
+    of the 3 cycles, and 0.7 x 3 visits asks for 3)."""
+    complete = 0
+    for demo in demos[:3]:
+        for gamma in (0.1, 0.15, 0.2, 0.25):
+            for n in (15, 20, 25, 30):
+                _, sc = _score(demo, gamma=gamma, window=n)
+                assert sc.redundant == 0, (gamma, n)
+                complete += sc.found == 7
+    assert complete >= 45
 
 
 def test_two_dof_task():
