@@ -103,18 +103,16 @@ def arm_scenario(arm: str, scenario: Scenario) -> Scenario:
 #: within 0.03-0.08 of the joint range of the operator's own phase target.
 #: The transition matrix is smoothed with a = 0.1 (not 1): a 3-cycle demonstration gives each
 #: row only ~3 counts, and a = 1 would spread a third of every row over unseen transitions.
-#: Each window's MCV is attached to its middle sample (``window_align="center"``), measured on
-#: the 10 skilled demonstrations of the default study (seed 2024) against the demonstrator's
-#: own mean target per phase: with ``center`` 75.7 % of the 7 phase targets have an identified
-#: subgoal within 0.1 rad (max over joints), mean distance 0.070 rad, K = 8.5 on average; with
-#: ``start`` (eq. 2 read literally: the window's first sample) 62.9 %, 0.104 rad, K = 8.3; with
-#: ``cover`` 68.6 %, 0.083 rad, K = 10.4.
+#: The subgoals are the identification's defaults, chosen on synthetic tuning seeds, never on
+#: the study's demonstrations: the recurrent rule (switching events that recur over the
+#: cycles) with the ``start`` window alignment. (Under the paper's rule this task used
+#: ``center``, measured on the study's own 10 skilled demonstrations: 75.7 % of the phase
+#: targets within 0.1 rad, K = 8.5 on average for 7 phases.)
 TASK_IDENTIFICATION = IdentificationParams(
     gamma=0.2,
     weights=(2.0, 1.0, 1.0, 1.0),
     command_range=((-1.0,) * 4, (1.0,) * 4),
     transition_smoothing=0.1,
-    window_align="center",
 )
 
 

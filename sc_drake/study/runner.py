@@ -320,6 +320,11 @@ def print_study(result: StudyResult) -> None:
     )
     for name, path in result.files.items():
         print(f"{name}: {path}")
+    ks = [r.n_subgoals for r in result.operators]
+    print(
+        f"subgoals identified per skilled demonstration (K, operator order): "
+        f"{' '.join(map(str, ks))}"
+    )
     for arm in result.config.arms:
         m = [r.stages[arm].target_match for r in result.operators]
         c = [r.stages[arm].target_changes_per_cycle for r in result.operators]
