@@ -159,10 +159,34 @@ def _scores(subgoals: np.ndarray, truth: np.ndarray) -> dict[str, float]:
     }
 
 
+def _share_change_points() -> None:
+    """Compute the PELT change points of a log once per process: every change-point row and
+    its fixed-bound fits segment the same commands with the same penalty (a pure function of
+    them), and PELT is most of their cost."""
+    from sc_drake.identification import changepoint
+
+    if getattr(changepoint, "_shared", False):
+        return
+    plain = changepoint.changepoint_distribution
+    cache: dict = {}
+
+    def shared(z, params):
+        key = (hash(np.asarray(z).tobytes()), params)
+        if key not in cache:
+            cache.clear()  # one log at a time
+            cache[key] = plain(z, params)
+        mask, penalty = cache[key]
+        return mask.copy(), penalty
+
+    changepoint.changepoint_distribution = shared
+    changepoint._shared = True
+
+
 def run_case(
     style: str, cycles: int, seed: int, rows: dict[str, IdentificationParams], bounds: bool
 ) -> dict:
     """Every row on one demonstration; the K at b and 2b fits when ``bounds``."""
+    _share_change_points()
     log, truth, to_joints = STYLES[style](cycles, seed)
     out: dict = {"style": style, "cycles": cycles, "seed": seed, "rows": {}}
     for name, params in rows.items():
