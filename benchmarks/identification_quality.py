@@ -182,6 +182,21 @@ def _share_change_points() -> None:
     changepoint._shared = True
 
 
+def _k_at_bounds(model, params: IdentificationParams, log: DemoLog) -> dict[str, int]:
+    """K with the truncation bound fixed at b and 2b. Under the paper's rule K is the
+    mixture's, and the bound search has already fitted both bounds (the same fits as fixed
+    ones); under the recurrent rule K comes after the recurrence, so both are fitted again."""
+    out = {}
+    report = model.params["clustering_result"]
+    fitted = dict(zip(report["bounds"], report["k_by_bound"], strict=True))
+    for b in (BOUND, 2 * BOUND):
+        if params.subgoal_rule == "paper" and b in fitted:
+            out[f"k_at_{b}"] = int(fitted[b])
+        else:
+            out[f"k_at_{b}"] = SubgoalIdentifier(_fixed_bound(params, b)).fit(log).n_subgoals
+    return out
+
+
 def run_case(
     style: str, cycles: int, seed: int, rows: dict[str, IdentificationParams], bounds: bool
 ) -> dict:
@@ -199,9 +214,7 @@ def run_case(
         rec = _scores(to_joints(model.subgoals), truth)
         rec["seconds"] = time.perf_counter() - t0
         if bounds:
-            for b in (BOUND, 2 * BOUND):
-                fixed = SubgoalIdentifier(_fixed_bound(params, b)).fit(log)
-                rec[f"k_at_{b}"] = fixed.n_subgoals
+            rec.update(_k_at_bounds(model, params, log))
         out["rows"][name] = rec
     return out
 
