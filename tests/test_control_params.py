@@ -52,8 +52,16 @@ def test_invalid_params(factory, match):
 
 def test_check_compatible_rejects_large_reach():
     """Reach radii not below the smallest AEHR half-edge are rejected."""
-    with pytest.raises(ValueError, match="half-edge"):
+    with pytest.raises(ValueError, match="half-width 0.03"):
         check_compatible(IntentParams(reach_radius=0.05), AdjustParams(edge_floor=0.06))
+    # under the half-edge reading the same floor is a half-width of 0.06: compatible
+    check_compatible(
+        IntentParams(reach_radius=0.05), AdjustParams(edge_floor=0.06, edge_reading="half")
+    )
+    with pytest.raises(ValueError, match="half-width 0.04"):
+        check_compatible(
+            IntentParams(reach_radius=0.05), AdjustParams(edge_floor=0.04, edge_reading="half")
+        )
     with pytest.raises(ValueError, match="joints"):
         check_compatible(
             IntentParams(),

@@ -6,27 +6,43 @@ import numpy as np
 import pytest
 
 from sc_drake.control.dsc import DscBlenderCore
-from sc_drake.control.hstf import aehr_box, aehr_edges, hstf, in_box
-from sc_drake.control.params import AdjustParams, HstfParams, JointSpace
-from sc_drake.control.presets import PAPER, PRESET_NAMES, TUNED, departures, preset
+from sc_drake.control.hstf import aehr_box, aehr_edges, aehr_half_widths, hstf, in_box
+from sc_drake.control.params import AdjustParams, BlendParams, HstfParams, JointSpace
+from sc_drake.control.presets import (
+    PAPER,
+    PRESET_NAMES,
+    TUNED,
+    departures,
+    preset,
+    readings,
+)
 
 
-def test_paper_preset_has_every_departure_off():
-    """In ``paper`` no departure from eqs. 10, 13, 15/Remark 1 or 16 is switched on."""
+def test_departures_list_everything_the_paper_does_not_say():
+    """``paper`` departs only by its AEHR floor; ``tuned`` by alignment weighting, the ζ floor
+    and a floor that may hold the last subgoal; with no floor, ``paper`` has none at all."""
     assert departures(PAPER) == {
         "alignment_weighting": False,
         "zeta_floor": False,
+        "edge_floor": True,
         "floor_contains_last": False,
         "swai_deviation": False,
     }
+    bare = PAPER.variant("no_floor", adjust={"edge_floor": 0.0})
+    assert not any(departures(bare).values())
+    d = departures(TUNED)
+    assert d["alignment_weighting"] and d["zeta_floor"] and d["floor_contains_last"]
+    assert d["edge_floor"] and not d["swai_deviation"]
     assert PAPER.blend.p_hold < 0.5  # Remark 3: operator-dominant inside the AEHR
 
 
-def test_tuned_preset_has_its_departures_on():
-    """``tuned`` weights p* by alignment, floors ζ at 0 and floors the AEHR on every joint."""
-    d = departures(TUNED)
-    assert d["alignment_weighting"] and d["zeta_floor"] and d["floor_contains_last"]
-    assert not d["swai_deviation"]
+def test_each_preset_names_its_readings():
+    assert readings(PAPER) == {"oem": "clamped", "aehr_edge": "half"}
+    assert readings(TUNED) == {"oem": "signed", "aehr_edge": "full"}
+    with pytest.raises(ValueError, match="BlendParams.oem_reading"):
+        BlendParams(oem_reading="absolute")
+    with pytest.raises(ValueError, match="AdjustParams.edge_reading"):
+        AdjustParams(edge_reading="quarter")
 
 
 def test_preset_lookup_and_bad_name():
@@ -36,23 +52,77 @@ def test_preset_lookup_and_bad_name():
         preset("fast")
 
 
-def test_paper_blending_pushing_away_gives_eq10_to_13_values():
+def test_pushing_away_under_each_oem_reading_gives_eq10_to_13_values():
     """Operator pushing the boom down past a target 0.1 rad above: worked by hand.
 
-    ε = (0, 0.1, 0, 0) rad, u_h = (0, -1, 0, 0): ê = (0, 1, 0, 0), ω = -1 (eq. 12),
-    ζ = ν ω = -20 (eq. 13 as written), u_a,boom = tanh(-20 · 0.1 / 2) = tanh(-1) (eq. 11),
+    ε = (0, 0.1, 0, 0) rad, u_h = (0, -1, 0, 0): ê = (0, 1, 0, 0), projection -1 (eq. 12).
+    Signed: ω = -1, ζ = ν ω = -20 (eq. 13), u_a,boom = tanh(-20 · 0.1 / 2) = tanh(-1) (eq. 11),
     confidence 0.9 ≥ c_full gives p* = p_max = 0.8, u_b = 0.2 · (-1) + 0.8 · tanh(-1) (eq. 10).
+    Clamped (``paper``): ω = max(-1, 0) = 0, ζ = 0, u_a = 0, u_b = 0.2 · (-1) = -0.2.
     """
-    core = DscBlenderCore(PAPER.blend)
     q = np.array([0.0, 0.3, -1.0, 1.0])
     target = q + np.array([0.0, 0.1, 0.0, 0.0])
     u_h = np.array([0.0, -1.0, 0.0, 0.0])
-    s = core.update(core.initial_state(), u_h, q, target, 0.9, False, 0.02)
+    signed = DscBlenderCore(PAPER.variant("signed", blend={"oem_reading": "signed"}).blend)
+    s = signed.update(signed.initial_state(), u_h, q, target, 0.9, False, 0.02)
     assert s.omega == pytest.approx(-1.0)
     assert s.p == pytest.approx(0.8)
     assert s.u_a[1] == pytest.approx(math.tanh(-1.0))
     assert s.u_b[1] == pytest.approx(0.2 * -1.0 + 0.8 * -0.7615941559557649)
     assert s.u_b[0] == 0.0 and s.u_b[2] == 0.0 and s.u_b[3] == 0.0
+    clamped = DscBlenderCore(PAPER.blend)
+    c = clamped.update(clamped.initial_state(), u_h, q, target, 0.9, False, 0.02)
+    assert c.omega == 0.0 and c.p == pytest.approx(0.8)
+    np.testing.assert_array_equal(c.u_a, np.zeros(4))
+    assert c.u_b[1] == pytest.approx(-0.2)
+
+
+def test_a_stale_subgoal_under_each_oem_reading():
+    """Stick lever +1 with the stick 0.05 rad past its subgoal and the boom 0.10 rad below its
+    subgoal, boom lever released; confidence 0.95 (p* = 0.8). Worked by hand: ε = (0, 0.1,
+    -0.05, 0), ê = ε / 0.1118, projection ā · ê = -0.05 / 0.1118 = -0.4472.
+
+    Signed: ζ = -8.944, u_a = (0, tanh(-0.4472), tanh(0.2236), 0) = (0, -0.4196, 0.2200, 0):
+    the boom, whose lever is at rest, is driven away from its subgoal (u_b,boom = -0.3357) and
+    the stick gets 0.2 + 0.8 · 0.2200 = 0.3760. Clamped: ω = 0, u_a = 0; the boom stays
+    (u_b = 0), the stick gets (1 - p*) · 1 = 0.2: the stale subgoal holds the operator back by
+    taking p* of the command, without a counter-command.
+    """
+    q = np.array([0.0, 0.4, 1.25, 0.8])
+    target = q + np.array([0.0, 0.1, -0.05, 0.0])
+    u_h = np.array([0.0, 0.0, 1.0, 0.0])
+    signed = DscBlenderCore(PAPER.variant("signed", blend={"oem_reading": "signed"}).blend)
+    s = signed.update(signed.initial_state(), u_h, q, target, 0.95, False, 0.02)
+    assert s.omega == pytest.approx(-0.4472135954999579)
+    np.testing.assert_allclose(s.u_a, [0.0, -0.4196058875137786, 0.21995307488467614, 0.0])
+    assert s.u_b[1] == pytest.approx(-0.3356847100110229)
+    assert s.u_b[2] == pytest.approx(0.3759624599077409)
+    clamped = DscBlenderCore(PAPER.blend)
+    c = clamped.update(clamped.initial_state(), u_h, q, target, 0.95, False, 0.02)
+    assert c.omega == 0.0
+    np.testing.assert_allclose(c.u_b, [0.0, 0.0, 0.2, 0.0])
+
+
+def test_aehr_half_widths_under_each_edge_reading():
+    """d = (0, 0.01, 0.05, 0.3): eq. 15 by hand (μ 0.2, κ 20, ξ 0.95) gives δ = (6.707e-5,
+    0.0095934, 0.0478413, 0.2027451). Without a floor the half-widths are δ / 2 (full) and δ
+    (half). With the floor 0.065 and Remark 1 (``paper``): max(δ, 0.065) on the first three
+    joints and, on the farthest joint (d = 0.3), the floor capped at ξ d = 0.285 (above δ, so
+    0.2027451 stays): (0.065, 0.065, 0.065, 0.2027451) as half-widths."""
+    d = np.array([0.0, 0.01, 0.05, 0.3])
+    delta = np.array([6.70700260932966e-05, 0.009593402401042176, 0.04784127189949464])
+    delta = np.append(delta, 0.20274511449936833)
+    for reading, factor in (("full", 0.5), ("half", 1.0)):
+        p = AdjustParams(edge_floor=0.0, edge_reading=reading)
+        np.testing.assert_allclose(aehr_half_widths(d, p), factor * delta, rtol=1e-12)
+    np.testing.assert_allclose(
+        aehr_half_widths(d, PAPER.adjust), [0.065, 0.065, 0.065, 0.20274511449936833]
+    )
+    # a close last subgoal, d_max = 0.05: on that joint the floor 0.065 is capped at ξ d =
+    # 0.0475, below eq. 15's own δ = 0.0478413, which stays (still < d: L is outside)
+    close = np.array([0.0, 0.05, 0.01, 0.0])
+    half = aehr_half_widths(close, PAPER.adjust)
+    np.testing.assert_allclose(half, [0.065, 0.04784127189949464, 0.065, 0.065])
 
 
 def test_tuned_blending_pushing_away_yields_to_the_operator():

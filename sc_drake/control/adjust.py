@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sc_drake.control.hstf import aehr_edges
+from sc_drake.control.hstf import aehr_half_widths
 from sc_drake.control.params import AdjustParams
 from sc_drake.control.subgoals import ImmutableValue, SubgoalSet
 from sc_drake.control.validation import check_command, check_dt, check_index
@@ -102,7 +102,7 @@ class SubgoalAdjusterCore:
         """Ω ∩ Δ around ``target`` sized from ``last`` (both (4,) rad); (lo, hi) in rad."""
         prm = self.params
         d = np.abs(target - last) / self._range  # eq. 14
-        half = 0.5 * aehr_edges(d, prm) * self._range  # eq. 15 (+ floor)
+        half = aehr_half_widths(d, prm) * self._range  # eq. 15 (+ floor), by the edge reading
         return np.maximum(target - half, self._lower), np.minimum(target + half, self._upper)
 
     def _cached_box(self, goals: np.ndarray, target: int, last: int) -> tuple:

@@ -13,7 +13,9 @@ Definitions used here (paper §IV; choices the paper leaves open are marked *our
 - **OEM** (eq. 12): ``ω = ā · ê = ‖ā‖ cos θ``, with ``ā = u_h`` the axis-normalised operator
   action (each joystick axis in [−1, 1]), so ω ∈ [−2, 2] for 4 axes. Zero action gives ω = 0;
   a zero error (‖ε‖ < ``error_epsilon``, the robot is at the target) gives ω = 0 too (no
-  direction to project on). Never NaN.
+  direction to project on). Never NaN. Two readings (``BlendParams.oem_reading``):
+  ``"signed"``, the projection as printed; ``"clamped"``, ``max(ā · ê, 0)``, the "magnitude of
+  the portion ... acting along the same direction".
 - **Gain** (eq. 13): ``ζ = ν ω`` as written when ``zeta_min`` is ``None`` (ω < 0 then gives a
   negative gain: the DSC drives away from the target, along the operator). With a number,
   ``ζ = max(ν ω, ζ_min)`` (*ours*, a departure: for ω < 0 the assistance switches off, down to
@@ -83,19 +85,28 @@ def closed_loop_direction(error: np.ndarray, epsilon: float = 1e-9) -> np.ndarra
     return np.array(_direction(np.asarray(error, dtype=float).tolist(), epsilon))
 
 
-def oem(u_h: np.ndarray, error: np.ndarray, epsilon: float = 1e-9) -> float:
+def oem(
+    u_h: np.ndarray, error: np.ndarray, epsilon: float = 1e-9, reading: str = "signed"
+) -> float:
     """Operator's effective magnitude, eq. 12: ``ω = ā · a_CL / ‖a_CL‖ = ‖ā‖ cos θ``.
 
     Args:
         u_h: axis-normalised operator action ā, (4,) in [−1, 1].
         error: ε = target − q, (4,) rad; its direction is the closed-loop direction a_CL.
         epsilon: error norm (rad) below which ω = 0 (robot at the target).
+        reading: ``"signed"`` (the projection) or ``"clamped"`` (``max(projection, 0)``).
 
     Returns:
-        ω, dimensionless, in [−‖ā‖, ‖ā‖]; 0 for a zero action or a zero error.
+        ω, dimensionless, in [−‖ā‖, ‖ā‖] (``"signed"``) or [0, ‖ā‖] (``"clamped"``); 0 for a
+        zero action or a zero error.
     """
     u_h = np.asarray(u_h, dtype=float).tolist()
-    return _dot(u_h, _direction(np.asarray(error, dtype=float).tolist(), epsilon))
+    omega = _dot(u_h, _direction(np.asarray(error, dtype=float).tolist(), epsilon))
+    if reading == "clamped":
+        return max(omega, 0.0)
+    if reading != "signed":
+        raise ValueError(f"reading must be 'signed' or 'clamped', got {reading!r}")
+    return omega
 
 
 def gain(omega: float, nu: float, zeta_min: float | None = 0.0) -> float:
@@ -238,6 +249,8 @@ class DscBlenderCore:
             p = prm.p_hold
         else:
             omega = _dot(u_h, _direction(error, prm.error_epsilon))  # eq. 12
+            if prm.oem_reading == "clamped":  # "the portion ... along the same direction"
+                omega = max(omega, 0.0)
             p = blend_weight(confidence, prm)
             if prm.alignment_weighting:
                 norm = math.sqrt(_dot(u_h, u_h))

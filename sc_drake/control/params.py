@@ -226,6 +226,12 @@ class IntentParams:
             raise ValueError(f"IntentParams.joints must be a JointSpace, got {type(self.joints)}")
 
 
+#: Readings of eq. 12 (:attr:`BlendParams.oem_reading`).
+OEM_READINGS = ("signed", "clamped")
+#: Readings of δ_r in eq. 15 (:attr:`AdjustParams.edge_reading`).
+EDGE_READINGS = ("full", "half")
+
+
 @dataclass(frozen=True)
 class BlendParams:
     """DSC (eq. 11), OEM gain (eqs. 12–13), blending (eq. 10) and the confidence → p* map.
@@ -246,6 +252,13 @@ class BlendParams:
         p_rate_limit: optional bound on |dp*/dt| outside the AEHR, 1/s (None: no limit).
         error_epsilon: below this error norm (rad) the closed-loop direction is undefined and
             the OEM is 0 (the robot is at the target).
+        oem_reading: how eq. 12 is read (``"signed"`` or ``"clamped"``). ``"signed"``:
+            ``ω = ā · a_CL / ‖a_CL‖ = ‖ā‖ cos θ``, negative when the operator pushes away
+            from the predicted subgoal (the formula as printed). ``"clamped"``: ``ω = max(ā ·
+            a_CL / ‖a_CL‖, 0)``, the words of the definition: "the magnitude of the portion of
+            the operator's input effectively acting along the same direction as the
+            closed-loop action". A reading, not a departure; the ``paper`` preset takes
+            ``"clamped"`` (docs/paper_map.md gives the argument).
         alignment_weighting: if True, p* outside the AEHR is the confidence map times the
             alignment ``max(cos θ, 0) = max(ω / ‖ā‖, 0)`` of the operator's action with the
             closed-loop direction (eq. 12's angle). Eq. 10 scales the operator's own command
@@ -266,8 +279,13 @@ class BlendParams:
     p_rate_limit: float | None = None
     error_epsilon: float = 1e-9
     alignment_weighting: bool = False
+    oem_reading: str = "signed"
 
     def __post_init__(self) -> None:
+        if self.oem_reading not in OEM_READINGS:
+            raise ValueError(
+                f"BlendParams.oem_reading must be one of {OEM_READINGS}, got {self.oem_reading!r}"
+            )
         for name in ("confidence_gate", "confidence_full", "p_max"):
             _finite(f"BlendParams.{name}", float(getattr(self, name)))
         require_positive(self, "iota", "nu", "error_epsilon")
@@ -318,20 +336,29 @@ class AdjustParams:
         hstf: HSTF parameters (eq. 15).
         beta: SWAI skill weight β (eq. 16), dimensionless (``a`` is in rad/s), ≥ 0. The paper
             fixes it per study without giving a value; 0.1 is our default.
-        edge_floor: lower bound on the AEHR's full edge length, normalised, ≥ 0. **Deviation
-            from the paper**, documented: eq. 15 gives δ_r ≈ ξ d_r → 0 on a joint where the last
-            visited and the target subgoal (nearly) coincide, which makes the box (nearly)
-            impossible to enter. The box edge is ``max(δ_r, edge_floor)``; 0 is the paper's form.
-            Keep ``edge_floor / 2`` above ``reach_tolerance`` (and the predictor's
-            ``reach_radius``; see :func:`check_compatible`) so the box is entered before the
-            target counts as reached.
+        edge_reading: what δ_r of eq. 15 measures, ``"full"`` (the box's full edge along joint
+            r, the words "the edge lengths of Δ": the box is ``G_r ± δ_r range_r / 2``) or
+            ``"half"`` (its half-edge, ``G_r ± δ_r range_r``: the reading under which "δ_r = d_r
+            when close" with ξ ∈ (0, 1) is the largest box that keeps the last visited subgoal
+            out). A reading, not a departure; ``paper`` takes ``"half"``.
+        edge_floor: lower bound on δ_r, in δ's own units (a full or a half edge, by
+            ``edge_reading``), normalised, ≥ 0. **A departure from the paper**, listed by
+            :func:`~sc_drake.control.presets.departures` whenever it is > 0: eq. 15 gives
+            δ_r ≈ ξ d_r → 0 on a joint where the last visited and the target subgoal (nearly)
+            coincide, which makes the box (nearly) impossible to enter. The box edge is
+            ``max(δ_r, edge_floor)``; 0 is the paper's form. Keep the smallest half-width it
+            gives above ``reach_tolerance`` and the predictor's ``reach_radius`` (see
+            :func:`check_compatible`) so the box is entered before the target counts as reached.
         floor_excludes_last: if True, the floor never puts the last visited subgoal L inside
             the box (Remark 1: a box that holds both subgoals shuts the prediction down). On the
-            joint along which L lies farthest from G (normalised), the floored edge is capped
-            at ``d_r`` (half-edge ``d_r / 2``), so L stays outside along that joint; the other
-            joints keep ``max(δ_r, edge_floor)``. Eq. 15's own δ never contains L (δ_r / 2 <
-            d_r for every d_r > 0), so this only limits the floor. False: the floor applies on
-            every joint.
+            joint along which L lies farthest from G (normalised), the floored half-width is
+            capped below ``d_r`` (at half-width ``d_r / 2`` under ``"full"``, ``ξ d_r`` under
+            ``"half"``), so L stays outside along that joint; the other joints keep
+            ``max(δ_r, edge_floor)``. Eq. 15's own δ never contains L under either reading
+            (half-width ``δ_r / 2`` or ``δ_r``, both below d_r), so this only limits the floor:
+            where the cap falls below the reach radius, Remark 1 wins over enterability (the
+            rule that gives way; it happens only when L lies within ``reach_radius / ξ`` of G
+            on every joint). False: the floor applies on every joint.
         reach_tolerance: the target G is *reached* (X = G in eq. 17) when
             ``max_r |q_r − G_r| / range_r ≤`` this (normalised ∞-norm).
         swai_mode: ``"faithful"`` integrates the whole action ``a`` (eq. 16, the default);
@@ -345,6 +372,7 @@ class AdjustParams:
 
     hstf: HstfParams = field(default_factory=HstfParams)
     beta: float = 0.1
+    edge_reading: str = "full"
     edge_floor: float = 0.06
     floor_excludes_last: bool = False
     reach_tolerance: float = 0.02
@@ -358,6 +386,11 @@ class AdjustParams:
             raise ValueError(f"AdjustParams.hstf must be HstfParams, got {type(self.hstf)}")
         require_nonnegative(self, "beta", "reach_tolerance")
         require_fraction(self, "edge_floor")
+        if self.edge_reading not in EDGE_READINGS:
+            raise ValueError(
+                f"AdjustParams.edge_reading must be one of {EDGE_READINGS}, "
+                f"got {self.edge_reading!r}"
+            )
         if self.swai_mode not in ("faithful", "deviation"):
             raise ValueError(
                 f"AdjustParams.swai_mode must be 'faithful' or 'deviation', got {self.swai_mode!r}"
@@ -371,15 +404,17 @@ def check_compatible(intent: IntentParams, adjust: AdjustParams) -> None:
     """Raise ValueError if the predictor and the adjuster parameters do not fit together.
 
     The predictor's reach region and the adjuster's "G reached" tolerance must both fit inside
-    the smallest AEHR (half-edge ``edge_floor / 2``); otherwise a target could count as reached
+    the smallest AEHR the floor allows (half-width ``edge_floor / 2`` under the ``"full"``
+    reading, ``edge_floor`` under ``"half"``); otherwise a target could count as reached
     before the robot enters its AEHR, and no adjustment would ever be encoded. Both must use
     the same joint space.
     """
-    half = adjust.edge_floor / 2.0
+    half = adjust.edge_floor / 2.0 if adjust.edge_reading == "full" else adjust.edge_floor
     if adjust.edge_floor > 0 and not (intent.reach_radius < half and adjust.reach_tolerance < half):
         raise ValueError(
             f"reach radii (predictor {intent.reach_radius}, adjuster {adjust.reach_tolerance}) "
-            f"must be below the smallest AEHR half-edge edge_floor/2 = {half}"
+            f"must be below the smallest AEHR half-width {half} (edge_floor {adjust.edge_floor}, "
+            f"{adjust.edge_reading} edge)"
         )
     if intent.joints != adjust.joints:
         raise ValueError("IntentParams.joints and AdjustParams.joints differ")

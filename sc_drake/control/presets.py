@@ -7,11 +7,17 @@ preset's name and values in its output.
 ``paper``: the paper's equations as written, with only what the paper leaves open filled in.
 
 - eq. 10 with p* from the prediction confidence alone (no alignment weighting);
-- eq. 13 as written, ``ζ = ν ω`` for every ω, including ω < 0 (``zeta_min=None``);
-- AEHR edges from eqs. 14–15 with the smallest floor that keeps the box enterable before its
-  target counts as reached (``edge_floor`` just above twice the largest reach radius; see
-  :func:`~sc_drake.control.params.check_compatible`), and never one that puts the last visited
-  subgoal inside the box (Remark 1, ``floor_excludes_last``);
+- eq. 12 read as the words define the OEM, "the magnitude of the portion of the operator's
+  input effectively acting along the same direction as the closed-loop action":
+  ω = max(ā · ê, 0) (``oem_reading="clamped"``), then eq. 13 as written, ``ζ = ν ω``
+  (``zeta_min=None``);
+- AEHR edges from eqs. 14–15 with δ_r read as the box's half-edge (``edge_reading="half"``:
+  "δ_r = d_r when the subgoals are close", with ξ < 1, is then the largest box that keeps the
+  last visited subgoal out, Remark 1's concern); the smallest floor that keeps the box
+  enterable before its target counts as reached (``edge_floor`` 0.065, just above the reach
+  radius 0.06; see :func:`~sc_drake.control.params.check_compatible`), a departure
+  (:func:`departures` lists it), and never one that puts the last visited subgoal inside the
+  box (Remark 1, ``floor_excludes_last``);
 - SWAI eq. 16 as written (the whole action inside the AEHR, ``swai_mode="faithful"``), β = 0.05;
 - Remark 3: inside the AEHR, prediction held, p* fixed at 0.3 < 0.5, ω frozen.
 
@@ -89,9 +95,13 @@ class SharedControlParams:
     """
 
     intent: IntentParams = PAPER_INTENT
-    blend: BlendParams = BlendParams(nu=20.0, p_max=0.8, zeta_min=None)
+    blend: BlendParams = BlendParams(nu=20.0, p_max=0.8, zeta_min=None, oem_reading="clamped")
     adjust: AdjustParams = AdjustParams(
-        edge_floor=0.13, floor_excludes_last=True, beta=0.05, swai_mode="faithful"
+        edge_reading="half",
+        edge_floor=0.065,
+        floor_excludes_last=True,
+        beta=0.05,
+        swai_mode="faithful",
     )
     name: str = "paper"
 
@@ -157,17 +167,27 @@ def preset(name: str) -> SharedControlParams:
 
 
 def departures(params: SharedControlParams) -> dict[str, bool]:
-    """Which departures from the paper's equations are switched on in ``params``.
+    """Which departures from the paper's text are switched on in ``params``.
 
     Keys: ``alignment_weighting`` (eq. 10's p* not from the confidence alone),
-    ``zeta_floor`` (eq. 13 floored for ω < 0), ``floor_contains_last`` (an AEHR floor that may
-    put the last visited subgoal inside the box, against Remark 1), ``swai_deviation`` (eq. 16
-    integrates only part of the action).
+    ``zeta_floor`` (eq. 13 floored for ω < 0), ``edge_floor`` (a lower bound on the AEHR edge
+    that eq. 15 does not have), ``floor_contains_last`` (an AEHR floor that may put the last
+    visited subgoal inside the box, against Remark 1), ``swai_deviation`` (eq. 16 integrates
+    only part of the action). A reading of an ambiguous passage (:func:`readings`) is not a
+    departure.
     """
     b, a = params.blend, params.adjust
     return {
         "alignment_weighting": bool(b.alignment_weighting),
         "zeta_floor": b.zeta_min is not None,
+        "edge_floor": a.edge_floor > 0.0,
         "floor_contains_last": a.edge_floor > 0.0 and not a.floor_excludes_last,
         "swai_deviation": a.swai_mode != "faithful",
     }
+
+
+def readings(params: SharedControlParams) -> dict[str, str]:
+    """The reading ``params`` takes of each passage of the paper that allows two
+    (docs/paper_map.md quotes the words for each): ``oem`` (eq. 12, ``"signed"`` or
+    ``"clamped"``) and ``aehr_edge`` (eq. 15's δ_r, ``"full"`` or ``"half"``)."""
+    return {"oem": params.blend.oem_reading, "aehr_edge": params.adjust.edge_reading}

@@ -20,7 +20,9 @@ section, the study's own settings, so that the scenario alone reproduces the stu
 **Arms.** The stages are *arms* (:data:`ARMS`): ``manual``, ``bsc`` and ``bsc_sa`` under the
 study's shared-control preset, plus ablation arms (``bsc_sa_no_swai``: the AEHR hold of
 Remark 3 without SWAI, β = 0; ``bsc_sa_deviation``: the deviation SWAI variant;
-``bsc_tuned`` / ``bsc_sa_tuned``: the ``tuned`` preset). Every arm runs the same novices with
+``bsc_tuned`` / ``bsc_sa_tuned``: the ``tuned`` preset; the readings' arms of
+:data:`READING_ARMS`, each switching one reading of an ambiguous passage or the AEHR floor).
+Every arm runs the same novices with
 the same seeds: the manual arm the behaviour seed, every assisted arm the behaviour seed + 1,
 each on a fresh trench, so arms differ only in the controller.
 
@@ -55,6 +57,13 @@ ARMS: dict[str, tuple[str, str]] = {
     "bsc_sa_deviation": ("bsc_sa", "SWAI integrates only the non-approach action"),
     "bsc_tuned": ("bsc", "BSC under the tuned preset"),
     "bsc_sa_tuned": ("bsc_sa", "BSC/SA under the tuned preset"),
+    "bsc_oem_signed": ("bsc", "BSC, eq. 12 read signed (omega < 0 turns the DSC around)"),
+    "bsc_sa_oem_signed": ("bsc_sa", "BSC/SA, eq. 12 read signed"),
+    "bsc_sa_edge_full": (
+        "bsc_sa",
+        "BSC/SA, eq. 15's delta read as the full edge (floor 0.13: the same smallest box)",
+    ),
+    "bsc_sa_no_floor": ("bsc_sa", "BSC/SA without the AEHR floor (eq. 15 alone)"),
 }
 #: The ablation's arms, in the order they are reported.
 ABLATION_ARMS: tuple[str, ...] = (
@@ -64,6 +73,16 @@ ABLATION_ARMS: tuple[str, ...] = (
     "bsc_sa_deviation",
     "bsc_tuned",
     "bsc_sa_tuned",
+)
+#: The arms of the readings' ablation (``--arms readings``): each switches one reading of the
+#: study's preset, or its floor, against the preset itself.
+READING_ARMS: tuple[str, ...] = (
+    "bsc",
+    "bsc_sa",
+    "bsc_oem_signed",
+    "bsc_sa_oem_signed",
+    "bsc_sa_edge_full",
+    "bsc_sa_no_floor",
 )
 DEMO_TRENCHES = ("deepening", "reset")
 
@@ -80,6 +99,15 @@ def arm_shared(arm: str, base: SharedControlConfig) -> SharedControlConfig | Non
         return base.variant("no_swai", adjust={"beta": 0.0})
     if arm == "bsc_sa_deviation":
         return base.variant("deviation", adjust={"swai_mode": "deviation"})
+    if arm in ("bsc_oem_signed", "bsc_sa_oem_signed"):
+        return base.variant("oem_signed", blend={"oem_reading": "signed"})
+    if arm == "bsc_sa_edge_full":
+        # the same smallest box: a full-edge floor of twice a half-edge floor
+        adjust = base.to_params().adjust
+        floor = adjust.edge_floor * (1.0 if adjust.edge_reading == "full" else 2.0)
+        return base.variant("edge_full", adjust={"edge_reading": "full", "edge_floor": floor})
+    if arm == "bsc_sa_no_floor":
+        return base.variant("no_floor", adjust={"edge_floor": 0.0})
     return SharedControlConfig(preset="tuned")
 
 
