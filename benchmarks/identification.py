@@ -87,19 +87,22 @@ def ten_minute_demo() -> None:
         f"10-minute demo: {log.n_samples} samples at 50 Hz = {log.t[-1]:.0f} s, "
         f"{params.n_cycles} cycles"
     )
-    for method in ("mcv", "threshold"):
-        ident = SubgoalIdentifier(IdentificationParams(method=method))
+    warm_by = {}
+    for method, rule in (("mcv", "paper"), ("mcv", "recurrent"), ("threshold", "recurrent")):
+        ident = SubgoalIdentifier(IdentificationParams(method=method, subgoal_rule=rule))
         t0 = time.perf_counter()
         model = ident.fit(log)
         cold = time.perf_counter() - t0
-        warm = best_time(lambda ident=ident: ident.fit(log), repeats=2)
+        warm = warm_by[method, rule] = best_time(lambda ident=ident: ident.fit(log), repeats=2)
         sc = score_subgoals(model.subgoals, demo.subgoals, half_span(model.state_range))
         print(
-            f"  {method:9s}: whole identification {cold:.2f} s (first call), {warm:.2f} s "
-            f"(warm) (target <= 5 s); {int(ident.distribution_mask_.sum())} distribution "
-            f"points, {model.n_subgoals} subgoals: found {sc.found}, redundant {sc.redundant}, "
-            f"missed {sc.missed}"
+            f"  {method:9s} {rule:9s}: whole identification {cold:.2f} s (first call), "
+            f"{warm:.2f} s (warm) (target <= 5 s); {int(ident.distribution_mask_.sum())} "
+            f"distribution points, {model.n_subgoals} subgoals: found {sc.found}, redundant "
+            f"{sc.redundant}, missed {sc.missed}"
         )
+    ratio = warm_by["mcv", "paper"] / warm_by["mcv", "recurrent"]
+    print(f"  MCV: the recurrent rule takes 1/{ratio:.0f} of the paper's rule's time (same run)")
 
 
 def score(demos: list[SyntheticDemo], **kw: Any) -> tuple[np.ndarray, int]:
