@@ -1,7 +1,7 @@
 """Identification quality per demonstration style: MCV (each alignment, each subgoal rule)
 against the threshold and change-point baselines, for 3, 6 and 10 cycles.
 
-    python benchmarks/identification_quality.py [--seeds 6] [--tune-seeds 3]
+    python benchmarks/identification_quality.py [--seeds 3] [--tune-seeds 3]
         [--cycles 3,6,10] [--styles clean,noise,...] [--workers 2] [--only tune,table]
         [--out benchmarks_out/identification_quality.jsonl]
 
@@ -12,8 +12,10 @@ Prints measured figures; asserts nothing. Two sections, on disjoint seeds:
    the most subgoals found within 0.10 rad (Euclidean) minus redundant ones, summed over every
    style and cycle count; ties go to the smaller sum of |K - 7|, then to the code's default.
 2. **table** (seeds 0..S-1, never used to choose anything): one table per style, a row per
-   method and cycle count, mean per demonstration: found within 0.10 / 0.15 rad (Euclidean over
-   the joints, then the largest joint error), redundant (recovered subgoals not found within
+   method (MCV under the recurrent rule with each alignment, and under the paper's rule with
+   its default; threshold and PELT under each rule) and cycle count, mean per demonstration:
+   found within 0.10 / 0.15 rad (Euclidean over the joints, then the largest joint error),
+   redundant (recovered subgoals not found within
    0.15 rad, Euclidean), K, and K with the truncation bound fixed at b = 12 and at 2b = 24.
 
 Styles (7 true subgoals, the excavator cycle of :mod:`sc_drake.identification.synthetic`):
@@ -112,13 +114,18 @@ STYLES: dict[str, Callable[[int, int], tuple]] = {
 
 
 def methods() -> dict[str, IdentificationParams]:
-    """The rows of the table: MCV per alignment under each rule, and both baselines."""
+    """The rows of the table: MCV per alignment under the recurrent rule and, as the paper's
+    plain method, under the paper's rule with that rule's default alignment (``cover``; the
+    other alignments under the paper's rule are in ``benchmarks/window_alignment.py``); both
+    baselines under each rule."""
     out: dict[str, IdentificationParams] = {}
-    for rule in ("recurrent", "paper"):
-        for a in ALIGNMENTS:
-            out[f"mcv {a}, {rule}"] = IdentificationParams(window_align=a, subgoal_rule=rule)
-        for m in ("threshold", "changepoint"):
-            out[f"{m}, {rule}"] = IdentificationParams(method=m, subgoal_rule=rule)
+    for a in ALIGNMENTS:
+        out[f"mcv {a}, recurrent"] = IdentificationParams(window_align=a)
+    for m in ("threshold", "changepoint"):
+        out[f"{m}, recurrent"] = IdentificationParams(method=m)
+    out["mcv cover, paper"] = IdentificationParams(subgoal_rule="paper")
+    for m in ("threshold", "changepoint"):
+        out[f"{m}, paper"] = IdentificationParams(method=m, subgoal_rule="paper")
     return out
 
 
@@ -329,7 +336,7 @@ def table(args: argparse.Namespace, out: Path | None) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=6, help="reported seeds 0..S-1")
+    parser.add_argument("--seeds", type=int, default=3, help="reported seeds 0..S-1")
     parser.add_argument("--tune-seeds", type=int, default=3, help="tuning seeds 100..")
     parser.add_argument("--cycles", default="3,6,10")
     parser.add_argument("--styles", default=",".join(STYLES))
