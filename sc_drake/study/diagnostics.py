@@ -8,7 +8,10 @@ For each operator cycle of a trial:
 - ``insert_subgoal_z`` / ``scoop_subgoal_z``: the cutting-edge height, by forward kinematics,
   of the insertion and scoop subgoals in force when the cycle began (the adjusted ones in
   bsc_sa), m; ``nominal_insert_z`` / ``nominal_scoop_z``: the same for the identified
-  (nominal) subgoals, m (NaN in manual);
+  (nominal) subgoals, m (NaN in manual); ``scoop_stick_shift`` / ``scoop_bucket_shift``: how
+  far the scoop subgoal in force has moved from its nominal on the stick and the bucket, rad
+  (positive: curled further in; the paper's Fig. 15 "curl its forearm much more"; NaN in
+  manual);
 - ``intended_insert_z``: the cutting-edge height the operator aimed for when it began its
   insertion (its own judgement of the surface minus its cut depth), m; ``relied_insert_z``: the
   goal it pursued when the insertion ended (after any reliance on the machine), m;
@@ -48,6 +51,8 @@ class CycleDiagnostics:
     scoop_subgoal_z: float
     nominal_insert_z: float
     nominal_scoop_z: float
+    scoop_stick_shift: float
+    scoop_bucket_shift: float
     intended_insert_z: float
     relied_insert_z: float
     achieved_cut_z: float
@@ -118,7 +123,7 @@ def cycle_diagnostics(
         dig = (cyc == rec.index) & ((phase == _INSERT) | (phase == _SCOOP))
         snap = snaps.get(rec.index)
         ins = next((ph for ph in rec.phases if ph.phase == "insert"), None)
-        sub_ins = sub_scoop = nom_ins = nom_scoop = nan
+        sub_ins = sub_scoop = nom_ins = nom_scoop = stick = bucket = nan
         if roles is not None and snap is not None and snap.subgoals is not None:
             if "insert" in roles:
                 sub_ins = _edge_z(snap.subgoals[roles["insert"]])
@@ -126,6 +131,8 @@ def cycle_diagnostics(
             if "scoop" in roles:
                 sub_scoop = _edge_z(snap.subgoals[roles["scoop"]])
                 nom_scoop = _edge_z(nominal[roles["scoop"]])
+                shift = snap.subgoals[roles["scoop"]] - nominal[roles["scoop"]]
+                stick, bucket = float(shift[2]), float(shift[3])
         out.append(
             CycleDiagnostics(
                 cycle=rec.index,
@@ -136,6 +143,8 @@ def cycle_diagnostics(
                 scoop_subgoal_z=sub_scoop,
                 nominal_insert_z=nom_ins,
                 nominal_scoop_z=nom_scoop,
+                scoop_stick_shift=stick,
+                scoop_bucket_shift=bucket,
                 intended_insert_z=nan if ins is None else float(ins.target.tip[2]),
                 relied_insert_z=nan if ins is None else _edge_z(ins.final_target),
                 achieved_cut_z=float(np.min(tips_z[dig])) if np.any(dig) else nan,
