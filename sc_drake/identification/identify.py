@@ -223,50 +223,11 @@ class SubgoalIdentifier:
         sr = self._range(p.state_range, log.states, m, "state_range", log.state_names)
         zc = normalize(log.commands, cr)
         zs = normalize(log.states, sr)
-        self.window_ = None
-        self.mcv_ = None
-        self.selection_level_ = None
-        self.neutral_ = None
-        self.penalty_ = None
-        if p.method == "mcv":
-            n = int(p.window) if p.window is not None else log.window_samples(p.window_s)
-            log.require_samples(n)
-            if p.weights is not None and len(p.weights) != m:
-                raise ValueError(f"weights has {len(p.weights)} values, the log has m = {m}")
-            mcv = motion_command_variance(zc, n, p.weights, p.window_align)
-            mask = select_distribution(mcv, p.gamma)
-            self.window_ = n
-            self.mcv_ = mcv
-            self.selection_level_ = p.gamma * float(np.nanmax(mcv))
-            min_visit = 3 if p.min_visit_points is None else p.min_visit_points
-        elif p.method == "threshold":
-            mask, neutral = threshold_distribution(log.commands, p.threshold, cr)
-            self.neutral_ = neutral
-            min_visit = 1 if p.min_visit_points is None else p.min_visit_points
-        else:
-            from sc_drake.identification.changepoint import changepoint_distribution
-
-            mask, self.penalty_ = changepoint_distribution(zc, p.changepoint)
-            min_visit = 1 if p.min_visit_points is None else p.min_visit_points
-        self.events_ = None
-        self.event_labels_ = None
-        self.recurrence_ = None
-        if p.subgoal_rule == "paper":
-            idx = np.flatnonzero(mask)
-            clusters = cluster_states(zs[idx], p.clustering)
-            labels, means, cov = clusters.labels, clusters.means, clusters.covariances
-            support, weights = clusters.support, clusters.weights
-        else:
-            n_events = log.window_samples(p.window_s) if self.window_ is None else self.window_
-            if p.method == "mcv":
-                events = mcv_events(mcv, self.selection_level_, n_events, p.recurrence)
-            else:
-                events = np.flatnonzero(mask)
-            rec = recurrent_subgoals(zs, events, n_events, p.recurrence)
-            clusters = rec.clusters
-            idx, labels, means, cov, support, weights = self._kept(rec)
-            min_visit = 1 if p.min_visit_points is None else p.min_visit_points
-            self.recurrence_ = rec
+        mask = self._distribution(log, zc, cr)
+        idx, labels, means, cov, support, weights, clusters = self._subgoals(log, zs, mask)
+        # MCV's distribution is dense in time under the paper's rule; one point per event else
+        dense = p.method == "mcv" and p.subgoal_rule == "paper"
+        min_visit = p.min_visit_points if p.min_visit_points is not None else (3 if dense else 1)
         k = means.shape[0]
         visits, _ = visit_sequence(labels, idx, min_visit)
         nearest_start = int(np.argmin(np.linalg.norm(means - zs[0], axis=1)))
@@ -280,7 +241,6 @@ class SubgoalIdentifier:
         ordered_visits = rank[visits]
         counts = transition_counts(ordered_visits, k)
         if self.recurrence_ is not None:
-            self.events_ = self.recurrence_.event_index
             remap = np.full(self.recurrence_.visits.size, -1, dtype=np.int64)
             remap[self.recurrence_.kept] = rank
             ev = self.recurrence_.event_labels
@@ -305,6 +265,57 @@ class SubgoalIdentifier:
         self.clusters_: ClusterResult = clusters
         self.model_ = model
         return model
+
+    def _distribution(self, log: DemoLog, zc: np.ndarray, cr: np.ndarray) -> np.ndarray:
+        """Step 2: the subgoal distribution's mask (N,) of the method; sets the method's
+        diagnostics (``window_``, ``mcv_``, ``selection_level_``, ``neutral_``, ``penalty_``)."""
+        p = self.params
+        m = log.m
+        self.window_ = None
+        self.mcv_ = None
+        self.selection_level_ = None
+        self.neutral_ = None
+        self.penalty_ = None
+        if p.method == "mcv":
+            n = int(p.window) if p.window is not None else log.window_samples(p.window_s)
+            log.require_samples(n)
+            if p.weights is not None and len(p.weights) != m:
+                raise ValueError(f"weights has {len(p.weights)} values, the log has m = {m}")
+            mcv = motion_command_variance(zc, n, p.weights, p.window_align)
+            self.window_ = n
+            self.mcv_ = mcv
+            self.selection_level_ = p.gamma * float(np.nanmax(mcv))
+            return select_distribution(mcv, p.gamma)
+        if p.method == "threshold":
+            mask, self.neutral_ = threshold_distribution(log.commands, p.threshold, cr)
+            return mask
+        from sc_drake.identification.changepoint import changepoint_distribution
+
+        mask, self.penalty_ = changepoint_distribution(zc, p.changepoint)
+        return mask
+
+    def _subgoals(self, log: DemoLog, zs: np.ndarray, mask: np.ndarray) -> tuple:
+        """Step 3, by the subgoal rule: the clustered points' sample indices (P,) and labels
+        (P,), the subgoals (K, m), covariances (K, m, m), support (K,) and weights (K,), all
+        in eq.-9 units and cluster order, and the :class:`ClusterResult`; sets ``events_``
+        and ``recurrence_`` (None under the paper's rule)."""
+        p = self.params
+        self.events_ = None
+        self.event_labels_ = None
+        self.recurrence_ = None
+        if p.subgoal_rule == "paper":
+            idx = np.flatnonzero(mask)
+            c = cluster_states(zs[idx], p.clustering)
+            return idx, c.labels, c.means, c.covariances, c.support, c.weights, c
+        n = log.window_samples(p.window_s) if self.window_ is None else self.window_
+        if p.method == "mcv":
+            events = mcv_events(self.mcv_, self.selection_level_, n, p.recurrence)
+        else:
+            events = np.flatnonzero(mask)
+        rec = recurrent_subgoals(zs, events, n, p.recurrence)
+        self.recurrence_ = rec
+        self.events_ = rec.event_index
+        return (*self._kept(rec), rec.clusters)
 
     @staticmethod
     def _kept(rec: RecurrentSubgoals) -> tuple[np.ndarray, ...]:
