@@ -5,8 +5,9 @@
 For each skilled demonstration of the default study (3 cycles, the demonstration seeds of
 ``StudyConfig``) and each MCV window alignment (``start``, ``center``, ``cover``), prints K, the
 share of the 7 phase targets (the demonstrator's own mean target per phase) with an identified
-subgoal within 0.1 rad (max over joints), and the mean of that distance (rad). The study's
-``TASK_IDENTIFICATION.window_align`` is the alignment with the largest share.
+subgoal within 0.1 rad (max over joints), and the mean of that distance (rad), under the
+study's identification (``TASK_IDENTIFICATION``, the recurrent subgoal rule). A measurement:
+the study takes the identification's default alignment, chosen on synthetic tuning seeds.
 """
 
 from __future__ import annotations

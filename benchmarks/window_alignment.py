@@ -1,4 +1,7 @@
-"""Window alignment of the MCV, against two baselines, over three demonstration styles.
+"""Window alignment of the MCV, against two baselines, over three demonstration styles, under
+the paper's subgoal rule (every eq. 8 state clustered; ``subgoal_rule="paper"``), where the
+alignment was chosen. The recurrent rule's settings are chosen by
+``benchmarks/identification_quality.py``.
 
     python benchmarks/window_alignment.py [--seeds 10] [--tune-seeds 5] [--rc 5]
         [--only sweep,table,rc]
@@ -26,6 +29,7 @@ Prints measured figures (nothing is asserted):
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import tempfile
 import time
@@ -56,6 +60,8 @@ from sc_drake.identification.demo_styles import (
 from sc_drake.identification.mcv import ALIGNMENTS
 from sc_drake.identification.synthetic import score_poses
 
+#: The paper's rule with its default alignment, which this benchmark measures.
+PAPER_RULE = IdentificationParams(subgoal_rule="paper")
 STYLES: dict[str, Callable[[int], SyntheticDemo]] = {
     "project": lambda s: generate_demo(seed=s),
     "noisy": lambda s: generate_noisy_demo(seed=s),
@@ -73,7 +79,7 @@ def evaluate(demos: list[SyntheticDemo], **kw: object) -> dict[str, float]:
     f1 = f2 = red = miss = 0
     errs, ks, raised = [], [], 0
     for demo in demos:
-        ident = SubgoalIdentifier(IdentificationParams(**kw))
+        ident = SubgoalIdentifier(IdentificationParams(**{"subgoal_rule": "paper", **kw}))
         model = ident.fit(demo.log)
         sc = score_poses(model.subgoals, demo.subgoals)
         f1, f2 = f1 + sc.found[0], f2 + sc.found[1]
@@ -151,7 +157,7 @@ def table(seeds: int) -> None:
 def rc_fixtures(count: int) -> None:
     print(f"\n4. K on RC-logger fixtures (seeds 0..{count - 1}; seed {count - 1} cut mid-row)")
     print(
-        f"   default window_align {IdentificationParams().window_align}; 'near' = K within "
+        f"   default window_align {PAPER_RULE.window_align}; 'near' = K within "
         f"{ClusteringParams.bound_margin} of the fixed bound"
     )
     print("   seed | rows | K bound fixed at 12 | K with the bound search (bounds fitted)")
@@ -163,9 +169,9 @@ def rc_fixtures(count: int) -> None:
                 warnings.simplefilter("always")
                 log = read_log(path, RC_TIME, list(RC_COMMANDS), list(RC_STATES))
             fixed = ClusteringParams(bound_ceiling=ClusteringParams.max_components)
-            before = SubgoalIdentifier(IdentificationParams(clustering=fixed))
+            before = SubgoalIdentifier(dataclasses.replace(PAPER_RULE, clustering=fixed))
             k_before = before.fit(log).n_subgoals
-            after = SubgoalIdentifier(IdentificationParams())
+            after = SubgoalIdentifier(PAPER_RULE)
             model = after.fit(log)
             sc = score_poses(rc_states_to_joints(model.subgoals), rc.subgoals_joint)
             note = f"; dropped: {caught[0].message}" if caught else ""
