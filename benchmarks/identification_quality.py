@@ -265,16 +265,19 @@ def _mean(results: list[dict], style: str, cycles: int, row: str, key: str) -> f
     return float(np.mean(vals)) if vals else float("nan")
 
 
+def _section(args, seeds: range, rows, bounds: bool, out: Path | None) -> tuple[list, str]:
+    """Every style x cycle count x seed through ``rows``; the results and a summary phrase."""
+    tasks = [(s, c, seed) for s in args.styles for c in args.cycles for seed in seeds]
+    t0 = time.perf_counter()
+    res = _gather(tasks, rows, bounds, out, args.workers)
+    return res, f"{len(tasks)} demonstrations, {time.perf_counter() - t0:.0f} s"
+
+
 def tune(args: argparse.Namespace, out: Path | None) -> None:
     seeds = range(100, 100 + args.tune_seeds)
     rows = candidates()
-    tasks = [(s, c, seed) for s in args.styles for c in args.cycles for seed in seeds]
-    t0 = time.perf_counter()
-    res = _gather(tasks, rows, False, out, args.workers)
-    print(
-        f"\n1. Tuning seeds {seeds.start}..{seeds.stop - 1}: recurrent-rule settings "
-        f"({len(tasks)} demonstrations, {time.perf_counter() - t0:.0f} s)"
-    )
+    res, done = _section(args, seeds, rows, False, out)
+    print(f"\n1. Tuning seeds {seeds.start}..{seeds.stop - 1}: recurrent-rule settings ({done})")
     print(
         "   setting                          | found<=0.10 | redundant | found-redundant | sum|K-7|"
     )
@@ -300,14 +303,11 @@ def tune(args: argparse.Namespace, out: Path | None) -> None:
 
 
 def table(args: argparse.Namespace, out: Path | None) -> None:
-    seeds = range(args.seeds)
     rows = methods()
-    tasks = [(s, c, seed) for s in args.styles for c in args.cycles for seed in seeds]
-    t0 = time.perf_counter()
-    res = _gather(tasks, rows, True, out, args.workers)
+    res, done = _section(args, range(args.seeds), rows, True, out)
     print(
-        f"\n2. Reported seeds 0..{args.seeds - 1}, mean per demonstration ({len(tasks)} "
-        f"demonstrations, {time.perf_counter() - t0:.0f} s); true K = {TRUE_K}"
+        f"\n2. Reported seeds 0..{args.seeds - 1}, mean per demonstration ({done}); "
+        f"true K = {TRUE_K}"
     )
     cols = [
         ("found_010", "<=0.10"),
