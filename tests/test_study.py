@@ -1,6 +1,7 @@
 """The virtual study: determinism across worker counts, table, figures, recording."""
 
 import csv
+import math
 import shutil
 
 import numpy as np
@@ -73,8 +74,12 @@ def test_results_table_long_form(studies):
         for metric in ("cycle_time_s", "dirt_kg", "dirt_lb"):
             assert (stage, "1-3", metric) in keys
     for r in rows:
-        assert float(r["ci95_low"]) <= float(r["mean"]) <= float(r["ci95_high"])
         assert int(r["n"]) >= 1
+        if int(r["n"]) >= 2:
+            assert float(r["ci95_low"]) <= float(r["mean"]) <= float(r["ci95_high"])
+        else:  # one scored operator: a mean without an interval
+            assert math.isfinite(float(r["mean"]))
+            assert math.isnan(float(r["ci95_low"])) and math.isnan(float(r["ci95_high"]))
     assert "paper" in format_table(r1.rows)
 
 

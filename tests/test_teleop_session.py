@@ -140,9 +140,12 @@ def test_bsc_sa_teleop_assists_holds_logs_and_round_trips_identify(
     # the person's link stayed live throughout (no spurious holds)
     assert np.all(cols["input_live"][1:] == 1.0)
     # assistance acts: where the person's command points toward the predicted target (OEM
-    # ω > 0), p* > 0 and the valves get a command different from the person's
+    # ω > 0), p* > 0 and the valves get a command different from the person's. Under the
+    # clamped OEM of `paper` the machine is slowed to (1 - p*) on ticks that point away from
+    # the prediction, so the scripted person spends more of the 20 s there (measured: a third
+    # of the ticks point toward it; more than half under the earlier signed, full-edge preset)
     toward = cols["oem"] > 0.1
-    assert toward.mean() > 0.5
+    assert toward.mean() > 0.2
     assert (cols["p_star"][toward] > 0).mean() > 0.9
     u = np.stack([cols[c] for c in COMMAND_COLUMNS], axis=1)
     uv = np.stack([cols[f"uv_{c[2:]}"] for c in COMMAND_COLUMNS], axis=1)
