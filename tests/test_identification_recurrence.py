@@ -165,8 +165,8 @@ def test_k_is_the_task_s_whatever_the_bound(make):
 
 @pytest.mark.slow
 def test_k_does_not_grow_with_the_cycles():
-    """3, 6 and 10 cycles of the noisy style give the same K (+- 1), where the paper's rule
-    grows with the data (measured 9, 13, 16 on this seed)."""
+    """3, 6 and 10 cycles of the noisy style give the same K (+- 1, measured 7, 7, 7), where
+    the paper's rule over-segments (measured 15, 19, 18 on this seed)."""
     ks, paper = [], []
     for c in (3, 6, 10):
         p = NoisyDemoParams(SyntheticDemoParams(n_cycles=c, command_noise_std=0.12), 0.12)
