@@ -58,6 +58,7 @@ from sc_drake.identification.synthetic import (
 )
 from sc_drake.machine.checks import (
     require_count,
+    require_fraction,
     require_interval,
     require_nonnegative,
     require_positive,
@@ -251,10 +252,7 @@ class HesitantDemoParams:
     hold_s: tuple[float, float] = (0.3, 1.0)
 
     def __post_init__(self) -> None:
-        if not (np.isfinite(self.probability) and 0.0 <= self.probability <= 1.0):
-            raise ValueError(
-                f"HesitantDemoParams.probability must be in [0, 1], got {self.probability}"
-            )
+        require_fraction(self, "probability")
         require_interval(self, "fraction", 0.0)
         require_interval(self, "hold_s", 0.0)
         if self.fraction[1] >= 1.0:

@@ -51,7 +51,12 @@ from scipy.ndimage import uniform_filter1d
 from scipy.signal import find_peaks
 
 from sc_drake.identification.bnpc import ClusteringParams, ClusterResult, cluster_states
-from sc_drake.machine.checks import require_count, require_fraction, require_positive
+from sc_drake.machine.checks import (
+    require_count,
+    require_fraction,
+    require_nonnegative,
+    require_positive,
+)
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -100,11 +105,7 @@ class RecurrenceParams:
 
     def __post_init__(self) -> None:
         require_positive(self, "peak_separation", "rest_reach", "speed_smoothing")
-        if not (np.isfinite(self.peak_prominence) and self.peak_prominence >= 0):
-            raise ValueError(
-                f"RecurrenceParams.peak_prominence must be finite and >= 0, "
-                f"got {self.peak_prominence}"
-            )
+        require_nonnegative(self, "peak_prominence")
         require_fraction(self, "min_recurrence")
         require_count(self, "min_visits")
         if self.location not in LOCATIONS:
