@@ -63,10 +63,10 @@ NOVICE_SEED, BEHAVIOUR_SEED = 3, 0
 def demo_subgoals():
     """Subgoals identified (default parameters) from a 3-cycle skilled demonstration (seed 0)."""
     from sc_drake.identification.identify import IdentificationParams
-    from sc_drake.sim.runs import run_trial
+    from sc_drake.sim.runs import TrialSpec, run_trial
     from sc_drake.study.protocol import identify_from_trial
 
-    demo = run_trial(Scenario(mode="manual"), SKILLED, 0, 3)
+    demo = run_trial(Scenario(mode="manual"), TrialSpec(SKILLED, 0, 3))
     return identify_from_trial(demo, IdentificationParams())
 
 
@@ -235,7 +235,7 @@ def main() -> None:
         print(f"    {label:10s} median {np.median(v):.3f}  mean {v.mean():.3f}")
 
     if args.trials:
-        from sc_drake.sim.runs import run_trial
+        from sc_drake.sim.runs import TrialSpec, run_trial
 
         print("\nrun_trial real-time factors (simulation loop only)")
         for mode, skill, name in (
@@ -243,7 +243,7 @@ def main() -> None:
             ("manual", SKILLED, "SKILLED"),
         ):
             sc = Scenario(mode=mode)
-            r = run_trial(sc, skill, 0, 3, subgoals if mode != "manual" else None)
+            r = run_trial(sc, TrialSpec(skill, 0, 3), subgoals if mode != "manual" else None)
             print(
                 f"  run_trial({mode!r}, {name}, 0, 3): {r.sim_time:.1f} s simulated in "
                 f"{r.wall_time:.1f} s, RTF {r.real_time_factor:.2f}"

@@ -19,7 +19,7 @@ import numpy as np
 from sc_drake.machine.conventions import LB_PER_KG
 from sc_drake.machine.cylinders import JOINT_RANGE
 from sc_drake.operators.params import SKILLED, novice
-from sc_drake.sim.runs import run_trial
+from sc_drake.sim.runs import TrialSpec, run_trial
 from sc_drake.sim.scenario import Scenario
 from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
 from sc_drake.study.stats import mean_ci95
@@ -46,7 +46,7 @@ def main() -> None:
     ap.add_argument("--deep-cycles", type=int, default=9)
     args = ap.parse_args()
 
-    sk = run_trial(MANUAL, SKILLED, 0, args.cycles)
+    sk = run_trial(MANUAL, TrialSpec(SKILLED, 0, args.cycles))
     print(f"1. skilled, manual ({sk.real_time_factor:.1f}x real time):")
     for c in sk.cycles:
         print(
@@ -55,7 +55,7 @@ def main() -> None:
         )
     print(f"   operator outcomes: {[r.outcome for r in sk.operator_cycles]}")
 
-    novices = [run_trial(MANUAL, novice(s), 0, args.cycles) for s in range(args.novices)]
+    novices = [run_trial(MANUAL, TrialSpec(novice(s), 0, args.cycles)) for s in range(args.novices)]
     print(f"2. {args.novices} novices, manual, {args.cycles} cycles:")
     for s, r in enumerate(novices):
         print(
@@ -79,7 +79,7 @@ def main() -> None:
         "at insertion, mm):"
     )
     for label, skill in (("skilled", SKILLED), ("novice:3", novice(3))):
-        r = run_trial(MANUAL, skill, 1, args.deep_cycles)
+        r = run_trial(MANUAL, TrialSpec(skill, 1, args.deep_cycles))
         depths = [1000 * rec.dig_tip_z for rec in r.operator_cycles]
         print(
             f"   {label}: "

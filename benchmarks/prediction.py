@@ -94,7 +94,7 @@ def measure_operator(
     study's master seed. Deterministic.
     """
     from sc_drake.operators.params import SKILLED, novice
-    from sc_drake.sim.runs import run_trial
+    from sc_drake.sim.runs import TrialSpec, run_trial
     from sc_drake.sim.scenario import Scenario
     from sc_drake.study.calibrate import resolve_population
     from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
@@ -103,14 +103,14 @@ def measure_operator(
         index
     ]
     skill = novice(pop_seed, resolve_population(population)[0])
-    demo = run_trial(Scenario(mode="manual"), SKILLED, demo_seed, 3)
+    demo = run_trial(Scenario(mode="manual"), TrialSpec(SKILLED, demo_seed, 3))
     model = identify_from_trial(demo, TASK_IDENTIFICATION)
     out = {}
     for preset_name, label, shared in configs:
         for mode in MODES:
             wall = time.perf_counter()
             scenario = Scenario(mode=mode, shared_control=shared)
-            trial = run_trial(scenario, skill, behaviour_seed + 1, cycles, model)
+            trial = run_trial(scenario, TrialSpec(skill, behaviour_seed + 1, cycles), model)
             out[(preset_name, label, mode)] = trial_figures(
                 trial, model.subgoals, time.perf_counter() - wall
             )

@@ -64,7 +64,7 @@ def simulate(index: int, n_operators: int, population: str, seed: int = StudyCon
     """Demonstration, identification and the ``bsc`` trial of one study operator (master seed
     ``seed``)."""
     from sc_drake.operators.params import SKILLED
-    from sc_drake.sim.runs import run_trial
+    from sc_drake.sim.runs import TrialSpec, run_trial
     from sc_drake.study.calibrate import resolve_population
     from sc_drake.study.protocol import arm_scenario, identify_from_trial
 
@@ -72,13 +72,13 @@ def simulate(index: int, n_operators: int, population: str, seed: int = StudyCon
         n_operators=n_operators, population=resolve_population(population)[0], seed=seed
     )
     pop_seed, behaviour_seed, demo_seed = cfg.seeds()[index]
-    demo = run_trial(arm_scenario("manual", cfg.scenario), SKILLED, demo_seed, cfg.demo_cycles)
+    demo = run_trial(
+        arm_scenario("manual", cfg.scenario), TrialSpec(SKILLED, demo_seed, cfg.demo_cycles)
+    )
     model = identify_from_trial(demo, cfg.identification)
     trial = run_trial(
         arm_scenario("bsc", cfg.scenario),
-        cfg.population.sample(pop_seed),
-        behaviour_seed + 1,
-        cfg.assisted_cycles,
+        TrialSpec(cfg.population.sample(pop_seed), behaviour_seed + 1, cfg.assisted_cycles),
         model,
     )
     return {

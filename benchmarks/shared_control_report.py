@@ -19,7 +19,7 @@ import numpy as np
 
 from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.operators.params import SKILLED, novice
-from sc_drake.sim.runs import run_trial
+from sc_drake.sim.runs import TrialSpec, run_trial
 from sc_drake.sim.scenario import Scenario
 from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
 from sc_drake.task.metrics import assistance_shares, dig_subgoals, subgoal_displacements
@@ -31,13 +31,13 @@ def main() -> None:
     ap.add_argument("--novice", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
-    demo = run_trial(Scenario(mode="manual"), SKILLED, 11, 3)
+    demo = run_trial(Scenario(mode="manual"), TrialSpec(SKILLED, 11, 3))
     model = identify_from_trial(demo, TASK_IDENTIFICATION)
     sg = model.subgoals
     print(f"{sg.shape[0]} subgoals identified from a 3-cycle skilled demonstration")
     skill = novice(args.novice)
 
-    bsc = run_trial(Scenario(mode="bsc"), skill, args.seed, args.cycles, model)
+    bsc = run_trial(Scenario(mode="bsc"), TrialSpec(skill, args.seed, args.cycles), model)
     shares = assistance_shares(bsc.logs, sg)
     print(
         f"\n1. bsc, {skill.name}, {len(bsc.cycles)} cycles ({bsc.real_time_factor:.1f}x real time):"
@@ -50,7 +50,7 @@ def main() -> None:
         f"of the active time"
     )
 
-    sa = run_trial(Scenario(mode="bsc_sa"), skill, args.seed, args.cycles, model)
+    sa = run_trial(Scenario(mode="bsc_sa"), TrialSpec(skill, args.seed, args.cycles), model)
     d, dn = subgoal_displacements(sa.subgoals_initial.subgoals, sa.subgoals_final.subgoals)
     digs = dig_subgoals(sg)
     z0 = forward_kinematics(sa.subgoals_initial.subgoals).bucket_tip[:, 2]
@@ -67,7 +67,9 @@ def main() -> None:
         )
 
     ctl = run_trial(
-        Scenario(mode="bsc_sa"), skill, args.seed, args.cycles, model, reset_trench_each_cycle=True
+        Scenario(mode="bsc_sa"),
+        TrialSpec(skill, args.seed, args.cycles, reset_trench_each_cycle=True),
+        model,
     )
     d, dn = subgoal_displacements(ctl.subgoals_initial.subgoals, ctl.subgoals_final.subgoals)
     print(f"\n3. control experiment (trench reset every cycle), {len(ctl.cycles)} cycles:")

@@ -96,14 +96,14 @@ def run(args: argparse.Namespace) -> dict:
     from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
     from sc_drake.operators.params import SKILLED, novice
     from sc_drake.sim.closed_loop import build_closed_loop
-    from sc_drake.sim.runs import run_trial
+    from sc_drake.sim.runs import TrialSpec, run_trial
     from sc_drake.sim.scenario import Scenario
     from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
     from sc_drake.systems.operator_system import OperatorModel
 
     proc = psutil.Process()
     t0 = time.perf_counter()
-    demo = run_trial(Scenario(mode="manual"), SKILLED, args.demo_seed, 3)
+    demo = run_trial(Scenario(mode="manual"), TrialSpec(SKILLED, args.demo_seed, 3))
     model = identify_from_trial(demo, TASK_IDENTIFICATION)
     del demo
     print(

@@ -20,7 +20,7 @@ import numpy as np
 from sc_drake.identification.mcv import ALIGNMENTS
 from sc_drake.operators.params import SKILLED
 from sc_drake.operators.plan import PHASES
-from sc_drake.sim.runs import run_trial
+from sc_drake.sim.runs import TrialSpec, run_trial
 from sc_drake.sim.scenario import Scenario
 from sc_drake.study.protocol import TASK_IDENTIFICATION, StudyConfig, identify_from_trial
 
@@ -33,7 +33,7 @@ def main() -> None:
     cfg = StudyConfig(n_operators=args.operators, seed=args.seed)
     res: dict[str, list] = {a: [] for a in ALIGNMENTS}
     for i, (_, _, demo_seed) in enumerate(cfg.seeds()):
-        demo = run_trial(Scenario(mode="manual"), SKILLED, demo_seed, 3)
+        demo = run_trial(Scenario(mode="manual"), TrialSpec(SKILLED, demo_seed, 3))
         recs = demo.operator_cycles
         targets = [
             np.mean([r.targets[ph] for r in recs if ph in r.targets], axis=0) for ph in PHASES

@@ -27,12 +27,12 @@ import numpy as np  # noqa: E402
 
 def save(out: str) -> None:
     from sc_drake.operators.params import SKILLED, operator_from_spec
-    from sc_drake.sim.runs import run_trial
+    from sc_drake.sim.runs import TrialSpec, run_trial
     from sc_drake.sim.scenario import Scenario, SharedControlConfig
     from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
 
     arrays: dict[str, np.ndarray] = {}
-    demo = run_trial(Scenario(mode="manual"), SKILLED, 7, 2)
+    demo = run_trial(Scenario(mode="manual"), TrialSpec(SKILLED, 7, 2))
     model = identify_from_trial(demo, TASK_IDENTIFICATION)
     arrays["model"] = np.asarray(model.subgoals)
     trials = {"demo": demo}
@@ -41,7 +41,7 @@ def save(out: str) -> None:
         for name in ("paper", "tuned") if mode != "manual" else ("paper",):
             sc = Scenario(mode=mode, shared_control=SharedControlConfig(preset=name))
             trials[f"{mode}_{name}"] = run_trial(
-                sc, novice, 11, 2, model if mode != "manual" else None
+                sc, TrialSpec(novice, 11, 2), model if mode != "manual" else None
             )
     for key, r in trials.items():
         for sig, (t, v) in r.logs.items():

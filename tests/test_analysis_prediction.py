@@ -77,13 +77,13 @@ def test_closed_loop_log_is_the_pure_filter_and_changes_are_counted():
     from sc_drake.control.presets import PAPER
     from sc_drake.control.subgoals import SubgoalSet
     from sc_drake.operators.params import SKILLED, novice
-    from sc_drake.sim.runs import run_trial
+    from sc_drake.sim.runs import TrialSpec, run_trial
     from sc_drake.sim.scenario import Scenario
     from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
 
-    demo = run_trial(Scenario(mode="manual"), SKILLED, 7, 3)
+    demo = run_trial(Scenario(mode="manual"), TrialSpec(SKILLED, 7, 3))
     model = identify_from_trial(demo, TASK_IDENTIFICATION)
-    trial = run_trial(Scenario(mode="bsc"), novice(1), 5, 2, model)
+    trial = run_trial(Scenario(mode="bsc"), TrialSpec(novice(1), 5, 2), model)
     t, k = trial.logs["target_index"]
     _, x = trial.logs["state"]
     _, u = trial.logs["operator_command"]

@@ -7,9 +7,9 @@ from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from sc_drake.operators.params import SKILLED, novice
-from sc_drake.sim.builder import make_excavator_diagram
 from sc_drake.sim.closed_loop import ClosedLoop, ClosedLoopParts, build_closed_loop
 from sc_drake.sim.scenario import Scenario
+from sc_drake.sim.station import ExcavatorStation
 from sc_drake.systems.operator_system import OperatorModel
 
 
@@ -28,12 +28,12 @@ def test_manual_mode_is_transparent_and_matches_direct_drive():
     assert np.ptp(u_h, axis=0).max() > 0.5, "the operator moved the levers"
 
     # Replay the operator's commands open loop into the excavator diagram alone.
-    ed = make_excavator_diagram(sc)
+    ed = ExcavatorStation(sc)
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import LogVectorOutput
 
     builder = DiagramBuilder()
-    exc = builder.AddSystem(ed.diagram)
+    exc = builder.AddSystem(ed)
     # A sample logged at t_k is the operator's output before its update at t_k (Drake
     # publishes at the end of a step). The operator's unrestricted update at t_k runs before
     # the hydraulics' discrete update at t_k, which therefore reads the sample logged at

@@ -11,7 +11,7 @@ from sc_drake.control.hstf import aehr_half_widths, normalized_distance
 from sc_drake.control.presets import PAPER, TUNED
 from sc_drake.operators.params import SKILLED
 from sc_drake.operators.plan import PHASES
-from sc_drake.sim.runs import run_trial
+from sc_drake.sim.runs import TrialSpec, run_trial
 from sc_drake.study.protocol import StudyConfig, arm_scenario, identify_from_trial
 
 pytestmark = pytest.mark.slow
@@ -24,7 +24,7 @@ def demonstrations():
     cfg = StudyConfig(n_operators=3)
     out = []
     for _, _, demo_seed in cfg.seeds():
-        demo = run_trial(arm_scenario("manual", cfg.scenario), SKILLED, demo_seed, 3)
+        demo = run_trial(arm_scenario("manual", cfg.scenario), TrialSpec(SKILLED, demo_seed, 3))
         goals = identify_from_trial(demo, cfg.identification).subgoals
         insert = np.mean([c.targets["insert"] for c in demo.operator_cycles], axis=0)
         out.append((goals, int(np.argmin(np.linalg.norm(goals - insert, axis=1)))))

@@ -15,18 +15,19 @@ from sc_drake.machine.cylinders import CYLINDERS, JOINT_LOWER, JOINT_UPPER
 from sc_drake.machine.hydraulics import HydraulicModel
 from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.machine.urdf_gen import excavator_urdf, site_urdf
-from sc_drake.sim.builder import configure_parser, make_excavator_diagram, models_dir
+from sc_drake.sim.builder import configure_parser, models_dir
 from sc_drake.sim.scenario import Scenario
+from sc_drake.sim.station import ExcavatorStation
 
 
 def _sim(command, q0=None, scenario=None):
     sc = scenario or Scenario()
     if q0 is not None:
         sc = dataclasses.replace(sc, plant=dataclasses.replace(sc.plant, initial_q=tuple(q0)))
-    ed = make_excavator_diagram(sc)
-    sim = Simulator(ed.diagram)
+    ed = ExcavatorStation(sc)
+    sim = Simulator(ed)
     ctx = sim.get_mutable_context()
-    ed.diagram.GetInputPort("valve_command").FixValue(ctx, np.asarray(command, float))
+    ed.GetInputPort("valve_command").FixValue(ctx, np.asarray(command, float))
     plant_ctx = ed.plant.GetMyContextFromRoot(ctx)
     return ed, sim, lambda: ed.plant.GetPositions(plant_ctx).copy()
 
@@ -144,9 +145,9 @@ def test_bad_valve_command():
     _, sim, _ = _sim([0.0, np.nan, 0.0, 0.0])
     with pytest.raises(ValueError, match="valve_command.*NaN"):
         sim.AdvanceTo(0.05)
-    ed = make_excavator_diagram()
+    ed = ExcavatorStation()
     with pytest.raises(RuntimeError, match="size=4 for input port 'valve_command'"):
-        ed.diagram.GetInputPort("valve_command").FixValue(ed.diagram.CreateDefaultContext(), [0, 0])
+        ed.GetInputPort("valve_command").FixValue(ed.CreateDefaultContext(), [0, 0])
     _, sim_a, qa = _sim([0.0, 5.0, 0.0, 0.0])
     _, sim_b, qb = _sim([0.0, 1.0, 0.0, 0.0])
     sim_a.AdvanceTo(0.5)
@@ -178,7 +179,7 @@ def test_urdf_parses_without_warnings_and_is_generated(caplog):
 
 def test_pure_kinematics_matches_plant():
     """machine.kinematics.forward_kinematics equals the plant's cutting-edge frame (1e-9 m)."""
-    ed = make_excavator_diagram()
+    ed = ExcavatorStation()
     plant = ed.plant
     ctx = plant.CreateDefaultContext()
     edge = plant.GetFrameByName("cutting_edge")
@@ -193,9 +194,9 @@ def test_pure_kinematics_matches_plant():
 def test_every_body_in_meshcat():
     """Every body of the excavator and site, and the cylinders, appear in a headless Meshcat."""
     meshcat = Meshcat()
-    ed = make_excavator_diagram(meshcat=meshcat)
-    ctx = ed.diagram.CreateDefaultContext()
-    ed.diagram.ForcedPublish(ctx)
+    ed = ExcavatorStation(meshcat=meshcat)
+    ctx = ed.CreateDefaultContext()
+    ed.ForcedPublish(ctx)
     plant = ed.plant
     for model_name in ("excavator", "site"):
         inst = plant.GetModelInstanceByName(model_name)

@@ -11,7 +11,7 @@ from sc_drake.identification.model import SubgoalModel
 from sc_drake.machine.conventions import COMMAND_COLUMNS
 from sc_drake.machine.cylinders import JOINT_RANGE
 from sc_drake.operators.params import SKILLED, novice
-from sc_drake.sim.runs import run_trial
+from sc_drake.sim.runs import TrialSpec, run_trial
 from sc_drake.sim.scenario import Scenario
 
 pytestmark = pytest.mark.slow  # full closed-loop trials (plant, hydraulics, soil)
@@ -62,10 +62,10 @@ def test_demo_identifies_subgoals_near_the_operators_targets(demo, tmp_path):
 
 def test_same_seed_same_commands_different_seed_different():
     """Same seed → identical command sequence in the closed loop; another seed differs."""
-    a = run_trial(MANUAL, novice(2), 5, 1, time_limit=4.0).logs["operator_command"][1]
-    b = run_trial(MANUAL, novice(2), 5, 1, time_limit=4.0).logs["operator_command"][1]
-    c = run_trial(MANUAL, novice(2), 6, 1, time_limit=4.0).logs["operator_command"][1]
-    d = run_trial(MANUAL, novice(3), 5, 1, time_limit=4.0).logs["operator_command"][1]
+    a = run_trial(MANUAL, TrialSpec(novice(2), 5, 1, time_limit=4.0)).logs["operator_command"][1]
+    b = run_trial(MANUAL, TrialSpec(novice(2), 5, 1, time_limit=4.0)).logs["operator_command"][1]
+    c = run_trial(MANUAL, TrialSpec(novice(2), 6, 1, time_limit=4.0)).logs["operator_command"][1]
+    d = run_trial(MANUAL, TrialSpec(novice(3), 5, 1, time_limit=4.0)).logs["operator_command"][1]
     np.testing.assert_array_equal(a, b)
     assert not np.array_equal(a, c)
     assert not np.array_equal(a, d)
@@ -73,7 +73,7 @@ def test_same_seed_same_commands_different_seed_different():
 
 def test_novice_is_slower_than_skilled():
     """A novice's first cycle takes longer than the skilled operator's."""
-    sk = run_trial(MANUAL, SKILLED, 0, 1)
-    nv = run_trial(MANUAL, novice(0), 0, 1)
+    sk = run_trial(MANUAL, TrialSpec(SKILLED, 0, 1))
+    nv = run_trial(MANUAL, TrialSpec(novice(0), 0, 1))
     assert sk.cycles and nv.cycles
     assert nv.cycles[0].cycle_time > sk.cycles[0].cycle_time

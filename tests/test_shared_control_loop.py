@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from sc_drake.operators.params import SKILLED, novice
-from sc_drake.sim.runs import run_trial
+from sc_drake.sim.runs import TrialSpec, run_trial
 from sc_drake.sim.scenario import Scenario
 from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
 from sc_drake.task.metrics import assistance_shares, dig_subgoals, subgoal_displacements
@@ -24,13 +24,13 @@ pytestmark = pytest.mark.slow  # full multi-cycle closed-loop trials
 def model():
     """Subgoals identified from a 3-cycle skilled demonstration."""
     return identify_from_trial(
-        run_trial(Scenario(mode="manual"), SKILLED, 11, 3), TASK_IDENTIFICATION
+        run_trial(Scenario(mode="manual"), TrialSpec(SKILLED, 11, 3)), TASK_IDENTIFICATION
     )
 
 
 def test_bsc_assists_toward_the_intended_target(model):
     """bsc with a novice: assistance is active and mostly aims at what the operator seeks."""
-    r = run_trial(Scenario(mode="bsc"), novice(3), 0, 2, model)
+    r = run_trial(Scenario(mode="bsc"), TrialSpec(novice(3), 0, 2), model)
     shares = assistance_shares(r.logs, model.subgoals)
     assert shares.active >= 0.25, shares
     assert shares.target_match >= 0.35, shares
@@ -40,7 +40,7 @@ def test_bsc_assists_toward_the_intended_target(model):
 
 def test_bsc_sa_adjusts_subgoals_and_holds_in_the_aehr(model):
     """bsc_sa: the AEHR logic runs (hold) and subgoals are adjusted by SWAI."""
-    r = run_trial(Scenario(mode="bsc_sa"), novice(3), 0, 2, model)
+    r = run_trial(Scenario(mode="bsc_sa"), TrialSpec(novice(3), 0, 2), model)
     _, hold = r.logs["hold"]
     assert hold.max() == 1.0 and hold.min() == 0.0
     d, dn = subgoal_displacements(r.subgoals_initial.subgoals, r.subgoals_final.subgoals)
@@ -50,6 +50,8 @@ def test_bsc_sa_adjusts_subgoals_and_holds_in_the_aehr(model):
 
 def test_control_experiment_no_creep(model):
     """A trench reset every cycle: no subgoal creeps more than 0.15 of the range in 2 cycles."""
-    r = run_trial(Scenario(mode="bsc_sa"), novice(3), 0, 2, model, reset_trench_each_cycle=True)
+    r = run_trial(
+        Scenario(mode="bsc_sa"), TrialSpec(novice(3), 0, 2, reset_trench_each_cycle=True), model
+    )
     _, dn = subgoal_displacements(r.subgoals_initial.subgoals, r.subgoals_final.subgoals)
     assert dn.max() <= 0.15, dn

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from sc_drake.operators.params import SKILLED, novice
-from sc_drake.sim.runs import run_trial
+from sc_drake.sim.runs import TrialSpec, run_trial
 from sc_drake.sim.scenario import Scenario
 from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
 
@@ -57,14 +57,14 @@ def _trial_digests(result) -> dict[str, str]:
 def compute_digests() -> dict[str, dict[str, str]]:
     """Digests of four short trials: the skilled demonstration (manual, 2 cycles), a novice in
     bsc (1 cycle), in bsc_sa (2 cycles) and in bsc_sa with the trench reset every cycle."""
-    demo = run_trial(Scenario(mode="manual"), SKILLED, 11, 2)
+    demo = run_trial(Scenario(mode="manual"), TrialSpec(SKILLED, 11, 2))
     model = identify_from_trial(demo, TASK_IDENTIFICATION)
     trials = {
         "manual_skilled": demo,
-        "bsc_novice": run_trial(Scenario(mode="bsc"), novice(3), 0, 2, model),
-        "bsc_sa_novice": run_trial(Scenario(mode="bsc_sa"), novice(3), 0, 2, model),
+        "bsc_novice": run_trial(Scenario(mode="bsc"), TrialSpec(novice(3), 0, 2), model),
+        "bsc_sa_novice": run_trial(Scenario(mode="bsc_sa"), TrialSpec(novice(3), 0, 2), model),
         "bsc_sa_reset": run_trial(
-            Scenario(mode="bsc_sa"), novice(1), 4, 2, model, reset_trench_each_cycle=True
+            Scenario(mode="bsc_sa"), TrialSpec(novice(1), 4, 2, reset_trench_each_cycle=True), model
         ),
     }
     return {name: _trial_digests(r) for name, r in trials.items()}

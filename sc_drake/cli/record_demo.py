@@ -17,7 +17,7 @@ from sc_drake.cli.common import (
 
 
 def cmd_record_demo(args: argparse.Namespace) -> int:
-    from sc_drake.sim.runs import run_trial, write_demo_log
+    from sc_drake.sim.runs import TrialSpec, run_trial, write_demo_log
     from sc_drake.sim.scenario import Scenario
 
     skill = parse_skill(args.operator)
@@ -27,7 +27,7 @@ def cmd_record_demo(args: argparse.Namespace) -> int:
         )
     if dry_run_done(args):
         return 0
-    result = run_trial(Scenario(mode="manual"), skill, args.seed, args.cycles)
+    result = run_trial(Scenario(mode="manual"), TrialSpec(skill, args.seed, args.cycles))
     print_cycles(result)
     log, targets = write_demo_log(result, Path(args.out))
     print(f"wrote {log}\nwrote {targets}")

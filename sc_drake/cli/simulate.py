@@ -54,7 +54,7 @@ def simulate_scenario(args: argparse.Namespace):
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    from sc_drake.sim.runs import run_trial, write_demo_log
+    from sc_drake.sim.runs import TrialSpec, run_trial, write_demo_log
     from sc_drake.sim.scenario import save_scenario
     from sc_drake.viz.figures import plot_blending_signals, plot_subgoal_adjustment
     from sc_drake.viz.recording import save_static_html
@@ -72,9 +72,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         print(f"Meshcat: {meshcat.web_url()}")
     result = run_trial(
         scenario,
-        op.skill(),
-        op.seed,
-        op.cycles,
+        TrialSpec(op.skill(), op.seed, op.cycles),
         subgoals,
         meshcat=meshcat,
         record=args.record is not None,

@@ -1,4 +1,7 @@
-"""Builds the excavator diagram: plant + scene graph + hydraulics + site (+ Meshcat).
+"""The excavator's building blocks: plant + scene graph + hydraulics + site (+ Meshcat).
+
+:class:`~sc_drake.sim.station.ExcavatorStation` assembles them, with the soil and the task
+monitor, into the station sub-diagram.
 
 Every function takes the run's :class:`~sc_drake.sim.scenario.Scenario` (its ``plant`` and
 ``hydraulics`` sections are read here).
@@ -20,7 +23,7 @@ from pydrake.multibody.plant import (
 )
 from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains
 from pydrake.systems.controllers import InverseDynamics
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from sc_drake.machine.conventions import JOINT_NAMES, NUM_JOINTS
@@ -138,30 +141,3 @@ def add_excavator(
         cylinders = builder.AddNamedSystem("cylinder_visualizer", CylinderVisualizer(meshcat))
         builder.Connect(plant.get_state_output_port(model), cylinders.get_input_port(0))
     return ExcavatorHandles(plant, scene_graph, hydraulics, hold, visualizer, model)
-
-
-@dataclass
-class ExcavatorDiagram:
-    """A built excavator diagram with exported ``valve_command`` input and ``state`` output."""
-
-    diagram: Diagram
-    handles: ExcavatorHandles
-    scenario: Scenario
-
-    @property
-    def plant(self) -> MultibodyPlant:
-        return self.handles.plant
-
-
-def make_excavator_diagram(
-    scenario: Scenario | None = None, meshcat: Meshcat | None = None
-) -> ExcavatorDiagram:
-    """The excavator diagram: ``valve_command`` (4) in, ``state`` (8) out."""
-    scenario = scenario or Scenario()
-    builder = DiagramBuilder()
-    handles = add_excavator(builder, scenario, meshcat)
-    builder.ExportInput(handles.hydraulics.GetInputPort("valve_command"), "valve_command")
-    builder.ExportOutput(handles.plant.get_state_output_port(handles.model), "state")
-    diagram = builder.Build()
-    diagram.set_name(f"excavator_{scenario.name}")
-    return ExcavatorDiagram(diagram, handles, scenario)

@@ -1,20 +1,25 @@
-"""One builder for the closed loop in the three modes, from the run's scenario.
+"""The closed loop in the three modes: an operator, a shared controller and a station.
 
-    operator ──u_h──► [IntentPredictor ─► DscBlender] ──u_b──► HydraulicActuator ─► plant
-       ▲  ▲                ▲        ▲ hold / subgoals                                  │
-       │  └── terrain ◄── SoilModel ◄───────────────────────────────────── state ◄────┤
-       └─────────────────── state ◄── [SubgoalAdjuster] ◄── state, u_h ◄──────────────┘
-                                      TaskMonitor, loggers, Meshcat overlays
+    operator ──u_h──► SharedController ──u_b──► [gate] ──valve_command──► ExcavatorStation
+       ▲                    ▲  state                                          │
+       └── state, terrain, bucket load ◄──────────────────────────────────────┘
+                                      loggers, Meshcat overlays
 
-- ``manual``: u_b = u_h (the operator drives the valves directly; no predictor or blender).
-- ``bsc``: intent prediction + DSC blending toward the nominal (fixed) subgoals.
-- ``bsc_sa``: ``bsc`` plus the SubgoalAdjuster (Algorithm 2): its subgoal set feeds the
-  predictor and its ``hold`` (the S flag) feeds predictor and blender (Remark 3).
+The closed loop only wires three parts, each a named system:
 
-The operator is any system with an ``operator_command`` output (4) — the simulated
-:class:`~sc_drake.systems.operator_system.OperatorModel`, or a person's device
-(:class:`~sc_drake.systems.teleop.MeshcatOperatorInput`) — and optional ``state``,
-``terrain`` and ``bucket_load`` inputs, which are connected when present.
+- the **operator**: any system with an ``operator_command`` output (4) — the simulated
+  :class:`~sc_drake.systems.operator_system.OperatorModel`, or a person's device
+  (:class:`~sc_drake.systems.teleop.MeshcatOperatorInput`) — and optional ``state``,
+  ``terrain`` and ``bucket_load`` inputs, which are connected when present;
+- the **controller**, :class:`~sc_drake.sim.controller.SharedController` for the scenario's
+  mode (``manual``: a pass-through; ``bsc``: intent prediction + DSC blending toward the
+  nominal subgoals; ``bsc_sa``: ``bsc`` plus the subgoal adjuster);
+- the **station**, :class:`~sc_drake.sim.station.ExcavatorStation`: plant, hydraulics, soil
+  and task monitor.
+
+An optional **gate** goes between the controller and the station: any system with a
+``command`` input (4) and a ``valve_command`` output (4), such as teleop's
+:class:`~sc_drake.systems.teleop.ValveGate`; its other inputs are the caller's to connect.
 
 Everything else comes from the :class:`~sc_drake.sim.scenario.Scenario`: the mode, the
 control period, the machine, the soil, the task monitor and the shared controller.
@@ -27,18 +32,17 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import Meshcat
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
-from sc_drake.control.subgoals import SubgoalSet
-from sc_drake.sim.builder import ExcavatorHandles, add_excavator
+from sc_drake.sim.controller import SharedController
 from sc_drake.sim.scenario import Scenario
+from sc_drake.sim.station import ExcavatorStation
 from sc_drake.systems.shared_control import DscBlender, IntentPredictor, SubgoalAdjuster
 from sc_drake.systems.soil_system import SoilModel
 from sc_drake.systems.task_monitor import TaskMonitor
 from sc_drake.task.monitor import CycleResult, MonitorParams, score_log
 from sc_drake.viz.shared_control_viz import SharedControlVisualizer
-from sc_drake.viz.terrain import add_terrain_visualizer
 
 
 class LogChannel:
@@ -79,33 +83,53 @@ class _ChannelLog:
 
 @dataclass(frozen=True)
 class ClosedLoopParts:
-    """The systems :func:`add_closed_loop` added, and the loop's logs.
+    """The parts :func:`add_closed_loop` added, and the loop's logs.
 
     Attributes:
         scenario: the scenario the loop was built from.
-        excavator: the plant, scene graph, hydraulics and visualizer.
+        station: the excavator station (plant, hydraulics, soil, task monitor).
+        controller: the shared controller of the mode.
         operator: the operator system (simulated or a person's device).
-        soil: the soil model.
-        monitor: the task monitor.
-        predictor, blender: the intent predictor and DSC blender (None in ``manual``).
-        adjuster: the subgoal adjuster (``bsc_sa`` only, else None).
+        gate: the system between controller and station (None: none).
         logs: signal name → its channel of the loop's log sink (see :class:`LogChannel`).
     """
 
     scenario: Scenario
-    excavator: ExcavatorHandles
-    operator: LeafSystem
-    soil: SoilModel
-    monitor: TaskMonitor
-    predictor: IntentPredictor | None
-    blender: DscBlender | None
-    adjuster: SubgoalAdjuster | None
+    station: ExcavatorStation
+    controller: SharedController
+    operator: System
+    gate: System | None
     logs: dict[str, LogChannel]
 
     @property
     def mode(self) -> str:
         """``manual``, ``bsc`` or ``bsc_sa``."""
         return self.scenario.mode
+
+    @property
+    def soil(self) -> SoilModel:
+        """The station's soil model."""
+        return self.station.soil
+
+    @property
+    def monitor(self) -> TaskMonitor:
+        """The station's task monitor."""
+        return self.station.monitor
+
+    @property
+    def predictor(self) -> IntentPredictor | None:
+        """The controller's intent predictor (None in ``manual``)."""
+        return self.controller.predictor
+
+    @property
+    def blender(self) -> DscBlender | None:
+        """The controller's DSC blender (None in ``manual``)."""
+        return self.controller.blender
+
+    @property
+    def adjuster(self) -> SubgoalAdjuster | None:
+        """The controller's subgoal adjuster (``bsc_sa`` only, else None)."""
+        return self.controller.adjuster
 
     def log(self, context, name: str) -> tuple[np.ndarray, np.ndarray]:
         """(t (N,), values (N, n)) of a logged signal."""
@@ -126,122 +150,51 @@ class ClosedLoop(ClosedLoopParts):
     diagram: Diagram
 
 
-def _connect_if_present(builder, src_port, system: LeafSystem, name: str) -> None:
-    if system.HasInputPort(name):
-        builder.Connect(src_port, system.GetInputPort(name))
+#: Station outputs logged by the closed loop (log name → station port).
+STATION_LOGGED = {
+    "state": "state",
+    "bucket_load": "bucket_load",
+    "truck_load": "truck_load",
+    "spilled": "spilled",
+    "monitor_cycle": "cycle",
+}
+#: Controller outputs logged, when the controller has them.
+CONTROLLER_LOGGED = (
+    "hold",
+    "aehr",
+    "target",
+    "target_index",
+    "confidence",
+    "last_visited",
+    "assist_command",
+    "blend_weight",
+    "oem",
+)
 
 
-def add_closed_loop(
-    builder: DiagramBuilder,
-    scenario: Scenario,
-    operator: LeafSystem,
-    subgoals=None,
-    meshcat: Meshcat | None = None,
-) -> ClosedLoopParts:
-    """Add the closed loop of ``scenario`` (its mode) to ``builder``.
-
-    Args:
-        builder: the diagram builder.
-        scenario: the run's scenario.
-        operator: the operator system (see the module docstring); added to ``builder`` here.
-        subgoals: the nominal subgoal set, (K, 4) rad, or anything
-            :meth:`~sc_drake.control.subgoals.SubgoalSet.from_any` reads (required in ``bsc``
-            and ``bsc_sa``; in ``manual`` only drawn).
-        meshcat: draw the machine, the terrain and the shared control in Meshcat.
-
-    Raises:
-        ValueError: an assisted mode without subgoals.
-    """
-    mode = scenario.mode
-    if mode != "manual" and subgoals is None:
-        raise ValueError(f"mode {mode!r} needs a subgoal set (got None)")
-    shared = scenario.shared_control.to_params()
-    period = scenario.control_period
-    exc = add_excavator(builder, scenario, meshcat)
-    state_port = exc.plant.get_state_output_port(exc.model)
-    soil = builder.AddNamedSystem("soil", SoilModel(scenario.soil.to_params(), period=period))
-    builder.Connect(state_port, soil.GetInputPort("state"))
-    if meshcat is not None:
-        add_terrain_visualizer(builder, soil, state_port, meshcat)
+def _connect_operator(builder, operator: System, station: ExcavatorStation) -> None:
+    """Add the operator and feed it the station's outputs it has inputs for."""
     if not operator.get_name():
         operator.set_name("operator")
     builder.AddSystem(operator)
-    _connect_if_present(builder, state_port, operator, "state")
-    _connect_if_present(builder, soil.GetOutputPort("terrain"), operator, "terrain")
-    _connect_if_present(builder, soil.GetOutputPort("bucket_load"), operator, "bucket_load")
-    u_h = operator.GetOutputPort("operator_command")
+    for name in ("state", "terrain", "bucket_load"):
+        if operator.HasInputPort(name):
+            builder.Connect(station.GetOutputPort(name), operator.GetInputPort(name))
 
-    predictor = blender = adjuster = None
-    logged: dict = {}  # signal name -> output port, logged together at the end
-    if mode == "manual":
-        builder.Connect(u_h, exc.hydraulics.GetInputPort("valve_command"))
-        u_b = u_h
-    else:
-        sg = SubgoalSet.from_any(subgoals)
-        predictor = builder.AddNamedSystem(
-            "intent_predictor", IntentPredictor(sg, shared.intent, period=period)
-        )
-        blender = builder.AddNamedSystem("dsc_blender", DscBlender(shared.blend, period=period))
-        builder.Connect(state_port, predictor.GetInputPort("state"))
-        builder.Connect(u_h, predictor.GetInputPort("operator_command"))
-        builder.Connect(u_h, blender.GetInputPort("operator_command"))
-        builder.Connect(state_port, blender.GetInputPort("state"))
-        builder.Connect(predictor.GetOutputPort("target"), blender.GetInputPort("target"))
-        builder.Connect(predictor.GetOutputPort("confidence"), blender.GetInputPort("confidence"))
-        if mode == "bsc_sa":
-            adjuster = builder.AddNamedSystem(
-                "subgoal_adjuster", SubgoalAdjuster(sg, shared.adjust, period=period)
-            )
-            builder.Connect(state_port, adjuster.GetInputPort("state"))
-            builder.Connect(u_h, adjuster.GetInputPort("operator_command"))
-            builder.Connect(
-                predictor.GetOutputPort("target_index"), adjuster.GetInputPort("target_index")
-            )
-            builder.Connect(
-                predictor.GetOutputPort("last_visited"), adjuster.GetInputPort("last_visited")
-            )
-            builder.Connect(adjuster.GetOutputPort("subgoals"), predictor.GetInputPort("subgoals"))
-            builder.Connect(adjuster.GetOutputPort("hold"), predictor.GetInputPort("hold"))
-            builder.Connect(adjuster.GetOutputPort("hold"), blender.GetInputPort("hold"))
-            logged["hold"] = adjuster.GetOutputPort("hold")
-            logged["aehr"] = adjuster.GetOutputPort("aehr")
-        u_b = blender.GetOutputPort("blended_command")
-        builder.Connect(u_b, exc.hydraulics.GetInputPort("valve_command"))
-        for name in ("target", "target_index", "confidence", "last_visited"):
-            logged[name] = predictor.GetOutputPort(name)
-        for name in ("assist_command", "blend_weight", "oem"):
-            logged[name] = blender.GetOutputPort(name)
 
-    if meshcat is not None and subgoals is not None:
-        viz = builder.AddNamedSystem(
-            "shared_control_viz",
-            SharedControlVisualizer(meshcat, subgoals, assistance=mode != "manual"),
-        )
-        if predictor is not None:
-            builder.Connect(
-                predictor.GetOutputPort("target_index"), viz.GetInputPort("target_index")
-            )
-            builder.Connect(blender.GetOutputPort("blend_weight"), viz.GetInputPort("blend_weight"))
-        if adjuster is not None:
-            builder.Connect(adjuster.GetOutputPort("subgoals"), viz.GetInputPort("subgoals"))
-            builder.Connect(adjuster.GetOutputPort("aehr"), viz.GetInputPort("aehr"))
-
-    monitor = builder.AddNamedSystem(
-        "task_monitor", TaskMonitor(scenario.monitor.to_params(), period=period)
+def _add_overlay(builder, meshcat: Meshcat, subgoals, controller: SharedController) -> None:
+    """The subgoals (and, when assisted, the target, p* and the AEHR box) in Meshcat."""
+    viz = builder.AddNamedSystem(
+        "shared_control_viz",
+        SharedControlVisualizer(meshcat, subgoals, assistance=controller.predictor is not None),
     )
-    builder.Connect(state_port, monitor.GetInputPort("state"))
-    builder.Connect(soil.GetOutputPort("truck_load"), monitor.GetInputPort("truck_load"))
+    for name in ("target_index", "blend_weight", "subgoals", "aehr"):
+        if controller.HasOutputPort(name):
+            builder.Connect(controller.GetOutputPort(name), viz.GetInputPort(name))
 
-    logged["state"] = state_port
-    logged["operator_command"] = u_h
-    logged["blended_command"] = u_b
-    for name in ("bucket_load", "truck_load", "spilled"):
-        logged[name] = soil.GetOutputPort(name)
-    for name in ("intended_target", "phase", "cycle"):
-        if operator.HasOutputPort(name):
-            logged[f"operator_{name}"] = operator.GetOutputPort(name)
-    logged["monitor_cycle"] = monitor.GetOutputPort("cycle")
-    # one sink for every signal, at the control period (see LogChannel)
+
+def _add_log(builder, logged: dict, period: float) -> dict[str, LogChannel]:
+    """One sink for every signal in ``logged`` (name → output port), at ``period`` s."""
     sizes = [port.size() for port in logged.values()]
     mux = builder.AddNamedSystem("logged_signals", Multiplexer(sizes))
     for i, port in enumerate(logged.values()):
@@ -253,27 +206,83 @@ def add_closed_loop(
     for name, size in zip(logged, sizes, strict=True):
         logs[name] = LogChannel(sink, slice(start, start + size))
         start += size
-    return ClosedLoopParts(
-        scenario=scenario,
-        excavator=exc,
-        operator=operator,
-        soil=soil,
-        monitor=monitor,
-        predictor=predictor,
-        blender=blender,
-        adjuster=adjuster,
-        logs=logs,
-    )
+    return logs
+
+
+def _logged_ports(station, controller, operator) -> dict:
+    """Signal name → output port of every signal the loop logs."""
+    logged = {
+        n: controller.GetOutputPort(n) for n in CONTROLLER_LOGGED if controller.HasOutputPort(n)
+    }
+    logged["state"] = station.GetOutputPort("state")
+    logged["operator_command"] = operator.GetOutputPort("operator_command")
+    logged["blended_command"] = controller.GetOutputPort("blended_command")
+    for name in ("bucket_load", "truck_load", "spilled"):
+        logged[name] = station.GetOutputPort(STATION_LOGGED[name])
+    for name in ("intended_target", "phase", "cycle"):
+        if operator.HasOutputPort(name):
+            logged[f"operator_{name}"] = operator.GetOutputPort(name)
+    logged["monitor_cycle"] = station.GetOutputPort(STATION_LOGGED["monitor_cycle"])
+    return logged
+
+
+def add_closed_loop(
+    builder: DiagramBuilder,
+    scenario: Scenario,
+    operator: System,
+    subgoals=None,
+    meshcat: Meshcat | None = None,
+    gate: System | None = None,
+) -> ClosedLoopParts:
+    """Add the closed loop of ``scenario`` (its mode) to ``builder``.
+
+    Args:
+        builder: the diagram builder.
+        scenario: the run's scenario.
+        operator: the operator system (see the module docstring); added to ``builder`` here.
+        subgoals: the nominal subgoal set, (K, 4) rad, or anything
+            :meth:`~sc_drake.control.subgoals.SubgoalSet.from_any` reads (required in ``bsc``
+            and ``bsc_sa``; in ``manual`` only drawn).
+        meshcat: draw the machine, the terrain and the shared control in Meshcat.
+        gate: a system between the controller's ``blended_command`` and the station's
+            ``valve_command`` (its ``command`` input and ``valve_command`` output are wired
+            here, its other inputs are the caller's); added to ``builder`` here.
+
+    Raises:
+        ValueError: an assisted mode without subgoals.
+    """
+    controller = builder.AddSystem(SharedController(scenario, subgoals))
+    station = builder.AddSystem(ExcavatorStation(scenario, meshcat))
+    _connect_operator(builder, operator, station)
+    u_h = operator.GetOutputPort("operator_command")
+    builder.Connect(u_h, controller.GetInputPort("operator_command"))
+    if controller.HasInputPort("state"):
+        builder.Connect(station.GetOutputPort("state"), controller.GetInputPort("state"))
+    u_b = controller.GetOutputPort("blended_command")
+    if gate is not None:
+        builder.AddSystem(gate)
+        builder.Connect(u_b, gate.GetInputPort("command"))
+        u_b = gate.GetOutputPort("valve_command")
+    builder.Connect(u_b, station.GetInputPort("valve_command"))
+    if meshcat is not None and subgoals is not None:
+        _add_overlay(builder, meshcat, subgoals, controller)
+    logs = _add_log(builder, _logged_ports(station, controller, operator), scenario.control_period)
+    return ClosedLoopParts(scenario, station, controller, operator, gate, logs)
 
 
 def build_closed_loop(
     scenario: Scenario,
-    operator: LeafSystem,
+    operator: System,
     subgoals=None,
     meshcat: Meshcat | None = None,
+    builder: DiagramBuilder | None = None,
 ) -> ClosedLoop:
-    """Build the closed loop of ``scenario`` (arguments as :func:`add_closed_loop`)."""
-    builder = DiagramBuilder()
+    """Build the closed loop of ``scenario`` (arguments as :func:`add_closed_loop`).
+
+    ``builder``: a builder that already holds systems of the caller's (e.g. a clock of
+    stopping points); a new one by default.
+    """
+    builder = builder or DiagramBuilder()
     parts = add_closed_loop(builder, scenario, operator, subgoals, meshcat)
     diagram = builder.Build()
     diagram.set_name(f"closed_loop_{scenario.mode}")

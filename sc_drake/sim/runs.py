@@ -15,8 +15,10 @@ from pathlib import Path
 import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 
 from sc_drake.control.subgoals import SubgoalSet
+from sc_drake.machine.checks import require_count, require_positive
 from sc_drake.machine.conventions import COMMAND_COLUMNS, JOINT_NAMES, POSITION_COLUMNS
 from sc_drake.operators.human import CycleRecord
 from sc_drake.operators.params import SkillParams
@@ -108,110 +110,233 @@ class TrialResult:
         return self.sim_time / self.wall_time if self.wall_time > 0 else float("inf")
 
 
-def run_trial(
-    scenario: Scenario,
-    skill: SkillParams,
-    seed: int,
-    cycles: int,
-    subgoals=None,
-    *,
-    heights: np.ndarray | None = None,
-    time_limit: float | None = None,
-    reset_trench_each_cycle: bool = False,
-    meshcat: Meshcat | None = None,
-    record: bool = False,
-) -> TrialResult:
-    """Run one simulated operator for ``cycles`` cycles in the closed loop of ``scenario``.
+@dataclass(frozen=True)
+class TrialSpec:
+    """What a trial is: who operates, how long, on which trench.
 
-    Args:
-        scenario: the run's scenario (its mode, machine, soil, monitor and shared control).
-        skill: the operator's skill parameters.
+    Attributes:
+        skill: the simulated operator's skill parameters.
         seed: the operator's behaviour seed.
-        cycles: cycles the operator does.
-        subgoals: the nominal subgoal set (required in ``bsc`` and ``bsc_sa``).
-        heights: initial terrain, m, (nx, ny) (default: the scenario's fresh trench).
-        time_limit: hard limit on simulated time, s (default: the operator's cycle timeout
-            × cycles + 10 s).
+        cycles: cycles the operator does (an integer >= 1).
+        heights: initial terrain, m, (nx, ny) (None: the scenario's fresh trench).
+        time_limit: hard limit on simulated time, s (None: the operator's cycle timeout ×
+            cycles + 10 s).
         reset_trench_each_cycle: restore the initial terrain whenever a cycle ends (the
             control experiment against subgoal creep: nothing changes from cycle to cycle).
-        meshcat: show the trial in Meshcat.
-        record: with ``meshcat``, record the trial as a Meshcat animation (published at the
-            end; save it with ``meshcat.StaticHtml()``).
     """
-    operator = OperatorModel(skill, seed=seed, period=scenario.control_period, max_cycles=cycles)
-    loop = build_closed_loop(scenario, operator, subgoals, meshcat)
-    simulator = Simulator(loop.diagram)
-    context = simulator.get_mutable_context()
-    soil_ctx = loop.soil.GetMyMutableContextFromRoot(context)
-    if heights is not None:
-        loop.soil.set_heights(soil_ctx, heights)
-    heights0 = loop.soil.get_soil(soil_ctx).terrain.heights.copy()
-    if meshcat is not None:
-        # frame the 1/12-scale machine, trench and truck (Meshcat's default view is far out)
-        meshcat.SetCameraPose(CAMERA_POSITION, CAMERA_TARGET)
-    simulator.Initialize()
-    if record and loop.excavator.visualizer is not None:
-        loop.excavator.visualizer.StartRecording(False)
-    limit = time_limit or (operator.operator.skill.cycle_timeout * cycles + 10.0)
-    op_ctx = operator.GetMyContextFromRoot(context)
-    cycle_port = operator.GetOutputPort("cycle")
-    wall = time.perf_counter()
-    t = 0.0
-    done_before = 0
-    task = operator.operator.task
-    adj_ctx = None if loop.adjuster is None else loop.adjuster.GetMyContextFromRoot(context)
-    nominal = None if subgoals is None else SubgoalSet.from_any(subgoals).subgoals.copy()
-    snapshots: list[CycleSnapshot] = []
 
-    def snapshot(cycle: int) -> None:
-        terrain = loop.soil.get_soil(loop.soil.GetMyContextFromRoot(context)).terrain
-        xs, zs = dig_line_profile(terrain, task)
-        goals = nominal if adj_ctx is None else loop.adjuster.get_subgoals(adj_ctx).subgoals
-        snapshots.append(
+    skill: SkillParams
+    seed: int
+    cycles: int
+    heights: np.ndarray | None = field(default=None, compare=False, repr=False)
+    time_limit: float | None = None
+    reset_trench_each_cycle: bool = False
+
+    def __post_init__(self) -> None:
+        require_count(self, "cycles", minimum=1)
+        require_positive(self, "time_limit", optional=True)
+
+    @property
+    def limit(self) -> float:
+        """The trial's limit on simulated time, s."""
+        return self.time_limit or (self.skill.cycle_timeout * self.cycles + 10.0)
+
+
+class TrialHook:
+    """Work done at a trial's stopping points (override what is needed; each does nothing).
+
+    A trial stops every :data:`CHECK_PERIOD` s of simulated time (and at its time limit) to
+    read the operator's cycle count; hooks run there, in the order given, with the simulation
+    paused, so they may read and change the context.
+    """
+
+    def on_start(self, run: TrialRun) -> None:
+        """Called once, after the simulator is initialized, before the first step."""
+
+    def on_check(self, run: TrialRun, cycles_done: int) -> None:
+        """Called at every stopping point, with the operator's cycles done."""
+
+    def on_cycle(self, run: TrialRun, cycles_done: int) -> None:
+        """Called at the first stopping point after the operator finished a cycle."""
+
+
+class TrenchReset(TrialHook):
+    """Restore the trench as it was at the start whenever a cycle ends."""
+
+    def on_start(self, run: TrialRun) -> None:
+        self.heights = run.loop.station.terrain_heights(run.context)
+
+    def on_cycle(self, run: TrialRun, cycles_done: int) -> None:
+        run.loop.station.set_terrain_heights(run.context, self.heights)
+
+
+class CycleSnapshots(TrialHook):
+    """The trench and the subgoal set as each operator cycle begins (:class:`CycleSnapshot`)."""
+
+    def __init__(self) -> None:
+        self.snapshots: list[CycleSnapshot] = []
+
+    def on_start(self, run: TrialRun) -> None:
+        self._take(run, 0)
+
+    def on_cycle(self, run: TrialRun, cycles_done: int) -> None:
+        if cycles_done < run.spec.cycles:
+            self._take(run, cycles_done)
+
+    def _take(self, run: TrialRun, cycle: int) -> None:
+        terrain = run.loop.soil.get_soil(run.loop.soil.GetMyContextFromRoot(run.context)).terrain
+        xs, zs = dig_line_profile(terrain, run.operator.operator.task)
+        goals = run.subgoals_now()
+        self.snapshots.append(
             CycleSnapshot(
-                cycle, float(context.get_time()), xs, zs, None if goals is None else goals.copy()
+                cycle, float(run.context.get_time()), xs, zs, None if goals is None else goals
             )
         )
 
-    snapshot(0)
-    while t < limit:
-        t = min(t + 0.5, limit)
-        simulator.AdvanceTo(t)
-        done = int(cycle_port.Eval(op_ctx)[0])
-        if reset_trench_each_cycle and done > done_before:
-            loop.soil.set_heights(loop.soil.GetMyMutableContextFromRoot(context), heights0)
-        if done > done_before and done < cycles:
-            snapshot(done)
-        done_before = done
-        if done >= cycles:
+
+#: Simulated time between a trial's stopping points, s.
+CHECK_PERIOD = 0.5
+
+
+class _StoppingPoints(LeafSystem):
+    """A periodic no-op event every :data:`CHECK_PERIOD` s: the simulator's steps end there,
+    so the trial's monitor sees the state at exactly those times."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.DeclarePeriodicPublishEvent(CHECK_PERIOD, 0.0, self._noop)
+
+    def _noop(self, context) -> None:
+        return None
+
+
+class TrialRun:
+    """A trial being run: its closed loop, simulator and context, for hooks to read.
+
+    Built by :meth:`build`; :meth:`run` simulates it to its end.
+    """
+
+    def __init__(self, scenario: Scenario, spec: TrialSpec, subgoals, meshcat) -> None:
+        self.spec = spec
+        self.operator = OperatorModel(
+            spec.skill, seed=spec.seed, period=scenario.control_period, max_cycles=spec.cycles
+        )
+        builder = DiagramBuilder()
+        builder.AddNamedSystem("trial_stopping_points", _StoppingPoints())
+        self.loop = build_closed_loop(scenario, self.operator, subgoals, meshcat, builder=builder)
+        self.nominal = None if subgoals is None else SubgoalSet.from_any(subgoals)
+        self.simulator = Simulator(self.loop.diagram)
+        self.context = self.simulator.get_mutable_context()
+        if spec.heights is not None:
+            self.loop.station.set_terrain_heights(self.context, spec.heights)
+        self._op_ctx = self.operator.GetMyContextFromRoot(self.context)
+        self._cycle_port = self.operator.GetOutputPort("cycle")
+
+    def cycles_done(self) -> int:
+        """Cycles the operator has finished."""
+        return int(self._cycle_port.Eval(self._op_ctx)[0])
+
+    def cycle_records(self) -> list[CycleRecord]:
+        """The operator's own records of its cycles so far."""
+        return self.operator.cycle_records(self._op_ctx)
+
+    def subgoals_now(self) -> np.ndarray | None:
+        """The subgoal set in force, (K, 4) rad (a copy; the adjusted one in bsc_sa), or None."""
+        adjuster = self.loop.adjuster
+        if adjuster is not None:
+            return adjuster.get_subgoals(
+                adjuster.GetMyContextFromRoot(self.context)
+            ).subgoals.copy()
+        return None if self.nominal is None else self.nominal.subgoals.copy()
+
+    def run(self, hooks=()) -> float:
+        """Simulate until the operator's cycles are done (then :data:`CHECK_PERIOD` s more, so
+        that the monitor closes the last cycle) or the time limit. Returns the wall time, s."""
+        hooks = list(hooks)
+        self.simulator.Initialize()
+        for hook in hooks:
+            hook.on_start(self)
+        state = {"next": min(CHECK_PERIOD, self.spec.limit), "done": 0}
+        self.simulator.set_monitor(lambda context: self._check(context, hooks, state))
+        wall = time.perf_counter()
+        self.simulator.AdvanceTo(self.spec.limit)
+        self.simulator.clear_monitor()
+        if state["done"] >= self.spec.cycles:
             # let the arm swing back over the trench so the monitor closes the last cycle
-            simulator.AdvanceTo(t + 0.5)
-            t += 0.5
-            break
-    wall = time.perf_counter() - wall
-    if record and loop.excavator.visualizer is not None:
-        loop.excavator.visualizer.StopRecording()
-        loop.excavator.visualizer.PublishRecording()
-    logs = {name: loop.log(context, name) for name in loop.logs}
-    final_set = None
-    if loop.adjuster is not None:
-        final_set = loop.adjuster.get_subgoals(loop.adjuster.GetMyContextFromRoot(context))
-    elif subgoals is not None:
-        final_set = SubgoalSet.from_any(subgoals)
+            self.simulator.AdvanceTo(self.context.get_time() + CHECK_PERIOD)
+        return time.perf_counter() - wall
+
+    def _check(self, context, hooks, state: dict) -> EventStatus:
+        """The simulator's monitor: at a stopping point, read the cycles and run the hooks."""
+        now = context.get_time()
+        if now < state["next"]:
+            return EventStatus.DidNothing()
+        state["next"] = min(state["next"] + CHECK_PERIOD, self.spec.limit)
+        done = self.cycles_done()
+        for hook in hooks:
+            hook.on_check(self, done)
+        if done > state["done"]:
+            for hook in hooks:
+                hook.on_cycle(self, done)
+        state["done"] = done
+        if done >= self.spec.cycles:
+            return EventStatus.ReachedTermination(None, "the operator finished its cycles")
+        return EventStatus.Succeeded()
+
+
+def run_trial(
+    scenario: Scenario,
+    spec: TrialSpec,
+    subgoals=None,
+    *,
+    meshcat: Meshcat | None = None,
+    record: bool = False,
+    hooks=(),
+) -> TrialResult:
+    """Run one simulated operator (``spec``) in the closed loop of ``scenario``.
+
+    Args:
+        scenario: the run's scenario (its mode, machine, soil, monitor and shared control).
+        spec: who operates, for how many cycles, on which trench, within what time.
+        subgoals: the nominal subgoal set (required in ``bsc`` and ``bsc_sa``).
+        meshcat: show the trial in Meshcat.
+        record: with ``meshcat``, record the trial as a Meshcat animation (published at the
+            end; save it with ``meshcat.StaticHtml()``).
+        hooks: more :class:`TrialHook` objects, run after the trench reset and the snapshots.
+    """
+    trial = TrialRun(scenario, spec, subgoals, meshcat)
+    loop, context = trial.loop, trial.context
+    heights0 = loop.station.terrain_heights(context)
+    if meshcat is not None:
+        # frame the 1/12-scale machine, trench and truck (Meshcat's default view is far out)
+        meshcat.SetCameraPose(CAMERA_POSITION, CAMERA_TARGET)
+    snapshots = CycleSnapshots()
+    builtin = [TrenchReset()] if spec.reset_trench_each_cycle else []
+    visualizer = loop.station.visualizer if record else None
+    if visualizer is not None:
+        visualizer.StartRecording(False)
+    wall = trial.run([*builtin, snapshots, *hooks])
+    if visualizer is not None:
+        visualizer.StopRecording()
+        visualizer.PublishRecording()
+    adjuster = loop.adjuster
+    final = trial.nominal
+    if adjuster is not None:
+        final = adjuster.get_subgoals(adjuster.GetMyContextFromRoot(context))
     return TrialResult(
         scenario=scenario,
-        operator=skill.name,
-        seed=seed,
+        operator=spec.skill.name,
+        seed=spec.seed,
         cycles=loop.cycles(context),
-        operator_cycles=operator.cycle_records(op_ctx),
-        logs=logs,
-        subgoals_initial=None if subgoals is None else SubgoalSet.from_any(subgoals),
-        subgoals_final=final_set,
+        operator_cycles=trial.cycle_records(),
+        logs={name: loop.log(context, name) for name in loop.logs},
+        subgoals_initial=trial.nominal,
+        subgoals_final=final,
         heights_initial=heights0,
-        heights_final=loop.soil.get_soil(soil_ctx).terrain.heights.copy(),
-        sim_time=simulator.get_context().get_time(),
+        heights_final=loop.station.terrain_heights(context),
+        sim_time=context.get_time(),
         wall_time=wall,
-        snapshots=snapshots,
+        snapshots=snapshots.snapshots,
     )
 
 

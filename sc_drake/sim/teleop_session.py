@@ -207,6 +207,66 @@ def load_subgoals(path: str | Path):
     return SubgoalModel.load(p)
 
 
+def _log_sources(parts) -> list:
+    """(name, columns, output port) of every signal the session's CSV log writes."""
+    station, controller, device = parts.station, parts.controller, parts.operator
+    sources = [
+        ("operator_command", COMMAND_COLUMNS, device.GetOutputPort("operator_command")),
+        ("state", POSITION_COLUMNS + VELOCITY_COLUMNS, station.GetOutputPort("state")),
+        ("valve_command", VALVE_COLUMNS, parts.gate.GetOutputPort("valve_command")),
+    ]
+    assisted = (
+        ("blended_command", BLENDED_COLUMNS),
+        ("blend_weight", ("p_star",)),
+        ("oem", ("oem",)),
+        ("confidence", ("confidence",)),
+        ("target_index", ("target_index",)),
+        ("hold", ("hold",)),
+    )
+    if parts.predictor is not None:
+        sources += [
+            (name, cols, controller.GetOutputPort(name))
+            for name, cols in assisted
+            if controller.HasOutputPort(name)
+        ]
+    sources += [
+        ("bucket_load", ("bucket_load_m3",), station.GetOutputPort("bucket_load")),
+        ("truck_load", ("truck_load_m3",), station.GetOutputPort("truck_load")),
+        ("spilled", ("spilled_m3",), station.GetOutputPort("spilled")),
+        ("cycle", ("cycle",), station.GetOutputPort("cycle")),
+        ("input_source", ("input_source",), device.GetOutputPort("input_source")),
+        ("link_status", LINK_COLUMNS, device.GetOutputPort("link_status")),
+    ]
+    return sources
+
+
+def _add_log_writer(builder: DiagramBuilder, parts, period: float) -> StreamingCsvLogger:
+    """Add the session's CSV logger to ``builder``, its inputs connected."""
+    sources = _log_sources(parts)
+    logger = builder.AddNamedSystem(
+        "teleop_log", StreamingCsvLogger([(n, c) for n, c, _ in sources], period)
+    )
+    for name, _, port in sources:
+        builder.Connect(port, logger.GetInputPort(name))
+    return logger
+
+
+def _add_hud(builder: DiagramBuilder, parts, meshcat: Meshcat, cycles: int | None):
+    """Add the HUD to ``builder``, its inputs connected (the target and p* when assisted)."""
+    from sc_drake.viz.hud import TeleopHud
+
+    station, controller = parts.station, parts.controller
+    hud = builder.AddNamedSystem("teleop_hud", TeleopHud(meshcat, parts.scenario.mode, cycles))
+    builder.Connect(station.GetOutputPort("state"), hud.GetInputPort("state"))
+    builder.Connect(parts.operator.GetOutputPort("link_status"), hud.GetInputPort("link_status"))
+    for name in ("cycle", "bucket_load", "truck_load"):
+        builder.Connect(station.GetOutputPort(name), hud.GetInputPort(name))
+    if parts.predictor is not None:
+        for name in ("blend_weight", "target", "target_index"):
+            builder.Connect(controller.GetOutputPort(name), hud.GetInputPort(name))
+    return hud
+
+
 class TeleopSession:
     """The closed loop with a person at the controls (see the module docstring).
 
@@ -231,8 +291,6 @@ class TeleopSession:
         log_path: str | Path | None = None,
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
-        from sc_drake.viz.hud import TeleopHud
-
         self.config = config or TeleopConfig()
         scenario = scenario or Scenario()
         self.scenario = scenario
@@ -243,74 +301,21 @@ class TeleopSession:
         builder = DiagramBuilder()
         device = MeshcatOperatorInput(meshcat, period=period, link=self.config.link, clock=clock)
         device.set_name("operator_input")
-        parts = add_closed_loop(builder, scenario, device, subgoals, meshcat)
+        gate = ValveGate()
+        gate.set_name("valve_gate")
+        parts = add_closed_loop(builder, scenario, device, subgoals, meshcat, gate=gate)
+        builder.Connect(device.GetOutputPort("link_status"), gate.GetInputPort("link_status"))
         self.parts = parts
         self.device = device
-        exc = parts.excavator
-        blender, predictor, adjuster = parts.blender, parts.predictor, parts.adjuster
-        soil, monitor = parts.soil, parts.monitor
-        u_h = device.GetOutputPort("operator_command")
-        u_b = blender.GetOutputPort("blended_command") if blender is not None else u_h
-        valve_in = exc.hydraulics.GetInputPort("valve_command")
-        builder.Disconnect(u_b, valve_in)
-        gate = builder.AddNamedSystem("valve_gate", ValveGate())
-        builder.Connect(u_b, gate.GetInputPort("command"))
-        builder.Connect(device.GetOutputPort("link_status"), gate.GetInputPort("link_status"))
-        builder.Connect(gate.GetOutputPort("valve_command"), valve_in)
         self.gate = gate
-
-        state = exc.plant.get_state_output_port(exc.model)
-        sources = [
-            ("operator_command", COMMAND_COLUMNS, u_h),
-            ("state", POSITION_COLUMNS + VELOCITY_COLUMNS, state),
-            ("valve_command", VALVE_COLUMNS, gate.GetOutputPort("valve_command")),
-        ]
-        if blender is not None:
-            sources += [
-                ("blended_command", BLENDED_COLUMNS, u_b),
-                ("blend_weight", ("p_star",), blender.GetOutputPort("blend_weight")),
-                ("oem", ("oem",), blender.GetOutputPort("oem")),
-                ("confidence", ("confidence",), predictor.GetOutputPort("confidence")),
-                ("target_index", ("target_index",), predictor.GetOutputPort("target_index")),
-            ]
-        if adjuster is not None:
-            sources.append(("hold", ("hold",), adjuster.GetOutputPort("hold")))
-        sources += [
-            ("bucket_load", ("bucket_load_m3",), soil.GetOutputPort("bucket_load")),
-            ("truck_load", ("truck_load_m3",), soil.GetOutputPort("truck_load")),
-            ("spilled", ("spilled_m3",), soil.GetOutputPort("spilled")),
-            ("cycle", ("cycle",), monitor.GetOutputPort("cycle")),
-            ("input_source", ("input_source",), device.GetOutputPort("input_source")),
-            ("link_status", LINK_COLUMNS, device.GetOutputPort("link_status")),
-        ]
-        logger = builder.AddNamedSystem(
-            "teleop_log", StreamingCsvLogger([(n, c) for n, c, _ in sources], period)
-        )
-        for name, _, port in sources:
-            builder.Connect(port, logger.GetInputPort(name))
-        self.logger = logger
-
-        hud = builder.AddNamedSystem(
-            "teleop_hud", TeleopHud(meshcat, scenario.mode, self.config.cycles)
-        )
-        builder.Connect(state, hud.GetInputPort("state"))
-        builder.Connect(device.GetOutputPort("link_status"), hud.GetInputPort("link_status"))
-        builder.Connect(monitor.GetOutputPort("cycle"), hud.GetInputPort("cycle"))
-        builder.Connect(soil.GetOutputPort("bucket_load"), hud.GetInputPort("bucket_load"))
-        builder.Connect(soil.GetOutputPort("truck_load"), hud.GetInputPort("truck_load"))
-        if blender is not None:
-            builder.Connect(blender.GetOutputPort("blend_weight"), hud.GetInputPort("blend_weight"))
-            builder.Connect(predictor.GetOutputPort("target"), hud.GetInputPort("target"))
-            builder.Connect(
-                predictor.GetOutputPort("target_index"), hud.GetInputPort("target_index")
-            )
-        self.hud = hud
+        self.logger = _add_log_writer(builder, parts, period)
+        self.hud = _add_hud(builder, parts, meshcat, self.config.cycles)
         self.diagram = builder.Build()
         self.diagram.set_name(f"teleop_{scenario.mode}")
         self.simulator = Simulator(self.diagram)
         self.simulator.set_target_realtime_rate(self.config.realtime)
         self.context = self.simulator.get_mutable_context()
-        self._monitor_ctx = monitor.GetMyContextFromRoot(self.context)
+        self._station_ctx = parts.station.GetMyContextFromRoot(self.context)
         if PAUSE_BUTTON not in meshcat.GetButtonNames():
             meshcat.AddButton(PAUSE_BUTTON, PAUSE_KEY)
         self._pause_clicks = meshcat.GetButtonClicks(PAUSE_BUTTON)
@@ -328,7 +333,7 @@ class TeleopSession:
 
     def cycles_done(self) -> int:
         """Cycles the task monitor has counted."""
-        return int(self.parts.monitor.GetOutputPort("cycle").Eval(self._monitor_ctx)[0])
+        return int(self.parts.station.GetOutputPort("cycle").Eval(self._station_ctx)[0])
 
     def request_stop(self) -> None:
         """End the session at the next pass of the loop (what SIGINT does)."""
@@ -351,9 +356,7 @@ class TeleopSession:
 
     def joint_positions(self) -> np.ndarray:
         """q (4,) rad now."""
-        exc = self.parts.excavator
-        ctx = exc.plant.GetMyContextFromRoot(self.context)
-        return exc.plant.GetPositions(ctx, exc.model).copy()
+        return self.parts.station.joint_positions(self.context)
 
     def link_status(self) -> np.ndarray:
         """[live, hold reason, age s, messages] of the person's link now."""

@@ -265,12 +265,12 @@ class CalibrationConfig:
 def _demo_job(index: int, config: CalibrationConfig) -> str:
     """Identify the subgoals of calibration novice ``index``'s skilled demonstration (JSON)."""
     from sc_drake.operators.params import SKILLED
-    from sc_drake.sim.runs import run_trial
+    from sc_drake.sim.runs import TrialSpec, run_trial
     from sc_drake.sim.scenario import Scenario
     from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
 
     _, _, demo_seed = config.seeds()[index]
-    demo = run_trial(Scenario(mode="manual"), SKILLED, demo_seed, config.demo_cycles)
+    demo = run_trial(Scenario(mode="manual"), TrialSpec(SKILLED, demo_seed, config.demo_cycles))
     return identify_from_trial(demo, TASK_IDENTIFICATION).to_json()
 
 
@@ -289,17 +289,19 @@ def _arm_job(index: int, arm: str, pop_json: dict, model_json: str, config: Cali
         ``(cycle_times_s, dirt_kg, sim_time_s)`` of the arm's trial.
     """
     from sc_drake.identification.model import SubgoalModel
-    from sc_drake.sim.runs import run_trial
+    from sc_drake.sim.runs import TrialSpec, run_trial
     from sc_drake.sim.scenario import Scenario, SharedControlConfig
 
     pop_seed, behaviour_seed, _ = config.seeds()[index]
     skill = population_from_json(pop_json).sample(pop_seed)
     if arm == "manual":
-        result = run_trial(Scenario(mode="manual"), skill, behaviour_seed, config.manual_cycles)
+        result = run_trial(
+            Scenario(mode="manual"), TrialSpec(skill, behaviour_seed, config.manual_cycles)
+        )
     else:
         assisted = Scenario(mode=arm, shared_control=SharedControlConfig(preset=config.preset))
         model = SubgoalModel.from_json(model_json)
-        result = run_trial(assisted, skill, behaviour_seed + 1, config.cycles, model)
+        result = run_trial(assisted, TrialSpec(skill, behaviour_seed + 1, config.cycles), model)
     return (
         [c.cycle_time for c in result.cycles],
         [c.dirt_kg for c in result.cycles],

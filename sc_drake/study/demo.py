@@ -53,7 +53,7 @@ def with_cycles(scenario: Scenario, cycles: int) -> Scenario:
 def _trial_job(scenario: Scenario, model_json: str | None, record: bool):
     """One novice trial in a worker process: (TrialResult, the HTML recording or None)."""
     from sc_drake.identification.model import SubgoalModel
-    from sc_drake.sim.runs import run_trial
+    from sc_drake.sim.runs import TrialSpec, run_trial
 
     model = SubgoalModel.from_json(model_json) if model_json else None
     meshcat = None
@@ -62,7 +62,9 @@ def _trial_job(scenario: Scenario, model_json: str | None, record: bool):
 
         meshcat = start_meshcat()
     op = scenario.operator
-    r = run_trial(scenario, op.skill(), op.seed, op.cycles, model, meshcat=meshcat, record=record)
+    r = run_trial(
+        scenario, TrialSpec(op.skill(), op.seed, op.cycles), model, meshcat=meshcat, record=record
+    )
     html = meshcat.StaticHtml() if meshcat is not None else None
     return r, html
 
@@ -97,7 +99,7 @@ def run_demo(out_dir: Path, scenario: Scenario | None = None, workers: int = 2) 
     from concurrent.futures import ProcessPoolExecutor
     from multiprocessing import get_context
 
-    from sc_drake.sim.runs import run_trial, write_demo_log
+    from sc_drake.sim.runs import TrialSpec, run_trial, write_demo_log
     from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
     from sc_drake.viz.figures import plot_blending_signals, plot_subgoal_adjustment
 
@@ -109,7 +111,7 @@ def run_demo(out_dir: Path, scenario: Scenario | None = None, workers: int = 2) 
     dem, novice = scenario.demonstrator, scenario.operator
     print(f"1. {dem.spec} demonstration, {dem.cycles} cycles on a fresh trench ...")
     demo = run_trial(
-        dataclasses.replace(scenario, mode="manual"), dem.skill(), dem.seed, dem.cycles
+        dataclasses.replace(scenario, mode="manual"), TrialSpec(dem.skill(), dem.seed, dem.cycles)
     )
     log_path, _ = write_demo_log(demo, out_dir / "demonstration.csv")
     print(

@@ -427,7 +427,7 @@ def run_operator(index: int, config: StudyConfig) -> OperatorResult:
     """One novice operator's whole session (MSt, DSt and the assisted arms); deterministic."""
     import time
 
-    from sc_drake.sim.runs import run_trial
+    from sc_drake.sim.runs import TrialSpec, run_trial
     from sc_drake.study.diagnostics import phase_subgoals
 
     seeds = config.seeds()[index]
@@ -436,10 +436,12 @@ def run_operator(index: int, config: StudyConfig) -> OperatorResult:
     wall = time.perf_counter()
     demo = run_trial(
         arm_scenario("manual", config.scenario),
-        SKILLED,
-        demo_seed,
-        config.demo_cycles,
-        reset_trench_each_cycle=config.demo_trench == "reset",
+        TrialSpec(
+            SKILLED,
+            demo_seed,
+            config.demo_cycles,
+            reset_trench_each_cycle=config.demo_trench == "reset",
+        ),
     )
     model = identify_from_trial(demo, config.identification)
     nominal = model.subgoals.copy()
@@ -458,9 +460,11 @@ def run_operator(index: int, config: StudyConfig) -> OperatorResult:
             meshcat = start_meshcat()
         trial = run_trial(
             arm_scenario(arm, config.scenario),
-            skill,
-            behaviour_seed if mode == "manual" else behaviour_seed + 1,
-            config.cycles_of(arm),
+            TrialSpec(
+                skill,
+                behaviour_seed if mode == "manual" else behaviour_seed + 1,
+                config.cycles_of(arm),
+            ),
             None if mode == "manual" else model,
             meshcat=meshcat,
             record=record,
