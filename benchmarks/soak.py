@@ -1,10 +1,10 @@
 """Soak: BSC/SA (``paper`` preset) for 100 cycles on one deepening trench, one novice.
 
 The subgoals are identified (MCV + BNPC, the study's ``TASK_IDENTIFICATION``) from a 3-cycle
-skilled demonstration recorded first. Then one closed loop (``build_closed_loop``, mode
-``bsc_sa``) runs a novice for ``--cycles`` cycles on a single trench that is never reset, so it
-deepens cycle after cycle, and the simulator is stepped by hand (0.5 s at a time, like
-``run_trial``) so that every cycle can be measured as it ends. Shown and printed:
+skilled demonstration recorded first. Then one trial (``TrialRun``, mode ``bsc_sa``) runs a
+novice for ``--cycles`` cycles on a single trench that is never reset, so it deepens cycle
+after cycle; a trial hook (:class:`SoakChecks`) measures every cycle as it ends, at the
+trial's 0.5 s stopping points. Shown and printed:
 
 1. **no NaN** in any logged signal (every new sample of the loop's log sink, checked at each
    cycle end) nor in the continuous state, apart from the two signals that use NaN as a
@@ -90,94 +90,74 @@ def nan_check(logs: dict, data: np.ndarray, times: np.ndarray) -> tuple[dict, di
     return unexpected, sentinel
 
 
-def run(args: argparse.Namespace) -> dict:
-    from pydrake.systems.analysis import Simulator
+class SoakChecks:
+    """The soak's measurements, as a trial hook: the soil volume at every stopping point, and
+    at every cycle end the log's new samples, the subgoals, the memory and the times."""
 
-    from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
-    from sc_drake.operators.params import SKILLED, novice
-    from sc_drake.sim.closed_loop import build_closed_loop
-    from sc_drake.sim.runs import TrialSpec, run_trial
-    from sc_drake.sim.scenario import Scenario
-    from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
-    from sc_drake.systems.operator_system import OperatorModel
+    def __init__(self, args: argparse.Namespace) -> None:
+        from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 
-    proc = psutil.Process()
-    t0 = time.perf_counter()
-    demo = run_trial(Scenario(mode="manual"), TrialSpec(SKILLED, args.demo_seed, 3))
-    model = identify_from_trial(demo, TASK_IDENTIFICATION)
-    del demo
-    print(
-        f"demonstration: 3 skilled cycles, {model.n_subgoals} subgoals identified "
-        f"({time.perf_counter() - t0:.1f} s)",
-        flush=True,
-    )
+        self.args = args
+        self.proc = psutil.Process()
+        self.lower, self.upper = np.asarray(JOINT_LOWER), np.asarray(JOINT_UPPER)
+        self.per_cycle: list[dict] = []
+        self.nan_found: list[str] = []
+        self.sentinels: dict[str, int] = {}
+        self.max_volume_error = 0.0
+        self.checked = 0  # log samples checked so far (since the last clear)
+        self.samples_total = 0
 
-    skill = novice(args.novice)
-    scenario = Scenario(mode="bsc_sa")
-    operator = OperatorModel(
-        skill, seed=args.seed, period=scenario.control_period, max_cycles=args.cycles
-    )
-    loop = build_closed_loop(scenario, operator, model)
-    simulator = Simulator(loop.diagram)
-    context = simulator.get_mutable_context()
-    simulator.Initialize()
-    sink = loop.logs["state"].sink
-    op_ctx = operator.GetMyContextFromRoot(context)
-    cycle_port = operator.GetOutputPort("cycle")
-    adj_ctx = loop.adjuster.GetMyContextFromRoot(context)
-    soil_ctx = loop.soil.GetMyContextFromRoot(context)
-    soil0 = loop.soil.get_soil(soil_ctx)
-    initial_volume = soil0.initial_volume
-    rows = sink.get_input_port().size()
-    lower, upper = np.asarray(JOINT_LOWER), np.asarray(JOINT_UPPER)
+    def _soil(self, run):
+        return run.loop.soil.get_soil(run.loop.soil.GetMyContextFromRoot(run.context))
 
-    limit = skill.cycle_timeout * args.cycles + 10.0
-    per_cycle: list[dict] = []
-    nan_found: list[str] = []
-    sentinels: dict[str, int] = {}
-    max_volume_error = 0.0
-    checked = 0  # log samples checked so far (since the last clear)
-    samples_total = 0
-    t = 0.0
-    done_before = 0
-    wall_mark, cpu_mark, sim_mark = time.perf_counter(), time.process_time(), 0.0
-    wall_start = wall_mark
-    while t < limit and done_before < args.cycles:
-        t = min(t + 0.5, limit)
-        simulator.AdvanceTo(t)
-        soil = loop.soil.get_soil(soil_ctx)
-        max_volume_error = max(max_volume_error, soil.volume_error)
-        done = int(cycle_port.Eval(op_ctx)[0])
-        if done <= done_before:
-            continue
-        now_wall, now_cpu, now_sim = time.perf_counter(), time.process_time(), context.get_time()
-        log = sink.FindLog(context)
-        data = log.data()
-        fresh = data[:, checked:]
-        times = log.sample_times()[checked:]
-        unexpected, sentinel = nan_check(loop.logs, fresh, times)
+    def on_start(self, run) -> None:
+        self.sink = run.loop.logs["state"].sink
+        self.rows = self.sink.get_input_port().size()
+        self.initial_volume = self._soil(run).initial_volume
+        self.wall_mark, self.cpu_mark, self.sim_mark = time.perf_counter(), time.process_time(), 0.0
+
+    def on_check(self, run, cycles_done: int) -> None:
+        self.max_volume_error = max(self.max_volume_error, self._soil(run).volume_error)
+
+    def _check_log(self, run, done: int) -> int:
+        """NaN checks of the samples logged since the last cycle end; the samples so far."""
+        log = self.sink.FindLog(run.context)
+        fresh = log.data()[:, self.checked :]
+        times = log.sample_times()[self.checked :]
+        unexpected, sentinel = nan_check(run.loop.logs, fresh, times)
         for name, count in sentinel.items():
-            sentinels[name] = sentinels.get(name, 0) + count
+            self.sentinels[name] = self.sentinels.get(name, 0) + count
         if unexpected or not np.all(np.isfinite(times)):
-            nan_found.append(f"cycle {done}: {unexpected or 'sample times'}")
-        xc = context.get_continuous_state_vector().CopyToVector()
+            self.nan_found.append(f"cycle {done}: {unexpected or 'sample times'}")
+        xc = run.context.get_continuous_state_vector().CopyToVector()
         if not np.all(np.isfinite(xc)):
-            nan_found.append(f"cycle {done}: continuous state")
+            self.nan_found.append(f"cycle {done}: continuous state")
         n_samples = log.num_samples()
-        samples_total += n_samples - checked
-        checked = n_samples
-        goals = loop.adjuster.get_subgoals(adj_ctx).subgoals
-        outside = float(np.max(np.maximum(lower - goals, goals - upper)))
-        records = operator.cycle_records(op_ctx)
+        self.samples_total += n_samples - self.checked
+        self.checked = n_samples
+        return n_samples
+
+    def on_cycle(self, run, done: int) -> None:
+        now_wall, now_cpu, now_sim = (
+            time.perf_counter(),
+            time.process_time(),
+            run.context.get_time(),
+        )
+        n_samples = self._check_log(run, done)
+        soil = self._soil(run)
+        outside = float(
+            np.max(np.maximum(self.lower - run.subgoals_now(), run.subgoals_now() - self.upper))
+        )
+        records = run.cycle_records()
         rec = {
             "cycle": done,
             "sim_time_s": now_sim,
-            "cycle_sim_s": now_sim - sim_mark,
-            "wall_s": now_wall - wall_mark,
-            "cpu_s": now_cpu - cpu_mark,
-            "rss_bytes": proc.memory_info().rss,
+            "cycle_sim_s": now_sim - self.sim_mark,
+            "wall_s": now_wall - self.wall_mark,
+            "cpu_s": now_cpu - self.cpu_mark,
+            "rss_bytes": self.proc.memory_info().rss,
             "log_samples": n_samples,
-            "log_bytes": n_samples * (rows + 1) * 8,
+            "log_bytes": n_samples * (self.rows + 1) * 8,
             "volume_error": soil.volume_error,
             "terrain_m3": soil.ground_volume,
             "bucket_m3": soil.bucket_volume,
@@ -187,7 +167,7 @@ def run(args: argparse.Namespace) -> dict:
             "outcome": records[-1].outcome if records else "?",
         }
         rec["wall_per_sim_s"] = rec["wall_s"] / max(rec["cycle_sim_s"], 1e-9)
-        per_cycle.append(rec)
+        self.per_cycle.append(rec)
         if done % 10 == 0 or done == 1:
             print(
                 f"cycle {done:3d}: t {now_sim:7.1f} s, cycle {rec['cycle_sim_s']:5.1f} s sim / "
@@ -197,23 +177,44 @@ def run(args: argparse.Namespace) -> dict:
                 f"{rec['outcome']}",
                 flush=True,
             )
-        if args.clear_log:
-            sink.FindMutableLog(context).Clear()
-            checked = 0
-        wall_mark, cpu_mark, sim_mark = now_wall, now_cpu, now_sim
-        done_before = done
+        if self.args.clear_log:
+            self.sink.FindMutableLog(run.context).Clear()
+            self.checked = 0
+        self.wall_mark, self.cpu_mark, self.sim_mark = now_wall, now_cpu, now_sim
+
+
+def run(args: argparse.Namespace) -> dict:
+    from sc_drake.operators.params import SKILLED, novice
+    from sc_drake.sim.runs import TrialRun, TrialSpec, run_trial
+    from sc_drake.sim.scenario import Scenario
+    from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
+
+    t0 = time.perf_counter()
+    demo = run_trial(Scenario(mode="manual"), TrialSpec(SKILLED, args.demo_seed, 3))
+    model = identify_from_trial(demo, TASK_IDENTIFICATION)
+    del demo
+    print(
+        f"demonstration: 3 skilled cycles, {model.n_subgoals} subgoals identified "
+        f"({time.perf_counter() - t0:.1f} s)",
+        flush=True,
+    )
+    scenario = Scenario(mode="bsc_sa")
+    trial = TrialRun(scenario, TrialSpec(novice(args.novice), args.seed, args.cycles), model, None)
+    checks = SoakChecks(args)
+    wall_start = time.perf_counter()
+    trial.run([checks])
     return {
         "args": vars(args),
         "n_subgoals": int(model.n_subgoals),
-        "initial_volume_m3": initial_volume,
-        "max_volume_error": max_volume_error,
-        "nan_found": nan_found,
-        "nan_sentinels": sentinels,
-        "log_rows": rows,
-        "log_samples_checked": samples_total,
+        "initial_volume_m3": checks.initial_volume,
+        "max_volume_error": checks.max_volume_error,
+        "nan_found": checks.nan_found,
+        "nan_sentinels": checks.sentinels,
+        "log_rows": checks.rows,
+        "log_samples_checked": checks.samples_total,
         "log_period_s": float(scenario.control_period),
         "wall_total_s": time.perf_counter() - wall_start,
-        "cycles": per_cycle,
+        "cycles": checks.per_cycle,
     }
 
 
