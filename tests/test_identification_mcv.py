@@ -5,12 +5,12 @@ import pytest
 from numpy.lib.stride_tricks import sliding_window_view
 
 from sc_drake.identification.mcv import (
-    _window_sums,
     attach_window_values,
     mcv_algorithm1,
     motion_command_variance,
     select_distribution,
     window_covariances,
+    window_sums,
     window_variances,
 )
 
@@ -67,7 +67,7 @@ def test_blocked_running_sums_equal_direct_sums(num, n):
     """Window sums are right at every block-boundary case (windows inside, ending at, crossing)."""
     x = np.random.default_rng(num + 7 * n).normal(size=(2, num))
     ref = sliding_window_view(x, n, axis=1).sum(axis=2)
-    got = _window_sums(x, n)
+    got = window_sums(x, n)
     assert got.shape == ref.shape
     assert np.max(np.abs(got - ref)) <= 1e-10
 

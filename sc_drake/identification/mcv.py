@@ -135,8 +135,18 @@ def _window_sums_blocked(buf: FloatArray, num: int, n: int) -> FloatArray:
     return sums
 
 
-def _window_sums(x: FloatArray, n: int) -> FloatArray:
-    """Sums of every window of n samples of channel-major x (c, N) -> (c, N - n + 1)."""
+def window_sums(x: FloatArray, n: int) -> FloatArray:
+    """Sums of every window of n consecutive samples, by blocked running sums.
+
+    Args:
+        x: channel-major samples, shape (c, N), any units.
+        n: window length in samples, 1 <= n <= N.
+
+    Returns:
+        Array (c, N - n + 1): ``out[:, i] = x[:, i:i + n].sum(axis=1)``, units of x. The
+        cumulative sums restart every ``max(n, 128)`` samples, so the rounding does not grow
+        with N.
+    """
     c, num = x.shape
     buf, data = _blocked_buffer(c, num, n)
     data[...] = x
@@ -240,8 +250,8 @@ def window_covariances(commands: np.ndarray, n: int) -> FloatArray:
     x = _centred_channels(o)
     m, num = x.shape
     iu, ju = np.triu_indices(m)
-    s1 = _window_sums(x, n) / n
-    s2 = _window_sums(x[iu] * x[ju], n) / n
+    s1 = window_sums(x, n) / n
+    s2 = window_sums(x[iu] * x[ju], n) / n
     upper = (s2 - s1[iu] * s1[ju]).T
     cov = np.empty((num - n + 1, m, m))
     cov[:, iu, ju] = upper
