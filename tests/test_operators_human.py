@@ -1,4 +1,5 @@
-"""Tests of sc_drake.operators.human against a pure-numpy stand-in machine."""
+"""Tests of sc_drake.operators.human (and its motor model and records) against a pure-numpy
+stand-in machine."""
 
 from dataclasses import dataclass, field
 
@@ -8,17 +9,12 @@ import pytest
 from sc_drake.machine.conventions import NOMINAL_RATES
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, cutting_edge, forward_kinematics
-from sc_drake.operators.human import (
-    DONE_PHASE,
-    TARGET_COLUMNS,
-    HumanOperator,
-    MachineBelief,
-    _min_jerk,
-    joint_tolerances,
-    target_rows,
-)
+from sc_drake.operators.belief import MachineBelief
+from sc_drake.operators.human import DONE_PHASE, HumanOperator, joint_tolerances
+from sc_drake.operators.motor import min_jerk, sample_reaction_time
 from sc_drake.operators.params import SKILLED, novice, with_overrides
 from sc_drake.operators.plan import PHASES, FlatTerrain
+from sc_drake.operators.records import TARGET_COLUMNS, target_rows
 
 DT = 0.01
 Q_HOME = np.array([0.0, 0.6, 1.3, 0.6])
@@ -358,11 +354,16 @@ def test_lever_noise_has_the_documented_standard_deviation():
 
 def test_reaction_times_have_the_documented_mean_and_spread():
     """Sampled reaction times have mean reaction_time and CV reaction_time_cv (lognormal)."""
-    op = HumanOperator(novice(6), dt=DT)
+    skill = novice(6)
     rng = np.random.default_rng(0)
-    rts = np.array([op._sample_reaction(rng) for _ in range(20000)])
-    assert rts.mean() == pytest.approx(novice(6).reaction_time, rel=0.02)
-    assert rts.std() / rts.mean() == pytest.approx(novice(6).reaction_time_cv, rel=0.05)
+    rts = np.array(
+        [
+            sample_reaction_time(skill.reaction_time, skill.reaction_time_cv, rng)
+            for _ in range(20000)
+        ]
+    )
+    assert rts.mean() == pytest.approx(skill.reaction_time, rel=0.02)
+    assert rts.std() / rts.mean() == pytest.approx(skill.reaction_time_cv, rel=0.05)
 
 
 def test_scalar_cutting_edge_matches_forward_kinematics():
@@ -400,11 +401,11 @@ def test_joint_tolerances_are_the_edge_and_tilt_tolerances_in_joint_angles():
 
 def test_minimum_jerk_profile():
     """s(τ) = 10τ³ - 15τ⁴ + 6τ⁵: s(0)=0, s(½)=½, s(1)=1, peak ds/dτ = 1.875 at τ = ½."""
-    assert _min_jerk(0.0) == (0.0, 0.0)
-    assert _min_jerk(0.5) == pytest.approx((0.5, 1.875))
-    assert _min_jerk(1.0) == pytest.approx((1.0, 0.0))
-    assert _min_jerk(0.25)[0] == pytest.approx(10 / 64 - 15 / 256 + 6 / 1024)
-    assert _min_jerk(2.0) == pytest.approx((1.0, 0.0))
+    assert min_jerk(0.0) == (0.0, 0.0)
+    assert min_jerk(0.5) == pytest.approx((0.5, 1.875))
+    assert min_jerk(1.0) == pytest.approx((1.0, 0.0))
+    assert min_jerk(0.25)[0] == pytest.approx(10 / 64 - 15 / 256 + 6 / 1024)
+    assert min_jerk(2.0) == pytest.approx((1.0, 0.0))
 
 
 def test_bad_inputs_raise():

@@ -98,8 +98,9 @@ def test_pure_operator_package_imports_no_drake():
     import sys
 
     code = (
-        "import sys, sc_drake.operators, sc_drake.operators.human, sc_drake.operators.plan, "
-        "sc_drake.operators.ik, sc_drake.operators.params; "
+        "import sys, sc_drake.operators, sc_drake.operators.belief, sc_drake.operators.human, "
+        "sc_drake.operators.ik, sc_drake.operators.motor, sc_drake.operators.params, "
+        "sc_drake.operators.plan, sc_drake.operators.records; "
         "print(any(m.startswith('pydrake') for m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -3,12 +3,14 @@
 import numpy as np
 import pytest
 
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 from sc_drake.machine.kinematics import bucket_holds_soil, forward_kinematics
 from sc_drake.machine.site import DEFAULT_SITE
 from sc_drake.operators.params import SKILLED, with_overrides
 from sc_drake.operators.plan import (
     PHASES,
     FlatTerrain,
+    JointLimits,
     TaskParams,
     TerrainView,
     derive_target,
@@ -125,6 +127,22 @@ def test_perceived_surface_is_the_mean_across_the_bucket_width():
     w = 0.09
     expected = np.mean([0.1 * (-w / 3), 0.0, 0.1 * (w / 3) + 0.3])
     assert perceive_surface(Slope(), 0.5, 0.0, w) == pytest.approx(expected)
+
+
+def test_goals_respect_the_joint_limits_given():
+    """A goal beyond the limits the operator respects is clipped to them and unreachable."""
+    free = derive_target("insert", FlatTerrain(), Q_HOME, EXACT, np.random.default_rng(0))
+    assert free.reachable
+    upper = JOINT_UPPER.copy()
+    upper[3] = free.q[3] - 0.1  # the bucket may not curl as far as the goal needs
+    limits = JointLimits(JOINT_LOWER, upper)
+    held = derive_target(
+        "insert", FlatTerrain(), Q_HOME, EXACT, np.random.default_rng(0), limits=limits
+    )
+    assert not held.reachable and held.q[3] == pytest.approx(upper[3])
+    assert not limits.upper.flags.writeable and JOINT_UPPER.flags.writeable
+    with pytest.raises(ValueError, match="JointLimits"):
+        JointLimits(JOINT_UPPER, JOINT_LOWER)
 
 
 def test_bad_inputs_raise():

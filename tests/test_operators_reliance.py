@@ -5,7 +5,8 @@ import pytest
 from test_operators_human import DT, V_MAX, StandInMachine
 
 from sc_drake.machine.kinematics import forward_kinematics
-from sc_drake.operators.human import HumanOperator, MachineBelief
+from sc_drake.operators.belief import MachineBelief
+from sc_drake.operators.human import HumanOperator
 from sc_drake.operators.params import novice, with_overrides
 from sc_drake.operators.plan import FlatTerrain
 

@@ -6,6 +6,12 @@ rates, the terrain, optionally the bucket's load — and returns its lever comma
 (shape (4,), joint order swing, boom, stick, bucket, in [-1, 1]). It never sees a mode flag:
 assistance can change its behaviour only through what the machine does.
 
+This module is the operator's phase and patience state machine (and its reliance on the
+machine). The pieces it steps live beside it: the motor model (reaction time, minimum-jerk
+profile, lever shaping, noise and lag) in :mod:`sc_drake.operators.motor`, the operator's
+belief about the machine (what its levers explain) in :mod:`sc_drake.operators.belief`, and
+the records of its phases and cycles in :mod:`sc_drake.operators.records`.
+
 Per step (all per joint; parameter values and sources in :mod:`sc_drake.operators.params`):
 
 1. **Perception delay**: the feedback acts on the state observed ``perception_delay`` ago
@@ -26,11 +32,13 @@ Per step (all per joint; parameter values and sources in :mod:`sc_drake.operator
    at a time (the joints with the longest time-to-go first), with ``u = K (q* - q̂)``; it
    leaves a lever once that joint is within half its share of the tolerance
    (:func:`joint_tolerances`) and pauses ``switch_time`` before taking the next.
-4. **Lever shaping**: saturation to [-1, 1], ``sign(u)|u|^γ`` (γ < 1: bang-bang tendency), and
-   the operator's compensation of the valve's dead band.
+4. **Lever shaping** (:func:`~sc_drake.operators.motor.shape_levers`): saturation to [-1, 1],
+   ``sign(u)|u|^γ`` (γ < 1: bang-bang tendency), and the operator's compensation of the
+   valve's dead band.
 5. **Signal-dependent noise** ``N(0, (σ₀ + k|u|)²)`` at the lever, and a **first-order
-   neuromuscular lag** ``T_N`` (the noise is injected before the lag, scaled so that its
-   standard deviation at the lever is σ₀ + k|u| whatever ``dt``).
+   neuromuscular lag** ``T_N`` (:class:`~sc_drake.operators.motor.NeuromuscularLag`; the noise
+   is injected before the lag, scaled so that its standard deviation at the lever is
+   σ₀ + k|u| whatever ``dt``).
 
 Two traits matter once assistance is mixed in, both driven by observation only:
 
@@ -41,13 +49,15 @@ Two traits matter once assistance is mixed in, both driven by observation only:
   at least ``accept_fraction`` of the way; otherwise it keeps trying until the phase or cycle
   timeout abandons the cycle (outcome ``"timeout"``). Never an endless push.
 - **Reliance on automation**: the operator compares the perceived joint rates with the rates
-  its own recent levers explain (its internal model :class:`MachineBelief`: dead band, nominal
-  rates between ``1 / slow_margin`` and ``speed_margin`` times nominal, the valve's response
-  time). Motion that its levers do not explain (a joint moving with no lever, against the
-  lever, or faster than the lever can account for) is the machine's own; so is, while the
-  operator has seen such motion within ``attribution_window``, a joint that moves slower than
-  its lever calls for (held back, away from a joint limit). The operator adopts the fraction
-  ``reliance`` of it into its goal (``q* += reliance · v_unexplained · dt``, bounded by
+  its own recent levers explain (its internal model
+  :class:`~sc_drake.operators.belief.MachineBelief`, applied by
+  :class:`~sc_drake.operators.belief.LeverModel`: dead band, nominal rates between
+  ``1 / slow_margin`` and ``speed_margin`` times nominal, the valve's response time). Motion
+  that its levers do not explain (a joint moving with no lever, against the lever, or faster
+  than the lever can account for) is the machine's own; so is, while the operator has seen
+  such motion within ``attribution_window``, a joint that moves slower than its lever calls
+  for (held back, away from a joint limit). The operator adopts the fraction ``reliance`` of
+  it into its goal (``q* += reliance · v_unexplained · dt``, bounded by
   ``max_reliance_drift``), i.e. partly lets the machine decide where the bucket goes — how
   deep it cuts, how far it curls — and ends the phase when the bucket is at that goal. The
   same rule runs in every mode; in manual mode, with a machine that behaves as the operator
@@ -68,208 +78,41 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sc_drake.machine.checks import check_limits, check_vector, require_nonnegative
-from sc_drake.machine.conventions import JOINT_NAMES, NOMINAL_RATES, NUM_JOINTS
-from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
+from sc_drake.machine.checks import check_vector
+from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.machine.kinematics import (
     DEFAULT_GEOMETRY,
     ExcavatorGeometry,
     cutting_edge,
     forward_kinematics,
 )
+from sc_drake.operators.belief import LeverModel, MachineBelief
+from sc_drake.operators.motor import (
+    NeuromuscularLag,
+    min_jerk,
+    movement_duration,
+    sample_reaction_time,
+    shape_levers,
+)
 from sc_drake.operators.params import SkillParams
-from sc_drake.operators.plan import PHASES, PhaseTarget, TaskParams, TerrainView, derive_target
+from sc_drake.operators.plan import (
+    PHASES,
+    JointLimits,
+    PhaseTarget,
+    TaskParams,
+    TerrainView,
+    derive_target,
+)
+from sc_drake.operators.records import CycleRecord, PhaseRecord
 
 #: Phase index used once the operator has finished its ``max_cycles`` (levers released).
 DONE_PHASE: int = len(PHASES)
-
-
-@dataclass(frozen=True)
-class MachineBelief:
-    """The operator's internal model of the machine it drives.
-
-    Attributes:
-        v_max: full-lever joint rates, shape (4,), rad/s (default the machine's
-            :data:`~sc_drake.machine.conventions.NOMINAL_RATES`).
-        deadband: lever fraction inside which the valve stays closed [-].
-        spool_lag: time constant of the valve's response [s].
-        lower, upper: joint limits the operator respects, each shape (4,), rad.
-        speed_margin: a joint moving in the lever's direction up to this multiple of the
-            nominal rate counts as explained by the lever [-]. 3: the machine's full-lever rate
-            varies with the pose as 1 / moment arm, and the moment arms stay above ≈ 1/3 of
-            their peak (:mod:`~sc_drake.machine.cylinders`), so an operator who knows the machine
-            is not surprised by up to 3× the nominal rate in the direction it pushes.
-        still_speed: a rate below this counts as still [rad/s].
-        response_window: how far back (beyond the perception delay) the operator's own levers
-            are taken to explain the motion it sees: the valve's lag and the arm's catching up
-            [s] (0.2 s ≈ 4 spool time constants).
-        slow_margin: a joint whose levers (over the response window) all push one way beyond
-            the dead band is expected to move that way at no less than ``1 / slow_margin`` of
-            the nominal rate for that lever [-]; slower, it is held back, and what is held back
-            is the nominal rate minus the rate seen. 3: the same pose-dependent spread of the
-            full-lever rate as ``speed_margin``, which also covers a pump shared by two levers
-            (each gets ≥ 0.6 of its solo flow). ``inf`` switches the rule off (a stall is never
-            unexplained).
-        attribution_window: a joint that moves slower than its levers call for is taken to be
-            held back *by the machine* (and adopted into the goal, like motion the levers do not
-            explain) only while the operator has seen the machine move by itself — some joint
-            outside the band its levers explain — within this time [s]. 1 s ≈ 2–3 novice
-            reaction times [est.]. So a machine that is stuck, or a joint held at an
-            obstacle, with nothing moving by itself, is not mistaken for assistance.
-        limit_margin: near a joint limit (within this, rad) a joint that stops is explained by
-            the limit, which the operator knows [rad].
-    """
-
-    v_max: tuple[float, ...] = NOMINAL_RATES
-    deadband: float = 0.1
-    spool_lag: float = 0.05
-    lower: tuple[float, ...] = tuple(float(x) for x in JOINT_LOWER)
-    upper: tuple[float, ...] = tuple(float(x) for x in JOINT_UPPER)
-    speed_margin: float = 3.0
-    still_speed: float = 0.05
-    response_window: float = 0.2
-    slow_margin: float = 3.0
-    attribution_window: float = 1.0
-    limit_margin: float = 0.02
-
-    def __post_init__(self) -> None:
-        check_vector("MachineBelief.v_max", self.v_max, positive=True)
-        check_limits("MachineBelief joint limits", self.lower, self.upper)
-        if not 0.0 <= self.deadband < 1.0:
-            raise ValueError(f"MachineBelief.deadband must be in [0, 1), got {self.deadband}")
-        require_nonnegative(
-            self,
-            "spool_lag",
-            "still_speed",
-            "response_window",
-            "attribution_window",
-            "limit_margin",
-        )
-        if not self.speed_margin >= 1.0:
-            raise ValueError(f"MachineBelief.speed_margin must be >= 1, got {self.speed_margin}")
-        if not self.slow_margin >= 1.0:
-            raise ValueError(f"MachineBelief.slow_margin must be >= 1, got {self.slow_margin}")
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
     a = np.array(a, dtype=float)
     a.setflags(write=False)
     return a
-
-
-@dataclass(frozen=True)
-class PhaseRecord:
-    """How one phase of a cycle went.
-
-    Attributes:
-        phase: phase name.
-        outcome: ``"reached"`` (within tolerance), ``"accepted"`` (stalled, accepted by
-            patience) or ``"timeout"`` (abandoned with the cycle).
-        start_time, end_time: s.
-        target: the goal as the operator derived it at the phase start (its *own* target).
-        final_target: the goal at the phase end (after any reliance drift), shape (4,), rad.
-        q_end: perceived joint positions at the phase end, shape (4,), rad.
-        tolerance: the per-joint share of the operator's tolerance at the goal
-            (:func:`joint_tolerances`), shape (4,), rad.
-        corrections: re-planned attempts made.
-    """
-
-    phase: str
-    outcome: str
-    start_time: float
-    end_time: float
-    target: PhaseTarget
-    final_target: np.ndarray
-    q_end: np.ndarray
-    tolerance: np.ndarray
-    corrections: int
-
-
-@dataclass(frozen=True)
-class CycleRecord:
-    """One cycle of the task, as the operator lived it.
-
-    Attributes:
-        index: cycle number (0-based).
-        operator: the operator's name (``SkillParams.name``).
-        start_time, end_time: s.
-        outcome: ``"completed"`` (all phases done, some perhaps accepted) or ``"timeout"``.
-        phases: the phases entered, in order.
-    """
-
-    index: int
-    operator: str
-    start_time: float
-    end_time: float
-    outcome: str
-    phases: tuple[PhaseRecord, ...]
-
-    @property
-    def duration(self) -> float:
-        """Cycle time, s."""
-        return self.end_time - self.start_time
-
-    @property
-    def targets(self) -> dict[str, np.ndarray]:
-        """The operator's own joint-space target of each phase entered, rad, each shape (4,)."""
-        return {p.phase: np.array(p.target.q) for p in self.phases}
-
-    @property
-    def dig_tip_z(self) -> float:
-        """Intended cutting-edge height at insertion, m (NaN if the cycle never got there)."""
-        for p in self.phases:
-            if p.phase == "insert":
-                return float(p.target.tip[2])
-        return float("nan")
-
-
-#: Columns of :func:`target_rows`, in order.
-TARGET_COLUMNS: tuple[str, ...] = (
-    ("cycle", "phase", "phase_outcome", "cycle_outcome", "start_time", "end_time")
-    + tuple(f"target_{n}" for n in JOINT_NAMES)
-    + tuple(f"final_{n}" for n in JOINT_NAMES)
-    + ("tip_x", "tip_y", "tip_z", "bucket_pitch", "surface_z", "reachable", "corrections")
-)
-
-
-def target_rows(records: list[CycleRecord] | tuple[CycleRecord, ...]) -> list[dict]:
-    """The operator's own targets as table rows (ground truth for scoring identification).
-
-    One row per phase entered, in time order, with the columns :data:`TARGET_COLUMNS`:
-    cycle index, phase name, phase and cycle outcomes, phase start/end times (s), the own
-    joint-space target ``target_<joint>`` (rad, as derived at the phase start), the goal at the
-    phase end ``final_<joint>`` (rad, after any reliance drift), the intended cutting-edge
-    position ``tip_*`` (m), bucket pitch (rad), the perceived surface height (m, NaN for goals
-    that do not follow the terrain), whether the goal was reachable, and the corrections made.
-    """
-    rows = []
-    for r in records:
-        for p in r.phases:
-            row: dict = {
-                "cycle": r.index,
-                "phase": p.phase,
-                "phase_outcome": p.outcome,
-                "cycle_outcome": r.outcome,
-                "start_time": p.start_time,
-                "end_time": p.end_time,
-            }
-            row.update(
-                {f"target_{n}": float(v) for n, v in zip(JOINT_NAMES, p.target.q, strict=True)}
-            )
-            row.update(
-                {f"final_{n}": float(v) for n, v in zip(JOINT_NAMES, p.final_target, strict=True)}
-            )
-            row.update(
-                tip_x=float(p.target.tip[0]),
-                tip_y=float(p.target.tip[1]),
-                tip_z=float(p.target.tip[2]),
-                bucket_pitch=p.target.pitch,
-                surface_z=p.target.surface_z,
-                reachable=p.target.reachable,
-                corrections=p.corrections,
-            )
-            rows.append(row)
-    return rows
 
 
 @dataclass
@@ -397,23 +240,8 @@ def joint_tolerances(
     return tol
 
 
-def _lever_effect(u: float, deadband: float) -> float:
-    """``sign(u) · clip((|u| - deadband) / (1 - deadband), 0, 1)`` for one lever."""
-    c = (abs(u) - deadband) / (1.0 - deadband)
-    c = 0.0 if c < 0.0 else (1.0 if c > 1.0 else c)
-    return (1.0 if u > 0.0 else (-1.0 if u < 0.0 else 0.0)) * c
-
-
 #: Lever intent of a released (or finished) operator.
 _ZEROS4 = (0.0, 0.0, 0.0, 0.0)
-
-
-def _min_jerk(tau: float) -> tuple[float, float]:
-    """Minimum-jerk profile s(τ) and ds/dτ for τ in [0, 1] (Flash & Hogan 1985)."""
-    t = min(max(tau, 0.0), 1.0)
-    s = t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
-    ds = 30.0 * t * t * (1.0 - t) * (1.0 - t)
-    return s, ds
 
 
 class HumanOperator:
@@ -451,6 +279,7 @@ class HumanOperator:
         self.v_max = np.asarray(self.machine.v_max, dtype=float)
         self.lower = np.asarray(self.machine.lower, dtype=float)
         self.upper = np.asarray(self.machine.upper, dtype=float)
+        self.limits = JointLimits(self.lower, self.upper)
         self.gain = skill.crossover_frequency / self.v_max
         self.delay_steps = int(round(skill.perception_delay / self.dt))
         lag_window = skill.perception_delay + self.machine.response_window
@@ -462,16 +291,12 @@ class HumanOperator:
         self._lower_list = self.lower.tolist()
         self._upper_list = self.upper.tolist()
         self._gain_list = self.gain.tolist()
-        self._expect_scale = (self.machine.speed_margin * self.v_max).tolist()
-        self._slow_scale = (self.v_max / self.machine.slow_margin).tolist()
+        self.lever_model = LeverModel(self.machine)
         lo_k, hi_k = self.cmd_window
         self._window_rows = [
             [(r - k) % self.n_cmd for k in range(lo_k, hi_k + 1)] for r in range(self.n_cmd)
         ]
-        tn = skill.neuromuscular_lag
-        self.alpha = float(1.0 - np.exp(-self.dt / tn))
-        # white input noise std that gives std 1 at the lever after the first-order lag
-        self.noise_scale = float(np.sqrt((2.0 - self.alpha) / self.alpha))
+        self.lag = NeuromuscularLag.of(skill, self.dt)
         # The generator every step draws from, set to the stepped memory's ``rng_state``
         # (skipped when it is already in that state: the state it left after the last step);
         # the lock keeps concurrent steps of one operator from sharing it.
@@ -572,28 +397,14 @@ class HumanOperator:
             self._check_progress(state, t, q_seen, terrain, bucket_load)
 
         intent = self._intent(state, t, q_seen) if state.phase < DONE_PHASE else _ZEROS4
-        # Per joint, in plain floats (numpy's per-call cost dominates on 4 values; the same
-        # operations in the same order): sigma = noise_base + noise_gain |intent|, noise =
-        # sigma noise_scale z, lever <- clip(lever + alpha (intent + noise - lever), -1, 1).
         z = self._rng.standard_normal(NUM_JOINTS).tolist()
-        nb, ng, scale, alpha = sk.noise_base, sk.noise_gain, self.noise_scale, self.alpha
-        lever = []
-        for ui, zi, li in zip(intent, z, state.lever, strict=True):
-            x = li + alpha * (ui + (nb + ng * abs(ui)) * scale * zi - li)
-            lever.append(-1.0 if x < -1.0 else (1.0 if x > 1.0 else x))
-        state.lever = state.cmd[state.step % self.n_cmd] = tuple(lever)
+        lever = self.lag.step(state.lever, intent, z)
+        state.lever = state.cmd[state.step % self.n_cmd] = lever
         state.command = np.array(lever)
         state.step += 1
         return np.array(lever)
 
     # ------------------------------------------------------------------ task layer
-    def _sample_reaction(self, rng: np.random.Generator) -> float:
-        sk = self.skill
-        s2 = np.log1p(sk.reaction_time_cv**2)
-        return float(
-            np.exp(np.log(sk.reaction_time) - 0.5 * s2 + np.sqrt(s2) * rng.standard_normal())
-        )
-
     def _bucket_at_goal(self, state: OperatorState, q_seen: tuple[float, ...]) -> bool:
         """Whether the operator sees the bucket at its goal (edge position and tilt)."""
         x0, y0, z0, _, _, p0 = cutting_edge(state.target.tolist(), self.task.geometry)
@@ -615,7 +426,10 @@ class HumanOperator:
         The levers are released meanwhile; the movement is planned from the pose perceived when
         the reaction time has elapsed (:meth:`_start_movement`).
         """
-        state.react_until = t + self._sample_reaction(self._rng)
+        sk = self.skill
+        state.react_until = t + sample_reaction_time(
+            sk.reaction_time, sk.reaction_time_cv, self._rng
+        )
         state.plan_pending = True
         state.active = (False, False, False, False)
         state.next_switch = state.react_until
@@ -627,9 +441,7 @@ class HumanOperator:
         state.plan_q0 = np.array(q_seen)
         state.plan_t0 = t
         span = np.abs(state.target - state.plan_q0)
-        state.plan_duration = max(
-            float(np.max(1.875 * span / (self.skill.peak_lever * self.v_max))), 0.2
-        )
+        state.plan_duration = movement_duration(span, self.skill.peak_lever, self.v_max)
 
     def _enter_phase(
         self,
@@ -647,7 +459,7 @@ class HumanOperator:
             state.target = np.full(4, np.nan)
             return
         tgt = derive_target(
-            PHASES[index], terrain, q_seen, self.skill, self._rng, self.task, self.lower, self.upper
+            PHASES[index], terrain, q_seen, self.skill, self._rng, self.task, self.limits
         )
         state.phase_target = tgt
         state.own_target = np.array(tgt.q, dtype=float)
@@ -790,41 +602,10 @@ class HumanOperator:
         if sk.reliance == 0.0 or state.step < self.cmd_window[1]:
             return
         m = self.machine
-        # The levers of the response window: rows step - k (k = cmd_window[0]..[1]) of the
-        # ring buffer. Per joint the rate they explain spans [min, max] over the window of
-        # expected = speed_margin v_max eff(u), eff(u) = sign(u) clip((|u| - db) / (1 - db),
-        # 0, 1). eff and the product by the positive speed_margin v_max are non-decreasing in
-        # u (also in floating point), so that span is reached at the window's extreme levers:
-        # the min and max of each joint's levers over the window, then plain floats per joint.
+        # the levers of the response window: rows step - k (k = cmd_window[0]..[1]) of the
+        # ring buffer
         window = [state.cmd[r] for r in self._window_rows[state.step % self.n_cmd]]
-        db, still = m.deadband, m.still_speed
-        unexplained = []
-        short = []  # how much slower than its levers call for (0 where that is explained)
-        for c, s_slow, vm, levers, v, q, q_lo, q_hi in zip(
-            self._expect_scale,
-            self._slow_scale,
-            self._v_max_list,
-            zip(*window, strict=True),
-            v_seen,
-            q_seen,
-            self._lower_list,
-            self._upper_list,
-            strict=True,
-        ):
-            e_lo, e_hi = _lever_effect(min(levers), db), _lever_effect(max(levers), db)
-            lo = min(c * e_lo, 0.0) - still
-            hi = max(c * e_hi, 0.0) + still
-            x = v - (lo if v < lo else (hi if v > hi else v))
-            unexplained.append(x)
-            # held back: slower than 1 / slow_margin of the nominal rate of the window's
-            # weakest lever; what the machine took away is measured from that nominal rate
-            d = 0.0
-            if x == 0.0:
-                if e_lo > 0.0 and q < q_hi - m.limit_margin and v < s_slow * e_lo - still:
-                    d = v - vm * e_lo
-                elif e_hi < 0.0 and q > q_lo + m.limit_margin and v > s_slow * e_hi + still:
-                    d = v - vm * e_hi
-            short.append(d)
+        unexplained, short = self.lever_model.explain(window, q_seen, v_seen)
         if any(unexplained):
             state.machine_moved_at = t
         if any(short) and t - state.machine_moved_at <= m.attribution_window:
@@ -872,8 +653,8 @@ class HumanOperator:
             dur = state.plan_duration
             tau_now = (t - state.plan_t0) / dur
             tau_seen = (t - sk.perception_delay - state.plan_t0) / dur
-            _, ds = _min_jerk(tau_now)
-            s_seen, _ = _min_jerk(tau_seen)
+            _, ds = min_jerk(tau_now)
+            s_seen, _ = min_jerk(tau_seen)
             x = []
             for tg, p0, qi, vm, g in zip(
                 target, state.plan_q0.tolist(), qs, self._v_max_list, gain, strict=True
@@ -899,12 +680,4 @@ class HumanOperator:
                     taken = set(order[:free].tolist())
                     active = state.active = tuple(a or i in taken for i, a in enumerate(active))
             x = [g * e if a else 0.0 for g, e, a in zip(gain, err, active, strict=True)]
-        gamma = sk.lever_gamma
-        pre = sk.deadband_compensation * self.machine.deadband
-        intent = []
-        for v in x:
-            v = -1.0 if v < -1.0 else (1.0 if v > 1.0 else v)
-            m = abs(v) ** gamma
-            sign = 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
-            intent.append(sign * (pre + (1.0 - pre) * m if m > 1e-3 else 0.0))
-        return intent
+        return shape_levers(x, sk.lever_gamma, sk.deadband_compensation * self.machine.deadband)

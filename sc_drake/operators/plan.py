@@ -26,12 +26,12 @@ deepens. The dump goal lies over the truck bed (``SiteLayout.truck_*``). A skill
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from sc_drake.machine.checks import check_vector, require_positive
+from sc_drake.machine.checks import check_limits, check_vector, require_positive
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry, forward_kinematics
 from sc_drake.machine.site import DEFAULT_SITE, SiteLayout
@@ -185,6 +185,32 @@ class TaskParams:
         return s.truck_bed_z + s.truck_wall_height + self.lift_clearance
 
 
+def _hold_read_only(owner: object, *names: str) -> None:
+    """Replace the array attributes ``names`` of the frozen ``owner`` by read-only float copies."""
+    for name in names:
+        arr = np.array(getattr(owner, name), dtype=float)
+        arr.setflags(write=False)
+        object.__setattr__(owner, name, arr)
+
+
+@dataclass(frozen=True)
+class JointLimits:
+    """Joint limits the operator respects when it aims.
+
+    Attributes:
+        lower, upper: each shape (4,), rad, ``lower < upper`` on every joint (held as read-only
+            float copies; default the machine's
+            :data:`~sc_drake.machine.cylinders.JOINT_LOWER` and ``JOINT_UPPER``).
+    """
+
+    lower: np.ndarray = field(default_factory=lambda: JOINT_LOWER)
+    upper: np.ndarray = field(default_factory=lambda: JOINT_UPPER)
+
+    def __post_init__(self) -> None:
+        check_limits("JointLimits", self.lower, self.upper)
+        _hold_read_only(self, "lower", "upper")
+
+
 @dataclass(frozen=True)
 class PhaseTarget:
     """One goal of the plan, as the operator derived it.
@@ -208,10 +234,7 @@ class PhaseTarget:
     reachable: bool
 
     def __post_init__(self) -> None:
-        for name in ("q", "tip"):
-            arr = np.array(getattr(self, name), dtype=float)
-            arr.setflags(write=False)
-            object.__setattr__(self, name, arr)
+        _hold_read_only(self, "q", "tip")
 
 
 def perceive_surface(view: TerrainView, x: float, y: float, width: float) -> float:
@@ -238,8 +261,7 @@ def derive_target(
     skill: SkillParams,
     rng: np.random.Generator,
     task: TaskParams = TaskParams(),
-    lower: np.ndarray = JOINT_LOWER,
-    upper: np.ndarray = JOINT_UPPER,
+    limits: JointLimits = JointLimits(),
 ) -> PhaseTarget:
     """The operator's goal for ``phase``, from what it sees now.
 
@@ -251,7 +273,7 @@ def derive_target(
         skill: operator parameters (aiming and depth-perception errors, cut depth).
         rng: the operator's random generator (draws the aiming errors).
         task: task geometry.
-        lower, upper: joint limits the operator respects, each shape (4,), rad.
+        limits: joint limits the operator respects.
 
     Returns:
         :class:`PhaseTarget`.
@@ -260,6 +282,7 @@ def derive_target(
         raise ValueError(f"phase must be one of {PHASES}, got {phase!r}")
     q_now = check_vector("q_now", q_now)
     g = task.geometry
+    lower, upper = limits.lower, limits.upper
     d_pos = skill.target_position_noise * rng.standard_normal(2)
     d_pitch = skill.target_pitch_noise * rng.standard_normal()
     d_depth = skill.depth_perception_noise * rng.standard_normal()

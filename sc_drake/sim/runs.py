@@ -18,8 +18,8 @@ from pydrake.systems.analysis import Simulator
 
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.machine.conventions import COMMAND_COLUMNS, JOINT_NAMES, POSITION_COLUMNS
-from sc_drake.operators.human import CycleRecord
 from sc_drake.operators.params import SkillParams
+from sc_drake.operators.records import CycleRecord
 from sc_drake.sim.closed_loop import build_closed_loop
 from sc_drake.sim.scenario import Scenario
 from sc_drake.systems.operator_system import OperatorModel

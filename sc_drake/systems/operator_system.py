@@ -26,15 +26,11 @@ from pydrake.systems.framework import (
 )
 
 from sc_drake.machine.conventions import NUM_JOINTS
-from sc_drake.operators.human import (
-    CycleRecord,
-    HumanOperator,
-    MachineBelief,
-    OperatorState,
-    target_rows,
-)
+from sc_drake.operators.belief import MachineBelief
+from sc_drake.operators.human import HumanOperator, OperatorState
 from sc_drake.operators.params import SkillParams
 from sc_drake.operators.plan import FlatTerrain, TaskParams, TerrainView
+from sc_drake.operators.records import CycleRecord, target_rows
 
 
 class OperatorModel(LeafSystem):
@@ -132,7 +128,7 @@ class OperatorModel(LeafSystem):
 
     def target_rows(self, context: Context) -> list[dict]:
         """The operator's own targets per cycle and phase as table rows (see
-        :func:`sc_drake.operators.human.target_rows`)."""
+        :func:`sc_drake.operators.records.target_rows`)."""
         return target_rows(self.get_operator_state(context).records)
 
     def phase_name(self, context: Context) -> str:

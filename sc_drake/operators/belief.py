@@ -1,0 +1,184 @@
+"""The simulated operator's belief about the machine it drives, and what its levers explain.
+
+A :class:`MachineBelief` is the operator's internal model of the machine: its nominal
+full-lever rates, the valve's dead band and response time, the joint limits, and how far from
+those the operator lets the machine stray before it takes the motion as the machine's own.
+:class:`LeverModel` applies it each step: it compares the perceived joint rates with the
+rates the operator's own recent levers explain (a lever moves its joint at up to
+``speed_margin`` times the nominal rate of :func:`lever_effect`, in the lever's direction) and
+returns, per joint, the motion the levers do not explain (a joint moving with no lever,
+against the lever, or faster than the lever accounts for) and how much slower than its levers
+call for a joint moves (held back, away from a joint limit). What the operator does with
+that — its reliance on the machine — is :class:`~sc_drake.operators.human.HumanOperator`'s.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from sc_drake.machine.checks import check_limits, check_vector, require_nonnegative
+from sc_drake.machine.conventions import NOMINAL_RATES
+from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
+
+
+@dataclass(frozen=True)
+class MachineBelief:
+    """The operator's internal model of the machine it drives.
+
+    Attributes:
+        v_max: full-lever joint rates, shape (4,), rad/s (default the machine's
+            :data:`~sc_drake.machine.conventions.NOMINAL_RATES`).
+        deadband: lever fraction inside which the valve stays closed [-].
+        spool_lag: time constant of the valve's response [s].
+        lower, upper: joint limits the operator respects, each shape (4,), rad.
+        speed_margin: a joint moving in the lever's direction up to this multiple of the
+            nominal rate counts as explained by the lever [-]. 3: the machine's full-lever rate
+            varies with the pose as 1 / moment arm, and the moment arms stay above ≈ 1/3 of
+            their peak (:mod:`~sc_drake.machine.cylinders`), so an operator who knows the machine
+            is not surprised by up to 3× the nominal rate in the direction it pushes.
+        still_speed: a rate below this counts as still [rad/s].
+        response_window: how far back (beyond the perception delay) the operator's own levers
+            are taken to explain the motion it sees: the valve's lag and the arm's catching up
+            [s] (0.2 s ≈ 4 spool time constants).
+        slow_margin: a joint whose levers (over the response window) all push one way beyond
+            the dead band is expected to move that way at no less than ``1 / slow_margin`` of
+            the nominal rate for that lever [-]; slower, it is held back, and what is held back
+            is the nominal rate minus the rate seen. 3: the same pose-dependent spread of the
+            full-lever rate as ``speed_margin``, which also covers a pump shared by two levers
+            (each gets ≥ 0.6 of its solo flow). ``inf`` switches the rule off (a stall is never
+            unexplained).
+        attribution_window: a joint that moves slower than its levers call for is taken to be
+            held back *by the machine* (and adopted into the goal, like motion the levers do not
+            explain) only while the operator has seen the machine move by itself — some joint
+            outside the band its levers explain — within this time [s]. 1 s ≈ 2–3 novice
+            reaction times [est.]. So a machine that is stuck, or a joint held at an
+            obstacle, with nothing moving by itself, is not mistaken for assistance.
+        limit_margin: near a joint limit (within this, rad) a joint that stops is explained by
+            the limit, which the operator knows [rad].
+    """
+
+    v_max: tuple[float, ...] = NOMINAL_RATES
+    deadband: float = 0.1
+    spool_lag: float = 0.05
+    lower: tuple[float, ...] = tuple(float(x) for x in JOINT_LOWER)
+    upper: tuple[float, ...] = tuple(float(x) for x in JOINT_UPPER)
+    speed_margin: float = 3.0
+    still_speed: float = 0.05
+    response_window: float = 0.2
+    slow_margin: float = 3.0
+    attribution_window: float = 1.0
+    limit_margin: float = 0.02
+
+    def __post_init__(self) -> None:
+        check_vector("MachineBelief.v_max", self.v_max, positive=True)
+        check_limits("MachineBelief joint limits", self.lower, self.upper)
+        if not 0.0 <= self.deadband < 1.0:
+            raise ValueError(f"MachineBelief.deadband must be in [0, 1), got {self.deadband}")
+        require_nonnegative(
+            self,
+            "spool_lag",
+            "still_speed",
+            "response_window",
+            "attribution_window",
+            "limit_margin",
+        )
+        if not self.speed_margin >= 1.0:
+            raise ValueError(f"MachineBelief.speed_margin must be >= 1, got {self.speed_margin}")
+        if not self.slow_margin >= 1.0:
+            raise ValueError(f"MachineBelief.slow_margin must be >= 1, got {self.slow_margin}")
+
+
+def lever_effect(u: float, deadband: float) -> float:
+    """``sign(u) · clip((|u| - deadband) / (1 - deadband), 0, 1)`` for one lever.
+
+    Args:
+        u: lever command, in [-1, 1].
+        deadband: lever fraction inside which the valve stays closed [-], in [0, 1).
+
+    Returns:
+        the fraction of the full-lever rate the lever calls for, in [-1, 1].
+    """
+    c = (abs(u) - deadband) / (1.0 - deadband)
+    c = 0.0 if c < 0.0 else (1.0 if c > 1.0 else c)
+    return (1.0 if u > 0.0 else (-1.0 if u < 0.0 else 0.0)) * c
+
+
+class LeverModel:
+    """What the operator's own levers explain of the motion it sees, per a :class:`MachineBelief`.
+
+    Holds the belief's per-joint tables as plain floats (numpy's per-call cost dominates on 4
+    values) for :meth:`explain`.
+
+    Args:
+        belief: the operator's model of the machine.
+    """
+
+    def __init__(self, belief: MachineBelief) -> None:
+        self.belief = belief
+        v_max = np.asarray(belief.v_max, dtype=float)
+        self._v_max = v_max.tolist()
+        self._lower = np.asarray(belief.lower, dtype=float).tolist()
+        self._upper = np.asarray(belief.upper, dtype=float).tolist()
+        self._expect_scale = (belief.speed_margin * v_max).tolist()
+        self._slow_scale = (v_max / belief.slow_margin).tolist()
+
+    def explain(
+        self,
+        window: Sequence[tuple[float, ...]],
+        q_seen: tuple[float, ...],
+        v_seen: tuple[float, ...],
+    ) -> tuple[list[float], list[float]]:
+        """Split the perceived rates into what the levers of ``window`` explain and what not.
+
+        Per joint the rate the levers explain spans [min, max] over the window of
+        ``expected = speed_margin v_max lever_effect(u)``, widened by ``still_speed`` on both
+        sides. ``lever_effect`` and the product by the positive ``speed_margin v_max`` are
+        non-decreasing in u (also in floating point), so that span is reached at the window's
+        extreme levers: the min and max of each joint's levers over the window.
+
+        Args:
+            window: the levers the operator takes to explain the motion (the response window
+                behind the perception delay), each 4 floats in [-1, 1].
+            q_seen: perceived joint positions, 4 floats, rad.
+            v_seen: perceived joint rates, 4 floats, rad/s.
+
+        Returns:
+            ``(unexplained, short)``, 4 floats each, rad/s: the rate beyond the explained span
+            (signed; 0 inside it), and, for a joint whose rate is explained but slower than
+            ``1 / slow_margin`` of the nominal rate of the window's weakest lever (and not
+            within ``limit_margin`` of the limit it moves toward), the nominal rate for that
+            lever taken away (signed; 0 otherwise).
+        """
+        m = self.belief
+        db, still = m.deadband, m.still_speed
+        unexplained = []
+        short = []  # how much slower than its levers call for (0 where that is explained)
+        for c, s_slow, vm, levers, v, q, q_lo, q_hi in zip(
+            self._expect_scale,
+            self._slow_scale,
+            self._v_max,
+            zip(*window, strict=True),
+            v_seen,
+            q_seen,
+            self._lower,
+            self._upper,
+            strict=True,
+        ):
+            e_lo, e_hi = lever_effect(min(levers), db), lever_effect(max(levers), db)
+            lo = min(c * e_lo, 0.0) - still
+            hi = max(c * e_hi, 0.0) + still
+            x = v - (lo if v < lo else (hi if v > hi else v))
+            unexplained.append(x)
+            # held back: slower than 1 / slow_margin of the nominal rate of the window's
+            # weakest lever; what the machine took away is measured from that nominal rate
+            d = 0.0
+            if x == 0.0:
+                if e_lo > 0.0 and q < q_hi - m.limit_margin and v < s_slow * e_lo - still:
+                    d = v - vm * e_lo
+                elif e_hi < 0.0 and q > q_lo + m.limit_margin and v > s_slow * e_hi + still:
+                    d = v - vm * e_hi
+            short.append(d)
+        return unexplained, short
