@@ -32,14 +32,6 @@ def test_update_matches_the_pure_model():
     assert act.GetOutputPort("cylinder_lengths").Eval(ctx).shape == (3,)
 
 
-def test_bad_command_names_the_port():
-    act = HydraulicActuator(initial_q=Q0)
-    ctx = act.CreateDefaultContext()
-    act.GetInputPort("valve_command").FixValue(ctx, [0.0, np.nan, 0.0, 0.0])
-    with pytest.raises(ValueError, match="valve_command"):
-        act.EvalUniquePeriodicDiscreteUpdate(ctx)
-
-
 def test_initial_reference_is_clipped_to_the_strokes():
     act = HydraulicActuator(initial_q=np.array([0.0, -10.0, 10.0, 0.0]))
     q = act.initial_reference(np.array([0.0, -10.0, 10.0, 0.0]))

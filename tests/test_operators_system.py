@@ -64,18 +64,6 @@ def build(skill=SKILLED, seed=0, max_cycles=1, terrain=None, load=None):
     return diagram, op, u_log, phase_log, terrain
 
 
-def test_ports_sizes_and_no_direct_feedthrough():
-    """Named ports have the documented sizes and no output depends directly on an input."""
-    op = OperatorModel(SKILLED, seed=0)
-    assert op.GetInputPort("state").size() == 8
-    assert op.GetInputPort("bucket_load").size() == 1
-    op.GetInputPort("terrain")  # abstract
-    for name, size in (("operator_command", 4), ("intended_target", 4), ("phase", 1), ("cycle", 1)):
-        assert op.GetOutputPort(name).size() == size
-    assert not op.HasAnyDirectFeedthrough()
-    assert op.period == DT
-
-
 def test_fixed_inputs_give_a_bounded_command_toward_the_first_goal():
     """With FixValue inputs the operator aims at the position goal over the flat default."""
     op = OperatorModel(SKILLED, seed=0)
@@ -169,17 +157,4 @@ def test_bad_state_input_raises():
     ctx = op.CreateDefaultContext()
     op.GetInputPort("state").FixValue(ctx, np.full(8, np.nan))
     with pytest.raises(ValueError, match="state"):
-        Simulator(op, ctx).AdvanceTo(0.05)
-
-
-@pytest.mark.parametrize("port", ["state", "bucket_load"])
-def test_bad_input_names_its_port(port):
-    """A NaN on the machine-state or the bucket-load input raises a ValueError naming it."""
-    op = OperatorModel(SKILLED, seed=0)
-    ctx = op.CreateDefaultContext()
-    x = np.zeros(8)
-    x[1:4] = (0.5, 1.0, 0.5)
-    op.GetInputPort("state").FixValue(ctx, np.full(8, np.nan) if port == "state" else x)
-    op.GetInputPort("bucket_load").FixValue(ctx, [np.nan if port == "bucket_load" else 0.0])
-    with pytest.raises(ValueError, match=f"input '{port}'"):
         Simulator(op, ctx).AdvanceTo(0.05)

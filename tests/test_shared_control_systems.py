@@ -44,54 +44,6 @@ def advance_ticks(system, context, ticks: int) -> None:
     sim.AdvanceTo((ticks - 0.5) * DT)
 
 
-def port_names(system):
-    ins = {
-        system.get_input_port(i).get_name(): system.get_input_port(i).size()
-        for i in range(system.num_input_ports())
-    }
-    outs = {
-        system.get_output_port(i).get_name(): system.get_output_port(i).size()
-        for i in range(system.num_output_ports())
-    }
-    return ins, outs
-
-
-def test_ports_match_architecture():
-    """Port names and sizes follow the port contracts of docs/architecture.md (abstract ports
-    have size 0)."""
-    sg = subgoal_set()
-    assert port_names(IntentPredictor(sg)) == (
-        {"state": 8, "operator_command": 4, "subgoals": 0, "hold": 1},
-        {"target": 4, "target_index": 1, "confidence": 1, "last_visited": 1},
-    )
-    assert port_names(DscBlender()) == (
-        {"operator_command": 4, "state": 8, "target": 4, "confidence": 1, "hold": 1},
-        {"blended_command": 4, "assist_command": 4, "blend_weight": 1, "oem": 1},
-    )
-    assert port_names(SubgoalAdjuster(sg)) == (
-        {"state": 8, "operator_command": 4, "target_index": 1, "last_visited": 1},
-        {"subgoals": 0, "hold": 1, "aehr": 8},
-    )
-
-
-def feedthrough_pairs(system):
-    return {
-        (system.get_input_port(i).get_name(), system.get_output_port(o).get_name())
-        for i in range(system.num_input_ports())
-        for o in range(system.num_output_ports())
-        if system.HasDirectFeedthrough(i, o)
-    }
-
-
-def test_outputs_from_state_only():
-    """No direct feedthrough, except blended_command ← operator_command (by default)."""
-    sg = subgoal_set()
-    assert feedthrough_pairs(IntentPredictor(sg)) == set()
-    assert feedthrough_pairs(SubgoalAdjuster(sg)) == set()
-    assert feedthrough_pairs(DscBlender()) == {("operator_command", "blended_command")}
-    assert feedthrough_pairs(DscBlender(direct_feedthrough=False)) == set()
-
-
 def test_predictor_predicts_directed_target():
     """With a flat prior, pushing the boom up from g0 makes g2 the target (subgoals and hold
     unconnected: the constructor's set is used and hold reads 0)."""
@@ -279,15 +231,14 @@ def test_adjuster_swai_shift():
 @pytest.mark.parametrize(
     ("system", "port", "value", "match"),
     [
-        ("predictor", "state", state(np.array([np.nan, 0, 1, 0])), "state"),
-        ("blender", "state", state(np.array([0, np.nan, 1, 0])), "state"),
         ("adjuster", "state", state(np.array([0, 0, np.inf, 0])), "state"),
         ("predictor", "operator_command", np.array([0, 0, 3.0, 0]), "u_h"),
         ("adjuster", "target_index", np.array([7.0]), "target_index"),
     ],
 )
 def test_bad_port_values(system, port, value, match):
-    """NaN state, out-of-range commands and indices raise a ValueError naming the system."""
+    """An infinite state, out-of-range commands and indices raise a ValueError naming the
+    system (NaN on every port: tests/test_port_contracts.py)."""
     sg = subgoal_set()
     if system == "predictor":
         sys = IntentPredictor(sg, initial_last_visited=0)

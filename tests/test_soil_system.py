@@ -52,18 +52,6 @@ def one_cycle():
     return q, diagram, soil_sys, sim
 
 
-def test_ports_and_no_direct_feedthrough():
-    """SoilModel has the contract's ports and no direct feedthrough from state."""
-    s = SoilModel()
-    assert s.get_input_port(0).get_name() == "state"
-    assert s.get_input_port(0).size() == 8
-    sizes = {"terrain_version": 1, "bucket_load": 1, "truck_load": 1, "spilled": 1, "dirt_mass": 3}
-    for name, n in sizes.items():
-        assert s.GetOutputPort(name).size() == n
-    s.GetOutputPort("terrain")
-    assert not s.HasAnyDirectFeedthrough()
-
-
 def test_fixed_input_keeps_the_initial_terrain():
     """With the state input fixed above the ground, nothing is cut and outputs are initial."""
     s = SoilModel()
@@ -138,16 +126,6 @@ def test_terrain_output_is_an_immutable_snapshot():
     np.testing.assert_array_equal(before.heights, h0)
     assert after.heights.min() < h0.min()
     assert soil_sys.GetOutputPort("terrain_version").Eval(ctx)[0] != version0
-
-
-def test_nan_state_raises_naming_the_port():
-    """A NaN joint state makes the update raise a ValueError naming the 'state' input."""
-    s = SoilModel()
-    ctx = s.CreateDefaultContext()
-    s.get_input_port(0).FixValue(ctx, np.full(8, np.nan))
-    sim = Simulator(s, ctx)
-    with pytest.raises(ValueError, match="state"):
-        sim.AdvanceTo(0.05)
 
 
 def test_bad_period_raises():

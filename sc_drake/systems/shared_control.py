@@ -59,6 +59,7 @@ from sc_drake.control.params import AdjustParams, BlendParams, IntentParams
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.control.validation import check_command, check_index
 from sc_drake.machine.conventions import NUM_JOINTS
+from sc_drake.systems.ports import eval_finite, eval_optional_finite
 
 #: Update period, s, of a system built without one (the closed loop passes its own).
 DEFAULT_PERIOD = 0.01
@@ -100,9 +101,15 @@ def _eval_finite(system: LeafSystem, port, context: Context) -> np.ndarray:
 def _eval_command(system: LeafSystem, port, context: Context) -> np.ndarray:
     """The normalised operator command (4,) of ``port``, validated (in [-1, 1])."""
     try:
-        return check_command("u_h (operator command)", port.Eval(context))
+        return check_command("input port 'operator_command' (u_h)", port.Eval(context))
     except ValueError as err:
         raise _reraise(system, err) from None
+
+
+def _eval_hold(system: LeafSystem, port, context: Context) -> bool:
+    """The S flag of an optional ``hold`` input (unconnected: False), validated finite."""
+    hold = eval_optional_finite(system, port, context)
+    return hold is not None and hold[0] > 0.5
 
 
 def _reraise(system: LeafSystem, err: ValueError) -> ValueError:
@@ -181,8 +188,8 @@ class IntentPredictor(LeafSystem):
 
     def _update(self, context: Context, state: State) -> None:
         q = _eval_state(self, self._state_port, context)
-        u_h = self._command_port.Eval(context)  # validated by the model (naming u_h)
-        hold = self._hold_port.HasValue(context) and self._hold_port.Eval(context)[0] > 0.5
+        u_h = eval_finite(self, self._command_port, context)  # the model checks its range
+        hold = _eval_hold(self, self._hold_port, context)
         # the update's copy of the state holds the previous values
         abstract = state.get_mutable_abstract_state(self._index)
         prev = abstract.get_value()
@@ -255,8 +262,8 @@ class DscBlender(LeafSystem):
         q = _eval_state(self, self._state_port, context).tolist()
         u_h = _eval_command(self, self._command_port, context).tolist()
         target = _eval_finite(self, self._target_port, context).tolist()
-        confidence = self._confidence_port.Eval(context)[0]
-        hold = self._hold_port.HasValue(context) and self._hold_port.Eval(context)[0] > 0.5
+        confidence = eval_finite(self, self._confidence_port, context)[0]
+        hold = _eval_hold(self, self._hold_port, context)
         try:
             new = self._core.step(
                 xd.value(self._p_group)[0],
@@ -352,8 +359,12 @@ class SubgoalAdjuster(LeafSystem):
         q = _eval_state(self, self._state_port, context)
         u_h = _eval_command(self, self._command_port, context)
         try:
-            target = check_index("target_index", self._target_port.Eval(context)[0], k)
-            last = check_index("last_visited", self._last_port.Eval(context)[0], k)
+            target = check_index(
+                "input port 'target_index'", eval_finite(self, self._target_port, context)[0], k
+            )
+            last = check_index(
+                "input port 'last_visited'", eval_finite(self, self._last_port, context)[0], k
+            )
             new = self._core.step(prev, q, u_h, target, last, self._period)
         except ValueError as err:
             raise _reraise(self, err) from None

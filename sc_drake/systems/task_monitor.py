@@ -12,6 +12,7 @@ from __future__ import annotations
 from pydrake.systems.framework import LeafSystem
 
 from sc_drake.machine.conventions import NUM_JOINTS, SWING
+from sc_drake.systems.ports import eval_finite
 from sc_drake.task.monitor import MonitorParams, initial_monitor_state, monitor_step
 
 
@@ -42,8 +43,8 @@ class TaskMonitor(LeafSystem):
         xd = context.get_discrete_state()
         t_start, load_start, out, initialised = xd.value(self._x).tolist()
         done = float(xd.value(self._cycles)[0])
-        load = float(self._load_port.Eval(context)[0])
-        swing = float(self._state_port.Eval(context)[SWING])
+        load = float(eval_finite(self, self._load_port, context)[0])
+        swing = float(eval_finite(self, self._state_port, context)[SWING])
         state = (t_start, load_start, out, done) if initialised else initial_monitor_state(load)
         state, result = monitor_step(state, context.get_time(), swing, load, self.params)
         discrete_state.get_mutable_vector(self._x).SetFromVector([*state[:3], 1.0])

@@ -41,6 +41,7 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from sc_drake.machine.conventions import JOINT_NAMES, NUM_JOINTS
+from sc_drake.systems.ports import eval_finite
 from sc_drake.teleop.devices import (
     GAMEPAD_DEAD_ZONE,
     HEARTBEAT,
@@ -231,8 +232,9 @@ class ValveGate(LeafSystem):
         self.DeclareVectorOutputPort("valve_command", NUM_JOINTS, self._calc)
 
     def _calc(self, context: Context, output: BasicVector) -> None:
-        if self._status_port.Eval(context)[0] > 0.5:
-            output.SetFromVector(self._command_port.Eval(context))
+        command = eval_finite(self, self._command_port, context)
+        if eval_finite(self, self._status_port, context, checked=1)[0] > 0.5:
+            output.SetFromVector(command)
         else:
             output.SetFromVector(np.zeros(NUM_JOINTS))
 

@@ -15,6 +15,7 @@ from pydrake.systems.framework import LeafSystem
 
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.machine.cylinders import CYLINDERS, cylinder_pins
+from sc_drake.systems.ports import eval_finite
 
 CYLINDER_PATH = "/cylinders"
 _NAMES = ("boom", "stick", "bucket")
@@ -56,7 +57,7 @@ class CylinderVisualizer(LeafSystem):
         self.recording_time_offset = 0.0
 
     def _publish(self, context) -> None:
-        q = self._state_port.Eval(context)[:NUM_JOINTS]
+        q = eval_finite(self, self._state_port, context)[:NUM_JOINTS]
         t = context.get_time() + self.recording_time_offset
         for k, (p, qq) in enumerate(cylinder_pins(q)):
             d = qq - p

@@ -39,6 +39,7 @@ from pydrake.systems.framework import Context, LeafSystem
 
 from sc_drake.machine.conventions import NUM_JOINTS, SAND_BULK_DENSITY
 from sc_drake.machine.kinematics import forward_kinematics
+from sc_drake.systems.ports import eval_finite, eval_optional_finite
 from sc_drake.teleop.devices import HEARTBEAT, HEARTBEAT_MODULUS, HoldReason
 
 ROOT = "/hud"
@@ -186,10 +187,10 @@ class TeleopHud(LeafSystem):
     def _publish(self, context: Context) -> None:
         m = self._meshcat
         t = context.get_time()
-        status = self._status_port.Eval(context)
+        status = eval_finite(self, self._status_port, context, checked=2)  # age may be inf
         self._reason = int(status[1])
         self._set_status(*status_text(self._mode, self._reason, self.paused))
-        done = int(self._cycle_port.Eval(context)[0])
+        done = int(eval_finite(self, self._cycle_port, context)[0])
         if done != self._cycles_done:
             self._cycles_done, self._cycle_start = done, t
         for i in range(self._pips, min(done, MAX_PIPS)):
@@ -199,10 +200,10 @@ class TeleopHud(LeafSystem):
         frac = min(cycle_time / CYCLE_BAR_FULL, 1.0)
         x, y, _ = CYCLE_BAR_XYZ
         m.SetTransform(f"{ROOT}/cycle_bar", RigidTransform([x, y, (frac - 0.5) * CYCLE_BAR_HEIGHT]))
-        p = self._vector(self._p_port, context)
+        p = eval_optional_finite(self, self._p_port, context)
         p_star = float(p[0]) if p is not None else 0.0
-        bucket = float(self._bucket_port.Eval(context)[0]) * SAND_BULK_DENSITY
-        truck = float(self._truck_port.Eval(context)[0]) * SAND_BULK_DENSITY
+        bucket = float(eval_finite(self, self._bucket_port, context)[0]) * SAND_BULK_DENSITY
+        truck = float(eval_finite(self, self._truck_port, context)[0]) * SAND_BULK_DENSITY
         for name, value in (
             ("cycles done", done),
             ("cycle time s", cycle_time),

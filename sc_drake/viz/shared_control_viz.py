@@ -24,6 +24,7 @@ from pydrake.systems.framework import LeafSystem
 
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.machine.kinematics import forward_kinematics
+from sc_drake.systems.ports import eval_optional_finite
 
 ROOT = "/shared_control"
 BAR_HEIGHT = 0.2
@@ -85,7 +86,8 @@ class SharedControlVisualizer(LeafSystem):
         self._aehr_size = None
 
     def _vector(self, port, context, default: float) -> np.ndarray:
-        return port.Eval(context) if port.HasValue(context) else np.array([default])
+        value = eval_optional_finite(self, port, context)
+        return value if value is not None else np.array([default])
 
     def _publish(self, context) -> None:
         m = self._meshcat
@@ -106,7 +108,8 @@ class SharedControlVisualizer(LeafSystem):
             RigidTransform([BAR_XY[0], BAR_XY[1], (p_star - 0.5) * BAR_HEIGHT]),
             t,
         )
-        box = self._vector(self._aehr_port, context, np.nan)
+        # NaN is the adjuster's 'no box' value
+        box = self._aehr_port.Eval(context) if self._aehr_port.HasValue(context) else np.array([np.nan])
         active = box.size == 8 and np.all(np.isfinite(box))
         if active:
             lo, hi = aehr_workspace_box(box[:4], box[4:])

@@ -33,6 +33,7 @@ from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.machine.site import DEFAULT_SITE, SiteLayout
 from sc_drake.soil import Soil, SoilParams
 from sc_drake.soil.heightmap import TerrainView
+from sc_drake.systems.ports import eval_finite
 
 #: Colour of dry sand (RGB in [0, 1]).
 SAND = np.array([0.80, 0.65, 0.42])
@@ -271,10 +272,10 @@ class TerrainVisualizer(LeafSystem):
             centre = 0.5 * (pts.bucket_pivot + pts.bucket_tip)
         else:
             centre = np.zeros(3)
-        bucket = float(self._bucket_port.Eval(context)[0])
-        truck = float(self._truck_port.Eval(context)[0])
+        bucket = float(eval_finite(self, self._bucket_port, context)[0])
+        truck = float(eval_finite(self, self._truck_port, context)[0])
         self.drawing.set_loads(bucket, truck, centre, time=t)
-        version = int(self._version_port.Eval(context)[0])
+        version = int(eval_finite(self, self._version_port, context)[0])
         if version != self._drawn[0] and t - self._drawn[1] >= self._mesh_period - 1e-9:
             self.drawing.draw_live(self._terrain_port.Eval(context))
             self._drawn = (version, t)

@@ -1,0 +1,36 @@
+"""One rule for reading a vector input port: finite, or a ValueError naming the system and
+the port.
+
+Every system of the loop reads its vector inputs through :func:`eval_finite` (or
+:func:`eval_optional_finite` for a port that may stay unconnected), so a NaN or an infinity
+on any wire stops the run with one line such as
+``DscBlender input port 'confidence' must be finite, got [nan]`` instead of spreading.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.systems.framework import Context, InputPort, System
+
+
+def input_error(system: System, port: InputPort, what: str) -> ValueError:
+    """``<System> input port '<name>' <what>`` as a ValueError."""
+    return ValueError(f"{type(system).__name__} input port '{port.get_name()}' {what}")
+
+
+def eval_finite(
+    system: System, port: InputPort, context: Context, checked: int | None = None
+) -> np.ndarray:
+    """The value (n,) of a vector input port, validated finite (only its first ``checked``
+    entries when given: e.g. a status vector whose last entries may be infinite by design)."""
+    x = port.Eval(context)
+    if not all(map(math.isfinite, x[:checked].tolist())):
+        raise input_error(system, port, f"must be finite, got {x.tolist()}")
+    return x
+
+
+def eval_optional_finite(system: System, port: InputPort, context: Context) -> np.ndarray | None:
+    """As :func:`eval_finite`, or None when the port is not connected."""
+    return eval_finite(system, port, context) if port.HasValue(context) else None
