@@ -55,12 +55,8 @@ def print_summary(summary: TeleopSummary) -> None:
     )
 
 
-def run_teleop(args: argparse.Namespace) -> int:
-    """``sc-drake teleop`` (arguments: see :func:`add_parser`)."""
-    from sc_drake.viz.hud import TeleopPageServer, teleop_page_html
-
-    scenario = scenario_from_args(args, DEFAULT_SCENARIO)
-    mode = scenario.mode
+def _load_subgoals_arg(args: argparse.Namespace, mode: str):
+    """The ``--subgoals`` file, checked; ``None`` without it (only ``manual`` may go without)."""
     subgoals = None
     if getattr(args, "subgoals", None):
         try:
@@ -73,6 +69,12 @@ def run_teleop(args: argparse.Namespace) -> int:
             ) from None
     if mode != "manual" and subgoals is None:
         raise CliError(f"--mode {mode} needs --subgoals subgoals.json (from sc-drake identify)")
+    return subgoals
+
+
+def _teleop_config(args: argparse.Namespace) -> TeleopConfig:
+    """The session's :class:`TeleopConfig` from ``--cycles``, ``--duration``, ``--realtime``
+    and ``--stale-timeout``; a :class:`CliError` naming the argument when one is off."""
     stale = getattr(args, "stale_timeout", 0.25)
     try:
         link = LinkParams(stale_timeout=stale)
@@ -83,7 +85,7 @@ def run_teleop(args: argparse.Namespace) -> int:
             f"period), got {stale!r}"
         ) from None
     try:
-        config = TeleopConfig(
+        return TeleopConfig(
             cycles=getattr(args, "cycles", None),
             duration=args.duration,
             realtime=args.realtime,
@@ -91,6 +93,53 @@ def run_teleop(args: argparse.Namespace) -> int:
         )
     except ValueError as err:
         raise CliError(str(err)) from None
+
+
+def _print_instructions(meshcat, page, mode: str, log: Path, link: LinkParams) -> None:
+    """Where to open the session, where it logs, and the gamepad, keyboard and safety rules."""
+    _print(f"Meshcat: {meshcat.web_url()}")
+    if page is not None:
+        _print(f"Teleop page (open this one; it sends the link heartbeat): {page.url}")
+    _print(f"mode {mode}; log {log} (written as it goes)")
+    _print("Gamepad (ISO): left stick = swing / stick, right stick = boom / bucket; Start pauses.")
+    keys = ", ".join(f"{j}: {a[-1]}/{b[-1]}" for j, (a, b) in KEYBOARD_KEYS.items())
+    _print(f"Keyboard: {keys} (decrease/increase); Space stops; P pauses / resumes.")
+    _print(
+        f"Safety: no message from the browser for {link.stale_timeout:.2f} s, a lost gamepad "
+        "or a closed browser holds the machine. Ctrl-C ends the session."
+    )
+
+
+def _write_results(summary: TeleopSummary, out: Path, mode: str, log: Path, subgoals, shared):
+    """The summary JSON, the adjusted subgoals (when the session adjusted them) and, after a
+    ``manual`` session, the ``sc-drake identify`` command for its log."""
+    spath = out / f"teleop_{mode}_summary.json"
+    spath.write_text(
+        json.dumps({**summary.to_dict(), "preset": shared.describe()}, indent=1, default=float)
+    )
+    _print(f"wrote {log} ({summary.rows} rows)\nwrote {spath}")
+    if summary.subgoals_final is not None and hasattr(subgoals, "to_json"):
+        fpath = out / f"teleop_{mode}_subgoals_final.json"
+        with contextlib.suppress(ValueError):
+            dataclasses.replace(subgoals, subgoals=summary.subgoals_final.subgoals).save(fpath)
+            _print(f"wrote {fpath} (the adjusted subgoals; --subgoals of a next trial)")
+    if mode == "manual":
+        _print(
+            "identify subgoals from this demonstration:\n  sc-drake identify "
+            f"{log} --time-col time --command-cols {','.join(COMMAND_COLUMNS)} "
+            f"--state-cols {','.join(POSITION_COLUMNS)} --out subgoals.json"
+        )
+
+
+def run_teleop(args: argparse.Namespace) -> int:
+    """``sc-drake teleop`` (arguments: see :func:`add_parser`)."""
+    from sc_drake.viz.hud import TeleopPageServer, teleop_page_html
+
+    scenario = scenario_from_args(args, DEFAULT_SCENARIO)
+    mode = scenario.mode
+    subgoals = _load_subgoals_arg(args, mode)
+    config = _teleop_config(args)
+    link = config.link
     out = Path(getattr(args, "out", None) or "sc_drake_out/teleop")
     log = Path(args.log) if getattr(args, "log", None) else out / f"teleop_{mode}.csv"
     shared = scenario.shared_control.to_params()
@@ -110,39 +159,14 @@ def run_teleop(args: argparse.Namespace) -> int:
         page = TeleopPageServer(teleop_page_html(meshcat, link.heartbeat_period))
     except (OSError, ValueError) as err:
         _print(f"teleop: no teleop page ({err}); use Drake's page (no heartbeat)")
-    _print(f"Meshcat: {meshcat.web_url()}")
-    if page is not None:
-        _print(f"Teleop page (open this one; it sends the link heartbeat): {page.url}")
-    _print(f"mode {mode}; log {log} (written as it goes)")
-    _print("Gamepad (ISO): left stick = swing / stick, right stick = boom / bucket; Start pauses.")
-    keys = ", ".join(f"{j}: {a[-1]}/{b[-1]}" for j, (a, b) in KEYBOARD_KEYS.items())
-    _print(f"Keyboard: {keys} (decrease/increase); Space stops; P pauses / resumes.")
-    _print(
-        f"Safety: no message from the browser for {link.stale_timeout:.2f} s, a lost gamepad "
-        "or a closed browser holds the machine. Ctrl-C ends the session."
-    )
+    _print_instructions(meshcat, page, mode, log, link)
     try:
         summary = session.run()
     finally:
         if page is not None:
             page.close()
     print_summary(summary)
-    spath = out / f"teleop_{mode}_summary.json"
-    spath.write_text(
-        json.dumps({**summary.to_dict(), "preset": shared.describe()}, indent=1, default=float)
-    )
-    _print(f"wrote {log} ({summary.rows} rows)\nwrote {spath}")
-    if summary.subgoals_final is not None and hasattr(subgoals, "to_json"):
-        fpath = out / f"teleop_{mode}_subgoals_final.json"
-        with contextlib.suppress(ValueError):
-            dataclasses.replace(subgoals, subgoals=summary.subgoals_final.subgoals).save(fpath)
-            _print(f"wrote {fpath} (the adjusted subgoals; --subgoals of a next trial)")
-    if mode == "manual":
-        _print(
-            "identify subgoals from this demonstration:\n  sc-drake identify "
-            f"{log} --time-col time --command-cols {','.join(COMMAND_COLUMNS)} "
-            f"--state-cols {','.join(POSITION_COLUMNS)} --out subgoals.json"
-        )
+    _write_results(summary, out, mode, log, subgoals, shared)
     return 0
 
 
