@@ -10,6 +10,7 @@ from sc_drake.identification import (
     generate_demo,
 )
 from sc_drake.identification.figures import (
+    ClusteredDemo,
     is_excavator_states,
     plot_wireframes,
     write_fit_figures,
@@ -49,5 +50,5 @@ def test_low_dimensional_figures_have_no_wireframes(tmp_path, m):
     assert [p.name for p in paths] == ["p_mcv.png", "p_scatter.png", "p_visits.png"]
     assert all(p.read_bytes()[:8] == PNG for p in paths)
     with pytest.raises(ValueError, match="4 excavator joints"):
-        plot_wireframes(demo.log, mask, labels, model, tmp_path / "w.png")
+        plot_wireframes(ClusteredDemo(demo.log, model, mask, labels), tmp_path / "w.png")
     assert np.all(np.isfinite(model.subgoals))

@@ -20,6 +20,7 @@ module changes no global matplotlib state.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from itertools import combinations
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -53,6 +54,25 @@ def _save(fig: Figure, path: str | Path) -> Path:
     FigureCanvasAgg(fig)
     fig.savefig(p, dpi=110)
     return p
+
+
+@dataclass(frozen=True, eq=False)
+class ClusteredDemo:
+    """A demonstration, the points its identification clustered and the model it gave.
+
+    Attributes:
+        log: the demonstration (N samples, m states).
+        model: the identified model (K subgoals, state units).
+        mask: (N,) bool, the clustered samples: the subgoal distribution, or the events of the
+            recurrent rule.
+        labels: (P,) subgoal index of each clustered sample (P = ``mask.sum()``, temporal
+            order); -1 for a point in no subgoal (an event whose cluster did not recur).
+    """
+
+    log: DemoLog
+    model: SubgoalModel
+    mask: np.ndarray
+    labels: np.ndarray
 
 
 def _colors(k: int) -> np.ndarray:
@@ -99,27 +119,18 @@ def plot_mcv(
     return _save(fig, path)
 
 
-def plot_scatter(
-    log: DemoLog,
-    mask: np.ndarray,
-    labels: np.ndarray,
-    model: SubgoalModel,
-    path: str | Path,
-    title: str | None = None,
-) -> Path:
+def plot_scatter(fit: ClusteredDemo, path: str | Path, title: str | None = None) -> Path:
     """Pairwise joint-space projections of trajectory, distribution and subgoals.
 
     Args:
-        log: the demonstration.
-        mask: (N,) distribution samples.
-        labels: (P,) subgoal index of each distribution sample (temporal order); -1 for a
-            point that is in no subgoal (an event whose cluster did not recur), drawn grey.
-        model: the identified model; the components pruned by the clustering, recorded in
+        fit: the demonstration, its clustered points (a label -1 is drawn grey) and its
+            model; the components pruned by the clustering, recorded in
             ``model.params["clustering_result"]["pruned"]`` (means in state units), are drawn
             as grey crosses.
         path: PNG file to write.
         title: optional title.
     """
+    log, model, mask, labels = fit.log, fit.model, fit.mask, fit.labels
     m = log.m
     pairs = list(combinations(range(m), 2)) if m > 1 else [(0, 0)]
     ncol = min(3, len(pairs))
@@ -173,24 +184,16 @@ def _wires(ax: Any, q: np.ndarray, color: Any, lw: float, alpha: float) -> None:
         ax.plot(line[:, 0], line[:, 1], line[:, 2], color=c, lw=lw, alpha=alpha)
 
 
-def plot_wireframes(
-    log: DemoLog,
-    mask: np.ndarray,
-    labels: np.ndarray,
-    model: SubgoalModel,
-    path: str | Path,
-    title: str | None = None,
-) -> Path:
+def plot_wireframes(fit: ClusteredDemo, path: str | Path, title: str | None = None) -> Path:
     """Excavator wireframes (Fig. 10 analog): all configurations, distribution, subgoals.
 
     Args:
-        log: the demonstration, states the four joints in rad (swing, boom, stick, bucket).
-        mask: (N,) distribution samples.
-        labels: (P,) subgoal index of each distribution sample.
-        model: the identified model.
+        fit: the demonstration (states the four joints in rad: swing, boom, stick, bucket),
+            its clustered points and its model.
         path: PNG file to write.
         title: optional title.
     """
+    log, model, mask, labels = fit.log, fit.model, fit.mask, fit.labels
     if log.m != NUM_JOINTS:
         raise ValueError(f"wireframes need the {NUM_JOINTS} excavator joints, the log has {log.m}")
     fig = Figure(figsize=(15, 5.2), layout="constrained")
@@ -277,10 +280,7 @@ def plot_visits(model: SubgoalModel, path: str | Path, title: str | None = None)
 
 def write_figures(
     prefix: str | Path,
-    log: DemoLog,
-    model: SubgoalModel,
-    mask: np.ndarray,
-    labels: np.ndarray,
+    fit: ClusteredDemo,
     mcv: np.ndarray | None = None,
     level: float | None = None,
     excavator: bool | None = None,
@@ -292,8 +292,8 @@ def write_figures(
 
     Args:
         prefix: path prefix of the PNG files.
-        log, model, mask, labels: the demonstration, its model, the clustered points (the
-            distribution's samples, or the events of the recurrent rule) and their labels.
+        fit: the demonstration, its model, the clustered points (the distribution's samples,
+            or the events of the recurrent rule) and their labels.
         mcv, level: M(t) and ``gamma max M`` (MCV method), or None.
         excavator: draw wireframes; None to decide by :func:`is_excavator_states`.
         selection: (N,) eq. 8 selection shaded in the MCV figure; None for ``mask``.
@@ -301,6 +301,7 @@ def write_figures(
     Returns:
         The paths written.
     """
+    log, model, mask = fit.log, fit.model, fit.mask
     base = str(prefix)
     out = []
     method = model.params.get("method", "mcv")
@@ -320,10 +321,7 @@ def write_figures(
         out.append(plot_mcv(log, mcv, level, shaded, base + "_mcv.png"))
     out.append(
         plot_scatter(
-            log,
-            mask,
-            labels,
-            model,
+            fit,
             base + "_scatter.png",
             title=f"{method}: trajectory (grey line), clustered {what} ({int(mask.sum())}; "
             f"grey: did not recur), {model.n_subgoals} subgoals (*, temporal order)\n{k_note}",
@@ -333,10 +331,7 @@ def write_figures(
     if excavator if excavator is not None else is_excavator_states(log.state_names):
         out.append(
             plot_wireframes(
-                log,
-                mask,
-                labels,
-                model,
+                fit,
                 base + "_wireframes.png",
                 title=f"{method}: excavator configurations by forward kinematics",
             )
@@ -359,12 +354,10 @@ def write_fit_figures(
         The paths written.
     """
     i = identifier
+    mask = i.distribution_mask_ if i.events_ is None else _index_mask(i.events_, log.n_samples)
     figures = write_figures(
         prefix,
-        log,
-        i.model_,
-        i.distribution_mask_ if i.events_ is None else _index_mask(i.events_, log.n_samples),
-        i.labels_,
+        ClusteredDemo(log, i.model_, mask, i.labels_),
         i.mcv_,
         i.selection_level_,
         excavator,
