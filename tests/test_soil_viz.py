@@ -14,6 +14,7 @@ from sc_drake.sim.scripted import add_scripted_soil_cycle
 from sc_drake.soil import Soil
 from sc_drake.viz.terrain import (
     TerrainMeshcat,
+    TerrainPeriods,
     TerrainVisualizer,
     add_terrain_visualizer,
     terrain_mesh,
@@ -88,7 +89,9 @@ def test_snapshot_times_must_not_decrease(meshcat):
 def test_recorded_cycle_keyframes_terrain_snapshots_and_loads():
     """A recorded simulated cycle keyframes snapshot visibility and the truck-load scale."""
     mc = Meshcat()
-    diagram, soil, viz, t_end = _cycle_diagram(mc, record=True, snapshot_period=2.0)
+    diagram, soil, viz, t_end = _cycle_diagram(
+        mc, record=True, periods=TerrainPeriods(snapshot_period=2.0)
+    )
     mc.StartRecording(frames_per_second=20.0)
     Simulator(diagram).AdvanceTo(t_end)
     mc.StopRecording()
@@ -127,7 +130,7 @@ def test_visualizer_ports_and_bad_periods(meshcat):
     assert viz.num_output_ports() == 0
     for name in ("publish_period", "mesh_period", "snapshot_period"):
         with pytest.raises(ValueError, match=name):
-            TerrainVisualizer(meshcat, prefix="/t_bad", **{name: 0.0})
+            TerrainPeriods(**{name: 0.0})
 
 
 def test_live_mesh_follows_the_surface_version(meshcat):

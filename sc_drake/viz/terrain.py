@@ -21,6 +21,7 @@ default ``/terrain``):
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -193,6 +194,27 @@ class TerrainMeshcat:
         )
 
 
+@dataclass(frozen=True)
+class TerrainPeriods:
+    """How often a :class:`TerrainVisualizer` draws, s (each > 0).
+
+    Attributes:
+        publish_period: period of the publish event (the loads are placed at each), s.
+        mesh_period: minimum time between live mesh redraws, s.
+        snapshot_period: minimum time between recorded terrain snapshots, s.
+    """
+
+    publish_period: float = 0.05
+    mesh_period: float = 0.1
+    snapshot_period: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("publish_period", "mesh_period", "snapshot_period"):
+            val = getattr(self, name)
+            if not val > 0.0:
+                raise ValueError(f"{name} must be > 0, got {val}")
+
+
 class TerrainVisualizer(LeafSystem):
     """Draws a soil model's terrain and loads into Meshcat from its output ports.
 
@@ -214,11 +236,9 @@ class TerrainVisualizer(LeafSystem):
     Args:
         meshcat: the Meshcat instance.
         params: the soil's parameters (site layout, arm geometry; default ``SoilParams()``).
-        publish_period: s.
-        mesh_period: minimum time between live mesh redraws, s.
+        periods: the publish, redraw and snapshot periods (default ``TerrainPeriods()``).
         record: pass the simulation time as ``time_in_recording`` and add keyframed terrain
             snapshots (use with ``meshcat.StartRecording``).
-        snapshot_period: minimum time between recorded terrain snapshots, s.
         stride: mesh sub-sampling (cells).
         prefix: scene-tree path under which everything is drawn.
     """
@@ -227,26 +247,17 @@ class TerrainVisualizer(LeafSystem):
         self,
         meshcat: Meshcat,
         params: SoilParams | None = None,
-        publish_period: float = 0.05,
-        mesh_period: float = 0.1,
+        periods: TerrainPeriods = TerrainPeriods(),
         record: bool = False,
-        snapshot_period: float = 1.0,
         stride: int = 2,
         prefix: str = "/terrain",
     ) -> None:
         super().__init__()
         params = params if params is not None else SoilParams()
-        for name, val in (
-            ("publish_period", publish_period),
-            ("mesh_period", mesh_period),
-            ("snapshot_period", snapshot_period),
-        ):
-            if not val > 0.0:
-                raise ValueError(f"{name} must be > 0, got {val}")
         self._geometry = params.geometry
         self.drawing = TerrainMeshcat(meshcat, params.site, prefix, stride=stride, record=record)
-        self._mesh_period = mesh_period
-        self._snapshot_period = snapshot_period
+        self._mesh_period = periods.mesh_period
+        self._snapshot_period = periods.snapshot_period
         self._drawn = (-1, -np.inf)  # (surface version, time) of the last live mesh
         self._snapped = (-1, -np.inf)  # same for the last snapshot
         self._state_port = self.DeclareVectorInputPort("state", 2 * NUM_JOINTS)
@@ -256,7 +267,7 @@ class TerrainVisualizer(LeafSystem):
         self._version_port = self.DeclareVectorInputPort("terrain_version", 1)
         self._bucket_port = self.DeclareVectorInputPort("bucket_load", 1)
         self._truck_port = self.DeclareVectorInputPort("truck_load", 1)
-        self.DeclarePeriodicPublishEvent(publish_period, 0.0, self._publish)
+        self.DeclarePeriodicPublishEvent(periods.publish_period, 0.0, self._publish)
 
     @property
     def snapshots(self) -> list[tuple[str, float]]:
