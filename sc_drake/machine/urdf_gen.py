@@ -146,9 +146,11 @@ def _link_xml(name: str, mass: float, boxes: list[Box]) -> str:
     return "\n".join(lines)
 
 
-def _joint_xml(
-    name: str, parent: str, child: str, xyz, axis, k: int, rate: float, effort: float
-) -> str:
+def _joint_xml(name: str, parent: str, child: str, xyz, axis, k: int) -> str:
+    """Joint ``k`` (joint order) as a revolute joint from ``parent`` to ``child`` at ``xyz``
+    (m) about ``axis``, with its limits (``JOINT_LOWER``/``JOINT_UPPER`` rad, effort
+    ``EFFORT_LIMITS[k]``, velocity 3 × ``NOMINAL_RATES[k]`` rad/s) and its transmission."""
+    rate, effort = NOMINAL_RATES[k], EFFORT_LIMITS[k]
     return "\n".join(
         [
             f'  <joint name="{name}" type="revolute">',
@@ -194,9 +196,7 @@ def excavator_urdf(geometry: ExcavatorGeometry = DEFAULT_GEOMETRY) -> str:
         ("bucket", "stick", "bucket", (g.stick_length, 0, 0), (0, 1, 0)),
     ]
     for k, (name, parent, child, xyz, axis) in enumerate(joints):
-        parts.append(
-            _joint_xml(name, parent, child, xyz, axis, k, NOMINAL_RATES[k], EFFORT_LIMITS[k])
-        )
+        parts.append(_joint_xml(name, parent, child, xyz, axis, k))
     parts += [
         '  <joint name="cutting_edge_joint" type="fixed">',
         '    <parent link="bucket"/>',
