@@ -60,22 +60,15 @@ def assert_clean(argv: list[str], code: int, out: str, err: str) -> None:
 @pytest.fixture(scope="module")
 def files(tmp_path_factory) -> dict[str, str]:
     """A demonstration log, a subgoal file, an empty file, a folder, a missing path."""
-    from sc_drake.identification.logio import write_log
+    from sc_drake.identification.logio import DemoLog, save_log
     from sc_drake.identification.model import SubgoalModel
 
     root = tmp_path_factory.mktemp("cli_checks")
     t = np.arange(400) * 0.02
     u = np.column_stack([np.sin(t * (k + 1)) for k in range(4)])
     q = np.cumsum(u, axis=0) * 0.02
-    log = write_log(
-        root / "demo.csv",
-        t,
-        u,
-        q,
-        [f"u_{j}" for j in JOINTS],
-        [f"q_{j}" for j in JOINTS],
-        time_name="time",
-    )
+    names = [f"u_{j}" for j in JOINTS], [f"q_{j}" for j in JOINTS]
+    log = save_log(root / "demo.csv", DemoLog.from_arrays(t, u, q, *names, time_name="time"))
     g = np.array([[0.0, 0.3, 1.4, 1.2], [1.2, 0.6, 1.0, 0.5]])
     model = SubgoalModel(
         subgoals=g,

@@ -8,7 +8,7 @@ from sc_drake.identification.logio import (
     LogFormatError,
     TruncatedRowWarning,
     read_log,
-    write_log,
+    save_log,
 )
 
 
@@ -20,18 +20,23 @@ def _data(n: int = 30, m: int = 2, seed: int = 0):
 
 @pytest.mark.parametrize("suffix", [".csv", ".npz"])
 def test_round_trip_is_exact_with_arbitrary_names(tmp_path, suffix):
-    """write_log then read_log gives back the same floats, columns chosen by name and order."""
+    """save_log then read_log gives back the same floats, columns chosen by name and order;
+    write_log of the arrays writes the same file."""
+    from sc_drake.identification import write_log
+
     t, u, x = _data()
-    path = write_log(
+    names = {"command_names": ["PWM boom", "pwm_stick"], "state_names": ["len A", "lenB"]}
+    extra = {"battery": np.linspace(12, 11, t.size)}
+    path = save_log(
         tmp_path / f"log{suffix}",
-        t,
-        u,
-        x,
-        command_names=["PWM boom", "pwm_stick"],
-        state_names=["len A", "lenB"],
-        extra={"battery": np.linspace(12, 11, t.size)},
-        time_name="Time [s]",
+        DemoLog.from_arrays(t, u, x, **names, time_name="Time [s]"),
+        extra=extra,
     )
+    again = write_log(
+        tmp_path / f"again{suffix}", t, u, x, **names, extra=extra, time_name="Time [s]"
+    )
+    if suffix == ".csv":
+        assert again.read_bytes() == path.read_bytes()
     log = read_log(path, "Time [s]", ["pwm_stick", "PWM boom"], ["lenB", "len A"])
     np.testing.assert_array_equal(log.t, t)
     np.testing.assert_array_equal(log.commands, u[:, ::-1])

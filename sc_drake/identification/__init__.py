@@ -41,6 +41,7 @@ from sc_drake.identification.logio import (
     LogFormatError,
     TruncatedRowWarning,
     read_log,
+    save_log,
     write_log,
 )
 from sc_drake.identification.mcv import (
@@ -115,6 +116,7 @@ __all__ = [
     "primitive_changes",
     "primitives",
     "read_log",
+    "save_log",
     "score_poses",
     "score_subgoals",
     "select_distribution",

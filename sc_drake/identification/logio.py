@@ -91,6 +91,40 @@ class DemoLog:
     state_names: tuple[str, ...]
     time_name: str = "t"
 
+    @classmethod
+    def from_arrays(
+        cls,
+        t: np.ndarray,
+        commands: np.ndarray,
+        states: np.ndarray,
+        command_names: Sequence[str] | None = None,
+        state_names: Sequence[str] | None = None,
+        time_name: str = "t",
+    ) -> DemoLog:
+        """A log of arrays, with :func:`default_names` for the names not given.
+
+        Args:
+            t: times (N,), s.
+            commands: (N, m) commands ((N,) for m = 1).
+            states: (N, m) states ((N,) for m = 1).
+            command_names: m names; default :func:`default_names`.
+            state_names: m names; default :func:`default_names`.
+            time_name: name of the time column.
+        """
+        u = np.asarray(commands, dtype=float)
+        x = np.asarray(states, dtype=float)
+        u = u[:, None] if u.ndim == 1 else u
+        x = x[:, None] if x.ndim == 1 else x
+        dc, ds = default_names(u.shape[1])
+        return cls(
+            t=np.asarray(t, dtype=float),
+            commands=u,
+            states=x,
+            command_names=tuple(command_names) if command_names is not None else dc,
+            state_names=tuple(state_names) if state_names is not None else ds,
+            time_name=time_name,
+        )
+
     def __post_init__(self) -> None:
         t = np.array(self.t, dtype=float)
         u = np.array(self.commands, dtype=float)
@@ -398,40 +432,40 @@ def write_log(
     t: np.ndarray,
     commands: np.ndarray,
     states: np.ndarray,
-    command_names: Sequence[str] | None = None,
-    state_names: Sequence[str] | None = None,
+    *,
     extra: Mapping[str, np.ndarray] | None = None,
-    time_name: str = "t",
+    **names,
 ) -> Path:
-    """Write a log as CSV (``.csv``) or NPZ (``.npz``), readable by :func:`read_log`.
+    """:func:`save_log` of :meth:`DemoLog.from_arrays`: the arrays written as CSV (``.csv``) or
+    NPZ (``.npz``), readable by :func:`read_log`.
 
     Args:
         path: output file; the extension selects the format.
         t: times (N,), s.
         commands: (N, m) commands.
         states: (N, m) states.
-        command_names: m names; default :func:`default_names`.
-        state_names: m names; default :func:`default_names`.
         extra: further columns, name -> (N,) array, written after the states.
-        time_name: name of the time column.
+        names: ``command_names``, ``state_names`` (m names each; default
+            :func:`default_names`) and ``time_name``, as for :meth:`DemoLog.from_arrays`.
+
+    Returns:
+        The path written.
+    """
+    return save_log(path, DemoLog.from_arrays(t, commands, states, **names), extra)
+
+
+def save_log(path: str | Path, log: DemoLog, extra: Mapping[str, np.ndarray] | None = None) -> Path:
+    """Write a log as CSV (``.csv``) or NPZ (``.npz``), readable by :func:`read_log`.
+
+    Args:
+        path: output file; the extension selects the format.
+        log: the demonstration (time (N,) s, commands and states (N, m), their names).
+        extra: further columns, name -> (N,) array, written after the states.
 
     Returns:
         The path written. CSV values are written with 17 significant digits, so reading the
         file back gives the same floats.
     """
-    u = np.asarray(commands, dtype=float)
-    x = np.asarray(states, dtype=float)
-    u = u[:, None] if u.ndim == 1 else u
-    x = x[:, None] if x.ndim == 1 else x
-    dc, ds = default_names(u.shape[1])
-    log = DemoLog(
-        t=np.asarray(t, dtype=float),
-        commands=u,
-        states=x,
-        command_names=tuple(command_names) if command_names is not None else dc,
-        state_names=tuple(state_names) if state_names is not None else ds,
-        time_name=time_name,
-    )
     names = [log.time_name, *log.command_names, *log.state_names]
     columns = [log.t, *log.commands.T, *log.states.T]
     for name, col in (extra or {}).items():
