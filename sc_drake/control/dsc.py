@@ -208,21 +208,24 @@ class DscBlenderCore:
         u_h = check_command("u_h (operator command)", u_h)
         q = check_vector("q (joint positions)", q)
         target = check_vector("target", target)
-        return self.step(
-            state.p,
-            state.omega,
-            u_h.tolist(),
-            q.tolist(),
-            target.tolist(),
-            confidence,
-            hold,
-            check_dt(dt),
+        return self.advance(
+            state, u_h.tolist(), q.tolist(), target.tolist(), confidence, hold, check_dt(dt)
         )
 
-    def step(
+    def step(self, p_prev: float, omega_prev: float, *inputs) -> BlendState:
+        """:meth:`advance` from the previous p* and ω given apart, the form the LeafSystem in
+        ``sc_drake.systems.shared_control`` calls (new code calls :meth:`advance`).
+
+        Args:
+            p_prev, omega_prev: p* and ω of the previous state.
+            inputs: ``u_h, q, target, confidence, hold, dt``, as for :meth:`advance`.
+        """
+        prev = BlendState(p=p_prev, omega=omega_prev, u_a=None, u_b=None)  # only p, ω are read
+        return self.advance(prev, *inputs)
+
+    def advance(
         self,
-        p_prev: float,
-        omega_prev: float,
+        prev: BlendState,
         u_h: list[float],
         q: list[float],
         target: list[float],
@@ -231,10 +234,12 @@ class DscBlenderCore:
         dt: float,
     ) -> BlendState:
         """:meth:`update` on inputs already validated (the LeafSystem checks its ports once),
-        given as plain floats: for 4-vectors numpy's per-call cost dominates.
+        given as plain floats: for 4-vectors numpy's per-call cost dominates. Computes u_a
+        (eq. 11), ω (eq. 12), ζ (eq. 13), p* and u_b (eq. 10) for one tick.
 
         Args:
-            p_prev, omega_prev: p* and ω of the previous state.
+            prev: the previous :class:`BlendState`; only its p* (for the rate limit) and ω
+                (frozen inside the AEHR) are read.
             u_h: operator command, 4 floats in [−1, 1].
             q: joint positions, 4 floats, rad (finite).
             target: predicted target subgoal, 4 floats, rad (finite).
@@ -242,6 +247,7 @@ class DscBlenderCore:
             hold: True inside the AEHR (Remark 3: p* = p_hold, ω frozen).
             dt: control period, s (> 0).
         """
+        p_prev, omega_prev = prev.p, prev.omega
         prm = self.params
         error = [g - x for g, x in zip(target, q, strict=True)]  # ε = λ_G − q, rad
         if hold:
