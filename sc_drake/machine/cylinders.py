@@ -133,7 +133,8 @@ class TriangleCylinder:
             ValueError: if a length is outside the triangle's geometric range |a-b|..a+b.
         """
         length = np.asarray(length, dtype=float)
-        c = (self.a**2 + self.b**2 - length**2) / (2.0 * self.a * self.b)
+        a2b2, ab2 = self.triangle_constants
+        c = (a2b2 - length**2) / ab2
         if np.any(np.abs(c) > 1.0 + 1e-12) or np.any(~np.isfinite(c)):
             raise ValueError(
                 f"cylinder length outside the geometric range [{abs(self.a - self.b)}, "
