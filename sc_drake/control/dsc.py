@@ -212,17 +212,6 @@ class DscBlenderCore:
             state, u_h.tolist(), q.tolist(), target.tolist(), confidence, hold, check_dt(dt)
         )
 
-    def step(self, p_prev: float, omega_prev: float, *inputs) -> BlendState:
-        """:meth:`advance` from the previous p* and ω given apart, the form the LeafSystem in
-        ``sc_drake.systems.shared_control`` calls (new code calls :meth:`advance`).
-
-        Args:
-            p_prev, omega_prev: p* and ω of the previous state.
-            inputs: ``u_h, q, target, confidence, hold, dt``, as for :meth:`advance`.
-        """
-        prev = BlendState(p=p_prev, omega=omega_prev, u_a=None, u_b=None)  # only p, ω are read
-        return self.advance(prev, *inputs)
-
     def advance(
         self,
         prev: BlendState,

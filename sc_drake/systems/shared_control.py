@@ -53,7 +53,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
 
 from sc_drake.control.adjust import SubgoalAdjusterCore
-from sc_drake.control.dsc import DscBlenderCore
+from sc_drake.control.dsc import BlendState, DscBlenderCore
 from sc_drake.control.intent import IntentModel, TransitionDirectionPredictor
 from sc_drake.control.params import AdjustParams, BlendParams, IntentParams
 from sc_drake.control.subgoals import SubgoalSet
@@ -265,9 +265,14 @@ class DscBlender(LeafSystem):
         confidence = eval_finite(self, self._confidence_port, context)[0]
         hold = _eval_hold(self, self._hold_port, context)
         try:
-            new = self._core.step(
-                xd.value(self._p_group)[0],
-                xd.value(self._omega_group)[0],
+            prev = BlendState(
+                p=xd.value(self._p_group)[0],
+                omega=xd.value(self._omega_group)[0],
+                u_a=None,
+                u_b=None,
+            )  # advance reads only p* and ω of the previous tick
+            new = self._core.advance(
+                prev,
                 u_h,
                 q,
                 target,

@@ -109,7 +109,11 @@ class SharedControlVisualizer(LeafSystem):
             t,
         )
         # NaN is the adjuster's 'no box' value
-        box = self._aehr_port.Eval(context) if self._aehr_port.HasValue(context) else np.array([np.nan])
+        box = (
+            self._aehr_port.Eval(context)
+            if self._aehr_port.HasValue(context)
+            else np.array([np.nan])
+        )
         active = box.size == 8 and np.all(np.isfinite(box))
         if active:
             lo, hi = aehr_workspace_box(box[:4], box[4:])
