@@ -4,7 +4,8 @@
                                     [--presets paper tuned] [--intents before after]
                                     [--population hand|calibrated|FILE] [--seed 2024]
 
-For each operator of the study (``StudyConfig`` seeds, as in
+For each operator of the study (its seeds from
+:func:`~sc_drake.study.protocol.operator_seeds`, as in
 :func:`sc_drake.study.protocol.run_operator`): a skilled 3-cycle demonstration identified with
 ``TASK_IDENTIFICATION``, then the novice's ``bsc`` and ``bsc_sa`` trials of ``--cycles``
 cycles, both with the behaviour seed + 1 as in the study, once with the intent settings of
@@ -38,7 +39,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from sc_drake.control.presets import PAPER_INTENT, TASK_INTENT, preset
-from sc_drake.study.protocol import StudyConfig
+from sc_drake.sim.scenario import StudySettings
+from sc_drake.study.protocol import operator_seeds
 
 MODES = ("bsc", "bsc_sa")
 #: A candidate for the ``paper`` preset's intent, re-examined on the calibrated novices by
@@ -85,23 +87,21 @@ def measure_operator(
     cycles: int,
     n_operators: int,
     population: str = "hand",
-    seed: int = StudyConfig.seed,
+    seed: int = StudySettings.seed,
 ) -> dict[tuple[str, str, str], TrialFigures]:
     """One operator: demonstration, identification, then both modes for every config.
 
     ``configs``: (preset name, intent label, SharedControlConfig); ``population``: a
-    population spec of :func:`sc_drake.study.calibrate.resolve_population`; ``seed``: the
+    population spec of :func:`sc_drake.study.population.resolve_population`; ``seed``: the
     study's master seed. Deterministic.
     """
     from sc_drake.operators.params import SKILLED, novice
     from sc_drake.sim.runs import run_trial
     from sc_drake.sim.scenario import Scenario
-    from sc_drake.study.calibrate import resolve_population
+    from sc_drake.study.population import resolve_population
     from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
 
-    pop_seed, behaviour_seed, demo_seed = StudyConfig(n_operators=n_operators, seed=seed).seeds()[
-        index
-    ]
+    pop_seed, behaviour_seed, demo_seed = operator_seeds(seed, n_operators)[index]
     skill = novice(pop_seed, resolve_population(population)[0])
     demo = run_trial(Scenario(mode="manual"), SKILLED, demo_seed, 3)
     model = identify_from_trial(demo, TASK_IDENTIFICATION)
@@ -142,7 +142,7 @@ def run_all(
     cycles: int,
     workers: int,
     population: str = "hand",
-    seed: int = StudyConfig.seed,
+    seed: int = StudySettings.seed,
 ) -> list[dict]:
     """Every operator's figures, in operator order."""
     if workers <= 1:
@@ -226,15 +226,15 @@ def main() -> None:
     ap.add_argument(
         "--seed",
         type=int,
-        default=StudyConfig.seed,
-        help=f"the study's master seed (default {StudyConfig.seed}, the study's)",
+        default=StudySettings.seed,
+        help=f"the study's master seed (default {StudySettings.seed}, the study's)",
     )
     args = ap.parse_args()
     if args.operators < 1 or args.cycles < 1 or args.workers < 1:
         ap.error("--operators, --cycles and --workers must be >= 1")
     if args.seed < 0:
         ap.error(f"--seed must be >= 0, got {args.seed}")
-    from sc_drake.study.calibrate import resolve_population
+    from sc_drake.study.population import resolve_population
 
     try:
         resolve_population(args.population)

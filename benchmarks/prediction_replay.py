@@ -49,6 +49,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sc_drake.sim.scenario import StudySettings
 from sc_drake.study.protocol import StudyConfig
 
 LOGS = ("state", "operator_command", "blend_weight", "operator_intended_target")
@@ -60,17 +61,14 @@ ONSET_LEVER = 0.3
 AMBIGUOUS_GAP = 0.02
 
 
-def simulate(index: int, n_operators: int, population: str, seed: int = StudyConfig.seed) -> dict:
+def simulate(index: int, n_operators: int, population: str, seed: int = StudySettings.seed) -> dict:
     """Demonstration, identification and the ``bsc`` trial of one study operator (master seed
     ``seed``)."""
     from sc_drake.operators.params import SKILLED
     from sc_drake.sim.runs import run_trial
-    from sc_drake.study.calibrate import resolve_population
     from sc_drake.study.protocol import arm_scenario, identify_from_trial
 
-    cfg = StudyConfig(
-        n_operators=n_operators, population=resolve_population(population)[0], seed=seed
-    )
+    cfg = StudyConfig(StudySettings(n_operators=n_operators, seed=seed, population=population))
     pop_seed, behaviour_seed, demo_seed = cfg.seeds()[index]
     demo = run_trial(arm_scenario("manual", cfg.scenario), SKILLED, demo_seed, cfg.demo_cycles)
     model = identify_from_trial(demo, cfg.identification)
@@ -193,8 +191,8 @@ def main() -> None:
     ap.add_argument(
         "--seed",
         type=int,
-        default=StudyConfig.seed,
-        help=f"master seed (default {StudyConfig.seed}, the study's)",
+        default=StudySettings.seed,
+        help=f"master seed (default {StudySettings.seed}, the study's)",
     )
     ap.add_argument("--workers", type=int, default=2, help="Dask worker processes (default 2)")
     ap.add_argument("--logs", type=Path, default=None, help="cache of the simulated logs (.pkl)")
@@ -220,7 +218,7 @@ def main() -> None:
             dataclasses.replace(preset("paper").intent, **s)
         except (TypeError, ValueError) as exc:
             ap.error(f"settings: {json.dumps(s)}: {exc}")
-    tag = "" if args.seed == StudyConfig.seed else f"_seed{args.seed}"
+    tag = "" if args.seed == StudySettings.seed else f"_seed{args.seed}"
     logs = args.logs or Path(
         f"prediction_replay_{Path(args.population).stem}_{args.operators}{tag}.pkl"
     )

@@ -26,7 +26,7 @@ import numpy as np
 from sc_drake.control.presets import PRESET_NAMES
 from sc_drake.machine.conventions import LB_PER_KG
 from sc_drake.operators.params import NOVICE_POPULATION
-from sc_drake.sim.scenario import Scenario, SharedControlConfig
+from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings
 from sc_drake.study.protocol import OperatorResult, StudyConfig
 from sc_drake.study.runner import load_config, operator_path, run_study
 from sc_drake.study.stats import GROUPS, mean_ci95
@@ -40,9 +40,8 @@ def _group_lb(op: OperatorResult, arm: str, group: str) -> float | None:
 
 def _level(level: float, args, out: Path) -> list[OperatorResult]:
     config = StudyConfig(
-        n_operators=args.operators,
+        StudySettings(n_operators=args.operators, arms=("bsc", "bsc_sa"), population="hand"),
         scenario=Scenario(shared_control=SharedControlConfig(preset=args.preset)),
-        arms=("bsc", "bsc_sa"),
         record_operator=None,
         population=dataclasses.replace(NOVICE_POPULATION, reliance=(level, level)),
     )

@@ -16,6 +16,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from sc_drake.sim.scenario import StudySettings
 from sc_drake.study.protocol import StudyConfig
 from sc_drake.study.runner import print_study, run_study
 
@@ -27,7 +28,7 @@ def main() -> None:
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
     out = Path(args.out or tempfile.mkdtemp(prefix="sc_drake_study_bench_"))
-    config = StudyConfig(n_operators=args.operators)
+    config = StudyConfig(StudySettings(n_operators=args.operators, population="hand"))
     two = run_study(config, out / "workers2", workers=2, progress=False)
     print_study(two)
     print(f"\nstudy, 2 workers: {two.wall_time:.1f} s wall")

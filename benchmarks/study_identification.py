@@ -21,7 +21,7 @@ from sc_drake.identification.mcv import ALIGNMENTS
 from sc_drake.operators.params import SKILLED
 from sc_drake.operators.plan import PHASES
 from sc_drake.sim.runs import run_trial
-from sc_drake.sim.scenario import Scenario
+from sc_drake.sim.scenario import Scenario, StudySettings
 from sc_drake.study.protocol import TASK_IDENTIFICATION, StudyConfig, identify_from_trial
 
 
@@ -30,7 +30,7 @@ def main() -> None:
     ap.add_argument("--operators", type=int, default=10)
     ap.add_argument("--seed", type=int, default=2024)
     args = ap.parse_args()
-    cfg = StudyConfig(n_operators=args.operators, seed=args.seed)
+    cfg = StudyConfig(StudySettings(n_operators=args.operators, seed=args.seed, population="hand"))
     res: dict[str, list] = {a: [] for a in ALIGNMENTS}
     for i, (_, _, demo_seed) in enumerate(cfg.seeds()):
         demo = run_trial(Scenario(mode="manual"), SKILLED, demo_seed, 3)

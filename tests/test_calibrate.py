@@ -8,17 +8,17 @@ import pytest
 from sc_drake.cli import main
 from sc_drake.machine.conventions import LB_PER_KG
 from sc_drake.operators.params import NOVICE_POPULATION
+from sc_drake.sim.scenario import StudySettings
 from sc_drake.study.calibrate import (
     MISSING_PENALTY,
     PARAMETERS,
     CalibrationConfig,
     calibrate,
-    load_population,
     loss,
     loss_inputs,
     population_from,
-    resolve_population,
 )
+from sc_drake.study.population import SHIPPED_POPULATION, load_population, resolve_population
 from sc_drake.study.protocol import StudyConfig
 
 
@@ -71,9 +71,12 @@ def test_population_recentred_with_the_same_half_widths_and_bounds_checked():
 
 
 def test_calibration_and_evaluation_seeds_are_disjoint():
-    """The default calibration's novice seeds share none with the 20-novice evaluation."""
+    """The default calibration's novice seeds share none with the 20-novice evaluation, whose
+    seeds the calibration draws as the study does."""
     cal = {s for row in CalibrationConfig().seeds() for s in row}
-    ev = {s for row in StudyConfig(n_operators=20).seeds() for s in row}
+    evaluation = StudyConfig(StudySettings(n_operators=20, population="hand")).seeds()
+    assert CalibrationConfig().evaluation_seeds() == evaluation  # the study's seed and rule
+    ev = {s for row in evaluation for s in row}
     assert cal and ev and not cal & ev
 
 
@@ -154,8 +157,6 @@ def test_every_corner_of_the_bounds_gives_valid_novices():
 def test_population_specs_resolve(tmp_path):
     """'hand' is the hand-set population, 'calibrated' the shipped one (while there is one), a
     path its file; a missing or bad file is a ValueError naming it."""
-    from sc_drake.study.calibrate import SHIPPED_POPULATION
-
     assert resolve_population("hand") == (NOVICE_POPULATION, "hand")
     pop, source = resolve_population("calibrated")
     if SHIPPED_POPULATION.is_file():

@@ -12,6 +12,7 @@ from sc_drake.control.presets import PAPER, TUNED
 from sc_drake.operators.params import SKILLED
 from sc_drake.operators.plan import PHASES
 from sc_drake.sim.runs import run_trial
+from sc_drake.sim.scenario import StudySettings
 from sc_drake.study.protocol import StudyConfig, arm_scenario, identify_from_trial
 
 pytestmark = pytest.mark.slow
@@ -21,7 +22,7 @@ pytestmark = pytest.mark.slow
 def demonstrations():
     """The first 3 skilled demonstrations of the default study, identified as the study does:
     (subgoals (K, 4) in cycle order, index of the insertion subgoal)."""
-    cfg = StudyConfig(n_operators=3)
+    cfg = StudyConfig(StudySettings(n_operators=3, population="hand"))
     out = []
     for _, _, demo_seed in cfg.seeds():
         demo = run_trial(arm_scenario("manual", cfg.scenario), SKILLED, demo_seed, 3)

@@ -8,11 +8,16 @@ import numpy as np
 import pytest
 from matplotlib import image as mpimg
 
+from sc_drake.sim.scenario import StudySettings
 from sc_drake.study.protocol import StudyConfig
 from sc_drake.study.runner import run_study
 from sc_drake.study.stats import format_table, mean_ci95, summarize
 
-SMALL = StudyConfig(n_operators=2, manual_cycles=3, assisted_cycles=3, demo_cycles=2, seed=7)
+SMALL = StudyConfig(
+    StudySettings(
+        n_operators=2, manual_cycles=3, assisted_cycles=3, demo_cycles=2, seed=7, population="hand"
+    )
+)
 
 
 def test_mean_ci95_by_hand():

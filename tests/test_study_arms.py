@@ -8,7 +8,7 @@ import pytest
 
 from sc_drake.control.presets import PAPER, TUNED
 from sc_drake.machine.kinematics import forward_kinematics
-from sc_drake.sim.scenario import Scenario, SharedControlConfig, load_scenario
+from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings, load_scenario
 from sc_drake.study.diagnostics import cycle_diagnostics, phase_subgoals
 from sc_drake.study.protocol import ARMS, StudyConfig, arm_scenario, arm_shared
 from sc_drake.study.runner import load_config, operator_path, run_study
@@ -44,7 +44,11 @@ def test_arm_scenario_sets_mode_and_controller_only():
 def test_config_scenario_holds_the_study_settings():
     """StudyConfig's scenario carries its settings; from_scenario gives the same config back,
     and the YAML round trip too."""
-    config = StudyConfig(n_operators=3, seed=9, arms=("manual", "bsc_tuned"), demo_trench="reset")
+    settings = StudySettings(
+        n_operators=3, seed=9, arms=("manual", "bsc_tuned"), demo_trench="reset", population="hand"
+    )
+    config = StudyConfig(settings)
+    assert (config.n_operators, config.seed, config.arms) == (3, 9, ("manual", "bsc_tuned"))
     st = config.scenario.study
     assert (st.n_operators, st.seed, st.arms, st.demo_trench) == (
         3,
@@ -62,19 +66,21 @@ def test_config_scenario_holds_the_study_settings():
 
 
 @pytest.mark.parametrize(
-    "kwargs, match",
+    "settings, record, match",
     [
-        ({"arms": ("manual", "nope")}, "unknown arm"),
-        ({"arms": ("bsc", "bsc")}, "repeat"),
-        ({"arms": ()}, "at least one"),
-        ({"demo_trench": "flat"}, "demo_trench"),
-        ({"record_operator": 5, "n_operators": 2}, "record_operator"),
+        ({"arms": ("manual", "nope")}, 0, "unknown arm"),
+        ({"arms": ("bsc", "bsc")}, 0, "repeat"),
+        ({"arms": ()}, 0, "at least one"),
+        ({"demo_trench": "flat"}, 0, "demo_trench"),
+        ({"n_operators": 2}, 5, "record_operator"),
+        ({"n_operators": 2.0}, 0, "n_operators"),
     ],
 )
-def test_config_rejects_bad_values(kwargs, match):
-    """Bad arms, demonstration trench or recorded operator are ValueErrors naming the field."""
+def test_config_rejects_bad_values(settings, record, match):
+    """Bad arms, demonstration trench, operator count or recorded operator are ValueErrors
+    naming the field."""
     with pytest.raises(ValueError, match=match):
-        StudyConfig(**kwargs)
+        StudyConfig(StudySettings(population="hand", **settings), record_operator=record)
 
 
 def test_completion_counts_and_flags_a_group_that_lost_operators():
@@ -147,12 +153,15 @@ def test_cycle_diagnostics_by_hand():
 
 
 TINY = StudyConfig(
-    n_operators=2,
-    seed=5,
-    manual_cycles=3,
-    assisted_cycles=3,
-    demo_cycles=2,
-    arms=("bsc", "bsc_sa_no_swai"),
+    StudySettings(
+        n_operators=2,
+        seed=5,
+        manual_cycles=3,
+        assisted_cycles=3,
+        demo_cycles=2,
+        arms=("bsc", "bsc_sa_no_swai"),
+        population="hand",
+    ),
     record_operator=None,
 )
 

@@ -10,7 +10,8 @@ from sc_drake.cli.common import CliError, run_dask_job
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
-    from sc_drake.study.calibrate import SHIPPED_POPULATION, CalibrationConfig, calibrate
+    from sc_drake.study.calibrate import CalibrationConfig, calibrate
+    from sc_drake.study.population import SHIPPED_POPULATION
 
     try:
         config = CalibrationConfig(

@@ -81,7 +81,7 @@ def _study_config(args: argparse.Namespace, scenario):
     """The :class:`~sc_drake.study.protocol.StudyConfig` of ``scenario``; a population that
     does not load is a one-line error naming ``--population`` (or ``--scenario``, whose
     population it is), any other rejected value one naming ``--scenario``."""
-    from sc_drake.study.calibrate import resolve_population
+    from sc_drake.study.population import resolve_population
     from sc_drake.study.protocol import StudyConfig
 
     spec = scenario.study.population

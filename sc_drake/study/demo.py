@@ -15,12 +15,18 @@ from __future__ import annotations
 import dataclasses
 import json
 import time
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
 
-from sc_drake.sim.runs import TrialResult
+from sc_drake.identification.model import SubgoalModel
+from sc_drake.machine.conventions import LB_PER_KG
+from sc_drake.sim.runs import TrialResult, run_trial, write_demo_log
 from sc_drake.sim.scenario import Scenario, load_scenario, save_scenario
+from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
+from sc_drake.viz.meshcat import start_meshcat
 
 #: The shipped scenario ``sc-drake demo`` runs by default.
 DEMO_SCENARIO = "demo"
@@ -52,15 +58,8 @@ def with_cycles(scenario: Scenario, cycles: int) -> Scenario:
 
 def _trial_job(scenario: Scenario, model_json: str | None, record: bool):
     """One novice trial in a worker process: (TrialResult, the HTML recording or None)."""
-    from sc_drake.identification.model import SubgoalModel
-    from sc_drake.sim.runs import run_trial
-
     model = SubgoalModel.from_json(model_json) if model_json else None
-    meshcat = None
-    if record:
-        from sc_drake.viz.meshcat import start_meshcat
-
-        meshcat = start_meshcat()
+    meshcat = start_meshcat() if record else None
     op = scenario.operator
     r = run_trial(scenario, op.skill(), op.seed, op.cycles, model, meshcat=meshcat, record=record)
     html = meshcat.StaticHtml() if meshcat is not None else None
@@ -68,8 +67,6 @@ def _trial_job(scenario: Scenario, model_json: str | None, record: bool):
 
 
 def _comparison(results: dict[str, TrialResult]) -> str:
-    from sc_drake.machine.conventions import LB_PER_KG
-
     lines = [
         f"{'mode':7s} {'cycles':>6s} {'mean cycle time [s]':>20s} "
         f"{'dirt 1-3 [lb]':>13s} {'dirt 4-6 [lb]':>13s} {'dirt 7-9 [lb]':>13s}"
@@ -94,71 +91,30 @@ def run_demo(out_dir: Path, scenario: Scenario | None = None, workers: int = 2) 
         scenario: the scenario (default :func:`demo_scenario`); its mode is set per trial.
         workers: parallel processes for the three novice trials.
     """
-    from concurrent.futures import ProcessPoolExecutor
-    from multiprocessing import get_context
-
-    from sc_drake.sim.runs import run_trial, write_demo_log
-    from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
-    from sc_drake.viz.figures import plot_blending_signals, plot_subgoal_adjustment
-
     scenario = scenario or demo_scenario()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     files = [save_scenario(scenario, out_dir / "scenario.yaml")]
     wall = time.perf_counter()
-    dem, novice = scenario.demonstrator, scenario.operator
-    print(f"1. {dem.spec} demonstration, {dem.cycles} cycles on a fresh trench ...")
-    demo = run_trial(
-        dataclasses.replace(scenario, mode="manual"), dem.skill(), dem.seed, dem.cycles
-    )
-    log_path, _ = write_demo_log(demo, out_dir / "demonstration.csv")
-    print(
-        f"   {len(demo.cycles)} cycles, mean {np.mean([c.cycle_time for c in demo.cycles]):.1f} s;"
-        f" log {log_path}"
-    )
-    print("2. subgoal identification (MCV + BNPC):")
-    model = identify_from_trial(demo, TASK_IDENTIFICATION)
-    model.save(out_dir / "subgoals.json")
-    print(model.table())
+    model, log_path = _demonstrate(scenario, out_dir)
     shared = scenario.shared_control.to_params()
+    novice = scenario.operator
     print(
         f"3. {novice.spec} in manual, bsc and bsc_sa ({shared.name} preset), "
         f"{novice.cycles} cycles each on deepening trenches ({workers} processes) ..."
     )
-    jobs = {
-        "manual": (None, False),
-        "bsc": (model.to_json(), False),
-        "bsc_sa": (model.to_json(), True),
-    }
-    results: dict[str, TrialResult] = {}
-    html = None
-    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-        futures = {
-            m: pool.submit(_trial_job, dataclasses.replace(scenario, mode=m), mj, rec)
-            for m, (mj, rec) in jobs.items()
-        }
-        for mode, fut in futures.items():
-            results[mode], h = fut.result()
-            html = html or h
+    results, html = _novice_trials(scenario, model.to_json(), workers)
     print("4. comparison (dirt = sand delivered to the truck):")
     print(_comparison(results))
     files += [out_dir / "subgoals.json", log_path]
-    for mode, r in results.items():
-        files.append(write_demo_log(r, out_dir / f"{mode}_log.csv")[0])
-    files.append(plot_blending_signals(results["bsc_sa"], out_dir / "bsc_sa_blending.png"))
-    files.append(plot_subgoal_adjustment(results["bsc_sa"], out_dir / "bsc_sa_subgoals.png"))
-    files.append(plot_blending_signals(results["bsc"], out_dir / "bsc_blending.png"))
-    if html:
-        rec = out_dir / "bsc_sa_recording.html"
-        rec.write_text(html)
-        files.append(rec)
+    files += _write_results(results, html, out_dir)
     run_json = out_dir / "demo.json"
     run_json.write_text(
         json.dumps(
             {
                 "scenario": "scenario.yaml",
                 "preset": shared.describe(),
-                "demonstrator": dataclasses.asdict(dem),
+                "demonstrator": dataclasses.asdict(scenario.demonstrator),
                 "operator": dataclasses.asdict(novice),
                 "workers": workers,
                 "modes": {
@@ -180,3 +136,58 @@ def run_demo(out_dir: Path, scenario: Scenario | None = None, workers: int = 2) 
         print(f"   {f}")
     print(f"done in {time.perf_counter() - wall:.1f} s wall")
     return 0
+
+
+def _demonstrate(scenario: Scenario, out_dir: Path) -> tuple[SubgoalModel, Path]:
+    """Steps 1–2: the demonstration (logged to ``demonstration.csv``) and the subgoals
+    identified from it (``subgoals.json``); returns (the subgoals, the log's path)."""
+    dem = scenario.demonstrator
+    print(f"1. {dem.spec} demonstration, {dem.cycles} cycles on a fresh trench ...")
+    demo = run_trial(
+        dataclasses.replace(scenario, mode="manual"), dem.skill(), dem.seed, dem.cycles
+    )
+    log_path, _ = write_demo_log(demo, out_dir / "demonstration.csv")
+    print(
+        f"   {len(demo.cycles)} cycles, mean {np.mean([c.cycle_time for c in demo.cycles]):.1f} s;"
+        f" log {log_path}"
+    )
+    print("2. subgoal identification (MCV + BNPC):")
+    model = identify_from_trial(demo, TASK_IDENTIFICATION)
+    model.save(out_dir / "subgoals.json")
+    print(model.table())
+    return model, log_path
+
+
+def _novice_trials(
+    scenario: Scenario, model_json: str, workers: int
+) -> tuple[dict[str, TrialResult], str | None]:
+    """Step 3: the novice in ``manual``, ``bsc`` and ``bsc_sa`` in ``workers`` processes;
+    returns (mode → trial, the ``bsc_sa`` trial's HTML recording or None)."""
+    jobs = {"manual": (None, False), "bsc": (model_json, False), "bsc_sa": (model_json, True)}
+    results: dict[str, TrialResult] = {}
+    html = None
+    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+        futures = {
+            m: pool.submit(_trial_job, dataclasses.replace(scenario, mode=m), mj, rec)
+            for m, (mj, rec) in jobs.items()
+        }
+        for mode, fut in futures.items():
+            results[mode], h = fut.result()
+            html = html or h
+    return results, html
+
+
+def _write_results(results: dict[str, TrialResult], html: str | None, out_dir: Path) -> list:
+    """The novice trials' logs, figures and recording; returns the files written."""
+    # imported here: the figures module switches matplotlib to its Agg backend on import
+    from sc_drake.viz.figures import plot_blending_signals, plot_subgoal_adjustment
+
+    files = [write_demo_log(r, out_dir / f"{mode}_log.csv")[0] for mode, r in results.items()]
+    files.append(plot_blending_signals(results["bsc_sa"], out_dir / "bsc_sa_blending.png"))
+    files.append(plot_subgoal_adjustment(results["bsc_sa"], out_dir / "bsc_sa_subgoals.png"))
+    files.append(plot_blending_signals(results["bsc"], out_dir / "bsc_blending.png"))
+    if html:
+        rec = out_dir / "bsc_sa_recording.html"
+        rec.write_text(html)
+        files.append(rec)
+    return files

@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from sc_drake.study.stats import GROUPS  # noqa: E402
+from sc_drake.study.stats import GROUPS, PAPER  # noqa: E402
 from sc_drake.viz.figures import plot_subgoals_before_after, save_figure  # noqa: E402
 
 STAGE_LABELS = {"manual": "MSt (manual)", "bsc": "BSC-St", "bsc_sa": "BSC/SA-St"}
@@ -23,8 +23,6 @@ def plot_fig13(rows, path: Path, with_paper: bool = True) -> Path:
     With ``with_paper`` the paper's value (mean and 95 % CI, §VI-B) is drawn beside each
     simulated bar that has one, as a hatched bar of the same colour.
     """
-    from sc_drake.study.stats import PAPER
-
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
     stages = [s for s in ("manual", "bsc", "bsc_sa") if any(r.stage == s for r in rows)]
     width = 0.8 / max(len(stages), 1)

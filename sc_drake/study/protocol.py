@@ -13,9 +13,11 @@ operator (SO):
 
 Each cycle's time and the dirt it delivered to the truck are scored from observation by
 :mod:`sc_drake.task.monitor`. Nothing is tuned per operator or per stage: one :class:`StudyConfig`
-holds every parameter for the whole study, its :class:`~sc_drake.sim.scenario.Scenario` the
-machine, soil, monitor and shared-control preset every trial runs with (and, in its ``study``
-section, the study's own settings, so that the scenario alone reproduces the study).
+holds every parameter for the whole study — its settings
+(:class:`~sc_drake.sim.scenario.StudySettings`) and the
+:class:`~sc_drake.sim.scenario.Scenario` every trial runs with (machine, soil, monitor and
+shared-control preset; its ``study`` section holds the settings, so that the scenario alone
+reproduces the study). The novice population is read by :mod:`sc_drake.study.population`.
 
 **Arms.** The stages are *arms* (:data:`ARMS`): ``manual``, ``bsc`` and ``bsc_sa`` under the
 study's shared-control preset, plus ablation arms (``bsc_sa_no_swai``: the AEHR hold of
@@ -23,8 +25,9 @@ Remark 3 without SWAI, β = 0; ``bsc_sa_deviation``: the deviation SWAI variant;
 ``bsc_tuned`` / ``bsc_sa_tuned``: the ``tuned`` preset; the readings' arms of
 :data:`READING_ARMS`, each switching one reading of an ambiguous passage or the AEHR floor).
 Every arm runs the same novices with
-the same seeds: the manual arm the behaviour seed, every assisted arm the behaviour seed + 1,
-each on a fresh trench, so arms differ only in the controller.
+the same seeds (:func:`operator_seeds`): the manual arm the behaviour seed, every assisted arm
+the behaviour seed + 1 (:func:`arm_seed`), each on a fresh trench, so arms differ only in the
+controller. The calibration (:mod:`sc_drake.study.calibrate`) runs its arms with the same rule.
 
 **Demonstration trench.** The skilled operator demonstrates on a trench that deepens as it
 digs (``demo_trench="deepening"``, the default: the paper's skilled operator dug sand during
@@ -34,6 +37,7 @@ its demonstration) or on one reset to its initial shape after every cycle (``"re
 from __future__ import annotations
 
 import dataclasses
+import time
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -42,8 +46,16 @@ from sc_drake.control.presets import SharedControlParams
 from sc_drake.identification.identify import IdentificationParams, SubgoalIdentifier
 from sc_drake.identification.logio import DemoLog
 from sc_drake.identification.model import SubgoalModel
-from sc_drake.operators.params import NOVICE_POPULATION, SKILLED, NovicePopulation
+from sc_drake.machine.checks import is_integer
+from sc_drake.machine.conventions import COMMAND_COLUMNS, POSITION_COLUMNS
+from sc_drake.operators.params import SKILLED, NovicePopulation
+from sc_drake.sim.runs import TrialResult, run_trial
 from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings
+from sc_drake.study.diagnostics import cycle_diagnostics, phase_subgoals
+from sc_drake.study.population import resolve_population
+from sc_drake.study.scale import cycle_mass_balance
+from sc_drake.task.metrics import assistance_shares
+from sc_drake.viz.meshcat import start_meshcat
 
 STAGES = ("manual", "bsc", "bsc_sa")
 
@@ -120,6 +132,20 @@ def arm_scenario(arm: str, scenario: Scenario) -> Scenario:
     )
 
 
+def arm_seed(arm: str, behaviour_seed: int) -> int:
+    """The seed an operator runs ``arm`` with: its behaviour seed in the manual arm, that seed
+    + 1 in every assisted arm (see the module docstring)."""
+    return behaviour_seed if ARMS[arm][0] == "manual" else behaviour_seed + 1
+
+
+def operator_seeds(seed: int, n_operators: int) -> list[tuple[int, int, int]]:
+    """(novice population seed, novice behaviour seed, skilled demo seed) of each of
+    ``n_operators`` operators, drawn from the master seed ``seed``."""
+    rng = np.random.default_rng(seed)
+    draws = rng.integers(0, 2**31 - 1, size=(n_operators, 3))
+    return [tuple(int(v) for v in row) for row in draws]
+
+
 #: Identification settings for the excavator task (used by the study and the demo):
 #: eq. 9 with the joystick's full range [-1, 1] (the device range is known, so a demonstration
 #: that never uses full lever travel is not stretched), the default MCV ratio gamma = 0.2 and
@@ -144,80 +170,89 @@ TASK_IDENTIFICATION = IdentificationParams(
 )
 
 
+#: The study's settings, read as the configuration's own attributes (``config.n_operators`` is
+#: ``config.settings.n_operators``).
+_SETTINGS = frozenset(f.name for f in dataclasses.fields(StudySettings))
+
+
 @dataclass(frozen=True)
 class StudyConfig:
     """Every parameter of a study, fixed once (listed in the study's output).
 
+    The study's settings (:class:`~sc_drake.sim.scenario.StudySettings`: operators, master
+    seed, cycles per stage, arms, demonstration trench, recording, population) are read as
+    attributes of the configuration too: ``config.n_operators``, ``config.seed``,
+    ``config.arms``, ...
+
     Attributes:
-        n_operators: number of novice operators.
-        seed: master seed; operator and demonstration seeds are drawn from it.
-        manual_cycles, assisted_cycles, demo_cycles: cycles per stage (3, 9, 3 in the paper).
+        settings: the study's settings (default: the defaults of
+            :class:`~sc_drake.sim.scenario.StudySettings` with the hand-set population).
+            On construction ``settings.record`` is set from ``record_operator`` and, when the
+            population is resolved from it, ``settings.population`` to the population's
+            source (``population_source``).
         scenario: the scenario of every trial (machine, soil, monitor and the study's shared
             controller; each arm sets its mode and shared controller, see
-            :func:`arm_scenario`). Its ``study`` section is set to this configuration's values
-            on construction, so it is the study's effective scenario.
+            :func:`arm_scenario`). Its ``study`` section is set to ``settings`` on
+            construction, so it is the study's effective scenario.
         identification: MCV + BNPC parameters.
         record_operator: index of the operator whose BSC/SA stage is recorded in Meshcat
             (None: no recording; the scenario's ``study.record`` says only whether one is,
             and a study started from a scenario records operator 0).
-        arms: the arms to run, names of :data:`ARMS`, in order.
-        population: the novice population the operators are drawn from.
-        demo_trench: ``"deepening"`` or ``"reset"`` (see the module docstring).
-        population_source: where ``population`` came from (``"hand"``: the hand-set ranges of
-            :mod:`sc_drake.operators.params`; ``"calibrated"`` or a file path otherwise).
+        population: the novice population the operators are drawn from (None: the one
+            ``settings.population`` names, see
+            :func:`~sc_drake.study.population.resolve_population`).
     """
 
-    n_operators: int = 10
-    seed: int = 2024
-    manual_cycles: int = 3
-    assisted_cycles: int = 9
-    demo_cycles: int = 3
+    settings: StudySettings = field(default_factory=lambda: StudySettings(population="hand"))
     scenario: Scenario = field(default_factory=Scenario)
     identification: IdentificationParams = TASK_IDENTIFICATION
     record_operator: int | None = 0
-    arms: tuple[str, ...] = STAGES
-    population: NovicePopulation = NOVICE_POPULATION
-    demo_trench: str = "deepening"
-    population_source: str = "hand"
+    population: NovicePopulation | None = None
 
     def __post_init__(self) -> None:
-        if self.n_operators < 1:
-            raise ValueError(f"n_operators must be >= 1, got {self.n_operators}")
-        for name in ("manual_cycles", "assisted_cycles", "demo_cycles"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"{name} must be >= 1")
-        arms = tuple(self.arms)
-        if not arms:
-            raise ValueError("arms must name at least one arm")
-        for arm in arms:
-            if arm not in ARMS:
-                raise ValueError(f"arms: unknown arm {arm!r} (one of {', '.join(ARMS)})")
-        if len(set(arms)) != len(arms):
-            raise ValueError(f"arms must not repeat, got {arms}")
-        object.__setattr__(self, "arms", arms)
-        if self.demo_trench not in DEMO_TRENCHES:
+        if not isinstance(self.settings, StudySettings):
             raise ValueError(
-                f"demo_trench must be one of {DEMO_TRENCHES}, got {self.demo_trench!r}"
-            )
-        if self.record_operator is not None and not 0 <= self.record_operator < self.n_operators:
-            raise ValueError(
-                f"record_operator must be None or in [0, {self.n_operators}), got "
-                f"{self.record_operator}"
+                f"settings must be a StudySettings, got {type(self.settings).__name__}"
             )
         if not isinstance(self.scenario, Scenario):
             raise ValueError(f"scenario must be a Scenario, got {type(self.scenario).__name__}")
-        settings = StudySettings(
-            n_operators=self.n_operators,
-            seed=self.seed,
-            manual_cycles=self.manual_cycles,
-            assisted_cycles=self.assisted_cycles,
-            demo_cycles=self.demo_cycles,
-            arms=arms,
-            demo_trench=self.demo_trench,
-            record=self.record_operator is not None,
-            population=self.population_source,
-        )
+        settings = dataclasses.replace(self.settings, record=self.record_operator is not None)
+        if self.population is None:
+            population, source = resolve_population(settings.population)
+            object.__setattr__(self, "population", population)
+            settings = dataclasses.replace(settings, population=source)
+        if not settings.arms:
+            raise ValueError("arms must name at least one arm")
+        for arm in settings.arms:
+            if arm not in ARMS:
+                raise ValueError(f"arms: unknown arm {arm!r} (one of {', '.join(ARMS)})")
+        if len(set(settings.arms)) != len(settings.arms):
+            raise ValueError(f"arms must not repeat, got {settings.arms}")
+        if settings.demo_trench not in DEMO_TRENCHES:
+            raise ValueError(
+                f"demo_trench must be one of {DEMO_TRENCHES}, got {settings.demo_trench!r}"
+            )
+        if self.record_operator is not None and not (
+            is_integer(self.record_operator) and 0 <= self.record_operator < settings.n_operators
+        ):
+            raise ValueError(
+                f"record_operator must be None or in [0, {settings.n_operators}), got "
+                f"{self.record_operator}"
+            )
+        object.__setattr__(self, "settings", settings)
         object.__setattr__(self, "scenario", dataclasses.replace(self.scenario, study=settings))
+
+    def __getattr__(self, name: str):
+        # only called for names the instance lacks: the settings' fields
+        if name in _SETTINGS:
+            return getattr(self.settings, name)
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    @property
+    def population_source(self) -> str:
+        """Where ``population`` came from (``"hand"``: the hand-set ranges of
+        :mod:`sc_drake.operators.params`; ``"calibrated"`` or a file path otherwise)."""
+        return self.settings.population
 
     @classmethod
     def from_scenario(cls, scenario: Scenario) -> StudyConfig:
@@ -227,23 +262,8 @@ class StudyConfig:
             ValueError: an unknown arm or demonstration trench, or a population that is not
                 ``calibrated``, ``hand`` or a readable population file.
         """
-        from sc_drake.study.calibrate import resolve_population
-
-        st = scenario.study
-        population, source = resolve_population(st.population)
-        return cls(
-            n_operators=st.n_operators,
-            seed=st.seed,
-            manual_cycles=st.manual_cycles,
-            assisted_cycles=st.assisted_cycles,
-            demo_cycles=st.demo_cycles,
-            scenario=scenario,
-            record_operator=0 if st.record else None,
-            arms=st.arms,
-            population=population,
-            demo_trench=st.demo_trench,
-            population_source=source,
-        )
+        record = 0 if scenario.study.record else None
+        return cls(scenario.study, scenario, record_operator=record)
 
     @property
     def shared(self) -> SharedControlParams:
@@ -252,9 +272,7 @@ class StudyConfig:
 
     def seeds(self) -> list[tuple[int, int, int]]:
         """(novice population seed, novice behaviour seed, skilled demo seed) per operator."""
-        rng = np.random.default_rng(self.seed)
-        draws = rng.integers(0, 2**31 - 1, size=(self.n_operators, 3))
-        return [tuple(int(v) for v in row) for row in draws]
+        return operator_seeds(self.seed, self.n_operators)
 
     def cycles_of(self, arm: str) -> int:
         """Cycles an arm runs (manual: ``manual_cycles``; assisted: ``assisted_cycles``)."""
@@ -274,7 +292,18 @@ class StudyConfig:
                 return v.tolist()
             return v
 
-        out = clean(asdict(self))
+        settings = asdict(self.settings)
+        del settings["record"]  # record_operator says which operator is recorded
+        settings["population_source"] = settings.pop("population")
+        out = clean(
+            {
+                **settings,
+                "scenario": asdict(self.scenario),
+                "identification": asdict(self.identification),
+                "record_operator": self.record_operator,
+                "population": asdict(self.population),
+            }
+        )
         out["shared"] = self.shared.describe()
         base = self.scenario.shared_control
         out["arm_presets"] = {
@@ -366,8 +395,6 @@ class OperatorResult:
 
 def identify_from_trial(trial, params: IdentificationParams) -> SubgoalModel:
     """Identify subgoals (MCV + BNPC) from a demonstration trial's logs."""
-    from sc_drake.machine.conventions import COMMAND_COLUMNS, POSITION_COLUMNS
-
     t, u = trial.logs["operator_command"]
     _, x = trial.logs["state"]
     log = DemoLog(
@@ -380,11 +407,27 @@ def identify_from_trial(trial, params: IdentificationParams) -> SubgoalModel:
     return SubgoalIdentifier(params).fit(log)
 
 
-def _stage(trial, stage: str, roles, nominal) -> StageResult:
-    from sc_drake.study.diagnostics import cycle_diagnostics
-    from sc_drake.study.scale import cycle_mass_balance
-    from sc_drake.task.metrics import assistance_shares
+def demonstrate(
+    scenario: Scenario,
+    seed: int,
+    cycles: int,
+    identification: IdentificationParams = TASK_IDENTIFICATION,
+    trench: str = "deepening",
+) -> tuple[TrialResult, SubgoalModel]:
+    """DSt: the skilled operator's manual demonstration of ``cycles`` cycles under ``scenario``
+    (on a trench that deepens as it digs, or one reset after every cycle: ``trench`` is
+    ``"reset"``) and the subgoals identified from it."""
+    demo = run_trial(
+        arm_scenario("manual", scenario),
+        SKILLED,
+        seed,
+        cycles,
+        reset_trench_each_cycle=trench == "reset",
+    )
+    return demo, identify_from_trial(demo, identification)
 
+
+def _stage(trial, stage: str, roles, nominal) -> StageResult:
     diags = cycle_diagnostics(
         trial.logs,
         trial.operator_cycles,
@@ -425,23 +468,13 @@ def _stage(trial, stage: str, roles, nominal) -> StageResult:
 
 def run_operator(index: int, config: StudyConfig) -> OperatorResult:
     """One novice operator's whole session (MSt, DSt and the assisted arms); deterministic."""
-    import time
-
-    from sc_drake.sim.runs import run_trial
-    from sc_drake.study.diagnostics import phase_subgoals
-
     seeds = config.seeds()[index]
     pop_seed, behaviour_seed, demo_seed = seeds
     skill = config.population.sample(pop_seed)
     wall = time.perf_counter()
-    demo = run_trial(
-        arm_scenario("manual", config.scenario),
-        SKILLED,
-        demo_seed,
-        config.demo_cycles,
-        reset_trench_each_cycle=config.demo_trench == "reset",
+    demo, model = demonstrate(
+        config.scenario, demo_seed, config.demo_cycles, config.identification, config.demo_trench
     )
-    model = identify_from_trial(demo, config.identification)
     nominal = model.subgoals.copy()
     roles = phase_subgoals(demo.operator_cycles, nominal)
     trials = [demo]
@@ -453,13 +486,11 @@ def run_operator(index: int, config: StudyConfig) -> OperatorResult:
         meshcat = None
         record = arm == "bsc_sa" and config.record_operator == index
         if record:
-            from sc_drake.viz.meshcat import start_meshcat
-
             meshcat = start_meshcat()
         trial = run_trial(
             arm_scenario(arm, config.scenario),
             skill,
-            behaviour_seed if mode == "manual" else behaviour_seed + 1,
+            arm_seed(arm, behaviour_seed),
             config.cycles_of(arm),
             None if mode == "manual" else model,
             meshcat=meshcat,

@@ -26,9 +26,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
+from sc_drake.machine.conventions import LB_PER_KG
 from sc_drake.sim.scenario import save_scenario
+from sc_drake.study.cluster import dask_client
 from sc_drake.study.protocol import ABLATION_ARMS, STAGES, OperatorResult, StudyConfig, run_operator
+from sc_drake.study.scale import stage_scale
 from sc_drake.study.stats import (
     Completion,
     Row,
@@ -96,8 +100,6 @@ def _keep(out_dir: Path, result: OperatorResult) -> None:
 
 
 def _run_local(config: StudyConfig, todo: list[int], out_dir: Path, progress: bool) -> dict:
-    from tqdm import tqdm
-
     out = {}
     for i in tqdm(todo, desc="operators", disable=not progress):
         r = run_operator(i, config)
@@ -114,10 +116,7 @@ def _run_dask(
     scheduler: str | None,
     progress: bool,
 ) -> dict:
-    from dask.distributed import as_completed
-    from tqdm import tqdm
-
-    from sc_drake.study.cluster import dask_client
+    from dask.distributed import as_completed  # only a Dask run needs it: slow to import
 
     results: dict[int, OperatorResult] = {}
     with dask_client(workers, scheduler) as client:
@@ -190,8 +189,6 @@ def write_outputs(
     resumed: int = 0,
 ) -> StudyResult:
     """Tables, figures and ``study.json`` from the operators' results (in operator order)."""
-    from sc_drake.study.figures import plot_arms, plot_diagnostics, plot_fig13, plot_fig15
-
     per_op = [
         {s: (r.stages[s].cycle_times, r.stages[s].dirt_kg) for s in config.arms} for r in operators
     ]
@@ -205,11 +202,46 @@ def write_outputs(
     cycles = {arm: config.cycles_of(arm) for arm in config.arms}
     all_rows = summarize(per_op, cycles)
     comp = completion(per_op_out, cycles)
-    standard = [a for a in config.arms if a in STAGES]
-    rows = [r for r in all_rows if r.stage in standard]
     files: dict[str, Path] = {}
     if (out_dir / "scenario.yaml").is_file():
         files["scenario"] = out_dir / "scenario.yaml"
+    files.update(_write_tables_and_figures(config, operators, all_rows, comp, out_dir))
+    rec = [
+        out_dir / f"bsc_sa_operator{r.index}.html"
+        for r in operators
+        if (out_dir / f"bsc_sa_operator{r.index}.html").is_file()
+    ]
+    if rec:
+        files["recording"] = rec[0]
+    summary = {
+        "parameters": config.describe(),
+        "preset": config.shared.name,
+        "population_source": config.population_source,
+        "wall_time_s": wall,
+        "workers": workers if scheduler is None else f"scheduler {scheduler}",
+        "operators_resumed": resumed,
+        "completion": [c.__dict__ for c in comp],
+        "operators": [_operator_summary(r) for r in operators],
+    }
+    files["summary"] = out_dir / "study.json"
+    _atomic_write(files["summary"], json.dumps(summary, indent=1, default=float))
+    return StudyResult(config, operators, all_rows, comp, wall, files, resumed)
+
+
+def _write_tables_and_figures(
+    config: StudyConfig,
+    operators: list[OperatorResult],
+    all_rows: list[Row],
+    comp: list[Completion],
+    out_dir: Path,
+) -> dict[str, Path]:
+    """``results.csv``, ``completion.csv``, ``ablation.csv`` and the figures (name → file)."""
+    # imported here: the figures module switches matplotlib to its Agg backend on import
+    from sc_drake.study.figures import plot_arms, plot_diagnostics, plot_fig13, plot_fig15
+
+    standard = [a for a in config.arms if a in STAGES]
+    rows = [r for r in all_rows if r.stage in standard]
+    files: dict[str, Path] = {}
     if rows:
         files["results"] = write_csv(rows, out_dir / "results.csv")
         files["fig13"] = plot_fig13(rows, out_dir / "fig13_performance.png")
@@ -230,58 +262,37 @@ def write_outputs(
         files[f"diagnostics_{arm}"] = plot_diagnostics(
             operators, arm, out_dir / f"diagnostics_{arm}.png"
         )
-    rec = [
-        out_dir / f"bsc_sa_operator{r.index}.html"
-        for r in operators
-        if (out_dir / f"bsc_sa_operator{r.index}.html").is_file()
-    ]
-    if rec:
-        files["recording"] = rec[0]
-    per_operator = [
-        {
-            "index": r.index,
-            "operator": r.operator,
-            "seeds": list(r.seeds),
-            "n_subgoals": r.n_subgoals,
-            "subgoal_roles": r.roles,
-            "stages": {
-                s: {
-                    "cycle_times": st.cycle_times,
-                    "dirt_kg": st.dirt_kg,
-                    "outcomes": st.outcomes,
-                    "target_match": st.target_match,
-                    "target_changes_per_cycle": st.target_changes_per_cycle,
-                    "diagnostics": st.diagnostics,
-                }
-                for s, st in r.stages.items()
-            },
-            "subgoal_displacement_rad": (r.subgoals_adjusted - r.subgoals).tolist(),
-            "sim_time_s": r.sim_time,
-            "wall_time_s": r.wall_time,
-        }
-        for r in operators
-    ]
-    summary = {
-        "parameters": config.describe(),
-        "preset": config.shared.name,
-        "population_source": config.population_source,
-        "wall_time_s": wall,
-        "workers": workers if scheduler is None else f"scheduler {scheduler}",
-        "operators_resumed": resumed,
-        "completion": [c.__dict__ for c in comp],
-        "operators": per_operator,
+    return files
+
+
+def _operator_summary(r: OperatorResult) -> dict:
+    """One operator's entry of ``study.json``."""
+    return {
+        "index": r.index,
+        "operator": r.operator,
+        "seeds": list(r.seeds),
+        "n_subgoals": r.n_subgoals,
+        "subgoal_roles": r.roles,
+        "stages": {
+            s: {
+                "cycle_times": st.cycle_times,
+                "dirt_kg": st.dirt_kg,
+                "outcomes": st.outcomes,
+                "target_match": st.target_match,
+                "target_changes_per_cycle": st.target_changes_per_cycle,
+                "diagnostics": st.diagnostics,
+            }
+            for s, st in r.stages.items()
+        },
+        "subgoal_displacement_rad": (r.subgoals_adjusted - r.subgoals).tolist(),
+        "sim_time_s": r.sim_time,
+        "wall_time_s": r.wall_time,
     }
-    files["summary"] = out_dir / "study.json"
-    _atomic_write(files["summary"], json.dumps(summary, indent=1, default=float))
-    return StudyResult(config, operators, all_rows, comp, wall, files, resumed)
 
 
 def print_scale(result: StudyResult) -> None:
     """The absolute-scale table: each arm's mean cut depth, bucket fill, spill and delivery per
     cycle, by 3-cycle group (:mod:`sc_drake.study.scale`)."""
-    from sc_drake.machine.conventions import LB_PER_KG
-    from sc_drake.study.scale import stage_scale
-
     print(
         "\nsand budget per cycle (mean over operators): cut depth below the surface [mm], "
         "peak bucket fill [% of heaped capacity], spilled and delivered [lb]"
