@@ -1,9 +1,9 @@
 """Every ``sc-drake`` subcommand checks its arguments before any work: one-line errors, exit 2.
 
-Unit tests of :mod:`sc_drake.cli.checks`, one reproduction per checked argument, ``--dry-run``
-per subcommand, and a property-based test (hypothesis) drawing argument values for each
-subcommand and running the CLI in-process with ``--dry-run``.
-"""
+Unit tests of :mod:`sc_drake.cli.checks` and of the count rule of :mod:`sc_drake.machine.checks`
+that the configurations follow, one reproduction per checked argument, ``--dry-run`` per
+subcommand, and a property-based test (hypothesis) drawing argument values for each subcommand
+and running the CLI in-process with ``--dry-run``."""
 
 from __future__ import annotations
 
@@ -23,6 +23,10 @@ from hypothesis import strategies as st
 
 from sc_drake.cli import checks as cli_checks
 from sc_drake.cli import main
+from sc_drake.machine.checks import check_count
+from sc_drake.sim.scenario import OperatorConfig, StudySettings
+from sc_drake.soil.params import SoilParams
+from sc_drake.study.calibrate import CalibrationConfig
 
 JOINTS = ("swing", "boom", "stick", "bucket")
 U_COLS = ",".join(f"u_{j}" for j in JOINTS)
@@ -128,6 +132,49 @@ def test_count_rejects(text):
 @pytest.mark.parametrize("text,value", [("1", 1), (" 7 ", 7), ("+3", 3), ("1000000", 10**6)])
 def test_count_accepts(text, value):
     assert cli_checks.parse_count(text) == value
+
+
+# The count rule of sc_drake.machine.checks, which every configuration's integer counts follow.
+@pytest.mark.parametrize("value", [3, np.int64(3), np.int32(1)])
+def test_count_rule_accepts_integers(value):
+    assert check_count("cycles", value) == value
+
+
+@pytest.mark.parametrize(
+    "value", [3.0, 1.5, True, False, "3", None, 0, -2, np.int64(0), np.float64(3)]
+)
+def test_count_rule_rejects_floats_bools_and_values_below_the_minimum(value):
+    with pytest.raises(ValueError, match=r"^cycles must be an integer >= 1, got ") as err:
+        check_count("cycles", value)
+    assert "\n" not in str(err.value)
+
+
+def test_count_rule_minimum_and_none():
+    assert check_count("seed", 0, minimum=0) == 0
+    assert check_count("window n", 2, minimum=2) == 2
+    with pytest.raises(ValueError, match=r"window n must be an integer >= 2, got 1"):
+        check_count("window n", 1, minimum=2)
+    assert check_count("min_visit_points", None, optional=True) is None
+    with pytest.raises(ValueError, match="must be an integer >= 1 or None, got 0.5"):
+        check_count("min_visit_points", 0.5, optional=True)
+
+
+@pytest.mark.parametrize(
+    "make, message",
+    [
+        (lambda v: OperatorConfig(cycles=v), "OperatorConfig.cycles must be an integer >= 1"),
+        (lambda v: StudySettings(n_operators=v), "StudySettings.n_operators must be an integer"),
+        (lambda v: CalibrationConfig(novices=v), "CalibrationConfig.novices must be an integer"),
+        (lambda v: SoilParams(relax_sweeps=v), "SoilParams.relax_sweeps must be an integer >= 0"),
+    ],
+)
+def test_configurations_follow_the_count_rule(make, message):
+    """3 and np.int64(3) are counts; 3.0, 1.5 and True are not, in every configuration."""
+    make(3)
+    make(np.int64(3))
+    for bad in (3.0, 1.5, True):
+        with pytest.raises(ValueError, match=message):
+            make(bad)
 
 
 def test_seed_and_workers_ranges():

@@ -57,6 +57,7 @@ from sc_drake.identification.synthetic import (
     _smooth_trapezoid,
 )
 from sc_drake.machine.checks import (
+    is_integer,
     require_count,
     require_fraction,
     require_interval,
@@ -127,7 +128,7 @@ class StaggeredDemoParams:
         require_interval(self, "stagger_s", 0.0, strict=False)
         require_interval(self, "miss", 0.0, strict=False)
         a, b = self.missing_joints
-        if any(isinstance(v, bool) or int(v) != v for v in (a, b)) or not 0 <= a <= b:
+        if not (is_integer(a) and is_integer(b)) or not 0 <= a <= b:
             raise ValueError(
                 "StaggeredDemoParams.missing_joints must be integers (lo, hi), 0 <= lo <= hi, "
                 f"got {self.missing_joints}"

@@ -44,6 +44,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.ndimage import maximum_filter1d
 
+from sc_drake.machine.checks import check_count
+
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
@@ -58,10 +60,7 @@ def _check_commands(commands: np.ndarray, n: int) -> FloatArray:
         o = o[:, None]
     if o.ndim != 2 or o.shape[1] == 0:
         raise ValueError(f"commands must have shape (N, m) with m >= 1, got {np.shape(commands)}")
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
-        raise ValueError(f"window n must be an integer, got {n!r}")
-    if n < 2:
-        raise ValueError(f"window n must be >= 2 samples (a 1-sample variance is 0), got {n}")
+    check_count("window n", n, minimum=2)  # samples; a 1-sample variance is 0
     if o.shape[0] < n:
         raise ValueError(f"commands have {o.shape[0]} samples, fewer than the window n = {n}")
     if not np.all(np.isfinite(o)):
@@ -273,8 +272,7 @@ def attach_window_values(values: np.ndarray, n: int, align: str = "start") -> Fl
     v = np.asarray(values, dtype=float)
     if v.ndim != 1 or v.size == 0:
         raise ValueError(f"values must be 1-D (N - n + 1,) and non-empty, got shape {v.shape}")
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
-        raise ValueError(f"window n must be an integer >= 2, got {n!r}")
+    check_count("window n", n, minimum=2)
     align = _check_align(align)
     num = v.size + n - 1
     out = np.full(num, np.nan)

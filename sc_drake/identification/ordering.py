@@ -22,6 +22,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from sc_drake.machine.checks import check_count
+
 IntArray = NDArray[np.int64]
 
 
@@ -45,8 +47,7 @@ def visit_sequence(
         raise ValueError(f"labels and sample_index must be 1-D of equal length, got {lab.shape}")
     if idx.size > 1 and np.any(np.diff(idx) <= 0):
         raise ValueError("sample_index must be strictly increasing")
-    if min_visit_points < 1:
-        raise ValueError(f"min_visit_points must be >= 1, got {min_visit_points}")
+    check_count("min_visit_points", min_visit_points)
     if lab.size == 0:
         return lab, idx
     starts = np.flatnonzero(np.r_[True, lab[1:] != lab[:-1]])

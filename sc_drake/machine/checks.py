@@ -1,9 +1,14 @@
-"""Argument checks shared by the pure layers (pure python and numpy, no Drake import).
+"""Argument checks shared by the package's layers (pure python and numpy, no Drake import).
 
 Each check raises a ``ValueError`` that names the value and says what it must be, so that the
 command line can report it in one line. The ``require_*`` checks read attributes of a
 configuration object (a frozen dataclass, in its ``__post_init__``) and name them
 ``Owner.attribute``.
+
+**Counts** (cycles, operators, windows, iterations, seeds) follow one rule,
+:func:`check_count` (:func:`require_count` for attributes): an integer — a Python or numpy int,
+not a bool, and not a float even with an integer value (3.0 and 1.5 alike are rejected) — at
+least a given minimum.
 """
 
 from __future__ import annotations
@@ -81,27 +86,27 @@ def require_fraction(owner: object, *names: str) -> None:
 
 
 def is_integer(value) -> bool:
-    """Whether ``value`` is an integer number (an int, or a float with an integer value; not a
-    bool)."""
-    if isinstance(value, bool):
-        return False
-    if isinstance(value, (int, np.integer)):
-        return True
-    return isinstance(value, (float, np.floating)) and float(value).is_integer()
+    """Whether ``value`` is an integer: a Python or numpy int, not a bool. A float is not one,
+    whatever its value (3.0 is rejected like 1.5)."""
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+
+
+def check_count(name: str, value, minimum: int = 1, *, optional: bool = False):
+    """``value`` if it is a count: an integer (:func:`is_integer`) >= ``minimum`` (or None if
+    ``optional``); otherwise a ValueError naming ``name``, e.g. ``cycles must be an integer >=
+    1, got 3.0``."""
+    if optional and value is None:
+        return value
+    if not (is_integer(value) and value >= minimum):
+        extra = " or None" if optional else ""
+        raise ValueError(f"{name} must be an integer >= {minimum}{extra}, got {value!r}")
+    return value
 
 
 def require_count(owner: object, *names: str, minimum: int = 1, optional: bool = False) -> None:
-    """Each attribute ``names`` of ``owner`` is an integer >= ``minimum`` (or None if
-    ``optional``)."""
+    """Each attribute ``names`` of ``owner`` is a count (:func:`check_count`)."""
     for name in names:
-        value = getattr(owner, name)
-        if optional and value is None:
-            continue
-        if not (is_integer(value) and value >= minimum):
-            extra = " or None" if optional else ""
-            raise ValueError(
-                f"{_label(owner, name)} must be an integer >= {minimum}{extra}, got {value}"
-            )
+        check_count(_label(owner, name), getattr(owner, name), minimum, optional=optional)
 
 
 def require_interval(

@@ -38,6 +38,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.plant import DiscreteContactApproximation
 
 from sc_drake.control.presets import PRESET_NAMES, SharedControlParams, preset
+from sc_drake.machine.checks import require_count
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.machine.hydraulics import HydraulicParams
 from sc_drake.operators.params import SkillParams, operator_from_spec
@@ -51,11 +52,6 @@ MODES: tuple[str, ...] = ("manual", "bsc", "bsc_sa")
 #: A value of a shared-control override (a scalar field of IntentParams, BlendParams or
 #: AdjustParams).
 Override = float | bool | str | None
-
-
-def _count(owner: str, name: str, value: int, low: int = 1) -> None:
-    if isinstance(value, bool) or not isinstance(value, int) or value < low:
-        raise ValueError(f"{owner}.{name} must be an integer >= {low}, got {value!r}")
 
 
 def _positive(owner: str, name: str, value: float) -> None:
@@ -295,8 +291,8 @@ class OperatorConfig:
 
     def __post_init__(self) -> None:
         self.skill()
-        _count("OperatorConfig", "seed", self.seed, low=0)
-        _count("OperatorConfig", "cycles", self.cycles)
+        require_count(self, "seed", minimum=0)
+        require_count(self, "cycles")
 
     def skill(self) -> SkillParams:
         """The operator's skill parameters."""
@@ -330,9 +326,8 @@ class StudySettings:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "arms", tuple(self.arms))
-        _count("StudySettings", "seed", self.seed, low=0)
-        for name in ("n_operators", "manual_cycles", "assisted_cycles", "demo_cycles"):
-            _count("StudySettings", name, getattr(self, name))
+        require_count(self, "seed", minimum=0)
+        require_count(self, "n_operators", "manual_cycles", "assisted_cycles", "demo_cycles")
 
 
 @dataclass(frozen=True)

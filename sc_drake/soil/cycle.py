@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sc_drake.machine.checks import check_count
 from sc_drake.machine.conventions import NOMINAL_RATES
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry, arm_inverse
@@ -297,8 +298,7 @@ def run_cycles(
         check_volume: evaluate the conservation error after every step (slower).
         after_cycle: called as ``after_cycle(k, soil)`` at the end of cycle ``k``.
     """
-    if n_cycles < 1:
-        raise ValueError(f"n_cycles must be >= 1, got {n_cycles}")
+    check_count("n_cycles", n_cycles)
     dt = soil.params.time_step
     z_fixed = dig_height_for_volume(soil.terrain, target_volume, cycle)
     dirt, peak, zs, surf = [], [], [], []

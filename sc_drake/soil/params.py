@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from sc_drake.machine.checks import require_nonnegative, require_positive
+from sc_drake.machine.checks import require_count, require_nonnegative, require_positive
 from sc_drake.machine.conventions import SAND_BULK_DENSITY
 from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry
 from sc_drake.machine.site import DEFAULT_SITE, SiteLayout
@@ -108,10 +108,7 @@ class SoilParams:
                 f"SoilParams.soil_depth ({self.soil_depth} m) must exceed the initial trench "
                 f"depth ({self.site.trench_depth} m)"
             )
-        if not isinstance(self.relax_sweeps, int) or self.relax_sweeps < 0:
-            raise ValueError(
-                f"SoilParams.relax_sweeps must be an int >= 0, got {self.relax_sweeps!r}"
-            )
+        require_count(self, "relax_sweeps", minimum=0)
         nx, ny = self.grid_shape
         if nx < 2 or ny < 2:
             raise ValueError(

@@ -28,6 +28,7 @@ from pydrake.geometry import Box, Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import Context, DiagramBuilder, LeafSystem, OutputPort
 
+from sc_drake.machine.checks import check_count
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.machine.site import DEFAULT_SITE, SiteLayout
@@ -51,8 +52,7 @@ def terrain_mesh(
     Returns:
         vertices (3, N) m, faces (3, M) int32 (two triangles per grid quad), colours (3, N).
     """
-    if not isinstance(stride, int) or stride < 1:
-        raise ValueError(f"stride must be an int >= 1, got {stride!r}")
+    check_count("stride", stride)
     nx, ny = view.shape
     ix = np.unique(np.append(np.arange(0, nx, stride), nx - 1))
     iy = np.unique(np.append(np.arange(0, ny, stride), ny - 1))
