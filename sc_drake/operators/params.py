@@ -70,6 +70,7 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from sc_drake.machine.checks import (
+    check_count,
     require_fraction,
     require_interval,
     require_nonnegative,
@@ -296,8 +297,7 @@ class NovicePopulation:
         Returns:
             :class:`SkillParams` named ``"novice:<seed>"``.
         """
-        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-            raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+        check_count("seed", seed, minimum=0)
         rng = np.random.default_rng([int(seed), 0x5EED])
 
         def u(rng_range: tuple[float, float]) -> float:

@@ -38,6 +38,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from sc_drake.control.subgoals import SubgoalSet
+from sc_drake.machine.checks import require_count
 from sc_drake.machine.conventions import COMMAND_COLUMNS, JOINT_NAMES, POSITION_COLUMNS
 from sc_drake.sim.builder import add_excavator
 from sc_drake.sim.closed_loop import add_closed_loop
@@ -108,8 +109,7 @@ class TeleopConfig:
     link: LinkParams = field(default_factory=LinkParams)
 
     def __post_init__(self) -> None:
-        if self.cycles is not None and not (int(self.cycles) == self.cycles and self.cycles >= 1):
-            raise ValueError(f"TeleopConfig.cycles must be an integer >= 1, got {self.cycles}")
+        require_count(self, "cycles", optional=True)
         if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
             raise ValueError(f"TeleopConfig.duration must be > 0 s, got {self.duration}")
         if not (math.isfinite(self.realtime) and self.realtime > 0):
