@@ -32,7 +32,7 @@ import sc_drake
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.operators.params import SKILLED
 from sc_drake.sim.controller import SharedController
-from sc_drake.sim.runs import _StoppingPoints
+from sc_drake.sim.runs import StoppingPoints
 from sc_drake.sim.scenario import Scenario
 from sc_drake.sim.station import ExcavatorStation
 from sc_drake.systems.hydraulic_actuator import HydraulicActuator
@@ -204,7 +204,7 @@ CASES = {
         {},
         nan_passes={"state": DISPLAY_STATE},
     ),
-    "_StoppingPoints": Case(lambda: _StoppingPoints(), {}, {}),
+    "StoppingPoints": Case(lambda: StoppingPoints(), {}, {}),
     "ExcavatorStation": Case(
         lambda: ExcavatorStation(Scenario()),
         {"valve_command": 4},

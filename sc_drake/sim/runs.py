@@ -198,7 +198,7 @@ class CycleSnapshots(TrialHook):
 CHECK_PERIOD = 0.5
 
 
-class _StoppingPoints(LeafSystem):
+class StoppingPoints(LeafSystem):
     """A periodic no-op event every :data:`CHECK_PERIOD` s: the simulator's steps end there,
     so the trial's monitor sees the state at exactly those times."""
 
@@ -222,7 +222,7 @@ class TrialRun:
             spec.skill, seed=spec.seed, period=scenario.control_period, max_cycles=spec.cycles
         )
         builder = DiagramBuilder()
-        builder.AddNamedSystem("trial_stopping_points", _StoppingPoints())
+        builder.AddNamedSystem("trial_stopping_points", StoppingPoints())
         self.loop = build_closed_loop(scenario, self.operator, subgoals, meshcat, builder=builder)
         self.nominal = None if subgoals is None else SubgoalSet.from_any(subgoals)
         self.simulator = Simulator(self.loop.diagram)
