@@ -25,6 +25,7 @@ import numpy as np
 import pytest
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import Meshcat
+from pydrake.lcm import DrakeLcm
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, LeafSystem, PortDataType
 
@@ -32,11 +33,23 @@ import sc_drake
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.operators.params import SKILLED
 from sc_drake.sim.controller import SharedController
+from sc_drake.sim.lcm_station import (
+    COMMAND_NAMES,
+    SOIL_NAMES,
+    ExcavatorStationInterface,
+    LcmExcavatorMachine,
+)
 from sc_drake.sim.runs import StoppingPoints
-from sc_drake.sim.scenario import Scenario
+from sc_drake.sim.scenario import Scenario, StationConfig
 from sc_drake.sim.station import ExcavatorStation
 from sc_drake.systems.hydraulic_actuator import HydraulicActuator
-from sc_drake.systems.operator_system import OperatorModel
+from sc_drake.systems.lcm_io import (
+    LcmSignalPublisher,
+    LcmSignalReceiver,
+    LcmTerrainPublisher,
+    LcmTerrainReceiver,
+)
+from sc_drake.systems.operator_system import OperatorModel, ScriptedLevers
 from sc_drake.systems.shared_control import DscBlender, IntentPredictor, SubgoalAdjuster
 from sc_drake.systems.soil_system import SoilModel
 from sc_drake.systems.task_monitor import TaskMonitor
@@ -72,6 +85,7 @@ VALID = {
     "cycle": np.array([1.0]),
     "terrain": TERRAIN,
     "subgoals": SUBGOALS,
+    "value": np.array([1e-5, 2e-5, 0.0]),
 }
 #: Simulated time each case runs, s.
 RUN_TIME = 0.05
@@ -106,6 +120,24 @@ class Case:
 
 
 SHARED_IN = {"state": 8, "operator_command": 4}
+STATION_OUT = {
+    "state": 8,
+    "terrain": 0,
+    "bucket_load": 1,
+    "truck_load": 1,
+    "spilled": 1,
+    "cycle": 1,
+    "last_cycle_time": 1,
+    "last_cycle_dirt": 1,
+}
+LCM_STATION = StationConfig(kind="lcm")
+
+
+def memq() -> DrakeLcm:
+    """An in-process LCM (no network traffic)."""
+    return DrakeLcm("memq://")
+
+
 PREDICTOR_OUT = {"target": 4, "target_index": 1, "confidence": 1, "last_visited": 1}
 BLENDER_OUT = {"assist_command": 4, "blend_weight": 1, "oem": 1}
 THROUGH = frozenset({("operator_command", "blended_command")})
@@ -205,19 +237,41 @@ CASES = {
         nan_passes={"state": DISPLAY_STATE},
     ),
     "StoppingPoints": Case(lambda: StoppingPoints(), {}, {}),
+    "ScriptedLevers": Case(
+        lambda: ScriptedLevers([0.0, 0.02, 1.0], [[0.0] * 4, [0.5, 0.0, -0.5, 0.0]], 0.01),
+        {},
+        {"operator_command": 4},
+    ),
+    "LcmSignalPublisher": Case(
+        lambda: LcmSignalPublisher(memq(), "SOIL", SOIL_NAMES, 0.01), {"value": 3}, {}
+    ),
+    "LcmTerrainPublisher": Case(
+        lambda: LcmTerrainPublisher(memq(), "TERRAIN", TERRAIN, 0.01), {"terrain": 0}, {}
+    ),
+    "LcmSignalReceiver": Case(
+        lambda: LcmSignalReceiver(memq(), "COMMAND", COMMAND_NAMES, 0.01, 0.1),
+        {},
+        {"value": 4, "link_status": 4},
+    ),
+    "LcmTerrainReceiver": Case(
+        lambda: LcmTerrainReceiver(memq(), "TERRAIN", TERRAIN, 0.01, 0.1),
+        {},
+        {"terrain": 0, "link_status": 4},
+    ),
+    "ExcavatorStationInterface": Case(
+        lambda: ExcavatorStationInterface(Scenario(station=LCM_STATION), memq()),
+        {"valve_command": 4},
+        {**STATION_OUT, "link_status": 4},
+    ),
+    "LcmExcavatorMachine": Case(
+        lambda: LcmExcavatorMachine(Scenario(station=LCM_STATION), memq()),
+        {},
+        {**STATION_OUT, "valve_command": 4, "command_status": 4},
+    ),
     "ExcavatorStation": Case(
         lambda: ExcavatorStation(Scenario()),
         {"valve_command": 4},
-        {
-            "state": 8,
-            "terrain": 0,
-            "bucket_load": 1,
-            "truck_load": 1,
-            "spilled": 1,
-            "cycle": 1,
-            "last_cycle_time": 1,
-            "last_cycle_dirt": 1,
-        },
+        STATION_OUT,
     ),
     "SharedController[manual]": Case(
         lambda: SharedController(Scenario(mode="manual")),
@@ -340,7 +394,7 @@ def test_same_output_after_a_context_reset(case):
 
 
 def test_every_system_class_has_a_case():
-    """Every LeafSystem and Diagram class defined in sc_drake is covered above."""
+    """Every public LeafSystem and Diagram class defined in sc_drake is covered above."""
     found = set()
     for info in pkgutil.walk_packages(sc_drake.__path__, "sc_drake."):
         if info.name.endswith("__main__"):
@@ -350,6 +404,7 @@ def test_every_system_class_has_a_case():
             if (
                 inspect.isclass(cls)
                 and cls.__module__ == module.__name__
+                and not cls_name.startswith("_")  # private bases: their subclasses have cases
                 and issubclass(cls, LeafSystem | Diagram)
             ):
                 found.add(cls_name)

@@ -36,6 +36,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
 from sc_drake.sim.controller import SharedController
+from sc_drake.sim.lcm_station import ExcavatorStationInterface, make_station
 from sc_drake.sim.scenario import Scenario
 from sc_drake.sim.station import ExcavatorStation
 from sc_drake.systems.shared_control import DscBlender, IntentPredictor, SubgoalAdjuster
@@ -95,7 +96,7 @@ class ClosedLoopParts:
     """
 
     scenario: Scenario
-    station: ExcavatorStation
+    station: ExcavatorStation | ExcavatorStationInterface
     controller: SharedController
     operator: System
     gate: System | None
@@ -107,9 +108,24 @@ class ClosedLoopParts:
         return self.scenario.mode
 
     @property
-    def soil(self) -> SoilModel:
-        """The station's soil model."""
+    def soil(self) -> SoilModel | None:
+        """The station's soil model (None when the station is a machine over LCM)."""
         return self.station.soil
+
+    def terrain(self, context):
+        """The station's terrain now (a :class:`~sc_drake.soil.heightmap.TerrainView`)."""
+        return self.station.GetOutputPort("terrain").Eval(
+            self.station.GetMyContextFromRoot(context)
+        )
+
+    def simulated_station(self) -> ExcavatorStation:
+        """The simulated station, or a ValueError naming what the run needs it for."""
+        if not isinstance(self.station, ExcavatorStation):
+            raise ValueError(
+                "this needs the simulated station (Scenario.station.kind 'sim'), not "
+                f"{type(self.station).__name__}"
+            )
+        return self.station
 
     @property
     def monitor(self) -> TaskMonitor:
@@ -223,6 +239,8 @@ def _logged_ports(station, controller, operator) -> dict:
         if operator.HasOutputPort(name):
             logged[f"operator_{name}"] = operator.GetOutputPort(name)
     logged["monitor_cycle"] = station.GetOutputPort(STATION_LOGGED["monitor_cycle"])
+    if station.HasOutputPort("link_status"):  # a machine over LCM
+        logged["station_link"] = station.GetOutputPort("link_status")
     return logged
 
 
@@ -252,7 +270,7 @@ def add_closed_loop(
         ValueError: an assisted mode without subgoals.
     """
     controller = builder.AddSystem(SharedController(scenario, subgoals))
-    station = builder.AddSystem(ExcavatorStation(scenario, meshcat))
+    station = make_station(builder, scenario, meshcat)
     _connect_operator(builder, operator, station)
     u_h = operator.GetOutputPort("operator_command")
     builder.Connect(u_h, controller.GetInputPort("operator_command"))

@@ -164,10 +164,11 @@ class TrenchReset(TrialHook):
     """Restore the trench as it was at the start whenever a cycle ends."""
 
     def on_start(self, run: TrialRun) -> None:
-        self.heights = run.loop.station.terrain_heights(run.context)
+        self.station = run.loop.simulated_station()
+        self.heights = self.station.terrain_heights(run.context)
 
     def on_cycle(self, run: TrialRun, cycles_done: int) -> None:
-        run.loop.station.set_terrain_heights(run.context, self.heights)
+        self.station.set_terrain_heights(run.context, self.heights)
 
 
 class CycleSnapshots(TrialHook):
@@ -184,7 +185,7 @@ class CycleSnapshots(TrialHook):
             self._take(run, cycles_done)
 
     def _take(self, run: TrialRun, cycle: int) -> None:
-        terrain = run.loop.soil.get_soil(run.loop.soil.GetMyContextFromRoot(run.context)).terrain
+        terrain = run.loop.terrain(run.context)
         xs, zs = dig_line_profile(terrain, run.operator.operator.task)
         goals = run.subgoals_now()
         self.snapshots.append(
@@ -228,7 +229,7 @@ class TrialRun:
         self.simulator = Simulator(self.loop.diagram)
         self.context = self.simulator.get_mutable_context()
         if spec.heights is not None:
-            self.loop.station.set_terrain_heights(self.context, spec.heights)
+            self.loop.simulated_station().set_terrain_heights(self.context, spec.heights)
         self._op_ctx = self.operator.GetMyContextFromRoot(self.context)
         self._cycle_port = self.operator.GetOutputPort("cycle")
 
@@ -306,7 +307,7 @@ def run_trial(
     """
     trial = TrialRun(scenario, spec, subgoals, meshcat)
     loop, context = trial.loop, trial.context
-    heights0 = loop.station.terrain_heights(context)
+    heights0 = loop.terrain(context).heights.copy()
     if meshcat is not None:
         # frame the 1/12-scale machine, trench and truck (Meshcat's default view is far out)
         meshcat.SetCameraPose(CAMERA_POSITION, CAMERA_TARGET)
@@ -333,7 +334,7 @@ def run_trial(
         subgoals_initial=trial.nominal,
         subgoals_final=final,
         heights_initial=heights0,
-        heights_final=loop.station.terrain_heights(context),
+        heights_final=loop.terrain(context).heights.copy(),
         sim_time=context.get_time(),
         wall_time=wall,
         snapshots=snapshots.snapshots,

@@ -330,6 +330,62 @@ class StudySettings:
         require_count(self, "n_operators", "manual_cycles", "assisted_cycles", "demo_cycles")
 
 
+#: What the controller drives: ``sim`` the simulated station in the same diagram; ``lcm`` a
+#: machine over LCM (the simulated machine of ``sc-drake machine``, or a real one);
+#: ``lcm_loopback`` both: the interface and the simulated machine in one process over
+#: ``memq://`` (a test of the whole chain on one computer).
+STATION_KINDS = ("sim", "lcm", "lcm_loopback")
+
+
+@dataclass(frozen=True)
+class StationConfig:
+    """The station the controller drives, and the LCM link to a machine.
+
+    Attributes:
+        kind: one of :data:`STATION_KINDS`.
+        lcm_url: the LCM URL (``lcm`` kind). The default is LCM's multicast group with
+            ``ttl=0``: every process on this computer, and nothing beyond it.
+        state_channel, command_channel, soil_channel, terrain_channel: the channel names
+            (joint state, from the machine; valve command, to it; bucket, truck and spilled
+            volumes, and the terrain heightmap, from it).
+        state_period: the machine publishes its joint state (and soil volumes) every this, s.
+            The valve command goes every ``Scenario.control_period``.
+        terrain_period: the machine publishes the terrain heightmap every this, s.
+        timeout: a joint state (at the controller) or a valve command (at the machine) older
+            than this holds the machine, s: five messages at 50 Hz, so that one or two late
+            or lost messages do not stop it, while the blind motion stays below 0.1 rad at
+            the machine's fastest joint rate of about 1 rad/s.
+        machine_has_soil: the machine publishes its soil volumes (a real machine usually does
+            not: then they read 0, and the cycles the controller side counts carry no dirt).
+        machine_has_terrain: the machine publishes its terrain (else the controller side sees
+            the scenario's fresh trench).
+    """
+
+    kind: str = "sim"
+    lcm_url: str = "udpm://239.255.76.67:7667?ttl=0"
+    state_channel: str = "EXCAVATOR_STATE"
+    command_channel: str = "EXCAVATOR_VALVE_COMMAND"
+    soil_channel: str = "EXCAVATOR_SOIL"
+    terrain_channel: str = "EXCAVATOR_TERRAIN"
+    state_period: float = 0.02
+    terrain_period: float = 0.1
+    timeout: float = 0.1
+    machine_has_soil: bool = True
+    machine_has_terrain: bool = True
+
+    def __post_init__(self) -> None:
+        if self.kind not in STATION_KINDS:
+            raise ValueError(
+                f"StationConfig.kind must be one of {', '.join(STATION_KINDS)}, got {self.kind!r}"
+            )
+        for name in ("state_period", "terrain_period", "timeout"):
+            _positive("StationConfig", name, getattr(self, name))
+        channels = (self.state_channel, self.command_channel, self.soil_channel)
+        channels += (self.terrain_channel,)
+        if len(set(channels)) != 4 or not all(channels):
+            raise ValueError(f"StationConfig channels must be 4 distinct names, got {channels}")
+
+
 @dataclass(frozen=True)
 class Scenario:
     """Everything a run is made of (see the module docstring).
@@ -349,6 +405,7 @@ class Scenario:
         operator: the simulated operator of ``sc-drake simulate`` and the demo's novice.
         demonstrator: the demo's skilled demonstrator.
         study: the virtual study's settings.
+        station: the station the controller drives (simulated, or a machine over LCM).
     """
 
     name: str = "default"
@@ -364,6 +421,7 @@ class Scenario:
         default_factory=lambda: OperatorConfig(spec="skilled", seed=0, cycles=3)
     )
     study: StudySettings = field(default_factory=StudySettings)
+    station: StationConfig = field(default_factory=StationConfig)
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:

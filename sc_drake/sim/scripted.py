@@ -141,3 +141,16 @@ def add_scripted_soil_cycle(
     soil = builder.AddSystem(SoilModel())
     builder.Connect(src.get_output_port(), soil.get_input_port())
     return src, soil, float(t[-1])
+
+
+def scripted_levers(script: CommandScript, period: float, lead_in: float = 0.0):
+    """A :class:`~sc_drake.systems.operator_system.ScriptedLevers` operator playing ``script``
+    after ``lead_in`` s of neutral levers."""
+    from sc_drake.systems.operator_system import ScriptedLevers
+
+    breaks = script.breaks()
+    commands = np.asarray(script.commands, dtype=float)
+    if lead_in > 0:
+        breaks = np.concatenate([[0.0], breaks + lead_in])
+        commands = np.vstack([np.zeros(4), commands])
+    return ScriptedLevers(breaks, commands, period)

@@ -167,3 +167,39 @@ class OperatorModel(LeafSystem):
         xd.set_value(self._phase_group, [float(mem.phase)])
         xd.set_value(self._cycle_group, [float(mem.cycle)])
         return EventStatus.Succeeded()
+
+
+class ScriptedLevers(LeafSystem):
+    """An operator that plays a fixed lever script, blind to the machine (open loop).
+
+    Output ``operator_command`` (4, [-1, 1]) from its discrete state, which every ``period`` s
+    takes the script's command at that instant (zero-order hold; the last command after the
+    end), like :class:`OperatorModel` takes its own. No inputs.
+
+    Args:
+        breaks: segment start times and the end, s, shape (S + 1,), increasing from 0.
+        commands: one command per segment, shape (S, 4).
+        period: update period, s (the control period).
+    """
+
+    def __init__(self, breaks, commands, period: float) -> None:
+        super().__init__()
+        self._breaks = np.asarray(breaks, dtype=float)
+        self._commands = np.asarray(commands, dtype=float)
+        s = self._commands.shape[0]
+        if self._breaks.shape != (s + 1,) or self._commands.shape != (s, NUM_JOINTS):
+            raise ValueError(
+                f"ScriptedLevers needs breaks (S + 1,) and commands (S, 4), got "
+                f"{self._breaks.shape} and {self._commands.shape}"
+            )
+        self._command = self.DeclareDiscreteState(NUM_JOINTS)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self.DeclareStateOutputPort("operator_command", self._command)
+
+    def command_at(self, t: float) -> np.ndarray:
+        """The script's command (4,) at ``t`` s."""
+        k = int(np.searchsorted(self._breaks, t, side="right")) - 1
+        return self._commands[min(max(k, 0), len(self._commands) - 1)]
+
+    def _update(self, context: Context, discrete_state) -> None:
+        discrete_state.set_value(self._command, self.command_at(context.get_time()))

@@ -223,11 +223,15 @@ class MeshcatOperatorInput(LeafSystem):
 
 
 class ValveGate(LeafSystem):
-    """``valve_command`` = ``command`` while ``link_status[0]`` (live) is 1, else zero (4)."""
+    """``valve_command`` = ``command`` while ``link_status[0]`` (live) is 1, else zero (4).
 
-    def __init__(self) -> None:
+    ``input_name`` names the command input (``command`` by default; the LCM station's gate
+    calls it ``valve_command``, the port it stands behind).
+    """
+
+    def __init__(self, input_name: str = "command") -> None:
         super().__init__()
-        self._command_port = self.DeclareVectorInputPort("command", NUM_JOINTS)
+        self._command_port = self.DeclareVectorInputPort(input_name, NUM_JOINTS)
         self._status_port = self.DeclareVectorInputPort("link_status", 4)
         self.DeclareVectorOutputPort("valve_command", NUM_JOINTS, self._calc)
 
