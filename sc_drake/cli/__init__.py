@@ -1,7 +1,8 @@
 """The ``sc-drake`` command line: one module per subcommand, plus their shared helpers.
 
 Subcommands: ``demo`` (the main job), ``record-demo``, ``identify``, ``simulate``, ``study``,
-``calibrate`` and ``teleop``. Bad input exits with code 2 and a one-line message; no traceback.
+``calibrate``, ``teleop`` and ``machine``. Bad input exits with code 2 and a one-line message;
+no traceback.
 Nothing below this layer imports it; lower layers raise ``ValueError``, turned here into
 exit 2.
 """
@@ -23,7 +24,7 @@ def cmd_identify(argv: list[str]) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from sc_drake.cli import calibrate, demo, record_demo, simulate, study, teleop
+    from sc_drake.cli import calibrate, demo, machine, record_demo, simulate, study, teleop
 
     parser = OneLineParser(
         prog="sc-drake",
@@ -37,6 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_parser(sub)
     study.add_parser(sub)
     calibrate.add_parser(sub)
+    machine.add_parser(sub)
     return parser
 
 

@@ -87,6 +87,20 @@ def parse_positive_float(text: str) -> float:
     return value
 
 
+#: URL schemes an LCM URL may have (DrakeLcm's: UDP multicast, or in-process).
+LCM_SCHEMES = ("udpm://", "memq://")
+
+
+def parse_lcm_url(text: str) -> str:
+    """``type=`` of an LCM URL: ``udpm://GROUP:PORT[?ttl=N]`` or ``memq://``."""
+    if not text.startswith(LCM_SCHEMES) or (text.startswith("udpm://") and ":" not in text[7:]):
+        raise _fail(
+            f"expected an LCM URL udpm://GROUP:PORT[?ttl=N] (e.g. "
+            f"udpm://239.255.76.67:7667?ttl=0) or memq://, got {text!r}"
+        )
+    return text
+
+
 def parse_port(text: str) -> int:
     """``type=`` of a Meshcat port: 0 (any free port) or an integer in [1024, 65535]."""
     low, high = PORT_RANGE

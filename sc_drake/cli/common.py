@@ -174,6 +174,38 @@ def load_scenario_arg(spec: str | None, default):
         ) from None
 
 
+def add_station_arguments(p: argparse.ArgumentParser) -> None:
+    """``--station sim|lcm|lcm_loopback`` and ``--lcm-url URL`` (default: the scenario's)."""
+    from sc_drake.cli.checks import parse_lcm_url
+    from sc_drake.sim.scenario import STATION_KINDS
+
+    p.add_argument(
+        "--station",
+        choices=STATION_KINDS,
+        default=None,
+        help="what the controller drives: the simulated station (sim), a machine over LCM "
+        "(lcm: run `sc-drake machine` or a real machine), or both in this process over "
+        "memq:// (lcm_loopback) (default: the scenario's, sim)",
+    )
+    p.add_argument(
+        "--lcm-url",
+        type=parse_lcm_url,
+        default=None,
+        metavar="URL",
+        help="the LCM URL of --station lcm (default: the scenario's, "
+        "udpm://239.255.76.67:7667?ttl=0, this computer only)",
+    )
+
+
+def with_station(scenario, kind: str | None, url: str | None):
+    """``scenario`` with the station kind and LCM URL given (None: unchanged)."""
+    changes = {k: v for k, v in (("kind", kind), ("lcm_url", url)) if v is not None}
+    if not changes:
+        return scenario
+    station = replace_scenario(scenario.station, "--station/--lcm-url", **changes)
+    return replace_scenario(scenario, "--station/--lcm-url", station=station)
+
+
 def with_preset(scenario, name: str | None):
     """``scenario`` with the shared-control preset ``name`` (None: unchanged); the preset
     replaces the scenario's shared-control settings, overrides included."""
@@ -207,6 +239,9 @@ def scenario_from_args(args: argparse.Namespace, default, edit: Callable | None 
         scenario = replace_scenario(scenario, "--mode", mode=mode)
     if edit is not None:
         scenario = edit(scenario)
+    scenario = with_station(
+        scenario, getattr(args, "station", None), getattr(args, "lcm_url", None)
+    )
     return with_preset(scenario, getattr(args, "preset", None))
 
 

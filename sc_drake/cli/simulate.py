@@ -22,6 +22,7 @@ from sc_drake.cli.common import (
     add_dry_run_argument,
     add_out_argument,
     add_scenario_arguments,
+    add_station_arguments,
     dry_run_or_dump_done,
     load_subgoals_arg,
     print_cycles,
@@ -162,5 +163,6 @@ def add_parser(sub) -> None:
     p.add_argument("--port", type=parse_port, default=None)
     add_out_argument(p, "simulate")
     add_scenario_arguments(p, f"the shipped scenario of --mode, {DEFAULT_MODE} without it")
+    add_station_arguments(p)
     add_dry_run_argument(p)
     p.set_defaults(func=cmd_simulate)

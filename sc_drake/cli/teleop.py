@@ -20,6 +20,7 @@ from sc_drake.cli.common import (
     add_dry_run_argument,
     add_out_argument,
     add_scenario_arguments,
+    add_station_arguments,
     dry_run_or_dump_done,
     scenario_from_args,
     start_meshcat,
@@ -193,5 +194,6 @@ def add_parser(sub) -> None:
         "--stale-timeout", type=parse_positive_float, default=0.25, help="link timeout, s"
     )
     add_scenario_arguments(p, f"the shipped {DEFAULT_SCENARIO} scenario")
+    add_station_arguments(p)
     add_dry_run_argument(p)
     p.set_defaults(func=cmd_teleop)

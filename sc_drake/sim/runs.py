@@ -227,6 +227,9 @@ class TrialRun:
         self.loop = build_closed_loop(scenario, self.operator, subgoals, meshcat, builder=builder)
         self.nominal = None if subgoals is None else SubgoalSet.from_any(subgoals)
         self.simulator = Simulator(self.loop.diagram)
+        if scenario.station.kind == "lcm":
+            # a machine in another process runs in real time: keep pace with it
+            self.simulator.set_target_realtime_rate(1.0)
         self.context = self.simulator.get_mutable_context()
         if spec.heights is not None:
             self.loop.simulated_station().set_terrain_heights(self.context, spec.heights)

@@ -356,7 +356,7 @@ class TeleopSession:
 
     def joint_positions(self) -> np.ndarray:
         """q (4,) rad now."""
-        return self.parts.station.joint_positions(self.context)
+        return self.parts.station.GetOutputPort("state").Eval(self._station_ctx)[:4].copy()
 
     def link_status(self) -> np.ndarray:
         """[live, hold reason, age s, messages] of the person's link now."""
