@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from sc_drake.cli import main
 from sc_drake.sim.lcm_selftest import (
     equivalence,
     loopback_parts,
@@ -110,3 +111,37 @@ def test_decode_signal_refuses(data, match):
 def test_decode_signal_round_trip():
     data = encode_signal(("a", "b"), [0.25, -1.5], 1.234567)
     np.testing.assert_array_equal(decode_signal(data, ("a", "b"), 2), [0.25, -1.5])
+
+
+def test_machine_command_runs_writes_its_log_and_scenario(tmp_path, capsys):
+    out = tmp_path / "machine"
+    args = ["machine", "--lcm-url", "memq://", "--duration", "0.3", "--realtime", "100"]
+    assert main([*args, "--out", str(out)]) == 0
+    assert (out / "scenario.yaml").is_file()
+    rows = (out / "machine_log.csv").read_text().splitlines()
+    assert rows[0].startswith("time,q_swing") and len(rows) >= 15
+    assert "kind: lcm" in (out / "scenario.yaml").read_text()
+
+
+@pytest.mark.parametrize(
+    ("args", "match"),
+    [
+        (["machine", "--lcm-url", "tcp://x"], "--lcm-url: expected an LCM URL"),
+        (["machine", "--duration", "-1"], "--duration: expected a finite number > 0"),
+        (["simulate", "--station", "lcm", "--lcm-url", "udpm://nohost"], "--lcm-url"),
+        (["simulate", "--station", "wire"], "--station: expected one of sim, lcm, lcm_loopback"),
+    ],
+)
+def test_bad_station_arguments_are_one_line_errors(args, match, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(args)
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and match in err[0], err
+
+
+@pytest.mark.slow
+def test_self_test_command_passes(capsys):
+    assert main(["machine", "--self-test"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert len(lines) == 4 and all(line.startswith("PASS") for line in lines)
