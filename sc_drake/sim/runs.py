@@ -348,7 +348,8 @@ def write_demo_log(result: TrialResult, path: Path) -> tuple[Path, Path]:
     """Write a trial as an identification log and, beside it, the operator's own targets.
 
     The log (CSV or NPZ by extension) has ``time``, the 4 command columns ``u_<joint>`` and
-    the 4 joint columns ``q_<joint>`` (rad), plus blending signals and loads when present.
+    the 4 joint columns ``q_<joint>`` (rad), plus blending signals, loads and (over LCM) the
+    station link's status when present.
     The targets go to ``<stem>_targets.json``: per cycle, each phase's joint target (rad).
     """
     from sc_drake.identification.logio import write_log
@@ -366,6 +367,7 @@ def write_demo_log(result: TrialResult, path: Path) -> tuple[Path, Path]:
         ("bucket_load", ["bucket_load_m3"]),
         ("truck_load", ["truck_load_m3"]),
         ("monitor_cycle", ["cycle"]),
+        ("station_link", ["link_live", "hold_reason", "link_age_s", "link_messages"]),
     ):
         if name in result.logs:
             values = result.logs[name][1]

@@ -55,6 +55,8 @@ VELOCITY_COLUMNS = tuple(f"v_{j}" for j in JOINT_NAMES)
 VALVE_COLUMNS = tuple(f"uv_{j}" for j in JOINT_NAMES)
 BLENDED_COLUMNS = tuple(f"ub_{j}" for j in JOINT_NAMES)
 LINK_COLUMNS = ("input_live", "hold_reason", "input_age_s", "input_messages")
+#: The LCM station's state link (``--station lcm``): live, hold reason, age s, messages.
+STATION_LINK_COLUMNS = ("station_live", "station_hold", "station_age_s", "station_messages")
 LOG_DOC = """\
 time            simulation time, s
 u_<joint>       the person's command u_h (device output), [-1, 1]
@@ -70,6 +72,10 @@ hold_reason     0 live, 1 stale, 2 gamepad lost, 3 disconnected, 4 waiting for n
                 5 no input device
 input_age_s     age of the browser's last message, s (inf: none yet)
 input_messages  messages seen from the browser
+station_live, station_hold, station_age_s, station_messages
+                the machine's state link over LCM (--station lcm): 1 live, the hold reason
+                (0 live, 1 stale, 2 malformed, 3 none yet), the last state's age (s), states
+                received
 wall_time       wall clock when the row was written, s since the epoch"""
 
 
@@ -237,6 +243,8 @@ def _log_sources(parts) -> list:
         ("input_source", ("input_source",), device.GetOutputPort("input_source")),
         ("link_status", LINK_COLUMNS, device.GetOutputPort("link_status")),
     ]
+    if station.HasOutputPort("link_status"):  # a machine over LCM
+        sources.append(("station_link", STATION_LINK_COLUMNS, station.GetOutputPort("link_status")))
     return sources
 
 
