@@ -7,9 +7,11 @@ Prints, from one run:
    and every logger, no visualization — over a fixed simulated stretch (``--seconds``, the
    operator keeps working, ``max_cycles=None``);
 2. the plant-only baseline of ``benchmarks/plant.py`` (:func:`plant.plant_only`: the same
-   plant, PD gains and gravity feed-forward with the desired state held fixed), timed the
-   same way over the same stretch;
-3. their ratio (target >= 0.5);
+   plant, PD gains and gravity feed-forward with the desired state held fixed, at a 5 ms
+   step), timed the same way over the same stretch;
+3. their ratio (target >= 0.5), also printed as the line ``throughput vs 5 ms plant: X``
+   (the baseline plant always runs at a 5 ms step, so X measures the loop's speed on any
+   machine whatever the default step is);
 4. the median compute per control tick of predictor + blender + adjuster *inside the
    diagram* (target <= 0.15 ms): a separate, instrumented run wraps every Python callback of
    the leaf systems (update events and output calculations) with ``time.perf_counter`` and
@@ -35,6 +37,7 @@ demonstration recorded first, unless ``--subgoals`` names a ``SubgoalModel`` JSO
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import functools
 import os
 import statistics
@@ -202,12 +205,14 @@ def main() -> None:
     print(f"subgoals: K = {k} from {source} ({time.perf_counter() - t0:.1f} s)")
 
     sc = Scenario()
+    # the baseline plant at a 5 ms step whatever the default step is (a fixed yardstick)
+    sc5 = dataclasses.replace(sc, plant=dataclasses.replace(sc.plant, time_step=0.005))
     loop_wall, loop_cpu, plant_wall, plant_cpu = [], [], [], []
     for _ in range(args.repeats):
         w, c = timed_advance(closed_loop_sim(subgoals), args.seconds)
         loop_wall.append(args.seconds / w)
         loop_cpu.append(args.seconds / c)
-        w, c = timed_advance(plant_only(sc), args.seconds)
+        w, c = timed_advance(plant_only(sc5), args.seconds)
         plant_wall.append(args.seconds / w)
         plant_cpu.append(args.seconds / c)
     print(f"\nreal-time factor over {args.seconds:g} s simulated, {args.repeats} interleaved runs")
@@ -222,6 +227,7 @@ def main() -> None:
         f"  ratio closed loop / plant: best {ratio_best:.3f}, median {ratio_med:.3f}, "
         f"CPU best {ratio_cpu:.3f}   (target >= 0.5)"
     )
+    print(f"throughput vs 5 ms plant: {ratio_best:.2f}")
 
     timer, n_ticks = instrumented_run(subgoals, min(args.seconds, 30.0))
     shared = timer.ticks(("predictor", "blender", "adjuster"), n_ticks) * 1e3
