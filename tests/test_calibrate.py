@@ -1,5 +1,6 @@
 """Calibration of the novice population: loss, parameters, seeds, end to end and resume."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -81,6 +82,65 @@ def test_calibration_and_evaluation_seeds_are_disjoint():
 
 
 TINY = CalibrationConfig(trials=2, novices=2, cycles=1, manual_cycles=1, demo_cycles=1)
+WALL_KEYS = ("wall_start_s", "wall_end_s")
+
+
+def _results(trials: list[dict]) -> list[dict]:
+    """The trial records without their wall times (which differ from run to run)."""
+    return [{k: v for k, v in t.items() if k not in WALL_KEYS} for t in trials]
+
+
+def test_optimizers_and_batches():
+    """The CLI offers the optimizers the calibration has; novices go in batches, in order."""
+    from sc_drake.cli.calibrate import OPTIMIZER_CHOICES
+    from sc_drake.study.calibrate import OPTIMIZERS
+
+    assert OPTIMIZER_CHOICES == OPTIMIZERS
+    cfg = CalibrationConfig(novices=7, novice_batch=3)
+    assert cfg.batches() == [range(0, 3), range(3, 6), range(6, 7)]
+    with pytest.raises(ValueError, match="optimizer must be one of"):
+        CalibrationConfig(optimizer="grid")
+    with pytest.raises(ValueError, match="novice_batch must be an integer >= 1"):
+        CalibrationConfig(novice_batch=0)
+
+
+class _PruneOddTrials:
+    """A pruner that stops every odd-numbered trial at its first report."""
+
+    def prune(self, study, trial) -> bool:
+        return trial.number % 2 == 1
+
+
+@pytest.mark.slow
+def test_pruned_trials_stop_early_are_recorded_and_resume(tmp_path, monkeypatch):
+    """A pruned trial runs only its first batch, is stored as pruned with its partial loss,
+    and a resumed calibration counts it and goes on."""
+    import optuna
+
+    from sc_drake.study import calibrate as cal
+
+    class Pruner(_PruneOddTrials, optuna.pruners.BasePruner):
+        pass
+
+    monkeypatch.setattr(cal, "make_pruner", lambda config: Pruner())
+    cfg = CalibrationConfig(
+        trials=2, novices=2, cycles=1, manual_cycles=1, demo_cycles=1, novice_batch=1
+    )
+    result = calibrate(cfg, tmp_path, workers=1, progress=False)
+    d = json.loads((tmp_path / "calibration.json").read_text())
+    assert result.n_trials == 1 and d["n_pruned"] == 1
+    pruned = [t for t in d["trials"] if t["state"] == "pruned"]
+    assert len(pruned) == 1 and pruned[0]["novices_run"] == 1 and pruned[0]["loss"] is None
+    assert np.isfinite(pruned[0]["partial_loss"])
+    complete = [t for t in d["trials"] if t["state"] == "complete"]
+    assert complete[0]["novices_run"] == 2 and complete[0]["sim_time_s"] > pruned[0]["sim_time_s"]
+    before = d["trials"]
+    again = calibrate(
+        dataclasses.replace(cfg, trials=3), tmp_path, workers=1, progress=False, resume=True
+    )
+    d = json.loads((tmp_path / "calibration.json").read_text())
+    assert again.n_trials == 2 and len(d["trials"]) == 3  # trial 2 (even) completes
+    assert _results(d["trials"][:2]) == _results(before)
 
 
 @pytest.fixture(scope="module")
@@ -122,7 +182,7 @@ def test_resume_continues_the_stored_trials(tiny):
         resume=True,
     )
     after = json.loads((out / "calibration.json").read_text())["trials"]
-    assert again.n_trials == 3 and after[:2] == before
+    assert again.n_trials == 3 and _results(after[:2]) == _results(before)
     with pytest.raises(ValueError, match="other settings"):
         calibrate(CalibrationConfig(trials=3, novices=3), out, resume=True)
 
@@ -211,4 +271,4 @@ def test_tiny_calibration_is_the_same_with_two_workers(tiny, tmp_path):
     one = json.loads((out / "calibration.json").read_text())
     two = json.loads((tmp_path / "calibration.json").read_text())
     # the fixture's directory may have been resumed to more trials by another test
-    assert one["trials"][: TINY.trials] == two["trials"]
+    assert _results(one["trials"][: TINY.trials]) == _results(two["trials"])

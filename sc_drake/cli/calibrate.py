@@ -8,6 +8,10 @@ from pathlib import Path
 
 from sc_drake.cli.common import CliError, run_dask_job
 
+#: ``sc_drake.study.calibrate.OPTIMIZERS``, spelled out so that building the parser does not
+#: import the calibration (and Drake); a test checks that the two agree.
+OPTIMIZER_CHOICES = ("tpe", "tpe_median", "cmaes")
+
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
     from sc_drake.study.calibrate import CalibrationConfig, calibrate
@@ -22,7 +26,10 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
             demo_cycles=min(3, args.cycles),
             seed=args.seed,
             preset=args.preset,
+            optimizer=args.optimizer,
+            novice_batch=args.novice_batch,
         )
+        budget = None if args.budget_minutes is None else 60.0 * args.budget_minutes
         result = run_dask_job(
             args,
             lambda: calibrate(
@@ -31,6 +38,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
                 workers=args.workers,
                 scheduler=args.scheduler,
                 resume=args.resume,
+                budget_s=budget,
             ),
             f"sc-drake calibrate: interrupted; the finished trials are kept in "
             f"{Path(args.out) / 'calibration.db'}; continue with: sc-drake calibrate --resume "
@@ -40,7 +48,10 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
         raise CliError(str(err)) from None
     if result is None:
         return 130
-    print(f"{result.n_trials} trials, best loss {result.best_loss:.3f} (mean squared z)")
+    print(
+        f"{result.n_trials} trials ({args.optimizer}), best loss {result.best_loss:.3f} "
+        "(mean squared z)"
+    )
     for k, v in result.best_params.items():
         print(f"  {k} = {v:.4g}")
     print(f"{'quantity':28s} {'simulated':>9s} {'95% CI':>18s} {'paper':>12s} {'z':>6s}")
@@ -59,7 +70,12 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 
 
 def add_parser(sub) -> None:
-    from sc_drake.cli.checks import parse_count, parse_output_dir, parse_seed
+    from sc_drake.cli.checks import (
+        parse_count,
+        parse_output_dir,
+        parse_positive_float,
+        parse_seed,
+    )
     from sc_drake.cli.common import add_dask_arguments, add_preset_argument
 
     p = sub.add_parser(
@@ -75,6 +91,26 @@ def add_parser(sub) -> None:
         "--seed", type=parse_seed, default=31337, help="calibration novices' master seed"
     )
     p.add_argument("--resume", action="store_true", help="continue the calibration in --out")
+    p.add_argument(
+        "--optimizer",
+        choices=OPTIMIZER_CHOICES,
+        default="tpe",
+        help="tpe (every trial runs all novices), tpe_median (TPE; a trial whose partial loss "
+        "after a batch of novices is worse than the median of earlier trials there is "
+        "stopped) or cmaes (default: tpe)",
+    )
+    p.add_argument(
+        "--novice-batch",
+        type=parse_count,
+        default=5,
+        help="novices per batch; the partial loss is reported after each (default 5)",
+    )
+    p.add_argument(
+        "--budget-minutes",
+        type=parse_positive_float,
+        default=None,
+        help="ask no new trial after this much wall time (default: none; --trials bounds it)",
+    )
     p.add_argument(
         "--install",
         action="store_true",

@@ -179,6 +179,10 @@ def calibration_seeds(n: int, seed: int) -> list[tuple[int, int, int]]:
     return [tuple(int(v) for v in row) for row in draws]
 
 
+#: The optimizers :class:`CalibrationConfig` offers (see its ``optimizer``).
+OPTIMIZERS = ("tpe", "tpe_median", "cmaes")
+
+
 @dataclass(frozen=True)
 class CalibrationConfig:
     """Everything a calibration depends on (stored beside its results).
@@ -195,6 +199,13 @@ class CalibrationConfig:
             the study's, :class:`~sc_drake.sim.scenario.StudySettings`) and size, whose
             novices must not be among the calibration's.
         preset: the shared-control preset of the BSC arm.
+        optimizer: how trials are chosen and stopped, one of :data:`OPTIMIZERS`: ``tpe``
+            (Optuna's TPE sampler, every trial runs all its novices), ``tpe_median`` (TPE with
+            Optuna's median pruner: a trial whose partial loss after a batch of novices is
+            worse than the median of earlier trials at that batch is stopped) or ``cmaes``
+            (Optuna's CMA-ES sampler, with the same random start as TPE).
+        novice_batch: novices per batch: after each batch (in novice order, the same novices
+            in every trial), the trial's partial loss on the novices so far is reported.
     """
 
     trials: int = 30
@@ -207,10 +218,22 @@ class CalibrationConfig:
     evaluation_seed: int = StudySettings.seed
     evaluation_novices: int = 20
     preset: str = "paper"
+    optimizer: str = "tpe"
+    novice_batch: int = 5
 
     def __post_init__(self) -> None:
         require_count(self, "trials", "novices", "cycles", "manual_cycles", "demo_cycles")
-        require_count(self, "evaluation_novices")
+        require_count(self, "evaluation_novices", "novice_batch")
+        if self.optimizer not in OPTIMIZERS:
+            raise ValueError(
+                f"CalibrationConfig.optimizer must be one of {', '.join(OPTIMIZERS)}, "
+                f"got {self.optimizer!r}"
+            )
+
+    def batches(self) -> list[range]:
+        """The novice batches, in order (the last may be shorter)."""
+        n, b = self.novices, self.novice_batch
+        return [range(i, min(i + b, n)) for i in range(0, n, b)]
 
     def seeds(self) -> list[tuple[int, int, int]]:
         return calibration_seeds(self.novices, self.seed)
@@ -292,8 +315,12 @@ def calibrate(
     scheduler: str | None = None,
     resume: bool = False,
     progress: bool = True,
+    budget_s: float | None = None,
 ) -> CalibrationResult:
     """Run (or continue) the calibration and write its outputs into ``out_dir``.
+
+    ``budget_s``: a wall-time budget, s: no new trial is asked once it is spent (the trials
+    running then finish), so optimizers can be compared at the same cost.
 
     Raises:
         ValueError: with ``resume`` and no calibration in ``out_dir``, or a stored
@@ -331,9 +358,8 @@ def calibrate(
         study_name="novice_population",
         storage=storage,
         direction="minimize",
-        sampler=optuna.samplers.TPESampler(
-            seed=config.sampler_seed, n_startup_trials=STARTUP_TRIALS
-        ),
+        sampler=make_sampler(config),
+        pruner=make_pruner(config),
         load_if_exists=True,
     )
     wall = time.perf_counter()
@@ -346,20 +372,141 @@ def calibrate(
                 for i in range(config.novices)
             ]
         )
-        _run_trials(client, study, config, models, progress)
+        deadline = None if budget_s is None else wall + budget_s
+        _run_trials(client, study, config, models, progress, deadline)
     wall = time.perf_counter() - wall
     return write_outputs(study, config, out_dir, wall, cal_seeds, eval_seeds)
 
 
-def _run_trials(client, study, config: CalibrationConfig, models: list, progress: bool) -> None:
-    """Ask, run and tell the trials still missing from ``study``.
+def make_sampler(config: CalibrationConfig):
+    """The Optuna sampler of ``config.optimizer`` (seeded; the first :data:`STARTUP_TRIALS`
+    trials are random draws for every optimizer)."""
+    import optuna  # (see calibrate)
+
+    if config.optimizer == "cmaes":
+        return optuna.samplers.CmaEsSampler(
+            seed=config.sampler_seed,
+            n_startup_trials=STARTUP_TRIALS,
+            independent_sampler=optuna.samplers.RandomSampler(seed=config.sampler_seed),
+        )
+    return optuna.samplers.TPESampler(seed=config.sampler_seed, n_startup_trials=STARTUP_TRIALS)
+
+
+def make_pruner(config: CalibrationConfig):
+    """The Optuna pruner of ``config.optimizer``: the median pruner for ``tpe_median`` (after
+    the random start, from the first batch on), otherwise none."""
+    import optuna  # (see calibrate)
+
+    if config.optimizer == "tpe_median":
+        return optuna.pruners.MedianPruner(n_startup_trials=STARTUP_TRIALS, n_warmup_steps=0)
+    return optuna.pruners.NopPruner()
+
+
+def _finished(study) -> int:
+    """Trials that count as finished: complete or pruned (a pruned trial used its share)."""
+    import optuna  # (see calibrate)
+
+    done = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+    return len([t for t in study.trials if t.state in done])
+
+
+@dataclass
+class _PendingTrial:
+    """A trial whose novices are running: its futures by (novice, arm), and progress."""
+
+    trial: object
+    values: dict
+    futures: dict
+    left: dict  # novice -> tasks not finished
+    reported: int = 0  # batches reported
+    stopped: bool = False
+
+
+def _submit_trial(client, study, config, models, order: int) -> _PendingTrial:
+    """Ask a trial and queue its tasks: batch by batch, the BSC arm first within a batch."""
+    trial = study.ask()
+    values = {p.name: trial.suggest_float(p.name, p.low, p.high) for p in PARAMETERS}
+    pop = population_to_json(population_from(values))
+    futures = {}
+    rank = 0
+    for batch in config.batches():
+        for arm in CALIBRATION_ARMS:
+            for i in batch:
+                rank += 1
+                futures[(i, arm)] = client.submit(
+                    _arm_job, i, arm, pop, models[i], config, pure=False,
+                    priority=-(order * 10_000 + rank),
+                )  # fmt: skip
+    left = {i: len(CALIBRATION_ARMS) for i in range(config.novices)}
+    return _PendingTrial(trial, values, futures, left)
+
+
+def _per_ops(config, pending: _PendingTrial, novices) -> list[dict]:
+    return [
+        _per_operator({arm: pending.futures[(i, arm)].result() for arm in CALIBRATION_ARMS})
+        for i in novices
+    ]
+
+
+def _advance(study, config, pending: _PendingTrial, progress: bool) -> bool:
+    """Report every batch now complete; tell the trial when it ends. True when it ended."""
+    import optuna  # (see calibrate)
+
+    batches, trial = config.batches(), pending.trial
+    while pending.reported < len(batches) and not any(
+        pending.left[i] for i in batches[pending.reported]
+    ):
+        pending.reported += 1
+        if pending.reported == len(batches):
+            break
+        novices = range(batches[pending.reported - 1].stop)
+        per_op = _per_ops(config, pending, novices)
+        partial, _ = loss(per_op)
+        trial.report(partial, step=len(novices))
+        if trial.should_prune():
+            for future in pending.futures.values():
+                if not future.done():
+                    future.cancel()
+            trial.set_user_attr("novices_run", len(novices))
+            trial.set_user_attr("sim_time_s", float(sum(o["sim_time"] for o in per_op)))
+            study.tell(trial, state=optuna.trial.TrialState.PRUNED)
+            if progress:
+                print(f"trial {trial.number + 1}: pruned after {len(novices)} novices "
+                      f"(partial loss {partial:.3f})", flush=True)  # fmt: skip
+            return True
+    if pending.reported < len(batches):
+        return False
+    per_op = _per_ops(config, pending, range(config.novices))
+    value, fitted = loss(per_op)
+    sim_time = float(sum(op["sim_time"] for op in per_op))
+    trial.set_user_attr("fitted", fitted)
+    trial.set_user_attr("sim_time_s", sim_time)
+    trial.set_user_attr("novices_run", config.novices)
+    study.tell(trial, value)
+    if progress:
+        print(
+            f"trial {trial.number + 1}/{config.trials}: loss {value:.3f} "
+            f"(best {study.best_value:.3f}), {sim_time:.0f} s simulated; "
+            + ", ".join(f"{k} {v:.3g}" for k, v in pending.values.items()),
+            flush=True,
+        )
+    return True
+
+
+def _run_trials(
+    client, study, config: CalibrationConfig, models: list, progress: bool, deadline=None
+) -> None:
+    """Ask, run and tell the trials still missing from ``study`` (until ``deadline``, a
+    ``time.perf_counter()`` value, when given: no trial is asked after it).
 
     While the sampler is still drawing at random (the first :data:`STARTUP_TRIALS`), the
     values it draws do not depend on earlier results, so those trials are asked together and
     their tasks share the workers; each is told as soon as its novices are done, so an
     interruption keeps every finished trial. After that, trials run one after the other.
-    Within a trial the longer BSC tasks are queued before the manual ones. Neither changes a
-    result: every task's inputs are the same as in a one-by-one run.
+    Within a trial, the novices run batch by batch (``config.novice_batch``), the longer BSC
+    tasks first; after each batch the partial loss is reported, and a pruner may stop the
+    trial there (its remaining tasks are cancelled). None of this changes a result: every
+    task's inputs are the same as in a one-by-one run.
     """
     import optuna  # (see calibrate)
     from dask.distributed import as_completed
@@ -368,48 +515,25 @@ def _run_trials(client, study, config: CalibrationConfig, models: list, progress
     for t in stale:  # left by an interrupted run: never told, re-drawn below
         study.tell(t.number, state=optuna.trial.TrialState.FAIL)
     while True:
-        done = len([t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE])
+        done = _finished(study)
         missing = config.trials - done
-        if missing <= 0:
+        if missing <= 0 or (deadline is not None and time.perf_counter() >= deadline):
             return
         batch = min(missing, max(STARTUP_TRIALS - done, 1))
         pending = {}
         for b in range(batch):
-            trial = study.ask()
-            values = {p.name: trial.suggest_float(p.name, p.low, p.high) for p in PARAMETERS}
-            pop = population_to_json(population_from(values))
-            futures = {}
-            for a, arm in enumerate(CALIBRATION_ARMS):
-                for i in range(config.novices):
-                    priority = -(b * len(CALIBRATION_ARMS) + a)
-                    futures[(i, arm)] = client.submit(
-                        _arm_job, i, arm, pop, models[i], config, pure=False, priority=priority
-                    )
-            pending[trial.number] = (trial, values, futures)
-        owner = {f.key: n for n, (_, _, fs) in pending.items() for f in fs.values()}
-        left = {n: len(fs) for n, (_, _, fs) in pending.items()}
-        for future in as_completed([f for _, _, fs in pending.values() for f in fs.values()]):
-            number = owner[future.key]
-            left[number] -= 1
-            if left[number]:
+            p = _submit_trial(client, study, config, models, b)
+            pending[p.trial.number] = p
+        owner = {f.key: (n, i) for n, p in pending.items() for (i, _), f in p.futures.items()}
+        futures = [f for p in pending.values() for f in p.futures.values()]
+        for future in as_completed(futures):
+            number, novice = owner[future.key]
+            p = pending[number]
+            if p.stopped or future.cancelled():
                 continue
-            trial, values, futures = pending[number]
-            per_op = [
-                _per_operator({arm: futures[(i, arm)].result() for arm in CALIBRATION_ARMS})
-                for i in range(config.novices)
-            ]
-            value, fitted = loss(per_op)
-            sim_time = float(sum(op["sim_time"] for op in per_op))
-            trial.set_user_attr("fitted", fitted)
-            trial.set_user_attr("sim_time_s", sim_time)
-            study.tell(trial, value)
-            if progress:
-                print(
-                    f"trial {trial.number + 1}/{config.trials}: loss {value:.3f} "
-                    f"(best {study.best_value:.3f}), {sim_time:.0f} s simulated; "
-                    + ", ".join(f"{k} {v:.3g}" for k, v in values.items()),
-                    flush=True,
-                )
+            p.left[novice] -= 1
+            if not p.left[novice]:
+                p.stopped = _advance(study, config, p, progress)
 
 
 def write_outputs(study, config, out_dir: Path, wall: float, cal_seeds, eval_seeds):
@@ -441,16 +565,11 @@ def write_outputs(study, config, out_dir: Path, wall: float, cal_seeds, eval_see
         "wall_time_s": wall,
         "wall_time_s_total": wall_total,
         "population": population_to_json(pop),
-        "trials": [
-            {
-                "number": t.number,
-                "loss": t.value,
-                "params": t.params,
-                "sim_time_s": t.user_attrs.get("sim_time_s"),
-            }
-            for t in complete
-        ],
-        "sim_time_s": float(sum(t.user_attrs.get("sim_time_s", 0.0) for t in complete)),
+        "trials": _trial_records(study),
+        "n_pruned": len([t for t in study.trials if t.state == optuna.trial.TrialState.PRUNED]),
+        "sim_time_s": float(
+            sum(t.user_attrs.get("sim_time_s", 0.0) for t in study.trials if t.user_attrs)
+        ),
     }
     files = {"calibration": out_dir / "calibration.json"}
     files["calibration"].write_text(json.dumps(summary, indent=1, default=float))
@@ -463,6 +582,33 @@ def write_outputs(study, config, out_dir: Path, wall: float, cal_seeds, eval_see
     return CalibrationResult(
         best_params, float(best.value), summary["fitted"], len(complete), wall_total, files
     )
+
+
+def _trial_records(study) -> list[dict]:
+    """Every finished trial: state, loss (None when pruned), its last partial loss, the
+    novices it ran, parameters, simulated s, and its start and end in wall s since the first
+    trial began (across resumed runs the gaps between them count too)."""
+    import optuna  # (see calibrate)
+
+    done = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+    trials = [t for t in study.trials if t.state in done]
+    if not trials:
+        return []
+    t0 = min(t.datetime_start for t in trials)
+    return [
+        {
+            "number": t.number,
+            "state": t.state.name.lower(),
+            "loss": t.value if t.state == optuna.trial.TrialState.COMPLETE else None,
+            "partial_loss": t.intermediate_values.get(t.last_step) if t.last_step else None,
+            "novices_run": t.user_attrs.get("novices_run"),
+            "params": t.params,
+            "sim_time_s": t.user_attrs.get("sim_time_s"),
+            "wall_start_s": (t.datetime_start - t0).total_seconds(),
+            "wall_end_s": (t.datetime_complete - t0).total_seconds(),
+        }
+        for t in trials
+    ]
 
 
 def _plot_convergence(trials, path: Path) -> Path:
