@@ -51,13 +51,8 @@ def main() -> int:
     out = Path(args.out)
     runs = {}
     for name in args.optimizers.split(","):
-        config = CalibrationConfig(
-            trials=args.trials,
-            novices=args.novices,
-            cycles=args.cycles,
-            manual_cycles=min(3, args.cycles),
-            demo_cycles=min(3, args.cycles),
-            optimizer=name,
+        config = CalibrationConfig.of_cycles(
+            args.cycles, trials=args.trials, novices=args.novices, optimizer=name
         )
         folder = out / name
         summary = folder / "calibration.json"

@@ -96,6 +96,11 @@ def test_optimizers_and_batches():
     from sc_drake.study.calibrate import OPTIMIZERS
 
     assert OPTIMIZER_CHOICES == OPTIMIZERS
+    assert (
+        CalibrationConfig.of_cycles(9).manual_cycles,
+        CalibrationConfig.of_cycles(9).demo_cycles,
+    ) == (3, 3)
+    assert CalibrationConfig.of_cycles(2, trials=4).manual_cycles == 2
     cfg = CalibrationConfig(novices=7, novice_batch=3)
     assert cfg.batches() == [range(0, 3), range(3, 6), range(6, 7)]
     with pytest.raises(ValueError, match="optimizer must be one of"):

@@ -18,12 +18,10 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     from sc_drake.study.population import SHIPPED_POPULATION
 
     try:
-        config = CalibrationConfig(
+        config = CalibrationConfig.of_cycles(
+            args.cycles,
             trials=args.trials,
             novices=args.novices,
-            cycles=args.cycles,
-            manual_cycles=min(3, args.cycles),
-            demo_cycles=min(3, args.cycles),
             seed=args.seed,
             preset=args.preset,
             optimizer=args.optimizer,

@@ -230,6 +230,14 @@ class CalibrationConfig:
                 f"got {self.optimizer!r}"
             )
 
+    @classmethod
+    def of_cycles(cls, cycles: int, **fields) -> CalibrationConfig:
+        """A configuration with ``cycles`` assisted cycles and, as ``sc-drake calibrate``
+        sets them, ``min(3, cycles)`` manual and demonstration cycles."""
+        return cls(
+            cycles=cycles, manual_cycles=min(3, cycles), demo_cycles=min(3, cycles), **fields
+        )
+
     def batches(self) -> list[range]:
         """The novice batches, in order (the last may be shorter)."""
         n, b = self.novices, self.novice_batch
