@@ -145,3 +145,36 @@ def test_self_test_command_passes(capsys):
     assert main(["machine", "--self-test"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     assert len(lines) == 4 and all(line.startswith("PASS") for line in lines)
+
+
+@pytest.mark.slow
+def test_simulate_over_the_loopback_writes_the_link_in_its_log(tmp_path):
+    """`simulate --station lcm_loopback`: the run's log carries the station link's status."""
+    import csv
+
+    out = tmp_path / "sim"
+    args = ["simulate", "--mode", "manual", "--station", "lcm_loopback", "--cycles", "1"]
+    assert main([*args, "--out", str(out)]) == 0
+    rows = list(csv.DictReader(open(out / "manual_log.csv")))
+    live = np.array([float(r["link_live"]) for r in rows])
+    assert live[0] == 0.0 and live[1:].min() == 1.0  # held only until the first state
+    assert "kind: lcm_loopback" in (out / "scenario.yaml").read_text()
+
+
+def test_a_teleop_session_drives_the_loopback_machine(tmp_path):
+    """The person's session against the interface: it runs, and logs the station link."""
+    import csv
+
+    from pydrake.geometry import Meshcat
+
+    from sc_drake.sim.scenario import Scenario, StationConfig
+    from sc_drake.sim.teleop_session import TeleopConfig, TeleopSession
+
+    scenario = Scenario(mode="manual", station=StationConfig(kind="lcm_loopback"))
+    session = TeleopSession(
+        Meshcat(), TeleopConfig(duration=0.5, realtime=100.0), scenario, log_path=tmp_path / "t.csv"
+    )
+    summary = session.run()
+    assert summary.ended_by == "duration" and summary.rows >= 20
+    rows = list(csv.DictReader(open(tmp_path / "t.csv")))
+    assert float(rows[-1]["station_live"]) == 1.0 and float(rows[-1]["station_messages"]) >= 20
