@@ -37,7 +37,6 @@ demonstration recorded first, unless ``--subgoals`` names a ``SubgoalModel`` JSO
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import functools
 import os
 import statistics
@@ -53,6 +52,7 @@ sys.path.insert(0, str(_HERE))
 import numpy as np  # noqa: E402
 from plant import plant_only  # noqa: E402
 from pydrake.systems.analysis import Simulator  # noqa: E402
+from step_size import with_step  # noqa: E402
 
 from sc_drake.operators.params import SKILLED, novice  # noqa: E402
 from sc_drake.sim.closed_loop import build_closed_loop  # noqa: E402
@@ -206,7 +206,7 @@ def main() -> None:
 
     sc = Scenario()
     # the baseline plant at a 5 ms step whatever the default step is (a fixed yardstick)
-    sc5 = dataclasses.replace(sc, plant=dataclasses.replace(sc.plant, time_step=0.005))
+    sc5 = with_step(sc, 5.0)
     loop_wall, loop_cpu, plant_wall, plant_cpu = [], [], [], []
     for _ in range(args.repeats):
         w, c = timed_advance(closed_loop_sim(subgoals), args.seconds)

@@ -166,14 +166,6 @@ class ClosedLoop(ClosedLoopParts):
     diagram: Diagram
 
 
-#: Station outputs logged by the closed loop (log name → station port).
-STATION_LOGGED = {
-    "state": "state",
-    "bucket_load": "bucket_load",
-    "truck_load": "truck_load",
-    "spilled": "spilled",
-    "monitor_cycle": "cycle",
-}
 #: Controller outputs logged, when the controller has them.
 CONTROLLER_LOGGED = (
     "hold",
@@ -234,11 +226,11 @@ def _logged_ports(station, controller, operator) -> dict:
     logged["operator_command"] = operator.GetOutputPort("operator_command")
     logged["blended_command"] = controller.GetOutputPort("blended_command")
     for name in ("bucket_load", "truck_load", "spilled"):
-        logged[name] = station.GetOutputPort(STATION_LOGGED[name])
+        logged[name] = station.GetOutputPort(name)
     for name in ("intended_target", "phase", "cycle"):
         if operator.HasOutputPort(name):
             logged[f"operator_{name}"] = operator.GetOutputPort(name)
-    logged["monitor_cycle"] = station.GetOutputPort(STATION_LOGGED["monitor_cycle"])
+    logged["monitor_cycle"] = station.GetOutputPort("cycle")
     if station.HasOutputPort("link_status"):  # a machine over LCM
         logged["station_link"] = station.GetOutputPort("link_status")
     return logged

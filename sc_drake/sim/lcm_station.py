@@ -102,12 +102,12 @@ class ExcavatorStationInterface(Diagram):
         builder.ExportInput(gate.GetInputPort("valve_command"), "valve_command")
         state = self.state_receiver.GetOutputPort("value")
         builder.ExportOutput(state, "state")
-        self._add_soil_and_terrain(builder, scenario)
+        volumes = self._add_soil_and_terrain(builder, scenario)
         monitor = builder.AddNamedSystem(
             "task_monitor", TaskMonitor(scenario.monitor.to_params(), period=period)
         )
         builder.Connect(state, monitor.GetInputPort("state"))
-        builder.Connect(self._soil_out[1], monitor.GetInputPort("truck_load"))
+        builder.Connect(volumes[SOIL_PORTS.index("truck_load")], monitor.GetInputPort("truck_load"))
         for name in ("cycle", "last_cycle_time", "last_cycle_dirt"):
             builder.ExportOutput(monitor.GetOutputPort(name), name)
         builder.ExportOutput(self.state_receiver.GetOutputPort("link_status"), "link_status")
@@ -118,35 +118,45 @@ class ExcavatorStationInterface(Diagram):
         #: The simulated machine at the other end (``lcm_loopback`` only), else None.
         self.machine: LcmExcavatorMachine | None = None
 
-    def _add_soil_and_terrain(self, builder: DiagramBuilder, scenario: Scenario) -> None:
+    def _add_soil_and_terrain(self, builder: DiagramBuilder, scenario: Scenario):
         """The ``terrain`` and soil-volume outputs: received, or fixed when the machine has
-        none (the fresh trench; zero volumes)."""
+        none (the fresh trench; zero volumes). Returns the soil volumes' ports."""
         cfg, period = scenario.station, scenario.control_period
         template = fresh_terrain(scenario)
-        if cfg.machine_has_terrain:
-            terrain = builder.AddNamedSystem(
-                "terrain_receiver",
-                LcmTerrainReceiver(self.lcm, cfg.terrain_channel, template, period, cfg.timeout),
-            ).GetOutputPort("terrain")
-        else:
-            terrain = builder.AddNamedSystem(
-                "fresh_terrain", ConstantValueSource(AbstractValue.Make(template))
-            ).get_output_port()
+        terrain = _received_or_fixed(
+            builder,
+            cfg.machine_has_terrain,
+            ("terrain_receiver", "terrain"),
+            lambda: LcmTerrainReceiver(
+                self.lcm, cfg.terrain_channel, template, period, cfg.timeout
+            ),
+            ("fresh_terrain", lambda: ConstantValueSource(AbstractValue.Make(template))),
+        )
         builder.ExportOutput(terrain, "terrain")
-        if cfg.machine_has_soil:
-            source = builder.AddNamedSystem(
-                "soil_receiver",
-                LcmSignalReceiver(self.lcm, cfg.soil_channel, SOIL_NAMES, period, cfg.timeout),
-            ).GetOutputPort("value")
-        else:
-            source = builder.AddNamedSystem(
-                "no_soil", ConstantVectorSource(np.zeros(len(SOIL_NAMES)))
-            ).get_output_port()
+        volumes = _received_or_fixed(
+            builder,
+            cfg.machine_has_soil,
+            ("soil_receiver", "value"),
+            lambda: LcmSignalReceiver(self.lcm, cfg.soil_channel, SOIL_NAMES, period, cfg.timeout),
+            ("no_soil", lambda: ConstantVectorSource(np.zeros(len(SOIL_NAMES)))),
+        )
         demux = builder.AddNamedSystem("soil_volumes", Demultiplexer(len(SOIL_NAMES)))
-        builder.Connect(source, demux.get_input_port())
-        self._soil_out = [demux.get_output_port(i) for i in range(len(SOIL_NAMES))]
-        for name, port in zip(SOIL_PORTS, self._soil_out, strict=True):
+        builder.Connect(volumes, demux.get_input_port())
+        ports = [demux.get_output_port(i) for i in range(len(SOIL_NAMES))]
+        for name, port in zip(SOIL_PORTS, ports, strict=True):
             builder.ExportOutput(port, name)
+        return ports
+
+
+def _received_or_fixed(builder, received: bool, receiver, make_receiver, fixed):
+    """The output port of a receiver (``receiver`` = (system name, port name), built by
+    ``make_receiver``) when the machine sends the reading, else of a fixed source (``fixed`` =
+    (system name, factory))."""
+    if received:
+        name, port = receiver
+        return builder.AddNamedSystem(name, make_receiver()).GetOutputPort(port)
+    name, make = fixed
+    return builder.AddNamedSystem(name, make()).get_output_port()
 
 
 class LcmExcavatorMachine(Diagram):

@@ -31,18 +31,6 @@ from sc_drake.systems.soil_system import SoilModel
 from sc_drake.systems.task_monitor import TaskMonitor
 from sc_drake.viz.terrain import add_terrain_visualizer
 
-#: The station's exported output ports, in order (the module docstring gives their meaning).
-STATION_OUTPUTS = (
-    "state",
-    "terrain",
-    "bucket_load",
-    "truck_load",
-    "spilled",
-    "cycle",
-    "last_cycle_time",
-    "last_cycle_dirt",
-)
-
 
 class ExcavatorStation(Diagram):
     """The machine, the hydraulics, the soil and the task monitor of ``scenario``.
@@ -97,11 +85,6 @@ class ExcavatorStation(Diagram):
         self.visualizer = exc.visualizer
         self.soil = soil
         self.monitor = monitor
-
-    def joint_positions(self, root_context) -> np.ndarray:
-        """q (4,) rad in ``root_context`` (the context of any diagram holding the station)."""
-        ctx = self.plant.GetMyContextFromRoot(root_context)
-        return self.plant.GetPositions(ctx, self.model).copy()
 
     def terrain_heights(self, root_context) -> np.ndarray:
         """The terrain heightmap now, m, (nx, ny) (a copy)."""

@@ -189,10 +189,6 @@ class _Receiver(LeafSystem):
             reason = HOLD_LIVE
         return np.array([float(reason == HOLD_LIVE), float(reason), age, count])
 
-    def errors(self, context: Context) -> int:
-        """Messages refused so far."""
-        return int(context.get_discrete_state(self._meta).get_value()[3])
-
     def _calc_status(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self.link_status(context))
 
