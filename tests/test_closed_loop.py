@@ -109,3 +109,18 @@ def test_scenario_yaml_round_trip_and_frozen():
         load_scenario(data="plant:\n  wheels: 4\n")
     with pytest.raises(ValueError, match="betta"):
         SharedControlConfig(adjust={"betta": 0.0})
+
+
+def test_oracle_intent_needs_a_simulated_operator():
+    """The oracle reads the operator's own goal: an operator without an 'intended_target'
+    output (scripted levers, a person's device) is refused with a clear error."""
+    from sc_drake.control.subgoals import SubgoalSet
+    from sc_drake.sim.scenario import SharedControlConfig
+    from sc_drake.systems.operator_system import ScriptedLevers
+
+    q = np.array([0.0, 0.5, 1.0, 0.5])
+    subgoals = SubgoalSet(np.stack([q, q + [0.0, 0.2, 0.0, 0.0]]), np.full((2, 2), 0.5))
+    levers = ScriptedLevers([0.0, 1.0], [[0.0] * 4], 0.02)
+    scenario = Scenario(mode="bsc", shared_control=SharedControlConfig(intent_source="oracle"))
+    with pytest.raises(ValueError, match="intended_target"):
+        build_closed_loop(scenario, levers, subgoals)

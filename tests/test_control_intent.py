@@ -6,10 +6,12 @@ import numpy as np
 import pytest
 
 from sc_drake.control.intent import (
+    IntendedSubgoalOracle,
     IntentModel,
     IntentState,
     IntentStateLike,
     TransitionDirectionPredictor,
+    intended_subgoal,
 )
 from sc_drake.control.params import IntentParams
 from sc_drake.control.subgoals import SubgoalSet
@@ -444,3 +446,57 @@ def test_new_params_validated(kw, match):
     """Out-of-range values of the new parameters raise, naming the parameter."""
     with pytest.raises(ValueError, match=match):
         IntentParams(**kw)
+
+
+# --- the oracle (a diagnostic bound on prediction) -------------------------------------------
+
+
+def test_intended_subgoal_nearest_in_range_units():
+    """The subgoal nearest the operator's goal in range units (‖(λ − g) / range‖); -1 while
+    the goal is unknown. Worked by hand: g1 and g2 are 0.3 of the range from g0 along the stick and
+    the boom; a goal 0.2 of the range along the stick is 0.2 from g0 and 0.1 from g1."""
+    sg = three_subgoals()
+    inv = 1.0 / JOINT_RANGE
+    assert intended_subgoal(sg, G0 + 0.2 * JOINT_RANGE * STICK, inv) == 1
+    assert intended_subgoal(sg, G0 + 0.1 * JOINT_RANGE * STICK, inv) == 0
+    assert intended_subgoal(sg, G0 + 0.25 * JOINT_RANGE * BOOM, inv) == 2
+    # 0.16 of the range along the stick and 0.14 along the boom: 0.198 from g1, 0.213 from
+    # g0, 0.226 from g2
+    off = G0 + JOINT_RANGE * (0.16 * STICK + 0.14 * BOOM)
+    assert intended_subgoal(sg, off, inv) == 1
+    assert intended_subgoal(sg, np.full(4, np.nan), inv) == -1
+    with pytest.raises(ValueError, match="shape"):
+        intended_subgoal(sg, np.zeros(3), inv)
+
+
+def test_oracle_replaces_the_target_at_full_confidence():
+    """Pushing along +stick makes the predictor favour g1; an operator who intends g2 gets g2
+    at confidence 1, and the predictor's bookkeeping (last visited) is kept."""
+    sg = three_subgoals()
+    oracle, pred = IntendedSubgoalOracle(), TransitionDirectionPredictor()
+    s_o, s_p = oracle.initial_state(sg, 0), pred.initial_state(sg, 0)
+    goal = sg.subgoals[2]
+    for _ in range(50):
+        s_o = oracle.update(s_o, G0, STICK, sg, False, 0.01, goal)
+        s_p = pred.update(s_p, G0, STICK, sg, False, 0.01)
+    assert s_p.target_index == 1
+    assert s_o.target_index == 2 and s_o.confidence == 1.0
+    np.testing.assert_array_equal(s_o.target, sg.subgoals[2])
+    assert s_o.last_visited == s_p.last_visited == 0
+
+
+def test_oracle_holds_its_own_target_and_keeps_the_predictor_without_a_goal():
+    """Under hold the target is the oracle's earlier one (at confidence 1) even when the goal
+    moves; with no goal yet the predictor's state comes through unchanged."""
+    sg = three_subgoals()
+    oracle, pred = IntendedSubgoalOracle(), TransitionDirectionPredictor()
+    s = oracle.update(oracle.initial_state(sg, 0), G0, STICK, sg, False, 0.01, sg.subgoals[2])
+    s = oracle.update(s, G0, STICK, sg, False, 0.01, sg.subgoals[2])
+    held = oracle.update(s, G0, STICK, sg, True, 0.01, sg.subgoals[1])
+    assert held.held and held.target_index == 2 and held.confidence == 1.0
+    s0 = pred.initial_state(sg, 0)
+    alone = pred.update(s0, G0, STICK, sg, False, 0.01)
+    blind = oracle.update(s0, G0, STICK, sg, False, 0.01, np.full(4, np.nan))
+    assert blind.target_index == alone.target_index
+    assert blind.confidence == alone.confidence
+    np.testing.assert_array_equal(blind.belief, alone.belief)

@@ -50,7 +50,12 @@ from sc_drake.systems.lcm_io import (
     LcmTerrainReceiver,
 )
 from sc_drake.systems.operator_system import OperatorModel, ScriptedLevers
-from sc_drake.systems.shared_control import DscBlender, IntentPredictor, SubgoalAdjuster
+from sc_drake.systems.shared_control import (
+    DscBlender,
+    IntentPredictor,
+    OracleIntentPredictor,
+    SubgoalAdjuster,
+)
 from sc_drake.systems.soil_system import SoilModel
 from sc_drake.systems.task_monitor import TaskMonitor
 from sc_drake.systems.teleop import MeshcatOperatorInput, StreamingCsvLogger, ValveGate
@@ -73,6 +78,7 @@ VALID = {
     "command": np.array([0.1, 0.0, 0.0, -0.1]),
     "link_status": np.array([1.0, 0.0, np.inf, 0.0]),  # no message yet: the age is infinite
     "target": Q + [0.0, 0.1, 0.0, 0.0],
+    "intended_goal": Q + [0.0, 0.0, 0.25, 0.0],
     "confidence": np.array([0.6]),
     "hold": np.array([0.0]),
     "target_index": np.array([1.0]),
@@ -158,6 +164,12 @@ CASES = {
         lambda: IntentPredictor(SUBGOALS),
         {"state": 8, "operator_command": 4, "subgoals": 0, "hold": 1},
         PREDICTOR_OUT,
+    ),
+    "OracleIntentPredictor": Case(
+        lambda: OracleIntentPredictor(SUBGOALS),
+        {"state": 8, "operator_command": 4, "subgoals": 0, "hold": 1, "intended_goal": 4},
+        PREDICTOR_OUT,
+        nan_passes={"intended_goal": "NaN is the documented 'no goal yet' value"},
     ),
     "DscBlender": Case(
         lambda: DscBlender(),

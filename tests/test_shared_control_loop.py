@@ -55,3 +55,21 @@ def test_control_experiment_no_creep(model):
     )
     _, dn = subgoal_displacements(r.subgoals_initial.subgoals, r.subgoals_final.subgoals)
     assert dn.max() <= 0.15, dn
+
+
+def test_oracle_bsc_targets_the_intended_subgoal(model):
+    """The oracle arm's controller aims where the novice means to go: its target is the
+    intended subgoal (the same rule as the prediction's match score) at confidence 1. The
+    match falls short of 1 only by the loop's one-tick latency at the operator's goal changes
+    and by the hold inside an AEHR (not in bsc), so at most a tick per goal change."""
+    from sc_drake.sim.scenario import SharedControlConfig
+
+    oracle = Scenario(mode="bsc", shared_control=SharedControlConfig(intent_source="oracle"))
+    r = run_trial(oracle, TrialSpec(novice(3), 0, 1), model)
+    shares = assistance_shares(r.logs, model.subgoals)
+    assert shares.active >= 0.25, shares
+    assert shares.target_match >= 0.99, shares
+    _, c = r.logs["confidence"]
+    _, goal = r.logs["operator_intended_target"]
+    known = np.all(np.isfinite(goal), axis=1)[: len(c)]
+    assert np.all(c[1:][known[:-1]] == 1.0), "confidence 1 once the operator has a goal"

@@ -30,6 +30,14 @@ def test_arm_parameters():
         assert arm_shared(arm, base).to_params() is TUNED
     with pytest.raises(ValueError, match="arm must be one of"):
         arm_shared("bsc_fast", base)
+    for arm in ("bsc_oracle", "bsc_sa_oracle"):
+        oracle = arm_shared(arm, base)
+        assert oracle.intent_source == "oracle" and oracle.to_params().intent == PAPER.intent
+        assert oracle.to_params().blend == PAPER.blend and oracle.label == "paper_oracle"
+        assert ARMS[arm][0] == arm.removesuffix("_oracle")
+    assert base.intent_source == "predicted"
+    with pytest.raises(ValueError, match="intent_source"):
+        SharedControlConfig(intent_source="perfect")
 
 
 def test_arm_scenario_sets_mode_and_controller_only():

@@ -26,7 +26,7 @@ from sc_drake.cli.common import (
 
 
 def _parse_arms(text: str) -> tuple[str, ...]:
-    from sc_drake.study.protocol import ABLATION_ARMS, ARMS, READING_ARMS, STAGES
+    from sc_drake.study.protocol import ABLATION_ARMS, ARMS, ORACLE_ARMS, READING_ARMS, STAGES
 
     if text == "standard":
         return STAGES
@@ -34,12 +34,14 @@ def _parse_arms(text: str) -> tuple[str, ...]:
         return ("manual", *ABLATION_ARMS)
     if text == "readings":
         return ("manual", *READING_ARMS)
+    if text == "oracle":
+        return ("manual", *ORACLE_ARMS)
     arms = tuple(a.strip() for a in text.split(",") if a.strip())
     bad = [a for a in arms if a not in ARMS]
     if not arms or bad:
         raise CliError(
             f"--arms: expected a comma-separated list of {', '.join(ARMS)} (or 'standard', "
-            f"'ablation', 'readings'), got {text!r}"
+            f"'ablation', 'readings', 'oracle'), got {text!r}"
         )
     if len(set(arms)) != len(arms):
         raise CliError(f"--arms: an arm is repeated in {text!r}")
@@ -169,10 +171,12 @@ def add_parser(sub) -> None:
         "--arms",
         default=None,
         help="arms to run: 'standard' (manual,bsc,bsc_sa), 'ablation' (manual and every "
-        "ablation arm), 'readings' (manual and each reading of the preset switched) or a "
-        "comma-separated list of manual, bsc, bsc_sa, bsc_sa_no_swai, bsc_sa_deviation, "
-        "bsc_tuned, bsc_sa_tuned, bsc_oem_signed, bsc_sa_oem_signed, bsc_sa_edge_full, "
-        "bsc_sa_no_floor (default: the scenario's, standard)",
+        "ablation arm), 'readings' (manual and each reading of the preset switched), "
+        "'oracle' (manual, bsc, bsc_sa and their oracle arms: the target is the novice's "
+        "intended subgoal) or a comma-separated list of manual, bsc, bsc_sa, bsc_sa_no_swai, "
+        "bsc_sa_deviation, bsc_tuned, bsc_sa_tuned, bsc_oem_signed, bsc_sa_oem_signed, "
+        "bsc_sa_edge_full, bsc_sa_no_floor, bsc_oracle, bsc_sa_oracle (default: the "
+        "scenario's, standard)",
     )
     p.add_argument(
         "--demo-trench",

@@ -22,10 +22,12 @@ from sc_drake.control.dsc import (
 )
 from sc_drake.control.hstf import aehr_box, hstf, in_box, normalized_distance
 from sc_drake.control.intent import (
+    IntendedSubgoalOracle,
     IntentModel,
     IntentState,
     IntentStateLike,
     TransitionDirectionPredictor,
+    intended_subgoal,
 )
 from sc_drake.control.params import (
     DEFAULT_V_MAX,
@@ -50,6 +52,7 @@ __all__ = [
     "IntentParams",
     "IntentState",
     "IntentStateLike",
+    "IntendedSubgoalOracle",
     "JointSpace",
     "SubgoalAdjusterCore",
     "SubgoalSet",
@@ -63,6 +66,7 @@ __all__ = [
     "gain",
     "hstf",
     "in_box",
+    "intended_subgoal",
     "normalized_distance",
     "oem",
 ]

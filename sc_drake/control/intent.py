@@ -56,6 +56,7 @@ be swapped in. :func:`blend_weight` (in :mod:`sc_drake.control.dsc`) maps the co
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
@@ -349,3 +350,75 @@ class TransitionDirectionPredictor:
         score = moved * self._likelihood(a_n, d, dist) ** (dt / prm.evidence_time)
         total = score.sum()
         return score / total if total > 0 else moved / moved.sum()
+
+
+def intended_subgoal(subgoals: SubgoalSet, goal: np.ndarray, inv_range: np.ndarray) -> int:
+    """Index of the subgoal nearest the operator's own goal, or -1 when the goal is unknown.
+
+    The distance is the range-normalised Euclidean one, ``‖(λ_j − g) / range‖``: the same rule
+    by which the prediction's match with the operator's intention is scored.
+
+    Args:
+        subgoals: the current subgoal set (K subgoals).
+        goal: the goal the operator pursues, (4,) rad; any non-finite entry means "no goal
+            yet" (a simulated operator before its first step).
+        inv_range: 1 / joint range, (4,) 1/rad.
+    """
+    goal = np.asarray(goal, dtype=float)
+    if goal.shape != (subgoals.subgoals.shape[1],):
+        raise ValueError(f"the operator's goal must have shape (4,), got {goal.shape}")
+    if not np.isfinite(goal).all():
+        return -1
+    d = (subgoals.subgoals - goal) * inv_range
+    return int(np.einsum("ij,ij->i", d, d).argmin())
+
+
+class IntendedSubgoalOracle:
+    """A diagnostic stand-in for intent prediction that knows what the operator intends.
+
+    It runs :class:`TransitionDirectionPredictor` for everything but the prediction itself
+    (the last visited subgoal, the hold of Remark 3 and its onset rule), and replaces the
+    predicted target by the subgoal nearest the operator's own goal
+    (:func:`intended_subgoal`) at confidence 1. Under hold the target held is the oracle's
+    own earlier target. While the operator's goal is unknown the predictor's output is kept.
+
+    It bounds what a perfect predictor could give the blender and the adjuster; it is never
+    a default (a real operator's goal is not observable).
+    """
+
+    def __init__(self, params: IntentParams | None = None) -> None:
+        self.predictor = TransitionDirectionPredictor(params)
+        self._inv_range = 1.0 / self.predictor.params.joints.range_array
+
+    @property
+    def params(self) -> IntentParams:
+        """The wrapped predictor's parameters."""
+        return self.predictor.params
+
+    def initial_state(self, subgoals: SubgoalSet, last_visited: int | None = None) -> IntentState:
+        """As :meth:`TransitionDirectionPredictor.initial_state`."""
+        return self.predictor.initial_state(subgoals, last_visited)
+
+    def update(
+        self,
+        state: IntentState,
+        q: np.ndarray,
+        u_h: np.ndarray,
+        subgoals: SubgoalSet,
+        hold: bool,
+        dt: float,
+        goal: np.ndarray | None = None,
+    ) -> IntentState:
+        """One tick: the predictor's update (arguments as
+        :meth:`TransitionDirectionPredictor.update`), then the target replaced by the subgoal
+        the operator intends (``goal``: its goal, (4,) rad; None or non-finite: unknown)."""
+        new = self.predictor.update(state, q, u_h, subgoals, hold, dt)
+        if hold:
+            j = new.target_index  # the held target: the oracle's own (its stored state)
+        else:
+            j = -1 if goal is None else intended_subgoal(subgoals, goal, self._inv_range)
+            if j < 0:
+                return new
+        return dataclasses.replace(
+            new, target_index=j, target=subgoals.subgoals[j].copy(), confidence=1.0
+        )

@@ -268,6 +268,15 @@ def add_closed_loop(
     builder.Connect(u_h, controller.GetInputPort("operator_command"))
     if controller.HasInputPort("state"):
         builder.Connect(station.GetOutputPort("state"), controller.GetInputPort("state"))
+    if controller.HasInputPort("intended_goal"):
+        if not operator.HasOutputPort("intended_target"):
+            raise ValueError(
+                "shared_control.intent_source 'oracle' needs a simulated operator (one with an "
+                "'intended_target' output)"
+            )
+        builder.Connect(
+            operator.GetOutputPort("intended_target"), controller.GetInputPort("intended_goal")
+        )
     u_b = controller.GetOutputPort("blended_command")
     if gate is not None:
         builder.AddSystem(gate)

@@ -12,6 +12,10 @@ command for the valves. Inside, by the scenario's mode:
   predictor and blender (Remark 3). The adjuster encodes the operator's command u_h, never the
   blended one (Remark 2).
 
+With ``shared_control.intent_source: oracle`` (a diagnostic) the predictor is an
+:class:`~sc_drake.systems.shared_control.OracleIntentPredictor`, and the controller has one
+more input, ``intended_goal`` [4] rad: the simulated operator's own goal.
+
 Exported ports (sizes in brackets):
 
 - in ``operator_command`` [4], u_h in [-1, 1]; in ``state`` [8], ``[q rad, v rad/s]``
@@ -32,7 +36,12 @@ from pydrake.systems.primitives import PassThrough
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.sim.scenario import Scenario
-from sc_drake.systems.shared_control import DscBlender, IntentPredictor, SubgoalAdjuster
+from sc_drake.systems.shared_control import (
+    DscBlender,
+    IntentPredictor,
+    OracleIntentPredictor,
+    SubgoalAdjuster,
+)
 
 #: Diagnostic outputs per assisted mode (after ``blended_command``), in order.
 PREDICTOR_OUTPUTS = ("target", "target_index", "confidence", "last_visited")
@@ -81,9 +90,13 @@ class SharedController(Diagram):
         """Add and wire predictor, blender and (``adjust``) adjuster; export their ports."""
         shared = self.scenario.shared_control.to_params()
         period = self.scenario.control_period
+        oracle = self.scenario.shared_control.intent_source == "oracle"
+        kind = OracleIntentPredictor if oracle else IntentPredictor
         predictor = builder.AddNamedSystem(
-            "intent_predictor", IntentPredictor(self.subgoals, shared.intent, period=period)
+            "intent_predictor", kind(self.subgoals, shared.intent, period=period)
         )
+        if oracle:
+            builder.ExportInput(predictor.GetInputPort("intended_goal"), "intended_goal")
         blender = builder.AddNamedSystem("dsc_blender", DscBlender(shared.blend, period=period))
         receivers = [predictor, blender]
         if adjust:

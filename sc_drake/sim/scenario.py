@@ -216,6 +216,11 @@ class MonitorConfig:
 
 _PARTS = ("intent", "blend", "adjust")
 
+#: Where the blender's target comes from: ``predicted`` (the intent predictor, the method) or
+#: ``oracle`` (the subgoal the simulated operator intends, at confidence 1: a diagnostic
+#: bound on what prediction could give, never a default; it needs a simulated operator).
+INTENT_SOURCES: tuple[str, ...] = ("predicted", "oracle")
+
 
 @dataclass(frozen=True)
 class SharedControlConfig:
@@ -230,6 +235,8 @@ class SharedControlConfig:
             :class:`~sc_drake.control.params.IntentParams`, ``BlendParams`` and
             ``AdjustParams`` (scalar fields only), e.g. ``adjust: {beta: 0.0}``. Treat them as
             read-only.
+        intent_source: one of :data:`INTENT_SOURCES`: ``predicted`` (default) or the
+            diagnostic ``oracle``.
     """
 
     preset: str = PRESET_NAMES[0]
@@ -237,8 +244,14 @@ class SharedControlConfig:
     intent: dict[str, Override] = field(default_factory=dict)
     blend: dict[str, Override] = field(default_factory=dict)
     adjust: dict[str, Override] = field(default_factory=dict)
+    intent_source: str = INTENT_SOURCES[0]
 
     def __post_init__(self) -> None:
+        if self.intent_source not in INTENT_SOURCES:
+            raise ValueError(
+                "SharedControlConfig.intent_source must be one of "
+                f"{', '.join(INTENT_SOURCES)}, got {self.intent_source!r}"
+            )
         for part in _PARTS:
             object.__setattr__(self, part, dict(getattr(self, part)))
         self.to_params()  # the preset exists and the overrides fit it

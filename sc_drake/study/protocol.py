@@ -23,7 +23,10 @@ reproduces the study). The novice population is read by :mod:`sc_drake.study.pop
 study's shared-control preset, plus ablation arms (``bsc_sa_no_swai``: the AEHR hold of
 Remark 3 without SWAI, β = 0; ``bsc_sa_deviation``: the deviation SWAI variant;
 ``bsc_tuned`` / ``bsc_sa_tuned``: the ``tuned`` preset; the readings' arms of
-:data:`READING_ARMS`, each switching one reading of an ambiguous passage or the AEHR floor).
+:data:`READING_ARMS`, each switching one reading of an ambiguous passage or the AEHR floor;
+the oracle arms of :data:`ORACLE_ARMS`, ``bsc_oracle`` / ``bsc_sa_oracle``, in which the
+blender's target is the subgoal the novice intends, at confidence 1: a diagnostic bound on
+prediction).
 Every arm runs the same novices with
 the same seeds (:func:`operator_seeds`): the manual arm the behaviour seed, every assisted arm
 the behaviour seed + 1 (:func:`arm_seed`), each on a fresh trench, so arms differ only in the
@@ -76,6 +79,11 @@ ARMS: dict[str, tuple[str, str]] = {
         "BSC/SA, eq. 15's delta read as the full edge (floor 0.13: the same smallest box)",
     ),
     "bsc_sa_no_floor": ("bsc_sa", "BSC/SA without the AEHR floor (eq. 15 alone)"),
+    "bsc_oracle": ("bsc", "BSC with the operator's intended subgoal as the target (diagnostic)"),
+    "bsc_sa_oracle": (
+        "bsc_sa",
+        "BSC/SA with the operator's intended subgoal as the target (diagnostic)",
+    ),
 }
 #: The ablation's arms, in the order they are reported.
 ABLATION_ARMS: tuple[str, ...] = (
@@ -96,6 +104,9 @@ READING_ARMS: tuple[str, ...] = (
     "bsc_sa_edge_full",
     "bsc_sa_no_floor",
 )
+#: The oracle bound on prediction (``--arms oracle``): each assisted arm beside the same arm
+#: with the predicted target replaced by the operator's intended subgoal at confidence 1.
+ORACLE_ARMS: tuple[str, ...] = ("bsc", "bsc_sa", "bsc_oracle", "bsc_sa_oracle")
 DEMO_TRENCHES = ("deepening", "reset")
 
 
@@ -120,6 +131,8 @@ def arm_shared(arm: str, base: SharedControlConfig) -> SharedControlConfig | Non
         return base.variant("edge_full", adjust={"edge_reading": "full", "edge_floor": floor})
     if arm == "bsc_sa_no_floor":
         return base.variant("no_floor", adjust={"edge_floor": 0.0})
+    if arm in ("bsc_oracle", "bsc_sa_oracle"):
+        return dataclasses.replace(base, name=f"{base.label}_oracle", intent_source="oracle")
     return SharedControlConfig(preset="tuned")
 
 

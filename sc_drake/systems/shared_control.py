@@ -12,6 +12,11 @@ the closed loop passes its control period), with these ports:
     set is used (so in ``bsc`` mode, without an adjuster, it needs no source); if ``hold`` is not
     connected it reads as 0.
 
+``OracleIntentPredictor``
+    a diagnostic ``IntentPredictor`` with one more input, ``intended_goal`` (4, rad: the
+    simulated operator's own goal, NaN while it has none); its target is the subgoal nearest
+    that goal, at confidence 1.
+
 ``DscBlender``
     inputs ``operator_command`` (4), ``state`` (8), ``target`` (4), ``confidence`` (1),
     ``hold`` (1, unconnected = 0); outputs ``blended_command`` u_b (4), ``assist_command`` u_a
@@ -54,7 +59,11 @@ from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
 
 from sc_drake.control.adjust import SubgoalAdjusterCore
 from sc_drake.control.dsc import BlendState, DscBlenderCore
-from sc_drake.control.intent import IntentModel, TransitionDirectionPredictor
+from sc_drake.control.intent import (
+    IntendedSubgoalOracle,
+    IntentModel,
+    TransitionDirectionPredictor,
+)
 from sc_drake.control.params import AdjustParams, BlendParams, IntentParams
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.control.validation import check_command, check_index
@@ -194,7 +203,7 @@ class IntentPredictor(LeafSystem):
         abstract = state.get_mutable_abstract_state(self._index)
         prev = abstract.get_value()
         try:
-            new = self._model.update(prev, q, u_h, self._subgoals(context), hold, self._period)
+            new = self._next(context, prev, q, u_h, hold)
         except ValueError as err:
             raise _reraise(self, err) from None
         abstract.set_value(new)
@@ -203,6 +212,43 @@ class IntentPredictor(LeafSystem):
         xd.set_value(self._index_group, [float(new.target_index)])
         xd.set_value(self._confidence_group, [float(new.confidence)])
         xd.set_value(self._last_group, [float(new.last_visited)])
+
+    def _next(self, context: Context, prev, q: np.ndarray, u_h: np.ndarray, hold: bool):
+        """The model's next state from validated inputs."""
+        return self._model.update(prev, q, u_h, self._subgoals(context), hold, self._period)
+
+
+class OracleIntentPredictor(IntentPredictor):
+    """A diagnostic :class:`IntentPredictor` whose target is the subgoal the operator intends.
+
+    The ports of :class:`IntentPredictor`, plus the input ``intended_goal`` (4, rad): the goal
+    the simulated operator pursues (its ``intended_target`` output; NaN while it has none,
+    when the predictor's own target is kept). The model is
+    :class:`~sc_drake.control.intent.IntendedSubgoalOracle`: the target is the subgoal
+    nearest that goal, at confidence 1. Never a default: a person's goal is not observable.
+
+    Args:
+        subgoals, params, period, initial_last_visited: as :class:`IntentPredictor`.
+    """
+
+    def __init__(
+        self,
+        subgoals,
+        params: IntentParams | None = None,
+        period: float = DEFAULT_PERIOD,
+        initial_last_visited: int | None = None,
+    ) -> None:
+        super().__init__(
+            subgoals,
+            period=period,
+            model=IntendedSubgoalOracle(params),
+            initial_last_visited=initial_last_visited,
+        )
+        self._goal_port = self.DeclareVectorInputPort("intended_goal", NUM_JOINTS)
+
+    def _next(self, context: Context, prev, q: np.ndarray, u_h: np.ndarray, hold: bool):
+        goal = self._goal_port.Eval(context)  # NaN entries: no goal yet (documented)
+        return self._model.update(prev, q, u_h, self._subgoals(context), hold, self._period, goal)
 
 
 class DscBlender(LeafSystem):
