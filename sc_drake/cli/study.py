@@ -68,6 +68,7 @@ def study_scenario(args: argparse.Namespace):
             ("demo_trench", args.demo_trench),
             ("record", args.record),
             ("population", args.population),
+            ("demonstrator", args.demonstrator),
         )
         if value is not None
     }
@@ -177,6 +178,14 @@ def add_parser(sub) -> None:
         "bsc_sa_deviation, bsc_tuned, bsc_sa_tuned, bsc_oem_signed, bsc_sa_oem_signed, "
         "bsc_sa_edge_full, bsc_sa_no_floor, bsc_oracle, bsc_sa_oracle (default: the "
         "scenario's, standard)",
+    )
+    p.add_argument(
+        "--demonstrator",
+        choices=("skilled", "skilled_practice"),
+        default=None,
+        help="the demonstrating skilled operator: 'skilled' (a fixed 0.03 m cut) or "
+        "'skilled_practice' (a cut that fills the bucket at a handbook fill factor, carried "
+        "curled) (default: the scenario's, skilled)",
     )
     p.add_argument(
         "--demo-trench",

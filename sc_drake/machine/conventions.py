@@ -48,5 +48,9 @@ NOMINAL_RATES: Final[tuple[float, ...]] = (1.0, 0.45, 1.0, 1.0)
 
 #: Bulk density of dry sand, kg/m³ (loose dry sand is 1500–1700 kg/m³).
 SAND_BULK_DENSITY: Final[float] = 1600.0
+#: Rated heaped capacity of the bucket, m³: 0.5 L, inside the 1/12-scale range 0.46–0.58 L of
+#: the 0.8–1.0 m³ buckets of 20 t excavators (× 12⁻³). Excavator buckets are rated to SAE J296 /
+#: ISO 7451: the struck volume plus a heap at a 1:1 (45°) slope.
+BUCKET_RATED_CAPACITY: Final[float] = 5.0e-4
 #: Pounds per kilogram, to report dirt beside the paper's figures.
 LB_PER_KG: Final[float] = 2.2046226218487757

@@ -119,6 +119,9 @@ class SkillParams:
         dump_wait_max: longest wait for the bucket to empty when the load is observed [s].
         phase_timeout: longest time spent in one phase before the cycle is abandoned [s].
         cycle_timeout: longest cycle before it is abandoned [s].
+        carry_curled: lift and carry the bucket as curled as the scoop left it (operating
+            practice: the bucket is curled back before the lift and carried curled), instead
+            of at the task's carry pitch.
     """
 
     name: str
@@ -150,10 +153,11 @@ class SkillParams:
     dump_wait_max: float
     phase_timeout: float
     cycle_timeout: float
+    carry_curled: bool = False
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            if f.name in ("name", "coordinated"):
+            if f.name in ("name", "coordinated", "carry_curled"):
                 continue
             val = getattr(self, f.name)
             if not np.isfinite(val):
@@ -345,17 +349,25 @@ def novice(seed: int, population: NovicePopulation = NOVICE_POPULATION) -> Skill
 
 
 def operator_from_spec(spec: str) -> SkillParams:
-    """Parse ``"skilled"`` or ``"novice:SEED"`` (the CLI's ``--operator`` values).
+    """Parse ``"skilled"``, ``"skilled_practice"`` (the demonstrator of
+    :mod:`sc_drake.operators.practice`) or ``"novice:SEED"`` (the CLI's ``--operator`` values).
 
     Raises:
         ValueError: on any other spelling.
     """
     if spec == "skilled":
         return SKILLED
+    if spec == "skilled_practice":
+        # practice.py builds on this module and the task plan, so it is imported here
+        from sc_drake.operators.practice import SKILLED_PRACTICE
+
+        return SKILLED_PRACTICE
     head, sep, tail = spec.partition(":")
     if head == "novice" and sep and tail.isdigit():
         return novice(int(tail))
-    raise ValueError(f"operator spec must be 'skilled' or 'novice:SEED', got {spec!r}")
+    raise ValueError(
+        f"operator spec must be 'skilled', 'skilled_practice' or 'novice:SEED', got {spec!r}"
+    )
 
 
 def with_overrides(skill: SkillParams, **changes: object) -> SkillParams:

@@ -254,6 +254,12 @@ def perceive_surface(view: TerrainView, x: float, y: float, width: float) -> flo
     return float(np.mean(zs))
 
 
+def _carry_pitch(skill: SkillParams, task: TaskParams) -> float:
+    """Bucket pitch while lifting and carrying, rad: the scoop's (curled) pitch for an operator
+    who carries curled (:attr:`SkillParams.carry_curled`), else the task's carry pitch."""
+    return task.scoop_pitch if skill.carry_curled else task.carry_pitch
+
+
 def derive_target(
     phase: str,
     view: TerrainView,
@@ -302,10 +308,10 @@ def derive_target(
         radius = float(np.hypot(x, y))
     elif phase == "lift":
         swing, radius = 0.0, task.lift_radius + d_pos[0]
-        z, pitch = task.carry_height + d_pos[1], task.carry_pitch
+        z, pitch = task.carry_height + d_pos[1], _carry_pitch(skill, task)
     elif phase == "swing_to_truck":
         swing, radius = task.truck_swing, task.dump_radius + d_pos[0]
-        z, pitch = task.carry_height + d_pos[1], task.carry_pitch
+        z, pitch = task.carry_height + d_pos[1], _carry_pitch(skill, task)
     elif phase == "swing_back":
         swing, radius = 0.0, task.return_radius + d_pos[0]
         z, pitch = task.return_height + d_pos[1], task.return_pitch

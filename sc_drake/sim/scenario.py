@@ -312,6 +312,10 @@ class OperatorConfig:
         return operator_from_spec(self.spec)
 
 
+#: The study's demonstrators (:attr:`StudySettings.demonstrator`).
+DEMONSTRATORS: tuple[str, ...] = ("skilled", "skilled_practice")
+
+
 @dataclass(frozen=True)
 class StudySettings:
     """The virtual study (``sc-drake study``; see :mod:`sc_drake.study.protocol`).
@@ -325,6 +329,10 @@ class StudySettings:
         record: record the first operator's BSC/SA stage in Meshcat.
         population: the novice population: ``calibrated`` (the one shipped with the
             package), ``hand`` (the hand-set ranges) or a population JSON file.
+        demonstrator: the skilled operator who demonstrates (one of :data:`DEMONSTRATORS`):
+            ``skilled`` (a fixed 0.03 m cut) or ``skilled_practice`` (the cut that fills the
+            bucket at a handbook fill factor, carried curled;
+            :mod:`sc_drake.operators.practice`).
     """
 
     n_operators: int = 10
@@ -336,9 +344,15 @@ class StudySettings:
     demo_trench: str = "deepening"
     record: bool = True
     population: str = "calibrated"
+    demonstrator: str = "skilled"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "arms", tuple(self.arms))
+        if self.demonstrator not in DEMONSTRATORS:
+            raise ValueError(
+                f"StudySettings.demonstrator must be one of {', '.join(DEMONSTRATORS)}, got "
+                f"{self.demonstrator!r}"
+            )
         require_count(self, "seed", minimum=0)
         require_count(self, "n_operators", "manual_cycles", "assisted_cycles", "demo_cycles")
 

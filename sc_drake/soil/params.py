@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass, field
 
 from sc_drake.machine.checks import require_count, require_nonnegative, require_positive
-from sc_drake.machine.conventions import SAND_BULK_DENSITY
+from sc_drake.machine.conventions import BUCKET_RATED_CAPACITY, SAND_BULK_DENSITY
 from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry
 from sc_drake.machine.site import DEFAULT_SITE, SiteLayout
 
@@ -64,7 +64,7 @@ class SoilParams:
     """
 
     cell_size: float = 0.005
-    capacity: float = 5.0e-4
+    capacity: float = BUCKET_RATED_CAPACITY
     repose_angle: float = math.radians(33.0)
     dump_angle: float = -0.35
     full_angle: float = 0.6

@@ -51,7 +51,8 @@ from sc_drake.identification.logio import DemoLog
 from sc_drake.identification.model import SubgoalModel
 from sc_drake.machine.checks import is_integer
 from sc_drake.machine.conventions import COMMAND_COLUMNS, POSITION_COLUMNS
-from sc_drake.operators.params import SKILLED, NovicePopulation
+from sc_drake.operators.params import SKILLED, NovicePopulation, SkillParams
+from sc_drake.operators.practice import practised_demonstrator
 from sc_drake.sim.runs import TrialResult, TrialSpec, run_trial
 from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings
 from sc_drake.study.diagnostics import cycle_diagnostics, phase_subgoals
@@ -427,14 +428,24 @@ def demonstrate(
     identification: IdentificationParams = TASK_IDENTIFICATION,
     trench: str = "deepening",
 ) -> tuple[TrialResult, SubgoalModel]:
-    """DSt: the skilled operator's manual demonstration of ``cycles`` cycles under ``scenario``
+    """DSt: the skilled operator's (:func:`demonstrator`) manual demonstration of ``cycles``
+    cycles under ``scenario``
     (on a trench that deepens as it digs, or one reset after every cycle: ``trench`` is
     ``"reset"``) and the subgoals identified from it."""
     demo = run_trial(
         arm_scenario("manual", scenario),
-        TrialSpec(SKILLED, seed, cycles, reset_trench_each_cycle=trench == "reset"),
+        TrialSpec(demonstrator(scenario), seed, cycles, reset_trench_each_cycle=trench == "reset"),
     )
     return demo, identify_from_trial(demo, identification)
+
+
+def demonstrator(scenario: Scenario) -> SkillParams:
+    """The skilled operator of ``scenario.study.demonstrator``: :data:`SKILLED`, or the
+    practised demonstrator for the scenario's bucket capacity
+    (:func:`~sc_drake.operators.practice.practised_demonstrator`)."""
+    if scenario.study.demonstrator == "skilled_practice":
+        return practised_demonstrator(capacity=scenario.soil.capacity)
+    return SKILLED
 
 
 def _stage(trial, stage: str, roles, nominal) -> StageResult:

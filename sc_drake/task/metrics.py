@@ -123,3 +123,49 @@ def subgoal_displacements(initial: np.ndarray, final: np.ndarray) -> tuple[np.nd
     """(displacement (K, 4) rad, its range-normalised norm (K,))."""
     d = np.asarray(final, float) - np.asarray(initial, float)
     return d, np.linalg.norm(d / JOINT_RANGE, axis=1)
+
+
+@dataclass(frozen=True)
+class CycleFill:
+    """How full the bucket got in one operator cycle and how much of it reached the truck.
+
+    Attributes:
+        cycle: the operator cycle, from 0.
+        peak_load: the largest bucket content during the cycle, m³.
+        peak_fill: ``peak_load`` over the bucket's rated capacity, [-] (the fill factor).
+        delivered: the truck load gained during the cycle, m³.
+        delivered_share: ``delivered / peak_load`` (0 when the bucket stayed empty), [-].
+    """
+
+    cycle: int
+    peak_load: float
+    peak_fill: float
+    delivered: float
+    delivered_share: float
+
+
+def cycle_fill(logs: dict, capacity: float) -> list[CycleFill]:
+    """Per finished operator cycle, from a trial's logs (``bucket_load``, ``truck_load``,
+    ``operator_cycle``; cycle k is the samples where the operator had finished k cycles).
+
+    Args:
+        logs: the trial's logs, name → (t (N,), values (N, 1)).
+        capacity: the bucket's rated heaped capacity, m³ (> 0).
+    """
+    if not capacity > 0:
+        raise ValueError(f"cycle_fill: capacity must be > 0 m³, got {capacity}")
+    _, bucket = logs["bucket_load"]
+    _, truck = logs["truck_load"]
+    _, cycle = logs["operator_cycle"]
+    n = min(len(bucket), len(truck), len(cycle))
+    bucket, truck, cycle = bucket[:n, 0], truck[:n, 0], cycle[:n, 0]
+    rows = []
+    for k in range(int(np.nanmax(cycle)) if n else 0):
+        m = cycle == k
+        if not m.any():
+            continue
+        peak = float(bucket[m].max())
+        delivered = float(truck[m].max() - truck[m].min())
+        share = delivered / peak if peak > 0 else 0.0
+        rows.append(CycleFill(k, peak, peak / capacity, delivered, share))
+    return rows
