@@ -2,9 +2,14 @@
 
 The soil model is not part of the paper; it supplies what the paper's case for subgoal
 adjustment rests on (§II-B, Figs. 2, 13, 14): a trench that changes shape as dirt is removed,
-and a truck whose load is weighed. Figures are 1/12-scale values for dry sand: heaped bucket
-capacity ≈ 0.46–0.58 L (the 0.8–1.0 m³ buckets of 20 t machines times s³), angle of repose
-30–35°, bulk density ≈ 1600 kg/m³.
+and a truck whose load is weighed. Figures are 1/12-scale values for sand: rated heaped bucket
+capacity ≈ 0.46–0.58 L (the 0.8–1.0 m³ buckets of 20 t machines times s³; rated to SAE J296 /
+ISO 7451, a struck volume plus a 1:1 heap), bulk density ≈ 1600 kg/m³ (loose sand), angle of
+repose 33°: inside the Caterpillar Performance Handbook's 30–45° for moist sand (dry sand
+rests at 20–30°), so the simulated sand is a damp one whose trench walls stand. A curled
+bucket holds the rated capacity: a fill factor of 1.0, inside the handbooks' 95–100 % for
+fine aggregate (Caterpillar) and about 1.0 for sand. ``dump_angle``, ``full_angle`` and
+``spill_rate`` have no published counterpart and are choices.
 
 Bucket orientation is described by the elevation ``e`` of the bucket opening's normal above
 horizontal, ``e = asin(-cos(bucket_pitch))`` (see
@@ -37,7 +42,7 @@ class SoilParams:
         cell_size: heightmap cell edge length, m (default 5 mm at 1/12 scale). The grid has
             ``ceil(extent / cell_size)`` cells per axis starting at the map's lower corner.
         capacity: heaped bucket capacity, m³ (0.5 L at 1/12 scale).
-        repose_angle: angle of repose of the soil, rad (33° for dry sand, range 30–35°).
+        repose_angle: angle of repose of the soil, rad (33°: moist sand, 30–45°).
         dump_angle: opening-normal elevation ``e`` (rad) at or below which the bucket holds
             nothing: its whole content pours out (over the truck bed into the truck, over the
             map onto the ground, elsewhere it is counted as spilled).
