@@ -24,7 +24,8 @@ intent setting and mode:
   (changes / cycles), the largest count in any one cycle, and that largest count over K;
 - **K**: the number of identified subgoals (min–max over operators).
 
-The acceptance targets are match ≥ 75 % and at most 2 K changes in every cycle. Each operator is
+The target is at most 2 K changes in every cycle (the match has no target: the study's oracle
+arms measure what its misses cost, ``sc-drake study --arms oracle``). Each operator is
 one Dask task on a local cluster of ``--workers`` processes (one thread each); results are put
 back in operator order, so the numbers do not depend on the number of workers.
 """
@@ -250,7 +251,7 @@ def main() -> None:
         f"{args.operators} operators x {args.cycles} cycles, population {args.population}, "
         f"seed {args.seed}; "
         f"before = TASK_INTENT, after = PAPER_INTENT, retuned = RETUNED_INTENT; "
-        f"targets: match >= 75 %, max/K <= 2"
+        f"target: max/K <= 2 (the match is reported, with no target)"
     )
     print(format_table(results, configs))
     print(f"\nwall {wall:.0f} s with {args.workers} worker(s)")
