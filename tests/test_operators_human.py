@@ -427,3 +427,117 @@ def test_bad_inputs_raise():
         MachineBelief(v_max=(1.0, 0.0, 1.0, 1.0))
     with pytest.raises(ValueError, match="max_cycles"):
         HumanOperator(SKILLED, max_cycles=0)
+
+
+# --- tempo: intermittent control, reversal pauses, pauses, one function, partial levers ------
+
+
+def _intents(skill, seed=3, cycles=1, t_max=200.0):
+    """Run ``skill`` on the stand-in machine and record its lever intent (before noise and
+    lag) at every step: (run, intents (N, 4))."""
+    op = HumanOperator(skill, dt=DT, max_cycles=cycles)
+    seen = []
+    inner = op._tempo_intent
+
+    def record(state, t, q_seen):
+        out = inner(state, t, q_seen)
+        seen.append(tuple(out))
+        return out
+
+    op._tempo_intent = record
+    st = op.initial_state(seed)
+    m, view = StandInMachine(), FlatTerrain(-0.02)
+    for _ in range(int(t_max / DT)):
+        m.step(op.step(st, m.q, m.v, view))
+        if st.phase == DONE_PHASE:
+            break
+    return st, np.array(seen)
+
+
+def _runs(x):
+    """Lengths of the runs of equal rows of x (N, 4)."""
+    change = np.flatnonzero(np.any(x[1:] != x[:-1], axis=1)) + 1
+    edges = np.concatenate([[0], change, [len(x)]])
+    return np.diff(edges)
+
+
+def test_intermittent_operator_holds_its_intent_between_revisions():
+    """With a 0.28 s revision interval the intent changes at most every 28 steps, except where a
+    new goal is acted on at once; continuously revised, it changes far more often."""
+    base = novice(3)
+    _, cont = _intents(base)
+    _, held = _intents(with_overrides(base, intermittent_period=0.28))
+    moving = _runs(held)[:-1]
+    assert np.mean(moving >= 28) >= 0.8, np.percentile(moving, [10, 50])
+    assert np.mean(_runs(cont)[:-1] >= 28) < 0.2
+
+
+def test_reversing_lever_pauses_first():
+    """A lever whose intended direction reverses is held at zero for the reversal pause: the
+    gap between opposite non-zero intents of a joint is at least 0.4 s (40 steps). Without the
+    pause some reversals are direct."""
+
+    def shortest_reversal_gap(x):
+        gaps = []
+        for j in range(4):
+            nz = np.flatnonzero(x[:, j] != 0.0)
+            for a, b in zip(nz[:-1], nz[1:], strict=True):
+                if np.sign(x[a, j]) != np.sign(x[b, j]):
+                    gaps.append(b - a)
+        return min(gaps)
+
+    base = with_overrides(novice(3), max_active_joints=2)
+    _, plain = _intents(base)
+    _, paused = _intents(with_overrides(base, reversal_pause=0.4))
+    assert shortest_reversal_gap(plain) < 40
+    assert shortest_reversal_gap(paused) >= 40
+
+
+def test_partial_lever_use_caps_the_deflection():
+    """lever_limit 0.7: no intended deflection beyond 0.7; without it the novice's levers reach
+    full deflection."""
+    _, full = _intents(novice(3))
+    _, partial = _intents(with_overrides(novice(3), lever_limit=0.7))
+    assert np.abs(full).max() == pytest.approx(1.0)
+    assert np.abs(partial).max() == pytest.approx(0.7)
+
+
+def test_single_function_share_moves_one_lever_at_a_time():
+    """A two-lever novice with single_function_share 1 never moves two levers at once; with
+    share 0 it does, and with 0.5 it does less than with 0."""
+
+    def two_share(x):
+        return np.mean(np.count_nonzero(x, axis=1) >= 2)
+
+    base = with_overrides(novice(3), max_active_joints=2)
+    shares = {
+        s: two_share(_intents(with_overrides(base, single_function_share=s))[1])
+        for s in (0.0, 0.5, 1.0)
+    }
+    assert shares[1.0] == 0.0 and shares[0.0] > 0.05
+    assert shares[0.5] < shares[0.0]
+
+
+def test_pause_share_adds_idle_time():
+    """pause_share 0.3 adds a pause of 0.3 / 0.7 of the time acted in each phase: the cycle
+    takes at least 1.25 times as long, and the share of steps with every lever released rises
+    by at least 0.1 (measured: 0.25 to 0.39 for this novice)."""
+    st0, x0 = _intents(novice(3))
+    st1, x1 = _intents(with_overrides(novice(3), pause_share=0.3))
+    t0 = st0.records[0].end_time - st0.records[0].start_time
+    t1 = st1.records[0].end_time - st1.records[0].start_time
+    assert t1 >= 1.25 * t0
+    idle0 = np.mean(~np.any(x0 != 0.0, axis=1))
+    idle1 = np.mean(~np.any(x1 != 0.0, axis=1))
+    assert idle1 >= idle0 + 0.1, (idle0, idle1)
+
+
+def test_tempo_values_are_validated():
+    with pytest.raises(ValueError, match="pause_share"):
+        with_overrides(novice(3), pause_share=1.0)
+    with pytest.raises(ValueError, match="lever_limit"):
+        with_overrides(novice(3), lever_limit=0.0)
+    with pytest.raises(ValueError, match="single_function_share"):
+        with_overrides(novice(3), single_function_share=1.5)
+    with pytest.raises(ValueError, match="reversal_pause"):
+        with_overrides(novice(3), reversal_pause=-0.1)

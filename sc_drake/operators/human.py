@@ -40,6 +40,14 @@ Per step (all per joint; parameter values and sources in :mod:`sc_drake.operator
    is injected before the lag, scaled so that its standard deviation at the lever is
    σ₀ + k|u| whatever ``dt``).
 
+6. **Tempo** (novices; each off by default, see :mod:`sc_drake.operators.params`): the intent is
+   revised only every ``intermittent_period`` and held in between (intermittent control); a
+   lever whose intended direction reverses is held at zero for ``reversal_pause`` first
+   (refractoriness); the deflection is capped at ``lever_limit`` (partial lever use); a
+   two-lever novice makes the share ``single_function_share`` of its moves (each plan or
+   correction) with one lever; and after each phase it pauses ``pause_share / (1 −
+   pause_share)`` times the time it acted in that phase before reacting to the next goal.
+
 Two traits matter once assistance is mixed in, both driven by observation only:
 
 - **Patience**: the operator tracks its time-to-go ``Σ_i |q*_i - q̂_i| / v_max_i``. If it has not
@@ -141,6 +149,14 @@ class OperatorState:
         target: the goal pursued now (own target + reliance drift), shape (4,) (NaN before
             the first step).
         active: the levers a sequential operator is working on, 4 bools.
+        held_intent, next_sample: the lever intent held between an intermittent operator's
+            revisions, and the time of its next revision.
+        last_sign, reversal_until: per lever, the direction of the last non-zero intent and
+            the end of a pause at a reversal.
+        max_levers: levers a sequential operator may use in the current move (0: its
+            ``max_active_joints``).
+        acting_from: when the operator first acts in the current phase (after its reaction
+            time and any pause), s.
         lever: the levers after the neuromuscular lag, 4 floats (``command`` as a tuple).
         records: finished cycles.
     """
@@ -176,6 +192,12 @@ class OperatorState:
     dump_reached_at: float = float("nan")
     dump_entry_load: float = float("nan")
     machine_moved_at: float = -math.inf
+    held_intent: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
+    next_sample: float = -math.inf
+    last_sign: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
+    reversal_until: tuple[float, ...] = (-math.inf, -math.inf, -math.inf, -math.inf)
+    max_levers: int = 0
+    acting_from: float = 0.0
     phase_log: list[PhaseRecord] = field(default_factory=list)
     records: list[CycleRecord] = field(default_factory=list)
 
@@ -396,7 +418,7 @@ class HumanOperator:
             self._rely(state, t, q_seen, v_seen)
             self._check_progress(state, t, q_seen, terrain, bucket_load)
 
-        intent = self._intent(state, t, q_seen) if state.phase < DONE_PHASE else _ZEROS4
+        intent = self._tempo_intent(state, t, q_seen) if state.phase < DONE_PHASE else _ZEROS4
         z = self._rng.standard_normal(NUM_JOINTS).tolist()
         lever = self.lag.step(state.lever, intent, z)
         state.lever = state.cmd[state.step % self.n_cmd] = lever
@@ -434,6 +456,18 @@ class HumanOperator:
         state.active = (False, False, False, False)
         state.next_switch = state.react_until
         state.last_progress = state.react_until
+        state.next_sample = -math.inf  # a new goal is acted on at once
+        if sk.single_function_share > 0.0 and not sk.coordinated:
+            one = self._rng.random() < sk.single_function_share
+            state.max_levers = 1 if one else sk.max_active_joints
+
+    def _pause(self, state: OperatorState, duration: float) -> None:
+        """Delay the reaction to the goal just set by the pause after a phase in which the
+        operator acted for ``duration`` s (``pause_share``; the levers stay released)."""
+        share = self.skill.pause_share
+        if share > 0.0:
+            state.react_until += share / (1.0 - share) * max(duration, 0.0)
+            state.next_switch = state.last_progress = state.acting_from = state.react_until
 
     def _start_movement(self, state: OperatorState, t: float, q_seen: tuple[float, ...]) -> None:
         """Plan the minimum-jerk sub-movement from the perceived pose (coordinated operators)."""
@@ -475,6 +509,7 @@ class HumanOperator:
         state.dump_reached_at = float("nan")
         state.dump_entry_load = float("nan") if load is None else float(load)
         self._plan(state, t)
+        state.acting_from = state.react_until
         state.initial_distance = self._distance(state, q_seen)
         state.best_distance = state.initial_distance
 
@@ -532,11 +567,14 @@ class HumanOperator:
         load: float | None,
     ) -> None:
         self._close_phase(state, outcome, t, q_seen)
+        duration = t - state.acting_from
         if state.phase + 1 < len(PHASES):
             self._enter_phase(state, state.phase + 1, t, q_seen, terrain, load)
         else:
             self._close_cycle(state, "completed", t)
             self._start_cycle(state, t, q_seen, terrain, load)
+        if state.phase < DONE_PHASE:
+            self._pause(state, duration)
 
     def _check_progress(
         self,
@@ -635,6 +673,36 @@ class HumanOperator:
         state.target = np.array(target)
 
     # ------------------------------------------------------------------ levers
+    def _tempo_intent(
+        self, state: OperatorState, t: float, q_seen: tuple[float, ...]
+    ) -> list[float] | tuple[float, ...]:
+        """The lever intent with the operator's tempo: revised only every
+        ``intermittent_period`` (held in between), a lever held at zero for
+        ``reversal_pause`` when its direction reverses, and capped at ``lever_limit``."""
+        sk = self.skill
+        period = sk.intermittent_period
+        if period > 0.0 and t < state.next_sample:
+            return state.held_intent
+        intent = self._intent(state, t, q_seen)
+        if sk.lever_limit < 1.0:
+            cap = sk.lever_limit
+            intent = [-cap if u < -cap else (cap if u > cap else u) for u in intent]
+        if sk.reversal_pause > 0.0:
+            signs, until, out = [], [], []
+            for u, last, end in zip(intent, state.last_sign, state.reversal_until, strict=True):
+                sign = 1.0 if u > 0.0 else (-1.0 if u < 0.0 else 0.0)
+                if sign != 0.0 and last != 0.0 and sign != last:
+                    end = t + sk.reversal_pause  # the direction reverses: pause first
+                signs.append(sign if sign != 0.0 else last)
+                until.append(end)
+                out.append(0.0 if t < end else u)
+            state.last_sign, state.reversal_until = tuple(signs), tuple(until)
+            intent = out
+        if period > 0.0:
+            state.held_intent = tuple(intent)
+            state.next_sample = t + period
+        return intent
+
     def _intent(self, state: OperatorState, t: float, q_seen: tuple[float, ...]) -> list[float]:
         """Lever intent before noise and neuromuscular lag, 4 floats.
 
@@ -668,7 +736,7 @@ class HumanOperator:
             if any(a and not o for a, o in zip(active, out, strict=True)):
                 active = state.active = tuple(a and o for a, o in zip(active, out, strict=True))
                 state.next_switch = t + sk.switch_time
-            free = sk.max_active_joints - sum(active)
+            free = (state.max_levers or sk.max_active_joints) - sum(active)
             if free > 0 and t >= state.next_switch:
                 out_a = np.array(out)
                 candidates = np.flatnonzero(out_a & ~np.array(active))

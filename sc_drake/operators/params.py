@@ -58,6 +58,29 @@ Sources:
   tolerance is a cutting-edge distance and a tilt: the expert works to ≈ 12 mm (≈ 15 cm at full
   size, a few teeth widths) and ≈ 0.05 rad (3°), novices to 25–40 mm and 0.08–0.15 rad, with
   larger errors in where they aim.
+- Tempo (novices; each off in the skilled preset and in the hand-set population, and a free
+  parameter of the calibration within the bounds of :data:`TEMPO_BOUNDS`):
+
+  - *intermittent control*: people revise a tracking command in discrete events rather than
+    continuously; event-driven intervals of 260–310 ms were measured in human pursuit
+    tracking (event-driven intermittent control, n = 6; framework: Gawthrop et al., Biol.
+    Cybern. 104, 2011). ``intermittent_period`` is that interval.
+  - *pauses at reversals*: a refractory pause between successive corrections appears when the
+    target reverses direction, 250 / 350 / 550 ms for zeroth-, first- and second-order
+    systems (van de Kamp et al., PLoS Comput. Biol. 2013). A valve-controlled arm is a rate
+    control with a lag, between first and second order; ``reversal_pause`` spans 0.25–0.55 s.
+  - *idle share*: professional forwarder operators moved the crane during 74.8 % of loading
+    time (Manner et al., Silva Fennica 50(3), 2016), idle about 25 %. ``pause_share`` is the
+    share of each phase's time the operator adds as a pause before the next phase (after its
+    reaction time); no novice figure is published [est.: 0.05–0.40, from little beyond the
+    reaction times to well above the professionals' idle share].
+  - *one function at a time*: trainees used about 1.8 crane functions at once after 5 h of
+    simulator training (Polowy & Rutkowski, Forests 15:1277, 2024); moving one function at a
+    time is the typical novice sign. ``single_function_share`` is the share of a two-lever
+    novice's moves made with one lever: 0.2 gives 1.8 functions at once, 1.0 a single
+    function always.
+  - *partial lever use*: novices who do not deflect the lever fully; ``lever_limit`` caps the
+    deflection. No published figure [est.: 0.6–1.0].
 - Timeouts: a phase that takes longer than ``phase_timeout`` or a cycle longer than
   ``cycle_timeout`` is abandoned and recorded as ``"timeout"`` [est.: about 3× the paper's
   slowest manual novice cycles, 45.53 ± 10.61 s, §VI-B, for novices].
@@ -122,6 +145,16 @@ class SkillParams:
         carry_curled: lift and carry the bucket as curled as the scoop left it (operating
             practice: the bucket is curled back before the lift and carried curled), instead
             of at the task's carry pitch.
+        intermittent_period: the operator revises its lever intent only every this many s
+            and holds it in between (0: continuously) [s].
+        reversal_pause: a lever whose intended direction reverses is held at zero this long
+            first (0: none) [s].
+        pause_share: after each phase the operator pauses ``pause_share / (1 − pause_share)``
+            times the phase's duration before reacting to the next goal, so that the pauses
+            are that share of the time [-], in [0, 1).
+        single_function_share: share of a multi-lever sequential operator's moves (each plan
+            or correction) made with one lever only [-].
+        lever_limit: largest lever deflection the operator uses [-], in (0, 1].
     """
 
     name: str
@@ -154,6 +187,11 @@ class SkillParams:
     phase_timeout: float
     cycle_timeout: float
     carry_curled: bool = False
+    intermittent_period: float = 0.0
+    reversal_pause: float = 0.0
+    pause_share: float = 0.0
+    single_function_share: float = 0.0
+    lever_limit: float = 1.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -190,7 +228,19 @@ class SkillParams:
             "max_reliance_drift",
             "dump_dwell",
         )
-        require_fraction(self, "peak_lever", "deadband_compensation", "accept_fraction", "reliance")
+        require_nonnegative(self, "intermittent_period", "reversal_pause")
+        require_fraction(
+            self,
+            "peak_lever",
+            "deadband_compensation",
+            "accept_fraction",
+            "reliance",
+            "single_function_share",
+        )
+        if not 0.0 <= self.pause_share < 1.0:
+            raise ValueError(f"SkillParams.pause_share must lie in [0, 1), got {self.pause_share}")
+        if not 0.0 < self.lever_limit <= 1.0:
+            raise ValueError(f"SkillParams.lever_limit must lie in (0, 1], got {self.lever_limit}")
         if self.max_active_joints not in (1, 2, 3, 4):
             raise ValueError(
                 f"SkillParams.max_active_joints must be 1..4, got {self.max_active_joints}"
@@ -250,6 +300,24 @@ SKILLED = SkillParams(
 )
 
 
+#: Source bounds of the novices' tempo values (module docstring), field → (low, high).
+TEMPO_BOUNDS: dict[str, tuple[float, float]] = {
+    "intermittent_period": (0.26, 0.31),  # s, event-driven intermittent control
+    "reversal_pause": (0.25, 0.55),  # s, refractoriness, zeroth to second order
+    "pause_share": (0.05, 0.40),  # [est.] around the professionals' 25 % idle
+    "single_function_share": (0.2, 1.0),  # 1.8 functions at once after 5 h ... one
+    "lever_limit": (0.6, 1.0),  # [est.]
+}
+#: The value of each tempo field that switches it off.
+TEMPO_OFF: dict[str, float] = {
+    "intermittent_period": 0.0,
+    "reversal_pause": 0.0,
+    "pause_share": 0.0,
+    "single_function_share": 0.0,
+    "lever_limit": 1.0,
+}
+
+
 @dataclass(frozen=True)
 class NovicePopulation:
     """Distribution of novice operators (NOs); :meth:`sample` draws one by its seed.
@@ -285,12 +353,28 @@ class NovicePopulation:
     dump_wait_max: float = 2.0  # [est.] s
     phase_timeout: float = 30.0  # [est.] s
     cycle_timeout: float = 120.0  # [est.] s, ≈ 3× the paper's slow manual cycles
+    # Tempo (module docstring): off in the hand-set population; the calibration fits their
+    # centres within TEMPO_BOUNDS. Drawn after every other value, so that a population without
+    # them draws the same novices as before they existed.
+    intermittent_period: tuple[float, float] = (0.0, 0.0)  # s
+    reversal_pause: tuple[float, float] = (0.0, 0.0)  # s
+    pause_share: tuple[float, float] = (0.0, 0.0)
+    single_function_share: tuple[float, float] = (0.0, 0.0)
+    lever_limit: tuple[float, float] = (1.0, 1.0)
 
     def __post_init__(self) -> None:
         for f in fields(self):
             if isinstance(getattr(self, f.name), tuple):
                 require_interval(self, f.name)
         require_fraction(self, "two_lever_probability")
+        for name, (low, high) in TEMPO_BOUNDS.items():
+            lo, hi = getattr(self, name)
+            off = TEMPO_OFF[name]
+            if (lo, hi) != (off, off) and not (low - 1e-12 <= lo and hi <= high + 1e-12):
+                raise ValueError(
+                    f"NovicePopulation.{name} range ({lo}, {hi}) must lie inside its source "
+                    f"bounds [{low}, {high}] (or be ({off}, {off}): off)"
+                )
 
     def sample(self, seed: int) -> SkillParams:
         """Draw one novice operator.
@@ -337,6 +421,12 @@ class NovicePopulation:
             dump_wait_max=self.dump_wait_max,
             phase_timeout=self.phase_timeout,
             cycle_timeout=self.cycle_timeout,
+            # drawn last (see the fields)
+            intermittent_period=u(self.intermittent_period),
+            reversal_pause=u(self.reversal_pause),
+            pause_share=u(self.pause_share),
+            single_function_share=u(self.single_function_share),
+            lever_limit=u(self.lever_limit),
         )
 
 

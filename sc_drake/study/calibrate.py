@@ -16,8 +16,8 @@ not score (every operator lost the group) counts 25 (5 half-widths).
 
 **Free parameters** (:data:`PARAMETERS`): the centres of the population's uniform ranges of
 crossover frequency (speed and skill), reaction time, cut depth (penetration), patience and
-reliance, plus the share of novices who move two levers at once. Each range keeps the hand
-population's half-width around the fitted centre. Bounds (each with its source):
+reliance, the share of novices who move two levers at once, and the five tempo values. Each
+range keeps the hand population's half-width around the fitted centre. Bounds (each with its source):
 
 - crossover frequency 1.0–3.0 rad/s: below the novice 1.5–2 rad/s of the crossover-model
   literature, up to the expert's 3 rad/s;
@@ -26,7 +26,12 @@ population's half-width around the fitted centre. Bounds (each with its source):
   1/12-scale bucket's capacity (0.46–0.58 L);
 - patience 1.0–4.0 s: 2–10 novice reaction times;
 - reliance 0.15–0.85: every centre whose ±0.15 population spread stays inside [0, 1];
-- two-lever share 0.0–0.6: "one lever, sometimes two".
+- two-lever share 0.0–0.6: "one lever, sometimes two";
+- the novices' tempo (:data:`~sc_drake.operators.params.TEMPO_BOUNDS`, sources in
+  :mod:`sc_drake.operators.params`): intermittent revision interval 0.26–0.31 s, pause at a
+  lever reversal 0.25–0.55 s, pause share 0.05–0.40, one-function share 0.2–1.0, lever limit
+  0.6–1.0. Their hand-set ranges are single values (off), so each is fitted as one value for
+  every novice: no source gives their spread between people.
 
 **Seeds**: calibration novices come from their own master seed; their seeds are checked to
 be disjoint from the evaluation study's (drawn as the study draws them,
@@ -60,7 +65,7 @@ import numpy as np
 from sc_drake.identification.model import SubgoalModel
 from sc_drake.machine.checks import require_count
 from sc_drake.machine.conventions import LB_PER_KG
-from sc_drake.operators.params import NOVICE_POPULATION, NovicePopulation
+from sc_drake.operators.params import NOVICE_POPULATION, TEMPO_BOUNDS, NovicePopulation
 from sc_drake.sim.runs import TrialSpec, run_trial
 from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings
 from sc_drake.study.cluster import dask_client
@@ -97,6 +102,10 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("patience", 1.0, 4.0, "s"),
     Parameter("reliance", 0.15, 0.85, "-"),
     Parameter("two_lever_probability", 0.0, 0.6, "-"),
+    *(
+        Parameter(name, low, high, "s" if name.endswith(("period", "pause")) else "-")
+        for name, (low, high) in TEMPO_BOUNDS.items()
+    ),
 )
 
 

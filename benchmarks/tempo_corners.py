@@ -1,0 +1,102 @@
+"""Can the novices' bounds reach the paper's manual stage? The manual arm at corners of the
+calibration's bounds.
+
+    python benchmarks/tempo_corners.py [--novices 5] [--cycles 3]
+
+For each setting below, the manual arm (3 cycles) of the first ``--novices`` calibration
+novices (the calibration's own seeds, never the evaluation study's), and the mean cycle time
+and the mean sand per 3 cycles beside the paper's 45.53 ± 10.61 s and 3.78 ± 0.55 lb:
+
+- ``centre``: every free parameter at the middle of its bounds;
+- ``slow tempo``: the tempo values at their slow ends (longest revision interval and reversal
+  pause, largest pause share and one-function share, smallest lever limit), the rest centred;
+- ``slow, deep``: the slow tempo with the deepest cut and the slowest reactions and crossover;
+- ``slow, deep, patient``: the same with the longest patience;
+- ``fast tempo``: the tempo values at their fast ends, the rest centred; then with the deepest
+  cut, and with the longest patience as well.
+
+Nothing is chosen from these figures: they say whether the bounds contain the paper's manual
+stage, and what limits it if not.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+_HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(_HERE.parent))  # this checkout's sc_drake
+
+import numpy as np  # noqa: E402
+
+from sc_drake.machine.conventions import LB_PER_KG  # noqa: E402
+from sc_drake.sim.runs import TrialSpec, run_trial  # noqa: E402
+from sc_drake.study.calibrate import (  # noqa: E402
+    PARAMETERS,
+    CalibrationConfig,
+    calibration_seeds,
+    population_from,
+)
+from sc_drake.study.protocol import arm_scenario, arm_seed  # noqa: E402
+
+SLOW_TEMPO = {
+    "intermittent_period": "high",
+    "reversal_pause": "high",
+    "pause_share": "high",
+    "single_function_share": "high",
+    "lever_limit": "low",
+}
+FAST_TEMPO = {name: "low" if end == "high" else "high" for name, end in SLOW_TEMPO.items()}
+DEEP = {"penetration": "high", "reaction_time": "high", "crossover_frequency": "low"}
+SETTINGS = {
+    "centre": {},
+    "slow tempo": SLOW_TEMPO,
+    "slow, deep": {**SLOW_TEMPO, **DEEP},
+    "slow, deep, patient": {**SLOW_TEMPO, **DEEP, "patience": "high"},
+    "fast tempo": FAST_TEMPO,
+    "fast tempo, deep cut": {**FAST_TEMPO, "penetration": "high"},
+    "fast tempo, deep cut, patient": {**FAST_TEMPO, "penetration": "high", "patience": "high"},
+}
+
+
+def values_of(corner: dict[str, str]) -> dict[str, float]:
+    """Every free parameter at its centre, or at the end ``corner`` names."""
+    out = {}
+    for p in PARAMETERS:
+        end = corner.get(p.name)
+        out[p.name] = p.high if end == "high" else p.low if end == "low" else 0.5 * (p.low + p.high)
+    return out
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--novices", type=int, default=5)
+    ap.add_argument("--cycles", type=int, default=3)
+    args = ap.parse_args()
+    config = CalibrationConfig()
+    seeds = calibration_seeds(args.novices, config.seed)
+    scenario = arm_scenario("manual", config.scenario())
+    print("| setting | cycle time s (mean over novices) | sand lb per 3 cycles | completed |")
+    print("|---|---|---|---|")
+    for label, corner in SETTINGS.items():
+        pop = population_from(values_of(corner))
+        times, sand, done = [], [], 0
+        for pop_seed, behaviour_seed, _ in seeds:
+            r = run_trial(
+                scenario,
+                TrialSpec(pop.sample(pop_seed), arm_seed("manual", behaviour_seed), args.cycles),
+            )
+            times += [c.cycle_time for c in r.cycles]
+            sand.append(sum(c.dirt_kg for c in r.cycles) * LB_PER_KG * 3 / args.cycles)
+            done += sum(o.outcome == "completed" for o in r.operator_cycles)
+        print(
+            f"| {label} | {np.mean(times):.1f} | {np.mean(sand):.2f} | "
+            f"{done}/{args.cycles * len(seeds)} |"
+        )
+    print("paper: 45.53 +/- 10.61 s per cycle, 3.78 +/- 0.55 lb per 3 cycles")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
