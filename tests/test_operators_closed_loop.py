@@ -77,3 +77,21 @@ def test_novice_is_slower_than_skilled():
     nv = run_trial(MANUAL, TrialSpec(novice(0), 0, 1))
     assert sk.cycles and nv.cycles
     assert nv.cycles[0].cycle_time > sk.cycles[0].cycle_time
+
+
+def test_novice_with_a_tempo_in_the_drake_loop():
+    """A novice with every tempo value at the middle of its source bounds completes a manual
+    cycle on the simulated machine, more slowly and with its levers released for a larger
+    share of the cycle than the same novice without a tempo."""
+    from sc_drake.operators.params import TEMPO_BOUNDS, with_overrides
+
+    base = novice(3)
+    tempo = with_overrides(base, **{k: 0.5 * (lo + hi) for k, (lo, hi) in TEMPO_BOUNDS.items()})
+    runs = {}
+    for label, skill in (("plain", base), ("tempo", tempo)):
+        r = run_trial(Scenario(mode="manual"), TrialSpec(skill, 0, 1))
+        assert [c.outcome for c in r.operator_cycles] == ["completed"]
+        _, u = r.logs["operator_command"]
+        runs[label] = (r.cycles[0].cycle_time, float(np.mean(np.abs(u).max(axis=1) < 0.05)))
+    assert runs["tempo"][0] > 1.2 * runs["plain"][0], runs
+    assert runs["tempo"][1] > runs["plain"][1], runs
