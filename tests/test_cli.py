@@ -89,6 +89,13 @@ def test_dump_scenario_writes_the_effective_scenario_and_runs_nothing(tmp_path, 
         "hand",
         4,
     )
+    oracle = _dump(
+        ["study", "--arms", "oracle", "--demonstrator", "skilled_practice", "--out", str(out)],
+        tmp_path / "oracle.yaml",
+        capsys,
+    ).study
+    assert oracle.arms == ("manual", "bsc", "bsc_sa", "bsc_oracle", "bsc_sa_oracle")
+    assert oracle.demonstrator == "skilled_practice"
     demo = _dump(["demo", "--cycles", "1", "--out", str(out)], tmp_path / "demo.yaml", capsys)
     assert demo.operator.cycles == 1 and demo.demonstrator.cycles == 1
     assert demo.operator.seed == 7 and demo.demonstrator.seed == 11
