@@ -17,7 +17,8 @@ not score (every operator lost the group) counts 25 (5 half-widths).
 **Free parameters** (:data:`PARAMETERS`): the centres of the population's uniform ranges of
 crossover frequency (speed and skill), reaction time, cut depth (penetration), patience and
 reliance, the share of novices who move two levers at once, and the five tempo values. Each
-range keeps the hand population's half-width around the fitted centre. Bounds (each with its source):
+range keeps the hand population's half-width around the fitted centre. Bounds (each with its
+source):
 
 - crossover frequency 1.0–3.0 rad/s: below the novice 1.5–2 rad/s of the crossover-model
   literature, up to the expert's 3 rad/s;
