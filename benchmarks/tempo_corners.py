@@ -15,6 +15,9 @@ and the mean sand per 3 cycles beside the paper's 45.53 ± 10.61 s and 3.78 ± 0
 - ``fast tempo``: the tempo values at their fast ends, the rest centred; then with the deepest
   cut, and with the longest patience as well.
 
+Each row also gives the bucket's peak fill per cycle (over its rated capacity) and the share
+of that peak delivered to the truck (:func:`sc_drake.task.metrics.cycle_fill`).
+
 Nothing is chosen from these figures: they say whether the bounds contain the paper's manual
 stage, and what limits it if not.
 """
@@ -39,6 +42,7 @@ from sc_drake.study.calibrate import (  # noqa: E402
     population_from,
 )
 from sc_drake.study.protocol import arm_scenario, arm_seed  # noqa: E402
+from sc_drake.task.metrics import cycle_fill  # noqa: E402
 
 SLOW_TEMPO = {
     "intermittent_period": "high",
@@ -77,11 +81,14 @@ def main() -> int:
     config = CalibrationConfig()
     seeds = calibration_seeds(args.novices, config.seed)
     scenario = arm_scenario("manual", config.scenario())
-    print("| setting | cycle time s (mean over novices) | sand lb per 3 cycles | completed |")
-    print("|---|---|---|---|")
+    print(
+        "| setting | cycle time s (mean over novices) | sand lb per 3 cycles | completed | "
+        "peak fill | delivered share |"
+    )
+    print("|---|---|---|---|---|---|")
     for label, corner in SETTINGS.items():
         pop = population_from(values_of(corner))
-        times, sand, done = [], [], 0
+        times, sand, done, fills = [], [], 0, []
         for pop_seed, behaviour_seed, _ in seeds:
             r = run_trial(
                 scenario,
@@ -90,9 +97,12 @@ def main() -> int:
             times += [c.cycle_time for c in r.cycles]
             sand.append(sum(c.dirt_kg for c in r.cycles) * LB_PER_KG * 3 / args.cycles)
             done += sum(o.outcome == "completed" for o in r.operator_cycles)
+            capacity = config.scenario().soil.capacity
+            fills += [(f.peak_fill, f.delivered_share) for f in cycle_fill(r.logs, capacity)]
+        fill, share = np.mean(fills, axis=0)
         print(
             f"| {label} | {np.mean(times):.1f} | {np.mean(sand):.2f} | "
-            f"{done}/{args.cycles * len(seeds)} |"
+            f"{done}/{args.cycles * len(seeds)} | {100 * fill:.1f} % | {100 * share:.1f} % |"
         )
     print("paper: 45.53 +/- 10.61 s per cycle, 3.78 +/- 0.55 lb per 3 cycles")
     return 0
