@@ -29,7 +29,7 @@ from sc_drake.machine.conventions import BUCKET_RATED_CAPACITY
 from sc_drake.operators.params import SKILLED, SkillParams, with_overrides
 from sc_drake.operators.plan import TaskParams
 
-#: Fill factor of a bucket of dry sand (see the module docstring).
+#: Fill factor of a bucket of sand (see the module docstring).
 SAND_FILL_FACTOR = 1.0
 #: Operator spec of the demonstrator built here (``--operator`` and the study's setting).
 PRACTICE_NAME = "skilled_practice"
