@@ -1,7 +1,7 @@
 """Can the novices' bounds reach the paper's manual stage? The manual arm at corners of the
 calibration's bounds.
 
-    python benchmarks/tempo_corners.py [--novices 5] [--cycles 3]
+    python benchmarks/tempo_corners.py [--novices 5] [--cycles 3] [--workers 2]
 
 For each setting below, the manual arm (3 cycles) of the first ``--novices`` calibration
 novices (the calibration's own seeds, never the evaluation study's), and the mean cycle time
@@ -73,36 +73,50 @@ def values_of(corner: dict[str, str]) -> dict[str, float]:
     return out
 
 
+def run_one(label: str, pop_seed: int, behaviour_seed: int, cycles: int) -> dict:
+    """One calibration novice of setting ``label`` in the manual arm (a Dask task)."""
+    config = CalibrationConfig()
+    scenario = arm_scenario("manual", config.scenario())
+    pop = population_from(values_of(SETTINGS[label]))
+    r = run_trial(
+        scenario, TrialSpec(pop.sample(pop_seed), arm_seed("manual", behaviour_seed), cycles)
+    )
+    return {
+        "times": [c.cycle_time for c in r.cycles],
+        "sand": sum(c.dirt_kg for c in r.cycles) * LB_PER_KG * 3 / cycles,
+        "done": sum(o.outcome == "completed" for o in r.operator_cycles),
+        "fills": [
+            (f.peak_fill, f.delivered_share) for f in cycle_fill(r.logs, scenario.soil.capacity)
+        ],
+    }
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--novices", type=int, default=5)
     ap.add_argument("--cycles", type=int, default=3)
+    ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
-    config = CalibrationConfig()
-    seeds = calibration_seeds(args.novices, config.seed)
-    scenario = arm_scenario("manual", config.scenario())
+    from sc_drake.study.cluster import dask_client
+
+    seeds = calibration_seeds(args.novices, CalibrationConfig().seed)
+    jobs = [(label, ps, bs) for label in SETTINGS for ps, bs, _ in seeds]
+    with dask_client(args.workers) as client:
+        futures = [client.submit(run_one, *job, args.cycles, pure=False) for job in jobs]
+        results = client.gather(futures)
     print(
         "| setting | cycle time s (mean over novices) | sand lb per 3 cycles | completed | "
         "peak fill | delivered share |"
     )
     print("|---|---|---|---|---|---|")
-    for label, corner in SETTINGS.items():
-        pop = population_from(values_of(corner))
-        times, sand, done, fills = [], [], 0, []
-        for pop_seed, behaviour_seed, _ in seeds:
-            r = run_trial(
-                scenario,
-                TrialSpec(pop.sample(pop_seed), arm_seed("manual", behaviour_seed), args.cycles),
-            )
-            times += [c.cycle_time for c in r.cycles]
-            sand.append(sum(c.dirt_kg for c in r.cycles) * LB_PER_KG * 3 / args.cycles)
-            done += sum(o.outcome == "completed" for o in r.operator_cycles)
-            capacity = config.scenario().soil.capacity
-            fills += [(f.peak_fill, f.delivered_share) for f in cycle_fill(r.logs, capacity)]
-        fill, share = np.mean(fills, axis=0)
+    for label in SETTINGS:
+        rows = [r for (lab, _, _), r in zip(jobs, results, strict=True) if lab == label]
+        times = [t for r in rows for t in r["times"]]
+        fill, share = np.mean([f for r in rows for f in r["fills"]], axis=0)
+        done = sum(r["done"] for r in rows)
         print(
-            f"| {label} | {np.mean(times):.1f} | {np.mean(sand):.2f} | "
-            f"{done}/{args.cycles * len(seeds)} | {100 * fill:.1f} % | {100 * share:.1f} % |"
+            f"| {label} | {np.mean(times):.1f} | {np.mean([r['sand'] for r in rows]):.2f} | "
+            f"{done}/{args.cycles * len(rows)} | {100 * fill:.1f} % | {100 * share:.1f} % |"
         )
     print("paper: 45.53 +/- 10.61 s per cycle, 3.78 +/- 0.55 lb per 3 cycles")
     return 0

@@ -51,7 +51,7 @@ def test_shipped_scenarios_load():
     demo = load_scenario("demo")
     assert (demo.operator.spec, demo.operator.seed, demo.operator.cycles) == ("novice:1", 7, 9)
     assert (demo.demonstrator.spec, demo.demonstrator.seed, demo.demonstrator.cycles) == (
-        "skilled",
+        "skilled_practice",
         11,
         3,
     )

@@ -64,6 +64,23 @@ def test_two_levers_are_drawn_about_as_often_as_documented():
     assert abs(share - NOVICE_POPULATION.two_lever_probability) < 0.07
 
 
+def test_carry_curled_share_is_drawn_last_and_switches_the_carry():
+    """Share 1 curls every novice, 0 none, 0.5 about half; the draw comes after every other
+    value, so the rest of each novice is the same whatever the share."""
+    everyone = [novice(s) for s in range(200)]
+    assert all(p.carry_curled for p in everyone)
+    flat = NovicePopulation(carry_curled_share=0.0)
+    half = NovicePopulation(carry_curled_share=0.5)
+    for seed, p in enumerate(everyone):
+        q = flat.sample(seed)
+        assert not q.carry_curled
+        assert dataclasses.replace(q, carry_curled=True) == p
+    share = np.mean([half.sample(s).carry_curled for s in range(200)])
+    assert 0.4 < share < 0.6
+    with pytest.raises(ValueError, match="carry_curled_share"):
+        NovicePopulation(carry_curled_share=1.5)
+
+
 def test_operator_spec_parsing():
     """'skilled' and 'novice:SEED' parse; anything else raises."""
     assert operator_from_spec("skilled") is SKILLED

@@ -69,10 +69,11 @@ def test_curled_carry_holds_the_full_load():
 
 
 def test_study_demonstrator_setting():
-    """The study's demonstrator is chosen by name, and the practised one follows the
-    scenario's bucket capacity."""
-    assert demonstrator(Scenario()) is SKILLED
-    practice = Scenario(study=StudySettings(demonstrator="skilled_practice"))
+    """The study's demonstrator is chosen by name (the practised one by default), and the
+    practised one follows the scenario's bucket capacity."""
+    assert demonstrator(Scenario(study=StudySettings(demonstrator="skilled"))) is SKILLED
+    practice = Scenario()
+    assert practice.study.demonstrator == "skilled_practice"
     assert demonstrator(practice).penetration == pytest.approx(SKILLED_PRACTICE.penetration)
     small = Scenario(soil=SoilConfig(capacity=4.0e-4), study=practice.study)
     assert demonstrator(small).penetration == pytest.approx(0.8 * SKILLED_PRACTICE.penetration)

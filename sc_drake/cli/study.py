@@ -185,7 +185,7 @@ def add_parser(sub) -> None:
         default=None,
         help="the demonstrating skilled operator: 'skilled' (a fixed 0.03 m cut) or "
         "'skilled_practice' (a cut that fills the bucket at a handbook fill factor, carried "
-        "curled) (default: the scenario's, skilled)",
+        "curled) (default: the scenario's, skilled_practice)",
     )
     p.add_argument(
         "--demo-trench",

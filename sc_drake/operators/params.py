@@ -81,6 +81,12 @@ Sources:
     function always.
   - *partial lever use*: novices who do not deflect the lever fully; ``lever_limit`` caps the
     deflection. No published figure [est.: 0.6–1.0].
+- Carry: operators curl the bucket back before the lift and carry it curled, so that the
+  load stays in (equipment-handling guidance; no figure is published). The paper's novices
+  were taught "the basics of excavator operation" from an instruction guide they could consult
+  throughout, so every novice of the population carries curled
+  (``NovicePopulation.carry_curled_share`` = 1); their tilt error still applies to the carry.
+  ``carry_curled_share`` = 0 gives novices who carry at the task's carry pitch instead.
 - Timeouts: a phase that takes longer than ``phase_timeout`` or a cycle longer than
   ``cycle_timeout`` is abandoned and recorded as ``"timeout"`` [est.: about 3× the paper's
   slowest manual novice cycles, 45.53 ± 10.61 s, §VI-B, for novices].
@@ -361,12 +367,15 @@ class NovicePopulation:
     pause_share: tuple[float, float] = (0.0, 0.0)
     single_function_share: tuple[float, float] = (0.0, 0.0)
     lever_limit: tuple[float, float] = (1.0, 1.0)
+    # Share of novices who carry the bucket curled (module docstring, "Carry"); drawn after
+    # the tempo, for the same reason.
+    carry_curled_share: float = 1.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
             if isinstance(getattr(self, f.name), tuple):
                 require_interval(self, f.name)
-        require_fraction(self, "two_lever_probability")
+        require_fraction(self, "two_lever_probability", "carry_curled_share")
         for name, (low, high) in TEMPO_BOUNDS.items():
             lo, hi = getattr(self, name)
             off = TEMPO_OFF[name]
@@ -427,6 +436,7 @@ class NovicePopulation:
             pause_share=u(self.pause_share),
             single_function_share=u(self.single_function_share),
             lever_limit=u(self.lever_limit),
+            carry_curled=bool(rng.random() < self.carry_curled_share),
         )
 
 

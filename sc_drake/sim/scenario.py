@@ -330,9 +330,9 @@ class StudySettings:
         population: the novice population: ``calibrated`` (the one shipped with the
             package), ``hand`` (the hand-set ranges) or a population JSON file.
         demonstrator: the skilled operator who demonstrates (one of :data:`DEMONSTRATORS`):
-            ``skilled`` (a fixed 0.03 m cut) or ``skilled_practice`` (the cut that fills the
-            bucket at a handbook fill factor, carried curled;
-            :mod:`sc_drake.operators.practice`).
+            ``skilled_practice`` (the default: the cut that fills the bucket at a handbook
+            fill factor, carried curled; :mod:`sc_drake.operators.practice`) or ``skilled``
+            (a fixed 0.03 m cut, carried at the task's carry pitch).
     """
 
     n_operators: int = 10
@@ -344,7 +344,7 @@ class StudySettings:
     demo_trench: str = "deepening"
     record: bool = True
     population: str = "calibrated"
-    demonstrator: str = "skilled"
+    demonstrator: str = "skilled_practice"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "arms", tuple(self.arms))
@@ -445,7 +445,7 @@ class Scenario:
     shared_control: SharedControlConfig = field(default_factory=SharedControlConfig)
     operator: OperatorConfig = field(default_factory=OperatorConfig)
     demonstrator: OperatorConfig = field(
-        default_factory=lambda: OperatorConfig(spec="skilled", seed=0, cycles=3)
+        default_factory=lambda: OperatorConfig(spec="skilled_practice", seed=0, cycles=3)
     )
     study: StudySettings = field(default_factory=StudySettings)
     station: StationConfig = field(default_factory=StationConfig)

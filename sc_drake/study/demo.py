@@ -5,9 +5,9 @@ identification (MCV + BNPC) → one novice (the scenario's ``operator``) in ``ma
 and ``bsc_sa`` (the scenario's shared-control preset) on deepening trenches, the three trials
 in parallel processes → a comparison table, logs, figures, a Meshcat recording of the
 ``bsc_sa`` trial and ``demo.json``. The default scenario is the shipped ``demo`` scenario
-(``diagrams/demo.yaml``: the demonstrator skilled with seed 11 for 3 cycles, the novice
-``novice:1`` with seed 7 for 9 cycles); the effective scenario is written to
-``scenario.yaml`` in the output folder.
+(``diagrams/demo.yaml``: the practised demonstrator ``skilled_practice`` with seed 11 for 3
+cycles, the novice ``novice:1`` with seed 7 for 9 cycles); the effective scenario is written
+to ``scenario.yaml`` in the output folder.
 """
 
 from __future__ import annotations
