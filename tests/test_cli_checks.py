@@ -198,9 +198,11 @@ def test_positive_float_and_port():
 
 def test_operator_spec():
     assert cli_checks.parse_operator("skilled") == "skilled"
+    assert cli_checks.parse_operator("skilled_practice") == "skilled_practice"
     assert cli_checks.parse_operator("novice:12") == "novice:12"
-    for bad in ("novice:", "novice:-1", "novice:²", "novice:1.5", "expert", "novice:" + "9" * 25):
-        with pytest.raises(argparse.ArgumentTypeError, match="'skilled' or 'novice:SEED'"):
+    bad_specs = ("novice:", "novice:-1", "novice:²", "novice:1.5", "expert", "skilled_")
+    for bad in (*bad_specs, "novice:" + "9" * 25):
+        with pytest.raises(argparse.ArgumentTypeError, match="'skilled_practice' or 'novice:SEED'"):
             cli_checks.parse_operator(bad)
 
 

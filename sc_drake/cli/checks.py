@@ -112,9 +112,10 @@ def parse_port(text: str) -> int:
 
 
 def parse_operator(text: str) -> str:
-    """``type=`` of an operator spec: ``skilled`` or ``novice:SEED`` (SEED: a seed)."""
-    desc = "'skilled' or 'novice:SEED' with SEED an integer >= 0"
-    if text == "skilled":
+    """``type=`` of an operator spec: ``skilled``, ``skilled_practice`` or ``novice:SEED``
+    (SEED: a seed)."""
+    desc = "'skilled', 'skilled_practice' or 'novice:SEED' with SEED an integer >= 0"
+    if text in ("skilled", "skilled_practice"):
         return text
     head, sep, tail = text.partition(":")
     if head != "novice" or not sep or not tail.isascii() or not tail.isdigit():

@@ -37,7 +37,10 @@ def cmd_record_demo(args: argparse.Namespace) -> int:
 def add_parser(sub) -> None:
     p = sub.add_parser("record-demo", help="record a demonstration by a simulated operator")
     p.add_argument(
-        "--operator", type=parse_operator, default="skilled", help="skilled | novice:SEED"
+        "--operator",
+        type=parse_operator,
+        default="skilled",
+        help="skilled | skilled_practice | novice:SEED",
     )
     p.add_argument("--cycles", type=parse_count, default=3)
     p.add_argument("--seed", type=parse_seed, default=0, help="operator's random seed")

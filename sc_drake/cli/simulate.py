@@ -144,7 +144,7 @@ def add_parser(sub) -> None:
         "--operator",
         type=parse_operator,
         default=None,
-        help="skilled | novice:SEED (default: the scenario's, novice:1)",
+        help="skilled | skilled_practice | novice:SEED (default: the scenario's, novice:1)",
     )
     p.add_argument(
         "--subgoals", type=parse_input_file, default=None, help="SubgoalModel JSON (from identify)"
