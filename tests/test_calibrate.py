@@ -235,6 +235,24 @@ def test_population_specs_resolve(tmp_path):
             resolve_population(spec)
 
 
+def test_earlier_populations_kept_in_the_docs_carry_at_the_task_pitch():
+    """The two population files the study's docs use for runs made before the novices carried
+    curled load, carry at the task's pitch, and are the hand-set ranges and a six-parameter
+    calibration (tempo off)."""
+    from pathlib import Path
+
+    from sc_drake.operators.params import TEMPO_OFF
+
+    folder = Path(__file__).resolve().parent.parent / "docs" / "populations"
+    hand = load_population(folder / "hand_task_carry.json")
+    assert hand == dataclasses.replace(NOVICE_POPULATION, carry_curled_share=0.0)
+    earlier = load_population(folder / "six_parameters_task_carry.json")
+    assert earlier.carry_curled_share == 0.0
+    for name, off in TEMPO_OFF.items():
+        assert getattr(earlier, name) == (off, off)
+    assert not earlier.sample(0).carry_curled
+
+
 def test_startup_trials_asked_together_draw_what_one_by_one_draws():
     """The random start of the sampler does not depend on results: asking its trials
     together (as the calibration does) draws the same values as asking them one by one."""
