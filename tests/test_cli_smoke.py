@@ -85,8 +85,9 @@ def test_simulate_bsc_sa_with_identified_subgoals(identified, tmp_path):
 
 def test_study_two_operators_one_worker(tmp_path):
     """A study of 2 hand-set novices, 1 worker, a 1-cycle demonstration and 3 cycles per stage
-    (results.csv summarises groups of 3 cycles, so fewer write no table): results.csv has
-    every stage's cycles 1-3, completion.csv and study.json are written."""
+    (results.csv summarises groups of 3 cycles, so fewer write no table): completion.csv has
+    every stage's cycles 1-3, results.csv the manual stage's and no other group than those
+    (a group no novice finished has no rows), and study.json is written."""
     out = tmp_path / "study"
     args = ["study", "--operators", "2", "--workers", "1", "--manual-cycles", "3"]
     args += ["--assisted-cycles", "3", "--demo-cycles", "1", "--no-record", "--population", "hand"]
@@ -95,10 +96,11 @@ def test_study_two_operators_one_worker(tmp_path):
         rows = list(csv.DictReader(f))
     columns = ["stage", "cycles", "metric", "mean", "ci95_low", "ci95_high", "n"]
     assert rows and list(rows[0]) == columns
-    assert {(r["stage"], r["cycles"]) for r in rows} == {
-        (stage, "1-3") for stage in ("manual", "bsc", "bsc_sa")
-    }
-    assert (out / "completion.csv").stat().st_size > 0
+    groups = {(stage, "1-3") for stage in ("manual", "bsc", "bsc_sa")}
+    scored = {(r["stage"], r["cycles"]) for r in rows}
+    assert ("manual", "1-3") in scored and scored <= groups
+    with (out / "completion.csv").open() as f:
+        assert {(r["stage"], r["cycles"]) for r in csv.DictReader(f)} == groups
     summary = json.loads((out / "study.json").read_text())
     assert summary["population_source"] == "hand"
     assert [op["index"] for op in summary["operators"]] == [0, 1]

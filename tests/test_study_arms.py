@@ -107,6 +107,20 @@ def test_completion_counts_and_flags_a_group_that_lost_operators():
     assert len(flagged) == 1 and "4-6" in flagged[0] and "2/3 completed, 1 timeouts" in flagged[0]
 
 
+def test_a_group_no_operator_scored_is_still_printed():
+    """Both operators time out before cycle 3 of bsc_sa: the group has no results rows, and
+    the table says that nobody scored it, with its timeouts."""
+    ok = (["completed"] * 3, [10.0] * 3, [0.1] * 3)
+    short = (["timeout", "timeout"], [10.0] * 2, [0.0] * 2)
+    per_op = [{"bsc": (ok[1], ok[2], ok[0]), "bsc_sa": (o[1], o[2], o[0])} for o in (short, short)]
+    comp = completion(per_op, {"bsc": 3, "bsc_sa": 3})
+    rows = summarize([{k: v[:2] for k, v in op.items()} for op in per_op], {"bsc": 3, "bsc_sa": 3})
+    assert {(r.stage, r.cycles) for r in rows} == {("bsc", "1-3")}
+    lines = [line for line in format_table(rows, completion=comp).splitlines() if "bsc_sa" in line]
+    assert len(lines) == 1 and "no operator scored" in lines[0]
+    assert "0/2 completed, 4 timeouts" in lines[0]
+
+
 def _record(index, targets, phases):
     return SimpleNamespace(index=index, targets=targets, outcome="completed", phases=phases)
 

@@ -216,9 +216,10 @@ def format_table(
     """A printable table, with the paper's value beside each row where it has one.
 
     With ``completion``, a group that lost operators (some did not complete or were not
-    scored) is flagged ``LOST k/N`` (k completed of N), and its timeouts are given. With
-    ``roles`` (a calibrated population), each row with a paper value says whether the
-    calibration fitted it or it is a prediction.
+    scored) is flagged ``LOST k/N`` (k completed of N), and its timeouts are given; a group
+    that no operator scored has no rows, and gets one line saying so. With ``roles`` (a
+    calibrated population), each row with a paper value says whether the calibration fitted
+    it or it is a prediction.
     """
     comp = {(c.stage, c.cycles): c for c in completion or []}
     width = max([7] + [len(r.stage) for r in rows])
@@ -238,4 +239,11 @@ def format_table(
         if c is not None and c.lost and r.metric == "cycle_time_s":
             line += f"   LOST: {c.completed}/{c.operators} completed, {c.timeouts} timeouts"
         lines.append(line)
+    have = {(r.stage, r.cycles) for r in rows}
+    for c in completion or []:
+        if (c.stage, c.cycles) not in have:
+            lines.append(
+                f"{c.stage:{width}s} {c.cycles:6s} no operator scored this group   "
+                f"LOST: {c.completed}/{c.operators} completed, {c.timeouts} timeouts"
+            )
     return "\n".join(lines)
