@@ -30,6 +30,8 @@ import tempfile
 import threading
 from pathlib import Path
 
+from sc_drake.machine.conventions import SKILLED_SPECS
+
 MAX_COUNT = 1_000_000
 MAX_WORKERS = 256
 MAX_SEED = 2**63 - 1
@@ -115,7 +117,7 @@ def parse_operator(text: str) -> str:
     """``type=`` of an operator spec: ``skilled``, ``skilled_practice`` or ``novice:SEED``
     (SEED: a seed)."""
     desc = "'skilled', 'skilled_practice' or 'novice:SEED' with SEED an integer >= 0"
-    if text in ("skilled", "skilled_practice"):
+    if text in SKILLED_SPECS:
         return text
     head, sep, tail = text.partition(":")
     if head != "novice" or not sep or not tail.isascii() or not tail.isdigit():

@@ -23,6 +23,7 @@ from sc_drake.cli.common import (
     run_dask_job,
     scenario_from_args,
 )
+from sc_drake.machine.conventions import SKILLED_SPECS
 
 
 def _parse_arms(text: str) -> tuple[str, ...]:
@@ -181,7 +182,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--demonstrator",
-        choices=("skilled", "skilled_practice"),
+        choices=SKILLED_SPECS,
         default=None,
         help="the demonstrating skilled operator: 'skilled' (a fixed 0.03 m cut) or "
         "'skilled_practice' (a cut that fills the bucket at a handbook fill factor, carried "

@@ -20,6 +20,11 @@ from __future__ import annotations
 
 from typing import Final
 
+#: Names of the skilled operators an operator spec can name (besides ``novice:SEED``): the
+#: fixed-cut ``skilled`` preset and the practised demonstrator ``skilled_practice``. Kept
+#: here, free of imports, so the CLI can check a spec without loading the operator models.
+SKILLED_SPECS: Final[tuple[str, ...]] = ("skilled", "skilled_practice")
+
 #: Joint order used everywhere in the project.
 JOINT_NAMES: Final[tuple[str, ...]] = ("swing", "boom", "stick", "bucket")
 NUM_JOINTS: Final[int] = len(JOINT_NAMES)

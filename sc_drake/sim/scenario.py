@@ -39,7 +39,7 @@ from pydrake.multibody.plant import DiscreteContactApproximation
 
 from sc_drake.control.presets import PRESET_NAMES, SharedControlParams, preset
 from sc_drake.machine.checks import require_count
-from sc_drake.machine.conventions import NUM_JOINTS
+from sc_drake.machine.conventions import NUM_JOINTS, SKILLED_SPECS
 from sc_drake.machine.hydraulics import HydraulicParams
 from sc_drake.operators.params import SkillParams, operator_from_spec
 from sc_drake.soil.params import SoilParams
@@ -313,7 +313,7 @@ class OperatorConfig:
 
 
 #: The study's demonstrators (:attr:`StudySettings.demonstrator`).
-DEMONSTRATORS: tuple[str, ...] = ("skilled", "skilled_practice")
+DEMONSTRATORS: tuple[str, ...] = SKILLED_SPECS
 
 
 @dataclass(frozen=True)

@@ -240,8 +240,8 @@ def format_table(
             line += f"   LOST: {c.completed}/{c.operators} completed, {c.timeouts} timeouts"
         lines.append(line)
     have = {(r.stage, r.cycles) for r in rows}
-    for c in completion or []:
-        if (c.stage, c.cycles) not in have:
+    for key, c in comp.items():
+        if key not in have:
             lines.append(
                 f"{c.stage:{width}s} {c.cycles:6s} no operator scored this group   "
                 f"LOST: {c.completed}/{c.operators} completed, {c.timeouts} timeouts"
