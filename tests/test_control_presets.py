@@ -17,6 +17,10 @@ from sc_drake.control.presets import (
     readings,
 )
 
+#: ``paper`` with eq. 10 blending the valve commands as they are (the ``lever`` reading), for
+#: the hand values worked in lever space.
+PAPER_LEVER = PAPER.variant("paper_lever", blend={"blend_space": "lever"})
+
 
 def test_departures_list_everything_the_paper_does_not_say():
     """``paper`` departs only by its AEHR floor; ``tuned`` by alignment weighting, the ζ floor
@@ -37,8 +41,8 @@ def test_departures_list_everything_the_paper_does_not_say():
 
 
 def test_each_preset_names_its_readings():
-    assert readings(PAPER) == {"oem": "clamped", "aehr_edge": "half"}
-    assert readings(TUNED) == {"oem": "signed", "aehr_edge": "full"}
+    assert readings(PAPER) == {"oem": "clamped", "aehr_edge": "half", "blend_space": "velocity"}
+    assert readings(TUNED) == {"oem": "signed", "aehr_edge": "full", "blend_space": "lever"}
     with pytest.raises(ValueError, match="BlendParams.oem_reading"):
         BlendParams(oem_reading="absolute")
     with pytest.raises(ValueError, match="AdjustParams.edge_reading"):
@@ -63,14 +67,14 @@ def test_pushing_away_under_each_oem_reading_gives_eq10_to_13_values():
     q = np.array([0.0, 0.3, -1.0, 1.0])
     target = q + np.array([0.0, 0.1, 0.0, 0.0])
     u_h = np.array([0.0, -1.0, 0.0, 0.0])
-    signed = DscBlenderCore(PAPER.variant("signed", blend={"oem_reading": "signed"}).blend)
+    signed = DscBlenderCore(PAPER_LEVER.variant("signed", blend={"oem_reading": "signed"}).blend)
     s = signed.update(signed.initial_state(), u_h, q, target, 0.9, False, 0.02)
     assert s.omega == pytest.approx(-1.0)
     assert s.p == pytest.approx(0.8)
     assert s.u_a[1] == pytest.approx(math.tanh(-1.0))
     assert s.u_b[1] == pytest.approx(0.2 * -1.0 + 0.8 * -0.7615941559557649)
     assert s.u_b[0] == 0.0 and s.u_b[2] == 0.0 and s.u_b[3] == 0.0
-    clamped = DscBlenderCore(PAPER.blend)
+    clamped = DscBlenderCore(PAPER_LEVER.blend)
     c = clamped.update(clamped.initial_state(), u_h, q, target, 0.9, False, 0.02)
     assert c.omega == 0.0 and c.p == pytest.approx(0.8)
     np.testing.assert_array_equal(c.u_a, np.zeros(4))
@@ -91,13 +95,13 @@ def test_a_stale_subgoal_under_each_oem_reading():
     q = np.array([0.0, 0.4, 1.25, 0.8])
     target = q + np.array([0.0, 0.1, -0.05, 0.0])
     u_h = np.array([0.0, 0.0, 1.0, 0.0])
-    signed = DscBlenderCore(PAPER.variant("signed", blend={"oem_reading": "signed"}).blend)
+    signed = DscBlenderCore(PAPER_LEVER.variant("signed", blend={"oem_reading": "signed"}).blend)
     s = signed.update(signed.initial_state(), u_h, q, target, 0.95, False, 0.02)
     assert s.omega == pytest.approx(-0.4472135954999579)
     np.testing.assert_allclose(s.u_a, [0.0, -0.4196058875137786, 0.21995307488467614, 0.0])
     assert s.u_b[1] == pytest.approx(-0.3356847100110229)
     assert s.u_b[2] == pytest.approx(0.3759624599077409)
-    clamped = DscBlenderCore(PAPER.blend)
+    clamped = DscBlenderCore(PAPER_LEVER.blend)
     c = clamped.update(clamped.initial_state(), u_h, q, target, 0.95, False, 0.02)
     assert c.omega == 0.0
     np.testing.assert_allclose(c.u_b, [0.0, 0.0, 0.2, 0.0])
@@ -138,7 +142,7 @@ def test_tuned_blending_pushing_away_yields_to_the_operator():
 
 def test_paper_blending_seeking_the_target_matches_hand_values():
     """Seeking: ε = (0.05, 0, 0, -0.05) rad, u_h = (0.5, 0, 0, -0.5): ω = 0.5·√2 (eq. 12)."""
-    core = DscBlenderCore(PAPER.blend)
+    core = DscBlenderCore(PAPER_LEVER.blend)
     q = np.zeros(4)
     target = np.array([0.05, 0.0, 0.0, -0.05])
     u_h = np.array([0.5, 0.0, 0.0, -0.5])
@@ -150,6 +154,49 @@ def test_paper_blending_seeking_the_target_matches_hand_values():
     p = 0.8 * (0.7 - 0.5) / (0.9 - 0.5)  # the confidence ramp, 0.4
     assert s.p == pytest.approx(p)
     assert s.u_b[0] == pytest.approx((1 - p) * 0.5 + p * ua)
+
+
+def test_velocity_blend_space_by_hand():
+    """Eq. 10 in the ``velocity`` space (``paper``), dead band d = 0.1, worked by hand.
+
+    Pushing the boom down past a target 0.1 rad above, u_h = (0, -1, 0, 0), clamped OEM: ω = 0,
+    u_a = 0, p* = 0.8; V(-1) = -1, v_b = 0.2 · (-1) = -0.2, u_b = -(0.1 + 0.9 · 0.2) = -0.28.
+    Signed: u_a = tanh(-1) = -0.7615941559557649, v_b = -0.2 - 0.8 · 0.7615941559557649 =
+    -0.8092753247646119, u_b = -(0.1 + 0.9 · 0.8092753247646119) = -0.8283477922881507.
+    A novice's nudge inside reach of the dead band, u_h = 0.31 on the stick, ω = 0, p* = 0.8:
+    V(0.31) = 0.21 / 0.9 = 0.2333…, v_b = 0.04666…, u_b = 0.1 + 0.9 · 0.04666… = 0.142 (the
+    lever reading gives 0.2 · 0.31 = 0.062, inside the dead band). A lever inside the dead band
+    (0.05) is no velocity demand: with u_a = 0 the blend is 0.
+    """
+    assert PAPER.blend.blend_space == "velocity"
+    q = np.array([0.0, 0.3, -1.0, 1.0])
+    target = q + np.array([0.0, 0.1, 0.0, 0.0])
+    core = DscBlenderCore(PAPER.blend)
+    c = core.update(
+        core.initial_state(), np.array([0.0, -1.0, 0.0, 0.0]), q, target, 0.9, False, 0.02
+    )
+    assert c.u_b[1] == pytest.approx(-0.28)
+    signed = DscBlenderCore(PAPER.variant("signed", blend={"oem_reading": "signed"}).blend)
+    s = signed.update(
+        signed.initial_state(), np.array([0.0, -1.0, 0, 0]), q, target, 0.9, False, 0.02
+    )
+    assert s.u_b[1] == pytest.approx(-0.8283477922881507)
+    # stick 0.05 rad past its subgoal, lever 0.31 pushing further: ω = 0
+    target = q + np.array([0.0, 0.0, -0.05, 0.0])
+    n = core.update(
+        core.initial_state(), np.array([0.0, 0.0, 0.31, 0.0]), q, target, 0.95, False, 0.02
+    )
+    assert n.omega == 0.0 and n.p == pytest.approx(0.8)
+    assert n.u_b[2] == pytest.approx(0.142)
+    lever = DscBlenderCore(PAPER_LEVER.blend)
+    m = lever.update(
+        lever.initial_state(), np.array([0.0, 0.0, 0.31, 0.0]), q, target, 0.95, False, 0.02
+    )
+    assert m.u_b[2] == pytest.approx(0.062)
+    z = core.update(
+        core.initial_state(), np.array([0.0, 0.0, 0.05, 0.0]), q, target, 0.95, False, 0.02
+    )
+    assert z.u_b[2] == 0.0
 
 
 def test_remark3_hold_in_paper_preset():

@@ -25,6 +25,10 @@ Definitions used here (paper §IV; choices the paper leaves open are marked *our
   0, 1)``, monotone non-decreasing in c and ≤ p_max < 1. Inside the AEHR (Remark 3) p* is the
   fixed ``p_hold < 0.5`` and ω is frozen at its last value outside the AEHR.
 - **Blending** (eq. 10): ``u_b = (1 − p*) u_h + p* u_a``, in [−1, 1] because both are (ι = 1).
+  Two readings of what is blended (``BlendParams.blend_space``): ``"lever"``, the two valve
+  commands as they are; ``"velocity"``, the velocity each stands for (u_h through the valve
+  map with its dead band removed, u_a as the velocity demand it is), blended, then mapped back
+  to a valve command with the dead band compensated (:func:`blend_command`).
 """
 
 from __future__ import annotations
@@ -38,6 +42,7 @@ import numpy as np
 from sc_drake.control.params import BlendParams
 from sc_drake.control.validation import check_command, check_dt
 from sc_drake.machine.checks import check_vector
+from sc_drake.machine.valve import lever_to_velocity, velocity_to_lever
 
 
 def dsc(error: np.ndarray | float, zeta: float, iota: float = 1.0) -> np.ndarray:
@@ -142,6 +147,44 @@ def _blend(u_h: list[float], u_a: list[float], p: float) -> list[float]:
         return list(u_a)
     w = 1.0 - p
     return [w * h + p * a for h, a in zip(u_h, u_a, strict=True)]
+
+
+def blend_command(
+    u_h: Sequence[float],
+    u_a: Sequence[float],
+    p: float,
+    space: str = "lever",
+    deadband: Sequence[float] = (0.0, 0.0, 0.0, 0.0),
+) -> list[float]:
+    """The valve command of eq. 10, ``u_b = (1 − p*) u_h + p* u_a``, in the blend space
+    ``space`` (``BlendParams.blend_space``).
+
+    ``"lever"``: :func:`blend` of the two commands. ``"velocity"``: per axis i, with the dead
+    band ``d_i``, ``u_b = V⁻¹((1 − p*) V(u_h) + p* u_a)``, where ``V`` is the valve map
+    (:func:`~sc_drake.machine.valve.lever_to_velocity`: the velocity fraction a lever calls
+    for) and ``V⁻¹`` its dead-band-compensated inverse
+    (:func:`~sc_drake.machine.valve.velocity_to_lever`); u_a is already a velocity demand
+    (the DSC's output stands for a cylinder velocity). ``p* = 0`` returns u_h exactly in both.
+
+    Args:
+        u_h: operator command, (4,) in [−1, 1].
+        u_a: DSC command, (4,) in [−ι, ι] (ι = 1 for a command in [−1, 1]).
+        p: blending weight p* in [0, 1] (not checked here; see :func:`blend`).
+        space: ``"lever"`` or ``"velocity"``.
+        deadband: the valves' dead band per axis, fraction of the lever (``"velocity"`` only).
+
+    Returns:
+        u_b, 4 floats in [−1, 1] (valve command units).
+    """
+    if space == "lever" or p == 0.0:
+        return _blend(list(u_h), list(u_a), p)
+    if space != "velocity":
+        raise ValueError(f"blend space must be 'lever' or 'velocity', got {space!r}")
+    w = 1.0 - p
+    return [
+        velocity_to_lever(w * lever_to_velocity(h, d) + p * a, d)
+        for h, a, d in zip(u_h, u_a, deadband, strict=True)
+    ]
 
 
 def blend_weight(confidence: float, params: BlendParams) -> float:
@@ -255,5 +298,5 @@ class DscBlenderCore:
                 p = min(max(p, p_prev - step), p_prev + step)
         zeta = gain(omega, prm.nu, prm.zeta_min)  # eq. 13
         u_a = dsc(error, zeta, prm.iota)  # eq. 11
-        u_b = _blend(u_h, u_a.tolist(), p)  # eq. 10
+        u_b = blend_command(u_h, u_a.tolist(), p, prm.blend_space, prm.valve_deadband)  # eq. 10
         return BlendState(p=p, omega=omega, u_a=u_a, u_b=np.array(u_b))

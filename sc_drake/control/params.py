@@ -30,7 +30,7 @@ from sc_drake.machine.checks import (
     require_nonnegative,
     require_positive,
 )
-from sc_drake.machine.conventions import NOMINAL_RATES
+from sc_drake.machine.conventions import NOMINAL_RATES, NUM_JOINTS, VALVE_DEAD_BAND
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 
 #: Full-command joint rates the controller assumes, rad/s, in joint order (``a = v_max ⊙ u_h``):
@@ -230,6 +230,8 @@ class IntentParams:
 OEM_READINGS = ("signed", "clamped")
 #: Readings of δ_r in eq. 15 (:attr:`AdjustParams.edge_reading`).
 EDGE_READINGS = ("full", "half")
+#: The readings of the space eq. 10 blends in (``BlendParams.blend_space``).
+BLEND_SPACES = ("lever", "velocity")
 
 
 @dataclass(frozen=True)
@@ -267,6 +269,22 @@ class BlendParams:
             up to p_max of its authority while the OEM makes u_a small, so the machine slows.
             With the weighting, the assistance yields as the action turns away. Default False
             (p* from the confidence alone, as the paper states).
+        blend_space: what eq. 10 blends (``"lever"`` or ``"velocity"``), a reading.
+            ``"lever"``: the two commands as valve commands, ``u_b = (1 − p*) u_h + p* u_a``,
+            and u_b goes to the valves as it is (a lever inside the valve's dead band then
+            moves nothing, however it is blended). ``"velocity"``: the paper's operator
+            "commands the velocity of each excavator actuator" and its automatic control
+            "generates input for each actuator, corresponding to the velocity of a hydraulic
+            cylinder"; so each side stands for a velocity: u_h through the valve map
+            (:func:`~sc_drake.machine.valve.lever_to_velocity`, dead band removed), u_a as the
+            velocity fraction it is; the two are blended by eq. 10, and the blend is mapped
+            back to a valve command with the dead band compensated
+            (:func:`~sc_drake.machine.valve.velocity_to_lever`), the "proper affine
+            transformation" to the actuation signal that the paper applies after blending.
+            With p* = 0 both give u_h.
+        valve_deadband: the valves' dead band per function (fraction of the lever), the map
+            of the ``"velocity"`` space; the controller built from a scenario takes the
+            scenario's hydraulics (:class:`~sc_drake.sim.controller.ExcavatorController`).
     """
 
     iota: float = 1.0
@@ -280,8 +298,21 @@ class BlendParams:
     error_epsilon: float = 1e-9
     alignment_weighting: bool = False
     oem_reading: str = "signed"
+    blend_space: str = "lever"
+    valve_deadband: tuple[float, ...] = VALVE_DEAD_BAND
 
     def __post_init__(self) -> None:
+        if self.blend_space not in BLEND_SPACES:
+            raise ValueError(
+                f"BlendParams.blend_space must be one of {BLEND_SPACES}, got {self.blend_space!r}"
+            )
+        db = tuple(float(x) for x in np.ravel(self.valve_deadband))
+        if len(db) != NUM_JOINTS or not all(0.0 <= x < 1.0 for x in db):
+            raise ValueError(
+                f"BlendParams.valve_deadband must be {NUM_JOINTS} fractions in [0, 1), got "
+                f"{self.valve_deadband!r}"
+            )
+        object.__setattr__(self, "valve_deadband", db)
         if self.oem_reading not in OEM_READINGS:
             raise ValueError(
                 f"BlendParams.oem_reading must be one of {OEM_READINGS}, got {self.oem_reading!r}"

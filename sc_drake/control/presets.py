@@ -6,7 +6,13 @@ preset's name and values in its output.
 
 ``paper``: the paper's equations as written, with only what the paper leaves open filled in.
 
-- eq. 10 with p* from the prediction confidence alone (no alignment weighting);
+- eq. 10 with p* from the prediction confidence alone (no alignment weighting), blending the
+  velocities the two commands stand for (``blend_space="velocity"``): the paper's operator
+  "commands the velocity of each excavator actuator", its automatic control "generates input
+  for each actuator, corresponding to the velocity of a hydraulic cylinder", and the blended
+  input "then gets mapped to the required range of the physical actuation signals": the map
+  to the valve (its dead band included) comes after the blend, so a lever inside the dead
+  band is no velocity demand, and a small blended velocity still opens the valve;
 - eq. 12 read as the words define the OEM, "the magnitude of the portion of the operator's
   input effectively acting along the same direction as the closed-loop action":
   ω = max(ā · ê, 0) (``oem_reading="clamped"``), then eq. 13 as written, ``ζ = ν ω``
@@ -95,7 +101,9 @@ class SharedControlParams:
     """
 
     intent: IntentParams = PAPER_INTENT
-    blend: BlendParams = BlendParams(nu=20.0, p_max=0.8, zeta_min=None, oem_reading="clamped")
+    blend: BlendParams = BlendParams(
+        nu=20.0, p_max=0.8, zeta_min=None, oem_reading="clamped", blend_space="velocity"
+    )
     adjust: AdjustParams = AdjustParams(
         edge_reading="half",
         edge_floor=0.065,
@@ -189,5 +197,10 @@ def departures(params: SharedControlParams) -> dict[str, bool]:
 def readings(params: SharedControlParams) -> dict[str, str]:
     """The reading ``params`` takes of each passage of the paper that allows two
     (docs/paper_map.md quotes the words for each): ``oem`` (eq. 12, ``"signed"`` or
-    ``"clamped"``) and ``aehr_edge`` (eq. 15's δ_r, ``"full"`` or ``"half"``)."""
-    return {"oem": params.blend.oem_reading, "aehr_edge": params.adjust.edge_reading}
+    ``"clamped"``), ``aehr_edge`` (eq. 15's δ_r, ``"full"`` or ``"half"``) and ``blend_space``
+    (what eq. 10 blends, ``"lever"`` or ``"velocity"``)."""
+    return {
+        "oem": params.blend.oem_reading,
+        "aehr_edge": params.adjust.edge_reading,
+        "blend_space": params.blend.blend_space,
+    }

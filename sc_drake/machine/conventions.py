@@ -51,6 +51,13 @@ POSITION_COLUMNS: Final[tuple[str, ...]] = tuple(f"q_{n}" for n in JOINT_NAMES)
 #: default to these.
 NOMINAL_RATES: Final[tuple[float, ...]] = (1.0, 0.45, 1.0, 1.0)
 
+#: The valves' joystick-side dead band, fraction of the lever, per function in joint order: a
+#: command inside it leaves the valve closed (0.1 is the low end of the 0.1–0.15 typical of
+#: full-size machines, an estimate). The hydraulic model, the operator's belief about the
+#: machine and the shared controller's map of the valves (eq. 10's ``velocity`` blend space)
+#: all default to it.
+VALVE_DEAD_BAND: Final[tuple[float, ...]] = (0.1, 0.1, 0.1, 0.1)
+
 #: Bulk density of dry sand, kg/m³ (loose dry sand is 1500–1700 kg/m³).
 SAND_BULK_DENSITY: Final[float] = 1600.0
 #: Rated heaped capacity of the bucket, m³: 0.5 L, inside the 1/12-scale range 0.46–0.58 L of

@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sc_drake.machine.checks import require_positive
-from sc_drake.machine.conventions import NOMINAL_RATES, NUM_JOINTS
+from sc_drake.machine.conventions import NOMINAL_RATES, NUM_JOINTS, VALVE_DEAD_BAND
 from sc_drake.machine.cylinders import CYLINDERS, JOINT_LOWER, JOINT_UPPER, pin_triangle
 
 
@@ -45,8 +45,9 @@ class HydraulicParams:
         rated_rates: full-command joint rate at the rated angle, rad/s, joint order; default
             :data:`~sc_drake.machine.conventions.NOMINAL_RATES` (the ZX200's joint limits).
         rated_angles: angle at which ``rated_rates`` hold, rad; default mid-stroke.
-        dead_band: joystick-side dead band as a fraction of the lever, per function. 0.1 is
-            the low end of the 0.1–0.15 typical of full-size machines (estimate).
+        dead_band: joystick-side dead band as a fraction of the lever, per function; default
+            :data:`~sc_drake.machine.conventions.VALVE_DEAD_BAND` (0.1, the low end of the
+            0.1–0.15 typical of full-size machines, an estimate).
         spool_tau: spool time constant, s. 0.05 s: the slow end of RC servo valves
             (0.02–0.05 s) and the fast end of full-size pilot-operated spools (0.05–0.15 s).
         pump_share: pump flow limit as a fraction of the sum of the four functions' maximum
@@ -62,7 +63,7 @@ class HydraulicParams:
     rated_angles: tuple[float, ...] = field(
         default_factory=lambda: tuple(0.5 * (JOINT_LOWER + JOINT_UPPER))
     )
-    dead_band: tuple[float, ...] = (0.1, 0.1, 0.1, 0.1)
+    dead_band: tuple[float, ...] = VALVE_DEAD_BAND
     spool_tau: float = 0.05
     pump_share: float = 0.6
     period: float = 0.02

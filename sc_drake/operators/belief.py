@@ -20,8 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from sc_drake.machine.checks import check_limits, check_vector, require_nonnegative
-from sc_drake.machine.conventions import NOMINAL_RATES
+from sc_drake.machine.conventions import NOMINAL_RATES, VALVE_DEAD_BAND
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
+from sc_drake.machine.valve import lever_to_velocity
 
 
 @dataclass(frozen=True)
@@ -58,10 +59,16 @@ class MachineBelief:
             obstacle, with nothing moving by itself, is not mistaken for assistance.
         limit_margin: near a joint limit (within this, rad) a joint that stops is explained by
             the limit, which the operator knows [rad].
+        persistence: motion the levers do not explain is taken as the machine moving by
+            itself only once it has lasted this long without a break [s]. 0.2 s: the valve's
+            response window above, and about half a novice's reaction time, so a motion must
+            outlast what one joint's acceleration couples into another for a tick or two (a
+            bucket swept at 0.09 rad/s for one 10 ms tick by a stick moving at 0.9 rad/s was
+            measured) before the operator can have seen it [est.]. 0 takes every tick.
     """
 
     v_max: tuple[float, ...] = NOMINAL_RATES
-    deadband: float = 0.1
+    deadband: float = VALVE_DEAD_BAND[0]
     spool_lag: float = 0.05
     lower: tuple[float, ...] = tuple(float(x) for x in JOINT_LOWER)
     upper: tuple[float, ...] = tuple(float(x) for x in JOINT_UPPER)
@@ -71,6 +78,7 @@ class MachineBelief:
     slow_margin: float = 3.0
     attribution_window: float = 1.0
     limit_margin: float = 0.02
+    persistence: float = 0.2
 
     def __post_init__(self) -> None:
         check_vector("MachineBelief.v_max", self.v_max, positive=True)
@@ -84,6 +92,7 @@ class MachineBelief:
             "response_window",
             "attribution_window",
             "limit_margin",
+            "persistence",
         )
         if not self.speed_margin >= 1.0:
             raise ValueError(f"MachineBelief.speed_margin must be >= 1, got {self.speed_margin}")
@@ -92,7 +101,8 @@ class MachineBelief:
 
 
 def lever_effect(u: float, deadband: float) -> float:
-    """``sign(u) · clip((|u| - deadband) / (1 - deadband), 0, 1)`` for one lever.
+    """``sign(u) · clip((|u| - deadband) / (1 - deadband), 0, 1)`` for one lever (the valve map
+    :func:`~sc_drake.machine.valve.lever_to_velocity`, as the operator believes it).
 
     Args:
         u: lever command, in [-1, 1].
@@ -101,9 +111,7 @@ def lever_effect(u: float, deadband: float) -> float:
     Returns:
         the fraction of the full-lever rate the lever calls for, in [-1, 1].
     """
-    c = (abs(u) - deadband) / (1.0 - deadband)
-    c = 0.0 if c < 0.0 else (1.0 if c > 1.0 else c)
-    return (1.0 if u > 0.0 else (-1.0 if u < 0.0 else 0.0)) * c
+    return lever_to_velocity(u, deadband)
 
 
 class LeverModel:
@@ -182,3 +190,52 @@ class LeverModel:
                     d = v - vm * e_hi
             short.append(d)
         return unexplained, short
+
+    def response(
+        self,
+        window: Sequence[tuple[float, ...]],
+        q_seen: tuple[float, ...],
+        v_seen: tuple[float, ...],
+    ) -> tuple[list[bool], list[bool]]:
+        """How each joint answers a lever pushed one way through ``window``: held or answered.
+
+        A joint is *pushed* when every lever of the window opens its valve the same way
+        (``lever_effect`` of the window's weakest lever ``e ≠ 0``) and it is not within
+        ``limit_margin`` of the limit it is pushed toward. A pushed joint is *held* when its
+        rate along the lever is below ``1 / slow_margin`` of the nominal rate ``v_max · e`` (the
+        machine answers with a fraction of the motion the operator believes the lever gives,
+        beyond the pose's spread of the rate), and *answered* otherwise.
+
+        Args:
+            window: the levers of the response window, each 4 floats in [-1, 1].
+            q_seen: perceived joint positions, 4 floats, rad.
+            v_seen: perceived joint rates, 4 floats, rad/s.
+
+        Returns:
+            ``(held, answered)``, 4 bools each (both False for a joint not pushed).
+        """
+        m = self.belief
+        db = m.deadband
+        held = []
+        answered = []
+        for s_slow, levers, v, q, q_lo, q_hi in zip(
+            self._slow_scale,
+            zip(*window, strict=True),
+            v_seen,
+            q_seen,
+            self._lower,
+            self._upper,
+            strict=True,
+        ):
+            e_lo, e_hi = lever_effect(min(levers), db), lever_effect(max(levers), db)
+            if e_lo > 0.0 and q < q_hi - m.limit_margin:
+                h = v < s_slow * e_lo
+            elif e_hi < 0.0 and q > q_lo + m.limit_margin:
+                h = v > s_slow * e_hi
+            else:
+                held.append(False)
+                answered.append(False)
+                continue
+            held.append(h)
+            answered.append(not h)
+        return held, answered

@@ -74,6 +74,17 @@ Two traits matter once assistance is mixed in, both driven by observation only:
   ``(1 − reliance) · patience`` and then accepts the pose (without correcting first) once it
   has covered ``(1 − reliance) · accept_fraction`` of the way — it lets the machine decide.
 
+Held by the machine: when, during a stall, a lever the operator pushed beyond the dead band got
+its joint moving slower than ``1 / slow_margin`` of the rate the lever calls for, for at least
+``held_share`` of its patience (:meth:`~sc_drake.operators.belief.LeverModel.response`), the
+stall is *held*: the operator's corrections then push harder (the gain of the held levers times
+``held_gain``, kept for the phase while the joint stays held back), and once they are spent it
+accepts the pose the machine holds (``accept_when_held``) if it has seen the machine move by
+itself in the phase (a machine that never did is stuck, not steering). Motion the levers do not explain
+counts as the machine moving by itself only once it has lasted ``persistence`` (a brief
+coupling of one joint into another is not), so in manual, with a machine that does what the
+levers say, no phase is accepted through reliance.
+
 The paper (§VI) describes the operators only qualitatively; no equation of it is implemented
 here.
 """
@@ -157,6 +168,12 @@ class OperatorState:
             ``max_active_joints``).
         acting_from: when the operator first acts in the current phase (after its reaction
             time and any pause), s.
+        unexplained_since: start of the current unbroken run of motion the levers do not
+            explain, s (inf: none now).
+        held_time: time, since the last progress or plan, during which a pushed lever was held
+            back by the machine, s; ``held_mask``: the levers held back in it, 4 bools.
+        boost: per lever, the factor by which pushing harder after held stalls has raised the
+            operator's gain (1: none).
         lever: the levers after the neuromuscular lag, 4 floats (``command`` as a tuple).
         records: finished cycles.
     """
@@ -198,6 +215,10 @@ class OperatorState:
     reversal_until: tuple[float, ...] = (-math.inf, -math.inf, -math.inf, -math.inf)
     max_levers: int = 0
     acting_from: float = 0.0
+    unexplained_since: float = math.inf
+    held_time: float = 0.0
+    held_mask: tuple[bool, ...] = (False, False, False, False)
+    boost: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0)
     phase_log: list[PhaseRecord] = field(default_factory=list)
     records: list[CycleRecord] = field(default_factory=list)
 
@@ -415,7 +436,7 @@ class HumanOperator:
                 self._close_cycle(state, "timeout", t)
                 self._start_cycle(state, t, q_seen, terrain, bucket_load)
         if state.phase < DONE_PHASE:
-            self._rely(state, t, q_seen, v_seen)
+            self._observe(state, t, q_seen, v_seen)
             self._check_progress(state, t, q_seen, terrain, bucket_load)
 
         intent = self._tempo_intent(state, t, q_seen) if state.phase < DONE_PHASE else _ZEROS4
@@ -456,6 +477,8 @@ class HumanOperator:
         state.active = (False, False, False, False)
         state.next_switch = state.react_until
         state.last_progress = state.react_until
+        state.held_time = 0.0
+        state.held_mask = (False, False, False, False)
         state.next_sample = -math.inf  # a new goal is acted on at once
         if sk.single_function_share > 0.0 and not sk.coordinated:
             one = self._rng.random() < sk.single_function_share
@@ -506,6 +529,7 @@ class HumanOperator:
         state.drift = np.zeros(4)
         state.target = state.own_target.copy()
         state.corrections = 0
+        state.boost = (1.0, 1.0, 1.0, 1.0)
         state.dump_reached_at = float("nan")
         state.dump_entry_load = float("nan") if load is None else float(load)
         self._plan(state, t)
@@ -514,7 +538,12 @@ class HumanOperator:
         state.best_distance = state.initial_distance
 
     def _close_phase(
-        self, state: OperatorState, outcome: str, t: float, q_seen: tuple[float, ...]
+        self,
+        state: OperatorState,
+        outcome: str,
+        t: float,
+        q_seen: tuple[float, ...],
+        reason: str = "",
     ) -> None:
         assert state.phase_target is not None
         state.phase_log.append(
@@ -528,6 +557,7 @@ class HumanOperator:
                 q_end=_readonly(q_seen),
                 tolerance=_readonly(state.tolerance),
                 corrections=state.corrections,
+                reason=reason,
             )
         )
 
@@ -565,8 +595,9 @@ class HumanOperator:
         q_seen: tuple[float, ...],
         terrain: TerrainView,
         load: float | None,
+        reason: str = "",
     ) -> None:
-        self._close_phase(state, outcome, t, q_seen)
+        self._close_phase(state, outcome, t, q_seen, reason)
         duration = t - state.acting_from
         if state.phase + 1 < len(PHASES):
             self._enter_phase(state, state.phase + 1, t, q_seen, terrain, load)
@@ -610,6 +641,8 @@ class HumanOperator:
         if d < state.best_distance - 0.5 * tol_time:
             state.best_distance = d
             state.last_progress = t
+            state.held_time = 0.0
+            state.held_mask = (False, False, False, False)
         # going along: if the machine was seen moving by itself when progress stopped, the
         # stall is the machine's doing, and the operator lets it decide in proportion to its
         # reliance r: it acts after (1 - r) of its patience and accepts the pose, without
@@ -623,29 +656,87 @@ class HumanOperator:
             return
         covered = 1.0 - d / state.initial_distance if state.initial_distance > 0 else 1.0
         need = sk.accept_fraction * (1.0 - sk.reliance) if led else sk.accept_fraction
-        if (led or state.corrections >= sk.max_corrections) and covered >= need:
-            self._advance(state, "accepted", t, q_seen, terrain, load)
+        if led and covered >= need:
+            self._advance(state, "accepted", t, q_seen, terrain, load, "reliance")
+            return
+        if state.held_time >= sk.held_share * sk.patience:
+            # held: the machine answered a pushed lever with a fraction of its motion
+            if sk.held_gain > 1.0 and state.corrections < sk.max_corrections:
+                state.boost = tuple(
+                    b * sk.held_gain if h else b
+                    for b, h in zip(state.boost, state.held_mask, strict=True)
+                )
+                state.corrections += 1
+                self._plan(state, t)
+                return
+            # conform to the automation: only a machine seen steering in this phase holds a pose
+            # of its own choosing (a stuck machine is not assistance)
+            if sk.accept_when_held and state.machine_moved_at >= state.phase_start:
+                self._advance(state, "accepted", t, q_seen, terrain, load, "held")
+                return
+        if state.corrections >= sk.max_corrections and covered >= need:
+            self._advance(state, "accepted", t, q_seen, terrain, load, "stall")
             return
         # correct: re-plan from where the machine is (beyond max_corrections the operator
         # keeps trying like this until a timeout abandons the cycle)
         state.corrections += 1
         self._plan(state, t)
 
-    # ------------------------------------------------------------------ reliance
-    def _rely(
+    # ------------------------------------------------------------------ observation
+    def _observe(
         self, state: OperatorState, t: float, q_seen: tuple[float, ...], v_seen: tuple[float, ...]
     ) -> None:
-        """Adopt part of the machine motion that the operator's own levers do not explain."""
+        """Compare the perceived motion with what the recent levers call for: watch for a
+        machine that holds a pushed lever back, and rely on the machine's own motion."""
         sk = self.skill
-        if sk.reliance == 0.0 or state.step < self.cmd_window[1]:
+        if state.step < self.cmd_window[1]:
             return
-        m = self.machine
+        watch = sk.held_gain > 1.0 or sk.accept_when_held
+        if sk.reliance == 0.0 and not watch:
+            return
         # the levers of the response window: rows step - k (k = cmd_window[0]..[1]) of the
         # ring buffer
         window = [state.cmd[r] for r in self._window_rows[state.step % self.n_cmd]]
+        if watch:
+            self._watch_hold(state, window, q_seen, v_seen)
         unexplained, short = self.lever_model.explain(window, q_seen, v_seen)
         if any(unexplained):
-            state.machine_moved_at = t
+            # the machine moves by itself only once the motion has lasted ``persistence``
+            if state.unexplained_since > t:
+                state.unexplained_since = t
+            if t - state.unexplained_since >= self.machine.persistence - 1e-9:
+                state.machine_moved_at = t
+        else:
+            state.unexplained_since = math.inf
+        if sk.reliance > 0.0:
+            self._rely(state, t, unexplained, short)
+
+    def _watch_hold(
+        self,
+        state: OperatorState,
+        window: list[tuple[float, ...]],
+        q_seen: tuple[float, ...],
+        v_seen: tuple[float, ...],
+    ) -> None:
+        """Accumulate the time a pushed lever is held back (``held_time``, ``held_mask``), and
+        drop the extra gain of a lever whose joint answers it as expected again."""
+        held, answered = self.lever_model.response(window, q_seen, v_seen)
+        if any(held):
+            state.held_time += self.dt
+            state.held_mask = tuple(a or b for a, b in zip(state.held_mask, held, strict=True))
+        if any(b != 1.0 and a for b, a in zip(state.boost, answered, strict=True)):
+            state.boost = tuple(1.0 if a else b for b, a in zip(state.boost, answered, strict=True))
+
+    # ------------------------------------------------------------------ reliance
+    def _rely(
+        self, state: OperatorState, t: float, unexplained: list[float], short: list[float]
+    ) -> None:
+        """Adopt part of the machine motion that the operator's own levers do not explain
+        (``unexplained``, rad/s) and, while it has seen the machine move by itself, of what
+        the machine held back (``short``, rad/s); both from
+        :meth:`~sc_drake.operators.belief.LeverModel.explain`."""
+        sk = self.skill
+        m = self.machine
         if any(short) and t - state.machine_moved_at <= m.attribution_window:
             unexplained = [x + d for x, d in zip(unexplained, short, strict=True)]
         if not any(unexplained):
@@ -724,11 +815,11 @@ class HumanOperator:
             _, ds = min_jerk(tau_now)
             s_seen, _ = min_jerk(tau_seen)
             x = []
-            for tg, p0, qi, vm, g in zip(
-                target, state.plan_q0.tolist(), qs, self._v_max_list, gain, strict=True
+            for tg, p0, qi, vm, g, b in zip(
+                target, state.plan_q0.tolist(), qs, self._v_max_list, gain, state.boost, strict=True
             ):
                 delta = tg - p0
-                x.append(delta * ds / (dur * vm) + g * ((p0 + delta * s_seen) - qi))
+                x.append(delta * ds / (dur * vm) + g * b * ((p0 + delta * s_seen) - qi))
         else:
             err = [tg - qi for tg, qi in zip(target, qs, strict=True)]
             out = [abs(e) > 0.5 * tol for e, tol in zip(err, state.tolerance.tolist(), strict=True)]
@@ -747,5 +838,8 @@ class HumanOperator:
                     ]
                     taken = set(order[:free].tolist())
                     active = state.active = tuple(a or i in taken for i, a in enumerate(active))
-            x = [g * e if a else 0.0 for g, e, a in zip(gain, err, active, strict=True)]
+            boost = state.boost
+            x = [
+                g * b * e if a else 0.0 for g, b, e, a in zip(gain, boost, err, active, strict=True)
+            ]
         return shape_levers(x, sk.lever_gamma, sk.deadband_compensation * self.machine.deadband)

@@ -87,6 +87,33 @@ Sources:
   throughout, so every novice of the population carries curled
   (``NovicePopulation.carry_curled_share`` = 1); their tilt error still applies to the carry.
   ``carry_curled_share`` = 0 gives novices who carry at the task's carry pitch instead.
+- Held by the machine (every operator, the same values; not drawn, so a population draws the
+  same novices as before they existed). A *held stall* is a stall (no progress for
+  ``patience``) during which, for at least ``held_share`` of the patience, a lever the operator
+  pushed beyond the dead band got its joint moving slower than ``1 / slow_margin`` of the rate
+  that lever calls for (the belief's own bound, :class:`~sc_drake.operators.belief.MachineBelief`):
+  the machine answered the lever with a fraction of its usual motion. Two behaviours follow,
+  each judged from what the operator sees, never from a mode flag:
+
+  - *push harder* (``held_gain``): operators adapt their own gain to the element they control,
+    so that their loop keeps its crossover (McRuer & Krendel, AGARD-AG-188, 1974); a machine
+    that answers with under a third of the expected rate has lost at least that factor of
+    gain, so each correction of a held stall multiplies the gain of the held levers by
+    ``held_gain`` = 3, the belief's ``slow_margin`` [est.: the size of one step; the lever
+    saturates at full deflection]. The extra gain lasts until the phase ends or the joint
+    answers its lever as expected again.
+  - *accept when held* (``accept_when_held``): users of shared control "may choose either to
+    conform to the automation or override it" (Griffiths & Gillespie, Human Factors 47(3),
+    2005); once its corrections (with the harder pushes) are spent and the machine still holds
+    the pose against its lever, an operator who has seen the machine move by itself in this
+    phase (it is steering, so the pose is its choice) accepts the pose the machine holds,
+    whatever share of the way it covered, rather than push until the phase times out [est.].
+    A machine that never moved by itself is stuck, not assisting: the plain stall rule holds.
+
+  ``held_share`` = 0.5 [est.]: half the patience is 0.75–1.25 s for novices, two to three of
+  their reaction times, long enough to see that the lever moves nothing. With a machine that
+  behaves as the operator believes (manual), a pushed lever never leaves its joint held this
+  long, so neither behaviour fires there (measured: docs/parameters.md).
 - Timeouts: a phase that takes longer than ``phase_timeout`` or a cycle longer than
   ``cycle_timeout`` is abandoned and recorded as ``"timeout"`` [est.: about 3× the paper's
   slowest manual novice cycles, 45.53 ± 10.61 s, §VI-B, for novices].
@@ -161,6 +188,13 @@ class SkillParams:
         single_function_share: share of a multi-lever sequential operator's moves (each plan
             or correction) made with one lever only [-].
         lever_limit: largest lever deflection the operator uses [-], in (0, 1].
+        held_gain: factor by which each correction of a held stall multiplies the gain of
+            the held levers (push harder; 1: off) [-], >= 1.
+        accept_when_held: once its corrections are spent, an operator who has seen the machine
+            move by itself in the phase accepts the pose the machine holds against its lever
+            (False: the plain stall rule only).
+        held_share: a stall is held when a pushed lever was held back for at least this share
+            of the patience [-], in (0, 1].
     """
 
     name: str
@@ -198,10 +232,13 @@ class SkillParams:
     pause_share: float = 0.0
     single_function_share: float = 0.0
     lever_limit: float = 1.0
+    held_gain: float = 3.0
+    accept_when_held: bool = True
+    held_share: float = 0.5
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            if f.name in ("name", "coordinated", "carry_curled"):
+            if f.name in ("name", "coordinated", "carry_curled", "accept_when_held"):
                 continue
             val = getattr(self, f.name)
             if not np.isfinite(val):
@@ -247,6 +284,10 @@ class SkillParams:
             raise ValueError(f"SkillParams.pause_share must lie in [0, 1), got {self.pause_share}")
         if not 0.0 < self.lever_limit <= 1.0:
             raise ValueError(f"SkillParams.lever_limit must lie in (0, 1], got {self.lever_limit}")
+        if not self.held_gain >= 1.0:
+            raise ValueError(f"SkillParams.held_gain must be >= 1, got {self.held_gain}")
+        if not 0.0 < self.held_share <= 1.0:
+            raise ValueError(f"SkillParams.held_share must lie in (0, 1], got {self.held_share}")
         if self.max_active_joints not in (1, 2, 3, 4):
             raise ValueError(
                 f"SkillParams.max_active_joints must be 1..4, got {self.max_active_joints}"

@@ -24,6 +24,11 @@ class PhaseRecord:
         phase: phase name.
         outcome: ``"reached"`` (within tolerance), ``"accepted"`` (stalled, accepted by
             patience) or ``"timeout"`` (abandoned with the cycle).
+        reason: why an ``"accepted"`` phase was accepted: ``"stall"`` (the pose stopped
+            short and the operator had covered its accept fraction after its corrections),
+            ``"reliance"`` (the machine, seen moving by itself, stalled the bucket: the
+            operator let it decide) or ``"held"`` (the machine held the pose against the
+            operator's pushed lever, harder pushes included); ``""`` for the other outcomes.
         start_time, end_time: s.
         target: the goal as the operator derived it at the phase start (its *own* target).
         final_target: the goal at the phase end (after any reliance drift), shape (4,), rad.
@@ -42,6 +47,7 @@ class PhaseRecord:
     q_end: np.ndarray
     tolerance: np.ndarray
     corrections: int
+    reason: str = ""
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,8 @@ Exported ports (sizes in brackets):
 
 from __future__ import annotations
 
+import dataclasses
+
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import PassThrough
 
@@ -97,7 +99,9 @@ class SharedController(Diagram):
         )
         if oracle:
             builder.ExportInput(predictor.GetInputPort("intended_goal"), "intended_goal")
-        blender = builder.AddNamedSystem("dsc_blender", DscBlender(shared.blend, period=period))
+        # the blender maps velocities to valve commands with the machine's own valve dead band
+        blend = dataclasses.replace(shared.blend, valve_deadband=self.scenario.hydraulics.dead_band)
+        blender = builder.AddNamedSystem("dsc_blender", DscBlender(blend, period=period))
         receivers = [predictor, blender]
         if adjust:
             adjuster = builder.AddNamedSystem(

@@ -80,6 +80,13 @@ ARMS: dict[str, tuple[str, str]] = {
         "BSC/SA, eq. 15's delta read as the full edge (floor 0.13: the same smallest box)",
     ),
     "bsc_sa_no_floor": ("bsc_sa", "BSC/SA without the AEHR floor (eq. 15 alone)"),
+    "bsc_blend_lever": ("bsc", "BSC, eq. 10 blending the valve commands as they are"),
+    "bsc_sa_blend_lever": ("bsc_sa", "BSC/SA, eq. 10 blending the valve commands as they are"),
+    "bsc_blend_velocity": ("bsc", "BSC, eq. 10 blending the velocities the commands stand for"),
+    "bsc_sa_blend_velocity": (
+        "bsc_sa",
+        "BSC/SA, eq. 10 blending the velocities the commands stand for",
+    ),
     "bsc_oracle": ("bsc", "BSC with the operator's intended subgoal as the target (diagnostic)"),
     "bsc_sa_oracle": (
         "bsc_sa",
@@ -104,6 +111,8 @@ READING_ARMS: tuple[str, ...] = (
     "bsc_sa_oem_signed",
     "bsc_sa_edge_full",
     "bsc_sa_no_floor",
+    "bsc_blend_lever",
+    "bsc_sa_blend_lever",
 )
 #: The oracle bound on prediction (``--arms oracle``): each assisted arm beside the same arm
 #: with the predicted target replaced by the operator's intended subgoal at confidence 1.
@@ -132,6 +141,9 @@ def arm_shared(arm: str, base: SharedControlConfig) -> SharedControlConfig | Non
         return base.variant("edge_full", adjust={"edge_reading": "full", "edge_floor": floor})
     if arm == "bsc_sa_no_floor":
         return base.variant("no_floor", adjust={"edge_floor": 0.0})
+    for space in ("lever", "velocity"):
+        if arm in (f"bsc_blend_{space}", f"bsc_sa_blend_{space}"):
+            return base.variant(f"blend_{space}", blend={"blend_space": space})
     if arm in ("bsc_oracle", "bsc_sa_oracle"):
         return dataclasses.replace(base, name=f"{base.label}_oracle", intent_source="oracle")
     return SharedControlConfig(preset="tuned")

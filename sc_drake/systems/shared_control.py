@@ -58,7 +58,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
 
 from sc_drake.control.adjust import SubgoalAdjusterCore
-from sc_drake.control.dsc import BlendState, DscBlenderCore
+from sc_drake.control.dsc import BlendState, DscBlenderCore, blend_command
 from sc_drake.control.intent import (
     IntendedSubgoalOracle,
     IntentModel,
@@ -342,8 +342,17 @@ class DscBlender(LeafSystem):
         p = xd.value(self._p_group)[0]
         if p == 0.0:
             output.SetFromVector(u_h)
-        else:  # (1 − p*) u_h + p* u_a (eq. 10)
-            output.SetFromVector((1.0 - p) * u_h + p * xd.value(self._ua_group))
+        else:  # (1 − p*) u_h + p* u_a (eq. 10), in the blend space of the parameters
+            prm = self._core.params
+            output.SetFromVector(
+                blend_command(
+                    u_h.tolist(),
+                    xd.value(self._ua_group).tolist(),
+                    p,
+                    prm.blend_space,
+                    prm.valve_deadband,
+                )
+            )
 
 
 class SubgoalAdjuster(LeafSystem):
