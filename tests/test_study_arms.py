@@ -9,10 +9,16 @@ import pytest
 from sc_drake.control.presets import PAPER, TUNED
 from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings, load_scenario
-from sc_drake.study.diagnostics import cycle_diagnostics, phase_subgoals
+from sc_drake.study.diagnostics import cycle_diagnostics, cycle_fates, phase_subgoals
 from sc_drake.study.protocol import ARMS, StudyConfig, arm_scenario, arm_shared
 from sc_drake.study.runner import load_config, operator_path, run_study
-from sc_drake.study.stats import completion, format_table, summarize
+from sc_drake.study.stats import (
+    COMPLETION_COLUMNS,
+    completion,
+    format_table,
+    summarize,
+    write_completion_csv,
+)
 
 
 def test_arm_parameters():
@@ -91,20 +97,84 @@ def test_config_rejects_bad_values(settings, record, match):
         StudyConfig(StudySettings(population="hand", **settings), record_operator=record)
 
 
+def _fates(outcomes, unscored=(), phase="insert"):
+    """One fate dict per cycle: a timeout in ``phase``, ``unscored`` cycle indices without a
+    truck swing, the others scored."""
+    out = []
+    for i, o in enumerate(outcomes):
+        if o == "timeout":
+            fate, reason = "timeout", phase
+        elif i in unscored:
+            fate, reason = "unscored", "no_truck_swing"
+        else:
+            fate, reason = "scored", ""
+        out.append({"cycle": i, "fate": fate, "reason": reason, "accepted": {"held": 1}})
+    return out
+
+
 def test_completion_counts_and_flags_a_group_that_lost_operators():
-    """Operator 2 timed out in cycle 5: group 4-6 has 2/3 completed, 1 timeout, flagged."""
+    """Operator 2 timed out in cycle 5 (insert): group 4-6 has 2/3 completed, 1 timeout, and
+    the table says what became of each of its 9 cycles."""
     ok = (["completed"] * 6, [10.0] * 6, [0.1] * 6)
     lost = (["completed"] * 4 + ["timeout", "completed"], [10.0] * 6, [0.1] * 6)
-    per_op = [{"bsc": (o[1], o[2], o[0])} for o in (ok, ok, lost)]
+    per_op = [{"bsc": (o[1], o[2], o[0], _fates(o[0]))} for o in (ok, ok, lost)]
     comp = {(c.stage, c.cycles): c for c in completion(per_op, {"bsc": 6})}
     assert (comp["bsc", "1-3"].completed, comp["bsc", "1-3"].timeouts) == (3, 0)
     assert not comp["bsc", "1-3"].lost
     c = comp["bsc", "4-6"]
     assert (c.completed, c.scored, c.timeouts, c.operators) == (2, 3, 1, 3) and c.lost
+    assert (c.cycles_scored, c.cycles_unscored, c.timeout_phases) == (8, 0, "insert:1")
+    assert c.accepted == "held:9"
     rows = summarize([{"bsc": (o[1], o[2])} for o in (ok, ok, lost)], {"bsc": 6})
     text = format_table(rows, completion=list(comp.values()))
     flagged = [line for line in text.splitlines() if "LOST" in line]
-    assert len(flagged) == 1 and "4-6" in flagged[0] and "2/3 completed, 1 timeouts" in flagged[0]
+    assert len(flagged) == 1 and "4-6" in flagged[0]
+    assert "2/3 completed; cycles: 8 scored, 1 timed out (insert:1)" in flagged[0]
+
+
+def test_completion_gives_the_monitors_reason_for_an_unscored_cycle(tmp_path):
+    """A completed cycle the monitor did not count is reported with its reason, in the table
+    and in completion.csv."""
+    outcomes = ["completed"] * 3
+    per_op = [{"bsc": ([10.0] * 2, [0.1] * 2, outcomes, _fates(outcomes, unscored=(1,)))}]
+    (c,) = completion(per_op, {"bsc": 3})
+    assert (c.cycles_scored, c.cycles_unscored, c.unscored_reasons) == (2, 1, "no_truck_swing:1")
+    assert c.why() == "2 scored, 1 unscored (no_truck_swing:1)"
+    path = write_completion_csv([c], tmp_path / "completion.csv")
+    header, row = path.read_text().splitlines()
+    assert header.split(",") == list(COMPLETION_COLUMNS)
+    assert row.split(",")[6:9] == ["2", "1", "no_truck_swing:1"]
+
+
+def test_cycle_fates_follow_the_monitor_rule():
+    """Three operator cycles: the first swings out and back (scored), the second stops short
+    of the truck side (unscored, no_truck_swing), the third times out in the dump; each
+    monitor end scores at most one cycle."""
+    t = np.arange(0.0, 30.0, 0.5)
+    swing = np.zeros_like(t)
+    swing[(t >= 2) & (t < 6)] = 1.5  # cycle 0: out at 2 s, back at 6 s
+    swing[(t >= 12) & (t < 16)] = 0.7  # cycle 1: never past 1.0
+    swing[(t >= 22)] = 1.5  # cycle 2: out, times out over the truck
+    phase = SimpleNamespace(phase="dump", outcome="timeout", reason="")
+    acc = SimpleNamespace(phase="lift", outcome="accepted", reason="held")
+    recs = [
+        SimpleNamespace(index=0, start_time=0.0, end_time=9.9, outcome="completed", phases=[acc]),
+        SimpleNamespace(index=1, start_time=10.0, end_time=19.9, outcome="completed", phases=[]),
+        SimpleNamespace(index=2, start_time=20.0, end_time=29.9, outcome="timeout", phases=[phase]),
+    ]
+    fates = cycle_fates(t, swing, recs, [6.0], truck_swing=1.0)
+    assert [(f.fate, f.reason) for f in fates] == [
+        ("scored", ""),
+        ("unscored", "no_truck_swing"),
+        ("timeout", "dump"),
+    ]
+    assert fates[0].accepted == {"held": 1} and fates[1].max_swing == pytest.approx(0.7)
+    # a cycle that swings out but never back before the next one goes out: no_return_swing
+    swing2 = np.where((t >= 2) & (t < 12), 1.5, 0.0)
+    swing2[(t >= 12) & (t < 16)] = 1.5
+    recs2 = recs[:2]
+    fates2 = cycle_fates(t, swing2, recs2, [16.0], truck_swing=1.0)
+    assert [(f.fate, f.reason) for f in fates2] == [("unscored", "no_return_swing"), ("scored", "")]
 
 
 def test_a_group_no_operator_scored_is_still_printed():
@@ -112,13 +182,19 @@ def test_a_group_no_operator_scored_is_still_printed():
     the table says that nobody scored it, with its timeouts."""
     ok = (["completed"] * 3, [10.0] * 3, [0.1] * 3)
     short = (["timeout", "timeout"], [10.0] * 2, [0.0] * 2)
-    per_op = [{"bsc": (ok[1], ok[2], ok[0]), "bsc_sa": (o[1], o[2], o[0])} for o in (short, short)]
+    per_op = [
+        {
+            "bsc": (ok[1], ok[2], ok[0], _fates(ok[0])),
+            "bsc_sa": (o[1], o[2], o[0], _fates(o[0], phase="position")),
+        }
+        for o in (short, short)
+    ]
     comp = completion(per_op, {"bsc": 3, "bsc_sa": 3})
     rows = summarize([{k: v[:2] for k, v in op.items()} for op in per_op], {"bsc": 3, "bsc_sa": 3})
     assert {(r.stage, r.cycles) for r in rows} == {("bsc", "1-3")}
     lines = [line for line in format_table(rows, completion=comp).splitlines() if "bsc_sa" in line]
     assert len(lines) == 1 and "no operator scored" in lines[0]
-    assert "0/2 completed, 4 timeouts" in lines[0]
+    assert "0/2 completed; cycles: 0 scored, 4 timed out (position:4)" in lines[0]
 
 
 def _record(index, targets, phases):

@@ -80,8 +80,8 @@ its joint moving slower than ``1 / slow_margin`` of the rate the lever calls for
 stall is *held*: the operator's corrections then push harder (the gain of the held levers times
 ``held_gain``, kept for the phase while the joint stays held back), and once they are spent it
 accepts the pose the machine holds (``accept_when_held``) if it has seen the machine move by
-itself in the phase (a machine that never did is stuck, not steering). Motion the levers do not explain
-counts as the machine moving by itself only once it has lasted ``persistence`` (a brief
+itself in the phase (a machine that never did is stuck, not steering). Motion the levers do
+not explain counts as the machine moving by itself only once it has lasted ``persistence`` (a brief
 coupling of one joint into another is not), so in manual, with a machine that does what the
 levers say, no phase is accepted through reliance.
 

@@ -152,3 +152,102 @@ def cycle_diagnostics(
             )
         )
     return out
+
+
+#: What became of an operator's cycle (:func:`cycle_fates`).
+FATES: tuple[str, ...] = ("scored", "unscored", "timeout")
+
+
+@dataclass(frozen=True)
+class CycleFate:
+    """What became of one operator cycle, as the task monitor scores it.
+
+    Attributes:
+        cycle: the operator's cycle index (0-based).
+        fate: ``"scored"`` (completed, and the monitor counted it: the arm swung past the truck
+            side and back over the trench within it), ``"unscored"`` (completed, but the
+            monitor did not count it) or ``"timeout"`` (the operator abandoned it).
+        reason: for ``"unscored"``, the monitor's reason: ``"no_truck_swing"`` (the swing never
+            reached ``truck_swing``) or ``"no_return_swing"`` (it reached the truck side but
+            did not come back below ``return_swing`` before the cycle ended); for
+            ``"timeout"``, the phase that timed out; ``""`` for ``"scored"``.
+        max_swing: the largest swing angle in the cycle, rad.
+        accepted: phases accepted, per reason (``"stall"``, ``"reliance"``, ``"held"``), over
+            the cycle.
+    """
+
+    cycle: int
+    fate: str
+    reason: str
+    max_swing: float
+    accepted: dict
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def cycle_fates(
+    t: np.ndarray,
+    swing: np.ndarray,
+    operator_cycles,
+    monitor_ends,
+    truck_swing: float,
+) -> list[CycleFate]:
+    """Per operator cycle, whether the task monitor scored it, and why not.
+
+    The monitor (:mod:`sc_drake.task.monitor`) ends a cycle when the arm, having swung out to
+    ``swing >= truck_swing``, comes back to ``swing <= return_swing``. A completed operator
+    cycle is scored by the first monitor cycle end after its first swing past
+    ``truck_swing`` and before the next operator cycle's first one (each end scores one
+    cycle).
+
+    Args:
+        t: log times, (N,) s.
+        swing: swing angle at those times, (N,) rad.
+        operator_cycles: the operator's :class:`~sc_drake.operators.records.CycleRecord` list.
+        monitor_ends: end times of the cycles the monitor scored, s, in order.
+        truck_swing: the monitor's truck-side threshold, rad.
+
+    Returns:
+        one :class:`CycleFate` per operator cycle, in order.
+    """
+    t = np.asarray(t, dtype=float).reshape(-1)
+    swing = np.asarray(swing, dtype=float).reshape(-1)
+    n = min(len(t), len(swing))
+    t, swing = t[:n], swing[:n]
+    ends = sorted(float(e) for e in monitor_ends)
+    outs = []  # first time past the truck side in each operator cycle (inf: never)
+    maxima = []
+    for rec in operator_cycles:
+        inside = (t >= rec.start_time) & (t <= rec.end_time)
+        s, ts = swing[inside], t[inside]
+        maxima.append(float(s.max()) if s.size else float("nan"))
+        at = np.flatnonzero(s >= truck_swing)
+        outs.append(float(ts[at[0]]) if at.size else float("inf"))
+    out = []
+    used = 0  # monitor ends claimed so far (they are claimed in order)
+    for k, rec in enumerate(operator_cycles):
+        accepted: dict[str, int] = {}
+        for p in rec.phases:
+            if p.outcome == "accepted":
+                key = p.reason or "stall"
+                accepted[key] = accepted.get(key, 0) + 1
+        later = [o for o in outs[k + 1 :] if np.isfinite(o)]
+        horizon = later[0] if later else float("inf")
+        claim = None
+        if np.isfinite(outs[k]):
+            while used < len(ends) and ends[used] < outs[k]:
+                used += 1
+            if used < len(ends) and ends[used] <= horizon:
+                claim = used
+                used += 1
+        if rec.outcome == "timeout":
+            last = rec.phases[-1].phase if rec.phases else ""
+            out.append(CycleFate(rec.index, "timeout", last, maxima[k], accepted))
+        elif not np.isfinite(outs[k]):
+            out.append(CycleFate(rec.index, "unscored", "no_truck_swing", maxima[k], accepted))
+        elif claim is None:
+            out.append(CycleFate(rec.index, "unscored", "no_return_swing", maxima[k], accepted))
+        else:
+            out.append(CycleFate(rec.index, "scored", "", maxima[k], accepted))
+    return out

@@ -55,7 +55,7 @@ from sc_drake.operators.params import SKILLED, NovicePopulation, SkillParams
 from sc_drake.operators.practice import practised_demonstrator
 from sc_drake.sim.runs import TrialResult, TrialSpec, run_trial
 from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings
-from sc_drake.study.diagnostics import cycle_diagnostics, phase_subgoals
+from sc_drake.study.diagnostics import cycle_diagnostics, cycle_fates, phase_subgoals
 from sc_drake.study.population import resolve_population
 from sc_drake.study.scale import cycle_mass_balance
 from sc_drake.task.metrics import assistance_shares
@@ -354,6 +354,10 @@ class StageResult:
         target_match: share of the assisted time in which the predicted target was the
             operator's intended subgoal (NaN in manual).
         target_changes_per_cycle: predicted-target changes per operator cycle (NaN in manual).
+        fates: per operator cycle, what became of it (dicts of
+            :class:`~sc_drake.study.diagnostics.CycleFate`: scored, unscored with the
+            monitor's reason, or timed out with the phase; and the phases accepted, by
+            reason).
     """
 
     stage: str
@@ -363,6 +367,7 @@ class StageResult:
     diagnostics: list[dict] = field(default_factory=list)
     target_match: float = float("nan")
     target_changes_per_cycle: float = float("nan")
+    fates: list[dict] = field(default_factory=list)
 
 
 @dataclass
@@ -488,6 +493,14 @@ def _stage(trial, stage: str, roles, nominal) -> StageResult:
     for d in diags:
         extra = {k: v for k, v in balance.get(d.cycle, {}).items() if k not in ("cycle", "outcome")}
         rows.append({**d.as_dict(), **extra})
+    t_log, x_log = trial.logs["state"]
+    fates = cycle_fates(
+        t_log,
+        x_log[:, 0],
+        trial.operator_cycles,
+        [c.t_end for c in trial.cycles],
+        trial.scenario.monitor.truck_swing,
+    )
     return StageResult(
         stage=stage,
         cycle_times=[c.cycle_time for c in trial.cycles],
@@ -496,6 +509,7 @@ def _stage(trial, stage: str, roles, nominal) -> StageResult:
         diagnostics=rows,
         target_match=float(match),
         target_changes_per_cycle=float(changes),
+        fates=[f.as_dict() for f in fates],
     )
 
 

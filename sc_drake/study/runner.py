@@ -194,7 +194,12 @@ def write_outputs(
     ]
     per_op_out = [
         {
-            s: (r.stages[s].cycle_times, r.stages[s].dirt_kg, r.stages[s].outcomes)
+            s: (
+                r.stages[s].cycle_times,
+                r.stages[s].dirt_kg,
+                r.stages[s].outcomes,
+                r.stages[s].fates,
+            )
             for s in config.arms
         }
         for r in operators

@@ -105,7 +105,7 @@ def summarize(per_operator: list[dict[str, tuple[list[float], list[float]]]], cy
 
 @dataclass(frozen=True)
 class Completion:
-    """How many operators completed a group's cycles, and how many cycles timed out.
+    """How many operators completed a group's cycles, and what became of each cycle.
 
     Attributes:
         stage: the arm.
@@ -115,6 +115,13 @@ class Completion:
             scored.
         scored: operators whose group was scored (the ``n`` of its results rows).
         timeouts: cycles of the group that ended in a timeout, over all operators.
+        cycles_scored: the group's cycles completed and scored by the monitor.
+        cycles_unscored: the group's cycles completed but not scored by the monitor.
+        unscored_reasons: the monitor's reasons for those, ``reason:count`` joined by ``;``
+            (``no_truck_swing``, ``no_return_swing``; ``""``: none).
+        timeout_phases: the phases the timeouts happened in, ``phase:count`` joined by ``;``.
+        accepted: phases accepted in the group's cycles, ``reason:count`` joined by ``;``
+            (``stall``, ``reliance``, ``held``).
     """
 
     stage: str
@@ -123,6 +130,11 @@ class Completion:
     completed: int
     scored: int
     timeouts: int
+    cycles_scored: int = 0
+    cycles_unscored: int = 0
+    unscored_reasons: str = ""
+    timeout_phases: str = ""
+    accepted: str = ""
 
     @property
     def lost(self) -> bool:
@@ -130,33 +142,93 @@ class Completion:
         operator did not complete it."""
         return self.completed < self.operators or self.scored < self.operators
 
+    def why(self) -> str:
+        """One line: the cycles scored, unscored (with reasons) and timed out (with phases)."""
+        text = f"{self.cycles_scored} scored"
+        if self.cycles_unscored:
+            text += f", {self.cycles_unscored} unscored ({self.unscored_reasons})"
+        if self.timeouts:
+            text += f", {self.timeouts} timed out ({self.timeout_phases})"
+        return text
+
+
+def _tally(counts: dict[str, int]) -> str:
+    return ";".join(f"{k}:{v}" for k, v in sorted(counts.items()))
+
 
 def completion(per_operator: list[dict], cycles: dict) -> list[Completion]:
-    """Per arm and group, from each operator's ``{stage: (cycle_times, dirt_kg, outcomes)}``."""
+    """Per arm and group, from each operator's ``{stage: (cycle_times, dirt_kg, outcomes)}``
+    or ``{stage: (cycle_times, dirt_kg, outcomes, fates)}`` (fates: one dict of
+    :class:`~sc_drake.study.diagnostics.CycleFate` per operator cycle)."""
     out = []
     for stage, n_cycles in cycles.items():
         for group in GROUPS[: n_cycles // 3]:
             a, b = (int(x) for x in group.split("-"))
             done = scored = timeouts = 0
+            n_scored = n_unscored = 0
+            reasons: dict[str, int] = {}
+            phases: dict[str, int] = {}
+            accepted: dict[str, int] = {}
             for op in per_operator:
-                times, _, outcomes = op[stage]
+                times, _, outcomes = op[stage][:3]
+                fates = op[stage][3] if len(op[stage]) > 3 else []
                 got = outcomes[a - 1 : b]
                 timeouts += sum(o == "timeout" for o in got)
                 scored += len(times) >= b
                 done += (
                     len(times) >= b and len(got) == b - a + 1 and all(o == "completed" for o in got)
                 )
-            out.append(Completion(stage, group, len(per_operator), done, scored, timeouts))
+                for f in fates[a - 1 : b]:
+                    if f["fate"] == "scored":
+                        n_scored += 1
+                    elif f["fate"] == "unscored":
+                        n_unscored += 1
+                        reasons[f["reason"]] = reasons.get(f["reason"], 0) + 1
+                    else:
+                        phases[f["reason"]] = phases.get(f["reason"], 0) + 1
+                    for k, v in f.get("accepted", {}).items():
+                        accepted[k] = accepted.get(k, 0) + int(v)
+            out.append(
+                Completion(
+                    stage,
+                    group,
+                    len(per_operator),
+                    done,
+                    scored,
+                    timeouts,
+                    n_scored,
+                    n_unscored,
+                    _tally(reasons),
+                    _tally(phases),
+                    _tally(accepted),
+                )
+            )
     return out
+
+
+#: The columns of ``completion.csv``, in order (the fields of :class:`Completion`).
+COMPLETION_COLUMNS: tuple[str, ...] = (
+    "stage",
+    "cycles",
+    "operators",
+    "completed",
+    "scored",
+    "timeouts",
+    "cycles_scored",
+    "cycles_unscored",
+    "unscored_reasons",
+    "timeout_phases",
+    "accepted",
+)
 
 
 def write_completion_csv(items: list[Completion], path: Path) -> Path:
     path = Path(path)
     with path.open("w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["stage", "cycles", "operators", "completed", "scored", "timeouts"])
+        w.writerow(COMPLETION_COLUMNS)
         for c in items:
-            w.writerow([c.stage, c.cycles, c.operators, c.completed, c.scored, c.timeouts])
+            w.writerow([getattr(c, k) for k in COMPLETION_COLUMNS])
     return path
 
 
@@ -237,13 +309,13 @@ def format_table(
                 line += f"  [{row_role(r)}]"
         c = comp.get((r.stage, r.cycles))
         if c is not None and c.lost and r.metric == "cycle_time_s":
-            line += f"   LOST: {c.completed}/{c.operators} completed, {c.timeouts} timeouts"
+            line += f"   LOST: {c.completed}/{c.operators} completed; cycles: {c.why()}"
         lines.append(line)
     have = {(r.stage, r.cycles) for r in rows}
     for key, c in comp.items():
         if key not in have:
             lines.append(
                 f"{c.stage:{width}s} {c.cycles:6s} no operator scored this group   "
-                f"LOST: {c.completed}/{c.operators} completed, {c.timeouts} timeouts"
+                f"LOST: {c.completed}/{c.operators} completed; cycles: {c.why()}"
             )
     return "\n".join(lines)
