@@ -191,20 +191,21 @@ class LeverModel:
             short.append(d)
         return unexplained, short
 
-    def response(
+    def held(
         self,
         window: Sequence[tuple[float, ...]],
         q_seen: tuple[float, ...],
         v_seen: tuple[float, ...],
-    ) -> tuple[list[bool], list[bool]]:
-        """How each joint answers a lever pushed one way through ``window``: held or answered.
+    ) -> list[bool]:
+        """Which joints the machine holds back against a lever pushed one way through
+        ``window``.
 
         A joint is *pushed* when every lever of the window opens its valve the same way
         (``lever_effect`` of the window's weakest lever ``e ≠ 0``) and it is not within
         ``limit_margin`` of the limit it is pushed toward. A pushed joint is *held* when its
-        rate along the lever is below ``1 / slow_margin`` of the nominal rate ``v_max · e`` (the
+        rate along the lever is below ``1 / slow_margin`` of the nominal rate ``v_max · e``: the
         machine answers with a fraction of the motion the operator believes the lever gives,
-        beyond the pose's spread of the rate), and *answered* otherwise.
+        beyond the pose's spread of the rate.
 
         Args:
             window: the levers of the response window, each 4 floats in [-1, 1].
@@ -212,12 +213,11 @@ class LeverModel:
             v_seen: perceived joint rates, 4 floats, rad/s.
 
         Returns:
-            ``(held, answered)``, 4 bools each (both False for a joint not pushed).
+            4 bools (False for a joint not pushed).
         """
         m = self.belief
         db = m.deadband
         held = []
-        answered = []
         for s_slow, levers, v, q, q_lo, q_hi in zip(
             self._slow_scale,
             zip(*window, strict=True),
@@ -229,13 +229,9 @@ class LeverModel:
         ):
             e_lo, e_hi = lever_effect(min(levers), db), lever_effect(max(levers), db)
             if e_lo > 0.0 and q < q_hi - m.limit_margin:
-                h = v < s_slow * e_lo
+                held.append(v < s_slow * e_lo)
             elif e_hi < 0.0 and q > q_lo + m.limit_margin:
-                h = v > s_slow * e_hi
+                held.append(v > s_slow * e_hi)
             else:
                 held.append(False)
-                answered.append(False)
-                continue
-            held.append(h)
-            answered.append(not h)
-        return held, answered
+        return held

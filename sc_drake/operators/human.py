@@ -74,13 +74,13 @@ Two traits matter once assistance is mixed in, both driven by observation only:
   ``(1 − reliance) · patience`` and then accepts the pose (without correcting first) once it
   has covered ``(1 − reliance) · accept_fraction`` of the way — it lets the machine decide.
 
-Held by the machine: when, during a stall, a lever the operator pushed beyond the dead band got
-its joint moving slower than ``1 / slow_margin`` of the rate the lever calls for, for at least
-``held_share`` of its patience (:meth:`~sc_drake.operators.belief.LeverModel.response`), the
-stall is *held*: the operator's corrections then push harder (the gain of the held levers times
-``held_gain``, kept for the phase while the joint stays held back), and once they are spent it
-accepts the pose the machine holds (``accept_when_held``) if it has seen the machine move by
-itself in the phase (a machine that never did is stuck, not steering). Motion the levers do
+Held by the machine: when, since its last progress, a lever the operator pushed beyond the dead
+band got its joint moving slower than ``1 / slow_margin`` of the rate the lever calls for, for
+``held_share`` of its patience in all (:meth:`~sc_drake.operators.belief.LeverModel.held`), the
+operator is *held*, and acts at once: its corrections push harder (the gain of the held levers times
+``held_gain``, kept for the rest of the phase), and once they are spent it accepts the pose the
+machine holds (``accept_when_held``) if it has ever seen the machine move by itself (a machine
+that never did is stuck, not steering). Motion the levers do
 not explain counts as the machine moving by itself only once it has lasted ``persistence`` (a brief
 coupling of one joint into another is not), so in manual, with a machine that does what the
 levers say, no phase is accepted through reliance.
@@ -173,7 +173,7 @@ class OperatorState:
         held_time: time, since the last progress or plan, during which a pushed lever was held
             back by the machine, s; ``held_mask``: the levers held back in it, 4 bools.
         boost: per lever, the factor by which pushing harder after held stalls has raised the
-            operator's gain (1: none).
+            operator's gain in the current phase (1: none).
         lever: the levers after the neuromuscular lag, 4 floats (``command`` as a tuple).
         records: finished cycles.
     """
@@ -652,15 +652,17 @@ class HumanOperator:
             and state.machine_moved_at >= state.last_progress - self.machine.attribution_window
         )
         wait = sk.patience * (1.0 - sk.reliance) if led else sk.patience
-        if t < state.react_until or t - state.last_progress <= wait:
+        if t < state.react_until:
             return
+        stalled = t - state.last_progress > wait
         covered = 1.0 - d / state.initial_distance if state.initial_distance > 0 else 1.0
         need = sk.accept_fraction * (1.0 - sk.reliance) if led else sk.accept_fraction
-        if led and covered >= need:
+        if stalled and led and covered >= need:
             self._advance(state, "accepted", t, q_seen, terrain, load, "reliance")
             return
         if state.held_time >= sk.held_share * sk.patience:
-            # held: the machine answered a pushed lever with a fraction of its motion
+            # held: since its last progress the machine has answered a pushed lever with a
+            # fraction of its motion for held_share of the patience; the operator acts now
             if sk.held_gain > 1.0 and state.corrections < sk.max_corrections:
                 state.boost = tuple(
                     b * sk.held_gain if h else b
@@ -669,11 +671,13 @@ class HumanOperator:
                 state.corrections += 1
                 self._plan(state, t)
                 return
-            # conform to the automation: only a machine seen steering in this phase holds a pose
-            # of its own choosing (a stuck machine is not assistance)
-            if sk.accept_when_held and state.machine_moved_at >= state.phase_start:
+            # conform to the automation: only a machine seen steering (moving by itself) holds
+            # a pose of its own choosing; a machine never seen doing so is stuck, not assisting
+            if sk.accept_when_held and state.machine_moved_at > -math.inf:
                 self._advance(state, "accepted", t, q_seen, terrain, load, "held")
                 return
+        if not stalled:
+            return
         if state.corrections >= sk.max_corrections and covered >= need:
             self._advance(state, "accepted", t, q_seen, terrain, load, "stall")
             return
@@ -718,14 +722,11 @@ class HumanOperator:
         q_seen: tuple[float, ...],
         v_seen: tuple[float, ...],
     ) -> None:
-        """Accumulate the time a pushed lever is held back (``held_time``, ``held_mask``), and
-        drop the extra gain of a lever whose joint answers it as expected again."""
-        held, answered = self.lever_model.response(window, q_seen, v_seen)
+        """Accumulate the time a pushed lever is held back (``held_time``, ``held_mask``)."""
+        held = self.lever_model.held(window, q_seen, v_seen)
         if any(held):
             state.held_time += self.dt
             state.held_mask = tuple(a or b for a, b in zip(state.held_mask, held, strict=True))
-        if any(b != 1.0 and a for b, a in zip(state.boost, answered, strict=True)):
-            state.boost = tuple(1.0 if a else b for b, a in zip(state.boost, answered, strict=True))
 
     # ------------------------------------------------------------------ reliance
     def _rely(

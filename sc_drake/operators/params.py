@@ -88,27 +88,27 @@ Sources:
   (``NovicePopulation.carry_curled_share`` = 1); their tilt error still applies to the carry.
   ``carry_curled_share`` = 0 gives novices who carry at the task's carry pitch instead.
 - Held by the machine (every operator, the same values; not drawn, so a population draws the
-  same novices as before they existed). A *held stall* is a stall (no progress for
-  ``patience``) during which, for at least ``held_share`` of the patience, a lever the operator
-  pushed beyond the dead band got its joint moving slower than ``1 / slow_margin`` of the rate
-  that lever calls for (the belief's own bound, :class:`~sc_drake.operators.belief.MachineBelief`):
-  the machine answered the lever with a fraction of its usual motion. Two behaviours follow,
-  each judged from what the operator sees, never from a mode flag:
+  same novices as before they existed). The machine *holds* the operator when, since its last
+  progress toward the goal, a lever it pushed beyond the dead band got its joint moving slower
+  than ``1 / slow_margin`` of the rate that lever calls for (the belief's own bound,
+  :class:`~sc_drake.operators.belief.MachineBelief`) for ``held_share`` of its patience in all:
+  the machine answered the lever with a fraction of its usual motion. The operator acts then,
+  without waiting out the rest of its patience. Two behaviours follow, each judged from what
+  the operator sees, never from a mode flag:
 
   - *push harder* (``held_gain``): operators adapt their own gain to the element they control,
     so that their loop keeps its crossover (McRuer & Krendel, AGARD-AG-188, 1974); a machine
     that answers with under a third of the expected rate has lost at least that factor of
     gain, so each correction of a held stall multiplies the gain of the held levers by
     ``held_gain`` = 3, the belief's ``slow_margin`` [est.: the size of one step; the lever
-    saturates at full deflection]. The extra gain lasts until the phase ends or the joint
-    answers its lever as expected again.
+    saturates at full deflection]. The extra gain lasts until the phase ends.
   - *accept when held* (``accept_when_held``): users of shared control "may choose either to
     conform to the automation or override it" (Griffiths & Gillespie, Human Factors 47(3),
     2005); once its corrections (with the harder pushes) are spent and the machine still holds
-    the pose against its lever, an operator who has seen the machine move by itself in this
-    phase (it is steering, so the pose is its choice) accepts the pose the machine holds,
-    whatever share of the way it covered, rather than push until the phase times out [est.].
-    A machine that never moved by itself is stuck, not assisting: the plain stall rule holds.
+    the pose against its lever, an operator who has seen the machine move by itself (it
+    steers, so the pose is its choice) accepts the pose the machine holds, whatever share of
+    the way it covered, rather than push until the phase times out [est.]. A machine never
+    seen moving by itself is stuck, not assisting: the plain stall rule holds.
 
   ``held_share`` = 0.5 [est.]: half the patience is 0.75–1.25 s for novices, two to three of
   their reaction times, long enough to see that the lever moves nothing. With a machine that
@@ -191,10 +191,10 @@ class SkillParams:
         held_gain: factor by which each correction of a held stall multiplies the gain of
             the held levers (push harder; 1: off) [-], >= 1.
         accept_when_held: once its corrections are spent, an operator who has seen the machine
-            move by itself in the phase accepts the pose the machine holds against its lever
-            (False: the plain stall rule only).
-        held_share: a stall is held when a pushed lever was held back for at least this share
-            of the patience [-], in (0, 1].
+            move by itself accepts the pose the machine holds against its lever (False: the
+            plain stall rule only).
+        held_share: the operator is held when, since its last progress, a pushed lever was
+            held back for this share of its patience [-], in (0, 1].
     """
 
     name: str
