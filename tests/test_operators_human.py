@@ -541,3 +541,74 @@ def test_tempo_values_are_validated():
         with_overrides(novice(3), single_function_share=1.5)
     with pytest.raises(ValueError, match="reversal_pause"):
         with_overrides(novice(3), reversal_pause=-0.1)
+
+
+class AttenuatingMachine(StandInMachine):
+    """A machine that passes ``scale`` of each lever to its valves (eq. 10 with p* = 1 −
+    scale and u_a = 0: a lever of 0.3 becomes 0.06, inside the dead band), and that first moves
+    the bucket by itself for ``steer_s`` seconds (the operator sees it steer)."""
+
+    def __init__(self, scale=0.2, steer_s=1.0, **kw):
+        super().__init__(**kw)
+        self.scale, self.steer_steps, self.k = scale, int(steer_s / DT), 0
+
+    def step(self, u):
+        self.assist = np.array([0.0, 0.0, 0.0, 0.3 if self.k < self.steer_steps else 0.0])
+        self.k += 1
+        super().step(self.scale * np.asarray(u))
+
+
+def _first_phases(skill, seed, t_max):
+    """The phases an operator ended against an :class:`AttenuatingMachine` within ``t_max``."""
+    op = HumanOperator(skill, dt=DT, max_cycles=1)
+    st = op.initial_state(seed)
+    m = AttenuatingMachine()
+    view = FlatTerrain(-0.02)
+    for _ in range(int(t_max / DT)):
+        m.step(op.step(st, m.q, m.v, view))
+    return [p for r in st.records for p in r.phases] + list(st.phase_log)
+
+
+@pytest.mark.parametrize("seed", [2, 3])
+def test_a_held_novice_pushes_harder_then_accepts_the_held_pose(seed):
+    """Against a machine that passes a fifth of each lever, a novice is held at its first goal;
+    it pushes harder, then accepts the pose the machine holds, well inside the phase timeout;
+    without the two behaviours it keeps correcting until the phase times out."""
+    skill = novice(seed)
+    first = _first_phases(skill, seed, 35.0)[0]
+    assert (first.phase, first.outcome, first.reason) == ("position", "accepted", "held")
+    assert first.end_time - first.start_time < 15.0
+    off = with_overrides(skill, held_gain=1.0, accept_when_held=False)
+    first_off = _first_phases(off, seed, 35.0)[0]
+    assert (first_off.phase, first_off.outcome) == ("position", "timeout")
+
+
+def test_pushing_harder_raises_the_held_levers():
+    """The corrections of a held stall multiply the gain of the held levers: the largest lever
+    of the first held phase, after its first held correction, is larger than before it."""
+    skill = with_overrides(novice(2), accept_when_held=False)
+    res = run(skill, 2, machine=AttenuatingMachine(), cycles=1, t_max=60.0)
+    off = with_overrides(skill, held_gain=1.0)
+    res_off = run(off, 2, machine=AttenuatingMachine(), cycles=1, t_max=60.0)
+    assert np.abs(res.u).mean() > 1.2 * np.abs(res_off.u).mean()
+
+
+def test_one_tick_of_unexplained_motion_is_not_the_machine_moving_by_itself():
+    """Motion the levers do not explain must last ``persistence`` before the operator takes it
+    as the machine's own (so one tick of coupling never leads to a reliance acceptance)."""
+    skill = novice(2)
+    op = HumanOperator(skill, dt=DT, max_cycles=1)
+    st = op.initial_state(0)
+    view = FlatTerrain(-0.02)
+    q = np.array(Q_HOME, dtype=float)
+    for _ in range(100):  # released levers, machine still: nothing unexplained
+        op.step(st, q, np.zeros(4), view)
+    assert st.machine_moved_at == -np.inf
+    op.step(st, q, np.array([0.09, 0.0, 0.0, 0.0]), view)  # one tick of a swing it did not command
+    for _ in range(5):
+        op.step(st, q, np.zeros(4), view)
+    assert st.machine_moved_at == -np.inf
+    steps = int(round(op.machine.persistence / DT)) + op.delay_steps + 2
+    for _ in range(steps):  # a motion that lasts
+        op.step(st, q, np.array([0.09, 0.0, 0.0, 0.0]), view)
+    assert st.machine_moved_at > -np.inf

@@ -73,3 +73,50 @@ def test_oracle_bsc_targets_the_intended_subgoal(model):
     _, goal = r.logs["operator_intended_target"]
     known = np.all(np.isfinite(goal), axis=1)[: len(c)]
     assert np.all(c[1:][known[:-1]] == 1.0), "confidence 1 once the operator has a goal"
+
+
+def _short_of(q_goal, q_from, distance):
+    """The pose on the joint-space segment from ``q_goal`` toward ``q_from`` whose cutting
+    edge lies ``distance`` (m) from the goal's (bisection)."""
+    from sc_drake.machine.kinematics import cutting_edge
+
+    tip = np.array(cutting_edge(q_goal.tolist())[:3])
+    lo, hi = 0.0, 1.0
+    for _ in range(60):
+        a = 0.5 * (lo + hi)
+        q = q_goal + a * (q_from - q_goal)
+        d = np.linalg.norm(np.array(cutting_edge(q.tolist())[:3]) - tip)
+        lo, hi = (a, hi) if d < distance else (lo, a)
+    return q_goal + lo * (q_from - q_goal)
+
+
+@pytest.mark.parametrize("space", ["lever", "velocity"])
+def test_a_novice_whose_goal_lies_past_its_subgoal_ends_the_phase(space):
+    """The first goal of a calibrated novice lies 1.5 position tolerances past its subgoal; the
+    controller targets that subgoal at confidence 1 (p* = 0.8). The DSC parks the bucket at the
+    subgoal, short of the novice's goal; the novice (reliance 0, so it never lets the machine
+    decide) still ends its phase within 10 s of simulated time, under each reading of eq. 10's
+    blend space."""
+    import dataclasses
+    from types import SimpleNamespace
+
+    from sc_drake.sim.scenario import SharedControlConfig
+    from sc_drake.study.population import resolve_population
+
+    skill = dataclasses.replace(resolve_population("calibrated")[0].sample(1), reliance=0.0)
+    manual = run_trial(Scenario(mode="manual"), TrialSpec(skill, 0, 1))
+    phases = manual.operator_cycles[0].phases
+    goals = [np.array(p.target.q) for p in phases]
+    q0 = manual.logs["state"][1][0, :4]
+    subgoals = np.array([_short_of(goals[0], q0, 1.5 * skill.position_tolerance), *goals[1:]])
+    k = len(subgoals)
+    model = SimpleNamespace(subgoals=subgoals, transition=np.roll(np.eye(k), 1, axis=1))
+    shared = SharedControlConfig(intent_source="oracle", blend={"blend_space": space})
+    r = run_trial(
+        Scenario(mode="bsc", shared_control=shared), TrialSpec(skill, 0, 1, time_limit=12.0), model
+    )
+    t, phase = r.logs["operator_phase"]
+    _, p = r.logs["blend_weight"]
+    assert p.max() == pytest.approx(0.8)
+    left = t[np.flatnonzero(phase[:, 0] != 0)]
+    assert left.size and left[0] <= 10.0, "the first phase did not end within 10 s"
