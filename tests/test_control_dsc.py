@@ -4,11 +4,14 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from sc_drake.control.dsc import (
     BlendState,
     DscBlenderCore,
     blend,
+    blend_command,
     blend_weight,
     closed_loop_direction,
     dsc,
@@ -16,6 +19,7 @@ from sc_drake.control.dsc import (
     oem,
 )
 from sc_drake.control.params import BlendParams
+from sc_drake.machine.valve import lever_to_velocity, velocity_to_lever
 
 
 def eq11_reference(eps: float, zeta: float, iota: float) -> float:
@@ -241,3 +245,44 @@ def test_alignment_weighting_scales_p_by_cos_theta():
     assert st.p == 0.0
     st = core.update(st, u, q, target, 0.95, hold=True, dt=0.02)
     assert st.p == prm.p_hold
+
+
+def test_blend_command_lever_space_is_eq10():
+    """In the ``lever`` space the blend is eq. 10 of the two commands as they are."""
+    u_h, u_a = [0.5, -0.2, 0.0, 1.0], [0.1, 0.3, -0.4, -1.0]
+    got = blend_command(u_h, u_a, 0.25, "lever", (0.1,) * 4)
+    np.testing.assert_allclose(got, 0.75 * np.array(u_h) + 0.25 * np.array(u_a))
+
+
+def test_blend_command_velocity_space_by_hand():
+    """``velocity`` space, d = 0.1, p* = 0.5, worked by hand per axis:
+    u_h 0.55 → V = 0.5, u_a 0.3: v_b = 0.4 → u_b = 0.1 + 0.9 · 0.4 = 0.46;
+    u_h -1 → V = -1, u_a 0: v_b = -0.5 → u_b = -0.55;
+    u_h 0.05 (inside the dead band) → V = 0, u_a 0: u_b = 0;
+    u_h 0.1 (the dead band's edge) → V = 0, u_a -0.02: v_b = -0.01 → u_b = -0.109."""
+    got = blend_command(
+        [0.55, -1.0, 0.05, 0.1], [0.3, 0.0, 0.0, -0.02], 0.5, "velocity", (0.1,) * 4
+    )
+    np.testing.assert_allclose(got, [0.46, -0.55, 0.0, -0.109], atol=1e-12)
+    # p* = 0 returns the operator's command exactly, inside the dead band too
+    assert blend_command([0.05, 0.3, 0, 0], [1, 1, 1, 1], 0.0, "velocity", (0.1,) * 4) == [
+        0.05,
+        0.3,
+        0,
+        0,
+    ]
+    with pytest.raises(ValueError, match="blend space"):
+        blend_command([0.0] * 4, [0.0] * 4, 0.5, "torque", (0.1,) * 4)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    v=st.floats(-1.0, 1.0, allow_nan=False),
+    d=st.floats(0.0, 0.5, allow_nan=False),
+)
+def test_valve_map_inverts_on_the_open_valve(v, d):
+    """``lever_to_velocity(velocity_to_lever(v)) = v`` for every velocity fraction, and the
+    compensated lever lies outside the dead band unless v = 0."""
+    u = velocity_to_lever(v, d)
+    assert lever_to_velocity(u, d) == pytest.approx(v, abs=1e-12)
+    assert u == 0.0 if v == 0.0 else abs(u) >= d - 1e-15
