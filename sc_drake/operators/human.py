@@ -455,6 +455,14 @@ class HumanOperator:
         d_tip = math.sqrt((x0 - x1) ** 2 + (y0 - y1) ** 2 + (z0 - z1) ** 2)
         return d_tip <= self.skill.position_tolerance and abs(p0 - p1) <= self.skill.pitch_tolerance
 
+    def _within_drift(self, state: OperatorState, q_seen: tuple[float, ...]) -> bool:
+        """Whether the pose lies within ``max_reliance_drift`` of the operator's own goal on
+        every joint (the most it lets the machine shift its goal)."""
+        bound = self.skill.max_reliance_drift
+        return all(
+            abs(g - q) <= bound for g, q in zip(state.own_target.tolist(), q_seen, strict=True)
+        )
+
     def _distance(self, state: OperatorState, q_seen: tuple[float, ...]) -> float:
         """Time-to-go ``Σ_i |q*_i - q̂_i| / v_max_i`` (s), summed in numpy's order for 4."""
         a, b, c, d = (
@@ -657,7 +665,9 @@ class HumanOperator:
         stalled = t - state.last_progress > wait
         covered = 1.0 - d / state.initial_distance if state.initial_distance > 0 else 1.0
         need = sk.accept_fraction * (1.0 - sk.reliance) if led else sk.accept_fraction
-        if stalled and led and covered >= need:
+        # letting the machine decide stays within the shift the operator lets it make
+        own = not sk.keep_own_goal or self._within_drift(state, q_seen)
+        if stalled and led and covered >= need and own:
             self._advance(state, "accepted", t, q_seen, terrain, load, "reliance")
             return
         if state.held_time >= sk.held_share * sk.patience:
@@ -673,7 +683,7 @@ class HumanOperator:
                 return
             # conform to the automation: only a machine seen steering (moving by itself) holds
             # a pose of its own choosing; a machine never seen doing so is stuck, not assisting
-            if sk.accept_when_held and state.machine_moved_at > -math.inf:
+            if sk.accept_when_held and state.machine_moved_at > -math.inf and own:
                 self._advance(state, "accepted", t, q_seen, terrain, load, "held")
                 return
         if not stalled:

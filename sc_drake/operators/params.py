@@ -110,6 +110,14 @@ Sources:
     the way it covered, rather than push until the phase times out [est.]. A machine never
     seen moving by itself is stuck, not assisting: the plain stall rule holds.
 
+  Both acceptances that let the machine decide, this one and reliance's (it waits
+  ``(1 − reliance)`` of its patience and accepts once it covered ``(1 − reliance)`` of its accept
+  fraction), keep the operator's own goal (``keep_own_goal``): the pose must lie within
+  ``max_reliance_drift`` of it on every joint, the most the operator ever lets the machine
+  shift its goal. The machine decides how deep the bucket cuts or how far it curls, not
+  whether the load reaches the truck: without the bound a novice of reliance 0.9 accepted the
+  swing to the truck at 0.24 rad of 1.57 when the predicted target was still the lift's, and
+  dumped the load beside the trench.
   ``held_share`` = 0.5 [est.]: half the patience is 0.75–1.25 s for novices, two to three of
   their reaction times, long enough to see that the lever moves nothing. With a machine that
   behaves as the operator believes (manual), a pushed lever never leaves its joint held this
@@ -195,6 +203,9 @@ class SkillParams:
             plain stall rule only).
         held_share: the operator is held when, since its last progress, a pushed lever was
             held back for this share of its patience [-], in (0, 1].
+        keep_own_goal: an acceptance that lets the machine decide (reliance's, or of a held
+            pose) needs the pose within ``max_reliance_drift`` of the operator's own goal on
+            every joint (False: any pose, the earlier rule).
     """
 
     name: str
@@ -235,10 +246,17 @@ class SkillParams:
     held_gain: float = 3.0
     accept_when_held: bool = True
     held_share: float = 0.5
+    keep_own_goal: bool = True
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            if f.name in ("name", "coordinated", "carry_curled", "accept_when_held"):
+            if f.name in (
+                "name",
+                "coordinated",
+                "carry_curled",
+                "accept_when_held",
+                "keep_own_goal",
+            ):
                 continue
             val = getattr(self, f.name)
             if not np.isfinite(val):
