@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sc_drake.task.metrics import assistance_shares, target_changes
+from sc_drake.task.metrics import assistance_shares, prediction_measures, target_changes
 
 
 def test_changes_counted_per_cycle():
@@ -100,3 +100,40 @@ def test_closed_loop_log_is_the_pure_filter_and_changes_are_counted():
     ch = target_changes(k, cycle)
     assert ch.total == int(np.count_nonzero(np.diff(replayed)))
     assert ch.n_cycles == 2 and ch.per_cycle.sum() <= ch.total
+
+
+def test_prediction_measures_hand_values():
+    """Three subgoals A = 0, B = 0.5 and C = 1.0 of every joint's range (from the lower limit
+    0 here), ticks 0.1 s apart. The operator intends A for ticks 0–3, then B for ticks 4–9;
+    it first moves a lever (|u| ≥ 0.3) toward B on tick 6. The target is A on ticks 0–7
+    (still A after the change: lag), C on tick 8 (wrong) and B on tick 9; p* > 0 everywhere.
+    By hand: match = ticks 0–3 and 9 = 5 of 10; while a lever moves (ticks 1, 6–9): ticks 1
+    and 9 match, 2 of 5; the lag runs from tick 6 (first motion) to tick 9 (first match), 0.3
+    s; misses: ticks 4–7 lag (4 of 10), tick 8 wrong (1 of 10); one change."""
+    from sc_drake.machine.cylinders import JOINT_RANGE
+
+    sg = np.stack([np.zeros(4), 0.5 * JOINT_RANGE, 1.0 * JOINT_RANGE])
+    t = 0.1 * np.arange(10)
+    intended = np.stack([sg[0]] * 4 + [sg[1]] * 6)
+    target = np.array([0, 0, 0, 0, 0, 0, 0, 0, 2, 1], float)[:, None]
+    u = np.zeros((10, 4))
+    u[1, 0] = 0.4
+    u[6:, 1] = 0.5
+    logs = {
+        "blend_weight": (t, np.full((10, 1), 0.8)),
+        "target_index": (t, target),
+        "operator_intended_target": (t, intended),
+        "operator_command": (t, u),
+    }
+    m = prediction_measures(logs, sg)
+    assert m.match == pytest.approx(0.5)
+    assert m.moving_match == pytest.approx(0.4)
+    assert m.median_lag == pytest.approx(0.3)
+    assert m.misses == pytest.approx(
+        {"hold": 0.0, "lag": 0.4, "early": 0.0, "tie": 0.0, "wrong": 0.1}
+    )
+    assert m.n_changes == 1
+    # a hold over ticks 4-5 turns those misses into hold misses
+    logs["hold"] = (t, np.array([0, 0, 0, 0, 1, 1, 0, 0, 0, 0], float)[:, None])
+    m = prediction_measures(logs, sg)
+    assert m.misses["hold"] == pytest.approx(0.2) and m.misses["lag"] == pytest.approx(0.2)

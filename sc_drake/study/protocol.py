@@ -58,7 +58,7 @@ from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings
 from sc_drake.study.diagnostics import cycle_diagnostics, cycle_fates, phase_subgoals
 from sc_drake.study.population import resolve_population
 from sc_drake.study.scale import cycle_mass_balance
-from sc_drake.task.metrics import assistance_shares
+from sc_drake.task.metrics import assistance_shares, prediction_measures
 from sc_drake.viz.meshcat import start_meshcat
 
 STAGES = ("manual", "bsc", "bsc_sa")
@@ -358,6 +358,8 @@ class StageResult:
             :class:`~sc_drake.study.diagnostics.CycleFate`: scored, unscored with the
             monitor's reason, or timed out with the phase; and the phases accepted, by
             reason).
+        prediction: how the predicted target followed the intended subgoal
+            (:class:`~sc_drake.task.metrics.PredictionMeasures` as a dict; empty in manual).
     """
 
     stage: str
@@ -368,6 +370,7 @@ class StageResult:
     target_match: float = float("nan")
     target_changes_per_cycle: float = float("nan")
     fates: list[dict] = field(default_factory=list)
+    prediction: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -474,9 +477,11 @@ def _stage(trial, stage: str, roles, nominal) -> StageResult:
         nominal,
     )
     match = changes = float("nan")
+    prediction: dict = {}
     if nominal is not None:
         try:
             match = assistance_shares(trial.logs, nominal).target_match
+            prediction = prediction_measures(trial.logs, nominal).as_dict()
         except ValueError:
             match = float("nan")
         _, k = trial.logs["target_index"]
@@ -510,6 +515,7 @@ def _stage(trial, stage: str, roles, nominal) -> StageResult:
         target_match=float(match),
         target_changes_per_cycle=float(changes),
         fates=[f.as_dict() for f in fates],
+        prediction=prediction,
     )
 
 

@@ -285,6 +285,8 @@ def _operator_summary(r: OperatorResult) -> dict:
                 "outcomes": st.outcomes,
                 "target_match": st.target_match,
                 "target_changes_per_cycle": st.target_changes_per_cycle,
+                "prediction": st.prediction,
+                "fates": st.fates,
                 "diagnostics": st.diagnostics,
             }
             for s, st in r.stages.items()
@@ -349,6 +351,16 @@ def print_study(result: StudyResult) -> None:
                 f"{arm}: predicted target = intended subgoal {100 * np.mean(m):.1f} % of the "
                 f"assisted time; {np.mean(c):.1f} target changes per cycle (max {np.max(c):.1f})"
             )
+            pred = [r.stages[arm].prediction for r in result.operators]
+            if all(pred):
+                mm = np.nanmean([d["moving_match"] for d in pred])
+                lag = np.nanmedian([d["median_lag_s"] for d in pred])
+                miss = {c: np.mean([d["misses"][c] for d in pred]) for c in pred[0]["misses"]}
+                text = ", ".join(f"{c} {100 * v:.1f} %" for c, v in miss.items())
+                print(
+                    f"  while a lever moves {100 * mm:.1f} %; median lag after the first lever "
+                    f"motion {lag:.2f} s; misses by cause: {text}"
+                )
     print_scale(result)
     if "bsc_sa" in result.config.arms:
         disp = np.array(

@@ -169,3 +169,125 @@ def cycle_fill(logs: dict, capacity: float) -> list[CycleFill]:
         share = delivered / peak if peak > 0 else 0.0
         rows.append(CycleFill(k, peak, peak / capacity, delivered, share))
     return rows
+
+
+#: Lever deflection (normalised) that counts as the operator moving a lever: above a novice's
+#: lever noise at rest (σ₀ 0.04–0.06, peaks near 0.2).
+MOVING_LEVER: float = 0.3
+#: Two subgoals are equally near the operator's goal when their range-normalised distances
+#: differ by less than this.
+TIE_DISTANCE: float = 0.02
+#: Causes of a missed target (:func:`prediction_measures`), in the order they are tested.
+MISS_CAUSES: tuple[str, ...] = ("hold", "lag", "early", "tie", "wrong")
+
+
+@dataclass(frozen=True)
+class PredictionMeasures:
+    """How the predicted target followed the operator's intended subgoal in one trial.
+
+    Attributes:
+        match: share of the assisted time (p* > 0) in which the target is the intended subgoal.
+        moving_match: the same over the assisted ticks in which the operator moves a lever
+            (``max |u_h| ≥`` :data:`MOVING_LEVER`); NaN without such ticks.
+        median_lag: median over the changes of the intended subgoal of the time from the
+            operator's first lever motion after the change to the first tick the target is the
+            new intended subgoal, s (0 when it already was; a change that the target never
+            followed before the next one counts with the time to that next change); NaN
+            without a change.
+        misses: the share of the assisted time missed, per cause (:data:`MISS_CAUSES`):
+            ``hold`` (the AEHR hold of Remark 3 kept the target), ``lag`` (the target is the
+            intended subgoal of the segment before), ``early`` (that of the segment after),
+            ``tie`` (the target is as near the operator's goal as the intended subgoal, within
+            :data:`TIE_DISTANCE`) and ``wrong`` (any other subgoal).
+        n_changes: changes of the intended subgoal.
+    """
+
+    match: float
+    moving_match: float
+    median_lag: float
+    misses: dict
+    n_changes: int
+
+    def as_dict(self) -> dict:
+        return {
+            "match": self.match,
+            "moving_match": self.moving_match,
+            "median_lag_s": self.median_lag,
+            "misses": dict(self.misses),
+            "n_changes": self.n_changes,
+        }
+
+
+def prediction_measures(logs: dict, subgoals: np.ndarray) -> PredictionMeasures:
+    """:class:`PredictionMeasures` from a trial's logs (``blend_weight``, ``target_index``,
+    ``operator_intended_target``, ``operator_command`` and, in bsc_sa, ``hold``), against the
+    nominal ``subgoals`` (K, 4) rad that define the intended subgoal.
+
+    Raises:
+        ValueError: if the operator never had a goal in the log.
+    """
+    t, p = logs["blend_weight"]
+    _, k = logs["target_index"]
+    _, intended = logs["operator_intended_target"]
+    _, u_h = logs["operator_command"]
+    hold = logs["hold"][1][:, 0] if "hold" in logs else None
+    n = min(len(p), len(k), len(intended), len(u_h), len(hold) if hold is not None else len(p))
+    t, p, k = np.asarray(t)[:n], p[:n, 0], k[:n, 0].astype(int)
+    intended, u_h = intended[:n], u_h[:n]
+    ok = np.all(np.isfinite(intended), axis=1)
+    if not np.any(ok):
+        raise ValueError("prediction_measures: the operator never had a goal in this log")
+    sg = np.asarray(subgoals, dtype=float)
+    dist = np.full((n, sg.shape[0]), np.inf)
+    dist[ok] = np.linalg.norm((intended[ok, None, :] - sg[None, :, :]) / JOINT_RANGE, axis=2)
+    nearest = np.where(ok, dist.argmin(axis=1), -1)
+    moving = np.abs(u_h).max(axis=1) >= MOVING_LEVER
+    active = (p > 1e-9) & ok
+    hit = k == nearest
+    match = float(hit[active].mean()) if active.any() else 0.0
+    am = active & moving
+    moving_match = float(hit[am].mean()) if am.any() else float("nan")
+    # segments of constant intended subgoal
+    starts = [i for i in range(n) if ok[i] and (i == 0 or nearest[i] != nearest[i - 1])]
+    seg_of = np.full(n, -1)
+    for s_i, s in enumerate(starts):
+        end = starts[s_i + 1] if s_i + 1 < len(starts) else n
+        seg_of[s:end] = s_i
+    lags = []
+    for s_i, s in enumerate(starts[1:], start=1):
+        end = starts[s_i + 1] if s_i + 1 < len(starts) else n
+        move = np.flatnonzero(moving[s:end])
+        if move.size == 0:
+            continue
+        m0 = s + int(move[0])
+        follow = np.flatnonzero(hit[s:end])
+        if follow.size and s + int(follow[0]) <= m0:
+            lags.append(0.0)
+            continue
+        later = np.flatnonzero(hit[m0:end])
+        t_end = t[m0 + int(later[0])] if later.size else (t[end] if end < n else t[-1])
+        lags.append(float(t_end - t[m0]))
+    misses = dict.fromkeys(MISS_CAUSES, 0.0)
+    n_active = max(int(active.sum()), 1)
+    for i in np.flatnonzero(active & ~hit):
+        si = seg_of[i]
+        before = nearest[starts[si - 1]] if si > 0 else -2
+        after = nearest[starts[si + 1]] if si + 1 < len(starts) else -2
+        if hold is not None and hold[i] > 0.5:
+            cause = "hold"
+        elif k[i] == before:
+            cause = "lag"
+        elif k[i] == after:
+            cause = "early"
+        elif 0 <= k[i] < sg.shape[0] and dist[i, k[i]] - dist[i, nearest[i]] < TIE_DISTANCE:
+            cause = "tie"
+        else:
+            cause = "wrong"
+        misses[cause] += 1.0 / n_active
+    return PredictionMeasures(
+        match=match,
+        moving_match=moving_match,
+        median_lag=float(np.median(lags)) if lags else float("nan"),
+        misses=misses,
+        n_changes=max(len(starts) - 1, 0),
+    )
