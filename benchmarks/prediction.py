@@ -6,8 +6,9 @@
 
 For each operator of the study (its seeds from
 :func:`~sc_drake.study.protocol.operator_seeds`, as in
-:func:`sc_drake.study.protocol.run_operator`): a skilled 3-cycle demonstration identified with
-``TASK_IDENTIFICATION``, then the novice's ``bsc`` and ``bsc_sa`` trials of ``--cycles``
+:func:`sc_drake.study.protocol.run_operator`): the study's skilled 3-cycle demonstration (its
+demonstrator) identified with ``TASK_IDENTIFICATION``, then the novice's ``bsc`` and ``bsc_sa``
+trials of ``--cycles``
 cycles, both with the behaviour seed + 1 as in the study, once with the intent settings of
 "before" (``TASK_INTENT``) and once with those of "after" (``PAPER_INTENT``), everything else
 from the preset; ``--intents`` adds "retuned" (``RETUNED_INTENT`` below, a candidate that is not
@@ -96,16 +97,16 @@ def measure_operator(
     population spec of :func:`sc_drake.study.population.resolve_population`; ``seed``: the
     study's master seed. Deterministic.
     """
-    from sc_drake.operators.params import SKILLED, novice
+    from sc_drake.operators.params import novice
     from sc_drake.sim.runs import TrialSpec, run_trial
     from sc_drake.sim.scenario import Scenario
     from sc_drake.study.population import resolve_population
-    from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
+    from sc_drake.study.protocol import TASK_IDENTIFICATION, demonstrate
 
     pop_seed, behaviour_seed, demo_seed = operator_seeds(seed, n_operators)[index]
     skill = novice(pop_seed, resolve_population(population)[0])
-    demo = run_trial(Scenario(mode="manual"), TrialSpec(SKILLED, demo_seed, 3))
-    model = identify_from_trial(demo, TASK_IDENTIFICATION)
+    # the study's demonstration (its demonstrator, skilled_practice by default)
+    _, model = demonstrate(Scenario(mode="manual"), demo_seed, 3, TASK_IDENTIFICATION)
     out = {}
     for preset_name, label, shared in configs:
         for mode in MODES:

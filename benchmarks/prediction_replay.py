@@ -6,7 +6,8 @@
 Each positional argument is a JSON object of ``IntentParams`` fields that replace those of the
 ``paper`` preset's intent (``{}``: the preset itself). The first run simulates, for every
 operator of the study (``StudyConfig`` seeds, as in :func:`sc_drake.study.protocol.run_operator`),
-the skilled 3-cycle demonstration, its identification and the novice's 9-cycle ``bsc`` trial
+the study's skilled 3-cycle demonstration (its demonstrator, ``skilled_practice`` by
+default), its identification and the novice's 9-cycle ``bsc`` trial
 under the ``paper`` preset, and keeps the logs in ``--logs`` (default
 ``prediction_replay_<population>_<operators>[_seed<seed>].pkl`` in the working directory);
 later runs with the same file only replay. ``--seed`` is the study's master seed (default
@@ -64,16 +65,15 @@ AMBIGUOUS_GAP = 0.02
 def simulate(index: int, n_operators: int, population: str, seed: int = StudySettings.seed) -> dict:
     """Demonstration, identification and the ``bsc`` trial of one study operator (master seed
     ``seed``)."""
-    from sc_drake.operators.params import SKILLED
     from sc_drake.sim.runs import TrialSpec, run_trial
-    from sc_drake.study.protocol import arm_scenario, identify_from_trial
+    from sc_drake.study.protocol import arm_scenario, demonstrate
 
     cfg = StudyConfig(StudySettings(n_operators=n_operators, seed=seed, population=population))
     pop_seed, behaviour_seed, demo_seed = cfg.seeds()[index]
-    demo = run_trial(
-        arm_scenario("manual", cfg.scenario), TrialSpec(SKILLED, demo_seed, cfg.demo_cycles)
+    # the study's demonstration: its demonstrator, trench and identification
+    _, model = demonstrate(
+        cfg.scenario, demo_seed, cfg.demo_cycles, cfg.identification, cfg.demo_trench
     )
-    model = identify_from_trial(demo, cfg.identification)
     trial = run_trial(
         arm_scenario("bsc", cfg.scenario),
         TrialSpec(cfg.population.sample(pop_seed), behaviour_seed + 1, cfg.assisted_cycles),
