@@ -22,7 +22,11 @@ closed loop the assistance would change the trajectory. Printed per setting:
 - **match**: share of the assisted time (logged p* > 0) in which the replayed target is the
   operator's intended subgoal (the subgoal nearest to the goal it pursues), pooled over the
   operators and as their mean;
-- **changes per cycle** of the replayed target;
+- **move**: the match over the assisted ticks in which the operator moves a lever (max |u_h|
+  ≥ 0.3), as the mean over the operators; **lag**: the median over the operators of each one's
+  median lag from its first lever motion after a change of goal to the first matching tick
+  (:func:`sc_drake.task.metrics.prediction_measures`);
+- **changes per cycle** of the replayed target, and per cycle over K (**/K**);
 - **misses**, as shares of the assisted time: *late* (the target is a subgoal the operator
   intended in the 2 s before), *early* (one it intends in the 2 s after), *near-duplicate*
   (a subgoal within 0.1 of the range of the intended one) and *other*; and, overlapping with
@@ -155,7 +159,17 @@ def figures(rec: dict, target: np.ndarray) -> dict:
     for delay in (0.5, 1.0):
         lag = int(round(delay / rec["period"]))
         late_by[delay] = int(np.sum(assisted[lag:] & (intended[:-lag] == intended[lag:])))
+    from sc_drake.task.metrics import prediction_measures
+
+    logs = dict(rec["logs"])
+    logs["target_index"] = (logs["blend_weight"][0][:n], target[:n, None].astype(float))
+    pm = prediction_measures(logs, subgoals)
     return {
+        "moving_match": pm.moving_match,
+        "median_lag": pm.median_lag,
+        "changes_per_k": int(np.sum(target[1:] != target[:-1]))
+        / max(rec["cycles"], 1)
+        / len(subgoals),
         "oracle_0.5": late_by[0.5],
         "oracle_1.0": late_by[1.0],
         "oracle_onset": int(np.sum(assisted & (onset == intended))),
@@ -180,6 +194,9 @@ def evaluate(recs: list[dict], changes: dict) -> dict:
     per = [figures(rec, replay(rec, params)) for rec in recs]
     total = {k: sum(f[k] for f in per) for k in per[0]}
     total["mean_match"] = float(np.mean([f["matched"] / max(f["assisted"], 1) for f in per]))
+    total["moving_match"] = float(np.nanmean([f["moving_match"] for f in per]))
+    total["median_lag"] = float(np.nanmedian([f["median_lag"] for f in per]))
+    total["changes_per_k"] = float(np.mean([f["changes_per_k"] for f in per]))
     return total
 
 
@@ -241,8 +258,9 @@ def main() -> None:
         futures = [client.submit(evaluate, scattered, s, pure=False) for s in settings]
         width = max(len("setting"), *(len(json.dumps(s)) for s in settings))
         print(
-            f"{'setting':{width}} {'match %':>7} {'mean %':>6} {'chg/cyc':>7} "
-            f"{'late':>5} {'early':>5} {'dup':>5} {'other':>5} {'ambig':>5}"
+            f"{'setting':{width}} {'match %':>7} {'mean %':>6} {'move %':>6} {'lag s':>5} "
+            f"{'chg/cyc':>7} {'/K':>5} {'late':>5} {'early':>5} {'dup':>5} {'other':>5} "
+            f"{'ambig':>5}"
         )
         for s, f in zip(settings, futures, strict=True):
             r = f.result()
@@ -252,7 +270,9 @@ def main() -> None:
                 ambiguous = 100 * r["ambiguous"] / a
             print(
                 f"{json.dumps(s):{width}} {100 * r['matched'] / a:7.1f} "
-                f"{100 * r['mean_match']:6.1f} {r['changes'] / r['cycles']:7.1f} "
+                f"{100 * r['mean_match']:6.1f} {100 * r['moving_match']:6.1f} "
+                f"{r['median_lag']:5.2f} {r['changes'] / r['cycles']:7.1f} "
+                f"{r['changes_per_k']:5.2f} "
                 + " ".join(
                     f"{100 * r[k] / a:5.1f}"
                     for k in ("late", "early", "dup", "other", "missed_ambiguous")

@@ -1,5 +1,6 @@
 """Tests of sc_drake.control.intent: the transition × action-direction intent predictor."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -500,3 +501,73 @@ def test_oracle_holds_its_own_target_and_keeps_the_predictor_without_a_goal():
     assert blind.target_index == alone.target_index
     assert blind.confidence == alone.confidence
     np.testing.assert_array_equal(blind.belief, alone.belief)
+
+
+GOAL = IntentParams(belief_update="filter", likelihood="goal", goal_rationality=10.0)
+
+
+def test_goal_likelihood_hand_values():
+    """Candidates A (0.1 of the range along +boom) and B (0.1 along +stick); boom lever 0.55,
+    dead band 0.1: V = 0.45 / 0.9 = 0.5, commanded boom rate 0.45 · 0.5 = 0.225 rad/s, i.e.
+    0.225 / 1.74879754 = 0.12865983 per s of the normalised range; it shortens the way to A at
+    that rate and to B not at all. β = 10, dt = 0.02: L_A = exp(10 · 0.12865983 · 0.02) =
+    exp(0.02573197) = 1.02606591, L_B = 1. From the belief (0.5, 0.5) with A ↔ B as each
+    other's successors (the switch step keeps 0.5, 0.5), the posterior on A is
+    1 / (1 + exp(-0.02573197)) = 0.50643264."""
+    q = np.array([0.0, 0.2, 1.2, 0.4])
+    r = GOAL.joints.range_array
+    sg = SubgoalSet(
+        np.stack([q + 0.1 * r * BOOM, q + 0.1 * r * STICK]), np.array([[0.0, 1.0], [1.0, 0.0]])
+    )
+    pred = TransitionDirectionPredictor(GOAL)
+    u = np.array([0.0, 0.55, 0.0, 0.0])
+    np.testing.assert_allclose(pred.goal_likelihood(sg, q, u, 0.02), [1.02606591, 1.0], atol=1e-8)
+    d = (sg.subgoals - q) / r
+    b = pred._goal_filter(sg, np.array([0.5, 0.5]), u, d, np.abs(d).max(axis=1), 0.02)
+    np.testing.assert_allclose(b, [0.50643264, 0.49356736], atol=1e-8)
+    # a lever inside the dead band commands nothing: no evidence, and away from any subgoal
+    # the belief is held
+    idle = pred._goal_filter(sg, np.array([0.7, 0.3]), u * 0.15, d, np.abs(d).max(axis=1), 0.02)
+    np.testing.assert_array_equal(idle, [0.7, 0.3])
+
+
+def test_arrival_hazard_moves_the_belief_on_by_hand():
+    """Idle at subgoal A (within the reach radius) with belief (0.9, 0.1) on A and its
+    successor B, arrival rate 2 /s, dt 0.02: a share 1 − exp(−0.04) = 0.03921056 of A's belief
+    moves to B: (0.86471050, 0.13528950). Without the hazard the belief is held."""
+    q = np.array([0.0, 0.2, 1.2, 0.4])
+    r = GOAL.joints.range_array
+    sg = SubgoalSet(np.stack([q, q + 0.3 * r * STICK]), np.array([[0.0, 1.0], [1.0, 0.0]]))
+    for rate, want in ((2.0, [0.86471050, 0.13528950]), (0.0, [0.9, 0.1])):
+        pred = TransitionDirectionPredictor(
+            IntentParams(belief_update="filter", likelihood="goal", arrival_rate=rate)
+        )
+        d = (sg.subgoals - q) / r
+        b = pred._goal_filter(sg, np.array([0.9, 0.1]), np.zeros(4), d, np.abs(d).max(axis=1), 0.02)
+        np.testing.assert_allclose(b, want, atol=1e-8)
+
+
+def test_goal_filter_does_not_lock_on_the_subgoal_at_the_pose():
+    """At subgoal A with the belief on A, a lever that heads to A's successor B moves the
+    target to B within a second (the direction likelihood's near-radius lock gives A the full
+    likelihood there); the ``"goal"`` model gives the candidate at the pose no credit."""
+    q = np.array([0.0, 0.2, 1.2, 0.4])
+    r = GOAL.joints.range_array
+    sg = SubgoalSet(np.stack([q, q + 0.3 * r * STICK]), np.array([[0.0, 1.0], [1.0, 0.0]]))
+    pred = TransitionDirectionPredictor(
+        IntentParams(
+            belief_update="filter", likelihood="goal", switch_margin=0.2, reach_radius=0.06
+        )
+    )
+    s = pred.initial_state(sg, 0)
+    s = dataclasses.replace(s, belief=np.array([0.95, 0.05]), target_index=0)
+    for _ in range(50):  # 1 s of full stick lever at A
+        s = pred.update(s, q, np.array([0.0, 0.0, 1.0, 0.0]), sg, False, 0.02)
+    assert s.target_index == 1
+
+
+def test_goal_likelihood_needs_the_filter():
+    with pytest.raises(ValueError, match="needs belief_update 'filter'"):
+        IntentParams(likelihood="goal")
+    with pytest.raises(ValueError, match="IntentParams.likelihood"):
+        IntentParams(likelihood="gaze")

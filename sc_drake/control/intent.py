@@ -26,6 +26,16 @@ stochastic transition probability"; it does not restate that algorithm. The pred
    (``τ_e = evidence_time``; falls back to the propagated belief if every score underflows).
    In both forms, when the operator is idle (``max |u_h| < idle_threshold``) the belief is
    held: no new evidence.
+4'. **Goal filter**, ``likelihood="goal"`` (with ``"filter"``): the evidence is the commanded
+   motion, ``c = v_max V(u_h) / range`` (V: the valve map, dead band removed; 1/s in
+   range-normalised units), scored per candidate by how fast it shortens the way there,
+   ``s_j = c · d_j / max(|d_j|, reach_radius)``, as a maximum-entropy goal likelihood
+   ``L_j = exp(β s_j dt)`` (Dragan & Srinivasa 2013; Ziebart et al. 2008), after the same
+   switch step as the ``"filter"``; no near-radius lock (a candidate at the pose gets
+   ``s_j ≈ 0``). When no lever opens its valve, the belief on a subgoal the pose is within
+   ``reach_radius`` of moves to that subgoal's successors at ``arrival_rate`` (the operator
+   has reached it, released its levers and will react to its next goal); otherwise it is
+   held.
 5. **Output**: target ``j* = argmax b``, confidence ``b[j*]``. With ``switch_margin = m > 0``
    the target keeps the previous one unless ``b[j*] > b[previous] + m`` (hysteresis), and the
    confidence is the belief of the target output.
@@ -67,6 +77,7 @@ from sc_drake.control.params import IntentParams
 from sc_drake.control.subgoals import ImmutableValue, SubgoalSet
 from sc_drake.control.validation import check_command, check_dt
 from sc_drake.machine.checks import check_vector
+from sc_drake.machine.valve import lever_to_velocity
 
 _EPS = 1e-12
 
@@ -321,7 +332,9 @@ class TransitionDirectionPredictor:
             if smoothing or last < 0:  # the filter keeps its belief on a visit (step 6)
                 belief = self.prior(subgoals, nearest)
             last = nearest
-        if active and smoothing:
+        if prm.likelihood == "goal":
+            belief = self._goal_filter(subgoals, belief, u_h, d, dist, dt)
+        elif active and smoothing:
             prior = self.prior(subgoals, last)  # step 3, the posterior
             score = prior * self._likelihood(a_n, d, dist)
             total = score.sum()
@@ -348,6 +361,61 @@ class TransitionDirectionPredictor:
         eta = 1.0 - math.exp(-prm.switch_rate * dt)
         moved = (1.0 - eta) * belief + eta * (belief @ self._cached_switch(subgoals))
         score = moved * self._likelihood(a_n, d, dist) ** (dt / prm.evidence_time)
+        total = score.sum()
+        return score / total if total > 0 else moved / moved.sum()
+
+    def goal_likelihood(
+        self, subgoals: SubgoalSet, q: np.ndarray, u_h: np.ndarray, dt: float
+    ) -> np.ndarray:
+        """The ``"goal"`` likelihood of one tick, ``exp(β s_j dt)``, (K,) (module docstring,
+        step 2'): ``s_j`` is the rate (normalised units per s) at which the commanded motion
+        shortens the way to candidate j."""
+        d = (subgoals.subgoals - q) * self._inv_range
+        return np.exp(self.params.goal_rationality * self._shortening(u_h, d) * dt)
+
+    def _commanded(self, u_h: np.ndarray) -> np.ndarray:
+        """The commanded joint velocity in range-normalised units, ``v_max V(u_h) / range``
+        (1/s), (4,); zeros inside the dead band."""
+        db = self.params.valve_deadband
+        v = [lever_to_velocity(u, b) for u, b in zip(u_h.tolist(), db, strict=True)]
+        return self._v_max * np.array(v) * self._inv_range
+
+    def _shortening(self, u_h: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """``s_j = c · d_j / max(|d_j|, reach_radius)`` for the commanded ``c`` and the
+        normalised offsets ``d`` (K, 4), (K,)."""
+        c = self._commanded(u_h)
+        norm = np.sqrt(np.einsum("ij,ij->i", d, d))
+        return (d @ c) / np.maximum(norm, max(self.params.reach_radius, _EPS))
+
+    def _goal_filter(
+        self,
+        subgoals: SubgoalSet,
+        belief: np.ndarray,
+        u_h: np.ndarray,
+        d: np.ndarray,
+        dist: np.ndarray,
+        dt: float,
+    ) -> np.ndarray:
+        """One step of the ``"goal"`` filter (module docstring, step 4'). With a commanded
+        motion: the operator may move on (``switch_rate``), then the goal likelihood. With
+        none (every lever inside its dead band): the belief on a subgoal the pose is within
+        ``reach_radius`` of moves to its successors at ``arrival_rate`` (reach, release,
+        react); otherwise it is held."""
+        prm = self.params
+        t = self._cached_switch(subgoals)
+        s = self._shortening(u_h, d)
+        c_any = bool(np.any(self._commanded(u_h) != 0.0))
+        if not c_any:
+            near = dist <= prm.reach_radius
+            if prm.arrival_rate <= 0.0 or not near.any():
+                return belief
+            leave = np.where(near, (1.0 - math.exp(-prm.arrival_rate * dt)) * belief, 0.0)
+            out = belief - leave + leave @ t
+            return out / out.sum()
+        eta = 1.0 - math.exp(-prm.switch_rate * dt)
+        moved = (1.0 - eta) * belief + eta * (belief @ t)
+        log_l = prm.goal_rationality * s * dt
+        score = moved * np.exp(log_l - log_l.max())
         total = score.sum()
         return score / total if total > 0 else moved / moved.sum()
 

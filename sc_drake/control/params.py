@@ -83,6 +83,10 @@ class JointSpace:
         return np.array(self.upper) - np.array(self.lower)
 
 
+#: The evidence models of the intent filter (:attr:`IntentParams.likelihood`).
+INTENT_LIKELIHOODS = ("direction", "goal")
+
+
 @dataclass(frozen=True)
 class IntentParams:
     """Intent predictor (transition prior × action-direction likelihood; see ``intent.py``).
@@ -140,6 +144,29 @@ class IntentParams:
             action says so: leaving the AEHR, or reaching G, does not mean the operator has
             finished with G (a novice's own goal is often outside the box of the identified
             subgoal, or beyond it).
+        likelihood: the evidence each tick gives about the candidates (``"filter"`` only).
+            ``"direction"``: the action-direction likelihood above (the operator's lever
+            times ``v_max``, the near-radius lock, the proximity factor). ``"goal"``: a
+            maximum-entropy goal likelihood of the *commanded* motion (Dragan & Srinivasa,
+            IJRR 2013; Ziebart et al., AAAI 2008): the lever through the valve map (dead band
+            removed, :func:`~sc_drake.machine.valve.lever_to_velocity`) times ``v_max``, in
+            range-normalised units ``c`` (1/s), and for each candidate the rate at which that
+            command shortens the way to it, ``s_j = c · d_j / max(|d_j|, reach_radius)``
+            (``d_j = (λ_j − q) / range``); per tick ``L_j = exp(goal_rationality · s_j ·
+            dt)``. A candidate at the pose gets no credit and no blame (no lock);
+            ``direction_kappa``, ``near_radius``, ``proximity_sigma`` and ``evidence_time`` are
+            not used.
+        goal_rationality: β of the ``"goal"`` likelihood, per normalised distance (> 0): the
+            odds between two candidates grow by ``e`` for each ``1 / β`` of difference in the
+            way the command has shortened to them.
+        arrival_rate: h_a, 1/s, ≥ 0 (``"goal"`` only): the hazard of moving on once the
+            operator has arrived: while its levers are released (idle) and the pose is within
+            ``reach_radius`` of a subgoal, the belief on that subgoal moves to its successors
+            at this rate (reach, release, react). 0 switches it off (the belief is held while
+            the operator is idle, as under ``"direction"``).
+        valve_deadband: the valves' dead band per joint (fraction of the lever), for the
+            ``"goal"`` likelihood's valve map; the controller built from a scenario takes the
+            scenario's hydraulics.
         joints: the joint space used to normalise directions and distances.
 
     How the values of the ``paper`` preset were chosen (``PAPER_INTENT`` in
@@ -187,10 +214,30 @@ class IntentParams:
     near_radius: float = 0.0
     switch_margin: float = 0.0
     release_restart: bool = True
+    likelihood: str = "direction"
+    goal_rationality: float = 10.0
+    arrival_rate: float = 0.0
+    valve_deadband: tuple[float, ...] = VALVE_DEAD_BAND
     joints: JointSpace = field(default_factory=JointSpace)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "v_max", _rates("IntentParams.v_max", self.v_max))
+        if self.likelihood not in INTENT_LIKELIHOODS:
+            raise ValueError(
+                f"IntentParams.likelihood must be one of {INTENT_LIKELIHOODS}, got "
+                f"{self.likelihood!r}"
+            )
+        if self.likelihood == "goal" and self.belief_update != "filter":
+            raise ValueError("IntentParams.likelihood 'goal' needs belief_update 'filter'")
+        require_positive(self, "goal_rationality")
+        require_nonnegative(self, "arrival_rate")
+        db = tuple(float(x) for x in np.ravel(self.valve_deadband))
+        if len(db) != NUM_JOINTS or not all(0.0 <= x < 1.0 for x in db):
+            raise ValueError(
+                f"IntentParams.valve_deadband must be {NUM_JOINTS} fractions in [0, 1), got "
+                f"{self.valve_deadband!r}"
+            )
+        object.__setattr__(self, "valve_deadband", db)
         if self.belief_update not in ("smoothing", "filter"):
             raise ValueError(
                 "IntentParams.belief_update must be 'smoothing' or 'filter', got "

@@ -89,6 +89,21 @@ PAPER_INTENT = replace(
 )
 
 
+#: The goal filter (``likelihood="goal"``, :mod:`sc_drake.control.intent` step 4'): the
+#: forward filter of :data:`PAPER_INTENT` with the maximum-entropy likelihood of the commanded
+#: motion and the hazard of moving on after arriving, and no near-radius lock or proximity
+#: factor. Its values are chosen on tuning seeds (docs/prediction.md); it is not part of a
+#: preset until then.
+GOAL_INTENT = replace(
+    PAPER_INTENT,
+    likelihood="goal",
+    near_radius=0.0,
+    proximity_sigma=None,
+    goal_rationality=10.0,
+    arrival_rate=2.0,
+)
+
+
 @dataclass(frozen=True)
 class SharedControlParams:
     """Parameters of the shared controller, fixed once per run or study (paper §VI-B).

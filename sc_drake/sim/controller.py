@@ -94,13 +94,15 @@ class SharedController(Diagram):
         period = self.scenario.control_period
         oracle = self.scenario.shared_control.intent_source == "oracle"
         kind = OracleIntentPredictor if oracle else IntentPredictor
+        dead_band = self.scenario.hydraulics.dead_band
+        intent = dataclasses.replace(shared.intent, valve_deadband=dead_band)
         predictor = builder.AddNamedSystem(
-            "intent_predictor", kind(self.subgoals, shared.intent, period=period)
+            "intent_predictor", kind(self.subgoals, intent, period=period)
         )
         if oracle:
             builder.ExportInput(predictor.GetInputPort("intended_goal"), "intended_goal")
         # the blender maps velocities to valve commands with the machine's own valve dead band
-        blend = dataclasses.replace(shared.blend, valve_deadband=self.scenario.hydraulics.dead_band)
+        blend = dataclasses.replace(shared.blend, valve_deadband=dead_band)
         blender = builder.AddNamedSystem("dsc_blender", DscBlender(blend, period=period))
         receivers = [predictor, blender]
         if adjust:
