@@ -104,12 +104,37 @@ def replay(rec: dict, params) -> np.ndarray:
     _, u = rec["logs"]["operator_command"]
     state = predictor.initial_state(subgoals)
     out = np.empty(len(x), dtype=int)
+    conf = np.empty(len(x))
     for i in range(len(x)):
         j = max(i - 1, 0)  # the predictor reads the pose and command of the tick before
         state = predictor.update(
             state, x[j, :4], np.clip(u[j], -1.0, 1.0), subgoals, False, rec["period"]
         )
         out[i] = state.target_index
+        conf[i] = state.confidence
+    return out, conf
+
+
+#: Confidence bins of the calibration table (lower edges; the last bin is [0.9, 1]).
+CONFIDENCE_BINS = (0.0, 0.5, 0.6, 0.7, 0.8, 0.9)
+
+
+def confidence_table(rec: dict, target: np.ndarray, conf: np.ndarray) -> np.ndarray:
+    """(ticks, hits) per confidence bin, (len(CONFIDENCE_BINS), 2), over the ticks on which
+    the operator has a goal: a hit is a target equal to the intended subgoal."""
+    from sc_drake.identification.model import SubgoalModel
+    from sc_drake.task.metrics import nearest_subgoal
+
+    subgoals = SubgoalModel.from_json(rec["model"]).subgoals
+    _, goal = rec["logs"]["operator_intended_target"]
+    n = min(len(target), len(goal))
+    has = np.all(np.isfinite(goal[:n]), axis=1)
+    intended = nearest_subgoal(subgoals, goal[:n][has])
+    hit = target[:n][has] == intended
+    b = np.searchsorted(CONFIDENCE_BINS, conf[:n][has], side="right") - 1
+    out = np.zeros((len(CONFIDENCE_BINS), 2))
+    for k in range(len(CONFIDENCE_BINS)):
+        out[k] = (np.sum(b == k), np.sum(hit[b == k]))
     return out
 
 
@@ -191,12 +216,18 @@ def evaluate(recs: list[dict], changes: dict) -> dict:
     from sc_drake.control.presets import preset
 
     params = dataclasses.replace(preset("paper").intent, **changes)
-    per = [figures(rec, replay(rec, params)) for rec in recs]
+    per, table = [], np.zeros((len(CONFIDENCE_BINS), 2))
+    for rec in recs:
+        target, conf = replay(rec, params)
+        per.append(figures(rec, target))
+        table += confidence_table(rec, target, conf)
     total = {k: sum(f[k] for f in per) for k in per[0]}
     total["mean_match"] = float(np.mean([f["matched"] / max(f["assisted"], 1) for f in per]))
     total["moving_match"] = float(np.nanmean([f["moving_match"] for f in per]))
     total["median_lag"] = float(np.nanmedian([f["median_lag"] for f in per]))
     total["changes_per_k"] = float(np.mean([f["changes_per_k"] for f in per]))
+    total["confidence_table"] = table.tolist()
+    total["ticks"] = float(table[:, 0].sum())
     return total
 
 
@@ -278,6 +309,11 @@ def main() -> None:
                     for k in ("late", "early", "dup", "other", "missed_ambiguous")
                 )
             )
+            cells = []
+            for lo, (ticks, hits) in zip(CONFIDENCE_BINS, r["confidence_table"], strict=True):
+                acc = f"{100 * hits / ticks:.0f} %" if ticks else "-"
+                cells.append(f">={lo:.1f}: {acc} of {100 * ticks / max(r['ticks'], 1):.0f} %")
+            print("    accuracy per confidence bin (share of the ticks): " + "; ".join(cells))
     print(
         f"always right but late: by 0.5 s {oracle[0]:.1f} %, by 1 s {oracle[1]:.1f} % "
         "of the assisted time"
