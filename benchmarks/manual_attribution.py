@@ -4,12 +4,12 @@
 
 For each study operator ``INDEX`` of the study in ``BEFORE_DIR`` (a ``sc-drake study --out``
 directory run before the rules existed), reruns its manual arm with today's operator and with
-each rule switched off in turn — the 0.2 s persistence of unexplained motion
+all three new rules switched off — the 0.2 s persistence of unexplained motion
 (``MachineBelief.persistence = 0``), the bound on letting the machine decide
-(``keep_own_goal``), and the held behaviours (``held_gain = 1``, ``accept_when_held``) — and
-prints the cycle times and sand of each beside the stored ones, and the manual phases accepted
-per reason. The rule whose switching-off gives back the stored results is the one that changed
-them. Nothing is chosen from these figures.
+(``keep_own_goal``), and the held behaviours (``held_gain = 1``, ``accept_when_held``), which
+must give back the stored results — and with each rule alone on; prints the cycle times of each
+beside the stored ones, and the manual phases accepted per reason. A rule alone that changes
+the stored results is one that changed them. Nothing is chosen from these figures.
 """
 
 from __future__ import annotations
@@ -31,11 +31,13 @@ from sc_drake.sim.runs import TrialSpec, run_trial  # noqa: E402
 from sc_drake.study.protocol import arm_scenario, arm_seed  # noqa: E402
 from sc_drake.study.runner import load_config  # noqa: E402
 
+_OFF = {"belief": 0.0, "keep_own_goal": False, "held_gain": 1.0, "accept_when_held": False}
 VARIANTS = {
     "today": {},
-    "no persistence": {"belief": 0.0},
-    "no keep_own_goal": {"keep_own_goal": False},
-    "no held rules": {"held_gain": 1.0, "accept_when_held": False},
+    "all three off": _OFF,
+    "persistence only": {**_OFF, "belief": None},
+    "keep_own_goal only": {**_OFF, "keep_own_goal": True},
+    "held rules only": {**_OFF, "held_gain": 3.0, "accept_when_held": True},
 }
 
 

@@ -9,7 +9,12 @@ import pytest
 from sc_drake.control.presets import PAPER, TUNED
 from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings, load_scenario
-from sc_drake.study.diagnostics import cycle_diagnostics, cycle_fates, phase_subgoals
+from sc_drake.study.diagnostics import (
+    cycle_diagnostics,
+    cycle_fates,
+    monitor_episodes,
+    phase_subgoals,
+)
 from sc_drake.study.protocol import ARMS, StudyConfig, arm_scenario, arm_shared
 from sc_drake.study.runner import load_config, operator_path, run_study
 from sc_drake.study.stats import (
@@ -147,34 +152,42 @@ def test_completion_gives_the_monitors_reason_for_an_unscored_cycle(tmp_path):
 
 
 def test_cycle_fates_follow_the_monitor_rule():
-    """Three operator cycles: the first swings out and back (scored), the second stops short
-    of the truck side (unscored, no_truck_swing), the third times out in the dump; each
-    monitor end scores at most one cycle."""
-    t = np.arange(0.0, 30.0, 0.5)
+    """Four operator cycles (10 s each): the first swings out at 2 s and back at 6 s (scored);
+    the second stops short of the truck side (no_truck_swing); the third swings out at 22 s
+    and is carried back over the trench only at 31 s, in the fourth cycle, which still counts
+    (scored); the fourth swings out again at 35 s and times out over the truck in the dump."""
+    t = np.arange(0.0, 40.0, 0.5)
     swing = np.zeros_like(t)
-    swing[(t >= 2) & (t < 6)] = 1.5  # cycle 0: out at 2 s, back at 6 s
-    swing[(t >= 12) & (t < 16)] = 0.7  # cycle 1: never past 1.0
-    swing[(t >= 22)] = 1.5  # cycle 2: out, times out over the truck
-    phase = SimpleNamespace(phase="dump", outcome="timeout", reason="")
+    swing[(t >= 2) & (t < 6)] = 1.5
+    swing[(t >= 12) & (t < 16)] = 0.7
+    swing[(t >= 22) & (t < 31)] = 1.5
+    swing[t >= 35] = 1.5
+    dump = SimpleNamespace(phase="dump", outcome="timeout", reason="")
     acc = SimpleNamespace(phase="lift", outcome="accepted", reason="held")
     recs = [
         SimpleNamespace(index=0, start_time=0.0, end_time=9.9, outcome="completed", phases=[acc]),
         SimpleNamespace(index=1, start_time=10.0, end_time=19.9, outcome="completed", phases=[]),
-        SimpleNamespace(index=2, start_time=20.0, end_time=29.9, outcome="timeout", phases=[phase]),
+        SimpleNamespace(index=2, start_time=20.0, end_time=29.9, outcome="completed", phases=[]),
+        SimpleNamespace(index=3, start_time=30.0, end_time=39.9, outcome="timeout", phases=[dump]),
     ]
-    fates = cycle_fates(t, swing, recs, [6.0], truck_swing=1.0)
+    assert monitor_episodes(t, swing, 1.0, 0.35) == [
+        (2.0, 6.0),
+        (22.0, 31.0),
+        (35.0, float("inf")),
+    ]
+    fates = cycle_fates(t, swing, recs, truck_swing=1.0, return_swing=0.35)
     assert [(f.fate, f.reason) for f in fates] == [
         ("scored", ""),
         ("unscored", "no_truck_swing"),
+        ("scored", ""),
         ("timeout", "dump"),
     ]
     assert fates[0].accepted == {"held": 1} and fates[1].max_swing == pytest.approx(0.7)
-    # a cycle that swings out but never back before the next one goes out: no_return_swing
-    swing2 = np.where((t >= 2) & (t < 12), 1.5, 0.0)
-    swing2[(t >= 12) & (t < 16)] = 1.5
-    recs2 = recs[:2]
-    fates2 = cycle_fates(t, swing2, recs2, [16.0], truck_swing=1.0)
-    assert [(f.fate, f.reason) for f in fates2] == [("unscored", "no_return_swing"), ("scored", "")]
+    # a completed cycle whose arm never comes back over the trench: no_return_swing
+    recs[3] = SimpleNamespace(
+        index=3, start_time=30.0, end_time=39.9, outcome="completed", phases=[]
+    )
+    assert cycle_fates(t, swing, recs, 1.0, 0.35)[3].reason == "no_return_swing"
 
 
 def test_a_group_no_operator_scored_is_still_printed():

@@ -186,27 +186,51 @@ class CycleFate:
         return asdict(self)
 
 
+def monitor_episodes(
+    t: np.ndarray, swing: np.ndarray, truck_swing: float, return_swing: float
+) -> list[tuple[float, float]]:
+    """The task monitor's cycles as ``(out, end)`` times, s: ``out`` the first tick at or
+    past ``truck_swing`` after the previous end, ``end`` the first tick after it at or below
+    ``return_swing`` (inf: the arm never came back). The rule of :mod:`sc_drake.task.monitor`.
+    """
+    t = np.asarray(t, float).reshape(-1)
+    swing = np.asarray(swing, float).reshape(-1)
+    n = min(len(t), len(swing))
+    out_at = None
+    episodes = []
+    for ti, si in zip(t[:n].tolist(), swing[:n].tolist(), strict=True):
+        if si >= truck_swing:
+            if out_at is None:
+                out_at = ti
+        elif out_at is not None and si <= return_swing:
+            episodes.append((out_at, ti))
+            out_at = None
+    if out_at is not None:
+        episodes.append((out_at, float("inf")))
+    return episodes
+
+
 def cycle_fates(
     t: np.ndarray,
     swing: np.ndarray,
     operator_cycles,
-    monitor_ends,
     truck_swing: float,
+    return_swing: float,
 ) -> list[CycleFate]:
     """Per operator cycle, whether the task monitor scored it, and why not.
 
-    The monitor (:mod:`sc_drake.task.monitor`) ends a cycle when the arm, having swung out to
-    ``swing >= truck_swing``, comes back to ``swing <= return_swing``. A completed operator
-    cycle is scored by the first monitor cycle end after its first swing past
-    ``truck_swing`` and before the next operator cycle's first one (each end scores one
-    cycle).
+    The monitor (:mod:`sc_drake.task.monitor`) counts a cycle each time the arm, having swung
+    out to ``swing >= truck_swing``, comes back to ``swing <= return_swing``
+    (:func:`monitor_episodes`). A completed operator cycle is scored when such an episode
+    begins within it and ends (within it or later: an arm carried back over the trench only
+    in the next cycle still counts); it is ``no_truck_swing`` when no episode begins within it,
+    and ``no_return_swing`` when its episode never ends.
 
     Args:
         t: log times, (N,) s.
         swing: swing angle at those times, (N,) rad.
         operator_cycles: the operator's :class:`~sc_drake.operators.records.CycleRecord` list.
-        monitor_ends: end times of the cycles the monitor scored, s, in order.
-        truck_swing: the monitor's truck-side threshold, rad.
+        truck_swing, return_swing: the monitor's thresholds, rad.
 
     Returns:
         one :class:`CycleFate` per operator cycle, in order.
@@ -215,39 +239,25 @@ def cycle_fates(
     swing = np.asarray(swing, dtype=float).reshape(-1)
     n = min(len(t), len(swing))
     t, swing = t[:n], swing[:n]
-    ends = sorted(float(e) for e in monitor_ends)
-    outs = []  # first time past the truck side in each operator cycle (inf: never)
-    maxima = []
+    episodes = monitor_episodes(t, swing, truck_swing, return_swing)
+    out = []
     for rec in operator_cycles:
         inside = (t >= rec.start_time) & (t <= rec.end_time)
-        s, ts = swing[inside], t[inside]
-        maxima.append(float(s.max()) if s.size else float("nan"))
-        at = np.flatnonzero(s >= truck_swing)
-        outs.append(float(ts[at[0]]) if at.size else float("inf"))
-    out = []
-    used = 0  # monitor ends claimed so far (they are claimed in order)
-    for k, rec in enumerate(operator_cycles):
+        max_swing = float(swing[inside].max()) if inside.any() else float("nan")
         accepted: dict[str, int] = {}
         for p in rec.phases:
             if p.outcome == "accepted":
                 key = p.reason or "stall"
                 accepted[key] = accepted.get(key, 0) + 1
-        later = [o for o in outs[k + 1 :] if np.isfinite(o)]
-        horizon = later[0] if later else float("inf")
-        claim = None
-        if np.isfinite(outs[k]):
-            while used < len(ends) and ends[used] < outs[k]:
-                used += 1
-            if used < len(ends) and ends[used] <= horizon:
-                claim = used
-                used += 1
+        mine = [e for e in episodes if rec.start_time <= e[0] <= rec.end_time]
         if rec.outcome == "timeout":
             last = rec.phases[-1].phase if rec.phases else ""
-            out.append(CycleFate(rec.index, "timeout", last, maxima[k], accepted))
-        elif not np.isfinite(outs[k]):
-            out.append(CycleFate(rec.index, "unscored", "no_truck_swing", maxima[k], accepted))
-        elif claim is None:
-            out.append(CycleFate(rec.index, "unscored", "no_return_swing", maxima[k], accepted))
+            fate, reason = "timeout", last
+        elif not mine:
+            fate, reason = "unscored", "no_truck_swing"
+        elif not np.isfinite(mine[0][1]):
+            fate, reason = "unscored", "no_return_swing"
         else:
-            out.append(CycleFate(rec.index, "scored", "", maxima[k], accepted))
+            fate, reason = "scored", ""
+        out.append(CycleFate(rec.index, fate, reason, max_swing, accepted))
     return out

@@ -503,8 +503,8 @@ def _stage(trial, stage: str, roles, nominal) -> StageResult:
         t_log,
         x_log[:, 0],
         trial.operator_cycles,
-        [c.t_end for c in trial.cycles],
         trial.scenario.monitor.truck_swing,
+        trial.scenario.monitor.return_swing,
     )
     return StageResult(
         stage=stage,
