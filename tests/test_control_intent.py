@@ -422,10 +422,24 @@ def replace_intent(params: IntentParams, **kw) -> IntentParams:
 
 
 def test_presets_intent():
-    """paper uses the filter (PAPER_INTENT); tuned keeps TASK_INTENT exactly."""
-    from sc_drake.control.presets import PAPER, PAPER_INTENT, TASK_INTENT, TUNED
+    """paper uses the goal filter (GOAL_INTENT, built on the direction filter PAPER_INTENT);
+    tuned keeps TASK_INTENT exactly."""
+    from sc_drake.control.presets import GOAL_INTENT, PAPER, PAPER_INTENT, TASK_INTENT, TUNED
 
-    assert PAPER.intent == PAPER_INTENT and PAPER_INTENT.belief_update == "filter"
+    assert PAPER.intent == GOAL_INTENT and GOAL_INTENT.likelihood == "goal"
+    assert (
+        dataclasses.replace(
+            GOAL_INTENT,
+            likelihood="direction",
+            near_radius=PAPER_INTENT.near_radius,
+            proximity_sigma=PAPER_INTENT.proximity_sigma,
+            goal_rationality=PAPER_INTENT.goal_rationality,
+            arrival_rate=PAPER_INTENT.arrival_rate,
+        )
+        == PAPER_INTENT
+    )
+
+    assert PAPER_INTENT.belief_update == "filter"
     assert TUNED.intent == TASK_INTENT and TASK_INTENT.belief_update == "smoothing"
 
 

@@ -294,20 +294,7 @@ class TransitionDirectionPredictor:
                 f"{state.belief.shape[0]}"
             )
         if hold:
-            # Remark 3: prediction stops; the target is held (its position tracks the set).
-            # At the onset, revert to the target the adjuster saw (see step 7).
-            j = state.target_index
-            if not state.held and state.previous_target_index >= 0:
-                j = state.previous_target_index
-            return IntentState(
-                belief=state.belief,
-                last_visited=state.last_visited,
-                target_index=j,
-                target=subgoals.subgoals[j].copy(),
-                confidence=float(state.belief[j]),
-                held=True,
-                previous_target_index=state.target_index,
-            )
+            return self._held(state, subgoals)
         # The helpers' steps fused, with their shared terms computed once (same operations,
         # so the same numbers): d = (λ − q) / range is the likelihood's normalised
         # direction, and |λ − q| / range = |d| (the range is positive).
@@ -346,6 +333,23 @@ class TransitionDirectionPredictor:
         elif active:
             belief = self._filter(subgoals, belief, a_n, d, dist, dt)
         return self._state(subgoals, belief, last, state.target_index)
+
+    @staticmethod
+    def _held(state: IntentState, subgoals: SubgoalSet) -> IntentState:
+        """Remark 3: prediction stops; the target is held (its position tracks the set). At
+        the onset, revert to the target the adjuster saw (module docstring, step 7)."""
+        j = state.target_index
+        if not state.held and state.previous_target_index >= 0:
+            j = state.previous_target_index
+        return IntentState(
+            belief=state.belief,
+            last_visited=state.last_visited,
+            target_index=j,
+            target=subgoals.subgoals[j].copy(),
+            confidence=float(state.belief[j]),
+            held=True,
+            previous_target_index=state.target_index,
+        )
 
     def _filter(
         self,

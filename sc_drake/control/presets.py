@@ -37,7 +37,9 @@ Intent prediction (the paper defers it to its reference [5]; ours is in
 ``"pass"`` visit rule and a prior floor 0.05 (successors only), measured on novice poses (a
 novice's poses scatter more than the module default 0.02 allows); ``paper`` adds the forward
 filter over the sought subgoal (:data:`PAPER_INTENT`, chosen on prediction quality alone),
-``tuned`` keeps the earlier per-tick smoothing (:data:`TASK_INTENT`).
+``tuned`` keeps the earlier per-tick smoothing (:data:`TASK_INTENT`). ``paper`` now scores the
+candidates with the goal likelihood of the commanded motion and an arrival hazard
+(:data:`GOAL_INTENT`); the direction filter stays as :data:`PAPER_INTENT`.
 
 What both share, and where it comes from (none of it is chosen from a study's outcome):
 
@@ -89,18 +91,20 @@ PAPER_INTENT = replace(
 )
 
 
-#: The goal filter (``likelihood="goal"``, :mod:`sc_drake.control.intent` step 4'): the
-#: forward filter of :data:`PAPER_INTENT` with the maximum-entropy likelihood of the commanded
-#: motion and the hazard of moving on after arriving, and no near-radius lock or proximity
-#: factor. Its values are chosen on tuning seeds (docs/prediction.md); it is not part of a
-#: preset until then.
+#: Intent prediction of the ``paper`` preset, the goal filter (``likelihood="goal"``,
+#: :mod:`sc_drake.control.intent` step 4'): the forward filter of :data:`PAPER_INTENT` (its
+#: switch rate, target margin, reach region and visit rule) with the maximum-entropy
+#: likelihood of the commanded motion and the hazard of moving on after arriving, and no
+#: near-radius lock or proximity factor. β = 10 and the arrival rate 1 /s were chosen on the
+#: tuning seeds (study master seed 7, 8 novices; the match while a lever moves, within 2 K
+#: changes a cycle and 0.5 s of median lag; docs/prediction.md), never on the study's own.
 GOAL_INTENT = replace(
     PAPER_INTENT,
     likelihood="goal",
     near_radius=0.0,
     proximity_sigma=None,
     goal_rationality=10.0,
-    arrival_rate=2.0,
+    arrival_rate=1.0,
 )
 
 
@@ -115,7 +119,7 @@ class SharedControlParams:
         name: the preset this came from (``"paper"``, ``"tuned"``, or a variant's name).
     """
 
-    intent: IntentParams = PAPER_INTENT
+    intent: IntentParams = GOAL_INTENT
     blend: BlendParams = BlendParams(
         nu=20.0, p_max=0.8, zeta_min=None, oem_reading="clamped", blend_space="velocity"
     )
