@@ -77,13 +77,14 @@ Two traits matter once assistance is mixed in, both driven by observation only:
 Held by the machine: when, since its last progress, a lever the operator pushed beyond the dead
 band got its joint moving slower than ``1 / slow_margin`` of the rate the lever calls for, for
 ``held_share`` of its patience in all (:meth:`~sc_drake.operators.belief.LeverModel.held`), the
-operator is *held*, and acts at once: its corrections push harder (the gain of the held levers times
-``held_gain``, kept for the rest of the phase), and once they are spent it accepts the pose the
-machine holds (``accept_when_held``) if it has ever seen the machine move by itself (a machine
-that never did is stuck, not steering). Motion the levers do
-not explain counts as the machine moving by itself only once it has lasted ``persistence`` (a brief
-coupling of one joint into another is not), so in manual, with a machine that does what the
-levers say, no phase is accepted through reliance.
+operator is *held* and acts at once: its corrections push harder (the gain of the held levers
+times ``held_gain``, kept for the rest of the phase), and once they are spent it accepts the
+pose the machine holds (``accept_when_held``) if it has ever seen the machine move by itself (a
+machine that never did is stuck, not steering). Both ways of letting the machine decide, this
+one and reliance's, keep the operator's own goal (``keep_own_goal``): the pose must lie within
+``max_reliance_drift`` of it on every joint. Motion the levers do not explain counts as the
+machine moving by itself only once it has lasted the belief's ``persistence`` (a brief coupling
+of one joint into another is not).
 
 The paper (§VI) describes the operators only qualitatively; no equation of it is implemented
 here.
