@@ -248,3 +248,20 @@ def test_core_box_matches_aehr_box():
     lo2, hi2 = aehr_box(sg.subgoals[2], sg.subgoals[1], prm)
     np.testing.assert_array_equal(lo, lo2)
     np.testing.assert_array_equal(hi, hi2)
+
+
+def test_release_on_retarget_ends_the_visit_with_eq18():
+    """The adjuster's half of the hold-release departure: inside g1's AEHR, a target input
+    that moves on to g2 ends the visit (eq. 18 with ρ = β a T, S ← False); without the
+    departure the visit goes on (Algorithm 2 ends it only on leaving the box or reaching G)."""
+    sg = subgoal_set()
+    q = inside_g1(sg)
+    for release, in_aehr in ((True, False), (False, True)):
+        core = SubgoalAdjusterCore(AdjustParams(beta=0.1, release_on_retarget=release))
+        s = run(core, core.initial_state(sg), q, U, 50)  # 0.5 s inside, target g1
+        s = core.update(s, q, U, 2, 0, DT)  # the target moves on to g2
+        assert s.in_aehr is in_aehr
+        if release:
+            np.testing.assert_allclose(
+                s.subgoals.subgoals[1], sg.subgoals[1] + 0.1 * V_MAX * U * 0.5, atol=1e-12
+            )

@@ -585,3 +585,29 @@ def test_goal_likelihood_needs_the_filter():
         IntentParams(likelihood="goal")
     with pytest.raises(ValueError, match="IntentParams.likelihood"):
         IntentParams(likelihood="gaze")
+
+
+def test_hold_release_moves_the_target_on_evidence_and_keeps_l_at_the_held_one():
+    """With the departure ``hold_release``, a hold on A whose operator heads to B (full stick
+    lever toward B) moves the target to B once B's belief exceeds A's by the margin, while the
+    hold is still on; when the hold ends, L is A (the subgoal held), not B. Without it the
+    target stays A for the whole hold (Remark 3)."""
+    q = np.array([0.0, 0.2, 1.2, 0.4])
+    r = GOAL.joints.range_array
+    a = q + 0.03 * r * BOOM
+    b = q + 0.3 * r * STICK
+    sg = SubgoalSet(np.stack([a, b]), np.array([[0.0, 1.0], [1.0, 0.0]]))
+    u = np.array([0.0, 0.0, 1.0, 0.0])
+    for release, want in ((True, 1), (False, 0)):
+        pred = TransitionDirectionPredictor(
+            dataclasses.replace(GOAL, hold_release=release, switch_margin=0.2)
+        )
+        s = dataclasses.replace(pred.initial_state(sg, 1), belief=np.array([0.9, 0.1]))
+        s = dataclasses.replace(s, target_index=0, previous_target_index=0)
+        for _ in range(100):  # 2 s held
+            s = pred.update(s, q, u, sg, True, 0.02)
+        assert s.held and s.held_target == 0 and s.target_index == want
+        s = pred.update(s, q, u, sg, False, 0.02)  # the hold ends
+        assert s.last_visited == 0
+    with pytest.raises(ValueError, match="hold_release needs"):
+        IntentParams(hold_release=True)

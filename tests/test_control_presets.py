@@ -31,6 +31,7 @@ def test_departures_list_everything_the_paper_does_not_say():
         "edge_floor": True,
         "floor_contains_last": False,
         "swai_deviation": False,
+        "hold_release": False,
     }
     bare = PAPER.variant("no_floor", adjust={"edge_floor": 0.0})
     assert not any(departures(bare).values())
@@ -245,3 +246,14 @@ def test_aehr_edges_hand_values():
     np.testing.assert_allclose(e2, [0.13, max(float(hstf(0.05, h)), 0.05), 0.13, 0.13])
     e3 = aehr_edges(d2, AdjustParams(edge_floor=0.0, floor_excludes_last=True))
     np.testing.assert_allclose(e3, hstf(d2, h))  # no floor: eq. 15 exactly
+
+
+def test_hold_release_is_one_departure_switched_together():
+    """The predictor's hold release and the adjuster's release on retarget are one departure:
+    ``departures()`` names it, and switching only one half is refused."""
+    both = PAPER.variant(
+        "hold_release", intent={"hold_release": True}, adjust={"release_on_retarget": True}
+    )
+    assert departures(both)["hold_release"] and not departures(PAPER)["hold_release"]
+    with pytest.raises(ValueError, match="switched together"):
+        PAPER.variant("half", intent={"hold_release": True})

@@ -17,6 +17,9 @@ last visited subgoal L (index):
 The output ``hold`` is S. The indicator of eq. 17 is evaluated at the tick's pose: a tick at
 which X is outside Ω ∩ Δ or at G contributes nothing.
 
+With ``release_on_retarget`` (a departure, off by default), a target input that differs from
+the held k also ends the visit (eq. 18, S = False): the predictor's hold release.
+
 Guard (*ours*): after a release, the same subgoal is not re-armed while it is still the target
 input (the predictor sees the release one tick later and moves on); this avoids re-entering
 the AEHR of a subgoal that was just reached.
@@ -215,7 +218,8 @@ class SubgoalAdjusterCore:
             k, lo, hi, rho = state.index, state.box_lo, state.box_hi, state.rho
 
         goal = goals[k]
-        if not _in_box(q, lo, hi) or self.reached(q, goal):
+        retarget = prm.release_on_retarget and 0 <= target_index != k
+        if not _in_box(q, lo, hi) or self.reached(q, goal) or retarget:
             # Leave the AEHR or reach G: eq. 18, S <- False.
             new = goal + rho
             if prm.clip_to_joint_space:

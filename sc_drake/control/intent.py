@@ -138,6 +138,8 @@ class IntentState(ImmutableValue):
         confidence: ``belief[target_index]``.
         held: whether the last update was under hold (Remark 3).
         previous_target_index: ``target_index`` before the last update (-1 at start).
+        held_target: the target held since the hold's onset (-1 outside a hold); the target
+            output equals it unless the hold-release departure moved on.
     """
 
     belief: np.ndarray
@@ -147,6 +149,7 @@ class IntentState(ImmutableValue):
     confidence: float
     held: bool = False
     previous_target_index: int = -1
+    held_target: int = -1
 
     def __post_init__(self) -> None:
         self.belief.setflags(write=False)
@@ -294,15 +297,19 @@ class TransitionDirectionPredictor:
                 f"{state.belief.shape[0]}"
             )
         if hold:
-            return self._held(state, subgoals)
+            held = self._held(state, subgoals)
+            if self.params.hold_release:
+                return self._released_on_evidence(held, q, u_h, subgoals, dt)
+            return held
         # The helpers' steps fused, with their shared terms computed once (same operations,
         # so the same numbers): d = (λ − q) / range is the likelihood's normalised
         # direction, and |λ − q| / range = |d| (the range is positive).
         prm = self.params
         last, belief = state.last_visited, state.belief
         if state.held:
-            # Hold released: the robot left the AEHR or reached G, so L <- G (Algorithm 2).
-            last = state.target_index
+            # Hold released: the robot left the AEHR or reached G, so L <- G (Algorithm 2);
+            # G is the target held (which the hold-release departure may have moved on from)
+            last = state.held_target if state.held_target >= 0 else state.target_index
             if prm.release_restart:
                 belief = self.prior(subgoals, last)
         d = (subgoals.subgoals - q) * self._inv_range
@@ -334,6 +341,36 @@ class TransitionDirectionPredictor:
             belief = self._filter(subgoals, belief, a_n, d, dist, dt)
         return self._state(subgoals, belief, last, state.target_index)
 
+    def _released_on_evidence(
+        self, held: IntentState, q: np.ndarray, u_h: np.ndarray, subgoals: SubgoalSet, dt: float
+    ) -> IntentState:
+        """The hold-release departure (``hold_release``): the belief keeps filtering during
+        the hold, and the target moves on once another subgoal's belief exceeds the held
+        target's by ``switch_margin`` (the adjuster then ends the visit)."""
+        prm = self.params
+        d = (subgoals.subgoals - q) * self._inv_range
+        dist = np.abs(d).max(axis=1)
+        belief = held.belief
+        if prm.likelihood == "goal":
+            belief = self._goal_filter(subgoals, belief, u_h, d, dist, dt)
+        elif max(map(abs, u_h.tolist())) >= prm.idle_threshold:
+            a_n = self._v_max * u_h * self._inv_range
+            belief = self._filter(subgoals, belief, a_n, d, dist, dt)
+        j = held.target_index
+        i = int(belief.argmax())
+        if i != j and belief[i] > belief[j] + prm.switch_margin:
+            j = i
+        return IntentState(
+            belief=belief,
+            last_visited=held.last_visited,
+            target_index=j,
+            target=subgoals.subgoals[j].copy(),
+            confidence=float(belief[j]),
+            held=True,
+            previous_target_index=held.previous_target_index,
+            held_target=held.held_target,
+        )
+
     @staticmethod
     def _held(state: IntentState, subgoals: SubgoalSet) -> IntentState:
         """Remark 3: prediction stops; the target is held (its position tracks the set). At
@@ -349,6 +386,7 @@ class TransitionDirectionPredictor:
             confidence=float(state.belief[j]),
             held=True,
             previous_target_index=state.target_index,
+            held_target=state.held_target if state.held else j,
         )
 
     def _filter(

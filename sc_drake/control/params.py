@@ -167,6 +167,11 @@ class IntentParams:
         valve_deadband: the valves' dead band per joint (fraction of the lever), for the
             ``"goal"`` likelihood's valve map; the controller built from a scenario takes the
             scenario's hydraulics.
+        hold_release: a **departure** from Remark 3 (default False): during the AEHR hold the
+            filter keeps updating its belief, and when a successor's belief exceeds the held
+            target's by ``switch_margin`` the target moves to it, which ends the hold (the
+            adjuster's :attr:`AdjustParams.release_on_retarget`, switched together); L becomes
+            the subgoal that was held. ``"filter"`` only.
         joints: the joint space used to normalise directions and distances.
 
     How the values of the ``paper`` preset were chosen (``PAPER_INTENT`` in
@@ -218,10 +223,13 @@ class IntentParams:
     goal_rationality: float = 10.0
     arrival_rate: float = 0.0
     valve_deadband: tuple[float, ...] = VALVE_DEAD_BAND
+    hold_release: bool = False
     joints: JointSpace = field(default_factory=JointSpace)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "v_max", _rates("IntentParams.v_max", self.v_max))
+        if self.hold_release and self.belief_update != "filter":
+            raise ValueError("IntentParams.hold_release needs belief_update 'filter'")
         if self.likelihood not in INTENT_LIKELIHOODS:
             raise ValueError(
                 f"IntentParams.likelihood must be one of {INTENT_LIKELIHOODS}, got "
@@ -444,6 +452,10 @@ class AdjustParams:
             target: ``a − max(a·ê, 0) ê`` with ê the unit closed-loop direction ``(G − q)/|G − q|``
             (rad), i.e. the components orthogonal to and opposing the closed-loop action.
         clip_to_joint_space: clip an adjusted subgoal to the joint limits (keeps the set in Ω).
+        release_on_retarget: a **departure** from Algorithm 2 (default False): inside the AEHR,
+            a target that differs from the held one ends the visit like leaving the box (eq. 18,
+            S ← False). It is the adjuster's half of the predictor's
+            :attr:`IntentParams.hold_release`; the two are switched together.
         v_max: full-command joint rates, rad/s (``a = v_max ⊙ u_h``).
         joints: the joint space Ω.
     """
@@ -456,6 +468,7 @@ class AdjustParams:
     reach_tolerance: float = 0.02
     swai_mode: SwaiMode = "faithful"
     clip_to_joint_space: bool = True
+    release_on_retarget: bool = False
     v_max: tuple[float, ...] = DEFAULT_V_MAX
     joints: JointSpace = field(default_factory=JointSpace)
 
@@ -496,3 +509,9 @@ def check_compatible(intent: IntentParams, adjust: AdjustParams) -> None:
         )
     if intent.joints != adjust.joints:
         raise ValueError("IntentParams.joints and AdjustParams.joints differ")
+    if bool(intent.hold_release) != bool(adjust.release_on_retarget):
+        raise ValueError(
+            "IntentParams.hold_release and AdjustParams.release_on_retarget are one departure "
+            f"and must be switched together, got {intent.hold_release} and "
+            f"{adjust.release_on_retarget}"
+        )

@@ -200,7 +200,8 @@ def departures(params: SharedControlParams) -> dict[str, bool]:
     ``zeta_floor`` (eq. 13 floored for ω < 0), ``edge_floor`` (a lower bound on the AEHR edge
     that eq. 15 does not have), ``floor_contains_last`` (an AEHR floor that may put the last
     visited subgoal inside the box, against Remark 1), ``swai_deviation`` (eq. 16 integrates
-    only part of the action). A reading of an ambiguous passage (:func:`readings`) is not a
+    only part of the action), ``hold_release`` (Remark 3's hold ends when the filter, still
+    running, moves the target on). A reading of an ambiguous passage (:func:`readings`) is not a
     departure.
     """
     b, a = params.blend, params.adjust
@@ -210,6 +211,7 @@ def departures(params: SharedControlParams) -> dict[str, bool]:
         "edge_floor": a.edge_floor > 0.0,
         "floor_contains_last": a.edge_floor > 0.0 and not a.floor_excludes_last,
         "swai_deviation": a.swai_mode != "faithful",
+        "hold_release": bool(params.intent.hold_release),
     }
 
 

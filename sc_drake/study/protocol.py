@@ -80,6 +80,10 @@ ARMS: dict[str, tuple[str, str]] = {
         "BSC/SA, eq. 15's delta read as the full edge (floor 0.13: the same smallest box)",
     ),
     "bsc_sa_no_floor": ("bsc_sa", "BSC/SA without the AEHR floor (eq. 15 alone)"),
+    "bsc_sa_hold_release": (
+        "bsc_sa",
+        "BSC/SA with the hold released on evidence (the filter runs in the AEHR; a departure)",
+    ),
     "bsc_blend_lever": ("bsc", "BSC, eq. 10 blending the valve commands as they are"),
     "bsc_sa_blend_lever": ("bsc_sa", "BSC/SA, eq. 10 blending the valve commands as they are"),
     "bsc_blend_velocity": ("bsc", "BSC, eq. 10 blending the velocities the commands stand for"),
@@ -113,6 +117,7 @@ READING_ARMS: tuple[str, ...] = (
     "bsc_sa_no_floor",
     "bsc_blend_lever",
     "bsc_sa_blend_lever",
+    "bsc_sa_hold_release",
 )
 #: The oracle bound on prediction (``--arms oracle``): each assisted arm beside the same arm
 #: with the predicted target replaced by the operator's intended subgoal at confidence 1.
@@ -141,6 +146,10 @@ def arm_shared(arm: str, base: SharedControlConfig) -> SharedControlConfig | Non
         return base.variant("edge_full", adjust={"edge_reading": "full", "edge_floor": floor})
     if arm == "bsc_sa_no_floor":
         return base.variant("no_floor", adjust={"edge_floor": 0.0})
+    if arm == "bsc_sa_hold_release":
+        return base.variant(
+            "hold_release", intent={"hold_release": True}, adjust={"release_on_retarget": True}
+        )
     for space in ("lever", "velocity"):
         if arm in (f"bsc_blend_{space}", f"bsc_sa_blend_{space}"):
             return base.variant(f"blend_{space}", blend={"blend_space": space})
