@@ -1,6 +1,6 @@
 """Two study runs side by side, per arm and group: what became of the cycles, time and sand.
 
-    python benchmarks/study_compare.py BEFORE_DIR AFTER_DIR
+    python benchmarks/study_compare.py BEFORE_DIR AFTER_DIR [--markdown]
 
 Each directory is a ``sc-drake study --out`` directory (its ``operators/NNN.json``). Prints,
 per arm and group of three cycles, for each run: the operators who completed and were scored,
@@ -63,12 +63,37 @@ def groups(ops: list[dict]) -> dict[tuple[str, str], dict]:
     return out
 
 
+def markdown(gb: dict, ga: dict) -> None:
+    """The side-by-side table as Markdown rows (completed, unscored, timeouts, time, sand)."""
+    print(
+        "| arm | cycles | completed | unscored | timeouts | cycle time [s] | sand [lb / 3 cycles] |"
+    )
+    print("|---|---|---|---|---|---|---|")
+    for key in ga:
+        b, a = gb.get(key), ga[key]
+        if b is None:
+            continue
+
+        def pair(name, fmt, b=b, a=a):
+            return f"{format(b[name], fmt)} → {format(a[name], fmt)}"
+
+        print(
+            f"| {key[0]} | {key[1]} | {b['done']}/{b['n']} → {a['done']}/{a['n']} | "
+            f"{pair('unscored', 'd')} | {pair('timeouts', 'd')} | {pair('time', '.1f')} | "
+            f"{pair('sand', '.2f')} |"
+        )
+
+
 def main() -> int:
-    if len(sys.argv) != 3:
-        print("usage: study_compare.py BEFORE_DIR AFTER_DIR", file=sys.stderr)
+    args = [a for a in sys.argv[1:] if a != "--markdown"]
+    if len(args) != 2:
+        print("usage: study_compare.py BEFORE_DIR AFTER_DIR [--markdown]", file=sys.stderr)
         return 2
-    before, after = (load(Path(p)) for p in sys.argv[1:])
+    before, after = (load(Path(p)) for p in args)
     gb, ga = groups(before), groups(after)
+    if "--markdown" in sys.argv:
+        markdown(gb, ga)
+        return 0
     print(
         f"{'arm':14s} {'cycles':6s} | {'completed':>9s} {'unscored':>8s} {'timeouts':>8s} "
         f"{'time s':>7s} {'sand lb':>7s} | {'completed':>9s} {'unscored':>8s} {'timeouts':>8s} "
@@ -102,7 +127,7 @@ def main() -> int:
                 f"outcomes {mb['outcomes']} -> {ma['outcomes']}"
             )
     print(f"  {changed} of {len(before)} changed")
-    accepted(Path(sys.argv[2]), after)
+    accepted(Path(args[1]), after)
     return 0
 
 
