@@ -45,6 +45,14 @@ def _rates(name: str, value) -> tuple[float, ...]:
     return tuple(check_vector(name, value, positive=True).tolist())
 
 
+def _dead_bands(name: str, value) -> tuple[float, ...]:
+    """Validate a valve dead band per joint (4 fractions in [0, 1)) and return a float tuple."""
+    db = tuple(float(x) for x in np.ravel(value))
+    if len(db) != NUM_JOINTS or not all(0.0 <= x < 1.0 for x in db):
+        raise ValueError(f"{name} must be {NUM_JOINTS} fractions in [0, 1), got {value!r}")
+    return db
+
+
 def _finite(name: str, value: float) -> None:
     if not math.isfinite(value):
         raise ValueError(f"{name} must be finite, got {value}")
@@ -239,13 +247,9 @@ class IntentParams:
             raise ValueError("IntentParams.likelihood 'goal' needs belief_update 'filter'")
         require_positive(self, "goal_rationality")
         require_nonnegative(self, "arrival_rate")
-        db = tuple(float(x) for x in np.ravel(self.valve_deadband))
-        if len(db) != NUM_JOINTS or not all(0.0 <= x < 1.0 for x in db):
-            raise ValueError(
-                f"IntentParams.valve_deadband must be {NUM_JOINTS} fractions in [0, 1), got "
-                f"{self.valve_deadband!r}"
-            )
-        object.__setattr__(self, "valve_deadband", db)
+        object.__setattr__(
+            self, "valve_deadband", _dead_bands("IntentParams.valve_deadband", self.valve_deadband)
+        )
         if self.belief_update not in ("smoothing", "filter"):
             raise ValueError(
                 "IntentParams.belief_update must be 'smoothing' or 'filter', got "
@@ -361,13 +365,9 @@ class BlendParams:
             raise ValueError(
                 f"BlendParams.blend_space must be one of {BLEND_SPACES}, got {self.blend_space!r}"
             )
-        db = tuple(float(x) for x in np.ravel(self.valve_deadband))
-        if len(db) != NUM_JOINTS or not all(0.0 <= x < 1.0 for x in db):
-            raise ValueError(
-                f"BlendParams.valve_deadband must be {NUM_JOINTS} fractions in [0, 1), got "
-                f"{self.valve_deadband!r}"
-            )
-        object.__setattr__(self, "valve_deadband", db)
+        object.__setattr__(
+            self, "valve_deadband", _dead_bands("BlendParams.valve_deadband", self.valve_deadband)
+        )
         if self.oem_reading not in OEM_READINGS:
             raise ValueError(
                 f"BlendParams.oem_reading must be one of {OEM_READINGS}, got {self.oem_reading!r}"
