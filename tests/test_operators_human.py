@@ -612,3 +612,53 @@ def test_one_tick_of_unexplained_motion_is_not_the_machine_moving_by_itself():
     for _ in range(steps):  # a motion that lasts
         op.step(st, q, np.array([0.09, 0.0, 0.0, 0.0]), view)
     assert st.machine_moved_at > -np.inf
+
+
+def _stall_outcome(skill, moved_at_offset):
+    """The stall rule on a pose whose summed time-to-go covers 90 % of the way but whose swing
+    covered 20 % of its own, 0.24 rad from the goal (beyond ``max_reliance_drift``), once the
+    corrections are spent; the machine last seen moving by itself ``moved_at_offset`` s after
+    the phase began (None: never). Returns the phase index after the check and its record."""
+    op = HumanOperator(skill, dt=DT, max_cycles=1)
+    st = op.initial_state(0)
+    view = FlatTerrain(-0.02)
+    q0 = Q_HOME.copy()
+    for _ in range(5):
+        op.step(st, q0, np.zeros(4), view)
+    vs, vb = op._v_max_list[0], op._v_max_list[1]
+    # swing 0.3 rad, boom b rad, with 0.24 / vs = 0.1 (0.3 / vs + b / vb): summed covered 0.9
+    b = (0.24 / vs / 0.1 - 0.3 / vs) * vb
+    goal = q0 + np.array([0.3, b, 0.0, 0.0])
+    st.target = st.own_target = goal
+    st.tolerance = np.full(4, 0.01)
+    st.phase_q0 = tuple(q0.tolist())
+    st.initial_distance = op._distance(st, tuple(q0.tolist()))
+    q_seen = tuple((q0 + np.array([0.06, b, 0.0, 0.0])).tolist())
+    st.best_distance = op._distance(st, q_seen)  # no progress since last_progress
+    t = st.phase_start + 20.0
+    st.last_progress, st.react_until = st.phase_start, 0.0
+    st.corrections = skill.max_corrections
+    st.machine_moved_at = -np.inf if moved_at_offset is None else st.phase_start + moved_at_offset
+    phase = st.phase
+    op._check_progress(st, t, q_seen, view, None)
+    return phase, st.phase, (st.phase_log[-1] if st.phase_log else None), st.corrections
+
+
+def test_a_pose_short_on_one_joint_is_not_accepted_from_a_machine_seen_steering():
+    """The stall rule accepts a pose whose summed time-to-go covered the accept fraction; once
+    the machine was seen moving by itself in the phase, every joint must have covered it (or
+    the pose lie within max_reliance_drift of the operator's own goal): the operator neither
+    accepts nor starts a new plan (its corrections stay as they were). With
+    ``each_joint_when_steered`` off, or a machine never seen moving, it accepts."""
+    skill = with_overrides(novice(2), max_reliance_drift=0.1, accept_fraction=0.5)
+    before, after, rec, _ = _stall_outcome(skill, None)
+    assert after == before + 1 and (rec.outcome, rec.reason) == ("accepted", "stall")
+    before, after, rec, corrections = _stall_outcome(skill, 1.0)
+    assert after == before and rec is None and corrections == skill.max_corrections
+    off = with_overrides(skill, each_joint_when_steered=False)
+    before, after, rec, _ = _stall_outcome(off, 1.0)
+    assert after == before + 1 and (rec.outcome, rec.reason) == ("accepted", "stall")
+    # near its own goal on every joint, the steered pose is accepted
+    near = with_overrides(skill, max_reliance_drift=0.3)
+    before, after, rec, _ = _stall_outcome(near, 1.0)
+    assert after == before + 1 and rec.outcome == "accepted"

@@ -82,7 +82,10 @@ times ``held_gain``, kept for the rest of the phase), and once they are spent it
 pose the machine holds (``accept_when_held``) if it has ever seen the machine move by itself (a
 machine that never did is stuck, not steering). Both ways of letting the machine decide, this
 one and reliance's, keep the operator's own goal (``keep_own_goal``): the pose must lie within
-``max_reliance_drift`` of it on every joint. Motion the levers do not explain counts as the
+``max_reliance_drift`` of it on every joint; so does the plain stall rule once the machine has
+been seen moving by itself in the phase, unless every joint covered its accept fraction of its
+own way (``each_joint_when_steered``); otherwise the operator keeps its levers on its goal
+without a new plan. Motion the levers do not explain counts as the
 machine moving by itself only once it has lasted the belief's ``persistence`` (a brief coupling
 of one joint into another is not).
 
@@ -167,6 +170,7 @@ class OperatorState:
             the end of a pause at a reversal.
         max_levers: levers a sequential operator may use in the current move (0: its
             ``max_active_joints``).
+        phase_q0: the pose perceived when the current phase began, 4 floats, rad.
         acting_from: when the operator first acts in the current phase (after its reaction
             time and any pause), s.
         unexplained_since: start of the current unbroken run of motion the levers do not
@@ -188,6 +192,7 @@ class OperatorState:
     phase: int = 0
     cycle: int = 0
     phase_start: float = 0.0
+    phase_q0: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
     cycle_start: float = 0.0
     phase_target: PhaseTarget | None = None
     own_target: np.ndarray = field(default_factory=lambda: np.full(4, np.nan))
@@ -464,6 +469,37 @@ class HumanOperator:
             abs(g - q) <= bound for g, q in zip(state.own_target.tolist(), q_seen, strict=True)
         )
 
+    def _not_the_machines(
+        self, state: OperatorState, q_seen: tuple[float, ...], led: bool, own: bool
+    ) -> bool:
+        """Whether the stall rule may accept the pose: a stalled pose that a machine seen moving
+        by itself (in this phase, or as progress stopped: ``led``) holds may be the machine's
+        choice, so the operator accepts it only near its own goal (``own``) or with every joint
+        past its usual accept fraction of its own way (``each_joint_when_steered``); otherwise
+        it keeps its levers on its goal, without a new plan."""
+        sk = self.skill
+        steered = led or state.machine_moved_at >= state.phase_start
+        if not sk.each_joint_when_steered or not steered or own:
+            return True
+        return self._covered_each(state, q_seen) >= sk.accept_fraction
+
+    def _covered_each(self, state: OperatorState, q_seen: tuple[float, ...]) -> float:
+        """The least share of its own way (from the phase-start pose to the goal) that any
+        joint has covered; joints that started within their tolerance of the goal count as
+        covered (1)."""
+        least = 1.0
+        for g, q0, q, tol in zip(
+            state.target.tolist(),
+            state.phase_q0,
+            q_seen,
+            state.tolerance.tolist(),
+            strict=True,
+        ):
+            way = abs(g - q0)
+            if way > tol:
+                least = min(least, 1.0 - abs(g - q) / way)
+        return least
+
     def _distance(self, state: OperatorState, q_seen: tuple[float, ...]) -> float:
         """Time-to-go ``Σ_i |q*_i - q̂_i| / v_max_i`` (s), summed in numpy's order for 4."""
         a, b, c, d = (
@@ -545,6 +581,7 @@ class HumanOperator:
         state.acting_from = state.react_until
         state.initial_distance = self._distance(state, q_seen)
         state.best_distance = state.initial_distance
+        state.phase_q0 = q_seen
 
     def _close_phase(
         self,
@@ -616,6 +653,25 @@ class HumanOperator:
         if state.phase < DONE_PHASE:
             self._pause(state, duration)
 
+    def _dump_over(
+        self, state: OperatorState, t: float, within: bool, load: float | None
+    ) -> bool | None:
+        """In the dump phase: None before the bucket got to the truck (the patience rule
+        applies), then whether the dump is over (held ``dump_dwell`` and emptied, or held
+        ``dump_wait_max``)."""
+        sk = self.skill
+        if within and math.isnan(state.dump_reached_at):
+            state.dump_reached_at = t
+        if math.isnan(state.dump_reached_at):
+            return None
+        held = t - state.dump_reached_at
+        emptied = (
+            load is None
+            or math.isnan(state.dump_entry_load)
+            or load <= 0.05 * state.dump_entry_load + 1e-9
+        )
+        return held >= sk.dump_dwell and (emptied or held >= sk.dump_wait_max)
+
     def _check_progress(
         self,
         state: OperatorState,
@@ -627,16 +683,9 @@ class HumanOperator:
         sk = self.skill
         within = self._bucket_at_goal(state, q_seen)
         if PHASES[state.phase] == "dump":
-            if within and math.isnan(state.dump_reached_at):
-                state.dump_reached_at = t
-            if not math.isnan(state.dump_reached_at):
-                held = t - state.dump_reached_at
-                emptied = (
-                    load is None
-                    or math.isnan(state.dump_entry_load)
-                    or load <= 0.05 * state.dump_entry_load + 1e-9
-                )
-                if held >= sk.dump_dwell and (emptied or held >= sk.dump_wait_max):
+            over = self._dump_over(state, t, within, load)
+            if over is not None:
+                if over:
                     self._advance(state, "reached", t, q_seen, terrain, load)
                 return
         elif within:
@@ -690,7 +739,11 @@ class HumanOperator:
         if not stalled:
             return
         if state.corrections >= sk.max_corrections and covered >= need:
-            self._advance(state, "accepted", t, q_seen, terrain, load, "stall")
+            if self._not_the_machines(state, q_seen, led, own):
+                self._advance(state, "accepted", t, q_seen, terrain, load, "stall")
+            # otherwise the pose may be the machine's: the operator neither accepts it nor
+            # starts over (a new plan would release the levers for a reaction time); it keeps
+            # its levers on its own goal until it gets there or the phase times out
             return
         # correct: re-plan from where the machine is (beyond max_corrections the operator
         # keeps trying like this until a timeout abandons the cycle)
