@@ -1,8 +1,8 @@
 """Identification quality per demonstration style: MCV (each alignment, each subgoal rule)
-against the threshold and change-point baselines, for 3, 6 and 10 cycles.
+against the threshold and change-point baselines, for 3, 8 and 12 cycles.
 
     python benchmarks/identification_quality.py [--seeds 3] [--tune-seeds 3]
-        [--cycles 3,6,10] [--styles clean,noise,...] [--workers 2] [--only tune,table]
+        [--cycles 3,8,12] [--styles clean,noise,...] [--workers 2] [--only tune,table]
         [--out benchmarks_out/identification_quality.jsonl]
 
 Prints measured figures; asserts nothing. Two sections, on disjoint seeds:
@@ -25,7 +25,12 @@ throughout, holding included), ``staggered`` (joints start one after another), `
 moves stop mid-way at rest for 0.3-1.0 s), ``deepening`` (the dig waypoints move 0.015 rad
 down and 0.01 rad in per cycle; truth: their mean), ``rc`` (an RC-logger CSV: PWM duty,
 cylinder lengths in cm, about 19 Hz with +-30 % jitter, of the staggered style with taps,
-read back through ``read_log``). Every demonstration is made from its seed alone, so the
+read back through ``read_log``). Held-out styles, written before any setting was compared on
+them and left out of the tuning section (:mod:`sc_drake.identification.heldout_styles`):
+``mixed`` (staggered joints, misses and taps, white command noise 0.12 on every sample),
+``skipping`` (the mixed style with each inner step left out of a cycle with probability 0.2),
+``revisit`` (the mixed style with the truck pose visited twice a cycle) and ``slow_rate`` (the
+mixed style at 20 Hz). Every demonstration is made from its seed alone, so the
 figures do not depend on ``--workers``. Results are appended to ``--out`` as each demonstration
 finishes, and a rerun with the same ``--out`` skips those already there.
 """
@@ -67,6 +72,12 @@ from sc_drake.identification.demo_styles import (
     rc_states_to_joints,
     write_rc_csv,
 )
+from sc_drake.identification.heldout_styles import (
+    MixedDemoParams,
+    generate_mixed_demo,
+    generate_revisit_demo,
+    generate_skipping_demo,
+)
 from sc_drake.identification.logio import DemoLog
 from sc_drake.identification.mcv import ALIGNMENTS
 from sc_drake.identification.recurrence import RecurrenceParams
@@ -78,6 +89,10 @@ BOUND = ClusteringParams.max_components
 
 def _base(cycles: int, **kw: float) -> SyntheticDemoParams:
     return SyntheticDemoParams(n_cycles=cycles, **kw)
+
+
+def _mixed(cycles: int, **kw: float) -> MixedDemoParams:
+    return MixedDemoParams(StaggeredDemoParams(_base(cycles, **kw)))
 
 
 def _synthetic(demo) -> tuple[DemoLog, np.ndarray, Callable[[np.ndarray], np.ndarray]]:
@@ -110,7 +125,14 @@ STYLES: dict[str, Callable[[int, int], tuple]] = {
     "hesitant": lambda c, s: _synthetic(generate_hesitant_demo(HesitantDemoParams(_base(c)), s)),
     "deepening": lambda c, s: _synthetic(generate_deepening_demo(DeepeningDemoParams(_base(c)), s)),
     "rc": _rc,
+    # held-out styles (sc_drake.identification.heldout_styles): reported, never tuned on
+    "mixed": lambda c, s: _synthetic(generate_mixed_demo(_mixed(c), s)),
+    "skipping": lambda c, s: _synthetic(generate_skipping_demo(_mixed(c), s)),
+    "revisit": lambda c, s: _synthetic(generate_revisit_demo(_mixed(c), s)),
+    "slow_rate": lambda c, s: _synthetic(generate_mixed_demo(_mixed(c, rate_hz=20.0), s)),
 }
+#: Styles that no setting is chosen on: the tuning section leaves them out.
+HELD_OUT = ("mixed", "skipping", "revisit", "slow_rate")
 
 
 def methods() -> dict[str, IdentificationParams]:
@@ -265,9 +287,13 @@ def _mean(results: list[dict], style: str, cycles: int, row: str, key: str) -> f
     return float(np.mean(vals)) if vals else float("nan")
 
 
-def _section(args, seeds: range, rows, bounds: bool, out: Path | None) -> tuple[list, str]:
-    """Every style x cycle count x seed through ``rows``; the results and a summary phrase."""
-    tasks = [(s, c, seed) for s in args.styles for c in args.cycles for seed in seeds]
+def _section(
+    args, seeds: range, rows, bounds: bool, out: Path | None, tuning: bool = False
+) -> tuple[list, str]:
+    """Every style x cycle count x seed through ``rows`` (when ``tuning``, the held-out styles
+    left out); the results and a summary phrase."""
+    styles = [s for s in args.styles if not (tuning and s in HELD_OUT)]
+    tasks = [(s, c, seed) for s in styles for c in args.cycles for seed in seeds]
     t0 = time.perf_counter()
     res = _gather(tasks, rows, bounds, out, args.workers)
     return res, f"{len(tasks)} demonstrations, {time.perf_counter() - t0:.0f} s"
@@ -276,7 +302,7 @@ def _section(args, seeds: range, rows, bounds: bool, out: Path | None) -> tuple[
 def tune(args: argparse.Namespace, out: Path | None) -> None:
     seeds = range(100, 100 + args.tune_seeds)
     rows = candidates()
-    res, done = _section(args, seeds, rows, False, out)
+    res, done = _section(args, seeds, rows, False, out, tuning=True)
     print(f"\n1. Tuning seeds {seeds.start}..{seeds.stop - 1}: recurrent-rule settings ({done})")
     print(
         "   setting                          | found<=0.10 | redundant | found-redundant | sum|K-7|"
@@ -321,7 +347,8 @@ def table(args: argparse.Namespace, out: Path | None) -> None:
         ("seconds", "s/fit"),
     ]
     for style in args.styles:
-        print(f"\n   style {style}")
+        mark = " (held-out: never tuned on)" if style in HELD_OUT else ""
+        print(f"\n   style {style}{mark}")
         print("   | method | cycles | " + " | ".join(h for _, h in cols) + " |")
         print("   |---|---|" + "---|" * len(cols))
         for name in rows:
@@ -338,7 +365,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=3, help="reported seeds 0..S-1")
     parser.add_argument("--tune-seeds", type=int, default=3, help="tuning seeds 100..")
-    parser.add_argument("--cycles", default="3,6,10")
+    parser.add_argument("--cycles", default="3,8,12")
     parser.add_argument("--styles", default=",".join(STYLES))
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--only", default="tune,table")

@@ -298,6 +298,7 @@ def _simulate(
     move: Callable[[_Integrator, FloatArray], None],
     pause: Callable[[_Integrator, float], None],
     drift: FloatArray | None = None,
+    plan: Callable[[int, int], list[tuple[int, int]]] | None = None,
 ) -> SyntheticDemo:
     """The visits of a demonstration style: jittered targets, then per visit a move to it
     (``move(sim, delta)``, not before the first) and a pause (``pause(sim, seconds)``).
@@ -310,6 +311,9 @@ def _simulate(
         drift: (K, m) change of each waypoint per cycle (cycle c's target moves by
             ``c * drift``, state units), or None. The truth (``subgoals``) is then each
             waypoint's mean over the cycles, ``nominal + (n_cycles - 1) / 2 * drift``.
+        plan: ``plan(n_cycles, K)`` gives the visits as (cycle, waypoint) pairs, drawn after
+            the targets (None: every waypoint of every cycle in order, then the return to the
+            first).
     """
     nominal = np.asarray(p.waypoints, dtype=float)
     k, m = nominal.shape
@@ -322,16 +326,19 @@ def _simulate(
     if p.limits is not None:
         lim = np.asarray(p.limits)
         targets = np.clip(targets, lim[0], lim[1])
-    plan = [(c, j) for c in range(p.n_cycles) for j in range(k)] + [(p.n_cycles, 0)]
+    if plan is None:
+        visits = [(c, j) for c in range(p.n_cycles) for j in range(k)] + [(p.n_cycles, 0)]
+    else:
+        visits = plan(p.n_cycles, k)
     sim = _Integrator(targets[0, 0], np.asarray(p.v_max, dtype=float), 1.0 / p.rate_hz, rng)
     arrival, departure = [], []
-    for v, (c, j) in enumerate(plan):
+    for v, (c, j) in enumerate(visits):
         if v > 0:
             move(sim, targets[c, j] - sim.q)
         arrival.append(sim.count)
-        pause(sim, p.final_pause_s if v == len(plan) - 1 else rng.uniform(*p.pause_s))
+        pause(sim, p.final_pause_s if v == len(visits) - 1 else rng.uniform(*p.pause_s))
         departure.append(sim.count)
-    return sim.demo(p, targets, plan, arrival, departure, truth)
+    return sim.demo(p, targets, visits, arrival, departure, truth)
 
 
 def _moves_and_pauses(
