@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from sc_drake.cli import main
+from sc_drake.operators.params import novice
 from sc_drake.sim.lcm_selftest import (
     equivalence,
     loopback_parts,
@@ -28,6 +29,8 @@ from sc_drake.sim.lcm_selftest import (
     stall,
     time_to_zero,
 )
+from sc_drake.sim.runs import TrialHook, TrialSpec, run_trial
+from sc_drake.sim.scenario import Scenario, StationConfig
 from sc_drake.systems.lcm_io import HOLD_MALFORMED, HOLD_STALE, decode_signal, encode_signal
 
 
@@ -178,3 +181,40 @@ def test_a_teleop_session_drives_the_loopback_machine(tmp_path):
     assert summary.ended_by == "duration" and summary.rows >= 20
     rows = list(csv.DictReader(open(tmp_path / "t.csv")))
     assert float(rows[-1]["station_live"]) == 1.0 and float(rows[-1]["station_messages"]) >= 20
+
+
+class _LoopSeen(TrialHook):
+    """Keeps the trial's closed loop (to look at its soil, monitor and visualizer)."""
+
+    def on_start(self, run) -> None:
+        self.loop = run.loop
+
+
+def _recorded_trial(kind: str, record: bool):
+    """A 1 s manual trial on station ``kind`` with a Meshcat on localhost: (result, loop,
+    length of the saved Meshcat page)."""
+    from sc_drake.viz.meshcat import start_meshcat
+
+    meshcat = start_meshcat()
+    seen = _LoopSeen()
+    scenario = Scenario(mode="manual", station=StationConfig(kind=kind, lcm_url="memq://"))
+    spec = TrialSpec(novice(1), 0, 1, time_limit=1.0)
+    result = run_trial(scenario, spec, meshcat=meshcat, record=record, hooks=[seen])
+    return result, seen.loop, len(meshcat.StaticHtml())
+
+
+@pytest.mark.parametrize("kind", ["sim", "lcm_loopback", "lcm"])
+def test_a_recorded_trial_runs_on_every_station_kind(kind):
+    """record=True works on every station kind: the machine's drawing is recorded where the
+    loop has one (the station's, or the loopback machine's), and over a machine in another
+    process (``lcm``, here nobody answers on ``memq://``) there is none and the trial runs."""
+    result, loop, page = _recorded_trial(kind, record=True)
+    assert result.sim_time == 1.0 and loop.monitor is not None
+    assert (loop.soil is not None) == (kind == "sim")
+    if kind == "lcm":
+        assert loop.visualizer is None
+        assert not result.logs["station_link"][1][:, 0].any(), "no machine: never live"
+        return
+    _, _, plain = _recorded_trial(kind, record=False)
+    assert loop.visualizer is not None
+    assert page > plain + 20_000, "the recorded animation is in the saved page"

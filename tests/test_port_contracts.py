@@ -41,7 +41,7 @@ from sc_drake.sim.lcm_station import (
 )
 from sc_drake.sim.runs import StoppingPoints
 from sc_drake.sim.scenario import Scenario, StationConfig
-from sc_drake.sim.station import ExcavatorStation
+from sc_drake.sim.station import STATION_PORTS, ExcavatorStation, StationPorts
 from sc_drake.systems.hydraulic_actuator import HydraulicActuator
 from sc_drake.systems.lcm_io import (
     LcmSignalPublisher,
@@ -403,6 +403,29 @@ def test_same_output_after_a_context_reset(case):
             assert a == b, f"{name}: output '{port.get_name()}' differs after a reset"
         else:
             np.testing.assert_array_equal(a, b, err_msg=f"{name}: '{port.get_name()}'")
+
+
+STATIONS = ("ExcavatorStation", "ExcavatorStationInterface", "LcmExcavatorMachine")
+
+
+def test_the_station_port_table_is_the_documented_one():
+    """STATION_PORTS holds the documented station ports, sizes included."""
+    assert {n: STATION_PORTS.size(n) for n in STATION_PORTS.inputs} == {"valve_command": 4}
+    assert {n: STATION_PORTS.size(n) for n in STATION_PORTS.outputs} == STATION_OUT
+    with pytest.raises(ValueError, match="one size per port name"):
+        StationPorts(("valve_command",), "state", "terrain", (), (), (("state", 8),))
+
+
+@pytest.mark.parametrize("name", STATIONS)
+def test_every_station_kind_exports_the_port_table_first(name):
+    """Each station builder (and the machine that passes the station through) exports the
+    table's outputs, in its order, before any port of its own; the two stations the controller
+    drives take exactly the table's inputs."""
+    system = CASES[name].make()
+    outputs = [p.get_name() for p in _outputs(system)]
+    assert outputs[: len(STATION_PORTS.outputs)] == list(STATION_PORTS.outputs), name
+    if name != "LcmExcavatorMachine":
+        assert tuple(p.get_name() for p in _inputs(system)) == STATION_PORTS.inputs, name
 
 
 def test_every_system_class_has_a_case():

@@ -31,6 +31,9 @@ from sc_drake.sim.scenario import Scenario
 from sc_drake.systems.hydraulic_actuator import HydraulicActuator, reference_hold
 from sc_drake.viz.excavator_viz import CylinderVisualizer
 
+#: Name of the machine's ``MeshcatVisualizer`` (:func:`add_excavator`, with a Meshcat).
+VISUALIZER_NAME = "meshcat_visualizer"
+
 
 def models_dir() -> Path:
     """Folder of the shipped models (with ``package.xml``): the installed ``sc_drake.models``
@@ -138,6 +141,7 @@ def add_excavator(
             meshcat,
             MeshcatVisualizerParams(role=Role.kIllustration, prefix="visualizer"),
         )
+        visualizer.set_name(VISUALIZER_NAME)
         cylinders = builder.AddNamedSystem("cylinder_visualizer", CylinderVisualizer(meshcat))
         builder.Connect(plant.get_state_output_port(model), cylinders.get_input_port(0))
     return ExcavatorHandles(plant, scene_graph, hydraulics, hold, visualizer, model)

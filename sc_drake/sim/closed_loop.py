@@ -15,7 +15,10 @@ The closed loop only wires three parts, each a named system:
   mode (``manual``: a pass-through; ``bsc``: intent prediction + DSC blending toward the
   nominal subgoals; ``bsc_sa``: ``bsc`` plus the subgoal adjuster);
 - the **station**, :class:`~sc_drake.sim.station.ExcavatorStation`: plant, hydraulics, soil
-  and task monitor.
+  and task monitor; or its twin over LCM. The loop uses the station's ports
+  (:data:`~sc_drake.sim.station.STATION_PORTS`) and finds its soil model, task monitor and
+  Meshcat visualizer by name (:data:`~sc_drake.sim.station.STATION_SYSTEMS`); a kind without
+  one of them gives None there.
 
 An optional **gate** goes between the controller and the station: any system with a
 ``command`` input (4) and a ``valve_command`` output (4), such as teleop's
@@ -31,14 +34,19 @@ import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.geometry import Meshcat
+from pydrake.geometry import Meshcat, MeshcatVisualizer
 from pydrake.systems.framework import Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
 from sc_drake.sim.controller import SharedController
 from sc_drake.sim.lcm_station import ExcavatorStationInterface, make_station
 from sc_drake.sim.scenario import Scenario
-from sc_drake.sim.station import ExcavatorStation
+from sc_drake.sim.station import (
+    STATION_PORTS,
+    STATION_SYSTEMS,
+    ExcavatorStation,
+    find_subsystem,
+)
 from sc_drake.systems.shared_control import DscBlender, IntentPredictor, SubgoalAdjuster
 from sc_drake.systems.soil_system import SoilModel
 from sc_drake.systems.task_monitor import TaskMonitor
@@ -109,12 +117,24 @@ class ClosedLoopParts:
 
     @property
     def soil(self) -> SoilModel | None:
-        """The station's soil model (None when the station is a machine over LCM)."""
-        return self.station.soil
+        """The station's soil model, found by name (None when the station is a machine over
+        LCM: the soil is at the machine)."""
+        return find_subsystem(self.station, STATION_SYSTEMS.soil)
+
+    @property
+    def visualizer(self) -> MeshcatVisualizer | None:
+        """The station's Meshcat visualizer of the machine, found by name.
+
+        None without a Meshcat, and whenever the station is a twin over LCM: the interface
+        draws nothing (in ``lcm_loopback`` the simulated machine beside it does, see
+        :attr:`ClosedLoop.visualizer`; in ``lcm`` the machine is another process and draws in
+        its own Meshcat, if any).
+        """
+        return find_subsystem(self.station, STATION_SYSTEMS.visualizer)
 
     def terrain(self, context):
         """The station's terrain now (a :class:`~sc_drake.soil.heightmap.TerrainView`)."""
-        return self.station.GetOutputPort("terrain").Eval(
+        return self.station.GetOutputPort(STATION_PORTS.terrain).Eval(
             self.station.GetMyContextFromRoot(context)
         )
 
@@ -128,9 +148,9 @@ class ClosedLoopParts:
         return self.station
 
     @property
-    def monitor(self) -> TaskMonitor:
-        """The station's task monitor."""
-        return self.station.monitor
+    def monitor(self) -> TaskMonitor | None:
+        """The station's task monitor, found by name (every station kind shipped has one)."""
+        return find_subsystem(self.station, STATION_SYSTEMS.monitor)
 
     @property
     def predictor(self) -> IntentPredictor | None:
@@ -153,10 +173,14 @@ class ClosedLoopParts:
         return log.sample_times().copy(), log.data().T.copy()
 
     def cycles(self, context, params: MonitorParams | None = None) -> list[CycleResult]:
-        """Finished cycles scored from the logged swing and truck load."""
+        """Finished cycles scored from the logged swing and truck load (by ``params``;
+        default: the station's task monitor's, else the scenario's cycle rule)."""
         t, x = self.log(context, "state")
         _, load = self.log(context, "truck_load")
-        return score_log(t, x[:, 0], load[:, 0], params or self.monitor.params)
+        if params is None:
+            monitor = self.monitor
+            params = self.scenario.monitor.to_params() if monitor is None else monitor.params
+        return score_log(t, x[:, 0], load[:, 0], params)
 
 
 @dataclass(frozen=True)
@@ -164,6 +188,15 @@ class ClosedLoop(ClosedLoopParts):
     """A built closed-loop diagram: :class:`ClosedLoopParts` and the ``diagram``."""
 
     diagram: Diagram
+
+    @property
+    def visualizer(self) -> MeshcatVisualizer | None:
+        """The machine's Meshcat visualizer anywhere in the loop, found by name: the
+        station's, or in ``lcm_loopback`` the simulated machine's beside the interface.
+
+        None without a Meshcat, and in ``lcm``: the machine runs in another process.
+        """
+        return find_subsystem(self.diagram, STATION_SYSTEMS.visualizer, nested=True)
 
 
 #: Controller outputs logged, when the controller has them.
@@ -222,10 +255,10 @@ def _logged_ports(station, controller, operator) -> dict:
     logged = {
         n: controller.GetOutputPort(n) for n in CONTROLLER_LOGGED if controller.HasOutputPort(n)
     }
-    logged["state"] = station.GetOutputPort("state")
+    logged["state"] = station.GetOutputPort(STATION_PORTS.state)
     logged["operator_command"] = operator.GetOutputPort("operator_command")
     logged["blended_command"] = controller.GetOutputPort("blended_command")
-    for name in ("bucket_load", "truck_load", "spilled"):
+    for name in STATION_PORTS.volumes:
         logged[name] = station.GetOutputPort(name)
     for name in ("intended_target", "phase", "cycle"):
         if operator.HasOutputPort(name):
@@ -267,7 +300,9 @@ def add_closed_loop(
     u_h = operator.GetOutputPort("operator_command")
     builder.Connect(u_h, controller.GetInputPort("operator_command"))
     if controller.HasInputPort("state"):
-        builder.Connect(station.GetOutputPort("state"), controller.GetInputPort("state"))
+        builder.Connect(
+            station.GetOutputPort(STATION_PORTS.state), controller.GetInputPort("state")
+        )
     if controller.HasInputPort("intended_goal"):
         if not operator.HasOutputPort("intended_target"):
             raise ValueError(
@@ -282,7 +317,8 @@ def add_closed_loop(
         builder.AddSystem(gate)
         builder.Connect(u_b, gate.GetInputPort("command"))
         u_b = gate.GetOutputPort("valve_command")
-    builder.Connect(u_b, station.GetInputPort("valve_command"))
+    (valve,) = STATION_PORTS.inputs
+    builder.Connect(u_b, station.GetInputPort(valve))
     if meshcat is not None and subgoals is not None:
         _add_overlay(builder, meshcat, subgoals, controller)
     logs = _add_log(builder, _logged_ports(station, controller, operator), scenario.control_period)

@@ -37,7 +37,7 @@ from pydrake.systems.primitives import (
 
 from sc_drake.machine.conventions import JOINT_NAMES, POSITION_COLUMNS
 from sc_drake.sim.scenario import Scenario
-from sc_drake.sim.station import ExcavatorStation
+from sc_drake.sim.station import STATION_PORTS, STATION_SYSTEMS, ExcavatorStation
 from sc_drake.soil.model import Soil
 from sc_drake.systems.lcm_io import (
     LcmSignalPublisher,
@@ -54,7 +54,8 @@ STATE_NAMES = POSITION_COLUMNS + tuple(f"v_{j}" for j in JOINT_NAMES)
 COMMAND_NAMES = tuple(f"valve_{j}" for j in JOINT_NAMES)
 #: Value names of the soil channel, m³.
 SOIL_NAMES = ("bucket_load_m3", "truck_load_m3", "spilled_m3")
-SOIL_PORTS = ("bucket_load", "truck_load", "spilled")
+#: The station's soil-volume ports, in the soil channel's order (:data:`SOIL_NAMES`).
+SOIL_PORTS = STATION_PORTS.volumes
 
 
 def fresh_terrain(scenario: Scenario):
@@ -70,8 +71,11 @@ class ExcavatorStationInterface(Diagram):
             ``control_period`` the command's period; ``monitor`` the cycle rule).
         lcm: the ``DrakeLcm`` (default: one on ``scenario.station.lcm_url``).
 
-    Ports: those of :class:`~sc_drake.sim.station.ExcavatorStation`, and ``link_status``
-    (4: live, hold reason, age of the last state s, state messages) of the state channel.
+    Ports: :data:`~sc_drake.sim.station.STATION_PORTS`, and ``link_status`` (4: live, hold
+    reason, age of the last state s, state messages) of the state channel.
+
+    Systems a run may find by name (:data:`~sc_drake.sim.station.STATION_SYSTEMS`): the task
+    monitor only. The soil model and the machine's drawing are at the machine, not here.
     """
 
     def __init__(self, scenario: Scenario, lcm: DrakeLcm | None = None) -> None:
@@ -99,21 +103,22 @@ class ExcavatorStationInterface(Diagram):
         builder.Connect(
             gate.GetOutputPort("valve_command"), self.command_publisher.get_input_port()
         )
-        builder.ExportInput(gate.GetInputPort("valve_command"), "valve_command")
+        (valve,) = STATION_PORTS.inputs
+        builder.ExportInput(gate.GetInputPort("valve_command"), valve)
         state = self.state_receiver.GetOutputPort("value")
-        builder.ExportOutput(state, "state")
+        builder.ExportOutput(state, STATION_PORTS.state)
         volumes = self._add_soil_and_terrain(builder, scenario)
         monitor = builder.AddNamedSystem(
-            "task_monitor", TaskMonitor(scenario.monitor.to_params(), period=period)
+            STATION_SYSTEMS.monitor, TaskMonitor(scenario.monitor.to_params(), period=period)
         )
         builder.Connect(state, monitor.GetInputPort("state"))
         builder.Connect(volumes[SOIL_PORTS.index("truck_load")], monitor.GetInputPort("truck_load"))
-        for name in ("cycle", "last_cycle_time", "last_cycle_dirt"):
+        for name in STATION_PORTS.monitor:
             builder.ExportOutput(monitor.GetOutputPort(name), name)
         builder.ExportOutput(self.state_receiver.GetOutputPort("link_status"), "link_status")
         builder.BuildInto(self)
         self.set_name("excavator_station_interface")
-        self.scenario, self.monitor, self.soil = scenario, monitor, None
+        self.scenario = scenario
         self.gate = gate
         #: The simulated machine at the other end (``lcm_loopback`` only), else None.
         self.machine: LcmExcavatorMachine | None = None
@@ -132,7 +137,7 @@ class ExcavatorStationInterface(Diagram):
             ),
             ("fresh_terrain", lambda: ConstantValueSource(AbstractValue.Make(template))),
         )
-        builder.ExportOutput(terrain, "terrain")
+        builder.ExportOutput(terrain, STATION_PORTS.terrain)
         volumes = _received_or_fixed(
             builder,
             cfg.machine_has_soil,
@@ -205,7 +210,7 @@ class LcmExcavatorMachine(Diagram):
             "state_publisher",
             LcmSignalPublisher(self.lcm, cfg.state_channel, STATE_NAMES, cfg.state_period),
         )
-        builder.Connect(station.GetOutputPort("state"), state.get_input_port())
+        builder.Connect(station.GetOutputPort(STATION_PORTS.state), state.get_input_port())
         publishers = {"state": state}
         if cfg.machine_has_soil:
             mux = builder.AddNamedSystem("soil_volumes", Multiplexer(len(SOIL_NAMES)))
@@ -224,7 +229,7 @@ class LcmExcavatorMachine(Diagram):
                     self.lcm, cfg.terrain_channel, fresh_terrain(scenario), cfg.terrain_period
                 ),
             )
-            builder.Connect(station.GetOutputPort("terrain"), terrain.get_input_port())
+            builder.Connect(station.GetOutputPort(STATION_PORTS.terrain), terrain.get_input_port())
             publishers["terrain"] = terrain
         return publishers
 

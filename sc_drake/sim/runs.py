@@ -305,7 +305,10 @@ def run_trial(
         subgoals: the nominal subgoal set (required in ``bsc`` and ``bsc_sa``).
         meshcat: show the trial in Meshcat.
         record: with ``meshcat``, record the trial as a Meshcat animation (published at the
-            end; save it with ``meshcat.StaticHtml()``).
+            end; save it with ``meshcat.StaticHtml()``). It records the loop's machine drawing
+            (:attr:`~sc_drake.sim.closed_loop.ClosedLoop.visualizer`): the station's, or the
+            simulated machine's in ``lcm_loopback``. Without a Meshcat, or over a machine in
+            another process (``lcm``), there is no drawing here and nothing is recorded.
         hooks: more :class:`TrialHook` objects, run after the trench reset and the snapshots.
     """
     trial = TrialRun(scenario, spec, subgoals, meshcat)
@@ -316,7 +319,7 @@ def run_trial(
         meshcat.SetCameraPose(CAMERA_POSITION, CAMERA_TARGET)
     snapshots = CycleSnapshots()
     builtin = [TrenchReset()] if spec.reset_trench_each_cycle else []
-    visualizer = loop.station.visualizer if record else None
+    visualizer = loop.visualizer if record else None
     if visualizer is not None:
         visualizer.StartRecording(False)
     wall = trial.run([*builtin, snapshots, *hooks])
