@@ -39,7 +39,6 @@ from sc_drake.sim.lcm_station import (
     ExcavatorStationInterface,
     LcmExcavatorMachine,
 )
-from sc_drake.sim.runs import StoppingPoints
 from sc_drake.sim.scenario import Scenario, StationConfig
 from sc_drake.sim.station import STATION_PORTS, ExcavatorStation, StationPorts
 from sc_drake.systems.hydraulic_actuator import HydraulicActuator
@@ -248,7 +247,6 @@ CASES = {
         {},
         nan_passes={"state": DISPLAY_STATE},
     ),
-    "StoppingPoints": Case(lambda: StoppingPoints(), {}, {}),
     "ScriptedLevers": Case(
         lambda: ScriptedLevers([0.0, 0.02, 1.0], [[0.0] * 4, [0.5, 0.0, -0.5, 0.0]], 0.01),
         {},

@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.geometry import Meshcat
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
+from pydrake.systems.analysis import Simulator, SimulatorStatus
+from pydrake.systems.framework import EventStatus
 
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.machine.checks import require_count, require_positive
@@ -146,8 +146,9 @@ class TrialHook:
     """Work done at a trial's stopping points (override what is needed; each does nothing).
 
     A trial stops every :data:`CHECK_PERIOD` s of simulated time (and at its time limit) to
-    read the operator's cycle count; hooks run there, in the order given, with the simulation
-    paused, so they may read and change the context.
+    read the operator's cycle count; hooks run there (from the simulator's monitor, see
+    :class:`_TrialMonitor`), in the order given, with the simulation paused, so they may read
+    and change the context.
     """
 
     def on_start(self, run: TrialRun) -> None:
@@ -197,18 +198,43 @@ class CycleSnapshots(TrialHook):
 
 #: Simulated time between a trial's stopping points, s.
 CHECK_PERIOD = 0.5
+#: The message of the trial monitor's termination (read back from the simulator's status).
+CYCLES_DONE = "the operator finished its cycles"
 
 
-class StoppingPoints(LeafSystem):
-    """A periodic no-op event every :data:`CHECK_PERIOD` s: the simulator's steps end there,
-    so the trial's monitor sees the state at exactly those times."""
+class _TrialMonitor:
+    """The simulator's monitor of a trial (:meth:`Simulator.set_monitor`).
 
-    def __init__(self) -> None:
-        super().__init__()
-        self.DeclarePeriodicPublishEvent(CHECK_PERIOD, 0.0, self._noop)
+    Drake calls it after every simulator step. At the first step that ends at or after each
+    stopping point (every :data:`CHECK_PERIOD` s from the start, and the time limit) it reads
+    the operator's cycle count and runs the hooks. The loop's discrete periods (plant step,
+    control period) divide :data:`CHECK_PERIOD` in every shipped scenario, so a step ends on
+    each stopping point exactly. When the operator has done its cycles it ends the trial:
+    ``EventStatus.ReachedTermination`` naming the operator system, with :data:`CYCLES_DONE`.
+    """
 
-    def _noop(self, context) -> None:
-        return None
+    def __init__(self, run: TrialRun, hooks: list[TrialHook]) -> None:
+        self.run = run
+        self.hooks = hooks
+        #: The next stopping point, s.
+        self.next_check = min(CHECK_PERIOD, run.spec.limit)
+        #: Cycles the operator had finished at the last stopping point.
+        self.cycles_seen = 0
+
+    def __call__(self, context) -> EventStatus:
+        if context.get_time() < self.next_check:
+            return EventStatus.DidNothing()
+        self.next_check = min(self.next_check + CHECK_PERIOD, self.run.spec.limit)
+        done = self.run.cycles_done()
+        for hook in self.hooks:
+            hook.on_check(self.run, done)
+        if done > self.cycles_seen:
+            for hook in self.hooks:
+                hook.on_cycle(self.run, done)
+        self.cycles_seen = done
+        if done >= self.run.spec.cycles:
+            return EventStatus.ReachedTermination(self.run.operator, CYCLES_DONE)
+        return EventStatus.Succeeded()
 
 
 class TrialRun:
@@ -222,9 +248,7 @@ class TrialRun:
         self.operator = OperatorModel(
             spec.skill, seed=spec.seed, period=scenario.control_period, max_cycles=spec.cycles
         )
-        builder = DiagramBuilder()
-        builder.AddNamedSystem("trial_stopping_points", StoppingPoints())
-        self.loop = build_closed_loop(scenario, self.operator, subgoals, meshcat, builder=builder)
+        self.loop = build_closed_loop(scenario, self.operator, subgoals, meshcat)
         self.nominal = None if subgoals is None else SubgoalSet.from_any(subgoals)
         self.simulator = Simulator(self.loop.diagram)
         if scenario.station.kind == "lcm":
@@ -235,6 +259,8 @@ class TrialRun:
             self.loop.simulated_station().set_terrain_heights(self.context, spec.heights)
         self._op_ctx = self.operator.GetMyContextFromRoot(self.context)
         self._cycle_port = self.operator.GetOutputPort("cycle")
+        #: What ended the trial's run to its limit (None before :meth:`run`).
+        self.status: SimulatorStatus | None = None
 
     def cycles_done(self) -> int:
         """Cycles the operator has finished."""
@@ -254,38 +280,31 @@ class TrialRun:
         return None if self.nominal is None else self.nominal.subgoals.copy()
 
     def run(self, hooks=()) -> float:
-        """Simulate until the operator's cycles are done (then :data:`CHECK_PERIOD` s more, so
-        that the monitor closes the last cycle) or the time limit. Returns the wall time, s."""
+        """Simulate until the trial's monitor ends it (the operator's cycles are done; then
+        :data:`CHECK_PERIOD` s more, so that the task monitor closes the last cycle) or the
+        time limit. :attr:`status` keeps the simulator's status of that run (its reason, and on
+        termination the operator system and :data:`CYCLES_DONE`). Returns the wall time, s."""
         hooks = list(hooks)
         self.simulator.Initialize()
         for hook in hooks:
             hook.on_start(self)
-        state = {"next": min(CHECK_PERIOD, self.spec.limit), "done": 0}
-        self.simulator.set_monitor(lambda context: self._check(context, hooks, state))
+        self.simulator.set_monitor(_TrialMonitor(self, hooks))
         wall = time.perf_counter()
-        self.simulator.AdvanceTo(self.spec.limit)
+        self.status = self.simulator.AdvanceTo(self.spec.limit)
         self.simulator.clear_monitor()
-        if state["done"] >= self.spec.cycles:
+        if self.finished:
             # let the arm swing back over the trench so the monitor closes the last cycle
             self.simulator.AdvanceTo(self.context.get_time() + CHECK_PERIOD)
         return time.perf_counter() - wall
 
-    def _check(self, context, hooks, state: dict) -> EventStatus:
-        """The simulator's monitor: at a stopping point, read the cycles and run the hooks."""
-        now = context.get_time()
-        if now < state["next"]:
-            return EventStatus.DidNothing()
-        state["next"] = min(state["next"] + CHECK_PERIOD, self.spec.limit)
-        done = self.cycles_done()
-        for hook in hooks:
-            hook.on_check(self, done)
-        if done > state["done"]:
-            for hook in hooks:
-                hook.on_cycle(self, done)
-        state["done"] = done
-        if done >= self.spec.cycles:
-            return EventStatus.ReachedTermination(None, "the operator finished its cycles")
-        return EventStatus.Succeeded()
+    @property
+    def finished(self) -> bool:
+        """True when the run ended because the operator finished its cycles (the simulator's
+        status says the trial monitor terminated it), False at the time limit or before."""
+        return (
+            self.status is not None
+            and self.status.reason() == SimulatorStatus.ReturnReason.kReachedTerminationCondition
+        )
 
 
 def run_trial(

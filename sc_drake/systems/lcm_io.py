@@ -30,6 +30,7 @@ from collections.abc import Sequence
 
 import numpy as np
 from drake import lcmt_drake_signal
+from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
 
@@ -130,10 +131,17 @@ class _Inbox:
         return data
 
 
+#: A view of a receiver's link record (its discrete state): the last valid message's receive
+#: time, s (-inf: none yet); whether the last message was valid, 0/1; messages received;
+#: malformed messages; whether the current malformed run was reported, 0/1.
+LinkRecord = namedview("LinkRecord", ["receive_time", "valid", "messages", "errors", "reported"])
+
+
 class _Receiver(LeafSystem):
     """Shared part of the receivers: inbox, checks, link status (see the module docstring).
 
-    Discrete state ``[receive time s, valid 0/1, messages, errors, reported 0/1]``.
+    Discrete state: the link record, ``[receive time s, valid 0/1, messages, errors,
+    reported 0/1]`` (read through :data:`LinkRecord`).
     """
 
     def __init__(self, lcm, channel: str, period: float, timeout: float) -> None:
@@ -157,37 +165,38 @@ class _Receiver(LeafSystem):
         meta = context.get_discrete_state(self._meta).get_value().copy()
         if data is None:
             return None
-        meta[2] += 1
+        record = LinkRecord(meta)  # a view: writes go to meta
+        record.messages += 1
         try:
             value = decode(data)
         except ValueError as err:
-            meta[1] = 0.0
-            meta[3] += 1
-            if not meta[4]:
+            record.valid = 0.0
+            record.errors += 1
+            if not record.reported:
                 print(
                     f"sc-drake: LCM channel {self.channel!r}: {err}; holding the machine",
                     file=sys.stderr,
                 )
-                meta[4] = 1.0
+                record.reported = 1.0
             state.get_mutable_discrete_state().set_value(self._meta, meta)
             return None
-        meta[0], meta[1], meta[4] = context.get_time(), 1.0, 0.0
+        record.receive_time, record.valid, record.reported = context.get_time(), 1.0, 0.0
         state.get_mutable_discrete_state().set_value(self._meta, meta)
         return value
 
     def link_status(self, context: Context) -> np.ndarray:
         """``[live 1/0, hold reason, age s (inf: none yet), messages]`` now."""
-        t_rx, valid, count, errors, _ = context.get_discrete_state(self._meta).get_value()
-        age = context.get_time() - t_rx
-        if count == 0:
+        record = LinkRecord(context.get_discrete_state(self._meta).get_value())
+        age = context.get_time() - record.receive_time
+        if record.messages == 0:
             reason = HOLD_NONE_YET
-        elif not valid:
+        elif not record.valid:
             reason = HOLD_MALFORMED
         elif age > self.timeout + 1e-9:
             reason = HOLD_STALE
         else:
             reason = HOLD_LIVE
-        return np.array([float(reason == HOLD_LIVE), float(reason), age, count])
+        return np.array([float(reason == HOLD_LIVE), float(reason), age, record.messages])
 
     def _calc_status(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self.link_status(context))
