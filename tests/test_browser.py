@@ -24,12 +24,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 from browser_util import JS_MESH_COUNT, HeadlessChromium, changed_share, gray_std, load_rgb
-from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from sc_drake.sim.builder import Scenario, add_excavator
 from sc_drake.sim.scripted import dig_and_dump_script, run_open_loop, script_source
+from sc_drake.viz.meshcat import start_meshcat
 from sc_drake.viz.recording import save_static_html
 
 pytestmark = pytest.mark.browser
@@ -87,7 +87,7 @@ def _check_shots(shots: list[Path], hidden: Path) -> None:
 
 def test_live_meshcat_of_a_running_simulation(chromium, tmp_path):
     """The live Meshcat URL shows the excavator, and the view follows the running simulation."""
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     meshcat.SetCameraPose(CAMERA_POSITION, CAMERA_TARGET)
     builder = DiagramBuilder()
     handles = add_excavator(builder, Scenario(), meshcat)
@@ -130,7 +130,7 @@ def test_live_meshcat_of_a_running_simulation(chromium, tmp_path):
 
 def test_saved_static_html_recording(chromium, tmp_path):
     """A saved StaticHtml recording shows the excavator, at a different pose at 2 s and 12 s."""
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     t, x = run_open_loop(dig_and_dump_script(), meshcat)
     meshcat.SetCameraPose(CAMERA_POSITION, CAMERA_TARGET)
     html = save_static_html(meshcat, tmp_path / "recording.html")

@@ -5,7 +5,6 @@ import logging
 
 import numpy as np
 import pytest
-from pydrake.geometry import Meshcat
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
@@ -18,6 +17,7 @@ from sc_drake.machine.urdf_gen import excavator_urdf, site_urdf
 from sc_drake.sim.builder import configure_parser, models_dir
 from sc_drake.sim.scenario import Scenario
 from sc_drake.sim.station import ExcavatorStation
+from sc_drake.viz.meshcat import start_meshcat
 
 
 def _sim(command, q0=None, scenario=None):
@@ -193,7 +193,7 @@ def test_pure_kinematics_matches_plant():
 
 def test_every_body_in_meshcat():
     """Every body of the excavator and site, and the cylinders, appear in a headless Meshcat."""
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     ed = ExcavatorStation(meshcat=meshcat)
     ctx = ed.CreateDefaultContext()
     ed.ForcedPublish(ctx)

@@ -32,6 +32,7 @@ from sc_drake.sim.lcm_selftest import (
 from sc_drake.sim.runs import TrialHook, TrialSpec, run_trial
 from sc_drake.sim.scenario import Scenario, StationConfig
 from sc_drake.systems.lcm_io import HOLD_MALFORMED, HOLD_STALE, decode_signal, encode_signal
+from sc_drake.viz.meshcat import start_meshcat
 
 
 @pytest.fixture(scope="module")
@@ -168,14 +169,14 @@ def test_a_teleop_session_drives_the_loopback_machine(tmp_path):
     """The person's session against the interface: it runs, and logs the station link."""
     import csv
 
-    from pydrake.geometry import Meshcat
-
-    from sc_drake.sim.scenario import Scenario, StationConfig
     from sc_drake.sim.teleop_session import TeleopConfig, TeleopSession
 
     scenario = Scenario(mode="manual", station=StationConfig(kind="lcm_loopback"))
     session = TeleopSession(
-        Meshcat(), TeleopConfig(duration=0.5, realtime=100.0), scenario, log_path=tmp_path / "t.csv"
+        start_meshcat(),
+        TeleopConfig(duration=0.5, realtime=100.0),
+        scenario,
+        log_path=tmp_path / "t.csv",
     )
     summary = session.run()
     assert summary.ended_by == "duration" and summary.rows >= 20
@@ -193,8 +194,6 @@ class _LoopSeen(TrialHook):
 def _recorded_trial(kind: str, record: bool):
     """A 1 s manual trial on station ``kind`` with a Meshcat on localhost: (result, loop,
     length of the saved Meshcat page)."""
-    from sc_drake.viz.meshcat import start_meshcat
-
     meshcat = start_meshcat()
     seen = _LoopSeen()
     scenario = Scenario(mode="manual", station=StationConfig(kind=kind, lcm_url="memq://"))

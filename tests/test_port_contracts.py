@@ -60,6 +60,7 @@ from sc_drake.systems.task_monitor import TaskMonitor
 from sc_drake.systems.teleop import MeshcatOperatorInput, StreamingCsvLogger, ValveGate
 from sc_drake.viz.excavator_viz import CylinderVisualizer
 from sc_drake.viz.hud import TeleopHud
+from sc_drake.viz.meshcat import start_meshcat
 from sc_drake.viz.shared_control_viz import SharedControlVisualizer
 from sc_drake.viz.terrain import TerrainVisualizer
 
@@ -102,7 +103,7 @@ def meshcat() -> Meshcat:
     """One headless Meshcat for every display case."""
     global _MESHCAT
     if _MESHCAT is None:
-        _MESHCAT = Meshcat()
+        _MESHCAT = start_meshcat()
     return _MESHCAT
 
 

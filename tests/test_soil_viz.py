@@ -6,12 +6,12 @@ import re
 import numpy as np
 import pytest
 import umsgpack
-from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from sc_drake.sim.scripted import add_scripted_soil_cycle
 from sc_drake.soil import Soil
+from sc_drake.viz.meshcat import start_meshcat
 from sc_drake.viz.terrain import (
     TerrainMeshcat,
     TerrainPeriods,
@@ -24,7 +24,7 @@ from sc_drake.viz.terrain import (
 @pytest.fixture(scope="module")
 def meshcat():
     """One headless Meshcat server for the module."""
-    return Meshcat()
+    return start_meshcat()
 
 
 def _messages(html):
@@ -88,7 +88,7 @@ def test_snapshot_times_must_not_decrease(meshcat):
 
 def test_recorded_cycle_keyframes_terrain_snapshots_and_loads():
     """A recorded simulated cycle keyframes snapshot visibility and the truck-load scale."""
-    mc = Meshcat()
+    mc = start_meshcat()
     diagram, soil, viz, t_end = _cycle_diagram(
         mc, record=True, periods=TerrainPeriods(snapshot_period=2.0)
     )

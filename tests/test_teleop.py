@@ -25,6 +25,7 @@ from sc_drake.teleop.devices import (
     iso_command,
     link_step,
 )
+from sc_drake.viz.meshcat import start_meshcat
 
 
 def inject_gamepad(meshcat: Meshcat, axes, index=0, buttons=None):
@@ -177,7 +178,7 @@ CASES = [
 @pytest.mark.parametrize("axes,joint,sign", CASES, ids=[c[1] for c in CASES])
 def test_injected_gamepad_moves_the_iso_joint(axes, joint, sign):
     """A stick axis held in Meshcat (with heartbeats) moves exactly the joint the ISO names."""
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     diagram, handles, _ = build_teleop(meshcat, Scenario())
     sim = Simulator(diagram)
     ctx = sim.get_mutable_context()
@@ -196,7 +197,7 @@ def test_injected_gamepad_moves_the_iso_joint(axes, joint, sign):
 
 def test_device_holds_when_messages_stop_and_reports_status():
     """The device's command drops to zero once no message came for stale_timeout."""
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     link = LinkParams(stale_timeout=0.25)
     device = MeshcatOperatorInput(meshcat, period=0.02, link=link, clock=lambda: 0.0)
     sim = Simulator(device)
@@ -217,7 +218,7 @@ def test_device_holds_when_messages_stop_and_reports_status():
 
 def test_wall_clock_staleness_in_the_device():
     """With an injected wall clock, a stalled browser holds even if little sim time passed."""
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     wall = [0.0]
     device = MeshcatOperatorInput(meshcat, period=0.02, clock=lambda: wall[0])
     sim = Simulator(device)
@@ -233,7 +234,7 @@ def test_wall_clock_staleness_in_the_device():
 
 def test_keyboard_fallback_and_stop_button():
     """Keyboard sliders drive without a gamepad; the Stop button zeroes them."""
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     diagram, handles, device = build_teleop(meshcat, Scenario())
     sim = Simulator(diagram)
     dev_ctx = device.GetMyContextFromRoot(sim.get_mutable_context())
@@ -251,7 +252,7 @@ def test_keyboard_fallback_and_stop_button():
 
 def test_lost_gamepad_gives_zero_command():
     """A gamepad that disappears (no axes) gives a zero command, not the last one."""
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     diagram, handles, device = build_teleop(meshcat, Scenario())
     sim = Simulator(diagram)
     dev_ctx = device.GetMyContextFromRoot(sim.get_mutable_context())

@@ -45,6 +45,7 @@ from sc_drake.viz.hud import (
     status_text,
     teleop_page_html,
 )
+from sc_drake.viz.meshcat import start_meshcat
 
 ROOT_DIR = Path(__file__).resolve().parent.parent
 PERIOD = Scenario().control_period
@@ -108,7 +109,7 @@ def test_bsc_sa_teleop_assists_holds_logs_and_round_trips_identify(
     subgoal_file, subgoal_model, tmp_path, monkeypatch, capsys
 ):
     """`teleop --mode bsc_sa`: p* > 0 toward subgoals, AEHR holds, log → identify and score."""
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     monkeypatch.setattr(cli_teleop, "start_meshcat", lambda port: meshcat)
     person = ScriptedPerson(SUBGOALS)
     injector = Injector(meshcat)
@@ -172,7 +173,7 @@ def test_bsc_sa_teleop_assists_holds_logs_and_round_trips_identify(
 @pytest.mark.slow
 def test_protocol_by_a_person_demonstrate_identify_then_assist(tmp_path, monkeypatch):
     """Manual demonstration → `sc-drake identify` → BSC with the identified subgoals."""
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     monkeypatch.setattr(cli_teleop, "start_meshcat", lambda port: meshcat)
     person, injector = ScriptedPerson(SUBGOALS), Injector(meshcat)
     original_run = TeleopSession.run
@@ -194,7 +195,7 @@ def test_protocol_by_a_person_demonstrate_identify_then_assist(tmp_path, monkeyp
     model = SubgoalModel.load(model_path)
     # the demonstration's dump pose over the truck is among the identified subgoals
     assert np.min(np.linalg.norm(model.subgoals - SUBGOALS[4], axis=1)) < 0.25
-    meshcat2 = Meshcat()
+    meshcat2 = start_meshcat()
     monkeypatch.setattr(cli_teleop, "start_meshcat", lambda port: meshcat2)
     injector.meshcat = meshcat2
     trial = tmp_path / "bsc.csv"
@@ -206,7 +207,7 @@ def test_protocol_by_a_person_demonstrate_identify_then_assist(tmp_path, monkeyp
 
 def test_stopped_messages_hold_the_machine_within_the_stated_time(subgoal_model, tmp_path):
     """Stop sending: u_h and the valve command are zero within STOP_BOUND and stay zero."""
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     cfg = TeleopConfig(duration=4.0, realtime=1e6, step=PERIOD)
     session = TeleopSession(
         meshcat,
@@ -253,7 +254,7 @@ def test_stopped_messages_hold_the_machine_within_the_stated_time(subgoal_model,
 
 def test_pause_freezes_the_simulation_and_resumes_at_neutral(tmp_path):
     """P pauses (simulation frozen, HUD says PAUSED), P resumes; the stick must be re-centred."""
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     session = TeleopSession(
         meshcat, TeleopConfig(duration=2.0, realtime=1e6), log_path=tmp_path / "p.csv"
     )
@@ -287,7 +288,7 @@ def test_pause_freezes_the_simulation_and_resumes_at_neutral(tmp_path):
 
 def test_hud_shows_mode_status_and_readouts(subgoal_model):
     """The HUD's status line, lamp and read-outs follow the mode, the link and the loads."""
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     session = TeleopSession(
         meshcat,
         TeleopConfig(duration=0.5, realtime=1e6),
@@ -308,7 +309,7 @@ def test_hud_shows_mode_status_and_readouts(subgoal_model):
     assert [n for n, v in visible.items() if v["value"]] == ["assist"]
     assert meshcat.HasPath(f"{ROOT}/target_line")
     # manual: assistance off, shown as such
-    meshcat2 = Meshcat()
+    meshcat2 = start_meshcat()
     manual = TeleopSession(meshcat2, TeleopConfig(duration=0.2, realtime=1e6))
     manual.run()  # no device messages at all: the keyboard drives, at zero
     assert manual.hud.label == "STATUS: ASSISTANCE OFF (manual)" and manual.hud.lamp == "manual"
@@ -335,7 +336,7 @@ def test_teleop_config_and_cli_errors(tmp_path, capsys):
 
 def test_cycles_end_the_session(subgoal_model, tmp_path):
     """--cycles N ends the session at the N-th scored cycle; the score comes from the log."""
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     cfg = TeleopConfig(cycles=1, realtime=1e6, duration=60.0)
     session = TeleopSession(meshcat, cfg, log_path=tmp_path / "c.csv")
     person, injector = ScriptedPerson(SUBGOALS), Injector(meshcat)
@@ -348,7 +349,7 @@ def test_cycles_end_the_session(subgoal_model, tmp_path):
 # ----------------------------------------------------------------------------- teleop page
 def test_teleop_page_patch_of_drakes_page():
     """The live Drake page gets the base URL, the websocket URL and the heartbeat call."""
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     page = teleop_page_html(meshcat, heartbeat_period=0.05)
     assert f'<base href="{meshcat.web_url()}/">' in page
     assert f"url = '{meshcat.ws_url()}';" in page
@@ -537,7 +538,7 @@ def test_teleop_page_in_a_real_browser_keeps_a_still_stick_live_and_a_frozen_one
     """Headless Chromium on the teleop page: a still stick stays live; SIGSTOP holds it."""
     from browser_util import HeadlessChromium
 
-    meshcat = Meshcat()
+    meshcat = start_meshcat()
     # Headless Chromium renders in software here: on this loaded 2-core machine its page
     # stalls for up to ~0.6 s at times (measured), which the default 0.25 s would rightly
     # hold on; the mechanism is tested with a 1 s timeout.
