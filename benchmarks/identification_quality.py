@@ -13,7 +13,8 @@ Prints measured figures; asserts nothing. Two sections, on disjoint seeds:
    style and cycle count; ties go to the smaller sum of |K - 7|, then to the code's default.
 2. **table** (seeds 0..S-1, never used to choose anything): one table per style, a row per
    method (MCV under the recurrent rule with each alignment, and under the paper's rule with
-   its default; threshold and PELT under each rule) and cycle count, mean per demonstration:
+   its default alignment and with ``start``, as Algorithm 1 is written; threshold and PELT under
+   each rule) and cycle count, mean per demonstration:
    found within 0.10 / 0.15 rad (Euclidean over the joints, then the largest joint error),
    redundant (recovered subgoals not found within
    0.15 rad, Euclidean), K, and K with the truncation bound fixed at b = 12 and at 2b = 24.
@@ -146,20 +147,25 @@ def methods() -> dict[str, IdentificationParams]:
     for m in ("threshold", "changepoint"):
         out[f"{m}, recurrent"] = IdentificationParams(method=m)
     out["mcv cover, paper"] = IdentificationParams(subgoal_rule="paper")
+    # the paper's rule as Algorithm 1 is written: each window's value to its first sample
+    out["mcv start, paper"] = IdentificationParams(subgoal_rule="paper", window_align="start")
     for m in ("threshold", "changepoint"):
         out[f"{m}, paper"] = IdentificationParams(method=m, subgoal_rule="paper")
     return out
 
 
-def candidates() -> dict[str, IdentificationParams]:
-    """The settings of the recurrent rule compared in the tuning section."""
+def candidates(aligns=ALIGNMENTS) -> dict[str, IdentificationParams]:
+    """The settings of the recurrent rule compared in the tuning section: each window
+    alignment of ``aligns`` with each MCV event level and ``min_recurrence`` (of the median
+    reference)."""
     out = {}
-    for a in ALIGNMENTS:
-        for f in (0.3, 0.5, 0.6, 0.7, 0.8, 0.9):
-            rec = RecurrenceParams(min_recurrence=f)
-            out[f"mcv {a}, min_recurrence {f}"] = IdentificationParams(
-                window_align=a, recurrence=rec
-            )
+    for a in aligns:
+        for level in (1.0, 0.75, 0.5, 0.35):
+            for f in (0.5, 0.6, 0.7, 0.8, 0.9):
+                rec = RecurrenceParams(min_recurrence=f, event_level=level)
+                out[f"mcv {a}, event_level {level}, min_recurrence {f}"] = IdentificationParams(
+                    window_align=a, recurrence=rec
+                )
     return out
 
 
@@ -301,7 +307,7 @@ def _section(
 
 def tune(args: argparse.Namespace, out: Path | None) -> None:
     seeds = range(100, 100 + args.tune_seeds)
-    rows = candidates()
+    rows = candidates(args.tune_aligns)
     res, done = _section(args, seeds, rows, False, out, tuning=True)
     print(f"\n1. Tuning seeds {seeds.start}..{seeds.stop - 1}: recurrent-rule settings ({done})")
     print(
@@ -317,6 +323,7 @@ def tune(args: argparse.Namespace, out: Path | None) -> None:
         is_default = (
             p.window_align == default.window_align
             and p.recurrence.min_recurrence == default.recurrence.min_recurrence
+            and p.recurrence.event_level == default.recurrence.event_level
         )
         key = (f - red, -kerr, is_default)
         if best is None or key > best[0]:
@@ -330,6 +337,8 @@ def tune(args: argparse.Namespace, out: Path | None) -> None:
 
 def table(args: argparse.Namespace, out: Path | None) -> None:
     rows = methods()
+    if args.rows:
+        rows = {k: v for k, v in rows.items() if k in args.rows}
     res, done = _section(args, range(args.seeds), rows, True, out)
     print(
         f"\n2. Reported seeds 0..{args.seeds - 1}, mean per demonstration ({done}); "
@@ -368,6 +377,17 @@ def main() -> None:
     parser.add_argument("--cycles", default="3,8,12")
     parser.add_argument("--styles", default=",".join(STYLES))
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument(
+        "--rows",
+        default="",
+        help="rows of the table to run, separated by ';' (default: every row), e.g. "
+        "'mcv start, recurrent;threshold, recurrent'",
+    )
+    parser.add_argument(
+        "--tune-aligns",
+        default=",".join(ALIGNMENTS),
+        help="window alignments compared in the tuning section",
+    )
     parser.add_argument("--only", default="tune,table")
     parser.add_argument("--out", default="benchmarks_out/identification_quality")
     args = parser.parse_args()
@@ -380,6 +400,14 @@ def main() -> None:
             2, f"{parser.prog}: error: --cycles: expected integers >= 2, got {args.cycles}\n"
         )
     args.styles = args.styles.split(",")
+    args.tune_aligns = args.tune_aligns.split(",")
+    args.rows = [r.strip() for r in args.rows.split(";") if r.strip()]
+    if any(r not in methods() for r in args.rows):
+        parser.exit(2, f"{parser.prog}: error: --rows: expected some of {list(methods())}\n")
+    if any(a not in ALIGNMENTS for a in args.tune_aligns):
+        parser.exit(
+            2, f"{parser.prog}: error: --tune-aligns: expected some of {list(ALIGNMENTS)}\n"
+        )
     unknown = [s for s in args.styles if s not in STYLES]
     if unknown:
         parser.exit(

@@ -143,3 +143,15 @@ def test_demo_cycles_is_hidden_and_checked(capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["demo", "--cycles", "0"])
     assert exit_info.value.code == 2 and "--cycles" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", ["study", "demo"])
+def test_subgoal_rule_is_a_scenario_setting(tmp_path: Path, command):
+    """``--subgoal-rule paper`` lands in the effective scenario's study section (so its
+    scenario.yaml runs the same identification); a bad value is a one-line error, exit 2."""
+    path = tmp_path / "s.yaml"
+    assert main([command, "--subgoal-rule", "paper", "--dump-scenario", str(path)]) == 0
+    assert load_scenario(path).study.subgoal_rule == "paper"
+    with pytest.raises(SystemExit) as err:
+        main([command, "--subgoal-rule", "bogus", "--dump-scenario", str(path)])
+    assert err.value.code == 2

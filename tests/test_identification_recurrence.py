@@ -93,7 +93,7 @@ def test_a_pose_that_does_not_recur_is_dropped_and_the_median_locates_a_subgoal(
     z, events = _cycle_events(rng, poses, 3, np.array([0.8, 0.8]))
     rec = recurrent_subgoals(z, events, window=4, params=RecurrenceParams())
     assert rec.applied and rec.kept.size == 3
-    assert rec.visits.max() == 3 and rec.min_visits == 3  # ceil(0.7 x 3)
+    assert rec.visits.max() == 3 and rec.min_visits == 3  # ceil(0.7 x median 3)
     assert np.count_nonzero(rec.event_labels < 0) == 1
     assert np.allclose(rec.event_poses[rec.event_labels < 0], [0.8, 0.8])
     for c, loc in zip(rec.kept, rec.locations, strict=True):
@@ -101,6 +101,32 @@ def test_a_pose_that_does_not_recur_is_dropped_and_the_median_locates_a_subgoal(
     assert sorted(np.round(rec.locations, 1).tolist()) == [[0.0, 0.0], [0.0, 0.8], [0.8, 0.0]]
     report = rec.report()
     assert report["n_events_dropped"] == 1 and report["n_clusters_dropped"] == 1
+
+
+def _sequence_events(rng, sequence):
+    """Event poses visited in ``sequence`` (2 events per visit, 5 samples each, at rest)."""
+    pts = [p + rng.normal(0, 0.01, p.size) for p in sequence for _ in range(2)]
+    z = np.repeat(np.array(pts), 5, axis=0)
+    return z, np.arange(len(pts)) * 5 + 2
+
+
+def test_a_pose_visited_twice_a_cycle_does_not_raise_the_bar_for_the_others():
+    """8 cycles of A B A C D, D left out of 2 cycles: visits A 16, B 8, C 8, D 6. At
+    min_recurrence 0.7 the median reference (8) needs ceil(0.7 x 8) = 6 visits and keeps all
+    four; the most visited cluster as the reference (16) needs 12 and keeps A alone."""
+    rng = np.random.default_rng(2)
+    a, b, c, d = (np.array(v) for v in ([0.0, 0.0], [0.8, 0.0], [0.0, 0.8], [0.8, 0.8]))
+    seq = []
+    for k in range(8):
+        seq += [a, b, a, c] + ([d] if k not in (2, 5) else [])
+    z, events = _sequence_events(rng, seq)
+    params = RecurrenceParams(min_recurrence=0.7)
+    rec = recurrent_subgoals(z, events, window=4, params=params)
+    assert sorted(rec.visits.tolist()) == [6, 8, 8, 16]
+    assert rec.min_visits == 6 and rec.kept.size == 4
+    old_rule = dataclasses.replace(params, reference="max")
+    old = recurrent_subgoals(z, events, window=4, params=old_rule)
+    assert old.min_visits == 12 and old.kept.size == 1
 
 
 def test_one_cycle_keeps_every_cluster_and_says_so():
@@ -115,11 +141,28 @@ def test_one_cycle_keeps_every_cluster_and_says_so():
         recurrent_subgoals(z, events[:1], window=4, params=RecurrenceParams())
 
 
+def test_a_pose_revisited_every_cycle_keeps_the_task_steps():
+    """Held-out revisit style at 8 cycles (seed 0; the truck pose twice a cycle): the default
+    places all 7 task steps within 0.10 rad (measured K 10: 3 redundant), the most visited
+    cluster as the reference only 1 (measured K 1)."""
+    from sc_drake.identification.heldout_styles import MixedDemoParams, generate_revisit_demo
+
+    demo = generate_revisit_demo(
+        MixedDemoParams(StaggeredDemoParams(SyntheticDemoParams(n_cycles=8))), seed=0
+    )
+    found = score_poses(SubgoalIdentifier().fit(demo.log).subgoals, demo.subgoals).found[0]
+    old = IdentificationParams(recurrence=RecurrenceParams(reference="max"))
+    before = score_poses(SubgoalIdentifier(old).fit(demo.log).subgoals, demo.subgoals).found[0]
+    assert found == 7 and before <= 2
+
+
 def test_bad_recurrence_parameters_name_the_field():
     with pytest.raises(ValueError, match="RecurrenceParams.location"):
         RecurrenceParams(location="mode")
     with pytest.raises(ValueError, match="RecurrenceParams.min_recurrence"):
         RecurrenceParams(min_recurrence=1.5)
+    with pytest.raises(ValueError, match="RecurrenceParams.reference"):
+        RecurrenceParams(reference="mean")
     with pytest.raises(ValueError, match="RecurrenceParams.peak_prominence"):
         RecurrenceParams(peak_prominence=-1.0)
     with pytest.raises(ValueError, match="subgoal_rule"):

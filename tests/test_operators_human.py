@@ -645,12 +645,15 @@ def _stall_outcome(skill, moved_at_offset):
 
 
 def test_a_pose_short_on_one_joint_is_not_accepted_from_a_machine_seen_steering():
-    """The stall rule accepts a pose whose summed time-to-go covered the accept fraction; once
-    the machine was seen moving by itself in the phase, every joint must have covered it (or
-    the pose lie within max_reliance_drift of the operator's own goal): the operator neither
-    accepts nor starts a new plan (its corrections stay as they were). With
-    ``each_joint_when_steered`` off, or a machine never seen moving, it accepts."""
-    skill = with_overrides(novice(2), max_reliance_drift=0.1, accept_fraction=0.5)
+    """With ``each_joint_when_steered`` on: the stall rule accepts a pose whose summed
+    time-to-go covered the accept fraction; once the machine was seen moving by itself in the
+    phase, every joint must have covered it (or the pose lie within max_reliance_drift of the
+    operator's own goal): the operator neither accepts nor starts a new plan (its corrections
+    stay as they were). With ``each_joint_when_steered`` off (the default), or a machine never
+    seen moving, it accepts."""
+    skill = with_overrides(
+        novice(2), max_reliance_drift=0.1, accept_fraction=0.5, each_joint_when_steered=True
+    )
     before, after, rec, _ = _stall_outcome(skill, None)
     assert after == before + 1 and (rec.outcome, rec.reason) == ("accepted", "stall")
     before, after, rec, corrections = _stall_outcome(skill, 1.0)

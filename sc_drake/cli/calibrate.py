@@ -26,6 +26,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
             preset=args.preset,
             optimizer=args.optimizer,
             novice_batch=args.novice_batch,
+            subgoal_rule=args.subgoal_rule or "recurrent",
         )
         budget = None if args.budget_minutes is None else 60.0 * args.budget_minutes
         result = run_dask_job(
@@ -74,7 +75,11 @@ def add_parser(sub) -> None:
         parse_positive_float,
         parse_seed,
     )
-    from sc_drake.cli.common import add_dask_arguments, add_preset_argument
+    from sc_drake.cli.common import (
+        add_dask_arguments,
+        add_preset_argument,
+        add_subgoal_rule_argument,
+    )
 
     p = sub.add_parser(
         "calibrate", help="fit the novice population to the paper's manual and BSC arms"
@@ -118,4 +123,5 @@ def add_parser(sub) -> None:
         "--out", type=parse_output_dir, required=True, help="output folder (holds the storage)"
     )
     add_preset_argument(p, default="paper")
+    add_subgoal_rule_argument(p, "recurrent")
     p.set_defaults(func=cmd_calibrate)

@@ -309,3 +309,18 @@ def print_cycles(result) -> None:
         f"{len(result.cycles)} cycles scored; operator outcomes {outcomes}; "
         f"{result.sim_time:.1f} s simulated at {result.real_time_factor:.1f}x real time"
     )
+
+
+def add_subgoal_rule_argument(p, default_text: str) -> None:
+    """``--subgoal-rule recurrent|paper``: how the demonstration's subgoals are formed."""
+    from sc_drake.identification.identify import SUBGOAL_RULES
+
+    p.add_argument(
+        "--subgoal-rule",
+        choices=SUBGOAL_RULES,
+        default=None,
+        help="how the demonstration's subgoals are formed: 'recurrent' (switching events that "
+        "recur over the cycles; a departure from the paper, which clusters every state of "
+        "eq. 8's distribution) or 'paper' (the paper's rule, with its own default window "
+        f"alignment); default: {default_text}",
+    )

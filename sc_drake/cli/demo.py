@@ -15,17 +15,29 @@ from sc_drake.cli.common import (
     add_dry_run_argument,
     add_out_argument,
     add_scenario_arguments,
+    add_subgoal_rule_argument,
     dry_run_or_dump_done,
+    replace_scenario,
     scenario_from_args,
 )
 
 
 def demo_scenario(args: argparse.Namespace):
     """The effective scenario of ``demo``: ``--scenario`` (default: the shipped ``demo``
-    scenario), then ``--cycles`` and ``--preset`` where given."""
+    scenario), then ``--cycles``, ``--subgoal-rule`` (the scenario's ``study.subgoal_rule``)
+    and ``--preset`` where given."""
+    import dataclasses
+
     from sc_drake.study.demo import DEMO_SCENARIO, with_cycles
 
-    edit = None if args.cycles is None else (lambda s: with_cycles(s, args.cycles))
+    def edit(scenario):
+        if args.cycles is not None:
+            scenario = with_cycles(scenario, args.cycles)
+        if args.subgoal_rule is not None:
+            study = replace_scenario(scenario.study, "--scenario", subgoal_rule=args.subgoal_rule)
+            scenario = dataclasses.replace(scenario, study=study)
+        return scenario
+
     return scenario_from_args(args, DEMO_SCENARIO, edit)
 
 
@@ -51,5 +63,6 @@ def add_parser(sub) -> None:
     add_scenario_arguments(p, "the shipped demo scenario")
     # a short demo (smoke tests); documented in the module docstring
     p.add_argument("--cycles", type=parse_count, default=None, help=argparse.SUPPRESS)
+    add_subgoal_rule_argument(p, "the scenario's, recurrent")
     add_dry_run_argument(p)
     p.set_defaults(func=cmd_demo)

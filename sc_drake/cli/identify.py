@@ -121,9 +121,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--subgoal-rule",
         choices=SUBGOAL_RULES,
         default=DEFAULT_SUBGOAL_RULE,
-        help="recurrent: one pose per switching event, and only the clusters of event poses "
-        "that recur over the cycles are subgoals; paper: every state of the eq. 8 "
-        f"distribution clustered, each cluster a subgoal; default {DEFAULT_SUBGOAL_RULE}",
+        help="recurrent (a departure from the paper): one pose per switching event, and only "
+        "the clusters of event poses that recur over the cycles are subgoals; paper: every "
+        "state of the eq. 8 distribution clustered, each cluster a subgoal, as the paper does "
+        "(its default window alignment is cover; Algorithm 1 as written is --window-align "
+        f"start); default {DEFAULT_SUBGOAL_RULE}",
     )
     parser.add_argument(
         "--bound-ceiling",
@@ -148,7 +150,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def build_parser() -> argparse.ArgumentParser:
     """The stand-alone parser (one-line errors)."""
     parser = _Parser(
-        prog=PROG, description="Identify subgoals from a demonstration log (MCV + BNPC)."
+        prog=PROG,
+        description="Identify subgoals from a demonstration log (MCV + BNPC). By "
+        "default a subgoal is a pose the operator switches at and returns to over the cycles "
+        "(the recurrent rule, a departure from the paper; --subgoal-rule paper clusters every "
+        "state of eq. 8's distribution, as the paper does).",
     )
     add_arguments(parser)
     return parser

@@ -18,6 +18,7 @@ from sc_drake.cli.common import (
     add_dry_run_argument,
     add_out_argument,
     add_scenario_arguments,
+    add_subgoal_rule_argument,
     dry_run_or_dump_done,
     replace_scenario,
     run_dask_job,
@@ -70,6 +71,7 @@ def study_scenario(args: argparse.Namespace):
             ("record", args.record),
             ("population", args.population),
             ("demonstrator", args.demonstrator),
+            ("subgoal_rule", args.subgoal_rule),
         )
         if value is not None
     }
@@ -210,6 +212,7 @@ def add_parser(sub) -> None:
         "shipped with the package) or 'hand' (the hand-set ranges); default: the scenario's, "
         "calibrated",
     )
+    add_subgoal_rule_argument(p, "the scenario's, recurrent")
     p.add_argument(
         "--resume",
         default=None,

@@ -18,7 +18,9 @@
    Gaussian mixture, pruned; the truncation bound is raised until it no longer limits K);
 4. temporal ordering of the clusters (order of first visit, rotated to start at the subgoal
    nearest the initial state) and the smoothed transition matrix;
-5. a :class:`SubgoalModel` with the subgoals (cluster means) back in state units.
+5. a :class:`SubgoalModel` with the subgoals back in state units: the cluster means under the
+   ``"paper"`` rule, the per-joint medians of the kept events' poses under the ``"recurrent"``
+   rule (``RecurrenceParams.location``).
 
 Diagnostics of the last fit are kept in attributes ending in ``_`` (scikit-learn style).
 """
@@ -309,7 +311,8 @@ class SubgoalIdentifier:
             return idx, c.labels, c.means, c.covariances, c.support, c.weights, c
         n = log.window_samples(p.window_s) if self.window_ is None else self.window_
         if p.method == "mcv":
-            events = mcv_events(self.mcv_, self.selection_level_, n, p.recurrence)
+            level = p.recurrence.event_level * self.selection_level_
+            events = mcv_events(self.mcv_, level, n, p.recurrence)
         else:
             events = np.flatnonzero(mask)
         rec = recurrent_subgoals(zs, events, n, p.recurrence)
@@ -396,3 +399,25 @@ class SubgoalIdentifier:
             for key in ("window", "window_s", "window_align", "gamma", "weights"):
                 rec.pop(key)
         return rec
+
+
+def departures(params: IdentificationParams) -> dict[str, bool]:
+    """Which departures from the paper's identification (eqs. 1-9, Algorithm 1 and the BNPC of
+    eq. 8's states) are switched on in ``params``; each can be switched off.
+
+    Keys: ``recurrent_subgoals`` (subgoals are switching events that recur over the cycles,
+    :mod:`~sc_drake.identification.recurrence`, not every state of eq. 8's distribution
+    clustered; off: ``subgoal_rule="paper"``), ``window_alignment`` (each window's MCV is not
+    given to the window's first sample, as Algorithm 1 does; off: ``window_align="start"``),
+    ``given_command_range`` and ``given_state_range`` (eq. 9 normalizes with a given range,
+    not the demonstration's min/max; off: ``None``), ``baseline_method`` (the distribution
+    comes from a baseline, not from MCV; off: ``method="mcv"``). The window, gamma and the
+    weights are the paper's own parameters, not departures.
+    """
+    return {
+        "recurrent_subgoals": params.subgoal_rule != "paper",
+        "window_alignment": params.window_align != "start",
+        "given_command_range": params.command_range is not None,
+        "given_state_range": params.state_range is not None,
+        "baseline_method": params.method != "mcv",
+    }

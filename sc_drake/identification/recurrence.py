@@ -27,12 +27,20 @@ shows: **a subgoal recurs**, the operator returns to it and switches at it every
    now a few points per subgoal and cycle, so the mixture is spherical and its covariance
    prior states the spread of one subgoal's visits (``clustering.covariance_prior``).
 4. **Recurrence.** Consecutive events of one cluster are one visit. A cluster is a subgoal
-   only if it is visited at least ``max(min_visits, min_recurrence * V_max)`` times, V_max
-   being the visits of the most visited cluster (about the number of cycles); the events of
-   the other clusters are switches that did not recur and are dropped. A demonstration of one
-   cycle shows no recurrence (at most the start pose is visited again, at the end): when fewer
-   than two clusters reach ``min_visits``, every cluster is kept and the report says that the
-   rule could not apply (``recurrence_applied`` false).
+   only if it is visited at least ``max(min_visits, min_recurrence * V_ref)`` times; the events
+   of the other clusters are switches that did not recur and are dropped. ``V_ref`` (the
+   ``reference``) stands for the number of cycles a task step shows:
+   - ``"median"`` (the default): the median visits of the clusters visited at least
+     ``min_visits`` times. A task step shows in nearly every cycle, so the median is about the
+     number of cycles; a pose visited twice a cycle, or a step the detector misses in some
+     cycles, moves it little, as both are a few clusters among the recurring ones.
+   - ``"max"``: the visits of the most visited cluster (the earlier rule). One pose visited
+     twice a cycle doubles it, and with it the bar for every other cluster; a step that makes
+     an event in half of the cycles then falls below ``min_recurrence`` and is dropped.
+
+   A demonstration of one cycle shows no recurrence (at most the start pose is visited again,
+   at the end): when fewer than two clusters reach ``min_visits``, every cluster is kept and
+   the report says that the rule could not apply (``recurrence_applied`` false).
 5. **Location.** A subgoal is the per-joint median of its events' poses (``location``), robust
    to the event of a late joint or a tap that joined a subgoal's cluster; ``"mean"`` takes the
    cluster mean as the paper's stage does.
@@ -61,6 +69,7 @@ from sc_drake.machine.checks import (
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 LOCATIONS = ("median", "mean")
+REFERENCES = ("median", "max")
 
 
 def _event_clustering() -> ClusteringParams:
@@ -87,8 +96,12 @@ class RecurrenceParams:
         rest_reach: how far from its event the pose of an event is looked for, in windows
             (> 0); never beyond halfway to a neighbouring event.
         speed_smoothing: length of the moving average of the state speed, in windows (> 0).
-        min_recurrence: a subgoal is visited at least this fraction of the most visited
-            cluster's visits, in [0, 1].
+        min_recurrence: a subgoal is visited at least this fraction of the reference visits
+            (``reference``), in [0, 1].
+        event_level: an MCV event must lie above this fraction of the eq. 8 level
+            ``gamma max M`` (in (0, 1]; 1: the eq. 8 level itself).
+        reference: the reference visits, ``"median"`` (median visits of the clusters that
+            recur) or ``"max"`` (visits of the most visited cluster; module docstring, 4).
         min_visits: and at least this many times (>= 1); 2 means "returned to at least once".
         location: ``"median"`` (per-joint median of the events' poses) or ``"mean"``.
         clustering: BNPC of the event poses (spherical, with a spread prior).
@@ -98,16 +111,26 @@ class RecurrenceParams:
     peak_prominence: float = 0.5
     rest_reach: float = 1.0
     speed_smoothing: float = 0.5
-    min_recurrence: float = 0.7
+    min_recurrence: float = 0.9
     min_visits: int = 2
     location: str = "median"
+    reference: str = "median"
+    event_level: float = 0.75
     clustering: ClusteringParams = field(default_factory=_event_clustering)
 
     def __post_init__(self) -> None:
         require_positive(self, "peak_separation", "rest_reach", "speed_smoothing")
         require_nonnegative(self, "peak_prominence")
         require_fraction(self, "min_recurrence")
+        if not 0.0 < self.event_level <= 1.0:
+            raise ValueError(
+                f"RecurrenceParams.event_level must lie in (0, 1], got {self.event_level}"
+            )
         require_count(self, "min_visits")
+        if self.reference not in REFERENCES:
+            raise ValueError(
+                f"RecurrenceParams.reference must be one of {REFERENCES}, got {self.reference!r}"
+            )
         if self.location not in LOCATIONS:
             raise ValueError(
                 f"RecurrenceParams.location must be one of {LOCATIONS}, got {self.location!r}"
@@ -237,8 +260,10 @@ def recurrent_subgoals(
     clusters = cluster_states(poses, params.clustering)
     k = clusters.n_clusters
     visits = count_visits(clusters.labels, k)
-    applied = int(np.count_nonzero(visits >= params.min_visits)) >= 2
-    need = max(params.min_visits, int(np.ceil(params.min_recurrence * visits.max() - 1e-9)))
+    recurring = visits[visits >= params.min_visits]
+    applied = recurring.size >= 2
+    ref = float(np.median(recurring)) if params.reference == "median" and applied else visits.max()
+    need = max(params.min_visits, int(np.ceil(params.min_recurrence * ref - 1e-9)))
     if not applied:
         need = 1
     kept = np.flatnonzero(visits >= need).astype(np.int64)

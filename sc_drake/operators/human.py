@@ -82,10 +82,10 @@ times ``held_gain``, kept for the rest of the phase), and once they are spent it
 pose the machine holds (``accept_when_held``) if it has ever seen the machine move by itself (a
 machine that never did is stuck, not steering). Both ways of letting the machine decide, this
 one and reliance's, keep the operator's own goal (``keep_own_goal``): the pose must lie within
-``max_reliance_drift`` of it on every joint; so does the plain stall rule once the machine has
-been seen moving by itself in the phase, unless every joint covered its accept fraction of its
-own way (``each_joint_when_steered``); otherwise the operator keeps its levers on its goal
-without a new plan. Motion the levers do not explain counts as the
+``max_reliance_drift`` of it on every joint; with ``each_joint_when_steered`` (off by default)
+so does the plain stall rule once the machine has been seen moving by itself in the phase,
+unless every joint covered its accept fraction of its own way, and otherwise the operator keeps
+its levers on its goal without a new plan. Motion the levers do not explain counts as the
 machine moving by itself only once it has lasted the belief's ``persistence`` (a brief coupling
 of one joint into another is not).
 

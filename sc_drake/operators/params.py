@@ -117,11 +117,12 @@ Sources:
   shift its goal. The machine decides how deep the bucket cuts or how far it curls, not
   whether the load reaches the truck: without the bound a novice of reliance 0.9 accepted the
   swing to the truck at 0.24 rad of 1.57 when the predicted target was still the lift's, and
-  dumped the load beside the trench. The plain stall rule, too, once the machine has been seen
-  moving by itself in the phase (``each_joint_when_steered``), accepts a pose only within that
-  bound or with every joint past its accept fraction of its own way, and otherwise keeps its
-  levers on its goal without a new movement: the summed time-to-go alone let a swing to the
-  truck end at a fifth of the way.
+  dumped the load beside the trench. The plain stall rule may apply the same bound
+  (``each_joint_when_steered``, off by default): once the machine has been seen moving by
+  itself in the phase, it then accepts a pose only within that bound or with every joint past
+  its accept fraction of its own way, and otherwise keeps its levers on its goal. It stops
+  swings to the truck that end at a fifth of the way, but measured on the study's 20 novices it
+  turned 3 unscored cycles into 5 timeouts (docs/parameters.md), so it stays off.
   ``held_share`` = 0.5 [est.]: half the patience is 0.75–1.25 s for novices, two to three of
   their reaction times, long enough to see that the lever moves nothing. With a machine that
   behaves as the operator believes (manual), a pushed lever never leaves its joint held this
@@ -211,8 +212,10 @@ class SkillParams:
             pose) needs the pose within ``max_reliance_drift`` of the operator's own goal on
             every joint (False: any pose, the earlier rule).
         each_joint_when_steered: after the machine was seen moving by itself in a phase, the
-            stall rule's accept fraction must be covered by every joint that had a way to go,
-            not by the summed time-to-go only (False: the summed time-to-go, the earlier rule).
+            stall rule accepts only a pose within ``max_reliance_drift`` of the own goal or
+            with every joint past its accept fraction of its own way, and otherwise keeps its
+            levers on its goal without a new plan (False, the default: the summed time-to-go
+            alone, the earlier rule; measured in docs/parameters.md).
     """
 
     name: str
@@ -254,7 +257,7 @@ class SkillParams:
     accept_when_held: bool = True
     held_share: float = 0.5
     keep_own_goal: bool = True
-    each_joint_when_steered: bool = True
+    each_joint_when_steered: bool = False
 
     def __post_init__(self) -> None:
         for f in fields(self):

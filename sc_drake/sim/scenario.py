@@ -38,6 +38,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.plant import DiscreteContactApproximation
 
 from sc_drake.control.presets import PRESET_NAMES, SharedControlParams, preset
+from sc_drake.identification.identify import DEFAULT_SUBGOAL_RULE, SUBGOAL_RULES
 from sc_drake.machine.checks import require_count
 from sc_drake.machine.conventions import NUM_JOINTS, SKILLED_SPECS
 from sc_drake.machine.hydraulics import HydraulicParams
@@ -333,6 +334,10 @@ class StudySettings:
             ``skilled_practice`` (the default: the cut that fills the bucket at a handbook
             fill factor, carried curled; :mod:`sc_drake.operators.practice`) or ``skilled``
             (a fixed 0.03 m cut, carried at the task's carry pitch).
+        subgoal_rule: how the demonstration's subgoals are formed (one of
+            :data:`~sc_drake.identification.identify.SUBGOAL_RULES`): ``recurrent`` (the
+            default, switching events that recur over the cycles; a departure from the paper)
+            or ``paper`` (every state of eq. 8's distribution clustered, as the paper does).
     """
 
     n_operators: int = 10
@@ -345,9 +350,15 @@ class StudySettings:
     record: bool = True
     population: str = "calibrated"
     demonstrator: str = "skilled_practice"
+    subgoal_rule: str = DEFAULT_SUBGOAL_RULE
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "arms", tuple(self.arms))
+        if self.subgoal_rule not in SUBGOAL_RULES:
+            raise ValueError(
+                f"StudySettings.subgoal_rule must be one of {', '.join(SUBGOAL_RULES)}, got "
+                f"{self.subgoal_rule!r}"
+            )
         if self.demonstrator not in DEMONSTRATORS:
             raise ValueError(
                 f"StudySettings.demonstrator must be one of {', '.join(DEMONSTRATORS)}, got "

@@ -63,6 +63,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sc_drake.identification.identify import DEFAULT_SUBGOAL_RULE, SUBGOAL_RULES
 from sc_drake.identification.model import SubgoalModel
 from sc_drake.machine.checks import require_count
 from sc_drake.machine.conventions import LB_PER_KG
@@ -71,7 +72,15 @@ from sc_drake.sim.runs import TrialSpec, run_trial
 from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings
 from sc_drake.study.cluster import dask_client
 from sc_drake.study.population import population_from_json, population_to_json
-from sc_drake.study.protocol import ARMS, arm_scenario, arm_seed, demonstrate, operator_seeds
+from sc_drake.study.protocol import (
+    ARMS,
+    TASK_IDENTIFICATION,
+    arm_scenario,
+    arm_seed,
+    demonstrate,
+    operator_seeds,
+    with_subgoal_rule,
+)
 from sc_drake.study.stats import CALIBRATED_TARGETS, PAPER, mean_ci95
 
 #: The calibrated quantities: (stage, cycles, metric) keys of the paper's table.
@@ -214,6 +223,8 @@ class CalibrationConfig:
             Optuna's median pruner: a trial whose partial loss after a batch of novices is
             worse than the median of earlier trials at that batch is stopped) or ``cmaes``
             (Optuna's CMA-ES sampler, with the same random start as TPE).
+        subgoal_rule: how the demonstrations' subgoals are formed (``recurrent`` or
+            ``paper``, :class:`~sc_drake.sim.scenario.StudySettings`).
         novice_batch: novices per batch: after each batch (in novice order, the same novices
             in every trial), the trial's partial loss on the novices so far is reported.
     """
@@ -230,6 +241,7 @@ class CalibrationConfig:
     preset: str = "paper"
     optimizer: str = "tpe"
     novice_batch: int = 5
+    subgoal_rule: str = DEFAULT_SUBGOAL_RULE
 
     def __post_init__(self) -> None:
         require_count(self, "trials", "novices", "cycles", "manual_cycles", "demo_cycles")
@@ -238,6 +250,11 @@ class CalibrationConfig:
             raise ValueError(
                 f"CalibrationConfig.optimizer must be one of {', '.join(OPTIMIZERS)}, "
                 f"got {self.optimizer!r}"
+            )
+        if self.subgoal_rule not in SUBGOAL_RULES:
+            raise ValueError(
+                f"CalibrationConfig.subgoal_rule must be one of {', '.join(SUBGOAL_RULES)}, "
+                f"got {self.subgoal_rule!r}"
             )
 
     @classmethod
@@ -273,7 +290,8 @@ class CalibrationConfig:
 def _demo_job(index: int, config: CalibrationConfig) -> str:
     """Identify the subgoals of calibration novice ``index``'s skilled demonstration (JSON)."""
     _, _, demo_seed = config.seeds()[index]
-    _, model = demonstrate(config.scenario(), demo_seed, config.demo_cycles)
+    ident = with_subgoal_rule(TASK_IDENTIFICATION, config.subgoal_rule)
+    _, model = demonstrate(config.scenario(), demo_seed, config.demo_cycles, ident)
     return model.to_json()
 
 

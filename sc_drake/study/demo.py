@@ -21,11 +21,13 @@ from pathlib import Path
 
 import numpy as np
 
+from sc_drake.control.presets import departures
+from sc_drake.identification.identify import departures as identification_departures
 from sc_drake.identification.model import SubgoalModel
 from sc_drake.machine.conventions import LB_PER_KG
 from sc_drake.sim.runs import TrialResult, TrialSpec, run_trial, write_demo_log
 from sc_drake.sim.scenario import Scenario, load_scenario, save_scenario
-from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial
+from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial, with_subgoal_rule
 from sc_drake.viz.meshcat import start_meshcat
 
 #: The shipped scenario ``sc-drake demo`` runs by default.
@@ -116,6 +118,12 @@ def run_demo(out_dir: Path, scenario: Scenario | None = None, workers: int = 2) 
             {
                 "scenario": "scenario.yaml",
                 "preset": shared.describe(),
+                "departures": {
+                    "shared_control": departures(shared),
+                    "identification": identification_departures(
+                        with_subgoal_rule(TASK_IDENTIFICATION, scenario.study.subgoal_rule)
+                    ),
+                },
                 "demonstrator": dataclasses.asdict(scenario.demonstrator),
                 "operator": dataclasses.asdict(novice),
                 "workers": workers,
@@ -153,8 +161,9 @@ def _demonstrate(scenario: Scenario, out_dir: Path) -> tuple[SubgoalModel, Path]
         f"   {len(demo.cycles)} cycles, mean {np.mean([c.cycle_time for c in demo.cycles]):.1f} s;"
         f" log {log_path}"
     )
-    print("2. subgoal identification (MCV + BNPC):")
-    model = identify_from_trial(demo, TASK_IDENTIFICATION)
+    ident = with_subgoal_rule(TASK_IDENTIFICATION, scenario.study.subgoal_rule)
+    print(f"2. subgoal identification (MCV + BNPC, {ident.subgoal_rule} rule):")
+    model = identify_from_trial(demo, ident)
     model.save(out_dir / "subgoals.json")
     print(model.table())
     return model, log_path

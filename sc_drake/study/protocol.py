@@ -45,8 +45,9 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from sc_drake.control.presets import SharedControlParams
+from sc_drake.control.presets import SharedControlParams, departures
 from sc_drake.identification.identify import IdentificationParams, SubgoalIdentifier
+from sc_drake.identification.identify import departures as identification_departures
 from sc_drake.identification.logio import DemoLog
 from sc_drake.identification.model import SubgoalModel
 from sc_drake.machine.checks import is_integer
@@ -205,6 +206,12 @@ TASK_IDENTIFICATION = IdentificationParams(
 )
 
 
+def with_subgoal_rule(params: IdentificationParams, rule: str) -> IdentificationParams:
+    """``params`` with the subgoal rule ``rule`` and that rule's own default window alignment
+    (:data:`~sc_drake.identification.identify.DEFAULT_WINDOW_ALIGNS`)."""
+    return dataclasses.replace(params, subgoal_rule=rule, window_align=None)
+
+
 #: The study's settings, read as the configuration's own attributes (``config.n_operators`` is
 #: ``config.settings.n_operators``).
 _SETTINGS = frozenset(f.name for f in dataclasses.fields(StudySettings))
@@ -276,6 +283,9 @@ class StudyConfig:
             )
         object.__setattr__(self, "settings", settings)
         object.__setattr__(self, "scenario", dataclasses.replace(self.scenario, study=settings))
+        if self.identification.subgoal_rule != settings.subgoal_rule:
+            rule = settings.subgoal_rule
+            object.__setattr__(self, "identification", with_subgoal_rule(self.identification, rule))
 
     def __getattr__(self, name: str):
         # only called for names the instance lacks: the settings' fields
@@ -340,6 +350,10 @@ class StudyConfig:
             }
         )
         out["shared"] = self.shared.describe()
+        out["departures"] = {
+            "shared_control": departures(self.shared),
+            "identification": identification_departures(self.identification),
+        }
         base = self.scenario.shared_control
         out["arm_presets"] = {
             arm: None if arm_shared(arm, base) is None else arm_shared(arm, base).label
