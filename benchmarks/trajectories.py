@@ -26,7 +26,8 @@ import numpy as np  # noqa: E402
 
 
 def save(out: str) -> None:
-    from sc_drake.operators.params import SKILLED, operator_from_spec
+    from sc_drake.operators.params import SKILLED
+    from sc_drake.operators.specs import operator_from_spec
     from sc_drake.sim.runs import TrialSpec, run_trial
     from sc_drake.sim.scenario import Scenario, SharedControlConfig
     from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial

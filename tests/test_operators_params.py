@@ -11,9 +11,9 @@ from sc_drake.operators.params import (
     NovicePopulation,
     SkillParams,
     novice,
-    operator_from_spec,
     with_overrides,
 )
+from sc_drake.operators.specs import operator_from_spec
 
 
 def test_same_seed_gives_the_same_novice_and_different_seeds_differ():

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from sc_drake.machine.conventions import BUCKET_RATED_CAPACITY
-from sc_drake.operators.params import SKILLED, operator_from_spec, with_overrides
+from sc_drake.operators.params import SKILLED, with_overrides
 from sc_drake.operators.plan import FlatTerrain, TaskParams, derive_target
 from sc_drake.operators.practice import (
     SAND_FILL_FACTOR,
@@ -15,6 +15,7 @@ from sc_drake.operators.practice import (
     fill_depth,
     practised_demonstrator,
 )
+from sc_drake.operators.specs import operator_from_spec
 from sc_drake.sim.scenario import Scenario, SoilConfig, StudySettings
 from sc_drake.soil.params import SoilParams
 from sc_drake.study.protocol import demonstrator

@@ -30,8 +30,6 @@ import tempfile
 import threading
 from pathlib import Path
 
-from sc_drake.machine.conventions import SKILLED_SPECS
-
 MAX_COUNT = 1_000_000
 MAX_WORKERS = 256
 MAX_SEED = 2**63 - 1
@@ -116,14 +114,14 @@ def parse_port(text: str) -> int:
 def parse_operator(text: str) -> str:
     """``type=`` of an operator spec: ``skilled``, ``skilled_practice`` or ``novice:SEED``
     (SEED: a seed)."""
-    desc = "'skilled', 'skilled_practice' or 'novice:SEED' with SEED an integer >= 0"
-    if text in SKILLED_SPECS:
-        return text
-    head, sep, tail = text.partition(":")
-    if head != "novice" or not sep or not tail.isascii() or not tail.isdigit():
-        raise _fail(f"expected {desc}, got {text!r}")
-    if int(tail) > MAX_SEED:
-        raise _fail(f"expected {desc} (at most 2**63 - 1), got {text!r}")
+    from sc_drake.operators.specs import SPEC_GRAMMAR, parse_spec
+
+    try:
+        _, seed = parse_spec(text)
+    except ValueError:
+        raise _fail(f"expected {SPEC_GRAMMAR}, got {text!r}") from None
+    if seed is not None and seed > MAX_SEED:
+        raise _fail(f"expected {SPEC_GRAMMAR} (at most 2**63 - 1), got {text!r}")
     return text
 
 

@@ -270,7 +270,7 @@ LOG_SUFFIXES = (".csv", ".txt", ".tsv", ".npz")
 
 
 def parse_skill(spec: str):
-    from sc_drake.operators.params import operator_from_spec
+    from sc_drake.operators.specs import operator_from_spec
 
     try:
         return operator_from_spec(spec)

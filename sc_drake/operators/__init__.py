@@ -23,7 +23,6 @@ from sc_drake.operators.params import (
     NovicePopulation,
     SkillParams,
     novice,
-    operator_from_spec,
 )
 from sc_drake.operators.plan import (
     PHASES,
@@ -34,6 +33,7 @@ from sc_drake.operators.plan import (
     TerrainView,
 )
 from sc_drake.operators.records import TARGET_COLUMNS, CycleRecord, PhaseRecord, target_rows
+from sc_drake.operators.specs import operator_from_spec
 
 __all__ = [
     "DONE_PHASE",

@@ -519,28 +519,6 @@ def novice(seed: int, population: NovicePopulation = NOVICE_POPULATION) -> Skill
     return population.sample(seed)
 
 
-def operator_from_spec(spec: str) -> SkillParams:
-    """Parse ``"skilled"``, ``"skilled_practice"`` (the demonstrator of
-    :mod:`sc_drake.operators.practice`) or ``"novice:SEED"`` (the CLI's ``--operator`` values).
-
-    Raises:
-        ValueError: on any other spelling.
-    """
-    if spec == "skilled":
-        return SKILLED
-    if spec == "skilled_practice":
-        # practice.py builds on this module and the task plan, so it is imported here
-        from sc_drake.operators.practice import SKILLED_PRACTICE
-
-        return SKILLED_PRACTICE
-    head, sep, tail = spec.partition(":")
-    if head == "novice" and sep and tail.isdigit():
-        return novice(int(tail))
-    raise ValueError(
-        f"operator spec must be 'skilled', 'skilled_practice' or 'novice:SEED', got {spec!r}"
-    )
-
-
 def with_overrides(skill: SkillParams, **changes: object) -> SkillParams:
     """A copy of ``skill`` with some fields changed (validated again)."""
     return replace(skill, **changes)

@@ -42,7 +42,8 @@ from sc_drake.identification.identify import DEFAULT_SUBGOAL_RULE, SUBGOAL_RULES
 from sc_drake.machine.checks import require_count
 from sc_drake.machine.conventions import NUM_JOINTS, SKILLED_SPECS
 from sc_drake.machine.hydraulics import HydraulicParams
-from sc_drake.operators.params import SkillParams, operator_from_spec
+from sc_drake.operators.params import SkillParams
+from sc_drake.operators.specs import operator_from_spec
 from sc_drake.soil.params import SoilParams
 from sc_drake.task.monitor import MonitorParams
 
@@ -294,7 +295,7 @@ class OperatorConfig:
 
     Attributes:
         spec: ``skilled`` or ``novice:SEED`` (the novice the hand-set population draws with
-            SEED; see :func:`~sc_drake.operators.params.operator_from_spec`).
+            SEED; see :func:`~sc_drake.operators.specs.operator_from_spec`).
         seed: the operator's behaviour seed (reaction-time draws, motor noise, choices).
         cycles: cycles to run, >= 1.
     """
