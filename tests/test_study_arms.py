@@ -6,16 +6,34 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from sc_drake.cli.common import CliError
+from sc_drake.cli.study import _parse_arms, arms_help
 from sc_drake.control.presets import PAPER, TUNED
 from sc_drake.machine.kinematics import forward_kinematics
-from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings, load_scenario
+from sc_drake.sim.scenario import MODES, Scenario, SharedControlConfig, StudySettings, load_scenario
 from sc_drake.study.diagnostics import (
     cycle_diagnostics,
     cycle_fates,
     monitor_episodes,
     phase_subgoals,
 )
-from sc_drake.study.protocol import ARMS, StudyConfig, arm_scenario, arm_shared
+from sc_drake.study.protocol import (
+    ABLATION_ARMS,
+    ARM_GROUPS,
+    ARM_REGISTRY,
+    ARMS,
+    ORACLE_ARMS,
+    READING_ARMS,
+    STAGES,
+    Arm,
+    StudyConfig,
+    Variant,
+    arm_registry,
+    arm_scenario,
+    arm_shared,
+    group_arms,
+    study_controller,
+)
 from sc_drake.study.runner import load_config, operator_path, run_study
 from sc_drake.study.stats import (
     COMPLETION_COLUMNS,
@@ -321,3 +339,64 @@ def test_resume_without_a_study_is_a_clear_error(tmp_path):
 def test_every_arm_is_known():
     """The arms' modes are the closed loop's modes."""
     assert {mode for mode, _ in ARMS.values()} == {"manual", "bsc", "bsc_sa"}
+
+
+def test_the_arm_lists_are_read_from_the_registry():
+    """ARMS, the groups and the standard stages all come from the one registry."""
+    assert list(ARMS) == list(ARM_REGISTRY)
+    assert all(ARMS[name] == (arm.mode, arm.description) for name, arm in ARM_REGISTRY.items())
+    assert STAGES == MODES == StudySettings().arms == group_arms("standard")
+    for group, arms in (("ablation", ABLATION_ARMS), ("readings", READING_ARMS)):
+        assert group_arms(group) == ("manual", *arms)
+    assert group_arms("oracle") == ("manual", *ORACLE_ARMS)
+    assert READING_ARMS[-1] == "bsc_sa_hold_release"  # the order the readings are run and shown
+    with pytest.raises(ValueError, match="arm group must be one of"):
+        group_arms("everything")
+    base = SharedControlConfig(preset="paper")
+    for name, arm in ARM_REGISTRY.items():
+        shared = arm_shared(name, base)
+        assert (shared is None) == (arm.mode == "manual"), name
+        assert arm_scenario(name, Scenario()).mode == arm.mode
+
+
+@pytest.mark.parametrize(
+    "fields, match",
+    [
+        (("bsc_half", "bsc", "no rule"), "'bsc_half': the assisted mode 'bsc' needs a shared"),
+        (("bsc_sa_half", "bsc_sa", "no rule", None, ("ablation",)), "'bsc_sa_half'"),
+        (("manual_rule", "manual", "a rule", study_controller), "'manual_rule': the manual"),
+        (("bsc_warp", "warp", "no mode", study_controller), "'bsc_warp': mode must be one of"),
+        (("bsc_bare", "bsc", "", study_controller), "'bsc_bare': needs a name and a desc"),
+        (("bsc_lost", "bsc", "x", study_controller, ("fast",)), "'bsc_lost': unknown groups"),
+        (("bsc_2", "bsc", "x", study_controller, ("oracle", "oracle")), "'bsc_2': a group"),
+    ],
+)
+def test_a_half_defined_arm_fails_when_it_is_defined(fields, match):
+    """An arm without a shared-control rule for its assisted mode (or otherwise incomplete) is
+    a ValueError naming it where it is defined, that is when the protocol is imported; it is
+    never given a preset silently."""
+    with pytest.raises(ValueError, match=match):
+        Arm(*fields)
+
+
+def test_the_registry_rejects_an_arm_defined_twice_and_an_empty_group():
+    """Two entries of one name, or a group no arm belongs to, fail when the registry is built."""
+    rule = Variant("x", adjust=(("beta", 0.0),))
+    every = tuple(ARM_GROUPS)
+    twice = (Arm("bsc_x", "bsc", "a", rule, every), Arm("bsc_x", "bsc", "b", rule, every))
+    with pytest.raises(ValueError, match="'bsc_x': defined twice"):
+        arm_registry(twice)
+    with pytest.raises(ValueError, match="arm group 'oracle': no arm belongs to it"):
+        arm_registry((Arm("bsc_x", "bsc", "a", rule, ("standard", "ablation", "readings")),))
+
+
+def test_the_cli_arms_come_from_the_registry():
+    """--arms takes every group and every arm of the registry, and its help lists them all."""
+    for group in ARM_GROUPS:
+        assert _parse_arms(group) == group_arms(group)
+    assert _parse_arms("bsc_sa_blend_velocity, manual") == ("bsc_sa_blend_velocity", "manual")
+    with pytest.raises(CliError, match="--arms: expected a comma-separated list of manual"):
+        _parse_arms("manual,warp")
+    text = arms_help()
+    assert all(f"'{group}'" in text for group in ARM_GROUPS)
+    assert all(name in text for name in ARM_REGISTRY)

@@ -28,26 +28,46 @@ from sc_drake.machine.conventions import SKILLED_SPECS
 
 
 def _parse_arms(text: str) -> tuple[str, ...]:
-    from sc_drake.study.protocol import ABLATION_ARMS, ARMS, ORACLE_ARMS, READING_ARMS, STAGES
+    """The arms ``--arms`` names: a group of the registry or a comma-separated list of arms
+    (:data:`~sc_drake.study.protocol.ARM_REGISTRY`)."""
+    from sc_drake.study.protocol import ARM_GROUPS, ARM_REGISTRY, group_arms
 
-    if text == "standard":
-        return STAGES
-    if text == "ablation":
-        return ("manual", *ABLATION_ARMS)
-    if text == "readings":
-        return ("manual", *READING_ARMS)
-    if text == "oracle":
-        return ("manual", *ORACLE_ARMS)
+    if text in ARM_GROUPS:
+        return group_arms(text)
     arms = tuple(a.strip() for a in text.split(",") if a.strip())
-    bad = [a for a in arms if a not in ARMS]
+    bad = [a for a in arms if a not in ARM_REGISTRY]
     if not arms or bad:
+        groups = ", ".join(f"'{g}'" for g in ARM_GROUPS)
         raise CliError(
-            f"--arms: expected a comma-separated list of {', '.join(ARMS)} (or 'standard', "
-            f"'ablation', 'readings', 'oracle'), got {text!r}"
+            f"--arms: expected a comma-separated list of {', '.join(ARM_REGISTRY)} (or "
+            f"{groups}), got {text!r}"
         )
     if len(set(arms)) != len(arms):
         raise CliError(f"--arms: an arm is repeated in {text!r}")
     return arms
+
+
+def arms_help() -> str:
+    """The help of ``--arms``: the registry's groups, each with its arms, and every arm."""
+    from sc_drake.study.protocol import ARM_GROUPS, ARM_REGISTRY, group_arms
+
+    groups = ", ".join(
+        f"'{group}' ({what}: {', '.join(group_arms(group))})" for group, what in ARM_GROUPS.items()
+    )
+    return (
+        f"arms to run: {groups}, or a comma-separated list of {', '.join(ARM_REGISTRY)} "
+        "(default: the scenario's, standard)"
+    )
+
+
+class _StudyHelpFormatter(argparse.HelpFormatter):
+    """Writes the ``--arms`` help from the arm registry when the help is shown: the registry's
+    module loads Drake, which building the parser does not."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        if "--arms" in action.option_strings:
+            return arms_help()
+        return super()._get_help_string(action)
 
 
 def study_scenario(args: argparse.Namespace):
@@ -151,6 +171,7 @@ def add_parser(sub) -> None:
         description="The virtual user study of the paper's protocol. Its settings are the "
         "scenario's study section, changed by the options given; the effective scenario is "
         "written to OUT/scenario.yaml (--scenario OUT/scenario.yaml runs the same study).",
+        formatter_class=_StudyHelpFormatter,
     )
     p.add_argument(
         "--operators",
@@ -174,13 +195,7 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--arms",
         default=None,
-        help="arms to run: 'standard' (manual,bsc,bsc_sa), 'ablation' (manual and every "
-        "ablation arm), 'readings' (manual and each reading of the preset switched), "
-        "'oracle' (manual, bsc, bsc_sa and their oracle arms: the target is the novice's "
-        "intended subgoal) or a comma-separated list of manual, bsc, bsc_sa, bsc_sa_no_swai, "
-        "bsc_sa_deviation, bsc_tuned, bsc_sa_tuned, bsc_oem_signed, bsc_sa_oem_signed, "
-        "bsc_sa_edge_full, bsc_sa_no_floor, bsc_oracle, bsc_sa_oracle (default: the "
-        "scenario's, standard)",
+        help="arms to run (listed from the arm registry when the help is shown)",
     )
     p.add_argument(
         "--demonstrator",

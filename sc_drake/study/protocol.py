@@ -19,7 +19,9 @@ holds every parameter for the whole study — its settings
 shared-control preset; its ``study`` section holds the settings, so that the scenario alone
 reproduces the study). The novice population is read by :mod:`sc_drake.study.population`.
 
-**Arms.** The stages are *arms* (:data:`ARMS`): ``manual``, ``bsc`` and ``bsc_sa`` under the
+**Arms.** The stages are *arms*, each one entry of :data:`ARM_REGISTRY` (an :class:`Arm`: its
+mode, description, shared-control rule and groups; :data:`ARMS`, the groups and ``--arms`` are
+read from it): ``manual``, ``bsc`` and ``bsc_sa`` under the
 study's shared-control preset, plus ablation arms (``bsc_sa_no_swai``: the AEHR hold of
 Remark 3 without SWAI, β = 0; ``bsc_sa_deviation``: the deviation SWAI variant;
 ``bsc_tuned`` / ``bsc_sa_tuned``: the ``tuned`` preset; the readings' arms of
@@ -41,6 +43,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -55,108 +58,310 @@ from sc_drake.machine.conventions import COMMAND_COLUMNS, POSITION_COLUMNS
 from sc_drake.operators.params import SKILLED, NovicePopulation, SkillParams
 from sc_drake.operators.practice import practised_demonstrator
 from sc_drake.sim.runs import TrialResult, TrialSpec, run_trial
-from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings
+from sc_drake.sim.scenario import MODES, Override, Scenario, SharedControlConfig, StudySettings
 from sc_drake.study.diagnostics import cycle_diagnostics, cycle_fates, phase_subgoals
 from sc_drake.study.population import resolve_population
 from sc_drake.study.scale import cycle_mass_balance
 from sc_drake.task.metrics import assistance_shares, prediction_measures
 from sc_drake.viz.meshcat import start_meshcat
 
-STAGES = ("manual", "bsc", "bsc_sa")
+#: A rule for an arm's shared controller: the study's controller (``scenario.shared_control``)
+#: → the arm's.
+SharedRule = Callable[[SharedControlConfig], SharedControlConfig]
 
-#: Arm name → (mode, description). The shared controller of each arm comes from
-#: :func:`arm_shared`.
-ARMS: dict[str, tuple[str, str]] = {
-    "manual": ("manual", "no assistance"),
-    "bsc": ("bsc", "BSC, nominal subgoals (study preset)"),
-    "bsc_sa": ("bsc_sa", "BSC with subgoal adjustment (study preset)"),
-    "bsc_sa_no_swai": ("bsc_sa", "AEHR hold (Remark 3) without SWAI: beta = 0"),
-    "bsc_sa_deviation": ("bsc_sa", "SWAI integrates only the non-approach action"),
-    "bsc_tuned": ("bsc", "BSC under the tuned preset"),
-    "bsc_sa_tuned": ("bsc_sa", "BSC/SA under the tuned preset"),
-    "bsc_oem_signed": ("bsc", "BSC, eq. 12 read signed (omega < 0 turns the DSC around)"),
-    "bsc_sa_oem_signed": ("bsc_sa", "BSC/SA, eq. 12 read signed"),
-    "bsc_sa_edge_full": (
-        "bsc_sa",
-        "BSC/SA, eq. 15's delta read as the full edge (floor 0.13: the same smallest box)",
-    ),
-    "bsc_sa_no_floor": ("bsc_sa", "BSC/SA without the AEHR floor (eq. 15 alone)"),
-    "bsc_sa_hold_release": (
-        "bsc_sa",
-        "BSC/SA with the hold released on evidence (the filter runs in the AEHR; a departure)",
-    ),
-    "bsc_blend_lever": ("bsc", "BSC, eq. 10 blending the valve commands as they are"),
-    "bsc_sa_blend_lever": ("bsc_sa", "BSC/SA, eq. 10 blending the valve commands as they are"),
-    "bsc_blend_velocity": ("bsc", "BSC, eq. 10 blending the velocities the commands stand for"),
-    "bsc_sa_blend_velocity": (
-        "bsc_sa",
-        "BSC/SA, eq. 10 blending the velocities the commands stand for",
-    ),
-    "bsc_oracle": ("bsc", "BSC with the operator's intended subgoal as the target (diagnostic)"),
-    "bsc_sa_oracle": (
-        "bsc_sa",
-        "BSC/SA with the operator's intended subgoal as the target (diagnostic)",
-    ),
+#: An override part of a :class:`Variant`: (field name, value) pairs, in order.
+Overrides = tuple[tuple[str, Override], ...]
+
+
+def study_controller(base: SharedControlConfig) -> SharedControlConfig:
+    """The study's controller itself (the standard assisted arms)."""
+    return base
+
+
+def tuned_preset(base: SharedControlConfig) -> SharedControlConfig:
+    """The ``tuned`` preset, whatever the study's controller."""
+    return SharedControlConfig(preset="tuned")
+
+
+def full_edge(base: SharedControlConfig) -> SharedControlConfig:
+    """The study's controller with eq. 15's delta read as the full edge and the floor that
+    keeps the same smallest box: a full-edge floor is twice a half-edge floor."""
+    adjust = base.to_params().adjust
+    floor = adjust.edge_floor * (1.0 if adjust.edge_reading == "full" else 2.0)
+    return base.variant("edge_full", adjust={"edge_reading": "full", "edge_floor": floor})
+
+
+def oracle_target(base: SharedControlConfig) -> SharedControlConfig:
+    """The study's controller with the operator's intended subgoal as the blender's target
+    (``intent_source="oracle"``), labelled ``<label>_oracle``."""
+    return dataclasses.replace(base, name=f"{base.label}_oracle", intent_source="oracle")
+
+
+@dataclass(frozen=True)
+class Variant:
+    """The study's controller with some values changed, labelled ``<label>_<suffix>``
+    (:meth:`~sc_drake.sim.scenario.SharedControlConfig.variant`).
+
+    Attributes:
+        suffix: appended to the study controller's label.
+        intent, blend, adjust: (field name, value) overrides of that part, in order; empty:
+            the part as the study has it.
+    """
+
+    suffix: str
+    intent: Overrides = ()
+    blend: Overrides = ()
+    adjust: Overrides = ()
+
+    def __call__(self, base: SharedControlConfig) -> SharedControlConfig:
+        """The arm's controller with the study's controller ``base``."""
+        parts = {
+            part: dict(values)
+            for part, values in (
+                ("intent", self.intent),
+                ("blend", self.blend),
+                ("adjust", self.adjust),
+            )
+            if values
+        }
+        return base.variant(self.suffix, **parts)
+
+
+#: The groups of arms ``--arms`` accepts → what they hold, in words (the ``--arms`` help).
+#: Which arms a group holds is said by the arms themselves (:attr:`Arm.groups`).
+ARM_GROUPS: dict[str, str] = {
+    "standard": "the paper's stages",
+    "ablation": "the standard arms and every ablation arm",
+    "readings": "the standard arms and each reading of the preset switched",
+    "oracle": "the standard arms and their oracle arms, whose target is the novice's intended "
+    "subgoal",
 }
-#: The ablation's arms, in the order they are reported.
-ABLATION_ARMS: tuple[str, ...] = (
-    "bsc",
-    "bsc_sa",
-    "bsc_sa_no_swai",
-    "bsc_sa_deviation",
-    "bsc_tuned",
-    "bsc_sa_tuned",
+
+
+@dataclass(frozen=True)
+class Arm:
+    """One arm of the study, as the registry (:data:`ARM_REGISTRY`) holds it.
+
+    Attributes:
+        name: the arm's name (``StudySettings.arms``, ``--arms``).
+        mode: the closed loop's mode, one of :data:`~sc_drake.sim.scenario.MODES`.
+        description: one line on what the arm changes.
+        shared: how the arm's shared controller derives from the study's; ``None`` exactly
+            when the mode is ``manual``.
+        groups: the groups of :data:`ARM_GROUPS` the arm belongs to.
+
+    Raises:
+        ValueError: naming the arm, when any of these is missing or wrong.
+    """
+
+    name: str
+    mode: str
+    description: str
+    shared: SharedRule | None = None
+    groups: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "groups", tuple(self.groups))
+        problem = None
+        if not self.name or not self.description:
+            problem = "needs a name and a description"
+        elif self.mode not in MODES:
+            problem = f"mode must be one of {', '.join(MODES)}, got {self.mode!r}"
+        elif self.mode != "manual" and not callable(self.shared):
+            problem = f"the assisted mode {self.mode!r} needs a shared-control rule"
+        elif self.mode == "manual" and self.shared is not None:
+            problem = "the manual mode runs no shared controller, got a shared-control rule"
+        elif unknown := [g for g in self.groups if g not in ARM_GROUPS]:
+            problem = f"unknown groups {unknown} (known: {', '.join(ARM_GROUPS)})"
+        elif len(set(self.groups)) != len(self.groups):
+            problem = f"a group is repeated in {self.groups}"
+        if problem is not None:
+            raise ValueError(f"arm {self.name!r}: {problem}")
+
+
+def arm_registry(arms: tuple[Arm, ...]) -> dict[str, Arm]:
+    """Name → arm, in the order of ``arms``.
+
+    Raises:
+        ValueError: an arm named twice, or a group of :data:`ARM_GROUPS` no arm belongs to.
+    """
+    registry: dict[str, Arm] = {}
+    for arm in arms:
+        if arm.name in registry:
+            raise ValueError(f"arm {arm.name!r}: defined twice")
+        registry[arm.name] = arm
+    for group in ARM_GROUPS:
+        if not any(group in arm.groups for arm in arms):
+            raise ValueError(f"arm group {group!r}: no arm belongs to it")
+    return registry
+
+
+#: The standard arms belong to every group: each group runs them beside its own.
+_EVERY_GROUP = tuple(ARM_GROUPS)
+
+#: Every arm of the study, in order: the groups list their arms in this order (and the
+#: study's tables report them in the order the study runs them). The manual arm runs no shared
+#: controller; ``bsc`` / ``bsc_sa`` run the study's own.
+ARM_REGISTRY: dict[str, Arm] = arm_registry(
+    (
+        Arm("manual", "manual", "no assistance", None, _EVERY_GROUP),
+        Arm("bsc", "bsc", "BSC, nominal subgoals (study preset)", study_controller, _EVERY_GROUP),
+        Arm(
+            "bsc_sa",
+            "bsc_sa",
+            "BSC with subgoal adjustment (study preset)",
+            study_controller,
+            _EVERY_GROUP,
+        ),
+        Arm(
+            "bsc_sa_no_swai",
+            "bsc_sa",
+            "AEHR hold (Remark 3) without SWAI: beta = 0",
+            Variant("no_swai", adjust=(("beta", 0.0),)),
+            ("ablation",),
+        ),
+        Arm(
+            "bsc_sa_deviation",
+            "bsc_sa",
+            "SWAI integrates only the non-approach action",
+            Variant("deviation", adjust=(("swai_mode", "deviation"),)),
+            ("ablation",),
+        ),
+        Arm("bsc_tuned", "bsc", "BSC under the tuned preset", tuned_preset, ("ablation",)),
+        Arm("bsc_sa_tuned", "bsc_sa", "BSC/SA under the tuned preset", tuned_preset, ("ablation",)),
+        Arm(
+            "bsc_oem_signed",
+            "bsc",
+            "BSC, eq. 12 read signed (omega < 0 turns the DSC around)",
+            Variant("oem_signed", blend=(("oem_reading", "signed"),)),
+            ("readings",),
+        ),
+        Arm(
+            "bsc_sa_oem_signed",
+            "bsc_sa",
+            "BSC/SA, eq. 12 read signed",
+            Variant("oem_signed", blend=(("oem_reading", "signed"),)),
+            ("readings",),
+        ),
+        Arm(
+            "bsc_sa_edge_full",
+            "bsc_sa",
+            "BSC/SA, eq. 15's delta read as the full edge (floor 0.13: the same smallest box)",
+            full_edge,
+            ("readings",),
+        ),
+        Arm(
+            "bsc_sa_no_floor",
+            "bsc_sa",
+            "BSC/SA without the AEHR floor (eq. 15 alone)",
+            Variant("no_floor", adjust=(("edge_floor", 0.0),)),
+            ("readings",),
+        ),
+        Arm(
+            "bsc_blend_lever",
+            "bsc",
+            "BSC, eq. 10 blending the valve commands as they are",
+            Variant("blend_lever", blend=(("blend_space", "lever"),)),
+            ("readings",),
+        ),
+        Arm(
+            "bsc_sa_blend_lever",
+            "bsc_sa",
+            "BSC/SA, eq. 10 blending the valve commands as they are",
+            Variant("blend_lever", blend=(("blend_space", "lever"),)),
+            ("readings",),
+        ),
+        Arm(
+            "bsc_sa_hold_release",
+            "bsc_sa",
+            "BSC/SA with the hold released on evidence (the filter runs in the AEHR; a departure)",
+            Variant(
+                "hold_release",
+                intent=(("hold_release", True),),
+                adjust=(("release_on_retarget", True),),
+            ),
+            ("readings",),
+        ),
+        Arm(
+            "bsc_blend_velocity",
+            "bsc",
+            "BSC, eq. 10 blending the velocities the commands stand for",
+            Variant("blend_velocity", blend=(("blend_space", "velocity"),)),
+        ),
+        Arm(
+            "bsc_sa_blend_velocity",
+            "bsc_sa",
+            "BSC/SA, eq. 10 blending the velocities the commands stand for",
+            Variant("blend_velocity", blend=(("blend_space", "velocity"),)),
+        ),
+        Arm(
+            "bsc_oracle",
+            "bsc",
+            "BSC with the operator's intended subgoal as the target (diagnostic)",
+            oracle_target,
+            ("oracle",),
+        ),
+        Arm(
+            "bsc_sa_oracle",
+            "bsc_sa",
+            "BSC/SA with the operator's intended subgoal as the target (diagnostic)",
+            oracle_target,
+            ("oracle",),
+        ),
+    )
 )
+
+
+def group_arms(group: str) -> tuple[str, ...]:
+    """The arms of ``group`` (one of :data:`ARM_GROUPS`), in the registry's order, the manual
+    arm included.
+
+    Raises:
+        ValueError: an unknown group.
+    """
+    if group not in ARM_GROUPS:
+        raise ValueError(f"arm group must be one of {', '.join(ARM_GROUPS)}, got {group!r}")
+    return tuple(name for name, arm in ARM_REGISTRY.items() if group in arm.groups)
+
+
+def _assisted(arms: tuple[str, ...]) -> tuple[str, ...]:
+    """``arms`` without the manual arm (the groups' own lists, as the runner reports them)."""
+    return tuple(name for name in arms if ARM_REGISTRY[name].mode != "manual")
+
+
+#: Arm name → (mode, description), from :data:`ARM_REGISTRY`. The shared controller of each
+#: arm comes from :func:`arm_shared`.
+ARMS: dict[str, tuple[str, str]] = {
+    name: (arm.mode, arm.description) for name, arm in ARM_REGISTRY.items()
+}
+#: The standard arms (``--arms standard``): the paper's stages, one per mode.
+STAGES: tuple[str, ...] = group_arms("standard")
+#: The ablation's arms, in the order they are reported.
+ABLATION_ARMS: tuple[str, ...] = _assisted(group_arms("ablation"))
 #: The arms of the readings' ablation (``--arms readings``): each switches one reading of the
 #: study's preset, or its floor, against the preset itself.
-READING_ARMS: tuple[str, ...] = (
-    "bsc",
-    "bsc_sa",
-    "bsc_oem_signed",
-    "bsc_sa_oem_signed",
-    "bsc_sa_edge_full",
-    "bsc_sa_no_floor",
-    "bsc_blend_lever",
-    "bsc_sa_blend_lever",
-    "bsc_sa_hold_release",
-)
+READING_ARMS: tuple[str, ...] = _assisted(group_arms("readings"))
 #: The oracle bound on prediction (``--arms oracle``): each assisted arm beside the same arm
 #: with the predicted target replaced by the operator's intended subgoal at confidence 1.
-ORACLE_ARMS: tuple[str, ...] = ("bsc", "bsc_sa", "bsc_oracle", "bsc_sa_oracle")
+ORACLE_ARMS: tuple[str, ...] = _assisted(group_arms("oracle"))
 DEMO_TRENCHES = ("deepening", "reset")
+
+
+def registered_arm(arm: str) -> Arm:
+    """The registry's entry of ``arm``.
+
+    Raises:
+        ValueError: an arm the registry does not hold.
+    """
+    if arm not in ARM_REGISTRY:
+        raise ValueError(f"arm must be one of {', '.join(ARM_REGISTRY)}, got {arm!r}")
+    return ARM_REGISTRY[arm]
 
 
 def arm_shared(arm: str, base: SharedControlConfig) -> SharedControlConfig | None:
     """The shared controller of ``arm`` with the study's controller ``base`` (None: manual)."""
-    if arm not in ARMS:
-        raise ValueError(f"arm must be one of {', '.join(ARMS)}, got {arm!r}")
-    if arm == "manual":
-        return None
-    if arm in ("bsc", "bsc_sa"):
-        return base
-    if arm == "bsc_sa_no_swai":
-        return base.variant("no_swai", adjust={"beta": 0.0})
-    if arm == "bsc_sa_deviation":
-        return base.variant("deviation", adjust={"swai_mode": "deviation"})
-    if arm in ("bsc_oem_signed", "bsc_sa_oem_signed"):
-        return base.variant("oem_signed", blend={"oem_reading": "signed"})
-    if arm == "bsc_sa_edge_full":
-        # the same smallest box: a full-edge floor of twice a half-edge floor
-        adjust = base.to_params().adjust
-        floor = adjust.edge_floor * (1.0 if adjust.edge_reading == "full" else 2.0)
-        return base.variant("edge_full", adjust={"edge_reading": "full", "edge_floor": floor})
-    if arm == "bsc_sa_no_floor":
-        return base.variant("no_floor", adjust={"edge_floor": 0.0})
-    if arm == "bsc_sa_hold_release":
-        return base.variant(
-            "hold_release", intent={"hold_release": True}, adjust={"release_on_retarget": True}
-        )
-    for space in ("lever", "velocity"):
-        if arm in (f"bsc_blend_{space}", f"bsc_sa_blend_{space}"):
-            return base.variant(f"blend_{space}", blend={"blend_space": space})
-    if arm in ("bsc_oracle", "bsc_sa_oracle"):
-        return dataclasses.replace(base, name=f"{base.label}_oracle", intent_source="oracle")
-    return SharedControlConfig(preset="tuned")
+    rule = registered_arm(arm).shared
+    return None if rule is None else rule(base)
 
 
 def arm_scenario(arm: str, scenario: Scenario) -> Scenario:
@@ -164,14 +369,16 @@ def arm_scenario(arm: str, scenario: Scenario) -> Scenario:
     controller."""
     shared = arm_shared(arm, scenario.shared_control)
     return dataclasses.replace(
-        scenario, mode=ARMS[arm][0], shared_control=shared or scenario.shared_control
+        scenario,
+        mode=registered_arm(arm).mode,
+        shared_control=shared or scenario.shared_control,
     )
 
 
 def arm_seed(arm: str, behaviour_seed: int) -> int:
     """The seed an operator runs ``arm`` with: its behaviour seed in the manual arm, that seed
     + 1 in every assisted arm (see the module docstring)."""
-    return behaviour_seed if ARMS[arm][0] == "manual" else behaviour_seed + 1
+    return behaviour_seed if registered_arm(arm).mode == "manual" else behaviour_seed + 1
 
 
 def operator_seeds(seed: int, n_operators: int) -> list[tuple[int, int, int]]:
@@ -266,8 +473,8 @@ class StudyConfig:
         if not settings.arms:
             raise ValueError("arms must name at least one arm")
         for arm in settings.arms:
-            if arm not in ARMS:
-                raise ValueError(f"arms: unknown arm {arm!r} (one of {', '.join(ARMS)})")
+            if arm not in ARM_REGISTRY:
+                raise ValueError(f"arms: unknown arm {arm!r} (one of {', '.join(ARM_REGISTRY)})")
         if len(set(settings.arms)) != len(settings.arms):
             raise ValueError(f"arms must not repeat, got {settings.arms}")
         if settings.demo_trench not in DEMO_TRENCHES:
@@ -321,7 +528,7 @@ class StudyConfig:
 
     def cycles_of(self, arm: str) -> int:
         """Cycles an arm runs (manual: ``manual_cycles``; assisted: ``assisted_cycles``)."""
-        return self.manual_cycles if ARMS[arm][0] == "manual" else self.assisted_cycles
+        return self.manual_cycles if ARM_REGISTRY[arm].mode == "manual" else self.assisted_cycles
 
     def describe(self) -> dict:
         """A JSON-able listing of the parameters."""
@@ -558,7 +765,7 @@ def run_operator(index: int, config: StudyConfig) -> OperatorResult:
     adjusted, heights0, heights1 = nominal.copy(), None, None
     html = None
     for arm in config.arms:
-        mode = ARMS[arm][0]
+        mode = ARM_REGISTRY[arm].mode
         meshcat = None
         record = arm == "bsc_sa" and config.record_operator == index
         if record:
