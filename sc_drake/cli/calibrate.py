@@ -26,7 +26,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
             preset=args.preset,
             optimizer=args.optimizer,
             novice_batch=args.novice_batch,
-            subgoal_rule=args.subgoal_rule or "recurrent",
+            **({} if args.subgoal_rule is None else {"subgoal_rule": args.subgoal_rule}),
         )
         budget = None if args.budget_minutes is None else 60.0 * args.budget_minutes
         result = run_dask_job(

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from sc_drake.control.presets import departures
+from sc_drake.identification.identify import IdentificationParams
 from sc_drake.identification.identify import departures as identification_departures
 from sc_drake.identification.model import SubgoalModel
 from sc_drake.machine.conventions import LB_PER_KG
@@ -120,9 +121,7 @@ def run_demo(out_dir: Path, scenario: Scenario | None = None, workers: int = 2) 
                 "preset": shared.describe(),
                 "departures": {
                     "shared_control": departures(shared),
-                    "identification": identification_departures(
-                        with_subgoal_rule(TASK_IDENTIFICATION, scenario.study.subgoal_rule)
-                    ),
+                    "identification": identification_departures(demo_identification(scenario)),
                 },
                 "demonstrator": dataclasses.asdict(scenario.demonstrator),
                 "operator": dataclasses.asdict(novice),
@@ -148,6 +147,11 @@ def run_demo(out_dir: Path, scenario: Scenario | None = None, workers: int = 2) 
     return 0
 
 
+def demo_identification(scenario: Scenario) -> IdentificationParams:
+    """The task's identification under the scenario's subgoal rule (``study.subgoal_rule``)."""
+    return with_subgoal_rule(TASK_IDENTIFICATION, scenario.study.subgoal_rule)
+
+
 def _demonstrate(scenario: Scenario, out_dir: Path) -> tuple[SubgoalModel, Path]:
     """Steps 1–2: the demonstration (logged to ``demonstration.csv``) and the subgoals
     identified from it (``subgoals.json``); returns (the subgoals, the log's path)."""
@@ -161,7 +165,7 @@ def _demonstrate(scenario: Scenario, out_dir: Path) -> tuple[SubgoalModel, Path]
         f"   {len(demo.cycles)} cycles, mean {np.mean([c.cycle_time for c in demo.cycles]):.1f} s;"
         f" log {log_path}"
     )
-    ident = with_subgoal_rule(TASK_IDENTIFICATION, scenario.study.subgoal_rule)
+    ident = demo_identification(scenario)
     print(f"2. subgoal identification (MCV + BNPC, {ident.subgoal_rule} rule):")
     model = identify_from_trial(demo, ident)
     model.save(out_dir / "subgoals.json")
