@@ -81,7 +81,8 @@ DEFAULT_WINDOW_S = 0.5
 #: 161 and 154). ``"recurrent"``: ``start``, chosen with ``min_recurrence`` by the tuning
 #: section of ``benchmarks/identification_quality.py`` (tuning seeds 100-102 of 7 styles x 3,
 #: 6, 10 cycles; found within 0.10 rad minus redundant: 437 for ``start``, 431 for ``center``
-#: and ``cover``).
+#: and ``cover``), when the recurrence reference was the most visited cluster; kept when it
+#: became the median (the event level and ``min_recurrence`` were chosen again then).
 DEFAULT_WINDOW_ALIGNS = {"recurrent": "start", "paper": "cover"}
 METHODS = ("mcv", "threshold", "changepoint")
 #: How subgoals are formed from the distribution: ``"recurrent"`` (switching events that recur,
