@@ -169,6 +169,18 @@ def test_completion_gives_the_monitors_reason_for_an_unscored_cycle(tmp_path):
     assert row.split(",")[6:9] == ["2", "1", "no_truck_swing:1"]
 
 
+def test_a_cycle_the_monitor_counted_into_the_next_is_lost_in_its_own_group():
+    """Six completed operator cycles, the second never scored (the monitor counted it into the
+    third): the monitor has 5 cycle times, so in its order the loss would fall in 4-6; judged
+    on the operator's own cycles it falls in 1-3, and 4-6 is complete."""
+    outcomes = ["completed"] * 6
+    per_op = [{"bsc": ([10.0] * 5, [0.1] * 5, outcomes, _fates(outcomes, unscored=(1,)))}]
+    comp = {(c.stage, c.cycles): c for c in completion(per_op, {"bsc": 6})}
+    assert comp["bsc", "1-3"].completed == 0 and comp["bsc", "1-3"].cycles_unscored == 1
+    assert comp["bsc", "4-6"].completed == 1
+    assert comp["bsc", "4-6"].scored == 0  # the results rows still follow the monitor
+
+
 def test_cycle_fates_follow_the_monitor_rule():
     """Four operator cycles (10 s each): the first swings out at 2 s and back at 6 s (scored);
     the second stops short of the truck side (no_truck_swing); the third swings out at 22 s

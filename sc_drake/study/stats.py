@@ -112,7 +112,8 @@ class Completion:
         cycles: the group (``1-3``, ...).
         operators: operators in the study.
         completed: operators whose every cycle of the group was completed (not timed out) and
-            scored.
+            scored, judged on the operator's own cycles of the group (their fates) where those
+            are known; a cycle the monitor counted into the next is lost in its own group.
         scored: operators whose group was scored (the ``n`` of its results rows).
         timeouts: cycles of the group that ended in a timeout, over all operators.
         cycles_scored: the group's cycles completed and scored by the monitor.
@@ -175,10 +176,16 @@ def completion(per_operator: list[dict], cycles: dict) -> list[Completion]:
                 got = outcomes[a - 1 : b]
                 timeouts += sum(o == "timeout" for o in got)
                 scored += len(times) >= b
-                done += (
-                    len(times) >= b and len(got) == b - a + 1 and all(o == "completed" for o in got)
-                )
-                for f in fates[a - 1 : b]:
+                mine = fates[a - 1 : b]
+                if fates:  # the operator's own cycles of the group, each scored
+                    done += len(mine) == b - a + 1 and all(f["fate"] == "scored" for f in mine)
+                else:  # no fates: the monitor's count and the operator's outcomes
+                    done += (
+                        len(times) >= b
+                        and len(got) == b - a + 1
+                        and all(o == "completed" for o in got)
+                    )
+                for f in mine:
                     if f["fate"] == "scored":
                         n_scored += 1
                     elif f["fate"] == "unscored":
