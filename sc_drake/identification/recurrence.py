@@ -60,6 +60,7 @@ from scipy.signal import find_peaks
 
 from sc_drake.identification.bnpc import ClusteringParams, ClusterResult, cluster_states
 from sc_drake.machine.checks import (
+    require_choice,
     require_count,
     require_fraction,
     require_nonnegative,
@@ -127,10 +128,7 @@ class RecurrenceParams:
                 f"RecurrenceParams.event_level must lie in (0, 1], got {self.event_level}"
             )
         require_count(self, "min_visits")
-        if self.reference not in REFERENCES:
-            raise ValueError(
-                f"RecurrenceParams.reference must be one of {REFERENCES}, got {self.reference!r}"
-            )
+        require_choice(self, "reference", REFERENCES)
         if self.location not in LOCATIONS:
             raise ValueError(
                 f"RecurrenceParams.location must be one of {LOCATIONS}, got {self.location!r}"

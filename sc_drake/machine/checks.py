@@ -85,6 +85,15 @@ def require_fraction(owner: object, *names: str) -> None:
             raise ValueError(f"{_label(owner, name)} must be in [0, 1], got {value}")
 
 
+def require_choice(owner: object, name: str, choices: tuple[str, ...]) -> None:
+    """The attribute ``name`` of ``owner`` is one of ``choices``."""
+    value = getattr(owner, name)
+    if value not in choices:
+        raise ValueError(
+            f"{_label(owner, name)} must be one of {', '.join(choices)}, got {value!r}"
+        )
+
+
 def is_integer(value) -> bool:
     """Whether ``value`` is an integer: a Python or numpy int, not a bool. A float is not one,
     whatever its value (3.0 is rejected like 1.5)."""

@@ -39,7 +39,7 @@ from pydrake.multibody.plant import DiscreteContactApproximation
 
 from sc_drake.control.presets import PRESET_NAMES, SharedControlParams, preset
 from sc_drake.identification.identify import DEFAULT_SUBGOAL_RULE, SUBGOAL_RULES
-from sc_drake.machine.checks import require_count
+from sc_drake.machine.checks import require_choice, require_count
 from sc_drake.machine.conventions import NUM_JOINTS, SKILLED_SPECS
 from sc_drake.machine.hydraulics import HydraulicParams
 from sc_drake.operators.params import SkillParams
@@ -355,11 +355,7 @@ class StudySettings:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "arms", tuple(self.arms))
-        if self.subgoal_rule not in SUBGOAL_RULES:
-            raise ValueError(
-                f"StudySettings.subgoal_rule must be one of {', '.join(SUBGOAL_RULES)}, got "
-                f"{self.subgoal_rule!r}"
-            )
+        require_choice(self, "subgoal_rule", SUBGOAL_RULES)
         if self.demonstrator not in DEMONSTRATORS:
             raise ValueError(
                 f"StudySettings.demonstrator must be one of {', '.join(DEMONSTRATORS)}, got "

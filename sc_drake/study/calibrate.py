@@ -65,7 +65,7 @@ import numpy as np
 
 from sc_drake.identification.identify import DEFAULT_SUBGOAL_RULE, SUBGOAL_RULES
 from sc_drake.identification.model import SubgoalModel
-from sc_drake.machine.checks import require_count
+from sc_drake.machine.checks import require_choice, require_count
 from sc_drake.machine.conventions import LB_PER_KG
 from sc_drake.operators.params import NOVICE_POPULATION, TEMPO_BOUNDS, NovicePopulation
 from sc_drake.sim.runs import TrialSpec, run_trial
@@ -251,11 +251,7 @@ class CalibrationConfig:
                 f"CalibrationConfig.optimizer must be one of {', '.join(OPTIMIZERS)}, "
                 f"got {self.optimizer!r}"
             )
-        if self.subgoal_rule not in SUBGOAL_RULES:
-            raise ValueError(
-                f"CalibrationConfig.subgoal_rule must be one of {', '.join(SUBGOAL_RULES)}, "
-                f"got {self.subgoal_rule!r}"
-            )
+        require_choice(self, "subgoal_rule", SUBGOAL_RULES)
 
     @classmethod
     def of_cycles(cls, cycles: int, **fields) -> CalibrationConfig:
