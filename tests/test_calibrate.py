@@ -122,7 +122,7 @@ def test_pruned_trials_stop_early_are_recorded_and_resume(tmp_path, monkeypatch)
     and a resumed calibration counts it and goes on."""
     import optuna
 
-    from sc_drake.study import calibrate as cal
+    from sc_drake.study.calibration import run as cal  # where calibrate() finds make_pruner
 
     class Pruner(_PruneOddTrials, optuna.pruners.BasePruner):
         pass

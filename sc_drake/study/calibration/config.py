@@ -1,0 +1,112 @@
+"""What a calibration depends on: :class:`CalibrationConfig`, and the calibration's seeds.
+
+**Seeds**: calibration novices come from their own master seed; their seeds are checked to
+be disjoint from the evaluation study's (drawn as the study draws them,
+:func:`~sc_drake.study.protocol.operator_seeds`) and both sets are recorded. Each arm runs as in
+the study: the study's scenario of the arm (:func:`~sc_drake.study.protocol.arm_scenario`), the
+arm's seed (:func:`~sc_drake.study.protocol.arm_seed`) and the study's skilled demonstration
+(:func:`~sc_drake.study.protocol.demonstrate`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sc_drake.identification.identify import DEFAULT_SUBGOAL_RULE, SUBGOAL_RULES
+from sc_drake.machine.checks import require_choice, require_count
+from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings
+from sc_drake.study.protocol import ARMS, operator_seeds
+
+#: The optimizers :class:`CalibrationConfig` offers (see its ``optimizer``).
+OPTIMIZERS = ("tpe", "tpe_median", "cmaes")
+
+
+def calibration_seeds(n: int, seed: int) -> list[tuple[int, int, int]]:
+    """(population seed, behaviour seed, demo seed) per calibration novice (``n`` rows)."""
+    rng = np.random.default_rng([seed, 0xCA1])
+    draws = rng.integers(0, 2**31 - 1, size=(n, 3))
+    return [tuple(int(v) for v in row) for row in draws]
+
+
+@dataclass(frozen=True)
+class CalibrationConfig:
+    """Everything a calibration depends on (stored beside its results).
+
+    Attributes:
+        trials: Optuna trials to run in all (a resumed run continues up to this number).
+        novices: calibration novices per trial (the same novices in every trial).
+        cycles: assisted cycles (9: the paper's BSC stage; fewer for a quick check).
+        manual_cycles: manual cycles (3).
+        demo_cycles: cycles of each skilled demonstration (3).
+        seed: the calibration novices' master seed.
+        sampler_seed: the Optuna TPE sampler's seed.
+        evaluation_seed, evaluation_novices: the evaluation study's master seed (by default
+            the study's, :class:`~sc_drake.sim.scenario.StudySettings`) and size, whose
+            novices must not be among the calibration's.
+        preset: the shared-control preset of the BSC arm.
+        optimizer: how trials are chosen and stopped, one of :data:`OPTIMIZERS`: ``tpe``
+            (Optuna's TPE sampler, every trial runs all its novices), ``tpe_median`` (TPE with
+            Optuna's median pruner: a trial whose partial loss after a batch of novices is
+            worse than the median of earlier trials at that batch is stopped) or ``cmaes``
+            (Optuna's CMA-ES sampler, with the same random start as TPE).
+        subgoal_rule: how the demonstrations' subgoals are formed (``recurrent`` or
+            ``paper``, :class:`~sc_drake.sim.scenario.StudySettings`).
+        novice_batch: novices per batch: after each batch (in novice order, the same novices
+            in every trial), the trial's partial loss on the novices so far is reported.
+    """
+
+    trials: int = 30
+    novices: int = 10
+    cycles: int = 9
+    manual_cycles: int = 3
+    demo_cycles: int = 3
+    seed: int = 31337
+    sampler_seed: int = 0
+    evaluation_seed: int = StudySettings.seed
+    evaluation_novices: int = 20
+    preset: str = "paper"
+    optimizer: str = "tpe"
+    novice_batch: int = 5
+    subgoal_rule: str = DEFAULT_SUBGOAL_RULE
+
+    def __post_init__(self) -> None:
+        require_count(self, "trials", "novices", "cycles", "manual_cycles", "demo_cycles")
+        require_count(self, "evaluation_novices", "novice_batch")
+        if self.optimizer not in OPTIMIZERS:
+            raise ValueError(
+                f"CalibrationConfig.optimizer must be one of {', '.join(OPTIMIZERS)}, "
+                f"got {self.optimizer!r}"
+            )
+        require_choice(self, "subgoal_rule", SUBGOAL_RULES)
+
+    @classmethod
+    def of_cycles(cls, cycles: int, **fields) -> CalibrationConfig:
+        """A configuration with ``cycles`` assisted cycles and, as ``sc-drake calibrate``
+        sets them, ``min(3, cycles)`` manual and demonstration cycles."""
+        return cls(
+            cycles=cycles, manual_cycles=min(3, cycles), demo_cycles=min(3, cycles), **fields
+        )
+
+    def batches(self) -> list[range]:
+        """The novice batches, in order (the last may be shorter)."""
+        n, b = self.novices, self.novice_batch
+        return [range(i, min(i + b, n)) for i in range(0, n, b)]
+
+    def seeds(self) -> list[tuple[int, int, int]]:
+        """(population, behaviour, demo) seed per calibration novice (:func:`calibration_seeds`)."""
+        return calibration_seeds(self.novices, self.seed)
+
+    def evaluation_seeds(self) -> list[tuple[int, int, int]]:
+        """The evaluation study's operator seeds (drawn as the study draws them)."""
+        return operator_seeds(self.evaluation_seed, self.evaluation_novices)
+
+    def scenario(self) -> Scenario:
+        """The scenario the calibration's trials run (each arm's as the study sets it, see
+        :func:`~sc_drake.study.protocol.arm_scenario`): the default one with the preset."""
+        return Scenario(shared_control=SharedControlConfig(preset=self.preset))
+
+    def cycles_of(self, arm: str) -> int:
+        """Cycles an arm runs (manual: ``manual_cycles``; assisted: ``cycles``)."""
+        return self.manual_cycles if ARMS[arm][0] == "manual" else self.cycles
