@@ -637,6 +637,7 @@ def _stall_outcome(skill, moved_at_offset):
     st.best_distance = op._distance(st, q_seen)  # no progress since last_progress
     t = st.phase_start + 20.0
     st.last_progress, st.react_until = st.phase_start, 0.0
+    st.motion_from = st.phase_start  # its own movement began with the phase
     st.corrections = skill.max_corrections
     st.machine_moved_at = -np.inf if moved_at_offset is None else st.phase_start + moved_at_offset
     phase = st.phase
@@ -665,3 +666,108 @@ def test_a_pose_short_on_one_joint_is_not_accepted_from_a_machine_seen_steering(
     near = with_overrides(skill, max_reliance_drift=0.3)
     before, after, rec, _ = _stall_outcome(near, 1.0)
     assert after == before + 1 and rec.outcome == "accepted"
+
+
+def _led_stall_corrections(skill, revised: bool):
+    """The patience rule on an operator that re-planned and whose reaction time ended half its
+    (reliance-shortened) wait ago, with progress seen during the reaction time, two waits ago,
+    and the machine seen moving by itself just now; ``revised``: its levers were revised after
+    the reaction time ended, one and a half waits ago. Returns the corrections after one
+    check (0: no stall judged)."""
+    op = HumanOperator(skill, dt=DT, max_cycles=1)
+    st = op.initial_state(0)
+    view = FlatTerrain(-0.02)
+    q0 = Q_HOME.copy()
+    for _ in range(5):
+        op.step(st, q0, np.zeros(4), view)
+    st.target = st.own_target = q0 + np.array([1.0, 0.0, 0.0, 0.0])
+    st.tolerance = np.full(4, 0.01)
+    st.phase_q0 = tuple(q0.tolist())
+    q_seen = tuple(q0.tolist())
+    st.initial_distance = st.best_distance = op._distance(st, q_seen)
+    t = st.phase_start + 10.0
+    wait = skill.patience * (1.0 - skill.reliance)
+    st.react_until = t - 0.5 * wait
+    st.last_progress = t - 2.0 * wait
+    st.motion_from = t - 1.5 * wait if revised else np.inf
+    st.machine_moved_at = t - DT
+    st.corrections = 0
+    op._check_progress(st, t, q_seen, view, None)
+    return st.corrections
+
+
+def test_a_stall_is_judged_from_the_operators_own_movement_on():
+    """With ``stall_after_own_motion`` (the default), while the machine is seen moving by
+    itself, progress seen during the operator's reaction time does not start its stall clock:
+    until its levers are revised after the reaction time there is no stall, and from that
+    revision on the shortened wait applies. Off, the clock runs from the last progress and the
+    operator corrects before it has moved."""
+    skill = with_overrides(novice(2), reliance=0.9, patience=2.0, max_corrections=5)
+    assert _led_stall_corrections(skill, revised=False) == 0
+    assert _led_stall_corrections(skill, revised=True) == 1
+    off = with_overrides(skill, stall_after_own_motion=False)
+    assert _led_stall_corrections(off, revised=False) == 1
+
+
+def test_the_own_movement_starts_at_the_first_lever_revision_after_the_reaction_time():
+    """After a new plan, ``motion_from`` is unset until the operator's first lever revision at
+    or after the end of its reaction time; with an intermittent period ``p`` that comes less
+    than ``p`` (plus one step) after the reaction time."""
+    skill = with_overrides(novice(2), intermittent_period=0.3)
+    op = HumanOperator(skill, dt=DT, max_cycles=1)
+    st = op.initial_state(1)
+    view = FlatTerrain(-0.02)
+    q = Q_HOME.copy()
+    for _ in range(3):
+        op.step(st, q, np.zeros(4), view)
+    t = st.time_origin + st.step * DT
+    op._plan(st, t)
+    assert st.motion_from == np.inf
+    while st.time_origin + st.step * DT < st.react_until:
+        op.step(st, q, np.zeros(4), view)
+        assert st.motion_from == np.inf
+    for _ in range(int(0.3 / DT) + 2):
+        op.step(st, q, np.zeros(4), view)
+    assert st.react_until <= st.motion_from < st.react_until + 0.3 + DT + 1e-9
+
+
+def _short_stall(skill):
+    """The patience rule, corrections spent, on a pose that covered 30 % of a 1 rad swing (0.7
+    rad from the operator's own goal, beyond ``max_reliance_drift``) while the machine is seen
+    moving by itself. Returns (phase before, phase after, the last phase record or None)."""
+    op = HumanOperator(skill, dt=DT, max_cycles=1)
+    st = op.initial_state(0)
+    view = FlatTerrain(-0.02)
+    q0 = Q_HOME.copy()
+    for _ in range(5):
+        op.step(st, q0, np.zeros(4), view)
+    st.target = st.own_target = q0 + np.array([1.0, 0.0, 0.0, 0.0])
+    st.tolerance = np.full(4, 0.01)
+    st.phase_q0 = tuple(q0.tolist())
+    st.initial_distance = op._distance(st, tuple(q0.tolist()))
+    q_seen = tuple((q0 + np.array([0.3, 0.0, 0.0, 0.0])).tolist())
+    st.best_distance = op._distance(st, q_seen)
+    t = st.phase_start + 20.0
+    st.last_progress = st.motion_from = st.phase_start
+    st.react_until = 0.0
+    st.corrections = skill.max_corrections
+    st.machine_moved_at = t - DT
+    phase = st.phase
+    op._check_progress(st, t, q_seen, view, None)
+    return phase, st.phase, (st.phase_log[-1] if st.phase_log else None)
+
+
+def test_the_stall_rule_needs_the_operators_own_accept_fraction():
+    """With ``stall_full_fraction`` (the default) a pose the machine, seen moving by itself,
+    stalled at 30 % of the way is not accepted by the stall rule of an operator whose accept
+    fraction is 0.5, although reliance 0.9 lowers the fraction of its reliance rule to 0.05
+    (which refuses the pose: it is beyond ``max_reliance_drift`` of the own goal). Off, the
+    stall rule uses the lowered fraction and accepts the pose."""
+    skill = with_overrides(
+        novice(2), reliance=0.9, accept_fraction=0.5, max_reliance_drift=0.1, keep_own_goal=True
+    )
+    before, after, rec = _short_stall(skill)
+    assert after == before and rec is None
+    off = with_overrides(skill, stall_full_fraction=False)
+    before, after, rec = _short_stall(off)
+    assert after == before + 1 and (rec.outcome, rec.reason) == ("accepted", "stall")

@@ -85,9 +85,12 @@ one and reliance's, keep the operator's own goal (``keep_own_goal``): the pose m
 ``max_reliance_drift`` of it on every joint; with ``each_joint_when_steered`` (off by default)
 so does the plain stall rule once the machine has been seen moving by itself in the phase,
 unless every joint covered its accept fraction of its own way, and otherwise the operator keeps
-its levers on its goal without a new plan. Motion the levers do not explain counts as the
-machine moving by itself only once it has lasted the belief's ``persistence`` (a brief coupling
-of one joint into another is not).
+its levers on its goal without a new plan. The plain stall rule needs the operator's own
+accept fraction (``stall_full_fraction``; reliance lowers only its own rule's), and while the
+machine is seen moving by itself the stall clock starts no earlier than the operator's own
+movement, its first lever revision after its reaction time (``stall_after_own_motion``).
+Motion the levers do not explain counts as the machine moving by itself only once it has
+lasted the belief's ``persistence`` (a brief coupling of one joint into another is not).
 
 The paper (§VI) describes the operators only qualitatively; no equation of it is implemented
 here.
@@ -173,6 +176,8 @@ class OperatorState:
         phase_q0: the pose perceived when the current phase began, 4 floats, rad.
         acting_from: when the operator first acts in the current phase (after its reaction
             time and any pause), s.
+        motion_from: when the operator's current movement began: its first lever revision
+            after the reaction time (``stall_after_own_motion``; inf: not yet), s.
         unexplained_since: start of the current unbroken run of motion the levers do not
             explain, s (inf: none now).
         held_time: time, since the last progress or plan, during which a pushed lever was held
@@ -206,6 +211,7 @@ class OperatorState:
     active: tuple[bool, ...] = (False, False, False, False)
     next_switch: float = 0.0
     react_until: float = 0.0
+    motion_from: float = -math.inf
     lever: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
     command: np.ndarray = field(default_factory=lambda: np.zeros(4))
     initial_distance: float = 0.0
@@ -519,6 +525,7 @@ class HumanOperator:
             sk.reaction_time, sk.reaction_time_cv, self._rng
         )
         state.plan_pending = True
+        state.motion_from = math.inf  # set when the new movement's levers are first revised
         state.active = (False, False, False, False)
         state.next_switch = state.react_until
         state.last_progress = state.react_until
@@ -672,6 +679,17 @@ class HumanOperator:
         )
         return held >= sk.dump_dwell and (emptied or held >= sk.dump_wait_max)
 
+    def _stalled(self, state: OperatorState, t: float, led: bool, wait: float) -> bool:
+        """Whether no progress has been made for ``wait`` s. While the machine is seen moving
+        by itself (``led``, whose wait can be shorter than a lever revision period), the clock
+        starts no earlier than the operator's own movement (``stall_after_own_motion``):
+        progress seen during its reaction time, or before its levers were first revised after
+        it, does not start it."""
+        since = state.last_progress
+        if led and self.skill.stall_after_own_motion:
+            since = max(since, state.motion_from)
+        return t - since > wait
+
     def _check_progress(
         self,
         state: OperatorState,
@@ -712,7 +730,7 @@ class HumanOperator:
         wait = sk.patience * (1.0 - sk.reliance) if led else sk.patience
         if t < state.react_until:
             return
-        stalled = t - state.last_progress > wait
+        stalled = self._stalled(state, t, led, wait)
         covered = 1.0 - d / state.initial_distance if state.initial_distance > 0 else 1.0
         need = sk.accept_fraction * (1.0 - sk.reliance) if led else sk.accept_fraction
         # letting the machine decide stays within the shift the operator lets it make
@@ -738,7 +756,10 @@ class HumanOperator:
                 return
         if not stalled:
             return
-        if state.corrections >= sk.max_corrections and covered >= need:
+        # the stall rule's own fraction: reliance lowers it only through the rule above,
+        # which keeps the operator's own goal
+        stall_need = sk.accept_fraction if sk.stall_full_fraction else need
+        if state.corrections >= sk.max_corrections and covered >= stall_need:
             if self._not_the_machines(state, q_seen, led, own):
                 self._advance(state, "accepted", t, q_seen, terrain, load, "stall")
             # otherwise the pose may be the machine's: the operator neither accepts it nor
@@ -840,6 +861,8 @@ class HumanOperator:
         if period > 0.0 and t < state.next_sample:
             return state.held_intent
         intent = self._intent(state, t, q_seen)
+        if t >= state.react_until and state.motion_from == math.inf:
+            state.motion_from = t
         if sk.lever_limit < 1.0:
             cap = sk.lever_limit
             intent = [-cap if u < -cap else (cap if u > cap else u) for u in intent]

@@ -123,6 +123,17 @@ Sources:
   its accept fraction of its own way, and otherwise keeps its levers on its goal. It stops
   swings to the truck that end at a fifth of the way, but measured on the study's 20 novices it
   turned 3 unscored cycles into 5 timeouts (docs/parameters.md), so it stays off.
+  Two rules keep reliance's shortcut to what it is meant for (both on by default, measured
+  in docs/parameters.md). *The stall clock starts with the operator's own movement*
+  (``stall_after_own_motion``): reliance shortens the wait to ``(1 − reliance) · patience``,
+  0.14–0.23 s for the novices of reliance near 0.9, less than their lever revision period
+  (0.30 s) and their reaction time; progress seen while their levers are released does not
+  start the clock, or a novice re-plans, releases its levers again and, under a blend that
+  scales the assistance with the operator's effort (eq. 12), never moves before it gives up.
+  *The stall rule keeps its own fraction* (``stall_full_fraction``): the fraction lowered by
+  reliance belongs to the reliance rule, which also keeps the own goal; the plain stall rule
+  accepts only once the operator's own ``accept_fraction`` of the way is covered, as it does
+  in manual.
   ``held_share`` = 0.5 [est.]: half the patience is 0.75–1.25 s for novices, two to three of
   their reaction times, long enough to see that the lever moves nothing. With a machine that
   behaves as the operator believes (manual), a pushed lever never leaves its joint held this
@@ -216,6 +227,15 @@ class SkillParams:
             with every joint past its accept fraction of its own way, and otherwise keeps its
             levers on its goal without a new plan (False, the default: the summed time-to-go
             alone, the earlier rule; measured in docs/parameters.md).
+        stall_after_own_motion: while the machine is seen moving by itself (reliance's
+            shortened wait), the stall clock starts no earlier than the operator's own
+            movement: its first lever revision after its reaction time (False: from the last
+            progress, which may fall inside the reaction time; the earlier rule).
+        stall_full_fraction: the stall rule (corrections spent) accepts a pose once the
+            operator's own ``accept_fraction`` of the way is covered (False: the fraction
+            lowered by reliance while the machine is seen moving by itself; the earlier
+            rule, which let a pose the reliance rule refused, beyond ``max_reliance_drift``
+            of the own goal, through the stall rule).
     """
 
     name: str
@@ -258,6 +278,8 @@ class SkillParams:
     held_share: float = 0.5
     keep_own_goal: bool = True
     each_joint_when_steered: bool = False
+    stall_after_own_motion: bool = True
+    stall_full_fraction: bool = True
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -268,6 +290,8 @@ class SkillParams:
                 "accept_when_held",
                 "keep_own_goal",
                 "each_joint_when_steered",
+                "stall_after_own_motion",
+                "stall_full_fraction",
             ):
                 continue
             val = getattr(self, f.name)
