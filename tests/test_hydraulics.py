@@ -41,6 +41,27 @@ def test_step_matches_vector_form():
         np.testing.assert_allclose(q_new, q + r_ref * m.params.period, atol=1e-14)
 
 
+def test_step_is_the_vector_form_bit_for_bit():
+    """step() (plain floats) gives the very numbers of the vector form: shape → lag → flows →
+    rates → clamped reference, including the signs of zeros, at and beyond the limits."""
+    m = HydraulicModel()
+    h = m.params.period
+    rng = np.random.default_rng(1)
+    special = np.array([0.0, -0.0, 0.1, -0.1, 1.0, -1.0, 1.5, -1.5])
+    for i in range(300):
+        u = rng.choice(special, 4) if i % 3 == 0 else rng.uniform(-1.3, 1.3, 4)
+        spool = rng.uniform(-1, 1, 4) if i % 5 else rng.choice([0.0, -0.0, 1.0, -1.0], 4)
+        q = rng.uniform(JOINT_LOWER - 0.05, JOINT_UPPER + 0.05)
+        s = m.shape(validate_command(u))
+        x_ref = s + (spool - s) * m._alpha
+        rate = m.joint_rates(m.flows(s + (spool - s) * m._mean_factor), q)
+        free = q + rate * h
+        q_ref = np.minimum(np.maximum(free, m.lower), m.upper)
+        rate = np.where(q_ref == free, rate, (q_ref - q) / h)
+        for got, want in zip(m.step(spool, q, u), (x_ref, q_ref, rate), strict=True):
+            assert got.tobytes() == want.tobytes()
+
+
 def test_dead_band_rescaling_by_hand():
     """Dead band 0.1: 0.05 → 0, 0.55 → 0.5, 1 → 1, -0.55 → -0.5."""
     m = HydraulicModel()

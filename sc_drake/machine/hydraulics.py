@@ -89,12 +89,21 @@ def validate_command(u: np.ndarray, name: str = "valve_command") -> np.ndarray:
     Raises:
         ValueError: wrong size or a non-finite entry (names the input).
     """
-    u = np.asarray(u, dtype=float).reshape(-1)
-    if u.shape != (NUM_JOINTS,):
-        raise ValueError(f"{name} must have {NUM_JOINTS} entries, got shape {u.shape}")
-    if not math.isfinite(float(u.sum())):
-        raise ValueError(f"{name} contains NaN or inf: {u}")
-    return u.clip(-1.0, 1.0)
+    return np.array(_clipped_command(u, name))
+
+
+def _clipped_command(u, name: str) -> list[float]:
+    """:func:`validate_command` as 4 plain floats (the same checks and clipping)."""
+    arr = np.asarray(u, dtype=float).reshape(-1)
+    if arr.shape != (NUM_JOINTS,):
+        raise ValueError(f"{name} must have {NUM_JOINTS} entries, got shape {arr.shape}")
+    values = arr.tolist()
+    total = values[0]  # summed in numpy's order for 4 values: a finite sum means finite entries
+    for v in values[1:]:
+        total += v
+    if not math.isfinite(total):
+        raise ValueError(f"{name} contains NaN or inf: {arr}")
+    return [min(max(v, -1.0), 1.0) for v in values]
 
 
 class HydraulicModel:
@@ -130,6 +139,26 @@ class HydraulicModel:
         #: mean of exp(-t / tau) over one period: the spool's exact average over a period is
         #: s + (x_k - s) * _mean_factor (so the reference integrates the continuous lag exactly)
         self._mean_factor = float(p.spool_tau / p.period * (1.0 - self._alpha))
+        # the same constants as plain floats, per function, for :meth:`step_values`
+        self._functions = tuple(
+            zip(
+                self.dead_band.tolist(),
+                self.q_max.tolist(),
+                self.areas.tolist(),
+                self.lower.tolist(),
+                self.upper.tolist(),
+                strict=True,
+            )
+        )
+        self._triangles = tuple(
+            zip(
+                self._theta0.tolist(),
+                self._gain.tolist(),
+                self._a2b2.tolist(),
+                self._ab2.tolist(),
+                strict=True,
+            )
+        )
 
     def _moment_arms(self, q: np.ndarray) -> np.ndarray:
         """Moment arm per function, m/rad (1 for the swing motor), shape (4,)."""
@@ -160,6 +189,10 @@ class HydraulicModel:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Advance one period.
 
+        The vector form of the chain is ``s = shape(clip(u))``, ``x' = s + (x - s) α``,
+        ``rate = joint_rates(flows(s + (x - s) m), q_ref)`` (m: :attr:`_mean_factor`), then the
+        reference integrated and clamped; :meth:`step_values` computes it in plain floats.
+
         Args:
             spool: spool positions, shape (4,).
             q_ref: position reference, rad, shape (4,).
@@ -172,14 +205,57 @@ class HydraulicModel:
         Raises:
             ValueError: a command of the wrong size or with a non-finite entry.
         """
-        s = self.shape(validate_command(command))
-        spool = np.asarray(spool, dtype=float)
-        q_ref = np.asarray(q_ref, dtype=float)
-        new_spool = s + (spool - s) * self._alpha
-        # the spool's exact mean over the period drives the flow of that period
-        rate = self.joint_rates(self.flows(s + (spool - s) * self._mean_factor), q_ref)
+        new_spool, q_new, rate = self.step_values(
+            np.asarray(spool, dtype=float).tolist(),
+            np.asarray(q_ref, dtype=float).tolist(),
+            command,
+        )
+        return np.array(new_spool), np.array(q_new), np.array(rate)
+
+    def step_values(
+        self, spool: list[float], q_ref: list[float], command
+    ) -> tuple[list[float], list[float], list[float]]:
+        """:meth:`step` on plain floats: the same operations per function in the same order
+        as the vector form (:meth:`shape`, :meth:`flows`, :meth:`joint_rates`), so the same
+        numbers; for 4 values numpy's per-call cost dominates.
+
+        Args:
+            spool: spool positions, 4 floats.
+            q_ref: position reference, 4 floats, rad.
+            command: valve command, 4 values (validated and clipped as by
+                :func:`validate_command`).
+
+        Returns:
+            (new spool, new q_ref, reference rate rad/s), 4 floats each.
+        """
+        u = _clipped_command(command, "valve_command")
+        alpha, mean = self._alpha, self._mean_factor
+        new_spool, demand = [], []
+        for v, x, (d, q_max, *_) in zip(u, spool, self._functions, strict=True):
+            sign = 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
+            opening = abs(v) - d
+            s = sign * (opening if opening > 0.0 else 0.0) / (1.0 - d)  # shape()
+            new_spool.append(s + (x - s) * alpha)
+            # the spool's exact mean over the period drives the flow of that period
+            demand.append((s + (x - s) * mean) * q_max)
+        total = abs(demand[0])  # flows(): pump sharing, summed in numpy's order
+        for f in demand[1:]:
+            total += abs(f)
+        if total > self.q_pump:
+            scale = self.q_pump / total
+            demand = [f * scale for f in demand]
+        arms = [1.0]  # the swing motor's "moment arm"
+        for theta, (theta0, gain, a2b2, ab2) in zip(q_ref[1:], self._triangles, strict=True):
+            phi = theta0 + gain * theta
+            arms.append(pin_triangle(phi, a2b2, ab2, gain, math.cos, math.sin, math.sqrt)[1])
         h = self.params.period
-        free = q_ref + rate * h
-        q_new = np.minimum(np.maximum(free, self.lower), self.upper)
-        rate = np.where(q_new == free, rate, (q_new - q_ref) / h)
+        q_new, rate = [], []
+        for f, arm, q, (_, _, area, lower, upper) in zip(
+            demand, arms, q_ref, self._functions, strict=True
+        ):
+            r = f / (area * arm)  # joint_rates()
+            free = q + r * h
+            clamped = min(max(free, lower), upper)
+            q_new.append(clamped)
+            rate.append(r if clamped == free else (clamped - q) / h)
         return new_spool, q_new, rate

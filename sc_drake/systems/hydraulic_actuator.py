@@ -81,16 +81,17 @@ class HydraulicActuator(LeafSystem):
     def _update(self, context, discrete_state) -> None:
         xd = context.get_discrete_state()
         try:
-            spool, q_ref, rate = self.model.step(
-                xd.get_vector(self._spool_group).value(),
-                xd.get_vector(self._reference_group).value(),
+            spool, q_ref, rate = self.model.step_values(
+                xd.value(self._spool_group).tolist(),
+                xd.value(self._reference_group).tolist(),
                 self._command_port.Eval(context),
             )
         except ValueError as err:
             raise ValueError(f"HydraulicActuator input port 'valve_command': {err}") from None
-        discrete_state.get_mutable_vector(self._spool_group).SetFromVector(spool)
-        discrete_state.get_mutable_vector(self._reference_group).SetFromVector(q_ref)
-        discrete_state.get_mutable_vector(self._rate_group).SetFromVector(rate)
+        # arrays: Drake copies an array into a group faster than it converts a list
+        discrete_state.set_value(self._spool_group, np.array(spool))
+        discrete_state.set_value(self._reference_group, np.array(q_ref))
+        discrete_state.set_value(self._rate_group, np.array(rate))
 
     def reference(self, context) -> np.ndarray:
         """The reference pose at the end of the current period, rad, (4,)."""
