@@ -209,9 +209,13 @@ class TransitionDirectionPredictor:
 
     def likelihood(self, subgoals: SubgoalSet, q: np.ndarray, u_h: np.ndarray) -> np.ndarray:
         """Action-direction likelihood ``exp(κ_d (cos θ_j − 1))`` (× proximity), (K,)."""
-        a_n = self._v_max * u_h * self._inv_range
         d = (subgoals.subgoals - q) * self._inv_range
-        return self._likelihood(a_n, d, np.abs(d).max(axis=1))
+        return self._likelihood(self._action(u_h), d, np.abs(d).max(axis=1))
+
+    def _action(self, u_h: np.ndarray) -> np.ndarray:
+        """The operator's action in range-normalised units, ``a_n = v_max u_h / range``
+        (1/s), (4,)."""
+        return self._v_max * u_h * self._inv_range
 
     def _likelihood(self, a_n: np.ndarray, d: np.ndarray, dist: np.ndarray) -> np.ndarray:
         """:meth:`likelihood` from ``a_n = v_max u_h / range`` (4,), ``d = (λ − q) / range``
@@ -316,12 +320,15 @@ class TransitionDirectionPredictor:
         dist = np.abs(d).max(axis=1)  # max_r |q_r − λ_jr| / range_r, (K,)
         nearest = int(dist.argmin())
         active = max(map(abs, u_h.tolist())) >= prm.idle_threshold
-        a_n = self._v_max * u_h * self._inv_range if active else None
         smoothing = prm.belief_update == "smoothing"
         if last < 0 or (
             nearest != last
             and dist[nearest] <= prm.reach_radius
-            and (prm.visit_rule == "region" or not active or self._heads_away(a_n, d[nearest]))
+            and (
+                prm.visit_rule == "region"
+                or not active
+                or self._heads_away(self._action(u_h), d[nearest])
+            )
         ):
             if smoothing or last < 0:  # the filter keeps its belief on a visit (step 6)
                 belief = self.prior(subgoals, nearest)
@@ -330,7 +337,7 @@ class TransitionDirectionPredictor:
             belief = self._goal_filter(subgoals, belief, u_h, d, dist, dt)
         elif active and smoothing:
             prior = self.prior(subgoals, last)  # step 3, the posterior
-            score = prior * self._likelihood(a_n, d, dist)
+            score = prior * self._likelihood(self._action(u_h), d, dist)
             total = score.sum()
             post = score / total if total > 0 else prior
             tau = prm.smoothing_time
@@ -338,7 +345,7 @@ class TransitionDirectionPredictor:
             belief = (1.0 - lam) * belief + lam * post
             belief = belief / belief.sum()
         elif active:
-            belief = self._filter(subgoals, belief, a_n, d, dist, dt)
+            belief = self._filter(subgoals, belief, self._action(u_h), d, dist, dt)
         return self._state(subgoals, belief, last, state.target_index)
 
     def _released_on_evidence(
@@ -354,8 +361,7 @@ class TransitionDirectionPredictor:
         if prm.likelihood == "goal":
             belief = self._goal_filter(subgoals, belief, u_h, d, dist, dt)
         elif max(map(abs, u_h.tolist())) >= prm.idle_threshold:
-            a_n = self._v_max * u_h * self._inv_range
-            belief = self._filter(subgoals, belief, a_n, d, dist, dt)
+            belief = self._filter(subgoals, belief, self._action(u_h), d, dist, dt)
         j = held.target_index
         i = int(belief.argmax())
         if i != j and belief[i] > belief[j] + prm.switch_margin:
@@ -413,19 +419,23 @@ class TransitionDirectionPredictor:
         step 2'): ``s_j`` is the rate (normalised units per s) at which the commanded motion
         shortens the way to candidate j."""
         d = (subgoals.subgoals - q) * self._inv_range
-        return np.exp(self.params.goal_rationality * self._shortening(u_h, d) * dt)
+        c = self._commanded(self._fractions(u_h))
+        return np.exp(self.params.goal_rationality * self._shortening(c, d) * dt)
 
-    def _commanded(self, u_h: np.ndarray) -> np.ndarray:
-        """The commanded joint velocity in range-normalised units, ``v_max V(u_h) / range``
-        (1/s), (4,); zeros inside the dead band."""
+    def _fractions(self, u_h: np.ndarray) -> list[float]:
+        """``V(u_h)``: the velocity fraction each lever calls for, 4 floats (0 inside the dead
+        band, :func:`~sc_drake.machine.valve.lever_to_velocity`)."""
         db = self.params.valve_deadband
-        v = [lever_to_velocity(u, b) for u, b in zip(u_h.tolist(), db, strict=True)]
-        return self._v_max * np.array(v) * self._inv_range
+        return [lever_to_velocity(u, b) for u, b in zip(u_h.tolist(), db, strict=True)]
 
-    def _shortening(self, u_h: np.ndarray, d: np.ndarray) -> np.ndarray:
-        """``s_j = c · d_j / max(|d_j|, reach_radius)`` for the commanded ``c`` and the
-        normalised offsets ``d`` (K, 4), (K,)."""
-        c = self._commanded(u_h)
+    def _commanded(self, fractions: list[float]) -> np.ndarray:
+        """The commanded joint velocity in range-normalised units, ``v_max V(u_h) / range``
+        (1/s), (4,), from the lever fractions ``V(u_h)`` (:meth:`_fractions`)."""
+        return self._v_max * np.array(fractions) * self._inv_range
+
+    def _shortening(self, c: np.ndarray, d: np.ndarray) -> np.ndarray:
+        """``s_j = c · d_j / max(|d_j|, reach_radius)`` for the commanded ``c`` (4,)
+        (:meth:`_commanded`) and the normalised offsets ``d`` (K, 4), (K,)."""
         norm = np.sqrt(np.einsum("ij,ij->i", d, d))
         return (d @ c) / np.maximum(norm, max(self.params.reach_radius, _EPS))
 
@@ -445,15 +455,15 @@ class TransitionDirectionPredictor:
         react); otherwise it is held."""
         prm = self.params
         t = self._cached_switch(subgoals)
-        s = self._shortening(u_h, d)
-        c_any = bool(np.any(self._commanded(u_h) != 0.0))
-        if not c_any:
+        fractions = self._fractions(u_h)
+        if not any(fractions):  # every lever in its dead band: no commanded motion
             near = dist <= prm.reach_radius
             if prm.arrival_rate <= 0.0 or not near.any():
                 return belief
             leave = np.where(near, (1.0 - math.exp(-prm.arrival_rate * dt)) * belief, 0.0)
             out = belief - leave + leave @ t
             return out / out.sum()
+        s = self._shortening(self._commanded(fractions), d)
         eta = 1.0 - math.exp(-prm.switch_rate * dt)
         moved = (1.0 - eta) * belief + eta * (belief @ t)
         log_l = prm.goal_rationality * s * dt
