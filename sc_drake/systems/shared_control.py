@@ -27,12 +27,13 @@ the closed loop passes its control period), with these ports:
     inputs ``state`` (8), ``operator_command`` (4), ``target_index`` (1), ``last_visited`` (1);
     outputs ``subgoals`` (abstract, the current adjusted set), ``hold`` (1, Algorithm 2's S),
     ``aehr`` (8: box lo (4), hi (4), rad; NaN when there is no box). State: the adjuster's
-    immutable state (abstract), including the subgoal set, and discrete groups mirroring
-    ``hold`` and ``aehr``.
+    immutable state (abstract), including the subgoal set, and, mirroring it, a second
+    abstract state holding that subgoal set and discrete groups for ``hold`` and ``aehr``.
 
-Outputs. The vector outputs computed from state alone are Drake state output ports over
-discrete groups that the update writes together with the abstract state (so they hold the
-same values at every instant, and their evaluation costs no Python call).
+Outputs. The outputs computed from state alone are Drake state output ports over discrete
+groups (and, for the adjuster's ``subgoals``, an abstract state) that the update writes
+together with the system's state (so they hold the same values at every instant, and their
+evaluation costs no Python call).
 
 Algebraic loops. Every output is computed from the system's own state (``prerequisites_of_calc``
 lists only the state ticket), except ``DscBlender.blended_command`` whose default is
@@ -381,17 +382,12 @@ class SubgoalAdjuster(LeafSystem):
         self._last_port = self.DeclareVectorInputPort("last_visited", 1)
         s0 = self._core.initial_state(subgoals)
         self._index = self.DeclareAbstractState(AbstractValue.Make(s0))
-        # the vector outputs, mirrored in discrete groups (see the module docstring)
+        # the outputs, mirrored in state of their own (see the module docstring)
+        self._subgoals_index = self.DeclareAbstractState(AbstractValue.Make(s0.subgoals))
         self._hold_group = self.DeclareDiscreteState([1.0 if s0.in_aehr else 0.0])
         self._aehr_group = self.DeclareDiscreteState(np.concatenate([s0.box_lo, s0.box_hi]))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, 0.0, self._update)
-        ticket = {self.abstract_state_ticket(self._index)}
-        self.DeclareAbstractOutputPort(
-            "subgoals",
-            lambda: AbstractValue.Make(s0.subgoals),
-            self._calc_subgoals,
-            prerequisites_of_calc=ticket,
-        )
+        self.DeclareStateOutputPort("subgoals", self._subgoals_index)
         self.DeclareStateOutputPort("hold", self._hold_group)
         self.DeclareStateOutputPort("aehr", self._aehr_group)
 
@@ -431,9 +427,8 @@ class SubgoalAdjuster(LeafSystem):
         if new is prev:
             return  # nothing changed: the update's copy of the state holds the previous values
         state.get_mutable_abstract_state(self._index).set_value(new)
-        xd = state.get_mutable_discrete_state()  # the mirrors
+        if new.subgoals is not prev.subgoals:  # the mirrors (a set is never changed in place)
+            state.get_mutable_abstract_state(self._subgoals_index).set_value(new.subgoals)
+        xd = state.get_mutable_discrete_state()
         xd.set_value(self._hold_group, [1.0 if new.in_aehr else 0.0])
         xd.set_value(self._aehr_group, np.concatenate([new.box_lo, new.box_hi]))
-
-    def _calc_subgoals(self, context: Context, output: AbstractValue) -> None:
-        output.set_value(self.get_adjuster_state(context).subgoals)
