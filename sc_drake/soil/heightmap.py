@@ -39,6 +39,12 @@ class TerrainView:
     cell_size: float
     ground_z: float
 
+    def __deepcopy__(self, memo: dict) -> TerrainView:
+        return self  # immutable (read-only arrays): a copy is the view itself
+
+    def __copy__(self) -> TerrainView:
+        return self
+
     def __post_init__(self) -> None:
         if self.heights.shape != (self.xs.size, self.ys.size):
             raise ValueError(

@@ -16,10 +16,11 @@ Ports:
   ``params.bulk_density``).
 
 State: one abstract value holding the :class:`~sc_drake.soil.Soil`, advanced by an
-unrestricted periodic update every ``period`` (default ``params.time_step``), and four
-discrete groups mirroring its volumes and masses (written with it), which are the vector
-output ports. Outputs are computed from that state only — no direct feedthrough from
-``state`` — so the soil never closes an algebraic loop.
+unrestricted periodic update every ``period`` (default ``params.time_step``), and, mirroring
+it (written with it), a second abstract value holding its terrain view and four discrete
+groups holding its volumes and masses: they are the ``terrain`` and vector output ports.
+Outputs are computed from that state only — no direct feedthrough from ``state`` — so the
+soil never closes an algebraic loop.
 
 No digging resistance is applied to the plant: the soil exerts no force on the bucket.
 """
@@ -31,7 +32,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from sc_drake.machine.conventions import NUM_JOINTS
-from sc_drake.soil import Soil, SoilParams, TerrainView
+from sc_drake.soil import Soil, SoilParams
 
 
 class SoilModel(LeafSystem):
@@ -53,18 +54,13 @@ class SoilModel(LeafSystem):
         self._state_port = self.DeclareVectorInputPort("state", 2 * NUM_JOINTS)
         self._soil_index = self.DeclareAbstractState(AbstractValue.Make(soil))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self.period, 0.0, self._update)
-        # The vector outputs mirror the soil's volumes in discrete groups that the update (and
-        # set_heights) writes with the soil, so that they are C++ state output ports (no Python
-        # call per evaluation); their values are the soil's at every instant.
+        # The outputs but the version mirror the soil's terrain view and volumes in state that
+        # the update (and set_heights) writes with the soil, so that they are C++ state output
+        # ports (no Python call per evaluation); their values are the soil's at every instant.
+        self._terrain_index = self.DeclareAbstractState(AbstractValue.Make(soil.terrain))
         self._groups = tuple(self.DeclareDiscreteState(v) for v in self._readouts(soil))
         ticket = {self.abstract_state_ticket(self._soil_index)}
-        initial_view = soil.terrain
-        self._terrain_port = self.DeclareAbstractOutputPort(
-            "terrain",
-            lambda: AbstractValue.Make(initial_view),
-            self._calc_terrain,
-            prerequisites_of_calc=ticket,
-        )
+        self._terrain_port = self.DeclareStateOutputPort("terrain", self._terrain_index)
         self.DeclareVectorOutputPort(
             "terrain_version", 1, self._calc_version, prerequisites_of_calc=ticket
         )
@@ -83,6 +79,7 @@ class SoilModel(LeafSystem):
         soil = Soil(self.params)
         soil.reset(heights)
         context.SetAbstractState(self._soil_index, soil)
+        context.SetAbstractState(self._terrain_index, soil.terrain)
         for group, value in zip(self._groups, self._readouts(soil), strict=True):
             context.SetDiscreteState(group, value)
 
@@ -99,23 +96,18 @@ class SoilModel(LeafSystem):
     # ----------------------------------------------------------------- update
     def _update(self, context, state) -> None:
         soil = state.get_mutable_abstract_state(self._soil_index).get_value()
+        version = soil.version
         x = self._state_port.Eval(context)
         try:
             soil.step(x[:NUM_JOINTS], dt=self.period)
         except ValueError as err:
             raise ValueError(f"SoilModel input 'state' is invalid: {err}") from err
-        # The terrain output is evaluated after every update (the operator reads it each tick).
-        # Build the view of the new surface here, in the soil the update writes, so that the
-        # context's soil carries it and the output is rebuilt only when the surface changed.
-        _ = soil.terrain
+        if soil.version != version:  # a new surface: its view, built once (Soil.terrain)
+            state.get_mutable_abstract_state(self._terrain_index).set_value(soil.terrain)
         # the vector outputs' groups, written with the soil they mirror
         for group, value in zip(self._groups, self._readouts(soil), strict=True):
             state.get_mutable_discrete_state(group).SetFromVector(value)
 
     # ---------------------------------------------------------------- outputs
-    def _calc_terrain(self, context, output: AbstractValue) -> None:
-        view: TerrainView = self.get_soil(context).terrain
-        output.set_value(view)
-
     def _calc_version(self, context, output: BasicVector) -> None:
         output.SetAtIndex(0, float(self.get_soil(context).version))
