@@ -97,16 +97,21 @@ class SoilModel(LeafSystem):
     def _update(self, context, state) -> None:
         soil = state.get_mutable_abstract_state(self._soil_index).get_value()
         version = soil.version
+        volumes = (soil.bucket_volume, soil.truck_volume, soil.spilled_volume)
         x = self._state_port.Eval(context)
         try:
             soil.step(x[:NUM_JOINTS], dt=self.period)
         except ValueError as err:
             raise ValueError(f"SoilModel input 'state' is invalid: {err}") from err
-        if soil.version != version:  # a new surface: its view, built once (Soil.terrain)
+        # The mirrors, written when what they mirror changed (the update's copy of the state
+        # holds the previous values): the view of a new surface (built once, Soil.terrain) ...
+        if soil.version != version:
             state.get_mutable_abstract_state(self._terrain_index).set_value(soil.terrain)
-        # the vector outputs' groups, written with the soil they mirror
-        for group, value in zip(self._groups, self._readouts(soil), strict=True):
-            state.get_mutable_discrete_state(group).SetFromVector(value)
+        # ... and the vector outputs' groups (the masses follow the volumes)
+        if (soil.bucket_volume, soil.truck_volume, soil.spilled_volume) != volumes:
+            xd = state.get_mutable_discrete_state()
+            for group, value in zip(self._groups, self._readouts(soil), strict=True):
+                xd.set_value(group, np.array(value))
 
     # ---------------------------------------------------------------- outputs
     def _calc_version(self, context, output: BasicVector) -> None:
