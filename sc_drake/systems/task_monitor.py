@@ -9,6 +9,7 @@ scores simulated and human runs.
 
 from __future__ import annotations
 
+import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from sc_drake.machine.conventions import NUM_JOINTS, SWING
@@ -46,9 +47,11 @@ class TaskMonitor(LeafSystem):
         load = float(eval_finite(self, self._load_port, context)[0])
         swing = float(eval_finite(self, self._state_port, context)[SWING])
         state = (t_start, load_start, out, done) if initialised else initial_monitor_state(load)
-        state, result = monitor_step(state, context.get_time(), swing, load, self.params)
-        discrete_state.get_mutable_vector(self._x).SetFromVector([*state[:3], 1.0])
-        discrete_state.get_mutable_vector(self._cycles).SetAtIndex(0, state[3])
+        new, result = monitor_step(state, context.get_time(), swing, load, self.params)
+        if new is state and initialised:
+            return  # nothing changed: the update's copy of the state holds the previous values
+        discrete_state.set_value(self._x, np.array([*new[:3], 1.0]))
+        discrete_state.set_value(self._cycles, np.array([new[3]]))
         if result is not None:
-            discrete_state.get_mutable_vector(self._last_time).SetAtIndex(0, result.cycle_time)
-            discrete_state.get_mutable_vector(self._last_dirt).SetAtIndex(0, result.dirt_kg)
+            discrete_state.set_value(self._last_time, np.array([result.cycle_time]))
+            discrete_state.set_value(self._last_dirt, np.array([result.dirt_kg]))
