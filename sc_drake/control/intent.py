@@ -380,10 +380,18 @@ class TransitionDirectionPredictor:
     @staticmethod
     def _held(state: IntentState, subgoals: SubgoalSet) -> IntentState:
         """Remark 3: prediction stops; the target is held (its position tracks the set). At
-        the onset, revert to the target the adjuster saw (module docstring, step 7)."""
+        the onset, revert to the target the adjuster saw (module docstring, step 7). A hold
+        that changes nothing (the target's position the same, bit for bit) returns ``state``
+        itself."""
         j = state.target_index
         if not state.held and state.previous_target_index >= 0:
             j = state.previous_target_index
+        elif (
+            state.held
+            and state.previous_target_index == j
+            and state.target.tobytes() == subgoals.subgoals[j].tobytes()
+        ):
+            return state
         return IntentState(
             belief=state.belief,
             last_visited=state.last_visited,

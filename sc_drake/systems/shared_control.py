@@ -207,12 +207,16 @@ class IntentPredictor(LeafSystem):
             new = self._next(context, prev, q, u_h, hold)
         except ValueError as err:
             raise _reraise(self, err) from None
+        if new is prev:
+            return  # nothing changed: the update's copy of the state holds the previous values
         abstract.set_value(new)
-        xd = state.get_mutable_discrete_state()  # the mirrors
+        xd = state.get_mutable_discrete_state()  # the mirrors (the indices when they changed)
         xd.set_value(self._target_group, new.target)
-        xd.set_value(self._index_group, [float(new.target_index)])
-        xd.set_value(self._confidence_group, [float(new.confidence)])
-        xd.set_value(self._last_group, [float(new.last_visited)])
+        xd.get_mutable_value(self._confidence_group)[0] = new.confidence
+        if new.target_index != prev.target_index:
+            xd.get_mutable_value(self._index_group)[0] = new.target_index
+        if new.last_visited != prev.last_visited:
+            xd.get_mutable_value(self._last_group)[0] = new.last_visited
 
     def _next(self, context: Context, prev, q: np.ndarray, u_h: np.ndarray, hold: bool):
         """The model's next state from validated inputs."""
