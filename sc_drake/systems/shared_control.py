@@ -97,15 +97,24 @@ def _eval_state(system: LeafSystem, port, context: Context) -> np.ndarray:
     return x[:NUM_JOINTS]
 
 
-def _eval_finite(system: LeafSystem, port, context: Context) -> np.ndarray:
-    """A vector input port's value, validated finite (a ValueError naming the port)."""
-    x = port.Eval(context)
-    if not all(map(math.isfinite, x.tolist())):
+def _state_values(system: LeafSystem, port, context: Context) -> list[float]:
+    """:func:`_eval_state` as 4 plain floats, rad."""
+    values = port.Eval(context).tolist()
+    if not all(map(math.isfinite, values)):
+        name = type(system).__name__
+        raise ValueError(f"{name}: input port 'state' must be finite, got {values}")
+    return values[:NUM_JOINTS]
+
+
+def _finite_values(system: LeafSystem, port, context: Context) -> list[float]:
+    """A vector input port's value as plain floats, validated finite (a ValueError naming the
+    port)."""
+    values = port.Eval(context).tolist()
+    if not all(map(math.isfinite, values)):
         raise ValueError(
-            f"{type(system).__name__}: input port '{port.get_name()}' must be finite, "
-            f"got {x.tolist()}"
+            f"{type(system).__name__}: input port '{port.get_name()}' must be finite, got {values}"
         )
-    return x
+    return values
 
 
 def _eval_command(system: LeafSystem, port, context: Context) -> np.ndarray:
@@ -309,16 +318,16 @@ class DscBlender(LeafSystem):
         return self._period
 
     def _update(self, context: Context, discrete_state) -> None:
-        xd = context.get_discrete_state()
-        q = _eval_state(self, self._state_port, context).tolist()
+        q = _state_values(self, self._state_port, context)
         u_h = _eval_command(self, self._command_port, context).tolist()
-        target = _eval_finite(self, self._target_port, context).tolist()
+        target = _finite_values(self, self._target_port, context)
         confidence = eval_finite(self, self._confidence_port, context)[0]
         hold = _eval_hold(self, self._hold_port, context)
         try:
+            # the update's copy of the discrete state holds the previous values
             prev = BlendState(
-                p=xd.value(self._p_group)[0],
-                omega=xd.value(self._omega_group)[0],
+                p=discrete_state.value(self._p_group)[0],
+                omega=discrete_state.value(self._omega_group)[0],
                 u_a=None,
                 u_b=None,
             )  # advance reads only p* and ω of the previous tick
@@ -333,8 +342,10 @@ class DscBlender(LeafSystem):
             )
         except ValueError as err:
             raise _reraise(self, err) from None
-        discrete_state.set_value(self._p_group, [new.p])
-        discrete_state.set_value(self._omega_group, [new.omega])
+        if new.p != prev.p:  # constant inside the AEHR, and at the gate and the cap
+            discrete_state.get_mutable_value(self._p_group)[0] = new.p
+        if new.omega != prev.omega:  # frozen inside the AEHR
+            discrete_state.get_mutable_value(self._omega_group)[0] = new.omega
         discrete_state.set_value(self._ua_group, new.u_a)
         discrete_state.set_value(self._ub_group, new.u_b)
 
