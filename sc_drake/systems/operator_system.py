@@ -18,12 +18,7 @@ import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import (
-    Context,
-    EventStatus,
-    LeafSystem,
-    State,
-)
+from pydrake.systems.framework import Context, LeafSystem, State
 
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.operators.belief import MachineBelief
@@ -136,7 +131,7 @@ class OperatorModel(LeafSystem):
         return self.get_operator_state(context).phase_name
 
     # ------------------------------------------------------------------ callbacks
-    def _update(self, context: Context, state: State) -> EventStatus:
+    def _update(self, context: Context, state: State) -> None:
         x = self._state_port.Eval(context)
         terrain = (
             self._terrain_port.Eval(context)
@@ -149,6 +144,7 @@ class OperatorModel(LeafSystem):
         # Drake hands the update a (deep) copy of the context's state: step it in place (the
         # step validates its input; a bad value is reported here by the port it came from).
         mem = state.get_mutable_abstract_state(self._state_index).get_mutable_value()
+        phase, cycle = mem.phase, mem.cycle
         try:
             self._operator.step(
                 mem, x[:NUM_JOINTS], x[NUM_JOINTS:], terrain, load, time=context.get_time()
@@ -161,12 +157,14 @@ class OperatorModel(LeafSystem):
             else:
                 port = "terrain"
             raise ValueError(f"OperatorModel input {port!r} is invalid: {err}") from err
+        # the mirrors (the update's copy of the state holds the previous phase and cycle)
         xd = state.get_mutable_discrete_state()
         xd.set_value(self._command_group, mem.command)
         xd.set_value(self._target_group, mem.target)
-        xd.set_value(self._phase_group, [float(mem.phase)])
-        xd.set_value(self._cycle_group, [float(mem.cycle)])
-        return EventStatus.Succeeded()
+        if mem.phase != phase:
+            xd.get_mutable_value(self._phase_group)[0] = mem.phase
+        if mem.cycle != cycle:
+            xd.get_mutable_value(self._cycle_group)[0] = mem.cycle
 
 
 class ScriptedLevers(LeafSystem):
