@@ -156,7 +156,7 @@ class Soil:
         self._bucket = 0.0
         self._truck = 0.0
         self._spilled = 0.0
-        self._prev: tuple[np.ndarray, np.ndarray] | None = None
+        self._prev: tuple[list[float], list[float]] | None = None
         self._dirty: tuple[int, int, int, int] | None = None
         if max_slope_excess(h, self._max_step) > p.relax_tolerance:
             self._dirty = (0, self._shape[0], 0, self._shape[1])
@@ -281,7 +281,7 @@ class Soil:
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0, got {dt}")
         nd = math.hypot(lx, ly)
-        self._advance(np.array([x, y, z]), [x, y, z], np.array([lx / nd, ly / nd]), pitch, dt)
+        self._advance([x, y, z], [lx / nd, ly / nd], pitch, dt)
 
     def step_edge(
         self,
@@ -313,23 +313,22 @@ class Soil:
         nd = math.hypot(dl[0], dl[1])
         if nd < 1e-9:
             raise ValueError("lateral must be a non-zero direction")
-        d = d / nd
         pitch = float(bucket_pitch)
         if not math.isfinite(pitch):
             raise ValueError(f"bucket_pitch must be finite, got {bucket_pitch}")
         dt = self.params.time_step if dt is None else float(dt)
         if not dt > 0.0:
             raise ValueError(f"dt must be > 0, got {dt}")
-        self._advance(c, cl, d, pitch, dt)
+        self._advance(cl, [dl[0] / nd, dl[1] / nd], pitch, dt)
 
-    def _advance(self, c: np.ndarray, cl: list, d: np.ndarray, pitch: float, dt: float) -> None:
-        """The step of :meth:`step_edge` on checked input: edge centre ``c`` (3,) (and as the
-        list ``cl``), unit lateral ``d`` (2,), pitch rad, dt s."""
+    def _advance(self, c: list[float], d: list[float], pitch: float, dt: float) -> None:
+        """The step of :meth:`step_edge` on checked input, as plain floats: edge centre ``c``
+        (3) m, unit lateral ``d`` (2), pitch rad, dt s."""
         prev = self._prev
-        if prev is not None and math.dist(prev[0].tolist(), cl) <= self.params.max_sweep:
+        if prev is not None and math.dist(prev[0], c) <= self.params.max_sweep:
             self._cut(prev[0], c, prev[1], d)
         self._prev = (c, d)
-        self._in_soil = self._edge_in_soil(cl)
+        self._in_soil = self._edge_in_soil(c)
         if not self._in_soil:
             self._pour(c, pitch, dt)
             if self._dirty is not None and self.params.relax_sweeps:
@@ -373,23 +372,26 @@ class Soil:
                 max(a[3], box[3]),
             )
 
-    def _cut(self, c0: np.ndarray, c1: np.ndarray, d0: np.ndarray, d1: np.ndarray) -> float:
-        """Cut the cells swept by the edge from c0 to c1; returns the volume taken, m³."""
+    def _cut(self, c0: list[float], c1: list[float], d0: list[float], d1: list[float]) -> float:
+        """Cut the cells swept by the edge from c0 to c1 (3 floats each, m; unit laterals d0,
+        d1, 2 floats each); returns the volume taken, m³. The plan geometry is in plain floats
+        (the 2-vector dot products in numpy's order), the cells' in numpy."""
         free = self.params.capacity - self._bucket
         z0, z1 = c0[2], c1[2]
         if free <= 0.0 or min(z0, z1) >= self._hmax:
             return 0.0
-        d = d0 + d1
-        d = d / math.hypot(d[0], d[1])
-        n = np.array([d[1], -d[0]])
-        dc = c1[:2] - c0[:2]
-        m = float(dc @ n)
+        dx, dy = d0[0] + d1[0], d0[1] + d1[1]
+        nd = math.hypot(dx, dy)
+        dx, dy = dx / nd, dy / nd
+        nx, ny = dy, -dx
+        dcx, dcy = c1[0] - c0[0], c1[1] - c0[1]
+        m = dcx * nx + dcy * ny
         if abs(m) < 1e-12:
             return 0.0
-        lat = float(dc @ d)
+        lat = dcx * dx + dcy * dy
         hw = self._half_w
-        ex = abs(d[0]) * hw
-        ey = abs(d[1]) * hw
+        ex = abs(dx) * hw
+        ey = abs(dy) * hw
         xmin = min(c0[0], c1[0]) - ex
         xmax = max(c0[0], c1[0]) + ex
         ymin = min(c0[1], c1[1]) - ey
@@ -399,8 +401,8 @@ class Soil:
             return 0.0
         px = self._xs[i0:i1, None] - c0[0]
         py = self._ys[None, j0:j1] - c0[1]
-        t = (px * (n[0] / m)) + (py * (n[1] / m))
-        s = px * d[0] + py * d[1] - t * lat
+        t = (px * (nx / m)) + (py * (ny / m))
+        s = px * dx + py * dy - t * lat
         inside = (t >= 0.0) & (t <= 1.0) & (np.abs(s) <= hw)
         zc = np.maximum(z0 + t * (z1 - z0), self._floor)
         w = self._h[i0:i1, j0:j1]
@@ -429,7 +431,7 @@ class Soil:
             return bool(c[2] < ground_z)
         return bool(c[2] < self._h[i0:i1, j0:j1].max())
 
-    def _pour(self, c: np.ndarray, pitch: float, dt: float) -> None:
+    def _pour(self, c: list[float], pitch: float, dt: float) -> None:
         if self._bucket <= 0.0:
             return
         elevation = math.asin(max(-1.0, min(1.0, -math.cos(pitch))))
@@ -442,7 +444,7 @@ class Soil:
             self._bucket = 0.0
         else:
             self._bucket -= out
-        self._deposit(out, float(c[0]), float(c[1]))
+        self._deposit(out, c[0], c[1])
 
     def _deposit(self, vol: float, x: float, y: float) -> None:
         """Put ``vol`` (m³) poured at plan point (x, y) into the truck, ground or spill."""
