@@ -20,8 +20,8 @@ the closed loop passes its control period), with these ports:
 ``DscBlender``
     inputs ``operator_command`` (4), ``state`` (8), ``target`` (4), ``confidence`` (1),
     ``hold`` (1, unconnected = 0); outputs ``blended_command`` u_b (4), ``assist_command`` u_a
-    (4), ``blend_weight`` p* (1), ``oem`` ω (1). Discrete state: four groups p* (1), ω (1),
-    u_a (4), u_b (4).
+    (4), ``blend_weight`` p* (1), ``oem`` ω (1). Discrete state: five groups p* (1), ω (1),
+    u_a (4), u_b (4) and the u_h (4) that u_b blends.
 
 ``SubgoalAdjuster``
     inputs ``state`` (8), ``operator_command`` (4), ``target_index`` (1), ``last_visited`` (1);
@@ -119,8 +119,13 @@ def _finite_values(system: LeafSystem, port, context: Context) -> list[float]:
 
 def _eval_command(system: LeafSystem, port, context: Context) -> np.ndarray:
     """The normalised operator command (4,) of ``port``, validated (in [-1, 1])."""
+    return _checked_command(system, port.Eval(context))
+
+
+def _checked_command(system: LeafSystem, value: np.ndarray) -> np.ndarray:
+    """The operator command ``value`` (4,) read from ``operator_command``, validated."""
     try:
-        return check_command("input port 'operator_command' (u_h)", port.Eval(context))
+        return check_command("input port 'operator_command' (u_h)", value)
     except ValueError as err:
         raise _reraise(system, err) from None
 
@@ -292,11 +297,12 @@ class DscBlender(LeafSystem):
         self._confidence_port = self.DeclareVectorInputPort("confidence", 1)
         self._hold_port = self.DeclareVectorInputPort("hold", 1)
         # discrete state: p*, ω, u_a, u_b (zeros: no assistance), one group each so that the
-        # state outputs are C++ state output ports
+        # state outputs are C++ state output ports, and the u_h the update blended into u_b
         self._p_group = self.DeclareDiscreteState(1)
         self._omega_group = self.DeclareDiscreteState(1)
         self._ua_group = self.DeclareDiscreteState(n)
         self._ub_group = self.DeclareDiscreteState(n)
+        self._uh_group = self.DeclareDiscreteState(n)
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         ticket = {self.xd_ticket()}
         blended_ticket = (
@@ -319,7 +325,8 @@ class DscBlender(LeafSystem):
 
     def _update(self, context: Context, discrete_state) -> None:
         q = _state_values(self, self._state_port, context)
-        u_h = _eval_command(self, self._command_port, context).tolist()
+        command = _eval_command(self, self._command_port, context)
+        u_h = command.tolist()
         target = _finite_values(self, self._target_port, context)
         confidence = eval_finite(self, self._confidence_port, context)[0]
         hold = _eval_hold(self, self._hold_port, context)
@@ -348,13 +355,20 @@ class DscBlender(LeafSystem):
             discrete_state.get_mutable_value(self._omega_group)[0] = new.omega
         discrete_state.set_value(self._ua_group, new.u_a)
         discrete_state.set_value(self._ub_group, new.u_b)
+        discrete_state.set_value(self._uh_group, command)
 
     def _calc_blended(self, context: Context, output: BasicVector) -> None:
         xd = context.get_discrete_state()
         if not self._feedthrough:
             output.SetFromVector(xd.value(self._ub_group))
             return
-        u_h = _eval_command(self, self._command_port, context)
+        u_h = self._command_port.Eval(context)
+        if u_h.tobytes() == xd.value(self._uh_group).tobytes():
+            # the command the last update blended (the log reads the output after the update,
+            # before the operator's next command): its u_b, the same blend of the same values
+            output.SetFromVector(xd.value(self._ub_group))
+            return
+        u_h = _checked_command(self, u_h)
         p = xd.value(self._p_group)[0]
         if p == 0.0:
             output.SetFromVector(u_h)
