@@ -139,16 +139,11 @@ class HydraulicModel:
         #: mean of exp(-t / tau) over one period: the spool's exact average over a period is
         #: s + (x_k - s) * _mean_factor (so the reference integrates the continuous lag exactly)
         self._mean_factor = float(p.spool_tau / p.period * (1.0 - self._alpha))
-        # the same constants as plain floats, per function, for :meth:`step_values`
-        self._functions = tuple(
-            zip(
-                self.dead_band.tolist(),
-                self.q_max.tolist(),
-                self.areas.tolist(),
-                self.lower.tolist(),
-                self.upper.tolist(),
-                strict=True,
-            )
+        # the same constants as plain floats, per function, for :meth:`step_values`: the
+        # valve's (dead band, maximum flow) and the joint's (displacement, stroke limits)
+        self._valves = tuple(zip(self.dead_band.tolist(), self.q_max.tolist(), strict=True))
+        self._joints = tuple(
+            zip(self.areas.tolist(), self.lower.tolist(), self.upper.tolist(), strict=True)
         )
         self._triangles = tuple(
             zip(
@@ -231,7 +226,7 @@ class HydraulicModel:
         u = _clipped_command(command, "valve_command")
         alpha, mean = self._alpha, self._mean_factor
         new_spool, demand = [], []
-        for v, x, (d, q_max, *_) in zip(u, spool, self._functions, strict=True):
+        for v, x, (d, q_max) in zip(u, spool, self._valves, strict=True):
             sign = 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
             opening = abs(v) - d
             s = sign * (opening if opening > 0.0 else 0.0) / (1.0 - d)  # shape()
@@ -250,9 +245,7 @@ class HydraulicModel:
             arms.append(pin_triangle(phi, a2b2, ab2, gain, math.cos, math.sin, math.sqrt)[1])
         h = self.params.period
         q_new, rate = [], []
-        for f, arm, q, (_, _, area, lower, upper) in zip(
-            demand, arms, q_ref, self._functions, strict=True
-        ):
+        for f, arm, q, (area, lower, upper) in zip(demand, arms, q_ref, self._joints, strict=True):
             r = f / (area * arm)  # joint_rates()
             free = q + r * h
             clamped = min(max(free, lower), upper)
