@@ -54,9 +54,9 @@ class SoilModel(LeafSystem):
         self._state_port = self.DeclareVectorInputPort("state", 2 * NUM_JOINTS)
         self._soil_index = self.DeclareAbstractState(AbstractValue.Make(soil))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self.period, 0.0, self._update)
-        # The outputs but the version mirror the soil's terrain view and volumes in state that
-        # the update (and set_heights) writes with the soil, so that they are C++ state output
-        # ports (no Python call per evaluation); their values are the soil's at every instant.
+        # Every output but terrain_version mirrors the soil (its terrain view, its volumes) in
+        # state that the update (and set_heights) writes with the soil, so that they are C++
+        # state output ports (no Python call per evaluation), the soil's values at every instant.
         self._terrain_index = self.DeclareAbstractState(AbstractValue.Make(soil.terrain))
         self._groups = tuple(self.DeclareDiscreteState(v) for v in self._readouts(soil))
         ticket = {self.abstract_state_ticket(self._soil_index)}
