@@ -72,7 +72,7 @@ def main() -> int:
     if args.novices < 1 or args.cycles < 1:
         print("oracle_push_away: --novices and --cycles must be >= 1", file=sys.stderr)
         return 2
-    config = StudyConfig(StudySettings(n_operators=args.novices, seed=args.seed))
+    config = StudyConfig(StudySettings(n_operators=args.novices, seed=args.seed)).resolved()
     base = arm_scenario("bsc_oracle", config.scenario)
     deadband = config.scenario.hydraulics.dead_band[0]
     print(f"bsc_oracle, {args.novices} study novices x {args.cycles} cycles, seed {args.seed}")
@@ -86,9 +86,9 @@ def main() -> int:
             _, model = demonstrate(
                 config.scenario,
                 demo_seed,
-                config.demo_cycles,
+                config.settings.demo_cycles,
                 config.identification,
-                config.demo_trench,
+                config.settings.demo_trench,
             )
             spec = TrialSpec(skill, arm_seed("bsc_oracle", behaviour_seed), args.cycles)
             r = run_trial(scenario, spec, model)

@@ -72,15 +72,16 @@ def simulate(index: int, n_operators: int, population: str, seed: int = StudySet
     from sc_drake.sim.runs import TrialSpec, run_trial
     from sc_drake.study.protocol import arm_scenario, demonstrate
 
-    cfg = StudyConfig(StudySettings(n_operators=n_operators, seed=seed, population=population))
+    settings = StudySettings(n_operators=n_operators, seed=seed, population=population)
+    cfg = StudyConfig(settings).resolved()
     pop_seed, behaviour_seed, demo_seed = cfg.seeds()[index]
     # the study's demonstration: its demonstrator, trench and identification
     _, model = demonstrate(
-        cfg.scenario, demo_seed, cfg.demo_cycles, cfg.identification, cfg.demo_trench
+        cfg.scenario, demo_seed, settings.demo_cycles, cfg.identification, settings.demo_trench
     )
     trial = run_trial(
         arm_scenario("bsc", cfg.scenario),
-        TrialSpec(cfg.population.sample(pop_seed), behaviour_seed + 1, cfg.assisted_cycles),
+        TrialSpec(cfg.population.sample(pop_seed), behaviour_seed + 1, settings.assisted_cycles),
         model,
     )
     return {

@@ -44,7 +44,7 @@ def _level(level: float, args, out: Path) -> list[OperatorResult]:
         scenario=Scenario(shared_control=SharedControlConfig(preset=args.preset)),
         record_operator=None,
         population=dataclasses.replace(NOVICE_POPULATION, reliance=(level, level)),
-    )
+    ).resolved()
     folder = out / f"reliance_{level:.2f}"
     complete = (folder / "config.pickle").is_file() and all(
         operator_path(folder, i).is_file() for i in range(args.operators)

@@ -30,7 +30,8 @@ def main() -> None:
     ap.add_argument("--operators", type=int, default=10)
     ap.add_argument("--seed", type=int, default=2024)
     args = ap.parse_args()
-    cfg = StudyConfig(StudySettings(n_operators=args.operators, seed=args.seed, population="hand"))
+    settings = StudySettings(n_operators=args.operators, seed=args.seed, population="hand")
+    cfg = StudyConfig(settings).resolved()
     res: dict[str, list] = {a: [] for a in ALIGNMENTS}
     for i, (_, _, demo_seed) in enumerate(cfg.seeds()):
         demo = run_trial(Scenario(mode="manual"), TrialSpec(SKILLED, demo_seed, 3))

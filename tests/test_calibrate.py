@@ -75,7 +75,7 @@ def test_calibration_and_evaluation_seeds_are_disjoint():
     """The default calibration's novice seeds share none with the 20-novice evaluation, whose
     seeds the calibration draws as the study does."""
     cal = {s for row in CalibrationConfig().seeds() for s in row}
-    evaluation = StudyConfig(StudySettings(n_operators=20, population="hand")).seeds()
+    evaluation = StudyConfig(StudySettings(n_operators=20, population="hand")).resolved().seeds()
     assert CalibrationConfig().evaluation_seeds() == evaluation  # the study's seed and rule
     ev = {s for row in evaluation for s in row}
     assert cal and ev and not cal & ev

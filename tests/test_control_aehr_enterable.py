@@ -22,7 +22,7 @@ pytestmark = pytest.mark.slow
 def demonstrations():
     """The first 3 skilled demonstrations of the default study, identified as the study does:
     (subgoals (K, 4) in cycle order, index of the insertion subgoal)."""
-    cfg = StudyConfig(StudySettings(n_operators=3, population="hand"))
+    cfg = StudyConfig(StudySettings(n_operators=3, population="hand")).resolved()
     out = []
     for _, _, demo_seed in cfg.seeds():
         demo = run_trial(arm_scenario("manual", cfg.scenario), TrialSpec(SKILLED, demo_seed, 3))

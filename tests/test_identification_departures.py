@@ -23,17 +23,20 @@ def test_the_task_identification_lists_its_departures():
 
 
 def test_the_study_s_subgoal_rule_sets_its_identification_and_both_lists_are_described():
-    config = StudyConfig(
+    given = StudyConfig(
         StudySettings(n_operators=2, subgoal_rule="paper", population="hand"),
         record_operator=None,
     )
+    assert given.identification == TASK_IDENTIFICATION  # resolved, not rewritten
+    config = given.resolved()
     assert config.identification.subgoal_rule == "paper"
     assert config.identification.window_align == "cover"  # the paper rule's own default
     assert config.identification.weights == TASK_IDENTIFICATION.weights
     described = config.describe()
     assert described["departures"]["identification"]["recurrent_subgoals"] is False
     assert "edge_floor" in described["departures"]["shared_control"]
-    default = StudyConfig(StudySettings(n_operators=2, population="hand"), record_operator=None)
+    settings = StudySettings(n_operators=2, population="hand")
+    default = StudyConfig(settings, record_operator=None).resolved()
     assert default.identification == TASK_IDENTIFICATION
     assert default.describe()["departures"]["identification"]["recurrent_subgoals"] is True
 

@@ -1,5 +1,6 @@
 """Study arms, completion counts, per-cycle diagnostics and resuming an interrupted study."""
 
+import dataclasses
 import json
 from types import SimpleNamespace
 
@@ -10,6 +11,7 @@ from sc_drake.cli.common import CliError
 from sc_drake.cli.study import _parse_arms, arms_help
 from sc_drake.control.presets import PAPER, TUNED
 from sc_drake.machine.kinematics import forward_kinematics
+from sc_drake.operators.params import NOVICE_POPULATION
 from sc_drake.sim.scenario import MODES, Scenario, SharedControlConfig, StudySettings, load_scenario
 from sc_drake.study.diagnostics import (
     cycle_diagnostics,
@@ -33,6 +35,7 @@ from sc_drake.study.protocol import (
     arm_shared,
     group_arms,
     study_controller,
+    with_subgoal_rule,
 )
 from sc_drake.study.runner import load_config, operator_path, run_study
 from sc_drake.study.stats import (
@@ -79,27 +82,51 @@ def test_arm_scenario_sets_mode_and_controller_only():
 
 
 def test_config_scenario_holds_the_study_settings():
-    """StudyConfig's scenario carries its settings; from_scenario gives the same config back,
-    and the YAML round trip too."""
+    """The resolved study's scenario carries its settings; from_scenario gives the same study
+    back, and the YAML round trip too; the configuration itself is left as it was given."""
     settings = StudySettings(
-        n_operators=3, seed=9, arms=("manual", "bsc_tuned"), demo_trench="reset", population="hand"
+        n_operators=3,
+        seed=9,
+        arms=("manual", "bsc_tuned"),
+        demo_trench="reset",
+        population="hand",
+        record=False,
     )
     config = StudyConfig(settings)
-    assert (config.n_operators, config.seed, config.arms) == (3, 9, ("manual", "bsc_tuned"))
-    st = config.scenario.study
-    assert (st.n_operators, st.seed, st.arms, st.demo_trench) == (
+    assert config.settings is settings and config.scenario == Scenario()  # not rewritten
+    assert config.population is None
+    study = config.resolved()
+    assert study.resolved() is study
+    s = study.settings
+    assert (s.n_operators, s.seed, s.arms) == (3, 9, ("manual", "bsc_tuned"))
+    st = study.scenario.study
+    assert st == s and (st.n_operators, st.seed, st.arms, st.demo_trench) == (
         3,
         9,
         ("manual", "bsc_tuned"),
         "reset",
     )
-    assert st.population == "hand" and st.record
-    assert StudyConfig.from_scenario(config.scenario) == config
+    assert st.population == "hand" and st.record  # record_operator 0 records
+    assert study.population == NOVICE_POPULATION and study.population_source == "hand"
+    assert StudyConfig.from_scenario(study.scenario).resolved() == study
     from sc_drake.sim.scenario import dump_scenario
 
-    again = load_scenario(data=dump_scenario(config.scenario))
-    assert StudyConfig.from_scenario(again) == config
-    assert config.shared is PAPER and config.describe()["shared"]["name"] == "paper"
+    again = load_scenario(data=dump_scenario(study.scenario))
+    assert StudyConfig.from_scenario(again).resolved() == study
+    assert study.shared is PAPER and study.describe()["shared"]["name"] == "paper"
+
+
+def test_a_resolved_study_refuses_values_that_disagree():
+    """A ResolvedStudy whose scenario, record flag or identification disagrees with its
+    settings is a ValueError."""
+    study = StudyConfig(StudySettings(n_operators=2, population="hand")).resolved()
+    other = dataclasses.replace(study.settings, seed=1)
+    with pytest.raises(ValueError, match="study section"):
+        dataclasses.replace(study, settings=other)
+    with pytest.raises(ValueError, match="settings.record"):
+        dataclasses.replace(study, record_operator=None)
+    with pytest.raises(ValueError, match="subgoal rule"):
+        dataclasses.replace(study, identification=with_subgoal_rule(study.identification, "paper"))
 
 
 @pytest.mark.parametrize(
@@ -317,12 +344,13 @@ def tiny_study(tmp_path_factory):
 def test_each_operator_is_kept_as_it_finishes(tiny_study):
     """OUT/operators/NNN.json per operator, with every arm and its diagnostics per cycle."""
     result, out = tiny_study
-    for i in range(TINY.n_operators):
+    for i in range(TINY.settings.n_operators):
         d = json.loads(operator_path(out, i).read_text())
         assert set(d["stages"]) == {"bsc", "bsc_sa_no_swai"}
         assert len(d["stages"]["bsc"]["diagnostics"]) >= 1
-    assert load_config(out) == TINY
-    assert StudyConfig.from_scenario(load_scenario(out / "scenario.yaml")) == TINY
+    assert load_config(out) == TINY.resolved() == result.config
+    again = StudyConfig.from_scenario(load_scenario(out / "scenario.yaml"))
+    assert again.resolved() == result.config
     summary = json.loads((out / "study.json").read_text())
     assert summary["preset"] == "paper" and summary["completion"]
     assert (out / "ablation.csv").is_file()  # a non-standard arm: the ablation table
@@ -337,7 +365,7 @@ def test_resume_runs_only_the_missing_operator_and_gives_the_same_tables(tiny_st
     operator_path(out, 1).unlink()
     again = run_study(StudyConfig(), out, workers=1, progress=False, resume=True)
     assert again.resumed == 1
-    assert again.config == TINY  # the stored configuration, not the one passed
+    assert again.config == TINY.resolved()  # the stored study, not the one passed
     for name, text in before.items():
         assert (out / name).read_text() == text
 

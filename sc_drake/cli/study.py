@@ -104,9 +104,10 @@ def study_scenario(args: argparse.Namespace):
 
 
 def _study_config(args: argparse.Namespace, scenario):
-    """The :class:`~sc_drake.study.protocol.StudyConfig` of ``scenario``; a population that
-    does not load is a one-line error naming ``--population`` (or ``--scenario``, whose
-    population it is), any other rejected value one naming ``--scenario``."""
+    """The study of ``scenario``, resolved (a :class:`~sc_drake.study.protocol.ResolvedStudy`:
+    its ``scenario`` is the effective one); a population that does not load is a one-line
+    error naming ``--population`` (or ``--scenario``, whose population it is), any other
+    rejected value one naming ``--scenario``."""
     from sc_drake.study.population import resolve_population
     from sc_drake.study.protocol import StudyConfig
 
@@ -117,7 +118,7 @@ def _study_config(args: argparse.Namespace, scenario):
         name = "--population" if args.population is not None else "--scenario"
         raise CliError(f"{name}: expected a population JSON, got {spec!r} ({err})") from None
     try:
-        return StudyConfig.from_scenario(scenario)
+        return StudyConfig.from_scenario(scenario).resolved()
     except ValueError as err:
         raise CliError(f"--scenario: {err}") from None
 

@@ -12,12 +12,14 @@ operator (SO):
 4. **BSC/SA-St** — the NO does 9 cycles with BSC and subgoal adjustment on a fresh trench.
 
 Each cycle's time and the dirt it delivered to the truck are scored from observation by
-:mod:`sc_drake.task.monitor`. Nothing is tuned per operator or per stage: one :class:`StudyConfig`
-holds every parameter for the whole study — its settings
-(:class:`~sc_drake.sim.scenario.StudySettings`) and the
+:mod:`sc_drake.task.monitor`. Nothing is tuned per operator or per stage: one study holds every
+parameter for the whole study. A :class:`StudyConfig` is the study as it is asked for — its
+settings (:class:`~sc_drake.sim.scenario.StudySettings`), the
 :class:`~sc_drake.sim.scenario.Scenario` every trial runs with (machine, soil, monitor and
-shared-control preset; its ``study`` section holds the settings, so that the scenario alone
-reproduces the study). The novice population is read by :mod:`sc_drake.study.population`.
+shared-control preset) and optionally a population — and is never changed;
+:meth:`StudyConfig.resolved` gives the :class:`ResolvedStudy` that runs: the population read
+(by :mod:`sc_drake.study.population`), the settings as they take effect, and the scenario
+with those settings as its ``study`` section, so that the scenario alone reproduces the study.
 
 **Arms.** The stages are *arms*, each one entry of :data:`ARM_REGISTRY` (an :class:`Arm`: its
 mode, description, shared-control rule and groups; :data:`ARMS`, the groups and ``--arms`` are
@@ -381,6 +383,12 @@ def arm_seed(arm: str, behaviour_seed: int) -> int:
     return behaviour_seed if registered_arm(arm).mode == "manual" else behaviour_seed + 1
 
 
+def arm_cycles(arm: str, manual_cycles: int, assisted_cycles: int) -> int:
+    """The cycles ``arm`` runs: ``manual_cycles`` in the manual arm, ``assisted_cycles`` in
+    every assisted arm (the study's rule, which the calibration follows)."""
+    return manual_cycles if registered_arm(arm).mode == "manual" else assisted_cycles
+
+
 def operator_seeds(seed: int, n_operators: int) -> list[tuple[int, int, int]]:
     """(novice population seed, novice behaviour seed, skilled demo seed) of each of
     ``n_operators`` operators, drawn from the master seed ``seed``."""
@@ -419,37 +427,63 @@ def with_subgoal_rule(params: IdentificationParams, rule: str) -> Identification
     return dataclasses.replace(params, subgoal_rule=rule, window_align=None)
 
 
-#: The study's settings, read as the configuration's own attributes (``config.n_operators`` is
-#: ``config.settings.n_operators``).
-_SETTINGS = frozenset(f.name for f in dataclasses.fields(StudySettings))
+def _check_study(settings: StudySettings, record_operator: int | None) -> None:
+    """Raise ``ValueError`` for arms, a demonstration trench or a recorded operator the study
+    cannot run (the settings check their own values)."""
+    if not settings.arms:
+        raise ValueError("arms must name at least one arm")
+    for arm in settings.arms:
+        if arm not in ARM_REGISTRY:
+            raise ValueError(f"arms: unknown arm {arm!r} (one of {', '.join(ARM_REGISTRY)})")
+    if len(set(settings.arms)) != len(settings.arms):
+        raise ValueError(f"arms must not repeat, got {settings.arms}")
+    if settings.demo_trench not in DEMO_TRENCHES:
+        raise ValueError(
+            f"demo_trench must be one of {DEMO_TRENCHES}, got {settings.demo_trench!r}"
+        )
+    if record_operator is not None and not (
+        is_integer(record_operator) and 0 <= record_operator < settings.n_operators
+    ):
+        raise ValueError(
+            f"record_operator must be None or in [0, {settings.n_operators}), got {record_operator}"
+        )
+
+
+def _check_types(settings: object, scenario: object) -> None:
+    """Raise ``ValueError`` unless ``settings`` is a StudySettings and ``scenario`` a Scenario."""
+    if not isinstance(settings, StudySettings):
+        raise ValueError(f"settings must be a StudySettings, got {type(settings).__name__}")
+    if not isinstance(scenario, Scenario):
+        raise ValueError(f"scenario must be a Scenario, got {type(scenario).__name__}")
 
 
 @dataclass(frozen=True)
 class StudyConfig:
-    """Every parameter of a study, fixed once (listed in the study's output).
-
-    The study's settings (:class:`~sc_drake.sim.scenario.StudySettings`: operators, master
-    seed, cycles per stage, arms, demonstration trench, recording, population) are read as
-    attributes of the configuration too: ``config.n_operators``, ``config.seed``,
-    ``config.arms``, ...
+    """A study as it is asked for: its settings, the scenario of its trials and, optionally, a
+    population. Nothing is changed on construction; :meth:`resolved` gives the study as it
+    runs (:class:`ResolvedStudy`), with every value effective.
 
     Attributes:
         settings: the study's settings (default: the defaults of
-            :class:`~sc_drake.sim.scenario.StudySettings` with the hand-set population).
-            On construction ``settings.record`` is set from ``record_operator`` and, when the
-            population is resolved from it, ``settings.population`` to the population's
-            source (``population_source``).
+            :class:`~sc_drake.sim.scenario.StudySettings` with the hand-set population). They
+            take the place of the scenario's own ``study`` section (:meth:`from_scenario`
+            passes that section).
         scenario: the scenario of every trial (machine, soil, monitor and the study's shared
             controller; each arm sets its mode and shared controller, see
-            :func:`arm_scenario`). Its ``study`` section is set to ``settings`` on
-            construction, so it is the study's effective scenario.
-        identification: MCV + BNPC parameters.
+            :func:`arm_scenario`). Its ``study`` section is not read: ``settings`` is.
+        identification: MCV + BNPC parameters; a subgoal rule other than
+            ``settings.subgoal_rule`` is replaced by that rule, with its own window alignment
+            (:func:`with_subgoal_rule`).
         record_operator: index of the operator whose BSC/SA stage is recorded in Meshcat
             (None: no recording; the scenario's ``study.record`` says only whether one is,
             and a study started from a scenario records operator 0).
         population: the novice population the operators are drawn from (None: the one
             ``settings.population`` names, see
             :func:`~sc_drake.study.population.resolve_population`).
+
+    Raises:
+        ValueError: settings or a scenario of the wrong type, an unknown or repeated arm, no
+            arm, an unknown demonstration trench or a recorded operator out of range.
     """
 
     settings: StudySettings = field(default_factory=lambda: StudySettings(population="hand"))
@@ -459,63 +493,97 @@ class StudyConfig:
     population: NovicePopulation | None = None
 
     def __post_init__(self) -> None:
-        if not isinstance(self.settings, StudySettings):
-            raise ValueError(
-                f"settings must be a StudySettings, got {type(self.settings).__name__}"
-            )
-        if not isinstance(self.scenario, Scenario):
-            raise ValueError(f"scenario must be a Scenario, got {type(self.scenario).__name__}")
-        settings = dataclasses.replace(self.settings, record=self.record_operator is not None)
-        if self.population is None:
-            population, source = resolve_population(settings.population)
-            object.__setattr__(self, "population", population)
-            settings = dataclasses.replace(settings, population=source)
-        if not settings.arms:
-            raise ValueError("arms must name at least one arm")
-        for arm in settings.arms:
-            if arm not in ARM_REGISTRY:
-                raise ValueError(f"arms: unknown arm {arm!r} (one of {', '.join(ARM_REGISTRY)})")
-        if len(set(settings.arms)) != len(settings.arms):
-            raise ValueError(f"arms must not repeat, got {settings.arms}")
-        if settings.demo_trench not in DEMO_TRENCHES:
-            raise ValueError(
-                f"demo_trench must be one of {DEMO_TRENCHES}, got {settings.demo_trench!r}"
-            )
-        if self.record_operator is not None and not (
-            is_integer(self.record_operator) and 0 <= self.record_operator < settings.n_operators
-        ):
-            raise ValueError(
-                f"record_operator must be None or in [0, {settings.n_operators}), got "
-                f"{self.record_operator}"
-            )
-        object.__setattr__(self, "settings", settings)
-        object.__setattr__(self, "scenario", dataclasses.replace(self.scenario, study=settings))
-        if self.identification.subgoal_rule != settings.subgoal_rule:
-            rule = settings.subgoal_rule
-            object.__setattr__(self, "identification", with_subgoal_rule(self.identification, rule))
+        _check_types(self.settings, self.scenario)
+        _check_study(self.settings, self.record_operator)
 
-    def __getattr__(self, name: str):
-        # only called for names the instance lacks: the settings' fields
-        if name in _SETTINGS:
-            return getattr(self.settings, name)
-        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+    @classmethod
+    def from_scenario(cls, scenario: Scenario) -> StudyConfig:
+        """The study of ``scenario.study``, its trials run with ``scenario``; it records
+        operator 0 when ``scenario.study.record`` is set."""
+        record = 0 if scenario.study.record else None
+        return cls(scenario.study, scenario, record_operator=record)
+
+    def resolved(self) -> ResolvedStudy:
+        """The study as it runs: ``settings.record`` set from ``record_operator``; without a
+        given population, the one ``settings.population`` names, read, and
+        ``settings.population`` set to its source (``hand`` while no calibrated population
+        is shipped); the identification under the settings' subgoal rule; the scenario with
+        those settings as its ``study`` section.
+
+        Raises:
+            ValueError: a population that is not ``calibrated``, ``hand`` or a readable
+                population file.
+        """
+        settings = dataclasses.replace(self.settings, record=self.record_operator is not None)
+        population = self.population
+        if population is None:
+            population, source = resolve_population(settings.population)
+            settings = dataclasses.replace(settings, population=source)
+        identification = self.identification
+        if identification.subgoal_rule != settings.subgoal_rule:
+            identification = with_subgoal_rule(identification, settings.subgoal_rule)
+        return ResolvedStudy(
+            settings=settings,
+            scenario=dataclasses.replace(self.scenario, study=settings),
+            identification=identification,
+            record_operator=self.record_operator,
+            population=population,
+        )
+
+
+@dataclass(frozen=True)
+class ResolvedStudy:
+    """Every parameter of a study as it runs, fixed once: what :meth:`StudyConfig.resolved`
+    gives, what the runner runs and keeps (``OUT/config.pickle``) and what the study's output
+    lists (:meth:`describe`).
+
+    Attributes:
+        settings: the effective settings: ``record`` says whether an operator is recorded,
+            ``population`` names where the population came from (``hand``, ``calibrated`` or
+            a file path; the name the settings gave when the population was given).
+        scenario: the scenario of every trial, whose ``study`` section is ``settings``: the
+            study's effective scenario (``OUT/scenario.yaml``).
+        identification: MCV + BNPC parameters, under ``settings.subgoal_rule``.
+        record_operator: index of the operator whose BSC/SA stage is recorded (None: none).
+        population: the novice population the operators are drawn from.
+
+    Raises:
+        ValueError: what :class:`StudyConfig` rejects, or values that disagree (a scenario
+            whose ``study`` section is not ``settings``, ``settings.record`` against
+            ``record_operator``, an identification under another subgoal rule).
+    """
+
+    settings: StudySettings
+    scenario: Scenario
+    identification: IdentificationParams
+    record_operator: int | None
+    population: NovicePopulation
+
+    def __post_init__(self) -> None:
+        _check_types(self.settings, self.scenario)
+        _check_study(self.settings, self.record_operator)
+        if self.scenario.study != self.settings:
+            raise ValueError("the scenario's study section must be the study's settings")
+        if self.settings.record != (self.record_operator is not None):
+            raise ValueError(
+                f"settings.record ({self.settings.record}) must say whether an operator is "
+                f"recorded (record_operator {self.record_operator})"
+            )
+        if self.identification.subgoal_rule != self.settings.subgoal_rule:
+            raise ValueError(
+                f"the identification's subgoal rule ({self.identification.subgoal_rule!r}) "
+                f"must be the settings' ({self.settings.subgoal_rule!r})"
+            )
+
+    def resolved(self) -> ResolvedStudy:
+        """The study itself: it is resolved already (so a runner takes either kind)."""
+        return self
 
     @property
     def population_source(self) -> str:
         """Where ``population`` came from (``"hand"``: the hand-set ranges of
         :mod:`sc_drake.operators.params`; ``"calibrated"`` or a file path otherwise)."""
         return self.settings.population
-
-    @classmethod
-    def from_scenario(cls, scenario: Scenario) -> StudyConfig:
-        """The study of ``scenario.study``, its trials run with ``scenario``.
-
-        Raises:
-            ValueError: an unknown arm or demonstration trench, or a population that is not
-                ``calibrated``, ``hand`` or a readable population file.
-        """
-        record = 0 if scenario.study.record else None
-        return cls(scenario.study, scenario, record_operator=record)
 
     @property
     def shared(self) -> SharedControlParams:
@@ -524,11 +592,11 @@ class StudyConfig:
 
     def seeds(self) -> list[tuple[int, int, int]]:
         """(novice population seed, novice behaviour seed, skilled demo seed) per operator."""
-        return operator_seeds(self.seed, self.n_operators)
+        return operator_seeds(self.settings.seed, self.settings.n_operators)
 
     def cycles_of(self, arm: str) -> int:
         """Cycles an arm runs (manual: ``manual_cycles``; assisted: ``assisted_cycles``)."""
-        return self.manual_cycles if ARM_REGISTRY[arm].mode == "manual" else self.assisted_cycles
+        return arm_cycles(arm, self.settings.manual_cycles, self.settings.assisted_cycles)
 
     def describe(self) -> dict:
         """A JSON-able listing of the parameters."""
@@ -564,7 +632,7 @@ class StudyConfig:
         base = self.scenario.shared_control
         out["arm_presets"] = {
             arm: None if arm_shared(arm, base) is None else arm_shared(arm, base).label
-            for arm in self.arms
+            for arm in self.settings.arms
         }
         return out
 
@@ -749,14 +817,19 @@ def _stage(trial, stage: str, roles, nominal) -> StageResult:
     )
 
 
-def run_operator(index: int, config: StudyConfig) -> OperatorResult:
+def run_operator(index: int, config: ResolvedStudy) -> OperatorResult:
     """One novice operator's whole session (MSt, DSt and the assisted arms); deterministic."""
     seeds = config.seeds()[index]
     pop_seed, behaviour_seed, demo_seed = seeds
     skill = config.population.sample(pop_seed)
+    settings = config.settings
     wall = time.perf_counter()
     demo, model = demonstrate(
-        config.scenario, demo_seed, config.demo_cycles, config.identification, config.demo_trench
+        config.scenario,
+        demo_seed,
+        settings.demo_cycles,
+        config.identification,
+        settings.demo_trench,
     )
     nominal = model.subgoals.copy()
     roles = phase_subgoals(demo.operator_cycles, nominal)
@@ -764,7 +837,7 @@ def run_operator(index: int, config: StudyConfig) -> OperatorResult:
     stages: dict[str, StageResult] = {}
     adjusted, heights0, heights1 = nominal.copy(), None, None
     html = None
-    for arm in config.arms:
+    for arm in settings.arms:
         mode = ARM_REGISTRY[arm].mode
         meshcat = None
         record = arm == "bsc_sa" and config.record_operator == index

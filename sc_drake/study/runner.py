@@ -9,9 +9,10 @@ another worker (the result is the same: a session depends only on its seeds).
 
 **Keeping what finished.** Each operator's result is written to ``OUT/operators/NNN.json`` as
 soon as it completes (written to a temporary file, then renamed, so a file is either whole or
-absent). The study's configuration is kept in ``OUT/config.pickle`` (and readable in
-``OUT/config.json``), its effective scenario in ``OUT/scenario.yaml`` (``sc-drake study
---scenario OUT/scenario.yaml`` runs the same study again). :func:`run_study` with
+absent). The study as it runs (its :class:`~sc_drake.study.protocol.ResolvedStudy`) is kept
+in ``OUT/config.pickle`` (and readable in ``OUT/config.json``), its effective scenario in
+``OUT/scenario.yaml`` (``sc-drake study --scenario OUT/scenario.yaml`` runs the same study
+again). :func:`run_study` with
 ``resume=True`` loads the operators already in ``OUT/operators`` and runs only the missing
 ones; the tables and figures are then the same as an uninterrupted run's.
 """
@@ -31,7 +32,14 @@ from tqdm import tqdm
 from sc_drake.machine.conventions import LB_PER_KG
 from sc_drake.sim.scenario import save_scenario
 from sc_drake.study.cluster import dask_client
-from sc_drake.study.protocol import ABLATION_ARMS, STAGES, OperatorResult, StudyConfig, run_operator
+from sc_drake.study.protocol import (
+    ABLATION_ARMS,
+    STAGES,
+    OperatorResult,
+    ResolvedStudy,
+    StudyConfig,
+    run_operator,
+)
 from sc_drake.study.scale import stage_scale
 from sc_drake.study.stats import (
     Completion,
@@ -46,9 +54,9 @@ from sc_drake.study.stats import (
 
 @dataclass
 class StudyResult:
-    """A finished study: its configuration, operators (in order), tables and files."""
+    """A finished study: the study as it ran, operators (in order), tables and files."""
 
-    config: StudyConfig
+    config: ResolvedStudy
     operators: list[OperatorResult]
     rows: list[Row]
     completion: list[Completion]
@@ -68,8 +76,10 @@ def operator_path(out_dir: Path, index: int) -> Path:
     return Path(out_dir) / "operators" / f"{index:03d}.json"
 
 
-def load_config(out_dir: Path) -> StudyConfig:
-    """The configuration a study in ``out_dir`` was started with.
+def load_config(out_dir: Path) -> ResolvedStudy:
+    """The study a folder ``out_dir`` was started with, as it runs (a folder written before
+    the study was kept resolved holds a :class:`~sc_drake.study.protocol.StudyConfig` with
+    every value effective: it is resolved here, to the same values).
 
     Raises:
         ValueError: if ``out_dir`` holds no study configuration.
@@ -79,14 +89,16 @@ def load_config(out_dir: Path) -> StudyConfig:
         raise ValueError(f"{out_dir} holds no study to resume (no config.pickle)")
     with path.open("rb") as f:
         config = pickle.load(f)
-    if not isinstance(config, StudyConfig):
+    if isinstance(config, StudyConfig):
+        config = config.resolved()
+    if not isinstance(config, ResolvedStudy):
         raise ValueError(f"{path} does not hold a study configuration")
     return config
 
 
-def _finished(out_dir: Path, config: StudyConfig) -> dict[int, OperatorResult]:
+def _finished(out_dir: Path, config: ResolvedStudy) -> dict[int, OperatorResult]:
     done: dict[int, OperatorResult] = {}
-    for i in range(config.n_operators):
+    for i in range(config.settings.n_operators):
         path = operator_path(out_dir, i)
         if path.is_file():
             done[i] = OperatorResult.from_json(json.loads(path.read_text()))
@@ -99,7 +111,7 @@ def _keep(out_dir: Path, result: OperatorResult) -> None:
         _atomic_write(Path(out_dir) / f"bsc_sa_operator{result.index}.html", result.recording_html)
 
 
-def _run_local(config: StudyConfig, todo: list[int], out_dir: Path, progress: bool) -> dict:
+def _run_local(config: ResolvedStudy, todo: list[int], out_dir: Path, progress: bool) -> dict:
     out = {}
     for i in tqdm(todo, desc="operators", disable=not progress):
         r = run_operator(i, config)
@@ -109,7 +121,7 @@ def _run_local(config: StudyConfig, todo: list[int], out_dir: Path, progress: bo
 
 
 def _run_dask(
-    config: StudyConfig,
+    config: ResolvedStudy,
     todo: list[int],
     out_dir: Path,
     workers: int,
@@ -134,7 +146,7 @@ def _run_dask(
 
 
 def run_study(
-    config: StudyConfig,
+    config: StudyConfig | ResolvedStudy,
     out_dir: Path,
     workers: int = 2,
     scheduler: str | None = None,
@@ -146,7 +158,8 @@ def run_study(
     figure.
 
     Args:
-        config: the study (ignored with ``resume``: the stored configuration is used).
+        config: the study (resolved here, :meth:`~sc_drake.study.protocol.StudyConfig.
+            resolved`; ignored with ``resume``: the stored study is used).
         out_dir: output folder.
         workers: local Dask worker processes (1: run in this process).
         scheduler: address of an existing Dask scheduler (instead of a local cluster).
@@ -154,8 +167,7 @@ def run_study(
         resume: continue the study in ``out_dir``, running only the operators it lacks.
     """
     out_dir = Path(out_dir)
-    if resume:
-        config = load_config(out_dir)
+    config = load_config(out_dir) if resume else config.resolved()
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "operators").mkdir(exist_ok=True)
     if not resume:
@@ -166,7 +178,7 @@ def run_study(
             pickle.dump(config, f)
     save_scenario(config.scenario, out_dir / "scenario.yaml")
     done = _finished(out_dir, config) if resume else {}
-    todo = [i for i in range(config.n_operators) if i not in done]
+    todo = [i for i in range(config.settings.n_operators) if i not in done]
     wall = time.perf_counter()
     if todo:
         if scheduler is None and workers <= 1:
@@ -174,13 +186,13 @@ def run_study(
         else:
             done.update(_run_dask(config, todo, out_dir, workers, scheduler, progress))
     wall = time.perf_counter() - wall
-    operators = [done[i] for i in range(config.n_operators)]
+    operators = [done[i] for i in range(config.settings.n_operators)]
     resumed = len(done) - len(todo)
     return write_outputs(config, operators, out_dir, wall, workers, scheduler, resumed)
 
 
 def write_outputs(
-    config: StudyConfig,
+    config: ResolvedStudy,
     operators: list[OperatorResult],
     out_dir: Path,
     wall: float,
@@ -189,9 +201,8 @@ def write_outputs(
     resumed: int = 0,
 ) -> StudyResult:
     """Tables, figures and ``study.json`` from the operators' results (in operator order)."""
-    per_op = [
-        {s: (r.stages[s].cycle_times, r.stages[s].dirt_kg) for s in config.arms} for r in operators
-    ]
+    arms = config.settings.arms
+    per_op = [{s: (r.stages[s].cycle_times, r.stages[s].dirt_kg) for s in arms} for r in operators]
     per_op_out = [
         {
             s: (
@@ -200,11 +211,11 @@ def write_outputs(
                 r.stages[s].outcomes,
                 r.stages[s].fates,
             )
-            for s in config.arms
+            for s in arms
         }
         for r in operators
     ]
-    cycles = {arm: config.cycles_of(arm) for arm in config.arms}
+    cycles = {arm: config.cycles_of(arm) for arm in arms}
     all_rows = summarize(per_op, cycles)
     comp = completion(per_op_out, cycles)
     files: dict[str, Path] = {}
@@ -234,7 +245,7 @@ def write_outputs(
 
 
 def _write_tables_and_figures(
-    config: StudyConfig,
+    config: ResolvedStudy,
     operators: list[OperatorResult],
     all_rows: list[Row],
     comp: list[Completion],
@@ -244,26 +255,26 @@ def _write_tables_and_figures(
     # imported here: the figures module switches matplotlib to its Agg backend on import
     from sc_drake.study.figures import plot_arms, plot_diagnostics, plot_fig13, plot_fig15
 
-    standard = [a for a in config.arms if a in STAGES]
+    arms = config.settings.arms
+    standard = [a for a in arms if a in STAGES]
     rows = [r for r in all_rows if r.stage in standard]
     files: dict[str, Path] = {}
     if rows:
         files["results"] = write_csv(rows, out_dir / "results.csv")
         files["fig13"] = plot_fig13(rows, out_dir / "fig13_performance.png")
     files["completion"] = write_completion_csv(comp, out_dir / "completion.csv")
-    extra = [a for a in config.arms if a not in STAGES]
+    extra = [a for a in arms if a not in STAGES]
     if extra:
         files["ablation"] = write_csv(all_rows, out_dir / "ablation.csv", first="arm")
-        shown = [a for a in ABLATION_ARMS if a in config.arms] + [
-            a for a in config.arms if a not in ABLATION_ARMS
-        ]
+        shown = [a for a in ABLATION_ARMS if a in arms]
+        shown += [a for a in arms if a not in ABLATION_ARMS]
         files["ablation_fig"] = plot_arms(all_rows, shown, out_dir / "ablation_dirt.png")
-    sa_arm = next((a for a in config.arms if a.startswith("bsc_sa")), None)
+    sa_arm = next((a for a in arms if a.startswith("bsc_sa")), None)
     if sa_arm is not None:
         files["fig15"] = plot_fig15(
             operators[config.record_operator or 0], out_dir / "fig15_subgoals.png"
         )
-    for arm in config.arms:
+    for arm in arms:
         files[f"diagnostics_{arm}"] = plot_diagnostics(
             operators, arm, out_dir / f"diagnostics_{arm}.png"
         )
@@ -305,7 +316,7 @@ def print_scale(result: StudyResult) -> None:
         "peak bucket fill [% of heaped capacity], spilled and delivered [lb]"
     )
     density = result.config.scenario.soil.to_params().bulk_density
-    for arm in result.config.arms:
+    for arm in result.config.settings.arms:
         rows = [r.stages[arm].diagnostics for r in result.operators]
         n_cyc = result.config.cycles_of(arm)
         for a in range(1, n_cyc + 1, 3):
@@ -322,7 +333,8 @@ def print_scale(result: StudyResult) -> None:
 
 
 def print_study(result: StudyResult) -> None:
-    print(f"preset: {result.config.shared.name}; arms: {', '.join(result.config.arms)}")
+    arms = result.config.settings.arms
+    print(f"preset: {result.config.shared.name}; arms: {', '.join(arms)}")
     print(f"novice population: {result.config.population_source}")
     calibrated = result.config.population_source != "hand"
     print(format_table(result.rows, completion=result.completion, roles=calibrated))
@@ -343,7 +355,7 @@ def print_study(result: StudyResult) -> None:
         f"subgoals identified per skilled demonstration (K, operator order): "
         f"{' '.join(map(str, ks))}"
     )
-    for arm in result.config.arms:
+    for arm in arms:
         m = [r.stages[arm].target_match for r in result.operators]
         c = [r.stages[arm].target_changes_per_cycle for r in result.operators]
         if np.all(np.isfinite(m)):
@@ -362,7 +374,7 @@ def print_study(result: StudyResult) -> None:
                     f"motion {lag:.2f} s; misses by cause: {text}"
                 )
     print_scale(result)
-    if "bsc_sa" in result.config.arms:
+    if "bsc_sa" in arms:
         disp = np.array(
             [
                 np.linalg.norm(r.subgoals_adjusted - r.subgoals, axis=1).max()
