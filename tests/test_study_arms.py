@@ -10,6 +10,7 @@ import pytest
 from sc_drake.cli.common import CliError
 from sc_drake.cli.study import _parse_arms, arms_help
 from sc_drake.control.presets import PAPER, TUNED
+from sc_drake.machine.conventions import DEFAULT_POPULATION, POPULATION_NAMES
 from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.operators.params import NOVICE_POPULATION
 from sc_drake.sim.scenario import MODES, Scenario, SharedControlConfig, StudySettings, load_scenario
@@ -114,6 +115,16 @@ def test_config_scenario_holds_the_study_settings():
     again = load_scenario(data=dump_scenario(study.scenario))
     assert StudyConfig.from_scenario(again).resolved() == study
     assert study.shared is PAPER and study.describe()["shared"]["name"] == "paper"
+
+
+def test_the_default_population_is_stated_once():
+    """StudyConfig(), StudySettings(), the scenario YAML and sc-drake study (through the
+    scenario) share one default population, the calibrated one."""
+    assert DEFAULT_POPULATION == "calibrated" and DEFAULT_POPULATION in POPULATION_NAMES
+    assert StudySettings().population == DEFAULT_POPULATION
+    assert StudyConfig().settings.population == DEFAULT_POPULATION
+    assert load_scenario(data="name: x").study.population == DEFAULT_POPULATION
+    assert Scenario(name="study").study == StudyConfig().settings
 
 
 def test_a_resolved_study_refuses_values_that_disagree():

@@ -29,7 +29,7 @@ STUDY_ARGS = [
     str(N_OPERATORS),
     "--no-record",
     "--population",
-    "hand",  # the API's StudyConfig default, which the killed-worker run uses
+    "hand",  # as the killed-worker run, which builds its StudyConfig in Python, names it
     "--arms",
     ARMS,
     *(arg for name, n in CYCLES.items() for arg in (f"--{name.replace('_', '-')}", str(n))),

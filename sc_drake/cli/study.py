@@ -24,7 +24,7 @@ from sc_drake.cli.common import (
     run_dask_job,
     scenario_from_args,
 )
-from sc_drake.machine.conventions import SKILLED_SPECS
+from sc_drake.machine.conventions import DEFAULT_POPULATION, POPULATION_NAMES, SKILLED_SPECS
 
 
 def _parse_arms(text: str) -> tuple[str, ...]:
@@ -222,11 +222,11 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--population",
-        type=lambda text: text if text in ("hand", "calibrated") else parse_input_file(text),
+        type=lambda text: text if text in POPULATION_NAMES else parse_input_file(text),
         default=None,
         help="novice population JSON (from sc-drake calibrate), 'calibrated' (the population "
         "shipped with the package) or 'hand' (the hand-set ranges); default: the scenario's, "
-        "calibrated",
+        f"{DEFAULT_POPULATION}",
     )
     add_subgoal_rule_argument(p, "the scenario's, recurrent")
     p.add_argument(

@@ -25,6 +25,15 @@ from typing import Final
 #: here, free of imports, so the CLI can check a spec without loading the operator models.
 SKILLED_SPECS: Final[tuple[str, ...]] = ("skilled", "skilled_practice")
 
+#: Names of the novice populations a study can name (besides a population JSON file):
+#: ``calibrated`` (the population shipped with the package) and ``hand`` (the hand-set ranges
+#: of the operator models). Kept here, free of imports, for the CLI like :data:`SKILLED_SPECS`.
+POPULATION_NAMES: Final[tuple[str, ...]] = ("calibrated", "hand")
+#: The novice population of a study that names none: the default of
+#: ``StudySettings.population``, hence of the scenario YAML, ``sc-drake study`` and
+#: ``StudyConfig()``. Stated here only.
+DEFAULT_POPULATION: Final[str] = "calibrated"
+
 #: Joint order used everywhere in the project.
 JOINT_NAMES: Final[tuple[str, ...]] = ("swing", "boom", "stick", "bucket")
 NUM_JOINTS: Final[int] = len(JOINT_NAMES)

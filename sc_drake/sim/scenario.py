@@ -40,7 +40,7 @@ from pydrake.multibody.plant import DiscreteContactApproximation
 from sc_drake.control.presets import PRESET_NAMES, SharedControlParams, preset
 from sc_drake.identification.identify import DEFAULT_SUBGOAL_RULE, SUBGOAL_RULES
 from sc_drake.machine.checks import require_choice, require_count
-from sc_drake.machine.conventions import NUM_JOINTS, SKILLED_SPECS
+from sc_drake.machine.conventions import DEFAULT_POPULATION, NUM_JOINTS, SKILLED_SPECS
 from sc_drake.machine.hydraulics import HydraulicParams
 from sc_drake.operators.params import SkillParams
 from sc_drake.operators.specs import operator_from_spec
@@ -330,7 +330,8 @@ class StudySettings:
         demo_trench: ``deepening`` or ``reset`` (the demonstration's trench).
         record: record the first operator's BSC/SA stage in Meshcat.
         population: the novice population: ``calibrated`` (the one shipped with the
-            package), ``hand`` (the hand-set ranges) or a population JSON file.
+            package; the default, :data:`~sc_drake.machine.conventions.DEFAULT_POPULATION`),
+            ``hand`` (the hand-set ranges) or a population JSON file.
         demonstrator: the skilled operator who demonstrates (one of :data:`DEMONSTRATORS`):
             ``skilled_practice`` (the default: the cut that fills the bucket at a handbook
             fill factor, carried curled; :mod:`sc_drake.operators.practice`) or ``skilled``
@@ -349,7 +350,7 @@ class StudySettings:
     arms: tuple[str, ...] = MODES
     demo_trench: str = "deepening"
     record: bool = True
-    population: str = "calibrated"
+    population: str = DEFAULT_POPULATION
     demonstrator: str = "skilled_practice"
     subgoal_rule: str = DEFAULT_SUBGOAL_RULE
 

@@ -465,9 +465,9 @@ class StudyConfig:
 
     Attributes:
         settings: the study's settings (default: the defaults of
-            :class:`~sc_drake.sim.scenario.StudySettings` with the hand-set population). They
-            take the place of the scenario's own ``study`` section (:meth:`from_scenario`
-            passes that section).
+            :class:`~sc_drake.sim.scenario.StudySettings`, whose population is
+            :data:`~sc_drake.machine.conventions.DEFAULT_POPULATION`). They take the place of
+            the scenario's own ``study`` section (:meth:`from_scenario` passes that section).
         scenario: the scenario of every trial (machine, soil, monitor and the study's shared
             controller; each arm sets its mode and shared controller, see
             :func:`arm_scenario`). Its ``study`` section is not read: ``settings`` is.
@@ -486,7 +486,7 @@ class StudyConfig:
             arm, an unknown demonstration trench or a recorded operator out of range.
     """
 
-    settings: StudySettings = field(default_factory=lambda: StudySettings(population="hand"))
+    settings: StudySettings = field(default_factory=StudySettings)
     scenario: Scenario = field(default_factory=Scenario)
     identification: IdentificationParams = TASK_IDENTIFICATION
     record_operator: int | None = 0
