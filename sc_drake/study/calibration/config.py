@@ -17,7 +17,7 @@ import numpy as np
 from sc_drake.identification.identify import DEFAULT_SUBGOAL_RULE, SUBGOAL_RULES
 from sc_drake.machine.checks import require_choice, require_count
 from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings
-from sc_drake.study.protocol import ARMS, operator_seeds
+from sc_drake.study.protocol import arm_cycles, operator_seeds
 
 #: The optimizers :class:`CalibrationConfig` offers (see its ``optimizer``).
 OPTIMIZERS = ("tpe", "tpe_median", "cmaes")
@@ -37,9 +37,10 @@ class CalibrationConfig:
     Attributes:
         trials: Optuna trials to run in all (a resumed run continues up to this number).
         novices: calibration novices per trial (the same novices in every trial).
-        cycles: assisted cycles (9: the paper's BSC stage; fewer for a quick check).
-        manual_cycles: manual cycles (3).
-        demo_cycles: cycles of each skilled demonstration (3).
+        cycles: assisted cycles (by default the study's ``assisted_cycles``, 9: the paper's
+            BSC stage; fewer for a quick check).
+        manual_cycles: manual cycles (by default the study's, 3).
+        demo_cycles: cycles of each skilled demonstration (by default the study's, 3).
         seed: the calibration novices' master seed.
         sampler_seed: the Optuna TPE sampler's seed.
         evaluation_seed, evaluation_novices: the evaluation study's master seed (by default
@@ -59,9 +60,9 @@ class CalibrationConfig:
 
     trials: int = 30
     novices: int = 10
-    cycles: int = 9
-    manual_cycles: int = 3
-    demo_cycles: int = 3
+    cycles: int = StudySettings.assisted_cycles
+    manual_cycles: int = StudySettings.manual_cycles
+    demo_cycles: int = StudySettings.demo_cycles
     seed: int = 31337
     sampler_seed: int = 0
     evaluation_seed: int = StudySettings.seed
@@ -84,9 +85,12 @@ class CalibrationConfig:
     @classmethod
     def of_cycles(cls, cycles: int, **fields) -> CalibrationConfig:
         """A configuration with ``cycles`` assisted cycles and, as ``sc-drake calibrate``
-        sets them, ``min(3, cycles)`` manual and demonstration cycles."""
+        sets them, the study's manual and demonstration cycles (3 each), at most ``cycles``."""
         return cls(
-            cycles=cycles, manual_cycles=min(3, cycles), demo_cycles=min(3, cycles), **fields
+            cycles=cycles,
+            manual_cycles=min(StudySettings.manual_cycles, cycles),
+            demo_cycles=min(StudySettings.demo_cycles, cycles),
+            **fields,
         )
 
     def batches(self) -> list[range]:
@@ -109,4 +113,4 @@ class CalibrationConfig:
 
     def cycles_of(self, arm: str) -> int:
         """Cycles an arm runs (manual: ``manual_cycles``; assisted: ``cycles``)."""
-        return self.manual_cycles if ARMS[arm][0] == "manual" else self.cycles
+        return arm_cycles(arm, self.manual_cycles, self.cycles)
