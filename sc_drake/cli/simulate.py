@@ -73,7 +73,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         print(f"Meshcat: {meshcat.web_url()}")
     result = run_trial(
         scenario,
-        TrialSpec(op.skill(), op.seed, op.cycles),
+        TrialSpec.from_operator(op),
         subgoals,
         meshcat=meshcat,
         record=args.record is not None,

@@ -23,7 +23,7 @@ from sc_drake.machine.conventions import COMMAND_COLUMNS, JOINT_NAMES, POSITION_
 from sc_drake.operators.params import SkillParams
 from sc_drake.operators.records import CycleRecord
 from sc_drake.sim.closed_loop import build_closed_loop
-from sc_drake.sim.scenario import Scenario
+from sc_drake.sim.scenario import OperatorConfig, Scenario
 from sc_drake.systems.operator_system import OperatorModel
 from sc_drake.task.monitor import CycleResult
 
@@ -114,6 +114,13 @@ class TrialResult:
 class TrialSpec:
     """What a trial is: who operates, how long, on which trench.
 
+    The runtime counterpart of a scenario's :class:`~sc_drake.sim.scenario.OperatorConfig`
+    (:meth:`from_operator` makes one from it). Both exist because they hold different
+    things: an ``OperatorConfig`` names an operator in YAML (a spec string, a seed, a cycle
+    count), while a trial takes the skill parameters themselves — also those no spec names,
+    such as a novice sampled from a calibrated population or a changed copy of one — and an
+    initial terrain array, a time limit and the trench reset, which a scenario does not hold.
+
     Attributes:
         skill: the simulated operator's skill parameters.
         seed: the operator's behaviour seed.
@@ -135,6 +142,12 @@ class TrialSpec:
     def __post_init__(self) -> None:
         require_count(self, "cycles", minimum=1)
         require_positive(self, "time_limit", optional=True)
+
+    @classmethod
+    def from_operator(cls, operator: OperatorConfig) -> TrialSpec:
+        """The trial of a scenario's operator: its skill, behaviour seed and cycles, on the
+        scenario's fresh trench with the default time limit."""
+        return cls(operator.skill(), operator.seed, operator.cycles)
 
     @property
     def limit(self) -> float:

@@ -291,7 +291,9 @@ class SharedControlConfig:
 
 @dataclass(frozen=True)
 class OperatorConfig:
-    """A simulated operator.
+    """A simulated operator, as a scenario names it (a trial takes it as a
+    :class:`~sc_drake.sim.runs.TrialSpec`, ``TrialSpec.from_operator``, whose docstring says
+    why both exist).
 
     Attributes:
         spec: ``skilled`` or ``novice:SEED`` (the novice the hand-set population draws with

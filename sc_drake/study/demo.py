@@ -63,10 +63,8 @@ def _trial_job(scenario: Scenario, model_json: str | None, record: bool):
     """One novice trial in a worker process: (TrialResult, the HTML recording or None)."""
     model = SubgoalModel.from_json(model_json) if model_json else None
     meshcat = start_meshcat() if record else None
-    op = scenario.operator
-    r = run_trial(
-        scenario, TrialSpec(op.skill(), op.seed, op.cycles), model, meshcat=meshcat, record=record
-    )
+    spec = TrialSpec.from_operator(scenario.operator)
+    r = run_trial(scenario, spec, model, meshcat=meshcat, record=record)
     html = meshcat.StaticHtml() if meshcat is not None else None
     return r, html
 
@@ -157,9 +155,7 @@ def _demonstrate(scenario: Scenario, out_dir: Path) -> tuple[SubgoalModel, Path]
     identified from it (``subgoals.json``); returns (the subgoals, the log's path)."""
     dem = scenario.demonstrator
     print(f"1. {dem.spec} demonstration, {dem.cycles} cycles on a fresh trench ...")
-    demo = run_trial(
-        dataclasses.replace(scenario, mode="manual"), TrialSpec(dem.skill(), dem.seed, dem.cycles)
-    )
+    demo = run_trial(dataclasses.replace(scenario, mode="manual"), TrialSpec.from_operator(dem))
     log_path, _ = write_demo_log(demo, out_dir / "demonstration.csv")
     print(
         f"   {len(demo.cycles)} cycles, mean {np.mean([c.cycle_time for c in demo.cycles]):.1f} s;"
