@@ -614,24 +614,31 @@ def test_one_tick_of_unexplained_motion_is_not_the_machine_moving_by_itself():
     assert st.machine_moved_at > -np.inf
 
 
-def _stall_outcome(skill, moved_at_offset):
-    """The stall rule on a pose whose summed time-to-go covers 90 % of the way but whose swing
-    covered 20 % of its own, 0.24 rad from the goal (beyond ``max_reliance_drift``), once the
-    corrections are spent; the machine last seen moving by itself ``moved_at_offset`` s after
-    the phase began (None: never). Returns the phase index after the check and its record."""
+def _in_a_phase(skill):
+    """An operator five steps into its first phase at the home pose, with a tolerance of 0.01
+    rad on every joint: (operator, state, terrain view, home pose)."""
     op = HumanOperator(skill, dt=DT, max_cycles=1)
     st = op.initial_state(0)
     view = FlatTerrain(-0.02)
     q0 = Q_HOME.copy()
     for _ in range(5):
         op.step(st, q0, np.zeros(4), view)
+    st.tolerance = np.full(4, 0.01)
+    st.phase_q0 = tuple(q0.tolist())
+    return op, st, view, q0
+
+
+def _stall_outcome(skill, moved_at_offset):
+    """The stall rule on a pose whose summed time-to-go covers 90 % of the way but whose swing
+    covered 20 % of its own, 0.24 rad from the goal (beyond ``max_reliance_drift``), once the
+    corrections are spent; the machine last seen moving by itself ``moved_at_offset`` s after
+    the phase began (None: never). Returns the phase index after the check and its record."""
+    op, st, view, q0 = _in_a_phase(skill)
     vs, vb = op._v_max_list[0], op._v_max_list[1]
     # swing 0.3 rad, boom b rad, with 0.24 / vs = 0.1 (0.3 / vs + b / vb): summed covered 0.9
     b = (0.24 / vs / 0.1 - 0.3 / vs) * vb
     goal = q0 + np.array([0.3, b, 0.0, 0.0])
     st.target = st.own_target = goal
-    st.tolerance = np.full(4, 0.01)
-    st.phase_q0 = tuple(q0.tolist())
     st.initial_distance = op._distance(st, tuple(q0.tolist()))
     q_seen = tuple((q0 + np.array([0.06, b, 0.0, 0.0])).tolist())
     st.best_distance = op._distance(st, q_seen)  # no progress since last_progress
@@ -674,15 +681,8 @@ def _led_stall_corrections(skill, revised: bool):
     and the machine seen moving by itself just now; ``revised``: its levers were revised after
     the reaction time ended, one and a half waits ago. Returns the corrections after one
     check (0: no stall judged)."""
-    op = HumanOperator(skill, dt=DT, max_cycles=1)
-    st = op.initial_state(0)
-    view = FlatTerrain(-0.02)
-    q0 = Q_HOME.copy()
-    for _ in range(5):
-        op.step(st, q0, np.zeros(4), view)
+    op, st, view, q0 = _in_a_phase(skill)
     st.target = st.own_target = q0 + np.array([1.0, 0.0, 0.0, 0.0])
-    st.tolerance = np.full(4, 0.01)
-    st.phase_q0 = tuple(q0.tolist())
     q_seen = tuple(q0.tolist())
     st.initial_distance = st.best_distance = op._distance(st, q_seen)
     t = st.phase_start + 10.0
@@ -735,15 +735,8 @@ def _short_stall(skill):
     """The patience rule, corrections spent, on a pose that covered 30 % of a 1 rad swing (0.7
     rad from the operator's own goal, beyond ``max_reliance_drift``) while the machine is seen
     moving by itself. Returns (phase before, phase after, the last phase record or None)."""
-    op = HumanOperator(skill, dt=DT, max_cycles=1)
-    st = op.initial_state(0)
-    view = FlatTerrain(-0.02)
-    q0 = Q_HOME.copy()
-    for _ in range(5):
-        op.step(st, q0, np.zeros(4), view)
+    op, st, view, q0 = _in_a_phase(skill)
     st.target = st.own_target = q0 + np.array([1.0, 0.0, 0.0, 0.0])
-    st.tolerance = np.full(4, 0.01)
-    st.phase_q0 = tuple(q0.tolist())
     st.initial_distance = op._distance(st, tuple(q0.tolist()))
     q_seen = tuple((q0 + np.array([0.3, 0.0, 0.0, 0.0])).tolist())
     st.best_distance = op._distance(st, q_seen)
