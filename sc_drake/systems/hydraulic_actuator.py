@@ -43,6 +43,7 @@ from pydrake.systems.primitives import AffineSystem
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.machine.cylinders import CYLINDERS
 from sc_drake.machine.hydraulics import HydraulicModel, HydraulicParams
+from sc_drake.systems.ports import eval_finite
 
 
 class HydraulicActuator(LeafSystem):
@@ -80,14 +81,12 @@ class HydraulicActuator(LeafSystem):
 
     def _update(self, context, discrete_state) -> None:
         xd = context.get_discrete_state()
-        try:
-            spool, q_ref, rate = self.model.step_values(
-                xd.value(self._spool_group).tolist(),
-                xd.value(self._reference_group).tolist(),
-                self._command_port.Eval(context),
-            )
-        except ValueError as err:
-            raise ValueError(f"HydraulicActuator input port 'valve_command': {err}") from None
+        # finite here (Drake fixes the size), so the model's own command check cannot fail
+        spool, q_ref, rate = self.model.step_values(
+            xd.value(self._spool_group).tolist(),
+            xd.value(self._reference_group).tolist(),
+            eval_finite(self, self._command_port, context),
+        )
         # arrays: Drake copies an array into a group faster than it converts a list
         discrete_state.set_value(self._spool_group, np.array(spool))
         discrete_state.set_value(self._reference_group, np.array(q_ref))

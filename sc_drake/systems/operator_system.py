@@ -14,8 +14,6 @@ connected) the bucket's load; it never sees a mode flag.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, LeafSystem, State
@@ -26,6 +24,7 @@ from sc_drake.operators.human import HumanOperator, OperatorState
 from sc_drake.operators.params import SkillParams
 from sc_drake.operators.plan import FlatTerrain, TaskParams, TerrainView
 from sc_drake.operators.records import CycleRecord, target_rows
+from sc_drake.systems.ports import eval_finite, eval_optional_finite, input_error
 
 
 class OperatorModel(LeafSystem):
@@ -132,31 +131,24 @@ class OperatorModel(LeafSystem):
 
     # ------------------------------------------------------------------ callbacks
     def _update(self, context: Context, state: State) -> None:
-        x = self._state_port.Eval(context)
+        x = eval_finite(self, self._state_port, context)
         terrain = (
             self._terrain_port.Eval(context)
             if self._terrain_port.HasValue(context)
             else self._default_terrain
         )
-        load = (
-            float(self._load_port.Eval(context)[0]) if self._load_port.HasValue(context) else None
-        )
+        bucket_load = eval_optional_finite(self, self._load_port, context)
+        load = None if bucket_load is None else float(bucket_load[0])
         # Drake hands the update a (deep) copy of the context's state: step it in place (the
-        # step validates its input; a bad value is reported here by the port it came from).
+        # vector inputs are validated finite above; the step validates the rest).
         mem = state.get_mutable_abstract_state(self._state_index).get_mutable_value()
         phase, cycle = mem.phase, mem.cycle
         try:
             self._operator.step(
                 mem, x[:NUM_JOINTS], x[NUM_JOINTS:], terrain, load, time=context.get_time()
             )
-        except ValueError as err:
-            if not all(map(math.isfinite, x.tolist())):
-                port = "state"
-            elif load is not None and not math.isfinite(load):
-                port = "bucket_load"
-            else:
-                port = "terrain"
-            raise ValueError(f"OperatorModel input {port!r} is invalid: {err}") from err
+        except ValueError as err:  # the vector inputs are finite here: the terrain's value
+            raise input_error(self, self._terrain_port, f"is invalid: {err}") from err
         # the mirrors (the update's copy of the state holds the previous phase and cycle)
         xd = state.get_mutable_discrete_state()
         xd.set_value(self._command_group, mem.command)

@@ -2,9 +2,14 @@
 the port.
 
 Every system of the loop reads its vector inputs through :func:`eval_finite` (or
-:func:`eval_optional_finite` for a port that may stay unconnected), so a NaN or an infinity
-on any wire stops the run with one line such as
-``DscBlender input port 'confidence' must be finite, got [nan]`` instead of spreading.
+:func:`eval_finite_values` when it computes on plain floats, :func:`eval_optional_finite` for
+a port that may stay unconnected), so a NaN or an infinity on any wire stops the run with one
+line in one format, ``<System> input port '<name>' must be finite, got [...]``, e.g.
+``DscBlender input port 'confidence' must be finite, got [nan]``, instead of spreading. A
+check beyond finiteness (a range, an index) names the port the same way
+(:func:`input_error`). Two kinds of wire are exempt, by design: a value whose NaN entries mean
+something (the oracle's ``intended_goal`` before there is a goal) and a recorder that writes
+what it reads (the teleop CSV log).
 """
 
 from __future__ import annotations
@@ -20,14 +25,26 @@ def input_error(system: System, port: InputPort, what: str) -> ValueError:
     return ValueError(f"{type(system).__name__} input port '{port.get_name()}' {what}")
 
 
+def eval_finite_values(
+    system: System, port: InputPort, context: Context, checked: int | None = None
+) -> list[float]:
+    """:func:`eval_finite` as plain floats (for a few values numpy's per-call cost
+    dominates)."""
+    values = port.Eval(context).tolist()
+    if not all(map(math.isfinite, values if checked is None else values[:checked])):
+        raise input_error(system, port, f"must be finite, got {values}")
+    return values
+
+
 def eval_finite(
     system: System, port: InputPort, context: Context, checked: int | None = None
 ) -> np.ndarray:
     """The value (n,) of a vector input port, validated finite (only its first ``checked``
     entries when given: e.g. a status vector whose last entries may be infinite by design)."""
     x = port.Eval(context)
-    if not all(map(math.isfinite, x[:checked].tolist())):
-        raise input_error(system, port, f"must be finite, got {x.tolist()}")
+    values = x.tolist()
+    if not all(map(math.isfinite, values if checked is None else values[:checked])):
+        raise input_error(system, port, f"must be finite, got {values}")
     return x
 
 

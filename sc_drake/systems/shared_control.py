@@ -69,7 +69,12 @@ from sc_drake.control.params import AdjustParams, BlendParams, IntentParams
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.control.validation import check_command, check_index
 from sc_drake.machine.conventions import NUM_JOINTS
-from sc_drake.systems.ports import eval_finite, eval_optional_finite
+from sc_drake.systems.ports import (
+    eval_finite,
+    eval_finite_values,
+    eval_optional_finite,
+    input_error,
+)
 
 #: Update period, s, of a system built without one (the closed loop passes its own).
 DEFAULT_PERIOD = 0.01
@@ -82,52 +87,46 @@ def _check_period(period: float) -> float:
     return period
 
 
-def _eval_vector(system: LeafSystem, port, context: Context) -> np.ndarray:
-    """Evaluate a required vector input port (Drake raises naming it if it is unconnected)."""
-    return port.Eval(context)
-
-
 def _eval_state(system: LeafSystem, port, context: Context) -> np.ndarray:
-    """The q part (4,) of the 8-vector ``state`` port, validated."""
-    x = _eval_vector(system, port, context)
-    if not all(map(math.isfinite, x.tolist())):
-        raise ValueError(
-            f"{type(system).__name__}: input port 'state' must be finite, got {x.tolist()}"
-        )
-    return x[:NUM_JOINTS]
+    """The q part (4,) of the 8-vector ``state`` port, validated finite."""
+    return eval_finite(system, port, context)[:NUM_JOINTS]
 
 
 def _state_values(system: LeafSystem, port, context: Context) -> list[float]:
     """:func:`_eval_state` as 4 plain floats, rad."""
-    values = port.Eval(context).tolist()
-    if not all(map(math.isfinite, values)):
-        name = type(system).__name__
-        raise ValueError(f"{name}: input port 'state' must be finite, got {values}")
-    return values[:NUM_JOINTS]
-
-
-def _finite_values(system: LeafSystem, port, context: Context) -> list[float]:
-    """A vector input port's value as plain floats, validated finite (a ValueError naming the
-    port)."""
-    values = port.Eval(context).tolist()
-    if not all(map(math.isfinite, values)):
-        raise ValueError(
-            f"{type(system).__name__}: input port '{port.get_name()}' must be finite, got {values}"
-        )
-    return values
+    return eval_finite_values(system, port, context)[:NUM_JOINTS]
 
 
 def _eval_command(system: LeafSystem, port, context: Context) -> np.ndarray:
-    """The normalised operator command (4,) of ``port``, validated (in [-1, 1])."""
-    return _checked_command(system, port.Eval(context))
+    """The normalised operator command (4,) of ``port``, validated (finite, in [-1, 1])."""
+    return _checked_command(system, port, port.Eval(context))
 
 
-def _checked_command(system: LeafSystem, value: np.ndarray) -> np.ndarray:
-    """The operator command ``value`` (4,) read from ``operator_command``, validated."""
+def _checked_command(system: LeafSystem, port, value: np.ndarray) -> np.ndarray:
+    """The operator command ``value`` (4,) read from ``port`` (``operator_command``),
+    validated by :func:`check_command` (finite, in [-1, 1]; the one check on this hot path),
+    a failure reported as by :func:`eval_finite`, naming the port."""
     try:
-        return check_command("input port 'operator_command' (u_h)", value)
-    except ValueError as err:
-        raise _reraise(system, err) from None
+        return check_command("u_h", value)
+    except ValueError:
+        values = np.asarray(value, dtype=float).tolist()
+        if not all(map(math.isfinite, values)):
+            raise input_error(system, port, f"must be finite, got {values}") from None
+        raise input_error(
+            system, port, f"must lie in [-1, 1] (normalised axes), got {values}"
+        ) from None
+
+
+def _eval_index(system: LeafSystem, port, context: Context, size: int) -> int:
+    """The subgoal index of a 1-vector ``port`` (-1 = none), validated finite and an integer
+    in [-1, size), a failure naming the port."""
+    value = eval_finite_values(system, port, context)[0]
+    try:
+        return check_index(port.get_name(), value, size)
+    except ValueError:
+        raise input_error(
+            system, port, f"must be an integer in [-1, {size}), got {value}"
+        ) from None
 
 
 def _eval_hold(system: LeafSystem, port, context: Context) -> bool:
@@ -205,8 +204,8 @@ class IntentPredictor(LeafSystem):
             return self._subgoals0
         value = self._subgoals_port.Eval(context)
         if not isinstance(value, SubgoalSet):
-            raise ValueError(
-                f"IntentPredictor: input port 'subgoals' must carry a SubgoalSet, got {type(value)}"
+            raise input_error(
+                self, self._subgoals_port, f"must carry a SubgoalSet, got {type(value)}"
             )
         return value
 
@@ -327,7 +326,7 @@ class DscBlender(LeafSystem):
         q = _state_values(self, self._state_port, context)
         command = _eval_command(self, self._command_port, context)
         u_h = command.tolist()
-        target = _finite_values(self, self._target_port, context)
+        target = eval_finite_values(self, self._target_port, context)
         confidence = eval_finite(self, self._confidence_port, context)[0]
         hold = _eval_hold(self, self._hold_port, context)
         try:
@@ -368,7 +367,7 @@ class DscBlender(LeafSystem):
             # before the operator's next command): its u_b, the same blend of the same values
             output.SetFromVector(xd.value(self._ub_group))
             return
-        u_h = _checked_command(self, u_h)
+        u_h = _checked_command(self, self._command_port, u_h)
         p = xd.value(self._p_group)[0]
         if p == 0.0:
             output.SetFromVector(u_h)
@@ -443,13 +442,9 @@ class SubgoalAdjuster(LeafSystem):
         k = prev.subgoals.num_subgoals
         q = _eval_state(self, self._state_port, context)
         u_h = _eval_command(self, self._command_port, context)
+        target = _eval_index(self, self._target_port, context, k)
+        last = _eval_index(self, self._last_port, context, k)
         try:
-            target = check_index(
-                "input port 'target_index'", eval_finite(self, self._target_port, context)[0], k
-            )
-            last = check_index(
-                "input port 'last_visited'", eval_finite(self, self._last_port, context)[0], k
-            )
             new = self._core.step(prev, q, u_h, target, last, self._period)
         except ValueError as err:
             raise _reraise(self, err) from None

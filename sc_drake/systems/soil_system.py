@@ -33,6 +33,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.soil import Soil, SoilParams
+from sc_drake.systems.ports import eval_finite, input_error
 
 
 class SoilModel(LeafSystem):
@@ -98,11 +99,11 @@ class SoilModel(LeafSystem):
         soil = state.get_mutable_abstract_state(self._soil_index).get_value()
         version = soil.version
         volumes = (soil.bucket_volume, soil.truck_volume, soil.spilled_volume)
-        x = self._state_port.Eval(context)
+        x = eval_finite(self, self._state_port, context)
         try:
             soil.step(x[:NUM_JOINTS], dt=self.period)
         except ValueError as err:
-            raise ValueError(f"SoilModel input 'state' is invalid: {err}") from err
+            raise input_error(self, self._state_port, f"is invalid: {err}") from err
         # The mirrors, written when what they mirror changed (the update's copy of the state
         # holds the previous values): the view of a new surface (built once, Soil.terrain) ...
         if soil.version != version:
