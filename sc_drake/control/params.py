@@ -24,11 +24,14 @@ from typing import Literal
 import numpy as np
 
 from sc_drake.machine.checks import (
+    Interval,
+    Options,
     check_limits,
     check_vector,
     require_fraction,
     require_nonnegative,
     require_positive,
+    validate,
 )
 from sc_drake.machine.conventions import NOMINAL_RATES, NUM_JOINTS, VALVE_DEAD_BAND
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
@@ -265,22 +268,19 @@ class IntentParams:
             "idle_threshold",
             "reach_radius",
         )
-        if not (math.isfinite(self.switch_margin) and 0.0 <= self.switch_margin < 1.0):
-            raise ValueError(
-                f"IntentParams.switch_margin must be in [0, 1), got {self.switch_margin}"
-            )
+        validate(self, {"switch_margin": Interval(0, 1, closed="left")})
         if not isinstance(self.release_restart, bool):
             raise ValueError(
                 f"IntentParams.release_restart must be a bool, got {self.release_restart!r}"
             )
-        if self.visit_rule not in ("region", "pass"):
-            raise ValueError(
-                f"IntentParams.visit_rule must be 'region' or 'pass', got {self.visit_rule!r}"
-            )
-        if not -1.0 <= self.pass_cos <= 1.0:
-            raise ValueError(f"IntentParams.pass_cos must be in [-1, 1], got {self.pass_cos}")
-        if not 0.0 <= self.prior_floor < 1.0:
-            raise ValueError(f"IntentParams.prior_floor must be in [0, 1), got {self.prior_floor}")
+        validate(
+            self,
+            {
+                "visit_rule": Options(("region", "pass")),
+                "pass_cos": Interval(-1, 1),
+                "prior_floor": Interval(0, 1, closed="left"),
+            },
+        )
         if not isinstance(self.joints, JointSpace):
             raise ValueError(f"IntentParams.joints must be a JointSpace, got {type(self.joints)}")
 
@@ -383,13 +383,11 @@ class BlendParams:
                 "BlendParams needs 0 <= confidence_gate < confidence_full <= 1, got "
                 f"{self.confidence_gate}, {self.confidence_full}"
             )
-        if not 0.0 <= self.p_max < 1.0:
-            raise ValueError(f"BlendParams.p_max must be in [0, 1), got {self.p_max}")
-        if not 0.0 <= self.p_hold < 0.5:
-            raise ValueError(
-                f"BlendParams.p_hold must be in [0, 0.5) (operator-dominant, Remark 3), "
-                f"got {self.p_hold}"
-            )
+        # p_hold < 0.5: the hold blend stays operator-dominant (Remark 3)
+        validate(
+            self,
+            {"p_max": Interval(0, 1, closed="left"), "p_hold": Interval(0, 0.5, closed="left")},
+        )
 
 
 @dataclass(frozen=True)

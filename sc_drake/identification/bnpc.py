@@ -56,7 +56,7 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.mixture import BayesianGaussianMixture
 from threadpoolctl import threadpool_limits
 
-from sc_drake.machine.checks import is_integer, require_count, require_positive
+from sc_drake.machine.checks import Interval, is_integer, require_count, require_positive, validate
 
 FloatArray = NDArray[np.float64]
 #: Component covariance forms of :class:`ClusteringParams`.
@@ -122,10 +122,7 @@ class ClusteringParams:
         require_count(self, "bound_ceiling", minimum=self.max_components)
         require_positive(self, "concentration", optional=True)
         require_positive(self, "reg_covar")
-        if not 0.0 <= self.min_weight < 1.0:
-            raise ValueError(
-                f"ClusteringParams.min_weight must be in [0, 1), got {self.min_weight}"
-            )
+        validate(self, {"min_weight": Interval(0, 1, closed="left")})
         if not is_integer(self.random_state):
             raise ValueError(
                 f"ClusteringParams.random_state must be an integer, got {self.random_state}"

@@ -57,12 +57,14 @@ from sc_drake.identification.synthetic import (
     _smooth_trapezoid,
 )
 from sc_drake.machine.checks import (
+    Interval,
     is_integer,
     require_count,
     require_fraction,
     require_interval,
     require_nonnegative,
     require_positive,
+    validate,
 )
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.machine.cylinders import BOOM_CYLINDER, BUCKET_CYLINDER, STICK_CYLINDER
@@ -388,8 +390,7 @@ class RcLogParams:
             )
         require_count(self, "n_cycles")
         require_positive(self, "rate_hz")
-        if not 0 <= self.jitter < 1:
-            raise ValueError(f"RcLogParams.jitter must be in [0, 1), got {self.jitter}")
+        validate(self, {"jitter": Interval(0, 1, closed="left")})
         require_nonnegative(self, "length_noise_cm", "swing_noise_rad")
         require_interval(self, "trim")
 

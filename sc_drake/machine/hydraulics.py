@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sc_drake.machine.checks import require_positive
+from sc_drake.machine.checks import Interval, require_positive, validate
 from sc_drake.machine.conventions import NOMINAL_RATES, NUM_JOINTS, VALVE_DEAD_BAND
 from sc_drake.machine.cylinders import CYLINDERS, JOINT_LOWER, JOINT_UPPER, pin_triangle
 
@@ -79,8 +79,7 @@ class HydraulicParams:
         if not all(0 <= d < 1 for d in self.dead_band):
             raise ValueError(f"HydraulicParams.dead_band must be in [0, 1), got {self.dead_band}")
         require_positive(self, "spool_tau", "period", "swing_displacement")
-        if not 0 < self.pump_share <= 1:
-            raise ValueError(f"HydraulicParams.pump_share must be in (0, 1], got {self.pump_share}")
+        validate(self, {"pump_share": Interval(0, 1, closed="right")})
 
 
 def validate_command(u: np.ndarray, name: str = "valve_command") -> np.ndarray:

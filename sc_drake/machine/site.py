@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from sc_drake.machine.checks import require_nonnegative
+
 
 @dataclass(frozen=True)
 class SiteLayout:
@@ -49,8 +51,7 @@ class SiteLayout:
                 raise ValueError(
                     f"SiteLayout.{name} must be (min, max) with min < max, got {lo, hi}"
                 )
-        if not self.trench_depth >= 0:
-            raise ValueError(f"SiteLayout.trench_depth must be >= 0, got {self.trench_depth}")
+        require_nonnegative(self, "trench_depth")
 
     @property
     def truck_center(self) -> tuple[float, float, float]:

@@ -19,7 +19,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sc_drake.machine.checks import check_limits, check_vector, require_nonnegative
+from sc_drake.machine.checks import (
+    Interval,
+    check_limits,
+    check_vector,
+    require_nonnegative,
+    validate,
+)
 from sc_drake.machine.conventions import NOMINAL_RATES, VALVE_DEAD_BAND
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 from sc_drake.machine.valve import lever_to_velocity
@@ -83,8 +89,7 @@ class MachineBelief:
     def __post_init__(self) -> None:
         check_vector("MachineBelief.v_max", self.v_max, positive=True)
         check_limits("MachineBelief joint limits", self.lower, self.upper)
-        if not 0.0 <= self.deadband < 1.0:
-            raise ValueError(f"MachineBelief.deadband must be in [0, 1), got {self.deadband}")
+        validate(self, {"deadband": Interval(0, 1, closed="left")})
         require_nonnegative(
             self,
             "spool_lag",

@@ -38,7 +38,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from sc_drake.control.subgoals import SubgoalSet
-from sc_drake.machine.checks import require_count
+from sc_drake.machine.checks import require_count, require_positive
 from sc_drake.machine.conventions import COMMAND_COLUMNS, JOINT_NAMES, POSITION_COLUMNS
 from sc_drake.sim.builder import add_excavator
 from sc_drake.sim.closed_loop import add_closed_loop
@@ -116,12 +116,8 @@ class TeleopConfig:
 
     def __post_init__(self) -> None:
         require_count(self, "cycles", optional=True)
-        if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
-            raise ValueError(f"TeleopConfig.duration must be > 0 s, got {self.duration}")
-        if not (math.isfinite(self.realtime) and self.realtime > 0):
-            raise ValueError(f"TeleopConfig.realtime must be > 0, got {self.realtime}")
-        if not (math.isfinite(self.step) and self.step > 0):
-            raise ValueError(f"TeleopConfig.step must be > 0 s, got {self.step}")
+        require_positive(self, "duration", optional=True)
+        require_positive(self, "realtime", "step")
 
 
 @dataclass

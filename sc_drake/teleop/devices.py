@@ -32,6 +32,7 @@ from enum import IntEnum
 
 import numpy as np
 
+from sc_drake.machine.checks import require_positive
 from sc_drake.machine.conventions import BOOM, BUCKET, NUM_JOINTS, STICK, SWING
 
 #: (joint index, gamepad axis, sign) of the ISO pattern.
@@ -158,12 +159,7 @@ class LinkParams:
     rearm_at_neutral: bool = True
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.stale_timeout) and self.stale_timeout > 0):
-            raise ValueError(f"LinkParams.stale_timeout must be > 0 s, got {self.stale_timeout}")
-        if not (math.isfinite(self.heartbeat_period) and self.heartbeat_period > 0):
-            raise ValueError(
-                f"LinkParams.heartbeat_period must be > 0 s, got {self.heartbeat_period}"
-            )
+        require_positive(self, "stale_timeout", "heartbeat_period")
         if not 2 * self.heartbeat_period <= self.stale_timeout:
             raise ValueError(
                 "LinkParams.heartbeat_period must be at most stale_timeout / 2, got "
