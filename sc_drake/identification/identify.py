@@ -57,7 +57,12 @@ from sc_drake.identification.recurrence import (
     recurrent_subgoals,
 )
 from sc_drake.identification.threshold import ThresholdParams, threshold_distribution
-from sc_drake.machine.checks import require_count, require_positive
+from sc_drake.machine.checks import (
+    require_choice,
+    require_count,
+    require_fraction,
+    require_positive,
+)
 
 #: Default MCV ratio gamma of eq. 8, chosen from the gamma x n sweep of
 #: ``benchmarks/identification.py`` (10 seeds of synthetic 3-cycle, 7-subgoal excavator
@@ -148,20 +153,14 @@ class IdentificationParams:
     min_visit_points: int | None = None
 
     def __post_init__(self) -> None:
-        if self.method not in METHODS:
-            raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
+        require_choice(self, "method", METHODS)
         require_count(self, "window", minimum=2, optional=True)
         require_positive(self, "window_s")
-        if self.subgoal_rule not in SUBGOAL_RULES:
-            raise ValueError(
-                f"subgoal_rule must be one of {SUBGOAL_RULES}, got {self.subgoal_rule!r}"
-            )
+        require_choice(self, "subgoal_rule", SUBGOAL_RULES)
         if self.window_align is None:
             object.__setattr__(self, "window_align", DEFAULT_WINDOW_ALIGNS[self.subgoal_rule])
-        if self.window_align not in ALIGNMENTS:
-            raise ValueError(f"window_align must be one of {ALIGNMENTS}, got {self.window_align!r}")
-        if not 0.0 <= self.gamma <= 1.0:
-            raise ValueError(f"gamma (MCV ratio) must be in [0, 1], got {self.gamma}")
+        require_choice(self, "window_align", ALIGNMENTS)
+        require_fraction(self, "gamma")  # the MCV ratio
         if self.weights is not None:
             w = tuple(float(v) for v in self.weights)
             if not w or not all(np.isfinite(w)) or min(w) <= 0:

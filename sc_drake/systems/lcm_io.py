@@ -34,6 +34,7 @@ from pydrake.common.containers import namedview
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
 
+from sc_drake.machine.checks import POSITIVE, check
 from sc_drake.soil.heightmap import TerrainView
 from sc_drake.systems.ports import eval_finite
 
@@ -146,8 +147,7 @@ class _Receiver(LeafSystem):
 
     def __init__(self, lcm, channel: str, period: float, timeout: float) -> None:
         super().__init__()
-        if not (math.isfinite(timeout) and timeout > 0):
-            raise ValueError(f"timeout must be > 0 s, got {timeout}")
+        check("timeout", timeout, POSITIVE)
         self._lcm, self.channel, self.timeout = lcm, channel, float(timeout)
         self._inbox = _Inbox(lcm, channel)
         self._meta = self.DeclareDiscreteState(np.array([-math.inf, 0.0, 0.0, 0.0, 0.0]))

@@ -1,15 +1,15 @@
 """One rule for reading a vector input port: finite, or a ValueError naming the system and
 the port.
 
-Every system of the loop reads its vector inputs through :func:`eval_finite` (or
+Every system that computes on its vector inputs reads them through :func:`eval_finite` (or
 :func:`eval_finite_values` when it computes on plain floats, :func:`eval_optional_finite` for
 a port that may stay unconnected), so a NaN or an infinity on any wire stops the run with one
 line in one format, ``<System> input port '<name>' must be finite, got [...]``, e.g.
 ``DscBlender input port 'confidence' must be finite, got [nan]``, instead of spreading. A
-check beyond finiteness (a range, an index) names the port the same way
-(:func:`input_error`). Two kinds of wire are exempt, by design: a value whose NaN entries mean
-something (the oracle's ``intended_goal`` before there is a goal) and a recorder that writes
-what it reads (the teleop CSV log).
+check beyond finiteness (a command's range, a subgoal index, an abstract value's type) names
+the port the same way (:func:`input_error`). NaN passes only where it is a documented value:
+the oracle's ``intended_goal`` before there is a goal, a pose a display cannot place (it draws
+nothing), a recorder (it writes what it reads) and a pass-through whose receiver checks it.
 """
 
 from __future__ import annotations

@@ -68,6 +68,7 @@ from sc_drake.control.intent import (
 from sc_drake.control.params import AdjustParams, BlendParams, IntentParams
 from sc_drake.control.subgoals import SubgoalSet
 from sc_drake.control.validation import check_command, check_index
+from sc_drake.machine.checks import POSITIVE, check
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.systems.ports import (
     eval_finite,
@@ -81,10 +82,7 @@ DEFAULT_PERIOD = 0.01
 
 
 def _check_period(period: float) -> float:
-    period = float(period)
-    if not (np.isfinite(period) and period > 0):
-        raise ValueError(f"period must be a finite control period > 0 s, got {period}")
-    return period
+    return check("period", float(period), POSITIVE)
 
 
 def _eval_state(system: LeafSystem, port, context: Context) -> np.ndarray:

@@ -31,6 +31,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from sc_drake.machine.checks import POSITIVE, check
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.soil import Soil, SoilParams
 from sc_drake.systems.ports import eval_finite, input_error
@@ -49,8 +50,7 @@ class SoilModel(LeafSystem):
         params = params if params is not None else SoilParams()
         self.params = params
         self.period = params.time_step if period is None else float(period)
-        if not self.period > 0.0:
-            raise ValueError(f"period must be > 0, got {period}")
+        check("period", self.period, POSITIVE)
         soil = Soil(params)
         self._state_port = self.DeclareVectorInputPort("state", 2 * NUM_JOINTS)
         self._soil_index = self.DeclareAbstractState(AbstractValue.Make(soil))

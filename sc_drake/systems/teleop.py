@@ -40,6 +40,7 @@ import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
+from sc_drake.machine.checks import POSITIVE, Interval, check
 from sc_drake.machine.conventions import JOINT_NAMES, NUM_JOINTS
 from sc_drake.systems.ports import eval_finite
 from sc_drake.teleop.devices import (
@@ -92,10 +93,8 @@ class MeshcatOperatorInput(LeafSystem):
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
         super().__init__()
-        if not (math.isfinite(period) and period > 0):
-            raise ValueError(f"period must be > 0 s, got {period}")
-        if not 0.0 <= dead_zone < 1.0:
-            raise ValueError(f"dead_zone must be in [0, 1), got {dead_zone}")
+        check("period", period, POSITIVE)
+        check("dead_zone", dead_zone, Interval(0, 1, closed="left"))
         self._meshcat = meshcat
         self._dead_zone = dead_zone
         self._keyboard = keyboard
@@ -265,8 +264,7 @@ class StreamingCsvLogger(LeafSystem):
         clock: Callable[[], float] = time.time,
     ) -> None:
         super().__init__()
-        if not (math.isfinite(period) and period > 0):
-            raise ValueError(f"period must be > 0 s, got {period}")
+        check("period", period, POSITIVE)
         names = ["time"]
         self._ports = []
         for port_name, cols in columns:

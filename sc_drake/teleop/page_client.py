@@ -18,6 +18,7 @@ import time
 import urllib.parse
 from collections.abc import Callable, Sequence
 
+from sc_drake.machine.checks import POSITIVE, check
 from sc_drake.teleop.devices import HEARTBEAT
 
 #: Button values per gamepad message (the standard gamepad mapping has 17 buttons).
@@ -119,8 +120,7 @@ class TeleopPageClient:
     ) -> threading.Thread:
         """Send ``axes_of_t(wall s since the start)`` at ``rate`` Hz from a thread until
         ``stop`` is set (or the server goes away)."""
-        if not rate > 0:
-            raise ValueError(f"rate must be > 0 Hz, got {rate}")
+        check("rate", rate, POSITIVE)
 
         def run() -> None:
             t0 = time.time()

@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import html as html_lib
 import http.server
-import math
 import threading
 import urllib.request
 
@@ -37,6 +36,7 @@ from pydrake.geometry import Box, Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import Context, LeafSystem
 
+from sc_drake.machine.checks import POSITIVE, check
 from sc_drake.machine.conventions import NUM_JOINTS, SAND_BULK_DENSITY
 from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.systems.ports import eval_finite, eval_optional_finite
@@ -288,8 +288,7 @@ def patch_meshcat_page(page: str, web_url: str, ws_url: str, heartbeat_period: f
     Raises:
         ValueError: an anchor of Drake's page is missing or not unique (the page changed).
     """
-    if not (math.isfinite(heartbeat_period) and heartbeat_period > 0):
-        raise ValueError(f"heartbeat_period must be > 0 s, got {heartbeat_period}")
+    check("heartbeat_period", heartbeat_period, POSITIVE)
     for anchor in (_HEAD_ANCHOR, _WS_ANCHOR, _ANIMATE_ANCHOR, _VIEWER_ANCHOR, _TIMER_ANCHOR):
         n = page.count(anchor)
         if n != 1:

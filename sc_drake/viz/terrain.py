@@ -29,7 +29,7 @@ from pydrake.geometry import Box, Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import Context, DiagramBuilder, LeafSystem, OutputPort
 
-from sc_drake.machine.checks import check_count
+from sc_drake.machine.checks import check_count, require_positive
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.machine.site import DEFAULT_SITE, SiteLayout
@@ -210,10 +210,7 @@ class TerrainPeriods:
     snapshot_period: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("publish_period", "mesh_period", "snapshot_period"):
-            val = getattr(self, name)
-            if not val > 0.0:
-                raise ValueError(f"{name} must be > 0, got {val}")
+        require_positive(self, "publish_period", "mesh_period", "snapshot_period")
 
 
 class TerrainVisualizer(LeafSystem):
