@@ -44,7 +44,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.ndimage import maximum_filter1d
 
-from sc_drake.machine.checks import check_count
+from sc_drake.machine.checks import FRACTION, check, check_count
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -370,8 +370,7 @@ def select_distribution(mcv: np.ndarray, gamma: float) -> BoolArray:
     m_arr = np.asarray(mcv, dtype=float)
     if m_arr.ndim != 1:
         raise ValueError(f"mcv must be 1-D (N,), got shape {m_arr.shape}")
-    if not (0.0 <= gamma <= 1.0):
-        raise ValueError(f"gamma (MCV ratio) must be in [0, 1], got {gamma}")
+    check("gamma (MCV ratio)", gamma, FRACTION)
     finite = np.isfinite(m_arr)
     if not np.any(finite) or not np.nanmax(m_arr) > 0.0:
         raise ValueError("MCV is zero everywhere: the commands never change, nothing to select")

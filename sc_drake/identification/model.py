@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sc_drake.identification.normalize import check_range
+from sc_drake.machine.checks import POSITIVE, check
 
 FloatArray = NDArray[np.float64]
 FORMAT = "sc_drake.SubgoalModel"
@@ -290,8 +291,7 @@ def cyclic_model(
     if sg.ndim != 2 or sg.shape[0] < 2 or not np.all(np.isfinite(sg)):
         raise ValueError(f"poses must be a finite (K >= 2, m) array, got shape {sg.shape}")
     k, m = sg.shape
-    if not std > 0:
-        raise ValueError(f"std must be > 0, got {std}")
+    check("std", std, POSITIVE)
     if not (0 <= leave and 1.0 - leave * (k - 1) > leave):
         raise ValueError(f"leave = {leave} leaves the successor no more likely than the others")
     transition = np.full((k, k), float(leave))

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from sc_drake.machine.checks import check_count
+from sc_drake.machine.checks import POSITIVE, check, check_count
 
 IntArray = NDArray[np.int64]
 
@@ -125,7 +125,6 @@ def transition_matrix(counts: np.ndarray, smoothing: float = 1.0) -> NDArray[np.
         raise ValueError(f"counts must be a non-empty square matrix, got {c.shape}")
     if np.any(c < 0):
         raise ValueError("counts must be >= 0")
-    if not (np.isfinite(smoothing) and smoothing > 0):
-        raise ValueError(f"smoothing must be > 0, got {smoothing}")
+    check("smoothing", smoothing, POSITIVE)
     k = c.shape[0]
     return (c + smoothing) / (c.sum(axis=1, keepdims=True) + k * smoothing)

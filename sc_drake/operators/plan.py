@@ -31,7 +31,14 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from sc_drake.machine.checks import check_limits, check_vector, require_positive
+from sc_drake.machine.checks import (
+    FINITE,
+    POSITIVE,
+    check,
+    check_limits,
+    check_vector,
+    require_positive,
+)
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry, forward_kinematics
 from sc_drake.machine.site import DEFAULT_SITE, SiteLayout
@@ -83,10 +90,8 @@ class FlatTerrain:
     def __init__(
         self, height: float = 0.0, site: SiteLayout = DEFAULT_SITE, cell: float = 0.01
     ) -> None:
-        if not np.isfinite(height):
-            raise ValueError(f"height must be finite, got {height}")
-        if not cell > 0:
-            raise ValueError(f"cell must be > 0, got {cell}")
+        check("height", height, FINITE)
+        check("cell", cell, POSITIVE)
         self.height = float(height)
         self.xs = np.arange(site.map_x[0], site.map_x[1] + 0.5 * cell, cell)
         self.ys = np.arange(site.map_y[0], site.map_y[1] + 0.5 * cell, cell)

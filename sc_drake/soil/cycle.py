@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sc_drake.machine.checks import check_count
+from sc_drake.machine.checks import POSITIVE, check, check_count
 from sc_drake.machine.conventions import NOMINAL_RATES
 from sc_drake.machine.cylinders import JOINT_LOWER, JOINT_UPPER
 from sc_drake.machine.kinematics import DEFAULT_GEOMETRY, ExcavatorGeometry, arm_inverse
@@ -154,8 +154,7 @@ def dig_height_for_volume(
     Raises:
         ValueError: if ``volume`` is not > 0 or the strip holds less than that above ``floor_z``.
     """
-    if not volume > 0:
-        raise ValueError(f"volume must be > 0, got {volume}")
+    check("volume", volume, POSITIVE)
     lo, hi = floor_z, float(terrain.heights.max())
     if swept_volume_estimate(terrain, lo, cycle, width) < volume:
         raise ValueError(f"the drag strip holds less than {volume} m³ above z = {floor_z} m")
@@ -231,8 +230,7 @@ def sample_waypoints(
     waypoints = np.asarray(waypoints, dtype=float)
     if waypoints.ndim != 2 or waypoints.shape[1] != 4 or len(waypoints) < 2:
         raise ValueError(f"waypoints must have shape (K >= 2, 4), got {waypoints.shape}")
-    if not dt > 0:
-        raise ValueError(f"dt must be > 0, got {dt}")
+    check("dt", dt, POSITIVE)
     rates = np.asarray(rates, dtype=float)
     waits = waits or {}
     out = [waypoints[:1]]

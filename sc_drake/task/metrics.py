@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sc_drake.machine.checks import POSITIVE, check
 from sc_drake.machine.cylinders import JOINT_RANGE
 from sc_drake.machine.kinematics import forward_kinematics
 
@@ -152,8 +153,7 @@ def cycle_fill(logs: dict, capacity: float) -> list[CycleFill]:
         logs: the trial's logs, name → (t (N,), values (N, 1)).
         capacity: the bucket's rated heaped capacity, m³ (> 0).
     """
-    if not capacity > 0:
-        raise ValueError(f"cycle_fill: capacity must be > 0 m³, got {capacity}")
+    check("cycle_fill: capacity", capacity, POSITIVE)
     _, bucket = logs["bucket_load"]
     _, truck = logs["truck_load"]
     _, cycle = logs["operator_cycle"]

@@ -29,7 +29,7 @@ from pydrake.geometry import Box, Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import Context, DiagramBuilder, LeafSystem, OutputPort
 
-from sc_drake.machine.checks import check_count, require_positive
+from sc_drake.machine.checks import NONNEGATIVE, check, check_count, require_positive
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.machine.site import DEFAULT_SITE, SiteLayout
@@ -124,8 +124,7 @@ class TerrainMeshcat:
         The previous snapshot is hidden from ``time`` on; the live mesh is hidden in the
         recording (and stays visible in the live view); snapshots are hidden in the live view.
         """
-        if not math.isfinite(time) or time < 0.0:
-            raise ValueError(f"time must be finite and >= 0, got {time}")
+        check("time", time, NONNEGATIVE)
         if self.snapshots and time < self.snapshots[-1][1]:
             raise ValueError(f"snapshot times must not decrease: {time} < {self.snapshots[-1][1]}")
         path = f"{self.prefix}/snap_{len(self.snapshots)}"
