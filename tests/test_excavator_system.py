@@ -143,7 +143,10 @@ def test_flow_sharing_slows_simultaneous_functions():
 def test_bad_valve_command():
     """NaN is a clear error naming the port; values beyond ±1 are clipped (same as ±1)."""
     _, sim, _ = _sim([0.0, np.nan, 0.0, 0.0])
-    with pytest.raises(ValueError, match="valve_command.*NaN"):
+    with pytest.raises(
+        ValueError,
+        match=r"^HydraulicActuator input port 'valve_command' must be finite, got \[0.0, nan",
+    ):
         sim.AdvanceTo(0.05)
     ed = ExcavatorStation()
     with pytest.raises(RuntimeError, match="size=4 for input port 'valve_command'"):
