@@ -24,10 +24,13 @@ from typing import Literal
 import numpy as np
 
 from sc_drake.machine.checks import (
+    FINITE,
     Interval,
     Options,
+    check,
     check_limits,
     check_vector,
+    require_choice,
     require_fraction,
     require_nonnegative,
     require_positive,
@@ -57,8 +60,7 @@ def _dead_bands(name: str, value) -> tuple[float, ...]:
 
 
 def _finite(name: str, value: float) -> None:
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value}")
+    check(name, value, FINITE)
 
 
 @dataclass(frozen=True)
@@ -241,11 +243,7 @@ class IntentParams:
         object.__setattr__(self, "v_max", _rates("IntentParams.v_max", self.v_max))
         if self.hold_release and self.belief_update != "filter":
             raise ValueError("IntentParams.hold_release needs belief_update 'filter'")
-        if self.likelihood not in INTENT_LIKELIHOODS:
-            raise ValueError(
-                f"IntentParams.likelihood must be one of {INTENT_LIKELIHOODS}, got "
-                f"{self.likelihood!r}"
-            )
+        require_choice(self, "likelihood", INTENT_LIKELIHOODS)
         if self.likelihood == "goal" and self.belief_update != "filter":
             raise ValueError("IntentParams.likelihood 'goal' needs belief_update 'filter'")
         require_positive(self, "goal_rationality")
@@ -253,11 +251,7 @@ class IntentParams:
         object.__setattr__(
             self, "valve_deadband", _dead_bands("IntentParams.valve_deadband", self.valve_deadband)
         )
-        if self.belief_update not in ("smoothing", "filter"):
-            raise ValueError(
-                "IntentParams.belief_update must be 'smoothing' or 'filter', got "
-                f"{self.belief_update!r}"
-            )
+        require_choice(self, "belief_update", ("smoothing", "filter"))
         require_positive(self, "switch_rate", "evidence_time")
         require_positive(self, "proximity_sigma", optional=True)
         require_nonnegative(
@@ -361,17 +355,11 @@ class BlendParams:
     valve_deadband: tuple[float, ...] = VALVE_DEAD_BAND
 
     def __post_init__(self) -> None:
-        if self.blend_space not in BLEND_SPACES:
-            raise ValueError(
-                f"BlendParams.blend_space must be one of {BLEND_SPACES}, got {self.blend_space!r}"
-            )
+        require_choice(self, "blend_space", BLEND_SPACES)
         object.__setattr__(
             self, "valve_deadband", _dead_bands("BlendParams.valve_deadband", self.valve_deadband)
         )
-        if self.oem_reading not in OEM_READINGS:
-            raise ValueError(
-                f"BlendParams.oem_reading must be one of {OEM_READINGS}, got {self.oem_reading!r}"
-            )
+        require_choice(self, "oem_reading", OEM_READINGS)
         for name in ("confidence_gate", "confidence_full", "p_max"):
             _finite(f"BlendParams.{name}", float(getattr(self, name)))
         require_positive(self, "iota", "nu", "error_epsilon")
@@ -475,15 +463,8 @@ class AdjustParams:
             raise ValueError(f"AdjustParams.hstf must be HstfParams, got {type(self.hstf)}")
         require_nonnegative(self, "beta", "reach_tolerance")
         require_fraction(self, "edge_floor")
-        if self.edge_reading not in EDGE_READINGS:
-            raise ValueError(
-                f"AdjustParams.edge_reading must be one of {EDGE_READINGS}, "
-                f"got {self.edge_reading!r}"
-            )
-        if self.swai_mode not in ("faithful", "deviation"):
-            raise ValueError(
-                f"AdjustParams.swai_mode must be 'faithful' or 'deviation', got {self.swai_mode!r}"
-            )
+        require_choice(self, "edge_reading", EDGE_READINGS)
+        require_choice(self, "swai_mode", ("faithful", "deviation"))
         object.__setattr__(self, "v_max", _rates("AdjustParams.v_max", self.v_max))
         if not isinstance(self.joints, JointSpace):
             raise ValueError(f"AdjustParams.joints must be a JointSpace, got {type(self.joints)}")

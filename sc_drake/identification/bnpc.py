@@ -56,7 +56,14 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.mixture import BayesianGaussianMixture
 from threadpoolctl import threadpool_limits
 
-from sc_drake.machine.checks import Interval, is_integer, require_count, require_positive, validate
+from sc_drake.machine.checks import (
+    Interval,
+    is_integer,
+    require_choice,
+    require_count,
+    require_positive,
+    validate,
+)
 
 FloatArray = NDArray[np.float64]
 #: Component covariance forms of :class:`ClusteringParams`.
@@ -110,11 +117,7 @@ class ClusteringParams:
     covariance_prior_weight: float | None = None
 
     def __post_init__(self) -> None:
-        if self.covariance_type not in COVARIANCE_TYPES:
-            raise ValueError(
-                f"ClusteringParams.covariance_type must be one of {COVARIANCE_TYPES}, "
-                f"got {self.covariance_type!r}"
-            )
+        require_choice(self, "covariance_type", COVARIANCE_TYPES)
         require_positive(self, "covariance_prior", "covariance_prior_weight", optional=True)
         require_count(self, "max_components", "min_support", "max_iter", "n_init")
         require_count(self, "bound_margin", minimum=0)

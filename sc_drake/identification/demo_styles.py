@@ -59,6 +59,7 @@ from sc_drake.identification.synthetic import (
 from sc_drake.machine.checks import (
     Interval,
     is_integer,
+    require_choice,
     require_count,
     require_fraction,
     require_interval,
@@ -384,10 +385,7 @@ class RcLogParams:
     start_time_s: float = 12.345
 
     def __post_init__(self) -> None:
-        if self.style not in ("staggered", "noisy", "project"):
-            raise ValueError(
-                f"RcLogParams.style must be staggered, noisy or project, got {self.style!r}"
-            )
+        require_choice(self, "style", ("staggered", "noisy", "project"))
         require_count(self, "n_cycles")
         require_positive(self, "rate_hz")
         validate(self, {"jitter": Interval(0, 1, closed="left")})

@@ -129,10 +129,7 @@ class RecurrenceParams:
             )
         require_count(self, "min_visits")
         require_choice(self, "reference", REFERENCES)
-        if self.location not in LOCATIONS:
-            raise ValueError(
-                f"RecurrenceParams.location must be one of {LOCATIONS}, got {self.location!r}"
-            )
+        require_choice(self, "location", LOCATIONS)
 
 
 @dataclass(frozen=True, eq=False)

@@ -150,11 +150,17 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from sc_drake.machine.checks import (
+    FINITE,
+    NONNEGATIVE,
+    Interval,
+    Options,
+    check,
     check_count,
     require_fraction,
     require_interval,
     require_nonnegative,
     require_positive,
+    validate,
 )
 
 
@@ -294,9 +300,7 @@ class SkillParams:
                 "stall_full_fraction",
             ):
                 continue
-            val = getattr(self, f.name)
-            if not np.isfinite(val):
-                raise ValueError(f"SkillParams.{f.name} must be finite, got {val}")
+            check(f"SkillParams.{f.name}", getattr(self, f.name), FINITE)
         require_positive(
             self,
             "reaction_time",
@@ -334,22 +338,17 @@ class SkillParams:
             "reliance",
             "single_function_share",
         )
-        if not 0.0 <= self.pause_share < 1.0:
-            raise ValueError(f"SkillParams.pause_share must lie in [0, 1), got {self.pause_share}")
-        if not 0.0 < self.lever_limit <= 1.0:
-            raise ValueError(f"SkillParams.lever_limit must lie in (0, 1], got {self.lever_limit}")
-        if not self.held_gain >= 1.0:
-            raise ValueError(f"SkillParams.held_gain must be >= 1, got {self.held_gain}")
-        if not 0.0 < self.held_share <= 1.0:
-            raise ValueError(f"SkillParams.held_share must lie in (0, 1], got {self.held_share}")
-        if self.max_active_joints not in (1, 2, 3, 4):
-            raise ValueError(
-                f"SkillParams.max_active_joints must be 1..4, got {self.max_active_joints}"
-            )
-        if self.max_corrections < 0:
-            raise ValueError(
-                f"SkillParams.max_corrections must be >= 0, got {self.max_corrections}"
-            )
+        validate(
+            self,
+            {
+                "pause_share": Interval(0, 1, closed="left"),
+                "lever_limit": Interval(0, 1, closed="right"),
+                "held_gain": Interval(1, None),
+                "held_share": Interval(0, 1, closed="right"),
+                "max_active_joints": Options((1, 2, 3, 4)),
+                "max_corrections": NONNEGATIVE,
+            },
+        )
         if self.dump_wait_max < self.dump_dwell:
             raise ValueError(
                 f"SkillParams.dump_wait_max ({self.dump_wait_max}) must be >= dump_dwell "

@@ -100,11 +100,7 @@ class PlantConfig:
             object.__setattr__(self, name, _floats("PlantConfig", name, getattr(self, name)))
         _positive("PlantConfig", "time_step", self.time_step)
         names = tuple(DiscreteContactApproximation.__members__)
-        if self.contact_approximation not in names:
-            raise ValueError(
-                f"PlantConfig.contact_approximation must be one of {', '.join(names)}, got "
-                f"{self.contact_approximation!r}"
-            )
+        require_choice(self, "contact_approximation", names)
 
 
 _HYDRAULICS = HydraulicParams()
@@ -249,11 +245,7 @@ class SharedControlConfig:
     intent_source: str = INTENT_SOURCES[0]
 
     def __post_init__(self) -> None:
-        if self.intent_source not in INTENT_SOURCES:
-            raise ValueError(
-                "SharedControlConfig.intent_source must be one of "
-                f"{', '.join(INTENT_SOURCES)}, got {self.intent_source!r}"
-            )
+        require_choice(self, "intent_source", INTENT_SOURCES)
         for part in _PARTS:
             object.__setattr__(self, part, dict(getattr(self, part)))
         self.to_params()  # the preset exists and the overrides fit it
@@ -359,11 +351,7 @@ class StudySettings:
     def __post_init__(self) -> None:
         object.__setattr__(self, "arms", tuple(self.arms))
         require_choice(self, "subgoal_rule", SUBGOAL_RULES)
-        if self.demonstrator not in DEMONSTRATORS:
-            raise ValueError(
-                f"StudySettings.demonstrator must be one of {', '.join(DEMONSTRATORS)}, got "
-                f"{self.demonstrator!r}"
-            )
+        require_choice(self, "demonstrator", DEMONSTRATORS)
         require_count(self, "seed", minimum=0)
         require_count(self, "n_operators", "manual_cycles", "assisted_cycles", "demo_cycles")
 
@@ -412,10 +400,7 @@ class StationConfig:
     machine_has_terrain: bool = True
 
     def __post_init__(self) -> None:
-        if self.kind not in STATION_KINDS:
-            raise ValueError(
-                f"StationConfig.kind must be one of {', '.join(STATION_KINDS)}, got {self.kind!r}"
-            )
+        require_choice(self, "kind", STATION_KINDS)
         for name in ("state_period", "terrain_period", "timeout"):
             _positive("StationConfig", name, getattr(self, name))
         channels = (self.state_channel, self.command_channel, self.soil_channel)
@@ -462,8 +447,7 @@ class Scenario:
     station: StationConfig = field(default_factory=StationConfig)
 
     def __post_init__(self) -> None:
-        if self.mode not in MODES:
-            raise ValueError(f"Scenario.mode must be one of {', '.join(MODES)}, got {self.mode!r}")
+        require_choice(self, "mode", MODES)
         _positive("Scenario", "control_period", self.control_period)
         for f in dc.fields(self):
             if dc.is_dataclass(f.type) and not isinstance(getattr(self, f.name), f.type):

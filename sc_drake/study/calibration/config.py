@@ -75,11 +75,7 @@ class CalibrationConfig:
     def __post_init__(self) -> None:
         require_count(self, "trials", "novices", "cycles", "manual_cycles", "demo_cycles")
         require_count(self, "evaluation_novices", "novice_batch")
-        if self.optimizer not in OPTIMIZERS:
-            raise ValueError(
-                f"CalibrationConfig.optimizer must be one of {', '.join(OPTIMIZERS)}, "
-                f"got {self.optimizer!r}"
-            )
+        require_choice(self, "optimizer", OPTIMIZERS)
         require_choice(self, "subgoal_rule", SUBGOAL_RULES)
 
     @classmethod
