@@ -66,3 +66,9 @@ def test_validate_names_owner_and_attribute_in_one_line():
     with pytest.raises(ValueError) as err:
         validate(_Config(mode="c"), table)
     assert str(err.value) == "_Config.mode must be one of a, b, got 'c'"
+
+
+def test_a_bool_is_in_no_interval():
+    for constraint in (FINITE, POSITIVE, NONNEGATIVE, FRACTION, Interval(0, 1, integer=True)):
+        with pytest.raises(ValueError, match="got True"):
+            check("flag", True, constraint)

@@ -52,6 +52,7 @@ def _is_finite_number(value) -> bool:
 class Interval:
     """A range of finite real numbers (or of integers, if ``integer``) between ``low`` and
     ``high`` (None: unbounded on that side), ``closed`` on both sides, one side or neither.
+    A bool is in no interval.
 
     Its text is what a value must be: ``finite and > 0``, ``in [0, 1)``, ``an integer >= 1``,
     ``finite`` (no bound).
@@ -71,8 +72,10 @@ class Interval:
             raise ValueError(f"Interval: low must not exceed high, got {self.low}, {self.high}")
 
     def __contains__(self, value: object) -> bool:
-        if not (is_integer(value) if self.integer else _is_finite_number(value)):
-            return False
+        if isinstance(value, bool) or not (
+            is_integer(value) if self.integer else _is_finite_number(value)
+        ):
+            return False  # a bool is a flag, not a number
         left = self.closed in ("both", "left")
         right = self.closed in ("both", "right")
         if self.low is not None and not (value >= self.low if left else value > self.low):

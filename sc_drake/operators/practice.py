@@ -23,8 +23,7 @@ Everything else is the default demonstrator's. No value here was chosen from a s
 
 from __future__ import annotations
 
-import math
-
+from sc_drake.machine.checks import POSITIVE, check
 from sc_drake.machine.conventions import BUCKET_RATED_CAPACITY
 from sc_drake.operators.params import SKILLED, SkillParams, with_overrides
 from sc_drake.operators.plan import TaskParams
@@ -51,8 +50,7 @@ def fill_depth(capacity: float, fill_factor: float, width: float, drag: float) -
         ("width", width),
         ("drag", drag),
     ):
-        if isinstance(value, bool) or not (math.isfinite(value) and value > 0):
-            raise ValueError(f"fill_depth: {name} must be a finite number > 0, got {value!r}")
+        check(f"fill_depth: {name}", value, POSITIVE)
     return capacity * fill_factor / (width * drag)
 
 

@@ -39,7 +39,7 @@ from pydrake.multibody.plant import DiscreteContactApproximation
 
 from sc_drake.control.presets import PRESET_NAMES, SharedControlParams, preset
 from sc_drake.identification.identify import DEFAULT_SUBGOAL_RULE, SUBGOAL_RULES
-from sc_drake.machine.checks import require_choice, require_count
+from sc_drake.machine.checks import POSITIVE, check, require_choice, require_count
 from sc_drake.machine.conventions import DEFAULT_POPULATION, NUM_JOINTS, SKILLED_SPECS
 from sc_drake.machine.hydraulics import HydraulicParams
 from sc_drake.operators.params import SkillParams
@@ -57,8 +57,7 @@ Override = float | bool | str | None
 
 
 def _positive(owner: str, name: str, value: float) -> None:
-    if isinstance(value, bool) or not (math.isfinite(value) and value > 0):
-        raise ValueError(f"{owner}.{name} must be a finite number > 0, got {value!r}")
+    check(f"{owner}.{name}", value, POSITIVE)
 
 
 def _floats(owner: str, name: str, values, n: int = NUM_JOINTS) -> tuple[float, ...]:
