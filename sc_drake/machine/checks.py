@@ -12,8 +12,11 @@ constraint}`` table, e.g.::
 
 Every failure is a ``ValueError`` in one format, one line, that the command line reports as
 is: ``<name> must be <constraint>, got <value>``, the name of an attribute being
-``Owner.attribute``, e.g. ``HydraulicParams.dead_band must be in [0, 1), got 1.5``. The
-``require_*`` helpers are these checks for a few attributes sharing one constraint.
+``Owner.attribute``, e.g. ``HydraulicParams.pump_share must be in (0, 1], got 1.5``. The
+``require_*`` helpers are these checks for a few attributes sharing one constraint. A bool is
+in no interval. The array checks (:func:`check_vector`, :func:`check_limits`,
+:func:`require_interval`) say what shape they need in their own words; per-tick paths keep
+inline comparisons where a call would cost a measurable share of the tick.
 
 **Counts** (cycles, operators, windows, iterations, seeds) follow one rule,
 :func:`check_count` (:func:`require_count` for attributes), an integer :class:`Interval`: an
