@@ -675,14 +675,14 @@ def test_a_pose_short_on_one_joint_is_not_accepted_from_a_machine_seen_steering(
     assert after == before + 1 and rec.outcome == "accepted"
 
 
-def _led_stall_corrections(skill, revised: bool):
+def _led_stall_corrections(skill, revised: bool, way: float = 1.0):
     """The patience rule on an operator that re-planned and whose reaction time ended half its
     (reliance-shortened) wait ago, with progress seen during the reaction time, two waits ago,
     and the machine seen moving by itself just now; ``revised``: its levers were revised after
-    the reaction time ended, one and a half waits ago. Returns the corrections after one
-    check (0: no stall judged)."""
+    the reaction time ended, one and a half waits ago. The pose is ``way`` rad of swing from
+    the operator's own goal. Returns the corrections after one check (0: no stall judged)."""
     op, st, view, q0 = _in_a_phase(skill)
-    st.target = st.own_target = q0 + np.array([1.0, 0.0, 0.0, 0.0])
+    st.target = st.own_target = q0 + np.array([way, 0.0, 0.0, 0.0])
     q_seen = tuple(q0.tolist())
     st.initial_distance = st.best_distance = op._distance(st, q_seen)
     t = st.phase_start + 10.0
@@ -707,6 +707,21 @@ def test_a_stall_is_judged_from_the_operators_own_movement_on():
     assert _led_stall_corrections(skill, revised=True) == 1
     off = with_overrides(skill, stall_after_own_motion=False)
     assert _led_stall_corrections(off, revised=False) == 1
+
+
+def test_the_machine_can_be_waited_for_only_near_the_own_goal():
+    """With ``wait_within_drift`` on (off by default) reliance shortens the wait only while the
+    pose lies within ``max_reliance_drift`` of the operator's own goal: 1 rad from the goal
+    (beyond the drift), one and a half shortened waits of the operator's own movement are no
+    stall; within the drift they are. Off, the wait is shortened wherever the machine is seen
+    moving by itself."""
+    skill = with_overrides(novice(2), reliance=0.9, patience=2.0, max_corrections=5)
+    assert skill.keep_own_goal and skill.max_reliance_drift < 1.0
+    assert not skill.wait_within_drift
+    assert _led_stall_corrections(skill, revised=True, way=1.0) == 1
+    on = with_overrides(skill, wait_within_drift=True)
+    assert _led_stall_corrections(on, revised=True, way=1.0) == 0
+    assert _led_stall_corrections(on, revised=True, way=0.1) == 1
 
 
 def test_the_own_movement_starts_at_the_first_lever_revision_after_the_reaction_time():

@@ -89,6 +89,8 @@ its levers on its goal without a new plan. The plain stall rule needs the operat
 accept fraction (``stall_full_fraction``; reliance lowers only its own rule's), and while the
 machine is seen moving by itself the stall clock starts no earlier than the operator's own
 movement, its first lever revision after its reaction time (``stall_after_own_motion``).
+With ``wait_within_drift`` (off by default, by measurement) reliance shortens the wait only
+while the pose lies within ``max_reliance_drift`` of the own goal.
 Motion the levers do not explain counts as the machine moving by itself only once it has
 lasted the belief's ``persistence`` (a brief coupling of one joint into another is not).
 
@@ -679,6 +681,14 @@ class HumanOperator:
         )
         return held >= sk.dump_dwell and (emptied or held >= sk.dump_wait_max)
 
+    def _wait(self, led: bool, own: bool) -> float:
+        """The wait for progress, s: ``(1 − reliance) · patience`` while the machine is seen
+        moving by itself (``led``; with ``wait_within_drift``, only with the pose within
+        ``max_reliance_drift`` of the own goal: ``own``), the patience otherwise."""
+        sk = self.skill
+        short = led and (own or not sk.wait_within_drift)
+        return sk.patience * (1.0 - sk.reliance) if short else sk.patience
+
     def _stalled(self, state: OperatorState, t: float, led: bool, wait: float) -> bool:
         """Whether no progress has been made for ``wait`` s. While the machine is seen moving
         by itself (``led``, whose wait can be shorter than a lever revision period), the clock
@@ -727,14 +737,13 @@ class HumanOperator:
             sk.reliance > 0.0
             and state.machine_moved_at >= state.last_progress - self.machine.attribution_window
         )
-        wait = sk.patience * (1.0 - sk.reliance) if led else sk.patience
         if t < state.react_until:
             return
-        stalled = self._stalled(state, t, led, wait)
-        covered = 1.0 - d / state.initial_distance if state.initial_distance > 0 else 1.0
-        need = sk.accept_fraction * (1.0 - sk.reliance) if led else sk.accept_fraction
         # letting the machine decide stays within the shift the operator lets it make
         own = not sk.keep_own_goal or self._within_drift(state, q_seen)
+        stalled = self._stalled(state, t, led, self._wait(led, own))
+        covered = 1.0 - d / state.initial_distance if state.initial_distance > 0 else 1.0
+        need = sk.accept_fraction * (1.0 - sk.reliance) if led else sk.accept_fraction
         if stalled and led and covered >= need and own:
             self._advance(state, "accepted", t, q_seen, terrain, load, "reliance")
             return

@@ -133,7 +133,15 @@ Sources:
   *The stall rule keeps its own fraction* (``stall_full_fraction``): the fraction lowered by
   reliance belongs to the reliance rule, which also keeps the own goal; the plain stall rule
   accepts only once the operator's own ``accept_fraction`` of the way is covered, as it does
-  in manual.
+  in manual. *Waiting for the machine only near the own goal* (``wait_within_drift``) is
+  offered and off by default, by measurement: reliance's shortened wait then applies only
+  while the pose lies within ``max_reliance_drift`` of the own goal on every joint, where its
+  acceptance may let the machine decide; farther off the operator keeps its own patience
+  rather than re-plan, and release its levers for a reaction time, every fraction of a second
+  (users of shared control override assistance that pulls away from their goal: Griffiths &
+  Gillespie 2005; Aronson & Short, HRI 2024). On the study's 20 novices it shortened most
+  assisted cycles and ended the one BSC/SA timeout it was traced on, but three other phases
+  timed out (docs/parameters.md).
   ``held_share`` = 0.5 [est.]: half the patience is 0.75–1.25 s for novices, two to three of
   their reaction times, long enough to see that the lever moves nothing. With a machine that
   behaves as the operator believes (manual), a pushed lever never leaves its joint held this
@@ -242,6 +250,9 @@ class SkillParams:
             lowered by reliance while the machine is seen moving by itself; the earlier
             rule, which let a pose the reliance rule refused, beyond ``max_reliance_drift``
             of the own goal, through the stall rule).
+        wait_within_drift: reliance shortens the wait for progress only while the pose lies
+            within ``max_reliance_drift`` of the own goal on every joint (False, the default:
+            wherever the machine is seen moving by itself; measured in docs/parameters.md).
     """
 
     name: str
@@ -286,6 +297,7 @@ class SkillParams:
     each_joint_when_steered: bool = False
     stall_after_own_motion: bool = True
     stall_full_fraction: bool = True
+    wait_within_drift: bool = False
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -298,6 +310,7 @@ class SkillParams:
                 "each_joint_when_steered",
                 "stall_after_own_motion",
                 "stall_full_fraction",
+                "wait_within_drift",
             ):
                 continue
             check(f"SkillParams.{f.name}", getattr(self, f.name), FINITE)
