@@ -451,3 +451,16 @@ def test_the_cli_arms_come_from_the_registry():
     text = arms_help()
     assert all(f"'{group}'" in text for group in ARM_GROUPS)
     assert all(name in text for name in ARM_REGISTRY)
+
+
+def test_an_arm_that_cannot_run_on_the_studys_controller_is_refused_by_name():
+    """The hold-release arm needs the goal filter; under the tuned preset (another predictor)
+    the study is refused before any trial, with one message naming the arm and the reason."""
+    scenario = dataclasses.replace(
+        Scenario(name="study"), shared_control=SharedControlConfig(preset="tuned")
+    )
+    settings = StudySettings(n_operators=1, arms=("manual", "bsc_sa_hold_release"))
+    with pytest.raises(ValueError, match="arm 'bsc_sa_hold_release' cannot run.*filter"):
+        StudyConfig(settings, scenario, record_operator=None)
+    ok = dataclasses.replace(settings, arms=("manual", "bsc_sa_tuned"))
+    StudyConfig(ok, scenario, record_operator=None).resolved()

@@ -449,6 +449,21 @@ def _check_study(settings: StudySettings, record_operator: int | None) -> None:
         )
 
 
+def _check_arm_controllers(settings: StudySettings, scenario: Scenario) -> None:
+    """Raise ``ValueError`` naming the arm when an arm's shared controller cannot be built on
+    the study's (for example an arm whose departure needs the goal filter, under a preset
+    whose predictor is another)."""
+    for arm in settings.arms:
+        try:
+            shared = arm_shared(arm, scenario.shared_control)
+            if shared is not None:
+                shared.to_params()
+        except ValueError as err:
+            raise ValueError(
+                f"arms: arm {arm!r} cannot run on the study's shared controller: {err}"
+            ) from None
+
+
 def _check_types(settings: object, scenario: object) -> None:
     """Raise ``ValueError`` unless ``settings`` is a StudySettings and ``scenario`` a Scenario."""
     if not isinstance(settings, StudySettings):
@@ -495,6 +510,7 @@ class StudyConfig:
     def __post_init__(self) -> None:
         _check_types(self.settings, self.scenario)
         _check_study(self.settings, self.record_operator)
+        _check_arm_controllers(self.settings, self.scenario)
 
     @classmethod
     def from_scenario(cls, scenario: Scenario) -> StudyConfig:
@@ -562,6 +578,7 @@ class ResolvedStudy:
     def __post_init__(self) -> None:
         _check_types(self.settings, self.scenario)
         _check_study(self.settings, self.record_operator)
+        _check_arm_controllers(self.settings, self.scenario)
         if self.scenario.study != self.settings:
             raise ValueError("the scenario's study section must be the study's settings")
         if self.settings.record != (self.record_operator is not None):
