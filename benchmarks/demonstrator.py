@@ -26,8 +26,9 @@ sys.path.insert(0, str(_HERE.parent))  # this checkout's sc_drake
 
 import numpy as np  # noqa: E402
 
-from sc_drake.sim.scenario import DEMONSTRATORS, Scenario, StudySettings  # noqa: E402
+from sc_drake.sim.scenario import Scenario  # noqa: E402
 from sc_drake.study.protocol import demonstrate  # noqa: E402
+from sc_drake.study.settings import DEMONSTRATORS  # noqa: E402
 from sc_drake.task.metrics import cycle_fill  # noqa: E402
 
 
@@ -42,10 +43,12 @@ def main() -> int:
     print("|---|---|---|---|---|---|---|")
     summary = {}
     for name in DEMONSTRATORS:
-        scenario = Scenario(study=StudySettings(demonstrator=name))
+        scenario = Scenario()
         fills, shares = [], []
         for seed in seeds:
-            demo, model = demonstrate(scenario, seed, args.cycles, trench=args.trench)
+            demo, model = demonstrate(
+                scenario, seed, args.cycles, trench=args.trench, demonstrator_spec=name
+            )
             capacity = scenario.soil.capacity
             rows = cycle_fill(demo.logs, capacity)
             for row, c in zip(rows, demo.cycles, strict=False):

@@ -30,13 +30,13 @@ import numpy as np  # noqa: E402
 
 from sc_drake.machine.valve import lever_to_velocity  # noqa: E402
 from sc_drake.sim.runs import TrialSpec, run_trial  # noqa: E402
-from sc_drake.sim.scenario import StudySettings  # noqa: E402
 from sc_drake.study.protocol import (  # noqa: E402
     StudyConfig,
     arm_scenario,
     arm_seed,
     demonstrate,
 )
+from sc_drake.study.settings import StudySettings  # noqa: E402
 
 _V = np.vectorize(lever_to_velocity)
 

@@ -41,8 +41,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from sc_drake.control.presets import PAPER_INTENT, TASK_INTENT, preset
-from sc_drake.sim.scenario import StudySettings
 from sc_drake.study.protocol import operator_seeds
+from sc_drake.study.settings import StudySettings
 
 MODES = ("bsc", "bsc_sa")
 #: A candidate for the ``paper`` preset's intent, re-examined on the calibrated novices by

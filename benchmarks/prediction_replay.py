@@ -54,8 +54,8 @@ from pathlib import Path
 
 import numpy as np
 
-from sc_drake.sim.scenario import StudySettings
 from sc_drake.study.protocol import StudyConfig
+from sc_drake.study.settings import StudySettings
 
 LOGS = ("state", "operator_command", "blend_weight", "operator_intended_target")
 #: Lever deflection (normalised) taken as the operator's first motion toward a new goal: above

@@ -26,9 +26,10 @@ import numpy as np
 from sc_drake.control.presets import PRESET_NAMES
 from sc_drake.machine.conventions import LB_PER_KG
 from sc_drake.operators.params import NOVICE_POPULATION
-from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings
+from sc_drake.sim.scenario import Scenario, SharedControlConfig
 from sc_drake.study.protocol import OperatorResult, StudyConfig
 from sc_drake.study.runner import load_config, operator_path, run_study
+from sc_drake.study.settings import StudySettings
 from sc_drake.study.stats import GROUPS, mean_ci95
 
 

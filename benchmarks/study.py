@@ -16,9 +16,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from sc_drake.sim.scenario import StudySettings
 from sc_drake.study.protocol import StudyConfig
 from sc_drake.study.runner import print_study, run_study
+from sc_drake.study.settings import StudySettings
 
 
 def main() -> None:

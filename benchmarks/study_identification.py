@@ -21,8 +21,9 @@ from sc_drake.identification.mcv import ALIGNMENTS
 from sc_drake.operators.params import SKILLED
 from sc_drake.operators.plan import PHASES
 from sc_drake.sim.runs import TrialSpec, run_trial
-from sc_drake.sim.scenario import Scenario, StudySettings
+from sc_drake.sim.scenario import Scenario
 from sc_drake.study.protocol import TASK_IDENTIFICATION, StudyConfig, identify_from_trial
+from sc_drake.study.settings import StudySettings
 
 
 def main() -> None:

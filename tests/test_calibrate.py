@@ -9,7 +9,6 @@ import pytest
 from sc_drake.cli import main
 from sc_drake.machine.conventions import LB_PER_KG
 from sc_drake.operators.params import NOVICE_POPULATION
-from sc_drake.sim.scenario import StudySettings
 from sc_drake.study.calibrate import (
     MISSING_PENALTY,
     PARAMETERS,
@@ -21,6 +20,7 @@ from sc_drake.study.calibrate import (
 )
 from sc_drake.study.population import SHIPPED_POPULATION, load_population, resolve_population
 from sc_drake.study.protocol import StudyConfig
+from sc_drake.study.settings import StudySettings
 
 
 def test_the_loss_never_reads_the_bsc_sa_arm():

@@ -63,6 +63,14 @@ def _dump(argv: list[str], path: Path, capsys) -> Scenario:
     return load_scenario(path)
 
 
+def _dump_study(argv: list[str], path: Path, capsys):
+    from sc_drake.study.settings import load_study
+
+    assert main([*argv, "--dump-study", str(path)]) == 0
+    assert f"wrote {path}" in capsys.readouterr().out
+    return load_study(path)
+
+
 def test_dump_scenario_writes_the_effective_scenario_and_runs_nothing(tmp_path, capsys):
     """``--dump-scenario FILE``: the scenario with the options applied is written, exit 0, and
     no output folder is made."""
@@ -75,13 +83,12 @@ def test_dump_scenario_writes_the_effective_scenario_and_runs_nothing(tmp_path, 
     )
     assert sim.mode == "bsc" and sim.shared_control.preset == "tuned"
     assert (sim.operator.spec, sim.operator.seed, sim.operator.cycles) == ("novice:2", 5, 2)
-    study = _dump(
+    st = _dump_study(
         ["study", "--operators", "3", "--arms", "manual,bsc_tuned", "--no-record"]
         + ["--population", "hand", "--assisted-cycles", "4", "--out", str(out)],
         tmp_path / "study.yaml",
         capsys,
-    )
-    st = study.study
+    ).study
     assert (st.n_operators, st.arms, st.record, st.population, st.assisted_cycles) == (
         3,
         ("manual", "bsc_tuned"),
@@ -89,7 +96,7 @@ def test_dump_scenario_writes_the_effective_scenario_and_runs_nothing(tmp_path, 
         "hand",
         4,
     )
-    oracle = _dump(
+    oracle = _dump_study(
         ["study", "--arms", "oracle", "--demonstrator", "skilled_practice", "--out", str(out)],
         tmp_path / "oracle.yaml",
         capsys,
@@ -145,13 +152,32 @@ def test_demo_cycles_is_hidden_and_checked(capsys):
     assert exit_info.value.code == 2 and "--cycles" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("command", ["study", "demo"])
-def test_subgoal_rule_is_a_scenario_setting(tmp_path: Path, command):
-    """``--subgoal-rule paper`` lands in the effective scenario's study section (so its
-    scenario.yaml runs the same identification); a bad value is a one-line error, exit 2."""
+def test_subgoal_rule_is_a_study_setting(tmp_path: Path, capsys):
+    """``study --subgoal-rule paper`` lands in the effective study document (so its
+    study.yaml runs the same identification); a bad value is a one-line error, exit 2."""
     path = tmp_path / "s.yaml"
-    assert main([command, "--subgoal-rule", "paper", "--dump-scenario", str(path)]) == 0
-    assert load_scenario(path).study.subgoal_rule == "paper"
+    assert _dump_study(["study", "--subgoal-rule", "paper"], path, capsys).study.subgoal_rule == (
+        "paper"
+    )
     with pytest.raises(SystemExit) as err:
-        main([command, "--subgoal-rule", "bogus", "--dump-scenario", str(path)])
+        main(["study", "--subgoal-rule", "bogus", "--dump-study", str(path)])
     assert err.value.code == 2
+
+
+def test_demo_subgoal_rule_is_its_option(tmp_path: Path, recwarn):
+    """The demo's subgoal rule is ``--subgoal-rule`` (default: the study's, recurrent); an
+    older-format scenario's study section gives it when the option does not, with a warning."""
+    from sc_drake.cli import build_parser
+    from sc_drake.cli.demo import demo_subgoal_rule
+    from sc_drake.sim.scenario import LegacyScenarioWarning, read_scenario
+
+    parse = build_parser().parse_args
+    assert demo_subgoal_rule(parse(["demo"])) == "recurrent"
+    assert demo_subgoal_rule(parse(["demo", "--subgoal-rule", "paper"])) == "paper"
+    old = tmp_path / "old.yaml"
+    old.write_text("name: demo\nstudy:\n  subgoal_rule: paper\n")
+    read = read_scenario(old)
+    assert demo_subgoal_rule(parse(["demo", "--scenario", str(old)]), read) == "paper"
+    assert recwarn.pop(LegacyScenarioWarning)
+    args = parse(["demo", "--scenario", str(old), "--subgoal-rule", "recurrent"])
+    assert demo_subgoal_rule(args, read) == "recurrent"

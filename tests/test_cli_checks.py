@@ -24,9 +24,10 @@ from hypothesis import strategies as st
 from sc_drake.cli import checks as cli_checks
 from sc_drake.cli import main
 from sc_drake.machine.checks import check_count
-from sc_drake.sim.scenario import OperatorConfig, StudySettings
+from sc_drake.sim.scenario import OperatorConfig
 from sc_drake.soil.params import SoilParams
 from sc_drake.study.calibrate import CalibrationConfig
+from sc_drake.study.settings import StudySettings
 
 JOINTS = ("swing", "boom", "stick", "bucket")
 U_COLS = ",".join(f"u_{j}" for j in JOINTS)

@@ -12,8 +12,8 @@ from sc_drake.control.presets import PAPER, TUNED
 from sc_drake.operators.params import SKILLED
 from sc_drake.operators.plan import PHASES
 from sc_drake.sim.runs import TrialSpec, run_trial
-from sc_drake.sim.scenario import StudySettings
 from sc_drake.study.protocol import StudyConfig, arm_scenario, identify_from_trial
+from sc_drake.study.settings import StudySettings
 
 pytestmark = pytest.mark.slow
 

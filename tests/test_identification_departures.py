@@ -5,8 +5,8 @@ import pytest
 
 from sc_drake.identification import IdentificationParams
 from sc_drake.identification.identify import departures
-from sc_drake.sim.scenario import StudySettings
 from sc_drake.study.protocol import TASK_IDENTIFICATION, StudyConfig
+from sc_drake.study.settings import StudySettings
 
 
 def test_the_paper_s_method_as_written_has_no_departure():

@@ -16,9 +16,10 @@ from sc_drake.operators.practice import (
     practised_demonstrator,
 )
 from sc_drake.operators.specs import operator_from_spec
-from sc_drake.sim.scenario import Scenario, SoilConfig, StudySettings
+from sc_drake.sim.scenario import Scenario, SoilConfig
 from sc_drake.soil.params import SoilParams
 from sc_drake.study.protocol import demonstrator
+from sc_drake.study.settings import StudySettings
 
 EXACT = dict(target_position_noise=0.0, target_pitch_noise=0.0, depth_perception_noise=0.0)
 Q_HOME = np.array([0.0, 0.6, 1.3, 0.6])
@@ -72,12 +73,15 @@ def test_curled_carry_holds_the_full_load():
 def test_study_demonstrator_setting():
     """The study's demonstrator is chosen by name (the practised one by default), and the
     practised one follows the scenario's bucket capacity."""
-    assert demonstrator(Scenario(study=StudySettings(demonstrator="skilled"))) is SKILLED
-    practice = Scenario()
-    assert practice.study.demonstrator == "skilled_practice"
-    assert demonstrator(practice).penetration == pytest.approx(SKILLED_PRACTICE.penetration)
-    small = Scenario(soil=SoilConfig(capacity=4.0e-4), study=practice.study)
-    assert demonstrator(small).penetration == pytest.approx(0.8 * SKILLED_PRACTICE.penetration)
+    assert demonstrator("skilled", Scenario()) is SKILLED
+    spec = StudySettings().demonstrator
+    assert spec == "skilled_practice"
+    practice = demonstrator(spec, Scenario())
+    assert practice.penetration == pytest.approx(SKILLED_PRACTICE.penetration)
+    small = Scenario(soil=SoilConfig(capacity=4.0e-4))
+    assert demonstrator(spec, small).penetration == pytest.approx(
+        0.8 * SKILLED_PRACTICE.penetration
+    )
     with pytest.raises(ValueError, match="demonstrator"):
         StudySettings(demonstrator="expert")
 

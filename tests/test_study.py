@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from matplotlib import image as mpimg
 
-from sc_drake.sim.scenario import StudySettings
 from sc_drake.study.protocol import StudyConfig
 from sc_drake.study.runner import run_study
+from sc_drake.study.settings import StudySettings
 from sc_drake.study.stats import format_table, mean_ci95, summarize
 
 SMALL = StudyConfig(

@@ -13,7 +13,7 @@ from sc_drake.control.presets import PAPER, TUNED
 from sc_drake.machine.conventions import DEFAULT_POPULATION, POPULATION_NAMES
 from sc_drake.machine.kinematics import forward_kinematics
 from sc_drake.operators.params import NOVICE_POPULATION
-from sc_drake.sim.scenario import MODES, Scenario, SharedControlConfig, StudySettings, load_scenario
+from sc_drake.sim.scenario import MODES, Scenario, SharedControlConfig, load_scenario
 from sc_drake.study.diagnostics import (
     cycle_diagnostics,
     cycle_fates,
@@ -39,6 +39,7 @@ from sc_drake.study.protocol import (
     with_subgoal_rule,
 )
 from sc_drake.study.runner import load_config, operator_path, run_study
+from sc_drake.study.settings import StudySettings
 from sc_drake.study.stats import (
     COMPLETION_COLUMNS,
     completion,
@@ -82,9 +83,10 @@ def test_arm_scenario_sets_mode_and_controller_only():
     assert arm_scenario("manual", study).shared_control == study.shared_control
 
 
-def test_config_scenario_holds_the_study_settings():
-    """The resolved study's scenario carries its settings; from_scenario gives the same study
-    back, and the YAML round trip too; the configuration itself is left as it was given."""
+def test_config_keeps_its_settings_and_scenario_apart():
+    """The resolved study keeps its settings beside its scenario (which holds none of them);
+    from_settings gives the same study back, and the two documents' YAML round trip too; the
+    configuration itself is left as it was given."""
     settings = StudySettings(
         n_operators=3,
         seed=9,
@@ -99,41 +101,39 @@ def test_config_scenario_holds_the_study_settings():
     study = config.resolved()
     assert study.resolved() is study
     s = study.settings
-    assert (s.n_operators, s.seed, s.arms) == (3, 9, ("manual", "bsc_tuned"))
-    st = study.scenario.study
-    assert st == s and (st.n_operators, st.seed, st.arms, st.demo_trench) == (
+    assert (s.n_operators, s.seed, s.arms, s.demo_trench) == (
         3,
         9,
         ("manual", "bsc_tuned"),
         "reset",
     )
-    assert st.population == "hand" and st.record  # record_operator 0 records
+    assert s.population == "hand" and s.record  # record_operator 0 records
+    assert study.scenario == Scenario() and not hasattr(study.scenario, "study")
     assert study.population == NOVICE_POPULATION and study.population_source == "hand"
-    assert StudyConfig.from_scenario(study.scenario).resolved() == study
-    from sc_drake.sim.scenario import dump_scenario
+    assert StudyConfig.from_settings(s, study.scenario).resolved() == study
+    from sc_drake.study.settings import StudyDocument, dump_study, load_study
 
-    again = load_scenario(data=dump_scenario(study.scenario))
-    assert StudyConfig.from_scenario(again).resolved() == study
+    again = load_study(data=dump_study(StudyDocument(study.scenario, s)))
+    assert StudyConfig.from_settings(again.study, again.scenario).resolved() == study
     assert study.shared is PAPER and study.describe()["shared"]["name"] == "paper"
 
 
 def test_the_default_population_is_stated_once():
-    """StudyConfig(), StudySettings(), the scenario YAML and sc-drake study (through the
-    scenario) share one default population, the calibrated one."""
+    """StudyConfig(), StudySettings(), the study document's YAML and sc-drake study (through
+    the document) share one default population, the calibrated one."""
+    from sc_drake.study.settings import StudyDocument, load_study
+
     assert DEFAULT_POPULATION == "calibrated" and DEFAULT_POPULATION in POPULATION_NAMES
     assert StudySettings().population == DEFAULT_POPULATION
     assert StudyConfig().settings.population == DEFAULT_POPULATION
-    assert load_scenario(data="name: x").study.population == DEFAULT_POPULATION
-    assert Scenario(name="study").study == StudyConfig().settings
+    assert load_study(data="scenario: ''").study.population == DEFAULT_POPULATION
+    assert StudyDocument().study == StudyConfig().settings
 
 
 def test_a_resolved_study_refuses_values_that_disagree():
-    """A ResolvedStudy whose scenario, record flag or identification disagrees with its
-    settings is a ValueError."""
+    """A ResolvedStudy whose record flag or identification disagrees with its settings is a
+    ValueError."""
     study = StudyConfig(StudySettings(n_operators=2, population="hand")).resolved()
-    other = dataclasses.replace(study.settings, seed=1)
-    with pytest.raises(ValueError, match="study section"):
-        dataclasses.replace(study, settings=other)
     with pytest.raises(ValueError, match="settings.record"):
         dataclasses.replace(study, record_operator=None)
     with pytest.raises(ValueError, match="subgoal rule"):
@@ -360,8 +360,13 @@ def test_each_operator_is_kept_as_it_finishes(tiny_study):
         assert set(d["stages"]) == {"bsc", "bsc_sa_no_swai"}
         assert len(d["stages"]["bsc"]["diagnostics"]) >= 1
     assert load_config(out) == TINY.resolved() == result.config
-    again = StudyConfig.from_scenario(load_scenario(out / "scenario.yaml"))
+    from sc_drake.study.settings import load_study
+
+    document = load_study(out / "study.yaml")  # names the folder's scenario.yaml
+    assert document.scenario == "scenario.yaml"
+    again = StudyConfig.from_settings(document.study, document.scenario_file(out).scenario)
     assert again.resolved() == result.config
+    assert load_scenario(out / "scenario.yaml") == result.config.scenario
     summary = json.loads((out / "study.json").read_text())
     assert summary["preset"] == "paper" and summary["completion"]
     assert (out / "ablation.csv").is_file()  # a non-standard arm: the ablation table

@@ -117,9 +117,9 @@ def test_ctrl_c_then_resume_gives_the_same_tables(reference, tmp_path):
 def test_killed_worker_is_survived_with_the_same_tables(reference, tmp_path):
     from dask.distributed import Client, LocalCluster
 
-    from sc_drake.sim.scenario import StudySettings
     from sc_drake.study.protocol import StudyConfig
     from sc_drake.study.runner import operator_path, run_study
+    from sc_drake.study.settings import StudySettings
 
     settings = StudySettings(
         n_operators=N_OPERATORS, arms=tuple(ARMS.split(",")), population="hand", **CYCLES

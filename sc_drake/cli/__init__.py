@@ -2,7 +2,8 @@
 
 Subcommands: ``demo`` (the main job), ``record-demo``, ``identify``, ``simulate``, ``study``,
 ``calibrate``, ``teleop`` and ``machine``. Bad input exits with code 2 and a one-line message;
-no traceback.
+no traceback. A scenario file of the older format (one that carries a study's settings) is
+said in one warning line.
 Nothing below this layer imports it; lower layers raise ``ValueError``, turned here into
 exit 2.
 """
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 
 from sc_drake.cli.common import CliError, OneLineParser
 
@@ -21,6 +23,23 @@ def cmd_identify(argv: list[str]) -> int:
     from sc_drake.cli.identify import main as identify_main
 
     return identify_main(argv)
+
+
+def _one_line_warnings(command: str, show):
+    """``warnings.showwarning`` that writes the package's own warnings (an older-format
+    scenario file) as one line, ``sc-drake <command>: warning: ...``, and others as ``show``
+    does."""
+
+    def showwarning(message, category, filename, lineno, file=None, line=None):
+        from sc_drake.sim.scenario import LegacyScenarioWarning  # loaded by then: it warned
+
+        if issubclass(category, LegacyScenarioWarning):
+            text = " ".join(str(message).split())
+            print(f"sc-drake {command}: warning: {text}", file=sys.stderr if file is None else file)
+        else:
+            show(message, category, filename, lineno, file, line)
+
+    return showwarning
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -49,7 +68,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():  # restores showwarning on the way out
+            warnings.showwarning = _one_line_warnings(args.command, warnings.showwarning)
+            return int(args.func(args) or 0)
     except CliError as err:
         print(f"sc-drake {args.command}: {' '.join(str(err).split())}", file=sys.stderr)
         return 2

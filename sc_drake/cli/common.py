@@ -112,22 +112,28 @@ def start_meshcat(port: int | None):
         raise CliError(f"--port: {err}") from None
 
 
-def add_preset_argument(p: argparse.ArgumentParser, default: str | None = None) -> None:
+def add_preset_argument(
+    p: argparse.ArgumentParser, default: str | None = None, default_text: str | None = None
+) -> None:
     """``--preset paper|tuned``: the shared controller's named preset.
 
     Args:
         p: the subcommand's parser.
         default: the value when the option is not given; None (for the subcommands that run
             a scenario): the scenario's preset (:func:`with_preset`).
+        default_text: what the help says the default is (None: ``default``, or the
+            scenario's preset).
     """
     from sc_drake.control.presets import PRESET_NAMES
 
+    if default_text is None:
+        default_text = default or "the scenario's, paper in the shipped ones"
     p.add_argument(
         "--preset",
         choices=PRESET_NAMES,
         default=default,
         help="shared-control preset: 'paper' (the equations as written) or 'tuned' (default: "
-        + (f"{default})" if default is not None else "the scenario's, paper in the shipped ones)"),
+        f"{default_text})",
     )
 
 
@@ -154,9 +160,29 @@ def add_scenario_arguments(p: argparse.ArgumentParser, default: str) -> None:
     add_preset_argument(p)
 
 
+def read_scenario_arg(spec: str):
+    """The scenario file of ``--scenario`` (a :class:`~sc_drake.sim.scenario.ScenarioFile`:
+    the scenario, and the sections of the older format it carried).
+
+    Raises:
+        CliError: a missing file, or one that is not a scenario (one line naming it).
+    """
+    from sc_drake.sim.scenario import read_scenario
+
+    try:
+        return read_scenario(spec)
+    except ValueError as err:
+        raise CliError(
+            f"--scenario: expected a scenario YAML file or a shipped scenario name, got "
+            f"{spec!r} ({err})"
+        ) from None
+
+
 def load_scenario_arg(spec: str | None, default):
     """The scenario of ``--scenario``; without it ``default``, a shipped scenario's name or a
-    :class:`~sc_drake.sim.scenario.Scenario` (returned as it is).
+    :class:`~sc_drake.sim.scenario.Scenario` (returned as it is). An older-format file loads,
+    with a warning that its study section is not read
+    (:func:`~sc_drake.sim.scenario.load_scenario`).
 
     Raises:
         CliError: a missing file, or one that is not a scenario (one line naming it).

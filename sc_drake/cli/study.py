@@ -2,8 +2,8 @@
 
 ``study`` has three options left out of its ``--help`` (for short test and smoke-test
 studies): ``--manual-cycles N``, ``--assisted-cycles N`` and ``--demo-cycles N`` set the
-scenario's ``study.manual_cycles``, ``study.assisted_cycles`` and ``study.demo_cycles``
-(integers >= 1; the protocol's 3, 9 and 3 by default).
+study's ``manual_cycles``, ``assisted_cycles`` and ``demo_cycles`` (integers >= 1; the
+protocol's 3, 9 and 3 by default).
 """
 
 from __future__ import annotations
@@ -11,7 +11,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from sc_drake.cli.checks import parse_count, parse_input_file, parse_output_dir, parse_seed
+from sc_drake.cli.checks import (
+    parse_count,
+    parse_input_file,
+    parse_output_dir,
+    parse_output_file,
+    parse_seed,
+)
 from sc_drake.cli.common import (
     CliError,
     add_dask_arguments,
@@ -19,10 +25,11 @@ from sc_drake.cli.common import (
     add_out_argument,
     add_scenario_arguments,
     add_subgoal_rule_argument,
-    dry_run_or_dump_done,
+    dry_run_done,
+    dump_scenario_done,
     replace_scenario,
     run_dask_job,
-    scenario_from_args,
+    with_preset,
 )
 from sc_drake.machine.conventions import DEFAULT_POPULATION, POPULATION_NAMES, SKILLED_SPECS
 
@@ -56,7 +63,7 @@ def arms_help() -> str:
     )
     return (
         f"arms to run: {groups}, or a comma-separated list of {', '.join(ARM_REGISTRY)} "
-        "(default: the scenario's, standard)"
+        "(default: the study document's, standard)"
     )
 
 
@@ -70,14 +77,93 @@ class _StudyHelpFormatter(argparse.HelpFormatter):
         return super()._get_help_string(action)
 
 
+def _study_document(args: argparse.Namespace):
+    """The study document of ``--study`` and its folder; without it the default document
+    (:class:`~sc_drake.study.settings.StudyDocument`) and None.
+
+    Raises:
+        CliError: a document that does not load (one line naming ``--study`` and the file).
+    """
+    from sc_drake.study.settings import StudyDocument, load_study
+
+    if args.study is None:
+        return StudyDocument(), None
+    try:
+        return load_study(args.study), Path(args.study).parent
+    except ValueError as err:
+        raise CliError(
+            f"--study: expected a study document YAML file, got {args.study!r} ({err})"
+        ) from None
+
+
+def _older_format(read, settings_given: bool) -> None:
+    """Say (one warning line) that ``read`` is a scenario file of the older format, and
+    whether its study section is read."""
+    import warnings
+
+    from sc_drake.sim.scenario import LegacyScenarioWarning
+
+    what = (
+        "is not read (--study gives the study's settings)"
+        if settings_given
+        else "is read as the study's settings; give them as a study document instead "
+        "(--study FILE; the study's OUT/study.yaml is one)"
+    )
+    warnings.warn(
+        f"{read.source}: a scenario file of the older format: its study section {what}",
+        LegacyScenarioWarning,
+        stacklevel=2,
+    )
+
+
+def study_inputs(args: argparse.Namespace):
+    """The settings and the scenario of a new study before its options: ``--study`` (default:
+    every setting its default, the default study scenario), its scenario replaced by
+    ``--scenario`` when given. The study section of an older-format ``--scenario`` file is
+    read as the settings when ``--study`` is not given.
+
+    Returns:
+        ``(StudySettings, Scenario)``.
+
+    Raises:
+        CliError: a document or scenario that does not load, naming its option.
+    """
+    from sc_drake.cli.common import read_scenario_arg
+    from sc_drake.study.settings import legacy_settings
+
+    document, folder = _study_document(args)
+    if args.scenario is None:
+        try:
+            read = document.scenario_file(folder)
+        except ValueError as err:
+            raise CliError(
+                f"--study: expected a study document naming a scenario that loads, got "
+                f"{args.study!r} ({err})"
+            ) from None
+    else:
+        read = read_scenario_arg(args.scenario)
+    settings = document.study
+    if read.legacy:
+        _older_format(read, settings_given=args.study is not None)
+        if args.study is None:
+            try:
+                settings = legacy_settings(read)
+            except ValueError as err:
+                raise CliError(
+                    f"--scenario: expected a scenario YAML file, got {args.scenario!r} ({err})"
+                ) from None
+    return settings, read.scenario
+
+
 def study_scenario(args: argparse.Namespace):
-    """The effective scenario of a new study: ``--scenario`` (default: ``Scenario(name=
-    "study")``, every value its default), its ``study`` section changed by the options given,
-    then ``--preset``."""
-    import dataclasses
+    """The effective settings and scenario of a new study: :func:`study_inputs`, the settings
+    changed by the options given, the scenario by ``--preset`` (a preset replaces the
+    scenario's shared-control settings, overrides included).
 
-    from sc_drake.sim.scenario import Scenario
-
+    Returns:
+        ``(StudySettings, Scenario)``.
+    """
+    settings, scenario = study_inputs(args)
     changes = {
         name: value
         for name, value in (
@@ -95,32 +181,45 @@ def study_scenario(args: argparse.Namespace):
         )
         if value is not None
     }
-
-    def edit(scenario):
-        study = replace_scenario(scenario.study, "--scenario", **changes)
-        return dataclasses.replace(scenario, study=study)
-
-    return scenario_from_args(args, Scenario(name="study"), edit)
+    what = "--study" if args.study is not None else "--scenario"
+    settings = replace_scenario(settings, what, **changes)
+    return settings, with_preset(scenario, args.preset)
 
 
-def _study_config(args: argparse.Namespace, scenario):
-    """The study of ``scenario``, resolved (a :class:`~sc_drake.study.protocol.ResolvedStudy`:
-    its ``scenario`` is the effective one); a population that does not load is a one-line
-    error naming ``--population`` (or ``--scenario``, whose population it is), any other
-    rejected value one naming ``--scenario``."""
+def _study_config(args: argparse.Namespace, settings, scenario):
+    """The study of ``settings`` and ``scenario``, resolved (a
+    :class:`~sc_drake.study.protocol.ResolvedStudy`); a population that does not load is a
+    one-line error naming ``--population`` (or ``--study`` / ``--scenario``, whose population
+    it is), any other rejected value one naming ``--study`` or ``--scenario``."""
     from sc_drake.study.population import resolve_population
     from sc_drake.study.protocol import StudyConfig
 
-    spec = scenario.study.population
+    source = "--study" if args.study is not None else "--scenario"
+    spec = settings.population
     try:
         resolve_population(spec)
     except ValueError as err:
-        name = "--population" if args.population is not None else "--scenario"
+        name = "--population" if args.population is not None else source
         raise CliError(f"{name}: expected a population JSON, got {spec!r} ({err})") from None
     try:
-        return StudyConfig.from_scenario(scenario).resolved()
+        return StudyConfig.from_settings(settings, scenario).resolved()
     except ValueError as err:
-        raise CliError(f"--scenario: {err}") from None
+        raise CliError(f"{source}: {err}") from None
+
+
+def _dump_study_done(args: argparse.Namespace, config) -> bool:
+    """True (after writing the study document, its scenario inline, and printing where) when
+    ``--dump-study`` was given."""
+    from sc_drake.study.settings import StudyDocument, save_study
+
+    if args.dump_study is None:
+        return False
+    document = StudyDocument(scenario=config.scenario, study=config.settings)
+    try:
+        print(f"wrote {save_study(document, Path(args.dump_study))}", flush=True)
+    except OSError as err:
+        raise CliError(f"--dump-study: cannot write {args.dump_study!r} ({err})") from None
+    return True
 
 
 def cmd_study(args: argparse.Namespace) -> int:
@@ -143,9 +242,12 @@ def cmd_study(args: argparse.Namespace) -> int:
             ) from None
         out = Path(args.resume)
     else:
-        config = _study_config(args, study_scenario(args))
+        config = _study_config(args, *study_scenario(args))
         out = Path(args.out)
-    if dry_run_or_dump_done(args, config.scenario):
+    if dry_run_done(args):
+        return 0
+    dumped = dump_scenario_done(args, config.scenario)
+    if _dump_study_done(args, config) or dumped:
         return 0
     result = run_dask_job(
         args,
@@ -165,20 +267,44 @@ def cmd_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_document_arguments(p: argparse.ArgumentParser) -> None:
+    """``--study FILE``, ``--dump-study FILE`` and the scenario arguments (``--scenario``,
+    ``--dump-scenario``, ``--preset``)."""
+    p.add_argument(
+        "--study",
+        default=None,
+        metavar="FILE",
+        help="study document YAML (e.g. a study's OUT/study.yaml): the study's settings and "
+        "the scenario it names; the options given override it (default: every setting its "
+        "default, the default study scenario)",
+    )
+    p.add_argument(
+        "--dump-study",
+        type=parse_output_file,
+        default=None,
+        metavar="FILE",
+        help="write the effective study document (every value, the scenario inline) to FILE "
+        "as YAML and exit",
+    )
+    add_scenario_arguments(p, "the one --study names, or every value its default")
+
+
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "study",
         help="the virtual user study of the paper's protocol",
-        description="The virtual user study of the paper's protocol. Its settings are the "
-        "scenario's study section, changed by the options given; the effective scenario is "
-        "written to OUT/scenario.yaml (--scenario OUT/scenario.yaml runs the same study).",
+        description="The virtual user study of the paper's protocol. Its settings are those "
+        "of the study document (--study), changed by the options given; its trials run the "
+        "scenario the document names, or --scenario. The two documents it runs with are "
+        "written to OUT/study.yaml and OUT/scenario.yaml (--study OUT/study.yaml runs the "
+        "same study).",
         formatter_class=_StudyHelpFormatter,
     )
     p.add_argument(
         "--operators",
         type=parse_count,
         default=None,
-        help="number of novice operators (default: the scenario's, 10)",
+        help="number of novice operators (default: the study document's, 10)",
     )
     add_dask_arguments(
         p,
@@ -186,13 +312,16 @@ def add_parser(sub) -> None:
         "connection within 5 s before the study starts)",
     )
     p.add_argument(
-        "--seed", type=parse_seed, default=None, help="master seed (default: the scenario's, 2024)"
+        "--seed",
+        type=parse_seed,
+        default=None,
+        help="master seed (default: the study document's, 2024)",
     )
     add_out_argument(p, "study")
     # short studies (tests, smoke runs); documented in the module docstring
     for flag in ("--manual-cycles", "--assisted-cycles", "--demo-cycles"):
         p.add_argument(flag, type=parse_count, default=None, help=argparse.SUPPRESS)
-    add_scenario_arguments(p, "every value its default")
+    _add_document_arguments(p)
     p.add_argument(
         "--arms",
         default=None,
@@ -204,14 +333,14 @@ def add_parser(sub) -> None:
         default=None,
         help="the demonstrating skilled operator: 'skilled' (a fixed 0.03 m cut) or "
         "'skilled_practice' (a cut that fills the bucket at a handbook fill factor, carried "
-        "curled) (default: the scenario's, skilled_practice)",
+        "curled) (default: the study document's, skilled_practice)",
     )
     p.add_argument(
         "--demo-trench",
         choices=("deepening", "reset"),
         default=None,
         help="the skilled demonstration digs a deepening trench or one reset each cycle "
-        "(default: the scenario's, deepening)",
+        "(default: the study document's, deepening)",
     )
     p.add_argument(
         "--no-record",
@@ -225,10 +354,10 @@ def add_parser(sub) -> None:
         type=lambda text: text if text in POPULATION_NAMES else parse_input_file(text),
         default=None,
         help="novice population JSON (from sc-drake calibrate), 'calibrated' (the population "
-        "shipped with the package) or 'hand' (the hand-set ranges); default: the scenario's, "
-        f"{DEFAULT_POPULATION}",
+        "shipped with the package) or 'hand' (the hand-set ranges); default: the study "
+        f"document's, {DEFAULT_POPULATION}",
     )
-    add_subgoal_rule_argument(p, "the scenario's, recurrent")
+    add_subgoal_rule_argument(p, "the study document's, recurrent")
     p.add_argument(
         "--resume",
         default=None,

@@ -1,16 +1,23 @@
-"""The scenario: every setting of a run, as one typed tree loaded from YAML.
+"""The scenario: the simulated world of a run, as one typed tree loaded from YAML.
 
 A :class:`Scenario` holds the machine (:class:`PlantConfig`, :class:`HydraulicsConfig`), the
 soil (:class:`SoilConfig`), the task monitor (:class:`MonitorConfig`), the shared controller
-(:class:`SharedControlConfig`: a named preset and optional overrides), the simulated operators
-(:class:`OperatorConfig`) and the virtual study (:class:`StudySettings`). Each sub-config
-converts to the runtime parameters the systems take (``to_params()``: ``HydraulicParams``,
-``SoilParams``, ``MonitorParams``, ``SharedControlParams``, ``SkillParams``).
+(:class:`SharedControlConfig`: a named preset and optional overrides), the station the
+controller drives (:class:`StationConfig`) and the simulated operators of the single-run
+commands (:class:`OperatorConfig`). Each sub-config converts to the runtime parameters the
+systems take (``to_params()``: ``HydraulicParams``, ``SoilParams``, ``MonitorParams``,
+``SharedControlParams``, ``SkillParams``). A study's and a calibration's settings are not
+part of it: they are YAML documents of their own that name a scenario
+(:mod:`sc_drake.study.settings`, :mod:`sc_drake.study.calibration.config`).
 
 Scenarios are loaded from YAML with pydrake's typed loader (:func:`load_scenario`: the files
 in ``diagrams/`` by name, or any file) and written back with its typed dumper
 (:func:`dump_scenario`, :func:`save_scenario`). A YAML file lists only what differs from the
 defaults; a written scenario lists every value, so that it reproduces the run it came from.
+The same loader reads the other documents (:func:`load_config_yaml`,
+:func:`dump_config_yaml`). A scenario file of the older format, which also carries a study's
+settings (a ``study:`` section), still loads: :func:`read_scenario` sets the section aside
+for the study to read, and :func:`load_scenario` warns that it is not read.
 
 **Frozen configs and the typed loader.** ``pydrake.common.yaml.yaml_load_typed`` fills an
 object field by field (``setattr``) and reads YAML sequences as ``list`` only, so it cannot
@@ -29,6 +36,7 @@ import math
 import operator
 import types
 import typing
+import warnings
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -38,9 +46,8 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.plant import DiscreteContactApproximation
 
 from sc_drake.control.presets import PRESET_NAMES, SharedControlParams, preset
-from sc_drake.identification.identify import DEFAULT_SUBGOAL_RULE, SUBGOAL_RULES
 from sc_drake.machine.checks import POSITIVE, check, require_choice, require_count
-from sc_drake.machine.conventions import DEFAULT_POPULATION, NUM_JOINTS, SKILLED_SPECS
+from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.machine.hydraulics import HydraulicParams
 from sc_drake.operators.params import SkillParams
 from sc_drake.operators.specs import operator_from_spec
@@ -307,54 +314,6 @@ class OperatorConfig:
         return operator_from_spec(self.spec)
 
 
-#: The study's demonstrators (:attr:`StudySettings.demonstrator`).
-DEMONSTRATORS: tuple[str, ...] = SKILLED_SPECS
-
-
-@dataclass(frozen=True)
-class StudySettings:
-    """The virtual study (``sc-drake study``; see :mod:`sc_drake.study.protocol`).
-
-    Attributes:
-        n_operators: novice operators.
-        seed: master seed; the operators' and demonstrations' seeds are drawn from it.
-        manual_cycles, assisted_cycles, demo_cycles: cycles per stage (3, 9, 3 in the paper).
-        arms: the arms to run, in order (names of :data:`sc_drake.study.protocol.ARMS`).
-        demo_trench: ``deepening`` or ``reset`` (the demonstration's trench).
-        record: record the first operator's BSC/SA stage in Meshcat.
-        population: the novice population: ``calibrated`` (the one shipped with the
-            package; the default, :data:`~sc_drake.machine.conventions.DEFAULT_POPULATION`),
-            ``hand`` (the hand-set ranges) or a population JSON file.
-        demonstrator: the skilled operator who demonstrates (one of :data:`DEMONSTRATORS`):
-            ``skilled_practice`` (the default: the cut that fills the bucket at a handbook
-            fill factor, carried curled; :mod:`sc_drake.operators.practice`) or ``skilled``
-            (a fixed 0.03 m cut, carried at the task's carry pitch).
-        subgoal_rule: how the demonstration's subgoals are formed (one of
-            :data:`~sc_drake.identification.identify.SUBGOAL_RULES`): ``recurrent`` (the
-            default, switching events that recur over the cycles; a departure from the paper)
-            or ``paper`` (every state of eq. 8's distribution clustered, as the paper does).
-    """
-
-    n_operators: int = 10
-    seed: int = 2024
-    manual_cycles: int = 3
-    assisted_cycles: int = 9
-    demo_cycles: int = 3
-    arms: tuple[str, ...] = MODES
-    demo_trench: str = "deepening"
-    record: bool = True
-    population: str = DEFAULT_POPULATION
-    demonstrator: str = "skilled_practice"
-    subgoal_rule: str = DEFAULT_SUBGOAL_RULE
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "arms", tuple(self.arms))
-        require_choice(self, "subgoal_rule", SUBGOAL_RULES)
-        require_choice(self, "demonstrator", DEMONSTRATORS)
-        require_count(self, "seed", minimum=0)
-        require_count(self, "n_operators", "manual_cycles", "assisted_cycles", "demo_cycles")
-
-
 #: What the controller drives: ``sim`` the simulated station in the same diagram; ``lcm`` a
 #: machine over LCM (the simulated machine of ``sc-drake machine``, or a real one);
 #: ``lcm_loopback`` both: the interface and the simulated machine in one process over
@@ -426,7 +385,6 @@ class Scenario:
         shared_control: the shared controller (used in ``bsc`` and ``bsc_sa``).
         operator: the simulated operator of ``sc-drake simulate`` and the demo's novice.
         demonstrator: the demo's skilled demonstrator.
-        study: the virtual study's settings.
         station: the station the controller drives (simulated, or a machine over LCM).
     """
 
@@ -442,7 +400,6 @@ class Scenario:
     demonstrator: OperatorConfig = field(
         default_factory=lambda: OperatorConfig(spec="skilled_practice", seed=0, cycles=3)
     )
-    study: StudySettings = field(default_factory=StudySettings)
     station: StationConfig = field(default_factory=StationConfig)
 
     def __post_init__(self) -> None:
@@ -501,6 +458,10 @@ def _freeze(value, tp):
         return tuple(_freeze(v, args[0]) for v in value)
     if origin is dict:
         return {k: _freeze(v, args[1]) for k, v in value.items()}
+    if origin in (typing.Union, types.UnionType):  # the member whose twin the value is
+        for member in args:
+            if isinstance(value, typing.get_origin(twin := _loadable_type(member)) or twin):
+                return _freeze(value, member)
     return value
 
 
@@ -552,11 +513,173 @@ _LOAD_ERRORS = (
     NotImplementedError,
 )
 
+#: The sections that scenario files of the older format carry beside the simulated world:
+#: ``study`` (a study's settings, now a study document of its own,
+#: :mod:`sc_drake.study.settings`). :func:`read_scenario` sets them aside.
+LEGACY_SECTIONS: tuple[str, ...] = ("study",)
+
+
+class LegacyScenarioWarning(FutureWarning):
+    """A scenario file of the older format: it carries a section of :data:`LEGACY_SECTIONS`,
+    which the scenario does not read."""
+
+
+def read_yaml_file(filename: str | Path) -> str:
+    """The text of a YAML file.
+
+    Raises:
+        ValueError: a file that cannot be read, naming it.
+    """
+    try:
+        return Path(filename).read_text()
+    except (OSError, UnicodeDecodeError) as err:
+        raise ValueError(f"{filename}: {err}") from None
+
+
+def load_config_yaml(cls: type, data: str | None, source: str, name: str | None = None):
+    """A frozen config of class ``cls`` from YAML text with pydrake's typed loader (through
+    its loadable twin, see the module docstring); the values the text does not give keep
+    their defaults (``cls()``).
+
+    Args:
+        cls: a frozen config dataclass whose fields all have defaults.
+        data: YAML text (None, empty or comments only: the defaults).
+        source: where the text came from, for the messages (a file name or ``<data>``).
+        name: top-level key to read (default: the whole document).
+
+    Raises:
+        ValueError: YAML that does not parse, an unknown field, a value of the wrong type or
+            one a config rejects; the message starts with ``source``.
+    """
+    defaults = cls()
+    if data is None:
+        return defaults
+    try:
+        if yaml.safe_load(data) is None:  # empty, or comments only: nothing changed
+            return defaults
+        twin = yaml_load_typed(
+            schema=loadable_schema(cls), data=data, child_name=name, defaults=_thaw(defaults)
+        )
+        return _freeze(twin, cls)
+    except _LOAD_ERRORS as err:
+        raise ValueError(f"{source}: {type(err).__name__}: {err}") from None
+
+
+def dump_config_yaml(config) -> str:
+    """A frozen config as YAML, every value written (:func:`load_config_yaml` reads it back)."""
+    return yaml_dump_typed(_thaw(config))
+
+
+def split_sections(data: str, names: tuple[str, ...]) -> tuple[str, dict[str, str]]:
+    """YAML text without its top-level sections ``names``, and those sections' own text
+    (section → YAML text; empty when the text has none of them). The other values are kept
+    as they are written (the text is re-emitted from its parsed nodes, not from values).
+
+    Raises:
+        yaml.YAMLError: text that does not parse.
+    """
+    node = yaml.compose(data, Loader=yaml.SafeLoader)
+    if not isinstance(node, yaml.MappingNode):
+        return data, {}
+    kept, found = [], {}
+    for key, value in node.value:
+        if isinstance(key, yaml.ScalarNode) and key.value in names:
+            found[key.value] = yaml.serialize(value, Dumper=yaml.SafeDumper)
+        else:
+            kept.append((key, value))
+    if not found:
+        return data, {}
+    node.value = kept
+    return yaml.serialize(node, Dumper=yaml.SafeDumper), found
+
+
+@dataclass(frozen=True)
+class ScenarioFile:
+    """A scenario as read from YAML, with what an older-format file carried beside it.
+
+    Attributes:
+        scenario: the scenario.
+        source: the file it was read from (``<data>`` for text, ``<default>`` for none).
+        legacy: the :data:`LEGACY_SECTIONS` the YAML carried, as YAML text (section → text;
+            empty for a scenario in the current format).
+    """
+
+    scenario: Scenario
+    source: str
+    legacy: dict[str, str] = field(default_factory=dict)
+
+
+def scenario_path(filename: str | Path) -> Path:
+    """The file of ``filename``: the file itself, or the shipped scenario of that name.
+
+    Raises:
+        ValueError: neither a file nor a shipped scenario's name.
+    """
+    path = Path(filename)
+    if path.is_file():
+        return path
+    shipped = diagrams_dir() / f"{filename}.yaml"
+    if path.suffix or not shipped.is_file():
+        raise ValueError(
+            f"no scenario file {str(filename)!r} (shipped scenarios: "
+            f"{', '.join(shipped_scenarios())})"
+        )
+    return shipped
+
+
+def read_scenario(
+    filename: str | Path | None = None, data: str | None = None, name: str | None = None
+) -> ScenarioFile:
+    """:func:`load_scenario`'s scenario, with the older format's sections it set aside (the
+    study layer maps a ``study`` section onto a study's settings).
+
+    Raises:
+        ValueError: as :func:`load_scenario`.
+    """
+    source = "<data>" if data is not None else "<default>"
+    if filename is not None and data is None:
+        path = scenario_path(filename)
+        source = str(path)
+        data = read_yaml_file(path)
+    legacy: dict[str, str] = {}
+    if data is not None and name is None:
+        try:
+            data, legacy = split_sections(data, LEGACY_SECTIONS)
+        except yaml.YAMLError as err:
+            raise ValueError(f"{source}: {type(err).__name__}: {err}") from None
+    return ScenarioFile(load_config_yaml(Scenario, data, source, name), source, legacy)
+
+
+def scenario_named(spec: "Scenario | str", folder: Path | None, default: Scenario) -> ScenarioFile:
+    """The scenario a document names (a study's or a calibration's ``scenario`` field).
+
+    Args:
+        spec: a scenario itself (given inline), empty (``default``), a YAML file (a relative
+            path is read from ``folder`` when the file is there) or a shipped scenario's name.
+        folder: the folder of the document (None: relative paths from the working folder).
+        default: the scenario of an empty ``spec``.
+
+    Raises:
+        ValueError: as :func:`load_scenario`.
+    """
+    if isinstance(spec, Scenario):
+        return ScenarioFile(spec, "<inline>")
+    if not spec:
+        return ScenarioFile(default, "<default>")
+    path = Path(spec)
+    if folder is not None and not path.is_absolute() and (Path(folder) / path).is_file():
+        path = Path(folder) / path
+    return read_scenario(path)
+
 
 def load_scenario(
     filename: str | Path | None = None, data: str | None = None, name: str | None = None
 ) -> Scenario:
     """Load a :class:`Scenario` from YAML; the values it does not give keep their defaults.
+
+    A file of the older format, which also carries a section of :data:`LEGACY_SECTIONS`
+    (``study:``), loads: the section is not read, and a :class:`LegacyScenarioWarning` says
+    so (``sc-drake study`` reads it as the study's settings, :mod:`sc_drake.study.settings`).
 
     Args:
         filename: a YAML file, or the name of a shipped scenario (``manual``, ``bsc``,
@@ -568,39 +691,21 @@ def load_scenario(
         ValueError: a missing file, YAML that does not parse, an unknown field, a value of the
             wrong type or one a config rejects; the message names the source.
     """
-    defaults = Scenario()
-    source = "<data>"
-    if filename is not None and data is None:
-        path = Path(filename)
-        if not path.is_file():
-            shipped = diagrams_dir() / f"{filename}.yaml"
-            if path.suffix or not shipped.is_file():
-                raise ValueError(
-                    f"no scenario file {str(filename)!r} (shipped scenarios: "
-                    f"{', '.join(shipped_scenarios())})"
-                )
-            path = shipped
-        source = str(path)
-        try:
-            data = path.read_text()
-        except (OSError, UnicodeDecodeError) as err:
-            raise ValueError(f"{source}: {err}") from None
-    if data is None:
-        return defaults
-    try:
-        if yaml.safe_load(data) is None:  # empty, or comments only: nothing changed
-            return defaults
-        twin = yaml_load_typed(
-            schema=loadable_schema(Scenario), data=data, child_name=name, defaults=_thaw(defaults)
+    read = read_scenario(filename, data, name)
+    if read.legacy:
+        warnings.warn(
+            f"{read.source}: a scenario file of the older format: its "
+            f"{', '.join(read.legacy)} section is not read (a study's settings are a study "
+            "document of their own: sc-drake study --study FILE)",
+            LegacyScenarioWarning,
+            stacklevel=2,
         )
-        return _freeze(twin, Scenario)
-    except _LOAD_ERRORS as err:
-        raise ValueError(f"{source}: {type(err).__name__}: {err}") from None
+    return read.scenario
 
 
 def dump_scenario(scenario: Scenario) -> str:
     """``scenario`` as YAML, every value written (:func:`load_scenario` reads it back)."""
-    return yaml_dump_typed(_thaw(scenario))
+    return dump_config_yaml(scenario)
 
 
 def save_scenario(scenario: Scenario, path: str | Path) -> Path:

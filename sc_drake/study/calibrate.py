@@ -10,7 +10,8 @@ This module re-exports the public names of the calibration's parts, in
 
 - :mod:`~sc_drake.study.calibration.space`: the free parameters and their bounds, the
   targets and the loss;
-- :mod:`~sc_drake.study.calibration.config`: :class:`CalibrationConfig` and the seeds;
+- :mod:`~sc_drake.study.calibration.config`: :class:`CalibrationConfig`, the seeds, and the
+  calibration document (:class:`CalibrationDocument`, a scenario and the configuration);
 - :mod:`~sc_drake.study.calibration.scheduler`: :class:`TrialScheduler` (ask, report, prune
   and tell over an Optuna study and an executor);
 - :mod:`~sc_drake.study.calibration.report`: ``calibration.json``, ``population.json`` and
@@ -21,7 +22,15 @@ This module re-exports the public names of the calibration's parts, in
 
 from __future__ import annotations
 
-from sc_drake.study.calibration.config import OPTIMIZERS, CalibrationConfig, calibration_seeds
+from sc_drake.study.calibration.config import (
+    OPTIMIZERS,
+    CalibrationConfig,
+    CalibrationDocument,
+    calibration_seeds,
+    dump_calibration,
+    load_calibration,
+    save_calibration,
+)
 from sc_drake.study.calibration.report import CalibrationResult, trial_records, write_outputs
 from sc_drake.study.calibration.run import DaskExecutor, calibrate, make_pruner, make_sampler
 from sc_drake.study.calibration.scheduler import STARTUP_TRIALS, PendingTrial, TrialScheduler
@@ -46,6 +55,7 @@ __all__ = [
     "STARTUP_TRIALS",
     "TARGETS",
     "CalibrationConfig",
+    "CalibrationDocument",
     "CalibrationResult",
     "DaskExecutor",
     "Parameter",
@@ -53,13 +63,16 @@ __all__ = [
     "TrialScheduler",
     "calibrate",
     "calibration_seeds",
+    "dump_calibration",
     "group_stats",
+    "load_calibration",
     "loss",
     "loss_inputs",
     "make_pruner",
     "make_sampler",
     "per_operator",
     "population_from",
+    "save_calibration",
     "trial_records",
     "write_outputs",
 ]

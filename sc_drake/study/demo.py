@@ -7,7 +7,8 @@ in parallel processes → a comparison table, logs, figures, a Meshcat recording
 ``bsc_sa`` trial and ``demo.json``. The default scenario is the shipped ``demo`` scenario
 (``diagrams/demo.yaml``: the practised demonstrator ``skilled_practice`` with seed 11 for 3
 cycles, the novice ``novice:1`` with seed 7 for 9 cycles); the effective scenario is written
-to ``scenario.yaml`` in the output folder.
+to ``scenario.yaml`` in the output folder, and the subgoal rule of the identification (the
+study's default, ``recurrent``, unless another is given) to ``demo.json``.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from sc_drake.control.presets import departures
-from sc_drake.identification.identify import IdentificationParams
+from sc_drake.identification.identify import DEFAULT_SUBGOAL_RULE, IdentificationParams
 from sc_drake.identification.identify import departures as identification_departures
 from sc_drake.identification.model import SubgoalModel
 from sc_drake.machine.conventions import LB_PER_KG
@@ -86,20 +87,28 @@ def _comparison(results: dict[str, TrialResult]) -> str:
     return "\n".join(lines)
 
 
-def run_demo(out_dir: Path, scenario: Scenario | None = None, workers: int = 2) -> int:
+def run_demo(
+    out_dir: Path,
+    scenario: Scenario | None = None,
+    workers: int = 2,
+    subgoal_rule: str = DEFAULT_SUBGOAL_RULE,
+) -> int:
     """The main job (see the module docstring); returns the exit code 0.
 
     Args:
         out_dir: output folder (created).
         scenario: the scenario (default :func:`demo_scenario`); its mode is set per trial.
         workers: parallel processes for the three novice trials.
+        subgoal_rule: how the demonstration's subgoals are formed (one of
+            :data:`~sc_drake.identification.identify.SUBGOAL_RULES`).
     """
     scenario = scenario or demo_scenario()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     files = [save_scenario(scenario, out_dir / "scenario.yaml")]
     wall = time.perf_counter()
-    model, log_path = _demonstrate(scenario, out_dir)
+    ident = demo_identification(subgoal_rule)
+    model, log_path = _demonstrate(scenario, ident, out_dir)
     shared = scenario.shared_control.to_params()
     novice = scenario.operator
     print(
@@ -116,10 +125,11 @@ def run_demo(out_dir: Path, scenario: Scenario | None = None, workers: int = 2) 
         json.dumps(
             {
                 "scenario": "scenario.yaml",
+                "subgoal_rule": ident.subgoal_rule,
                 "preset": shared.describe(),
                 "departures": {
                     "shared_control": departures(shared),
-                    "identification": identification_departures(demo_identification(scenario)),
+                    "identification": identification_departures(ident),
                 },
                 "demonstrator": dataclasses.asdict(scenario.demonstrator),
                 "operator": dataclasses.asdict(novice),
@@ -145,14 +155,17 @@ def run_demo(out_dir: Path, scenario: Scenario | None = None, workers: int = 2) 
     return 0
 
 
-def demo_identification(scenario: Scenario) -> IdentificationParams:
-    """The task's identification under the scenario's subgoal rule (``study.subgoal_rule``)."""
-    return with_subgoal_rule(TASK_IDENTIFICATION, scenario.study.subgoal_rule)
+def demo_identification(subgoal_rule: str = DEFAULT_SUBGOAL_RULE) -> IdentificationParams:
+    """The task's identification under ``subgoal_rule``."""
+    return with_subgoal_rule(TASK_IDENTIFICATION, subgoal_rule)
 
 
-def _demonstrate(scenario: Scenario, out_dir: Path) -> tuple[SubgoalModel, Path]:
+def _demonstrate(
+    scenario: Scenario, ident: IdentificationParams, out_dir: Path
+) -> tuple[SubgoalModel, Path]:
     """Steps 1–2: the demonstration (logged to ``demonstration.csv``) and the subgoals
-    identified from it (``subgoals.json``); returns (the subgoals, the log's path)."""
+    identified from it with ``ident`` (``subgoals.json``); returns (the subgoals, the log's
+    path)."""
     dem = scenario.demonstrator
     print(f"1. {dem.spec} demonstration, {dem.cycles} cycles on a fresh trench ...")
     demo = run_trial(dataclasses.replace(scenario, mode="manual"), TrialSpec.from_operator(dem))
@@ -161,7 +174,6 @@ def _demonstrate(scenario: Scenario, out_dir: Path) -> tuple[SubgoalModel, Path]
         f"   {len(demo.cycles)} cycles, mean {np.mean([c.cycle_time for c in demo.cycles]):.1f} s;"
         f" log {log_path}"
     )
-    ident = demo_identification(scenario)
     print(f"2. subgoal identification (MCV + BNPC, {ident.subgoal_rule} rule):")
     model = identify_from_trial(demo, ident)
     model.save(out_dir / "subgoals.json")

@@ -14,12 +14,13 @@ operator (SO):
 Each cycle's time and the dirt it delivered to the truck are scored from observation by
 :mod:`sc_drake.task.monitor`. Nothing is tuned per operator or per stage: one study holds every
 parameter for the whole study. A :class:`StudyConfig` is the study as it is asked for — its
-settings (:class:`~sc_drake.sim.scenario.StudySettings`), the
+settings (:class:`~sc_drake.study.settings.StudySettings`), the
 :class:`~sc_drake.sim.scenario.Scenario` every trial runs with (machine, soil, monitor and
 shared-control preset) and optionally a population — and is never changed;
 :meth:`StudyConfig.resolved` gives the :class:`ResolvedStudy` that runs: the population read
-(by :mod:`sc_drake.study.population`), the settings as they take effect, and the scenario
-with those settings as its ``study`` section, so that the scenario alone reproduces the study.
+(by :mod:`sc_drake.study.population`) and the settings as they take effect. The settings and
+the scenario are two YAML documents (:mod:`sc_drake.study.settings`): a study document that
+names its scenario file, so that the two files reproduce the study.
 
 **Arms.** The stages are *arms*, each one entry of :data:`ARM_REGISTRY` (an :class:`Arm`: its
 mode, description, shared-control rule and groups; :data:`ARMS`, the groups and ``--arms`` are
@@ -60,10 +61,11 @@ from sc_drake.machine.conventions import COMMAND_COLUMNS, POSITION_COLUMNS
 from sc_drake.operators.params import SKILLED, NovicePopulation, SkillParams
 from sc_drake.operators.practice import practised_demonstrator
 from sc_drake.sim.runs import TrialResult, TrialSpec, run_trial
-from sc_drake.sim.scenario import MODES, Override, Scenario, SharedControlConfig, StudySettings
+from sc_drake.sim.scenario import MODES, Override, Scenario, SharedControlConfig
 from sc_drake.study.diagnostics import cycle_diagnostics, cycle_fates, phase_subgoals
 from sc_drake.study.population import resolve_population
 from sc_drake.study.scale import cycle_mass_balance
+from sc_drake.study.settings import StudySettings
 from sc_drake.task.metrics import assistance_shares, prediction_measures
 from sc_drake.viz.meshcat import start_meshcat
 
@@ -480,18 +482,17 @@ class StudyConfig:
 
     Attributes:
         settings: the study's settings (default: the defaults of
-            :class:`~sc_drake.sim.scenario.StudySettings`, whose population is
-            :data:`~sc_drake.machine.conventions.DEFAULT_POPULATION`). They take the place of
-            the scenario's own ``study`` section (:meth:`from_scenario` passes that section).
+            :class:`~sc_drake.study.settings.StudySettings`, whose population is
+            :data:`~sc_drake.machine.conventions.DEFAULT_POPULATION`).
         scenario: the scenario of every trial (machine, soil, monitor and the study's shared
             controller; each arm sets its mode and shared controller, see
-            :func:`arm_scenario`). Its ``study`` section is not read: ``settings`` is.
+            :func:`arm_scenario`).
         identification: MCV + BNPC parameters; a subgoal rule other than
             ``settings.subgoal_rule`` is replaced by that rule, with its own window alignment
             (:func:`with_subgoal_rule`).
         record_operator: index of the operator whose BSC/SA stage is recorded in Meshcat
-            (None: no recording; the scenario's ``study.record`` says only whether one is,
-            and a study started from a scenario records operator 0).
+            (None: no recording; ``settings.record`` says only whether one is, and a study
+            started from its settings, :meth:`from_settings`, records operator 0).
         population: the novice population the operators are drawn from (None: the one
             ``settings.population`` names, see
             :func:`~sc_drake.study.population.resolve_population`).
@@ -513,18 +514,16 @@ class StudyConfig:
         _check_arm_controllers(self.settings, self.scenario)
 
     @classmethod
-    def from_scenario(cls, scenario: Scenario) -> StudyConfig:
-        """The study of ``scenario.study``, its trials run with ``scenario``; it records
-        operator 0 when ``scenario.study.record`` is set."""
-        record = 0 if scenario.study.record else None
-        return cls(scenario.study, scenario, record_operator=record)
+    def from_settings(cls, settings: StudySettings, scenario: Scenario) -> StudyConfig:
+        """The study of ``settings``, its trials run with ``scenario``; it records operator 0
+        when ``settings.record`` is set (the study a study document describes)."""
+        return cls(settings, scenario, record_operator=0 if settings.record else None)
 
     def resolved(self) -> ResolvedStudy:
         """The study as it runs: ``settings.record`` set from ``record_operator``; without a
         given population, the one ``settings.population`` names, read, and
         ``settings.population`` set to its source (``hand`` while no calibrated population
-        is shipped); the identification under the settings' subgoal rule; the scenario with
-        those settings as its ``study`` section.
+        is shipped); the identification under the settings' subgoal rule.
 
         Raises:
             ValueError: a population that is not ``calibrated``, ``hand`` or a readable
@@ -540,7 +539,7 @@ class StudyConfig:
             identification = with_subgoal_rule(identification, settings.subgoal_rule)
         return ResolvedStudy(
             settings=settings,
-            scenario=dataclasses.replace(self.scenario, study=settings),
+            scenario=self.scenario,
             identification=identification,
             record_operator=self.record_operator,
             population=population,
@@ -557,16 +556,16 @@ class ResolvedStudy:
         settings: the effective settings: ``record`` says whether an operator is recorded,
             ``population`` names where the population came from (``hand``, ``calibrated`` or
             a file path; the name the settings gave when the population was given).
-        scenario: the scenario of every trial, whose ``study`` section is ``settings``: the
-            study's effective scenario (``OUT/scenario.yaml``).
+        scenario: the scenario of every trial: the study's effective scenario
+            (``OUT/scenario.yaml``, which ``OUT/study.yaml`` names).
         identification: MCV + BNPC parameters, under ``settings.subgoal_rule``.
         record_operator: index of the operator whose BSC/SA stage is recorded (None: none).
         population: the novice population the operators are drawn from.
 
     Raises:
-        ValueError: what :class:`StudyConfig` rejects, or values that disagree (a scenario
-            whose ``study`` section is not ``settings``, ``settings.record`` against
-            ``record_operator``, an identification under another subgoal rule).
+        ValueError: what :class:`StudyConfig` rejects, or values that disagree
+            (``settings.record`` against ``record_operator``, an identification under another
+            subgoal rule).
     """
 
     settings: StudySettings
@@ -579,8 +578,6 @@ class ResolvedStudy:
         _check_types(self.settings, self.scenario)
         _check_study(self.settings, self.record_operator)
         _check_arm_controllers(self.settings, self.scenario)
-        if self.scenario.study != self.settings:
-            raise ValueError("the scenario's study section must be the study's settings")
         if self.settings.record != (self.record_operator is not None):
             raise ValueError(
                 f"settings.record ({self.settings.record}) must say whether an operator is "
@@ -762,23 +759,30 @@ def demonstrate(
     cycles: int,
     identification: IdentificationParams = TASK_IDENTIFICATION,
     trench: str = "deepening",
+    demonstrator_spec: str = StudySettings.demonstrator,
 ) -> tuple[TrialResult, SubgoalModel]:
-    """DSt: the skilled operator's (:func:`demonstrator`) manual demonstration of ``cycles``
-    cycles under ``scenario``
-    (on a trench that deepens as it digs, or one reset after every cycle: ``trench`` is
-    ``"reset"``) and the subgoals identified from it."""
+    """DSt: the skilled operator's (:func:`demonstrator` of ``demonstrator_spec``, the
+    study's ``StudySettings.demonstrator``) manual demonstration of ``cycles`` cycles under
+    ``scenario`` (on a trench that deepens as it digs, or one reset after every cycle:
+    ``trench`` is ``"reset"``) and the subgoals identified from it."""
     demo = run_trial(
         arm_scenario("manual", scenario),
-        TrialSpec(demonstrator(scenario), seed, cycles, reset_trench_each_cycle=trench == "reset"),
+        TrialSpec(
+            demonstrator(demonstrator_spec, scenario),
+            seed,
+            cycles,
+            reset_trench_each_cycle=trench == "reset",
+        ),
     )
     return demo, identify_from_trial(demo, identification)
 
 
-def demonstrator(scenario: Scenario) -> SkillParams:
-    """The skilled operator of ``scenario.study.demonstrator``: :data:`SKILLED`, or the
-    practised demonstrator for the scenario's bucket capacity
+def demonstrator(spec: str, scenario: Scenario) -> SkillParams:
+    """The skilled operator ``spec`` names (one of
+    :data:`~sc_drake.study.settings.DEMONSTRATORS`): :data:`SKILLED`, or the practised
+    demonstrator for the scenario's bucket capacity
     (:func:`~sc_drake.operators.practice.practised_demonstrator`)."""
-    if scenario.study.demonstrator == "skilled_practice":
+    if spec == "skilled_practice":
         return practised_demonstrator(capacity=scenario.soil.capacity)
     return SKILLED
 
@@ -847,6 +851,7 @@ def run_operator(index: int, config: ResolvedStudy) -> OperatorResult:
         settings.demo_cycles,
         config.identification,
         settings.demo_trench,
+        settings.demonstrator,
     )
     nominal = model.subgoals.copy()
     roles = phase_subgoals(demo.operator_cycles, nominal)

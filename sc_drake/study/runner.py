@@ -10,15 +10,20 @@ another worker (the result is the same: a session depends only on its seeds).
 **Keeping what finished.** Each operator's result is written to ``OUT/operators/NNN.json`` as
 soon as it completes (written to a temporary file, then renamed, so a file is either whole or
 absent). The study as it runs (its :class:`~sc_drake.study.protocol.ResolvedStudy`) is kept
-in ``OUT/config.pickle`` (and readable in ``OUT/config.json``), its effective scenario in
-``OUT/scenario.yaml`` (``sc-drake study --scenario OUT/scenario.yaml`` runs the same study
-again). :func:`run_study` with
+in ``OUT/config.pickle`` (and readable in ``OUT/config.json``), and as the two documents it
+ran with: its effective scenario in ``OUT/scenario.yaml`` and its settings in
+``OUT/study.yaml``, a study document that names that scenario
+(``sc-drake study --study OUT/study.yaml`` runs the same study again;
+:mod:`sc_drake.study.settings`). :func:`run_study` with
 ``resume=True`` loads the operators already in ``OUT/operators`` and runs only the missing
-ones; the tables and figures are then the same as an uninterrupted run's.
+ones; the tables and figures are then the same as an uninterrupted run's. A folder written
+before the settings had a document of their own resumes too (:func:`load_config`), and is
+given its ``study.yaml``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import pickle
@@ -41,6 +46,7 @@ from sc_drake.study.protocol import (
     run_operator,
 )
 from sc_drake.study.scale import stage_scale
+from sc_drake.study.settings import StudyDocument, save_study
 from sc_drake.study.stats import (
     Completion,
     Row,
@@ -76,10 +82,26 @@ def operator_path(out_dir: Path, index: int) -> Path:
     return Path(out_dir) / "operators" / f"{index:03d}.json"
 
 
+#: Where the classes of an older ``config.pickle`` live now: (module, name) then → now.
+MOVED_CLASSES: dict[tuple[str, str], tuple[str, str]] = {
+    ("sc_drake.sim.scenario", "StudySettings"): ("sc_drake.study.settings", "StudySettings"),
+}
+
+
+class _ConfigUnpickler(pickle.Unpickler):
+    """Reads a ``config.pickle`` of any version of the package (:data:`MOVED_CLASSES`)."""
+
+    def find_class(self, module: str, name: str):
+        module, name = MOVED_CLASSES.get((module, name), (module, name))
+        return super().find_class(module, name)
+
+
 def load_config(out_dir: Path) -> ResolvedStudy:
     """The study a folder ``out_dir`` was started with, as it runs (a folder written before
     the study was kept resolved holds a :class:`~sc_drake.study.protocol.StudyConfig` with
-    every value effective: it is resolved here, to the same values).
+    every value effective: it is resolved here, to the same values; one written while the
+    scenario still carried the study's settings has them in its scenario too: they are
+    dropped from it, the study's own settings being the same).
 
     Raises:
         ValueError: if ``out_dir`` holds no study configuration.
@@ -88,12 +110,21 @@ def load_config(out_dir: Path) -> ResolvedStudy:
     if not path.is_file():
         raise ValueError(f"{out_dir} holds no study to resume (no config.pickle)")
     with path.open("rb") as f:
-        config = pickle.load(f)
+        config = _ConfigUnpickler(f).load()
     if isinstance(config, StudyConfig):
         config = config.resolved()
     if not isinstance(config, ResolvedStudy):
         raise ValueError(f"{path} does not hold a study configuration")
-    return config
+    # rebuilt from its fields: an older scenario's own copy of the settings is not one
+    return dataclasses.replace(config, scenario=dataclasses.replace(config.scenario))
+
+
+def save_documents(config: ResolvedStudy, out_dir: Path) -> dict[str, Path]:
+    """Write the documents the study runs with: ``OUT/scenario.yaml`` and ``OUT/study.yaml``,
+    a study document naming it (name → file)."""
+    scenario = save_scenario(config.scenario, Path(out_dir) / "scenario.yaml")
+    document = StudyDocument(scenario=scenario.name, study=config.settings)
+    return {"scenario": scenario, "study": save_study(document, Path(out_dir) / "study.yaml")}
 
 
 def _finished(out_dir: Path, config: ResolvedStudy) -> dict[int, OperatorResult]:
@@ -153,9 +184,9 @@ def run_study(
     progress: bool = True,
     resume: bool = False,
 ) -> StudyResult:
-    """Run the study and write ``scenario.yaml``, ``results.csv``, ``completion.csv``, the
-    figures, the recording and ``study.json``; with ablation arms also ``ablation.csv`` and its
-    figure.
+    """Run the study and write ``scenario.yaml``, ``study.yaml``, ``results.csv``,
+    ``completion.csv``, the figures, the recording and ``study.json``; with ablation arms also
+    ``ablation.csv`` and its figure.
 
     Args:
         config: the study (resolved here, :meth:`~sc_drake.study.protocol.StudyConfig.
@@ -176,7 +207,7 @@ def run_study(
         _atomic_write(out_dir / "config.json", json.dumps(config.describe(), indent=1))
         with (out_dir / "config.pickle").open("wb") as f:
             pickle.dump(config, f)
-    save_scenario(config.scenario, out_dir / "scenario.yaml")
+    save_documents(config, out_dir)
     done = _finished(out_dir, config) if resume else {}
     todo = [i for i in range(config.settings.n_operators) if i not in done]
     wall = time.perf_counter()
@@ -219,8 +250,9 @@ def write_outputs(
     all_rows = summarize(per_op, cycles)
     comp = completion(per_op_out, cycles)
     files: dict[str, Path] = {}
-    if (out_dir / "scenario.yaml").is_file():
-        files["scenario"] = out_dir / "scenario.yaml"
+    for name in ("scenario", "study"):
+        if (out_dir / f"{name}.yaml").is_file():
+            files[name] = out_dir / f"{name}.yaml"
     files.update(_write_tables_and_figures(config, operators, all_rows, comp, out_dir))
     rec = [
         out_dir / f"bsc_sa_operator{r.index}.html"

@@ -1,4 +1,6 @@
-"""What a calibration depends on: :class:`CalibrationConfig`, and the calibration's seeds.
+"""What a calibration depends on: :class:`CalibrationConfig`, the calibration's seeds, and
+the calibration as a YAML document of its own that names its scenario
+(:class:`CalibrationDocument`).
 
 **Seeds**: calibration novices come from their own master seed; their seeds are checked to
 be disjoint from the evaluation study's (drawn as the study draws them,
@@ -6,18 +8,41 @@ be disjoint from the evaluation study's (drawn as the study draws them,
 the study: the study's scenario of the arm (:func:`~sc_drake.study.protocol.arm_scenario`), the
 arm's seed (:func:`~sc_drake.study.protocol.arm_seed`) and the study's skilled demonstration
 (:func:`~sc_drake.study.protocol.demonstrate`).
+
+**The document.** A :class:`CalibrationDocument` is the scenario the trials run (a scenario
+file, a shipped scenario's name, the scenario given inline, or the default scenario) and the
+:class:`CalibrationConfig`; it is loaded and written with pydrake's typed YAML loader and
+dumper, as a scenario is (:func:`load_calibration`, :func:`save_calibration`). A calibration's
+output folder holds the two files it runs with, ``scenario.yaml`` and a ``calibration.yaml``
+that names it::
+
+    # sc_drake calibration
+    scenario: scenario.yaml
+    calibration:
+      trials: 30
+      novices: 10
+      cycles: 9
+      preset: paper
 """
 
-from __future__ import annotations
+# No `from __future__ import annotations`: the typed loader needs real type objects.
 
-from dataclasses import dataclass
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from sc_drake.identification.identify import DEFAULT_SUBGOAL_RULE, SUBGOAL_RULES
 from sc_drake.machine.checks import require_choice, require_count
-from sc_drake.sim.scenario import Scenario, SharedControlConfig, StudySettings
+from sc_drake.sim.scenario import (
+    Scenario,
+    ScenarioFile,
+    SharedControlConfig,
+    scenario_named,
+)
 from sc_drake.study.protocol import arm_cycles, operator_seeds
+from sc_drake.study.settings import StudySettings, dump_document, load_document
 
 #: The optimizers :class:`CalibrationConfig` offers (see its ``optimizer``).
 OPTIMIZERS = ("tpe", "tpe_median", "cmaes")
@@ -44,16 +69,17 @@ class CalibrationConfig:
         seed: the calibration novices' master seed.
         sampler_seed: the Optuna TPE sampler's seed.
         evaluation_seed, evaluation_novices: the evaluation study's master seed (by default
-            the study's, :class:`~sc_drake.sim.scenario.StudySettings`) and size, whose
+            the study's, :class:`~sc_drake.study.settings.StudySettings`) and size, whose
             novices must not be among the calibration's.
-        preset: the shared-control preset of the BSC arm.
+        preset: the shared-control preset of the BSC arm (it replaces the shared controller
+            of the scenario the trials run, :meth:`scenario`).
         optimizer: how trials are chosen and stopped, one of :data:`OPTIMIZERS`: ``tpe``
             (Optuna's TPE sampler, every trial runs all its novices), ``tpe_median`` (TPE with
             Optuna's median pruner: a trial whose partial loss after a batch of novices is
             worse than the median of earlier trials at that batch is stopped) or ``cmaes``
             (Optuna's CMA-ES sampler, with the same random start as TPE).
         subgoal_rule: how the demonstrations' subgoals are formed (``recurrent`` or
-            ``paper``, :class:`~sc_drake.sim.scenario.StudySettings`).
+            ``paper``, :class:`~sc_drake.study.settings.StudySettings`).
         novice_batch: novices per batch: after each batch (in novice order, the same novices
             in every trial), the trial's partial loss on the novices so far is reported.
     """
@@ -79,7 +105,7 @@ class CalibrationConfig:
         require_choice(self, "subgoal_rule", SUBGOAL_RULES)
 
     @classmethod
-    def of_cycles(cls, cycles: int, **fields) -> CalibrationConfig:
+    def of_cycles(cls, cycles: int, **fields) -> "CalibrationConfig":
         """A configuration with ``cycles`` assisted cycles and, as ``sc-drake calibrate``
         sets them, the study's manual and demonstration cycles (3 each), at most ``cycles``."""
         return cls(
@@ -102,11 +128,75 @@ class CalibrationConfig:
         """The evaluation study's operator seeds (drawn as the study draws them)."""
         return operator_seeds(self.evaluation_seed, self.evaluation_novices)
 
-    def scenario(self) -> Scenario:
+    def scenario(self, base: Scenario | None = None) -> Scenario:
         """The scenario the calibration's trials run (each arm's as the study sets it, see
-        :func:`~sc_drake.study.protocol.arm_scenario`): the default one with the preset."""
-        return Scenario(shared_control=SharedControlConfig(preset=self.preset))
+        :func:`~sc_drake.study.protocol.arm_scenario`): ``base`` (default: the default
+        scenario) with the preset as its shared controller."""
+        base = Scenario() if base is None else base
+        return dataclasses.replace(base, shared_control=SharedControlConfig(preset=self.preset))
 
     def cycles_of(self, arm: str) -> int:
         """Cycles an arm runs (manual: ``manual_cycles``; assisted: ``cycles``)."""
         return arm_cycles(arm, self.manual_cycles, self.cycles)
+
+
+@dataclass(frozen=True)
+class CalibrationDocument:
+    """A calibration as a YAML document of its own (see the module docstring).
+
+    Attributes:
+        scenario: the scenario the trials run, under :attr:`CalibrationConfig.preset`
+            (:meth:`CalibrationConfig.scenario`): a scenario YAML file (a relative path is
+            read from the document's folder), the name of a shipped scenario, the scenario
+            itself (a mapping in the YAML: given inline) or empty: the default scenario.
+        calibration: the calibration's settings.
+    """
+
+    scenario: Scenario | str = ""
+    calibration: CalibrationConfig = field(default_factory=CalibrationConfig)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.scenario, (Scenario, str)):
+            raise ValueError(
+                f"CalibrationDocument.scenario must be a Scenario or a file name, got "
+                f"{type(self.scenario).__name__}"
+            )
+        if not isinstance(self.calibration, CalibrationConfig):
+            raise ValueError(
+                f"CalibrationDocument.calibration must be a CalibrationConfig, got "
+                f"{type(self.calibration).__name__}"
+            )
+
+    def scenario_file(self, folder: Path | None = None) -> ScenarioFile:
+        """The scenario the document names, read (``folder``: the document's folder, for a
+        relative file name; see :func:`~sc_drake.sim.scenario.scenario_named`).
+
+        Raises:
+            ValueError: a scenario that does not load.
+        """
+        return scenario_named(self.scenario, folder, Scenario())
+
+
+def load_calibration(
+    filename: str | Path | None = None, data: str | None = None
+) -> CalibrationDocument:
+    """A :class:`CalibrationDocument` from a YAML file or text; the values it does not give
+    keep their defaults.
+
+    Raises:
+        ValueError: as :func:`~sc_drake.study.settings.load_document`.
+    """
+    return load_document(CalibrationDocument, filename, data)
+
+
+def dump_calibration(document: CalibrationDocument) -> str:
+    """``document`` as YAML, every value written (:func:`load_calibration` reads it back)."""
+    return dump_document(document)
+
+
+def save_calibration(document: CalibrationDocument, path: str | Path) -> Path:
+    """Write :func:`dump_calibration` to ``path`` (its folder is created); returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("# sc_drake calibration\n" + dump_calibration(document))
+    return path

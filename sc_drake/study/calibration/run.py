@@ -1,7 +1,9 @@
 """Run a calibration: the Optuna study (sampler, pruner, storage) and the Dask jobs.
 
 **Storage**: the Optuna study lives in ``DIR/calibration.db`` (SQLite), so an interrupted
-calibration continues with ``resume=True``. The skilled demonstrations (which do not depend on
+calibration continues with ``resume=True``; the documents it runs with are kept beside it
+(``DIR/scenario.yaml`` and ``DIR/calibration.yaml``, which names it; ``calibration_config.json``
+lists the settings as JSON). The skilled demonstrations (which do not depend on
 the novice parameters) are identified once. Each trial's novices run as Dask tasks, one per
 novice and arm, the longer BSC arms queued first; the sampler's first
 :data:`~sc_drake.study.calibration.scheduler.STARTUP_TRIALS` trials are random draws that do
@@ -17,6 +19,7 @@ to import, and the configuration, loss and outputs need neither.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import time
 from collections.abc import Callable, Iterator, Sequence
@@ -25,7 +28,12 @@ from typing import Any
 
 from sc_drake.identification.model import SubgoalModel
 from sc_drake.sim.runs import TrialSpec, run_trial
-from sc_drake.study.calibration.config import CalibrationConfig
+from sc_drake.sim.scenario import Scenario, load_scenario, save_scenario
+from sc_drake.study.calibration.config import (
+    CalibrationConfig,
+    CalibrationDocument,
+    save_calibration,
+)
 from sc_drake.study.calibration.report import CalibrationResult, write_outputs
 from sc_drake.study.calibration.scheduler import STARTUP_TRIALS, TrialScheduler
 from sc_drake.study.cluster import dask_client
@@ -40,19 +48,25 @@ from sc_drake.study.protocol import (
 )
 
 
-def _demo_job(index: int, config: CalibrationConfig) -> str:
-    """Identify the subgoals of calibration novice ``index``'s skilled demonstration (JSON)."""
+def _demo_job(index: int, config: CalibrationConfig, scenario: Scenario) -> str:
+    """Identify the subgoals of calibration novice ``index``'s skilled demonstration (JSON)
+    under the trials' ``scenario``."""
     _, _, demo_seed = config.seeds()[index]
     ident = with_subgoal_rule(TASK_IDENTIFICATION, config.subgoal_rule)
-    _, model = demonstrate(config.scenario(), demo_seed, config.demo_cycles, ident)
+    _, model = demonstrate(scenario, demo_seed, config.demo_cycles, ident)
     return model.to_json()
 
 
 def _arm_job(
-    index: int, arm: str, pop_json: dict, model_json: str, config: CalibrationConfig
+    index: int,
+    arm: str,
+    pop_json: dict,
+    model_json: str,
+    config: CalibrationConfig,
+    scenario: Scenario,
 ) -> tuple[list[float], list[float], float]:
     """One arm (``"manual"`` or ``"bsc"``) of calibration novice ``index``, with the study's
-    scenario and seed of the arm.
+    scenario of the arm (from the trials' ``scenario``) and seed of the arm.
 
     Returns:
         ``(cycle_times_s, dirt_kg, sim_time_s)`` of the arm's trial.
@@ -61,7 +75,7 @@ def _arm_job(
     skill = population_from_json(pop_json).sample(pop_seed)
     model = None if ARMS[arm][0] == "manual" else SubgoalModel.from_json(model_json)
     result = run_trial(
-        arm_scenario(arm, config.scenario()),
+        arm_scenario(arm, scenario),
         TrialSpec(skill, arm_seed(arm, behaviour_seed), config.cycles_of(arm)),
         model,
     )
@@ -128,9 +142,17 @@ def _open_study(config: CalibrationConfig, db: Path):
     )
 
 
-def _prepare(config: CalibrationConfig, out_dir: Path, resume: bool) -> Path:
+def _stored_scenario(out_dir: Path, stored: CalibrationConfig) -> Scenario:
+    """The trials' scenario a stored calibration ran (a folder written before it was kept
+    ran the default scenario under its preset)."""
+    path = out_dir / "scenario.yaml"
+    return load_scenario(path) if path.is_file() else stored.scenario()
+
+
+def _prepare(config: CalibrationConfig, scenario: Scenario, out_dir: Path, resume: bool) -> Path:
     """Check a stored calibration (``resume``) or clear ``out_dir``'s storage; record
-    ``config``. Returns the storage's path.
+    ``config`` and the trials' ``scenario`` (``calibration_config.json``, ``scenario.yaml``
+    and ``calibration.yaml``). Returns the storage's path.
 
     Raises:
         ValueError: see :func:`calibrate`.
@@ -145,16 +167,23 @@ def _prepare(config: CalibrationConfig, out_dir: Path, resume: bool) -> Path:
             raise ValueError(
                 f"{out_dir} holds a calibration with other settings: {dataclasses.asdict(stored)}"
             )
+        if scenario != _stored_scenario(out_dir, stored):
+            raise ValueError(
+                f"{out_dir} holds a calibration with another scenario ({out_dir / 'scenario.yaml'})"
+            )
     else:
         out_dir.mkdir(parents=True, exist_ok=True)
         if db.exists():
             db.unlink()
     cfg_path.write_text(json.dumps(dataclasses.asdict(config), indent=1))
+    save_scenario(scenario, out_dir / "scenario.yaml")
+    document = CalibrationDocument(scenario="scenario.yaml", calibration=config)
+    save_calibration(document, out_dir / "calibration.yaml")
     return db
 
 
 def calibrate(
-    config: CalibrationConfig,
+    config: CalibrationConfig | CalibrationDocument,
     out_dir: Path,
     workers: int = 2,
     scheduler: str | None = None,
@@ -164,17 +193,27 @@ def calibrate(
 ) -> CalibrationResult:
     """Run (or continue) the calibration and write its outputs into ``out_dir``.
 
-    ``workers`` and ``scheduler``: the Dask cluster (:func:`~sc_drake.study.cluster.
-    dask_client`). ``budget_s``: a wall-time budget, s: no new trial is asked once it is spent
-    (the trials running then finish), so optimizers can be compared at the same cost.
+    ``config``: the calibration's settings (its trials run the default scenario), or a
+    calibration document (the settings and the scenario the trials run; a scenario it names by
+    a relative file name is read from the working folder); the trials run the scenario under
+    the settings' preset (:meth:`~sc_drake.study.calibration.config.CalibrationConfig.
+    scenario`). ``workers`` and ``scheduler``: the Dask cluster
+    (:func:`~sc_drake.study.cluster.dask_client`). ``budget_s``: a wall-time budget, s: no new
+    trial is asked once it is spent (the trials running then finish), so optimizers can be
+    compared at the same cost.
 
     Raises:
         ValueError: with ``resume`` and no calibration in ``out_dir``, or a stored
-            calibration whose configuration differs from ``config``, or seeds that overlap
-            the evaluation study's.
+            calibration whose configuration or scenario differs from the one given, or seeds
+            that overlap the evaluation study's.
     """
     out_dir = Path(out_dir)
-    db = _prepare(config, out_dir, resume)
+    if isinstance(config, CalibrationDocument):
+        config, scenario = config.calibration, config.scenario_file().scenario
+    else:
+        scenario = None
+    scenario = config.scenario(scenario)
+    db = _prepare(config, scenario, out_dir, resume)
     cal_seeds = config.seeds()
     eval_seeds = config.evaluation_seeds()
     cal_set = {s for row in cal_seeds for s in row}
@@ -189,12 +228,13 @@ def calibrate(
         # handed out in priority order, where dependents would be sent to a worker at once
         models = client.gather(
             [
-                client.submit(_demo_job, i, config, key=f"demo-{i}", pure=False)
+                client.submit(_demo_job, i, config, scenario, key=f"demo-{i}", pure=False)
                 for i in range(config.novices)
             ]
         )
         deadline = None if budget_s is None else wall + budget_s
-        trials = TrialScheduler(study, DaskExecutor(client), config, models, _arm_job, progress)
+        job = functools.partial(_arm_job, scenario=scenario)
+        trials = TrialScheduler(study, DaskExecutor(client), config, models, job, progress)
         trials.run(deadline)
     wall = time.perf_counter() - wall
     return write_outputs(study, config, out_dir, wall, cal_seeds, eval_seeds)
