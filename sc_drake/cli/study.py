@@ -190,11 +190,12 @@ def _study_config(args: argparse.Namespace, settings, scenario):
     """The study of ``settings`` and ``scenario``, resolved (a
     :class:`~sc_drake.study.protocol.ResolvedStudy`); a population that does not load is a
     one-line error naming ``--population`` (or ``--study`` / ``--scenario``, whose population
-    it is), any other rejected value one naming ``--study`` or ``--scenario``."""
+    it is), any other rejected value one naming ``--study`` or ``--scenario`` and its file."""
     from sc_drake.study.population import resolve_population
     from sc_drake.study.protocol import StudyConfig
 
     source = "--study" if args.study is not None else "--scenario"
+    given = args.study if args.study is not None else args.scenario
     spec = settings.population
     try:
         resolve_population(spec)
@@ -204,7 +205,7 @@ def _study_config(args: argparse.Namespace, settings, scenario):
     try:
         return StudyConfig.from_settings(settings, scenario).resolved()
     except ValueError as err:
-        raise CliError(f"{source}: {err}") from None
+        raise CliError(f"{source}: {'' if given is None else f'{given}: '}{err}") from None
 
 
 def _dump_study_done(args: argparse.Namespace, config) -> bool:
