@@ -30,7 +30,7 @@ SKILLED_SPECS: Final[tuple[str, ...]] = ("skilled", "skilled_practice")
 #: of the operator models). Kept here, free of imports, for the CLI like :data:`SKILLED_SPECS`.
 POPULATION_NAMES: Final[tuple[str, ...]] = ("calibrated", "hand")
 #: The novice population of a study that names none: the default of
-#: ``StudySettings.population``, hence of the scenario YAML, ``sc-drake study`` and
+#: ``StudySettings.population``, hence of the study document, ``sc-drake study`` and
 #: ``StudyConfig()``. Stated here only.
 DEFAULT_POPULATION: Final[str] = "calibrated"
 
