@@ -537,11 +537,20 @@ def test_goal_likelihood_hand_values():
     u = np.array([0.0, 0.55, 0.0, 0.0])
     np.testing.assert_allclose(pred.goal_likelihood(sg, q, u, 0.02), [1.02606591, 1.0], atol=1e-8)
     d = (sg.subgoals - q) / r
-    b = pred._goal_filter(sg, np.array([0.5, 0.5]), u, d, np.abs(d).max(axis=1), 0.02)
+    b = pred._goal_filter(
+        sg, np.array([0.5, 0.5]), u.tolist(), d.tolist(), np.abs(d).max(axis=1).tolist(), 0.02
+    )
     np.testing.assert_allclose(b, [0.50643264, 0.49356736], atol=1e-8)
     # a lever inside the dead band commands nothing: no evidence, and away from any subgoal
     # the belief is held
-    idle = pred._goal_filter(sg, np.array([0.7, 0.3]), u * 0.15, d, np.abs(d).max(axis=1), 0.02)
+    idle = pred._goal_filter(
+        sg,
+        np.array([0.7, 0.3]),
+        (u * 0.15).tolist(),
+        d.tolist(),
+        np.abs(d).max(axis=1).tolist(),
+        0.02,
+    )
     np.testing.assert_array_equal(idle, [0.7, 0.3])
 
 
@@ -557,7 +566,9 @@ def test_arrival_hazard_moves_the_belief_on_by_hand():
             IntentParams(belief_update="filter", likelihood="goal", arrival_rate=rate)
         )
         d = (sg.subgoals - q) / r
-        b = pred._goal_filter(sg, np.array([0.9, 0.1]), np.zeros(4), d, np.abs(d).max(axis=1), 0.02)
+        b = pred._goal_filter(
+            sg, np.array([0.9, 0.1]), [0.0] * 4, d.tolist(), np.abs(d).max(axis=1).tolist(), 0.02
+        )
         np.testing.assert_allclose(b, want, atol=1e-8)
 
 
@@ -611,3 +622,51 @@ def test_hold_release_moves_the_target_on_evidence_and_keeps_l_at_the_held_one()
         assert s.last_visited == 0
     with pytest.raises(ValueError, match="hold_release needs"):
         IntentParams(hold_release=True)
+
+
+def _goal_filter_arrays(pred, subgoals, belief, u_h, q, dt):
+    """The ``"goal"`` filter in array form (numpy's ``einsum``, ``@`` and ``sum``): the form
+    the plain-float one must reproduce bit for bit."""
+    prm = pred.params
+    d = (subgoals.subgoals - q) * pred._inv_range
+    dist = np.abs(d).max(axis=1)
+    t = pred._cached_switch(subgoals)
+    fractions = pred._fractions(u_h.tolist())
+    if not any(fractions):
+        near = dist <= prm.reach_radius
+        if prm.arrival_rate <= 0.0 or not near.any():
+            return belief
+        leave = np.where(near, (1.0 - np.exp(-prm.arrival_rate * dt)) * belief, 0.0)
+        out = belief - leave + leave @ t
+        return out / out.sum()
+    c = pred._v_max * np.array(fractions) * pred._inv_range
+    norm = np.sqrt(np.einsum("ij,ij->i", d, d))
+    s = (d @ c) / np.maximum(norm, max(prm.reach_radius, 1e-12))
+    eta = 1.0 - np.exp(-prm.switch_rate * dt)
+    moved = (1.0 - eta) * belief + eta * (belief @ t)
+    log_l = prm.goal_rationality * s * dt
+    score = moved * np.exp(log_l - log_l.max())
+    total = score.sum()
+    return score / total if total > 0 else moved / moved.sum()
+
+
+@pytest.mark.parametrize("k", [1, 2, 6, 9, 12])
+def test_goal_filter_floats_are_the_array_form_bit_for_bit(k):
+    """The plain-float ``"goal"`` filter (per-tick arithmetic on 4-vectors) gives the numbers
+    of its array form exactly, on random sets, poses, levers and beliefs."""
+    rng = np.random.default_rng(k)
+    prm = dataclasses.replace(GOAL, arrival_rate=1.0, reach_radius=0.06)
+    pred = TransitionDirectionPredictor(prm)
+    r = prm.joints.range_array
+    for _ in range(300):
+        q = rng.uniform(-1.0, 1.0, 4)
+        sg = SubgoalSet(
+            q + rng.normal(size=(k, 4)) * r * 10.0 ** rng.uniform(-2.5, 0.0),
+            rng.dirichlet(np.ones(k), size=k),
+        )
+        belief = rng.dirichlet(np.ones(k))
+        u = rng.uniform(-1.0, 1.0, 4) * rng.choice([0.05, 1.0])
+        d, dist = pred._offsets(sg, q.tolist())
+        got = pred._goal_filter(sg, belief, u.tolist(), d, dist, 0.02)
+        want = _goal_filter_arrays(pred, sg, belief, u, q, 0.02)
+        assert got.tobytes() == want.tobytes()

@@ -82,6 +82,26 @@ from sc_drake.machine.valve import lever_to_velocity
 _EPS = 1e-12
 
 
+def _dot(a: list[float], b: list[float]) -> float:
+    """``a · b`` of two 4-vectors of floats, summed in order from 0.0: the order of numpy's
+    ``@`` on two 1-D arrays of this length, so the same number."""
+    total = 0.0
+    for x, y in zip(a, b, strict=True):
+        total += x * y
+    return total
+
+
+def _sum(values: list[float]) -> float:
+    """``np.sum`` of a few floats: in order for up to 8 (numpy's order there), numpy's own
+    pairwise sum beyond."""
+    if len(values) > 8:
+        return float(np.sum(values))
+    total = 0.0
+    for x in values:
+        total += x
+    return total
+
+
 @runtime_checkable
 class IntentStateLike(Protocol):
     """What the rest of the controller reads from a predictor's state."""
@@ -168,8 +188,13 @@ class TransitionDirectionPredictor:
         self._v_max = np.array(self.params.v_max)
         self._range = self.params.joints.range_array
         self._inv_range = 1.0 / self._range
+        # plain-float copies, for the per-tick arithmetic on 4-vectors
+        self._v_max_values = self._v_max.tolist()
+        self._inv_range_values = self._inv_range.tolist()
         # (transition matrix, its filter matrix T' (read-only)), for the last matrix seen
         self._switch: tuple[np.ndarray | None, np.ndarray | None] = (None, None)
+        # (subgoal array, its rows as plain floats), for the last set seen
+        self._rows: tuple[np.ndarray | None, list[list[float]]] = (None, [])
 
     # --- helpers -------------------------------------------------------------------------
     def prior(self, subgoals: SubgoalSet, last_visited: int) -> np.ndarray:
@@ -207,6 +232,19 @@ class TransitionDirectionPredictor:
             self._switch = (subgoals.transition, t)
         return t
 
+    def _offsets(
+        self, subgoals: SubgoalSet, q: list[float]
+    ) -> tuple[list[list[float]], list[float]]:
+        """The normalised offsets ``d = (λ − q) / range`` (K lists of 4 floats, computed as
+        numpy's ``(λ − q) * (1 / range)``) and their ∞-norms ``max_r |d_r|`` (K floats)."""
+        array, rows = self._rows
+        if array is not subgoals.subgoals:  # the set's rows as floats, once per set
+            rows = subgoals.subgoals.tolist()
+            self._rows = (subgoals.subgoals, rows)
+        ir = self._inv_range_values
+        d = [[(s - x) * r for s, x, r in zip(row, q, ir, strict=True)] for row in rows]
+        return d, [max(map(abs, row)) for row in d]
+
     def likelihood(self, subgoals: SubgoalSet, q: np.ndarray, u_h: np.ndarray) -> np.ndarray:
         """Action-direction likelihood ``exp(κ_d (cos θ_j − 1))`` (× proximity), (K,)."""
         d = (subgoals.subgoals - q) * self._inv_range
@@ -236,25 +274,26 @@ class TransitionDirectionPredictor:
             lik = lik * np.exp(-(d_norm**2) / (2.0 * sigma**2))
         return lik
 
-    def _heads_away(self, a_n: np.ndarray, d: np.ndarray) -> bool:
+    def _heads_away(self, a_n: list[float], d: list[float]) -> bool:
         """``"pass"`` rule for an active operator: its action ``a_n`` no longer heads toward
-        the subgoal at normalised offset ``d`` (4,) (``cos θ ≤ pass_cos``, step 6)."""
-        den = math.sqrt(float(a_n @ a_n) * float(d @ d))
-        return den < _EPS or float(a_n @ d) / den <= self.params.pass_cos
+        the subgoal at normalised offset ``d`` (4 floats each; ``cos θ ≤ pass_cos``, step 6)."""
+        den = math.sqrt(_dot(a_n, a_n) * _dot(d, d))
+        return den < _EPS or _dot(a_n, d) / den <= self.params.pass_cos
 
     def _state(
         self, subgoals: SubgoalSet, belief: np.ndarray, last: int, previous: int
     ) -> IntentState:
-        j = int(belief.argmax())
+        b = belief.tolist()
+        j = max(range(len(b)), key=b.__getitem__)  # the first maximum, as argmax
         margin = self.params.switch_margin
-        if margin > 0 and 0 <= previous != j and not belief[j] > belief[previous] + margin:
+        if margin > 0 and 0 <= previous != j and not b[j] > b[previous] + margin:
             j = previous  # hysteresis (step 5)
         return IntentState(
             belief=belief,
             last_visited=last,
             target_index=j,
             target=subgoals.subgoals[j].copy(),
-            confidence=float(belief[j]),
+            confidence=b[j],
             held=False,
             previous_target_index=previous,
         )
@@ -316,10 +355,10 @@ class TransitionDirectionPredictor:
             last = state.held_target if state.held_target >= 0 else state.target_index
             if prm.release_restart:
                 belief = self.prior(subgoals, last)
-        d = (subgoals.subgoals - q) * self._inv_range
-        dist = np.abs(d).max(axis=1)  # max_r |q_r − λ_jr| / range_r, (K,)
-        nearest = int(dist.argmin())
-        active = max(map(abs, u_h.tolist())) >= prm.idle_threshold
+        levers = u_h.tolist()
+        d, dist = self._offsets(subgoals, q.tolist())  # dist: max_r |q_r − λ_jr| / range_r
+        nearest = min(range(k), key=dist.__getitem__)  # the first minimum, as argmin
+        active = max(map(abs, levers)) >= prm.idle_threshold
         smoothing = prm.belief_update == "smoothing"
         if last < 0 or (
             nearest != last
@@ -327,15 +366,16 @@ class TransitionDirectionPredictor:
             and (
                 prm.visit_rule == "region"
                 or not active
-                or self._heads_away(self._action(u_h), d[nearest])
+                or self._heads_away(self._action(u_h).tolist(), d[nearest])
             )
         ):
             if smoothing or last < 0:  # the filter keeps its belief on a visit (step 6)
                 belief = self.prior(subgoals, nearest)
             last = nearest
         if prm.likelihood == "goal":
-            belief = self._goal_filter(subgoals, belief, u_h, d, dist, dt)
+            belief = self._goal_filter(subgoals, belief, levers, d, dist, dt)
         elif active and smoothing:
+            d, dist = np.array(d), np.array(dist)
             prior = self.prior(subgoals, last)  # step 3, the posterior
             score = prior * self._likelihood(self._action(u_h), d, dist)
             total = score.sum()
@@ -345,6 +385,7 @@ class TransitionDirectionPredictor:
             belief = (1.0 - lam) * belief + lam * post
             belief = belief / belief.sum()
         elif active:
+            d, dist = np.array(d), np.array(dist)
             belief = self._filter(subgoals, belief, self._action(u_h), d, dist, dt)
         return self._state(subgoals, belief, last, state.target_index)
 
@@ -355,12 +396,12 @@ class TransitionDirectionPredictor:
         the hold, and the target moves on once another subgoal's belief exceeds the held
         target's by ``switch_margin`` (the adjuster then ends the visit)."""
         prm = self.params
-        d = (subgoals.subgoals - q) * self._inv_range
-        dist = np.abs(d).max(axis=1)
+        d, dist = self._offsets(subgoals, q.tolist())
         belief = held.belief
         if prm.likelihood == "goal":
-            belief = self._goal_filter(subgoals, belief, u_h, d, dist, dt)
+            belief = self._goal_filter(subgoals, belief, u_h.tolist(), d, dist, dt)
         elif max(map(abs, u_h.tolist())) >= prm.idle_threshold:
+            d, dist = np.array(d), np.array(dist)
             belief = self._filter(subgoals, belief, self._action(u_h), d, dist, dt)
         j = held.target_index
         i = int(belief.argmax())
@@ -426,58 +467,80 @@ class TransitionDirectionPredictor:
         """The ``"goal"`` likelihood of one tick, ``exp(β s_j dt)``, (K,) (module docstring,
         step 2'): ``s_j`` is the rate (normalised units per s) at which the commanded motion
         shortens the way to candidate j."""
-        d = (subgoals.subgoals - q) * self._inv_range
-        c = self._commanded(self._fractions(u_h))
-        return np.exp(self.params.goal_rationality * self._shortening(c, d) * dt)
+        d, _ = self._offsets(subgoals, np.asarray(q, dtype=float).tolist())
+        c = self._commanded(self._fractions(np.asarray(u_h, dtype=float).tolist()))
+        return np.exp(self.params.goal_rationality * np.array(self._shortening(c, d)) * dt)
 
-    def _fractions(self, u_h: np.ndarray) -> list[float]:
-        """``V(u_h)``: the velocity fraction each lever calls for, 4 floats (0 inside the dead
-        band, :func:`~sc_drake.machine.valve.lever_to_velocity`)."""
+    def _fractions(self, u_h: list[float]) -> list[float]:
+        """``V(u_h)``: the velocity fraction each of the 4 levers calls for, 4 floats (0 inside
+        the dead band, :func:`~sc_drake.machine.valve.lever_to_velocity`)."""
         db = self.params.valve_deadband
-        return [lever_to_velocity(u, b) for u, b in zip(u_h.tolist(), db, strict=True)]
+        return [lever_to_velocity(u, b) for u, b in zip(u_h, db, strict=True)]
 
-    def _commanded(self, fractions: list[float]) -> np.ndarray:
+    def _commanded(self, fractions: list[float]) -> list[float]:
         """The commanded joint velocity in range-normalised units, ``v_max V(u_h) / range``
-        (1/s), (4,), from the lever fractions ``V(u_h)`` (:meth:`_fractions`)."""
-        return self._v_max * np.array(fractions) * self._inv_range
+        (1/s), 4 floats, from the lever fractions ``V(u_h)`` (:meth:`_fractions`)."""
+        return [
+            v * f * r
+            for v, f, r in zip(self._v_max_values, fractions, self._inv_range_values, strict=True)
+        ]
 
-    def _shortening(self, c: np.ndarray, d: np.ndarray) -> np.ndarray:
-        """``s_j = c · d_j / max(|d_j|, reach_radius)`` for the commanded ``c`` (4,)
-        (:meth:`_commanded`) and the normalised offsets ``d`` (K, 4), (K,)."""
-        norm = np.sqrt(np.einsum("ij,ij->i", d, d))
-        return (d @ c) / np.maximum(norm, max(self.params.reach_radius, _EPS))
+    def _shortening(self, c: list[float], d: list[list[float]]) -> list[float]:
+        """``s_j = c · d_j / max(|d_j|, reach_radius)`` for the commanded ``c`` (4 floats,
+        :meth:`_commanded`) and the normalised offsets ``d`` (K × 4 floats), K floats. The
+        4-term sums are taken in the order numpy's ``einsum`` and ``@`` take them on these
+        shapes, ``(x0 + x2) + (x1 + x3)``, so the numbers are those of the array form."""
+        floor = max(self.params.reach_radius, _EPS)
+        c0, c1, c2, c3 = c
+        out = []
+        for d0, d1, d2, d3 in d:
+            norm = math.sqrt((d0 * d0 + d2 * d2) + (d1 * d1 + d3 * d3))
+            out.append(((d0 * c0 + d2 * c2) + (d1 * c1 + d3 * c3)) / max(norm, floor))
+        return out
 
     def _goal_filter(
         self,
         subgoals: SubgoalSet,
         belief: np.ndarray,
-        u_h: np.ndarray,
-        d: np.ndarray,
-        dist: np.ndarray,
+        u_h: list[float],
+        d: list[list[float]],
+        dist: list[float],
         dt: float,
     ) -> np.ndarray:
-        """One step of the ``"goal"`` filter (module docstring, step 4'). With a commanded
-        motion: the operator may move on (``switch_rate``), then the goal likelihood. With
-        none (every lever inside its dead band): the belief on a subgoal the pose is within
-        ``reach_radius`` of moves to its successors at ``arrival_rate`` (reach, release,
-        react); otherwise it is held."""
+        """One step of the ``"goal"`` filter (module docstring, step 4'), from the belief (K,),
+        the levers (4 floats) and the normalised offsets and their ∞-norms
+        (:meth:`_offsets`). With a commanded motion: the operator may move on
+        (``switch_rate``), then the goal likelihood. With none (every lever inside its dead
+        band): the belief on a subgoal the pose is within ``reach_radius`` of moves to its
+        successors at ``arrival_rate`` (reach, release, react); otherwise it is held. Plain
+        floats but for the two numpy calls whose order of operations floats would not
+        reproduce (``belief @ T'`` and ``exp``); the same numbers as the array form."""
         prm = self.params
         t = self._cached_switch(subgoals)
         fractions = self._fractions(u_h)
         if not any(fractions):  # every lever in its dead band: no commanded motion
-            near = dist <= prm.reach_radius
-            if prm.arrival_rate <= 0.0 or not near.any():
+            near = [x <= prm.reach_radius for x in dist]
+            if prm.arrival_rate <= 0.0 or not any(near):
                 return belief
             leave = np.where(near, (1.0 - math.exp(-prm.arrival_rate * dt)) * belief, 0.0)
             out = belief - leave + leave @ t
             return out / out.sum()
         s = self._shortening(self._commanded(fractions), d)
         eta = 1.0 - math.exp(-prm.switch_rate * dt)
-        moved = (1.0 - eta) * belief + eta * (belief @ t)
-        log_l = prm.goal_rationality * s * dt
-        score = moved * np.exp(log_l - log_l.max())
-        total = score.sum()
-        return score / total if total > 0 else moved / moved.sum()
+        keep = 1.0 - eta
+        moved = [
+            keep * b + eta * m for b, m in zip(belief.tolist(), (belief @ t).tolist(), strict=True)
+        ]
+        beta = prm.goal_rationality
+        log_l = [beta * x * dt for x in s]
+        top = max(log_l)
+        lik = np.exp([x - top for x in log_l]).tolist()
+        score = [m * x for m, x in zip(moved, lik, strict=True)]
+        total = _sum(score)
+        if total > 0:
+            return np.array([x / total for x in score])
+        total = _sum(moved)
+        return np.array([x / total for x in moved])
 
 
 def intended_subgoal(subgoals: SubgoalSet, goal: np.ndarray, inv_range: np.ndarray) -> int:
