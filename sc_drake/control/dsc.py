@@ -297,6 +297,11 @@ class DscBlenderCore:
                 step = prm.p_rate_limit * dt
                 p = min(max(p, p_prev - step), p_prev + step)
         zeta = gain(omega, prm.nu, prm.zeta_min)  # eq. 13
-        u_a = dsc(error, zeta, prm.iota)  # eq. 11
+        # eq. 11 as dsc() computes it, ι tanh((ζ / 2) ε), with one numpy call: the products in
+        # plain floats (numpy's order), tanh in numpy (math.tanh rounds differently)
+        half = 0.5 * zeta
+        u_a = np.tanh([half * e for e in error])
+        if prm.iota != 1.0:  # ι · x is x itself for ι = 1
+            u_a = prm.iota * u_a
         u_b = blend_command(u_h, u_a.tolist(), p, prm.blend_space, prm.valve_deadband)  # eq. 10
         return BlendState(p=p, omega=omega, u_a=u_a, u_b=np.array(u_b))

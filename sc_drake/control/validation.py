@@ -12,8 +12,11 @@ import numpy as np
 
 from sc_drake.machine.checks import check_vector
 
+#: How far outside [-1, 1] a normalised command may lie and be clipped (beyond: an error).
+COMMAND_TOLERANCE = 1e-6
 
-def check_command(name: str, value, tolerance: float = 1e-6) -> np.ndarray:
+
+def check_command(name: str, value, tolerance: float = COMMAND_TOLERANCE) -> np.ndarray:
     """Validate a normalised command (4,) in [-1, 1] (values within ``tolerance`` are clipped)."""
     arr = check_vector(name, value)
     peak = max(map(abs, arr.tolist()))

@@ -67,7 +67,7 @@ from sc_drake.control.intent import (
 )
 from sc_drake.control.params import AdjustParams, BlendParams, IntentParams
 from sc_drake.control.subgoals import SubgoalSet
-from sc_drake.control.validation import check_command, check_index
+from sc_drake.control.validation import COMMAND_TOLERANCE, check_command, check_index
 from sc_drake.machine.checks import POSITIVE, check
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.systems.ports import (
@@ -113,6 +113,18 @@ def _checked_command(system: LeafSystem, port, value: np.ndarray) -> np.ndarray:
         raise input_error(
             system, port, f"must lie in [-1, 1] (normalised axes), got {values}"
         ) from None
+
+
+def _command_values(system: LeafSystem, port, value: np.ndarray) -> list[float]:
+    """:func:`_checked_command` as 4 plain floats (the same checks and clip, the same
+    messages), for the blender's float arithmetic."""
+    values = value.tolist()
+    if not all(map(math.isfinite, values)):
+        raise input_error(system, port, f"must be finite, got {values}")
+    peak = max(map(abs, values))
+    if peak > 1.0 + COMMAND_TOLERANCE:
+        raise input_error(system, port, f"must lie in [-1, 1] (normalised axes), got {values}")
+    return values if peak <= 1.0 else [min(max(v, -1.0), 1.0) for v in values]
 
 
 def _eval_index(system: LeafSystem, port, context: Context, size: int) -> int:
@@ -322,16 +334,16 @@ class DscBlender(LeafSystem):
 
     def _update(self, context: Context, discrete_state) -> None:
         q = _state_values(self, self._state_port, context)
-        command = _eval_command(self, self._command_port, context)
-        u_h = command.tolist()
+        command = self._command_port.Eval(context)
+        u_h = _command_values(self, self._command_port, command)
         target = eval_finite_values(self, self._target_port, context)
-        confidence = eval_finite(self, self._confidence_port, context)[0]
+        confidence = eval_finite_values(self, self._confidence_port, context)[0]
         hold = _eval_hold(self, self._hold_port, context)
         try:
             # the update's copy of the discrete state holds the previous values
             prev = BlendState(
-                p=discrete_state.value(self._p_group)[0],
-                omega=discrete_state.value(self._omega_group)[0],
+                p=discrete_state.value(self._p_group).item(),
+                omega=discrete_state.value(self._omega_group).item(),
                 u_a=None,
                 u_b=None,
             )  # advance reads only p* and ω of the previous tick
@@ -352,7 +364,7 @@ class DscBlender(LeafSystem):
             discrete_state.get_mutable_value(self._omega_group)[0] = new.omega
         discrete_state.set_value(self._ua_group, new.u_a)
         discrete_state.set_value(self._ub_group, new.u_b)
-        discrete_state.set_value(self._uh_group, command)
+        discrete_state.set_value(self._uh_group, command)  # as read (u_b blends it clipped)
 
     def _calc_blended(self, context: Context, output: BasicVector) -> None:
         xd = context.get_discrete_state()
@@ -365,15 +377,15 @@ class DscBlender(LeafSystem):
             # before the operator's next command): its u_b, the same blend of the same values
             output.SetFromVector(xd.value(self._ub_group))
             return
-        u_h = _checked_command(self, self._command_port, u_h)
-        p = xd.value(self._p_group)[0]
+        values = _command_values(self, self._command_port, u_h)
+        p = xd.value(self._p_group).item()
         if p == 0.0:
-            output.SetFromVector(u_h)
+            output.SetFromVector(values)
         else:  # (1 − p*) u_h + p* u_a (eq. 10), in the blend space of the parameters
             prm = self._core.params
             output.SetFromVector(
                 blend_command(
-                    u_h.tolist(),
+                    values,
                     xd.value(self._ua_group).tolist(),
                     p,
                     prm.blend_space,
