@@ -92,6 +92,7 @@ class SubgoalAdjusterCore:
         self._upper = j.upper_array
         self._range = j.range_array
         self._v_max = np.array(self.params.v_max)
+        self._v_max_list = self._v_max.tolist()
         self._range_list = self._range.tolist()
         # (subgoal array, its AEHR boxes (read-only) by (target, last visited)), for the last
         # array seen; replaced as a whole, so a reader never mixes two arrays' boxes
@@ -124,16 +125,12 @@ class SubgoalAdjusterCore:
 
     def reached(self, q: np.ndarray, goal: np.ndarray) -> bool:
         """X = G of eq. 17: ``max_r |q_r − G_r| / range_r ≤ reach_tolerance``."""
+        return self._reached(np.asarray(q, float).tolist(), np.asarray(goal, float).tolist())
+
+    def _reached(self, q: list[float], goal: list[float]) -> bool:
+        """:meth:`reached` of 4 plain floats each."""
         return (
-            max(
-                abs(x - g) / r
-                for x, g, r in zip(
-                    np.asarray(q, float).tolist(),
-                    np.asarray(goal, float).tolist(),
-                    self._range_list,
-                    strict=True,
-                )
-            )
+            max(abs(x - g) / r for x, g, r in zip(q, goal, self._range_list, strict=True))
             <= self.params.reach_tolerance
         )
 
@@ -146,6 +143,23 @@ class SubgoalAdjusterCore:
             return a
         e = error / norm
         return a - max(float(a @ e), 0.0) * e
+
+    def _swai_step(
+        self, rho: np.ndarray, u_h: np.ndarray, goal: np.ndarray, q: np.ndarray, dt: float
+    ) -> np.ndarray:
+        """``ρ + β · swai_action(v_max u_h, G − q) · dt``: eq. 16 over one tick, (4,) rad. The
+        faithful mode (the integrand is the action itself) in plain floats, numpy's operations
+        in numpy's order, so the same numbers."""
+        prm = self.params
+        if prm.swai_mode != "faithful":
+            return rho + prm.beta * self.swai_action(self._v_max * u_h, goal - q) * dt
+        beta = prm.beta
+        return np.array(
+            [
+                r + beta * (v * u) * dt
+                for r, v, u in zip(rho.tolist(), self._v_max_list, u_h.tolist(), strict=True)
+            ]
+        )
 
     def update(
         self,
@@ -203,13 +217,14 @@ class SubgoalAdjusterCore:
         sg = state.subgoals
         released = state.released if target_index == state.released else -1
         goals = sg.subgoals
+        pose = q.tolist()
 
         if not state.in_aehr:
             if target_index < 0 or last_visited < 0 or target_index == last_visited:
                 lo = hi = _NO_BOX
             else:
                 lo, hi = self._cached_box(goals, target_index, last_visited)
-            if lo is _NO_BOX or target_index == released or not _in_box(q, lo, hi):
+            if lo is _NO_BOX or target_index == released or not _in_box(pose, lo, hi):
                 if lo is state.box_lo and hi is state.box_hi and released == state.released:
                     return state
                 return _replace(state, box_lo=lo, box_hi=hi, released=released)
@@ -219,7 +234,7 @@ class SubgoalAdjusterCore:
 
         goal = goals[k]
         retarget = prm.release_on_retarget and 0 <= target_index != k
-        if not _in_box(q, lo, hi) or self.reached(q, goal) or retarget:
+        if not _in_box(pose, lo, hi) or self._reached(pose, goal.tolist()) or retarget:
             # Leave the AEHR or reach G: eq. 18, S <- False.
             new = goal + rho
             if prm.clip_to_joint_space:
@@ -236,24 +251,22 @@ class SubgoalAdjusterCore:
                 num_updates=state.num_updates + 1,
                 last_shift=new - goal,
             )
-        a = self._v_max * u_h
-        rho = rho + prm.beta * self.swai_action(a, goal - q) * dt  # eq. 16, one tick
         return AdjusterState(
             subgoals=sg,
             in_aehr=True,
             index=k,
             box_lo=lo,
             box_hi=hi,
-            rho=rho,
+            rho=self._swai_step(rho, u_h, goal, q, dt),  # eq. 16, one tick
             released=-1,
             num_updates=state.num_updates,
             last_shift=state.last_shift,
         )
 
 
-def _in_box(q: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> bool:
-    """``lo ≤ q ≤ hi`` on every joint (plain floats; NaN bounds are never inside)."""
-    return all(a <= x <= b for x, a, b in zip(q.tolist(), lo.tolist(), hi.tolist(), strict=True))
+def _in_box(q: list[float], lo: np.ndarray, hi: np.ndarray) -> bool:
+    """``lo ≤ q ≤ hi`` on every joint (q as 4 plain floats; NaN bounds are never inside)."""
+    return all(a <= x <= b for x, a, b in zip(q, lo.tolist(), hi.tolist(), strict=True))
 
 
 def _replace(state: AdjusterState, **changes) -> AdjusterState:

@@ -67,7 +67,7 @@ from sc_drake.control.intent import (
 )
 from sc_drake.control.params import AdjustParams, BlendParams, IntentParams
 from sc_drake.control.subgoals import SubgoalSet
-from sc_drake.control.validation import COMMAND_TOLERANCE, check_command, check_index
+from sc_drake.control.validation import COMMAND_TOLERANCE, check_command
 from sc_drake.machine.checks import POSITIVE, check
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.systems.ports import (
@@ -131,12 +131,9 @@ def _eval_index(system: LeafSystem, port, context: Context, size: int) -> int:
     """The subgoal index of a 1-vector ``port`` (-1 = none), validated finite and an integer
     in [-1, size), a failure naming the port."""
     value = eval_finite_values(system, port, context)[0]
-    try:
-        return check_index(port.get_name(), value, size)
-    except ValueError:
-        raise input_error(
-            system, port, f"must be an integer in [-1, {size}), got {value}"
-        ) from None
+    if value != round(value) or not -1 <= value < size:  # check_index's rule (finite here)
+        raise input_error(system, port, f"must be an integer in [-1, {size}), got {value}")
+    return int(value)
 
 
 def _eval_hold(system: LeafSystem, port, context: Context) -> bool:
@@ -463,6 +460,13 @@ class SubgoalAdjuster(LeafSystem):
         state.get_mutable_abstract_state(self._index).set_value(new)
         if new.subgoals is not prev.subgoals:  # the mirrors (a set is never changed in place)
             state.get_mutable_abstract_state(self._subgoals_index).set_value(new.subgoals)
-        xd = state.get_mutable_discrete_state()
-        xd.set_value(self._hold_group, [1.0 if new.in_aehr else 0.0])
-        xd.set_value(self._aehr_group, np.concatenate([new.box_lo, new.box_hi]))
+        # the discrete mirrors only when they changed (constant during a visit; the update's
+        # copy of the state holds the previous values; boxes are never changed in place)
+        if new.in_aehr != prev.in_aehr:
+            state.get_mutable_discrete_state().set_value(
+                self._hold_group, [1.0 if new.in_aehr else 0.0]
+            )
+        if new.box_lo is not prev.box_lo or new.box_hi is not prev.box_hi:
+            state.get_mutable_discrete_state().set_value(
+                self._aehr_group, np.concatenate([new.box_lo, new.box_hi])
+            )
