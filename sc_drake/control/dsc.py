@@ -251,27 +251,36 @@ class DscBlenderCore:
         u_h = check_command("u_h (operator command)", u_h)
         q = check_vector("q (joint positions)", q)
         target = check_vector("target", target)
-        return self.advance(
-            state, u_h.tolist(), q.tolist(), target.tolist(), confidence, hold, check_dt(dt)
+        p, omega, u_a, u_b = self.advance(
+            (state.p, state.omega),
+            u_h.tolist(),
+            q.tolist(),
+            target.tolist(),
+            confidence,
+            hold,
+            check_dt(dt),
         )
+        return BlendState(p=p, omega=omega, u_a=u_a, u_b=u_b)
 
     def advance(
         self,
-        prev: BlendState,
+        prev: tuple[float, float],
         u_h: list[float],
         q: list[float],
         target: list[float],
         confidence: float,
         hold: bool,
         dt: float,
-    ) -> BlendState:
+    ) -> tuple[float, float, np.ndarray, np.ndarray]:
         """:meth:`update` on inputs already validated (the LeafSystem checks its ports once),
         given as plain floats: for 4-vectors numpy's per-call cost dominates. Computes u_a
-        (eq. 11), ω (eq. 12), ζ (eq. 13), p* and u_b (eq. 10) for one tick.
+        (eq. 11), ω (eq. 12), ζ (eq. 13), p* and u_b (eq. 10) for one tick, returned as the
+        fields of a :class:`BlendState`, ``(p*, ω, u_a (4,), u_b (4,))`` (no state object is
+        built on the LeafSystem's path).
 
         Args:
-            prev: the previous :class:`BlendState`; only its p* (for the rate limit) and ω
-                (frozen inside the AEHR) are read.
+            prev: ``(p*, ω)`` of the previous tick (for the rate limit, and ω frozen inside
+                the AEHR).
             u_h: operator command, 4 floats in [−1, 1].
             q: joint positions, 4 floats, rad (finite).
             target: predicted target subgoal, 4 floats, rad (finite).
@@ -279,7 +288,7 @@ class DscBlenderCore:
             hold: True inside the AEHR (Remark 3: p* = p_hold, ω frozen).
             dt: control period, s (> 0).
         """
-        p_prev, omega_prev = prev.p, prev.omega
+        p_prev, omega_prev = prev
         prm = self.params
         error = [g - x for g, x in zip(target, q, strict=True)]  # ε = λ_G − q, rad
         if hold:
@@ -304,4 +313,4 @@ class DscBlenderCore:
         if prm.iota != 1.0:  # ι · x is x itself for ι = 1
             u_a = prm.iota * u_a
         u_b = blend_command(u_h, u_a.tolist(), p, prm.blend_space, prm.valve_deadband)  # eq. 10
-        return BlendState(p=p, omega=omega, u_a=u_a, u_b=np.array(u_b))
+        return p, omega, u_a, np.array(u_b)

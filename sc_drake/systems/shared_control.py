@@ -59,7 +59,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, State
 
 from sc_drake.control.adjust import SubgoalAdjusterCore
-from sc_drake.control.dsc import BlendState, DscBlenderCore, blend_command
+from sc_drake.control.dsc import DscBlenderCore, blend_command
 from sc_drake.control.intent import (
     IntendedSubgoalOracle,
     IntentModel,
@@ -336,31 +336,21 @@ class DscBlender(LeafSystem):
         target = eval_finite_values(self, self._target_port, context)
         confidence = eval_finite_values(self, self._confidence_port, context)[0]
         hold = _eval_hold(self, self._hold_port, context)
+        # the update's copy of the discrete state holds the previous values
+        p_prev = discrete_state.value(self._p_group).item()
+        omega_prev = discrete_state.value(self._omega_group).item()
         try:
-            # the update's copy of the discrete state holds the previous values
-            prev = BlendState(
-                p=discrete_state.value(self._p_group).item(),
-                omega=discrete_state.value(self._omega_group).item(),
-                u_a=None,
-                u_b=None,
-            )  # advance reads only p* and ω of the previous tick
-            new = self._core.advance(
-                prev,
-                u_h,
-                q,
-                target,
-                confidence,
-                hold,
-                self._period,
+            p, omega, u_a, u_b = self._core.advance(
+                (p_prev, omega_prev), u_h, q, target, confidence, hold, self._period
             )
         except ValueError as err:
             raise _reraise(self, err) from None
-        if new.p != prev.p:  # constant inside the AEHR, and at the gate and the cap
-            discrete_state.get_mutable_value(self._p_group)[0] = new.p
-        if new.omega != prev.omega:  # frozen inside the AEHR
-            discrete_state.get_mutable_value(self._omega_group)[0] = new.omega
-        discrete_state.set_value(self._ua_group, new.u_a)
-        discrete_state.set_value(self._ub_group, new.u_b)
+        if p != p_prev:  # constant inside the AEHR, and at the gate and the cap
+            discrete_state.get_mutable_value(self._p_group)[0] = p
+        if omega != omega_prev:  # frozen inside the AEHR
+            discrete_state.get_mutable_value(self._omega_group)[0] = omega
+        discrete_state.set_value(self._ua_group, u_a)
+        discrete_state.set_value(self._ub_group, u_b)
         discrete_state.set_value(self._uh_group, command)  # as read (u_b blends it clipped)
 
     def _calc_blended(self, context: Context, output: BasicVector) -> None:
