@@ -193,8 +193,13 @@ class TransitionDirectionPredictor:
         self._inv_range_values = self._inv_range.tolist()
         # (transition matrix, its filter matrix T' (read-only)), for the last matrix seen
         self._switch: tuple[np.ndarray | None, np.ndarray | None] = (None, None)
-        # (subgoal array, its rows as plain floats), for the last set seen
-        self._rows: tuple[np.ndarray | None, list[list[float]]] = (None, [])
+        # (subgoal array, its rows as plain floats, and as read-only arrays: the targets), for
+        # the last set seen
+        self._rows: tuple[np.ndarray | None, list[list[float]], tuple[np.ndarray, ...]] = (
+            None,
+            [],
+            (),
+        )
 
     # --- helpers -------------------------------------------------------------------------
     def prior(self, subgoals: SubgoalSet, last_visited: int) -> np.ndarray:
@@ -232,17 +237,31 @@ class TransitionDirectionPredictor:
             self._switch = (subgoals.transition, t)
         return t
 
+    def _set_rows(self, subgoals: SubgoalSet) -> tuple[list[list[float]], tuple[np.ndarray, ...]]:
+        """The set's rows as plain floats and as read-only (4,) arrays (the targets the states
+        hold: a state's target is the row itself while the set stays), made once per set (a
+        set is never changed in place)."""
+        array, rows, targets = self._rows
+        if array is not subgoals.subgoals:
+            rows = subgoals.subgoals.tolist()
+            targets = tuple(np.array(row) for row in rows)
+            for target in targets:
+                target.setflags(write=False)
+            self._rows = (subgoals.subgoals, rows, targets)
+        return rows, targets
+
     def _offsets(
         self, subgoals: SubgoalSet, q: list[float]
     ) -> tuple[list[list[float]], list[float]]:
         """The normalised offsets ``d = (λ − q) / range`` (K lists of 4 floats, computed as
         numpy's ``(λ − q) * (1 / range)``) and their ∞-norms ``max_r |d_r|`` (K floats)."""
-        array, rows = self._rows
-        if array is not subgoals.subgoals:  # the set's rows as floats, once per set
-            rows = subgoals.subgoals.tolist()
-            self._rows = (subgoals.subgoals, rows)
-        ir = self._inv_range_values
-        d = [[(s - x) * r for s, x, r in zip(row, q, ir, strict=True)] for row in rows]
+        rows = self._set_rows(subgoals)[0]
+        q0, q1, q2, q3 = q
+        r0, r1, r2, r3 = self._inv_range_values
+        d = [
+            [(s0 - q0) * r0, (s1 - q1) * r1, (s2 - q2) * r2, (s3 - q3) * r3]
+            for s0, s1, s2, s3 in rows
+        ]
         return d, [max(map(abs, row)) for row in d]
 
     def likelihood(self, subgoals: SubgoalSet, q: np.ndarray, u_h: np.ndarray) -> np.ndarray:
@@ -292,7 +311,7 @@ class TransitionDirectionPredictor:
             belief=belief,
             last_visited=last,
             target_index=j,
-            target=subgoals.subgoals[j].copy(),
+            target=self._set_rows(subgoals)[1][j],
             confidence=b[j],
             held=False,
             previous_target_index=previous,
@@ -411,15 +430,14 @@ class TransitionDirectionPredictor:
             belief=belief,
             last_visited=held.last_visited,
             target_index=j,
-            target=subgoals.subgoals[j].copy(),
+            target=self._set_rows(subgoals)[1][j],
             confidence=float(belief[j]),
             held=True,
             previous_target_index=held.previous_target_index,
             held_target=held.held_target,
         )
 
-    @staticmethod
-    def _held(state: IntentState, subgoals: SubgoalSet) -> IntentState:
+    def _held(self, state: IntentState, subgoals: SubgoalSet) -> IntentState:
         """Remark 3: prediction stops; the target is held (its position tracks the set). At
         the onset, revert to the target the adjuster saw (module docstring, step 7). A hold
         that changes nothing (the target's position the same, bit for bit) returns ``state``
@@ -437,7 +455,7 @@ class TransitionDirectionPredictor:
             belief=state.belief,
             last_visited=state.last_visited,
             target_index=j,
-            target=subgoals.subgoals[j].copy(),
+            target=self._set_rows(subgoals)[1][j],
             confidence=float(state.belief[j]),
             held=True,
             previous_target_index=state.target_index,
@@ -474,16 +492,22 @@ class TransitionDirectionPredictor:
     def _fractions(self, u_h: list[float]) -> list[float]:
         """``V(u_h)``: the velocity fraction each of the 4 levers calls for, 4 floats (0 inside
         the dead band, :func:`~sc_drake.machine.valve.lever_to_velocity`)."""
-        db = self.params.valve_deadband
-        return [lever_to_velocity(u, b) for u, b in zip(u_h, db, strict=True)]
+        u0, u1, u2, u3 = u_h
+        b0, b1, b2, b3 = self.params.valve_deadband
+        return [
+            lever_to_velocity(u0, b0),
+            lever_to_velocity(u1, b1),
+            lever_to_velocity(u2, b2),
+            lever_to_velocity(u3, b3),
+        ]
 
     def _commanded(self, fractions: list[float]) -> list[float]:
         """The commanded joint velocity in range-normalised units, ``v_max V(u_h) / range``
         (1/s), 4 floats, from the lever fractions ``V(u_h)`` (:meth:`_fractions`)."""
-        return [
-            v * f * r
-            for v, f, r in zip(self._v_max_values, fractions, self._inv_range_values, strict=True)
-        ]
+        v0, v1, v2, v3 = self._v_max_values
+        f0, f1, f2, f3 = fractions
+        r0, r1, r2, r3 = self._inv_range_values
+        return [v0 * f0 * r0, v1 * f1 * r1, v2 * f2 * r2, v3 * f3 * r3]
 
     def _shortening(self, c: list[float], d: list[list[float]]) -> list[float]:
         """``s_j = c · d_j / max(|d_j|, reach_radius)`` for the commanded ``c`` (4 floats,

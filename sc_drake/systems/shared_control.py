@@ -230,8 +230,9 @@ class IntentPredictor(LeafSystem):
         if new is prev:
             return  # nothing changed: the update's copy of the state holds the previous values
         abstract.set_value(new)
-        xd = state.get_mutable_discrete_state()  # the mirrors (the indices when they changed)
-        xd.set_value(self._target_group, new.target)
+        xd = state.get_mutable_discrete_state()  # the mirrors (target, indices when changed)
+        if new.target is not prev.target:  # a target is the set's row while the set stays
+            xd.set_value(self._target_group, new.target)
         xd.get_mutable_value(self._confidence_group)[0] = new.confidence
         if new.target_index != prev.target_index:
             xd.get_mutable_value(self._index_group)[0] = new.target_index
