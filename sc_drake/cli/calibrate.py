@@ -138,6 +138,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
             f"{f['paper']:6.2f} ± {f['paper_half_width']:4.2f} {f['z']:6.2f}"
         )
     print(f"wall time {result.wall_time:.0f} s")
+    print(result.cost_line())
     for name, path in result.files.items():
         print(f"{name}: {path}")
     if args.install:

@@ -40,6 +40,8 @@ class CalibrationResult:
         n_trials: complete trials (pruned ones not counted).
         wall_time: wall s, over every run of a resumed calibration.
         files: output name -> path.
+        sim_time: simulated s of every finished trial (complete and pruned), summed.
+        n_finished: finished trials (complete and pruned).
     """
 
     best_params: dict[str, float]
@@ -48,6 +50,21 @@ class CalibrationResult:
     n_trials: int
     wall_time: float
     files: dict[str, Path]
+    sim_time: float = 0.0
+    n_finished: int = 0
+
+    def cost_line(self) -> str:
+        """The calibration's cost: simulated s per finished trial, and finished trials per
+        hour of the whole wall time (the skilled demonstrations' identification included)."""
+        if self.n_finished == 0 or self.wall_time <= 0:
+            return "cost: no finished trial"
+        per_trial = self.sim_time / self.n_finished
+        per_hour = 3600.0 * self.n_finished / self.wall_time
+        return (
+            f"cost: {per_trial:.0f} simulated s per trial, {per_hour:.1f} trials per hour "
+            f"({self.n_finished} trials, {self.sim_time:.0f} simulated s in "
+            f"{self.wall_time:.0f} s wall)"
+        )
 
 
 def _in_state(study: Any, *names: str) -> list:
@@ -111,8 +128,17 @@ def write_outputs(
     )
     files["convergence"] = _plot_convergence(complete, out_dir / "calibration_convergence.png")
     files["fit"] = _plot_fit(summary["fitted"], out_dir / "calibration_fit.png")
+    finished = _in_state(study, *FINISHED_STATES)
+    sim_finished = float(sum(t.user_attrs.get("sim_time_s", 0.0) for t in finished))
     return CalibrationResult(
-        best_params, float(best.value), summary["fitted"], len(complete), wall_total, files
+        best_params,
+        float(best.value),
+        summary["fitted"],
+        len(complete),
+        wall_total,
+        files,
+        sim_finished,
+        len(finished),
     )
 
 
