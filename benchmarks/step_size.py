@@ -20,9 +20,11 @@ before the closed-loop comparison was run):
 2. **Rest.** On the same runs, at the logged instants where every joint of both runs is slower
    than :data:`REST_SPEED` (0.01 rad/s), the largest joint difference is at most
    :data:`REST_POSE` (1 mrad) (:func:`rest_error`; no such instant: the criterion fails).
-3. **Soil.** The soil moved in each script cycle, the volume the truck gains from the cycle's
-   start to its end, is within :data:`SOIL_TOL` (5 %) of the reference's, relative to the
-   reference (:func:`soil_moved`). The bucket's peak fill is printed beside it.
+3. **Soil.** The soil moved in each script cycle is within :data:`SOIL_TOL` (5 %) of the
+   reference's, relative to the reference: the bucket's peak fill in the cycle and the volume
+   spilled from its start to its end (:func:`peak_fill`, :func:`gain`), each of them. The
+   script dumps beside the truck, so the truck's gain (0 in every run) would be no measure;
+   it is printed for information.
 4. **Closed loop.** ``sc-drake study --operators N --arms standard --workers W --no-record``
    with the default scenario and its seeds, the plant step changed. Every mean of the
    candidate's ``results.csv`` (arm x cycles group; cycle time and sand, ``cycle_time_s`` and
@@ -136,10 +138,17 @@ def rest_error(ref: dict, run: dict, speed: float = REST_SPEED) -> tuple[float, 
     return float(np.abs(run["q"][:n][rest] - ref["q"][:n][rest]).max()), int(rest.sum())
 
 
-def soil_moved(t: np.ndarray, truck: np.ndarray, edges: np.ndarray) -> np.ndarray:
-    """The truck's gain over each interval [edges[c], edges[c + 1]], m³ (linear between
+def gain(t: np.ndarray, volume: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """A logged volume's gain over each interval [edges[c], edges[c + 1]], m³ (linear between
     logged samples)."""
-    return np.diff(np.interp(edges, t, truck))
+    return np.diff(np.interp(edges, t, volume))
+
+
+def peak_fill(t: np.ndarray, bucket: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """The bucket's largest logged volume in each interval [edges[c], edges[c + 1]), m³."""
+    return np.array(
+        [bucket[(t >= a) & (t < b)].max() for a, b in zip(edges[:-1], edges[1:], strict=True)]
+    )
 
 
 def relative_error(value: np.ndarray, ref: np.ndarray) -> float:
@@ -221,7 +230,7 @@ def open_loop(step_ms: float) -> dict:
     ctx = simulator.get_context()
     log = fine.FindLog(ctx)
     x = log.data().T
-    volumes = {n: parts.logs[n].FindLog(ctx) for n in ("bucket_load", "truck_load")}
+    volumes = {n: parts.logs[n].FindLog(ctx) for n in ("bucket_load", "truck_load", "spilled")}
     cycle = script.total_time / CYCLES
     return {
         "t": log.sample_times().copy(),
@@ -230,25 +239,21 @@ def open_loop(step_ms: float) -> dict:
         "t_soil": volumes["truck_load"].sample_times().copy(),
         "truck": volumes["truck_load"].data()[0].copy(),
         "bucket": volumes["bucket_load"].data()[0].copy(),
+        "spilled": volumes["spilled"].data()[0].copy(),
         "edges": LEAD_IN + cycle * np.arange(CYCLES + 1),
         "rtf": end / wall,
     }
-
-
-def peak_fill(run: dict) -> np.ndarray:
-    """The bucket's peak fill in each script cycle, m³."""
-    e, t = run["edges"], run["t_soil"]
-    return np.array(
-        [run["bucket"][(t >= a) & (t < b)].max() for a, b in zip(e[:-1], e[1:], strict=True)]
-    )
 
 
 def compare_open_loop(ref: dict, run: dict) -> dict:
     """Criteria 1–3 of ``run`` against ``ref`` (figures and whether each holds)."""
     shifts, left = joint_shifts(ref, run)
     rest, n_rest = rest_error(ref, run)
-    moved = [soil_moved(r["t_soil"], r["truck"], r["edges"]) for r in (ref, run)]
-    soil = relative_error(moved[1], moved[0])
+    fill, spill = (
+        [f(r["t_soil"], r[name], r["edges"]) for r in (ref, run)]
+        for f, name in ((peak_fill, "bucket"), (gain, "spilled"))
+    )
+    soil = max(relative_error(fill[1], fill[0]), relative_error(spill[1], spill[0]))
     return {
         "shifts": shifts,
         "left": left,
@@ -256,10 +261,11 @@ def compare_open_loop(ref: dict, run: dict) -> dict:
         "rest": rest,
         "n_rest": n_rest,
         "rest_ok": bool(n_rest > 0 and rest <= REST_POSE),
-        "moved": moved[1],
+        "fill": fill[1],
+        "spill": spill[1],
+        "truck": gain(run["t_soil"], run["truck"], run["edges"]),
         "soil": soil,
         "soil_ok": bool(soil <= SOIL_TOL),
-        "fill": relative_error(peak_fill(run), peak_fill(ref)),
     }
 
 
@@ -298,22 +304,23 @@ def _print_open_loop(steps: list[float]) -> dict:
     print(f"open loop: the scripted dig-and-dump, {CYCLES} cycles, against {steps[0]:g} ms")
     print(
         "| step | shift per joint (swing, boom, stick, bucket) | error left | motion | "
-        "rest: largest difference (instants) | rest | soil moved per cycle | soil | "
-        "peak fill | RTF |"
+        "rest: largest difference (instants) | rest | peak fill per cycle | spilled per cycle | "
+        "largest soil error | soil | truck gain | RTF |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     ref = open_loop(steps[0])
     found = {}
     for step in steps:
         run = ref if step == steps[0] else open_loop(step)
         c = found[step] = compare_open_loop(ref, run)
         shifts = ", ".join(f"{1e3 * s:+.0f}" for s in c["shifts"])
-        moved = ", ".join(f"{1e3 * m:.2f}" for m in c["moved"])
+        litres = {k: ", ".join(f"{1e3 * m:.3f}" for m in c[k]) for k in ("fill", "spill", "truck")}
         print(
             f"| {step:g} ms | {shifts} ms | {1e3 * c['left'].max():.3f} mrad | "
             f"{_yes(c['motion'])} | {1e3 * c['rest']:.3f} mrad ({c['n_rest']}) | "
-            f"{_yes(c['rest_ok'])} | {moved} L ({100 * c['soil']:.2f} %) | "
-            f"{_yes(c['soil_ok'])} | {100 * c['fill']:.2f} % | {run['rtf']:.1f} |",
+            f"{_yes(c['rest_ok'])} | {litres['fill']} L | {litres['spill']} L | "
+            f"{100 * c['soil']:.2f} % | {_yes(c['soil_ok'])} | {litres['truck']} L | "
+            f"{run['rtf']:.1f} |",
             flush=True,
         )
     return found
@@ -369,7 +376,8 @@ def _print_verdict(candidates: list[float], open_loop: dict, studies: dict) -> N
             passed.append(step)
         elif ok is None:
             undecided.append(step)
-        print(f"| {step:g} ms | " + " | ".join(_yes(m) for m in marks) + f" | {_yes(ok)} |")
+        passes = "undecided" if ok is None else _yes(ok)
+        print(f"| {step:g} ms | " + " | ".join(_yes(m) for m in marks) + f" | {passes} |")
     print(f"\nsteps that pass all four: {', '.join(f'{s:g} ms' for s in passed) or 'none'}")
     if [s for s in undecided if not passed or s > max(passed)]:
         print(f"undecided (closed loop not run): {', '.join(f'{s:g} ms' for s in undecided)}")

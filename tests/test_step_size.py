@@ -82,8 +82,10 @@ def test_rest_error_counts_only_where_both_runs_rest(step_size):
 def test_soil_moved_per_cycle_and_its_relative_error(step_size):
     t = np.arange(0, 4.0, 0.02)
     truck = np.where(t >= 1.5, 0.002, 0.0) + np.where(t >= 3.5, 0.003, 0.0)
-    moved = step_size.soil_moved(t, truck, np.array([0.2, 2.2, 4.2 - 0.22]))
-    np.testing.assert_allclose(moved, [0.002, 0.003])
+    edges = np.array([0.2, 2.2, 4.2 - 0.22])
+    np.testing.assert_allclose(step_size.gain(t, truck, edges), [0.002, 0.003])
+    bucket = np.where((t > 1.0) & (t < 1.5), 0.5e-3, 0.0) + np.where(t > 3.0, 0.4e-3, 0.0)
+    np.testing.assert_allclose(step_size.peak_fill(t, bucket, edges), [0.5e-3, 0.4e-3])
     assert step_size.relative_error([0.0021, 0.003], [0.002, 0.003]) == pytest.approx(0.05)
     assert step_size.relative_error([0.0, 0.003], [0.0, 0.003]) == 0.0
     assert step_size.relative_error([0.001], [0.0]) == np.inf
