@@ -2,7 +2,8 @@
 against the threshold and change-point baselines, for 3, 8 and 12 cycles.
 
     python benchmarks/identification_quality.py [--seeds 3] [--tune-seeds 3]
-        [--cycles 3,8,12] [--styles clean,noise,...] [--workers 2] [--only tune,table]
+        [--cycles 3,8,12] [--long-cycles 20] [--styles clean,noise,...] [--workers 2]
+        [--only tune,table]
         [--out benchmarks_out/identification_quality.jsonl]
 
 Prints measured figures; asserts nothing. Two sections, on disjoint seeds:
@@ -31,9 +32,16 @@ them and left out of the tuning section (:mod:`sc_drake.identification.heldout_s
 ``mixed`` (staggered joints, misses and taps, white command noise 0.12 on every sample),
 ``skipping`` (the mixed style with each inner step left out of a cycle with probability 0.2),
 ``revisit`` (the mixed style with the truck pose visited twice a cycle) and ``slow_rate`` (the
-mixed style at 20 Hz). Every demonstration is made from its seed alone, so the
-figures do not depend on ``--workers``. Results are appended to ``--out`` as each demonstration
-finishes, and a rerun with the same ``--out`` skips those already there.
+mixed style at 20 Hz). A second held-out set, written after the first had been measured and
+before any setting was compared on it: ``flowing`` (the mixed style with pauses of 0.1-2.5 s
+and each inner step passed without a pause with probability 0.3), ``blended`` (the project's
+moves with motion noise 0.08, each inner step blended into the next with probability 0.25, so
+that the machine passes by it) and ``tremor`` (the staggered style with taps at 100 Hz, AR(1)
+command noise 0.1 with correlation time 0.15 s, sensor noise 0.003 rad and states quantized to
+0.002 rad); the second set also runs at 20 cycles (``--long-cycles``). Every demonstration
+is made from its seed alone, so the figures do not depend on ``--workers``. Results are
+appended to ``--out`` as each demonstration finishes, and a rerun with the same ``--out``
+skips those already there.
 """
 
 from __future__ import annotations
@@ -74,10 +82,16 @@ from sc_drake.identification.demo_styles import (
     write_rc_csv,
 )
 from sc_drake.identification.heldout_styles import (
+    BlendedDemoParams,
+    FlowingDemoParams,
     MixedDemoParams,
+    TremorDemoParams,
+    generate_blended_demo,
+    generate_flowing_demo,
     generate_mixed_demo,
     generate_revisit_demo,
     generate_skipping_demo,
+    generate_tremor_demo,
 )
 from sc_drake.identification.logio import DemoLog
 from sc_drake.identification.mcv import ALIGNMENTS
@@ -131,9 +145,19 @@ STYLES: dict[str, Callable[[int, int], tuple]] = {
     "skipping": lambda c, s: _synthetic(generate_skipping_demo(_mixed(c), s)),
     "revisit": lambda c, s: _synthetic(generate_revisit_demo(_mixed(c), s)),
     "slow_rate": lambda c, s: _synthetic(generate_mixed_demo(_mixed(c, rate_hz=20.0), s)),
+    # the second held-out set, written before any setting was compared on it
+    "flowing": lambda c, s: _synthetic(generate_flowing_demo(FlowingDemoParams(_mixed(c)), s)),
+    "blended": lambda c, s: _synthetic(
+        generate_blended_demo(BlendedDemoParams(_base(c, command_noise_std=0.03)), s)
+    ),
+    "tremor": lambda c, s: _synthetic(
+        generate_tremor_demo(TremorDemoParams(StaggeredDemoParams(_base(c, rate_hz=100.0))), s)
+    ),
 }
+#: The second held-out set: also run at ``--long-cycles``.
+HELD_OUT_LATER = ("flowing", "blended", "tremor")
 #: Styles that no setting is chosen on: the tuning section leaves them out.
-HELD_OUT = ("mixed", "skipping", "revisit", "slow_rate")
+HELD_OUT = ("mixed", "skipping", "revisit", "slow_rate", *HELD_OUT_LATER)
 
 
 def methods() -> dict[str, IdentificationParams]:
@@ -299,10 +323,17 @@ def _section(
     """Every style x cycle count x seed through ``rows`` (when ``tuning``, the held-out styles
     left out); the results and a summary phrase."""
     styles = [s for s in args.styles if not (tuning and s in HELD_OUT)]
-    tasks = [(s, c, seed) for s in styles for c in args.cycles for seed in seeds]
+    tasks = [(s, c, seed) for s in styles for c in _cycles(args, s) for seed in seeds]
     t0 = time.perf_counter()
     res = _gather(tasks, rows, bounds, out, args.workers)
     return res, f"{len(tasks)} demonstrations, {time.perf_counter() - t0:.0f} s"
+
+
+def _cycles(args: argparse.Namespace, style: str) -> list[int]:
+    """The cycle counts a style runs at: ``--cycles``, and ``--long-cycles`` for the second
+    held-out set."""
+    extra = [c for c in args.long_cycles if style in HELD_OUT_LATER and c not in args.cycles]
+    return list(args.cycles) + extra
 
 
 def tune(args: argparse.Namespace, out: Path | None) -> None:
@@ -361,7 +392,7 @@ def table(args: argparse.Namespace, out: Path | None) -> None:
         print("   | method | cycles | " + " | ".join(h for _, h in cols) + " |")
         print("   |---|---|" + "---|" * len(cols))
         for name in rows:
-            for c in args.cycles:
+            for c in _cycles(args, style):
                 vals = [_mean(res, style, c, name, k) for k, _ in cols]
                 cells = [
                     f"{v:.2f}" if k == "seconds" else f"{v:.1f}"
@@ -375,6 +406,9 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=3, help="reported seeds 0..S-1")
     parser.add_argument("--tune-seeds", type=int, default=3, help="tuning seeds 100..")
     parser.add_argument("--cycles", default="3,8,12")
+    parser.add_argument(
+        "--long-cycles", default="20", help="further cycle counts of the second held-out set"
+    )
     parser.add_argument("--styles", default=",".join(STYLES))
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument(
@@ -393,7 +427,8 @@ def main() -> None:
     args = parser.parse_args()
     try:
         args.cycles = [int(c) for c in args.cycles.split(",")]
-        if any(c < 2 for c in args.cycles):
+        args.long_cycles = [int(c) for c in args.long_cycles.split(",") if c.strip()]
+        if any(c < 2 for c in args.cycles + args.long_cycles):
             raise ValueError
     except ValueError:
         parser.exit(

@@ -59,3 +59,52 @@ def test_bad_values_are_refused():
         MixedDemoParams(skip_probability=1.5)
     with pytest.raises(ValueError, match="noise_std"):
         MixedDemoParams(noise_std=-0.1)
+
+
+# --- the second set ------------------------------------------------------------------------
+
+
+def test_flowing_passes_some_inner_steps_without_a_pause_and_never_the_start():
+    from sc_drake.identification.heldout_styles import FlowingDemoParams, generate_flowing_demo
+
+    d = generate_flowing_demo(FlowingDemoParams(_params(6), flow_probability=0.5), seed=0)
+    assert np.bincount(d.visit_labels).tolist() == [7, 6, 6, 6, 6, 6, 6]
+    flowed = d.arrival_index == d.departure_index
+    assert 0 < np.count_nonzero(flowed) < flowed.size
+    assert not np.any(flowed[d.visit_labels == 0])  # the cycle start always has its pause
+    never = generate_flowing_demo(FlowingDemoParams(_params(3), flow_probability=0.0), seed=0)
+    assert np.all(never.departure_index > never.arrival_index)
+
+
+def test_blended_steps_are_not_reached_and_never_two_in_a_row():
+    from sc_drake.identification.heldout_styles import BlendedDemoParams, generate_blended_demo
+
+    base = SyntheticDemoParams(n_cycles=10)
+    d = generate_blended_demo(BlendedDemoParams(base, blend_probability=0.5), seed=1)
+    labels = d.visit_labels.tolist()
+    counts = np.bincount(labels, minlength=7)
+    assert counts[0] == 11 and counts[1:].min() < 10
+    for a, b in zip(labels[:-1], labels[1:], strict=True):
+        assert (b - a) % 7 in (1, 2), (a, b)
+    np.testing.assert_array_equal(d.subgoals, np.asarray(EXCAVATOR_SUBGOALS))
+    plain = generate_blended_demo(BlendedDemoParams(base, blend_probability=0.0), seed=1)
+    assert np.bincount(plain.visit_labels).tolist() == [11] + [10] * 6
+    with pytest.raises(ValueError, match="overlap"):
+        BlendedDemoParams(overlap=(0.5, 1.0))
+
+
+def test_tremor_noise_is_low_pass_and_the_states_are_quantized():
+    from sc_drake.identification.heldout_styles import TremorDemoParams, generate_tremor_demo
+
+    p = TremorDemoParams(
+        StaggeredDemoParams(SyntheticDemoParams(n_cycles=2, rate_hz=100.0)), quantum=0.005
+    )
+    d = generate_tremor_demo(p, seed=0)
+    assert np.bincount(d.visit_labels).tolist() == [3, 2, 2, 2, 2, 2, 2]
+    x = d.log.states
+    np.testing.assert_allclose(x / 0.005, np.round(x / 0.005), atol=1e-6)
+    # during the first pause the commands are the tremor alone: correlated from sample to sample
+    u = d.log.commands[: d.departure_index[0], 0]
+    assert np.corrcoef(u[:-1], u[1:])[0, 1] > 0.8
+    again = generate_tremor_demo(p, seed=0)
+    np.testing.assert_array_equal(d.log.states, again.log.states)
