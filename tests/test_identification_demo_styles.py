@@ -133,3 +133,19 @@ def test_bad_style_parameters_raise():
         RcLogParams(style="wobbly")
     with pytest.raises(ValueError, match="jitter"):
         RcLogParams(jitter=1.0)
+
+
+def test_omitting_leaves_inner_steps_out_never_two_in_a_row_nor_the_start():
+    from sc_drake.identification.demo_styles import OmittingDemoParams, generate_omitting_demo
+    from sc_drake.identification.synthetic import SyntheticDemoParams
+
+    p = OmittingDemoParams(SyntheticDemoParams(n_cycles=10), probability=0.5)
+    d = generate_omitting_demo(p, seed=0)
+    labels = d.visit_labels.tolist()
+    counts = np.bincount(labels, minlength=7)
+    assert counts[0] == 11 and counts[1:].min() < 10
+    for a, b in zip(labels[:-1], labels[1:], strict=True):
+        assert (b - a) % 7 in (1, 2), (a, b)
+    np.testing.assert_array_equal(d.subgoals, np.asarray(EXCAVATOR_SUBGOALS))
+    none = generate_omitting_demo(OmittingDemoParams(SyntheticDemoParams(n_cycles=3), 0.0), 1)
+    assert np.bincount(none.visit_labels).tolist() == [4, 3, 3, 3, 3, 3, 3]

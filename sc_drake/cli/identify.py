@@ -202,7 +202,9 @@ def clustering_summary(report: dict, clustering: ClusteringParams) -> list[str]:
 def recurrence_summary(report: dict) -> str:
     """One line on the recurrent rule, from ``model.params["recurrence_result"]``."""
     visits = sorted(report["visits_by_cluster"], reverse=True)
-    kept = sum(1 for v in visits if v >= report["min_visits"])
+    kept = sum(report.get("kept_by_cluster", [v >= report["min_visits"] for v in visits]))
+    resting = report.get("n_clusters_dropped_by_dwell", 0)
+    rest = f", {resting} of them as the machine does not rest at them" if resting else ""
     if not report["recurrence_applied"]:
         return (
             f"recurrence: warning: {report['n_events']} switching events in {len(visits)} "
@@ -213,7 +215,7 @@ def recurrence_summary(report: dict) -> str:
         f"recurrence: {report['n_events']} switching events in {len(visits)} clusters, "
         f"visited {', '.join(map(str, visits))} times; a subgoal needs {report['min_visits']} "
         f"visits, so {kept} recur and {report['n_clusters_dropped']} were dropped "
-        f"({report['n_events_dropped']} events)"
+        f"({report['n_events_dropped']} events{rest})"
     )
 
 

@@ -22,6 +22,10 @@ the identification places subgoal poses:
 - **Deepening** (:func:`generate_deepening_demo`): the project's moves, but the waypoints of
   the dig (in the trench, scooped) move by a fixed step per cycle, as they do when a trench
   deepens; the truth is each waypoint's mean over the cycles.
+- **Omitting** (:func:`generate_omitting_demo`): the project's moves, but in every cycle each
+  inner step (waypoints 1 .. K-1) is left out with probability ``probability``, never two in
+  a row: an operator who now and then goes straight on to the next step (from the scoop
+  straight to the truck, say). The truth is still every waypoint.
 
 All return a :class:`~sc_drake.identification.synthetic.SyntheticDemo`, whose ``subgoals``
 (the nominal waypoints) are the truth; per cycle each waypoint is jittered as in the project's
@@ -513,3 +517,50 @@ def write_rc_csv(
         text = "\n".join(lines[:-1]) + "\n" + partial
     Path(path).write_text(text, encoding="utf-8")
     return rc
+
+
+@dataclass(frozen=True)
+class OmittingDemoParams:
+    """Parameters of the omitting style (module docstring).
+
+    Attributes:
+        base: the project's moves, pauses, waypoints and noise.
+        probability: probability that an inner step is left out of a cycle, in [0, 1].
+    """
+
+    base: SyntheticDemoParams = field(default_factory=SyntheticDemoParams)
+    probability: float = 0.2
+
+    def __post_init__(self) -> None:
+        require_fraction(self, "probability")
+
+
+def generate_omitting_demo(
+    params: OmittingDemoParams | None = None, seed: int = 0
+) -> SyntheticDemo:
+    """A demonstration of the omitting style (module docstring).
+
+    Returns:
+        The :class:`SyntheticDemo`; ``visit_labels`` holds the steps visited, so a step left
+        out has no visit in its cycle.
+    """
+    pp = params if params is not None else OmittingDemoParams()
+    p = pp.base
+    rng = np.random.default_rng(seed)
+
+    def move(sim: _Integrator, delta: FloatArray) -> None:
+        sim.run(_move_commands(delta, p, sim.v_max, rng), p.command_noise_std)
+
+    def pause(sim: _Integrator, seconds: float) -> None:
+        sim.run(_pause_commands(seconds, p, rng), p.command_noise_std)
+
+    def plan(n_cycles: int, k: int) -> list[tuple[int, int]]:
+        out, left_out = [], False
+        for c in range(n_cycles):
+            for j in range(k):
+                left_out = j > 0 and not left_out and rng.uniform() < pp.probability
+                if not left_out:
+                    out.append((c, j))
+        return out + [(n_cycles, 0)]
+
+    return _simulate(p, rng, move, pause, plan=plan)

@@ -260,7 +260,12 @@ def plot_visits(model: SubgoalModel, path: str | Path, title: str | None = None)
     if rec and ax_v is not None:
         visits = np.asarray(rec["visits_by_cluster"], dtype=float)
         order = np.argsort(-visits, kind="stable")
-        kept = visits[order] >= rec["min_visits"]
+        by_cluster = rec.get("kept_by_cluster")
+        kept = (
+            np.asarray(by_cluster, dtype=bool)[order]
+            if by_cluster is not None
+            else visits[order] >= rec["min_visits"]
+        )
         ax_v.bar(
             np.arange(visits.size),
             visits[order],

@@ -41,6 +41,17 @@ shows: **a subgoal recurs**, the operator returns to it and switches at it every
    A demonstration of one cycle shows no recurrence (at most the start pose is visited again,
    at the end): when fewer than two clusters reach ``min_visits``, every cluster is kept and
    the report says that the rule could not apply (``recurrence_applied`` false).
+4a. **Rest** (``min_dwell``; 0 switches it off). A task step is a pose the machine is brought
+   to: it stays there, if only for a moment, before the next command pattern. A switch in
+   the middle of a move (one joint of a staggered move starting or stopping while the others
+   run, noise on a moving lever) happens where the machine passes through. Such switches
+   recur too, as the path is about the same every cycle, and the lower ``min_recurrence``
+   that keeps a step left out of some cycles would keep them. The *dwell* of an event is the
+   number of consecutive samples around its pose whose state lies within ``dwell_radius``
+   (eq. 9 units) of that pose, in windows; a cluster is a subgoal only if the median dwell of
+   its events is at least ``min_dwell``. A rest at a pose that is not a step (a hesitation
+   mid-move) passes this test; it is left to the recurrence, as its pose differs from cycle
+   to cycle.
 5. **Location.** A subgoal is the per-joint median of its events' poses (``location``), robust
    to the event of a late joint or a tap that joined a subgoal's cluster; ``"mean"`` takes the
    cluster mean as the paper's stage does.
@@ -105,6 +116,10 @@ class RecurrenceParams:
             recur) or ``"max"`` (visits of the most visited cluster; module docstring, 4).
         min_visits: and at least this many times (>= 1); 2 means "returned to at least once".
         location: ``"median"`` (per-joint median of the events' poses) or ``"mean"``.
+        min_dwell: a subgoal's events have a median dwell of at least this many windows
+            (>= 0; 0: no rest test; module docstring, 4a).
+        dwell_radius: how far from an event's pose the state may be and still dwell there,
+            eq. 9 units (> 0).
         clustering: BNPC of the event poses (spherical, with a spread prior).
     """
 
@@ -117,11 +132,13 @@ class RecurrenceParams:
     location: str = "median"
     reference: str = "median"
     event_level: float = 0.75
+    min_dwell: float = 0.0
+    dwell_radius: float = 0.05
     clustering: ClusteringParams = field(default_factory=_event_clustering)
 
     def __post_init__(self) -> None:
-        require_positive(self, "peak_separation", "rest_reach", "speed_smoothing")
-        require_nonnegative(self, "peak_prominence")
+        require_positive(self, "peak_separation", "rest_reach", "speed_smoothing", "dwell_radius")
+        require_nonnegative(self, "peak_prominence", "min_dwell")
         require_fraction(self, "min_recurrence")
         if not 0.0 < self.event_level <= 1.0:
             raise ValueError(
@@ -144,6 +161,7 @@ class RecurrentSubgoals:
         kept: the cluster ids that are subgoals, (K,).
         locations: each kept cluster's subgoal, (K, m).
         visits: visits of every cluster of the fit (before the rule), (C,).
+        dwell: median dwell of every cluster's events, windows, (C,) (module docstring, 4a).
         min_visits: the visits a cluster needed to be kept (1 if the rule could not apply).
         applied: False if fewer than two clusters recur, so that every cluster was kept.
         clusters: the BNPC fit of all event poses.
@@ -155,18 +173,25 @@ class RecurrentSubgoals:
     kept: IntArray
     locations: FloatArray
     visits: IntArray
+    dwell: FloatArray
     min_visits: int
     applied: bool
     clusters: ClusterResult
 
     def report(self) -> dict[str, object]:
-        """JSON-compatible summary: events, visits per cluster, the threshold, what was dropped."""
+        """JSON-compatible summary: events, visits and dwell per cluster, the thresholds, what
+        was kept and what was dropped."""
+        kept = np.isin(np.arange(self.visits.size), self.kept)
+        resting_out = ~kept & (self.visits >= self.min_visits)
         return {
             "n_events": int(self.event_index.size),
             "n_events_dropped": int(np.count_nonzero(self.event_labels < 0)),
             "visits_by_cluster": [int(v) for v in self.visits],
+            "dwell_by_cluster": [round(float(d), 3) for d in self.dwell],
+            "kept_by_cluster": [bool(k) for k in kept],
             "min_visits": int(self.min_visits),
             "n_clusters_dropped": int(self.visits.size - self.kept.size),
+            "n_clusters_dropped_by_dwell": int(np.count_nonzero(resting_out)),
             "recurrence_applied": bool(self.applied),
         }
 
@@ -215,6 +240,24 @@ def event_poses(events: np.ndarray, speed: np.ndarray, reach: int) -> IntArray:
     return np.unique(out)
 
 
+def dwell_times(states: np.ndarray, index: np.ndarray, radius: float, limit: int) -> FloatArray:
+    """For each sample of ``index``, the number of consecutive samples around it (itself
+    included, at most ``limit`` on either side) whose state lies within ``radius`` of its
+    state (module docstring, 4a), (E,)."""
+    z = np.asarray(states, dtype=float)
+    out = np.empty(len(index))
+    for k, i in enumerate(np.asarray(index, dtype=np.int64)):
+        lo, hi = max(0, int(i) - limit), min(z.shape[0], int(i) + limit + 1)
+        far = np.linalg.norm(z[lo:hi] - z[i], axis=1) > radius
+        j = int(i) - lo
+        before = np.flatnonzero(far[:j])
+        after = np.flatnonzero(far[j + 1 :])
+        start = before[-1] + 1 if before.size else 0
+        stop = j + 1 + after[0] if after.size else hi - lo
+        out[k] = stop - start
+    return out
+
+
 def count_visits(labels: np.ndarray, n_clusters: int) -> IntArray:
     """Visits per cluster: runs of consecutive equal labels, (n_clusters,)."""
     lab = np.asarray(labels, dtype=np.int64)
@@ -222,6 +265,24 @@ def count_visits(labels: np.ndarray, n_clusters: int) -> IntArray:
         return np.zeros(n_clusters, dtype=np.int64)
     runs = lab[np.r_[True, lab[1:] != lab[:-1]]]
     return np.bincount(runs, minlength=n_clusters).astype(np.int64)
+
+
+#: How far the dwell of an event is followed on either side of its pose, in windows.
+DWELL_LIMIT = 5.0
+
+
+def _cluster_dwell(
+    z: np.ndarray,
+    idx: np.ndarray,
+    labels: np.ndarray,
+    k: int,
+    window: int,
+    params: RecurrenceParams,
+) -> FloatArray:
+    """Median dwell of each cluster's events, windows, (k,)."""
+    limit = max(1, int(round(DWELL_LIMIT * window)))
+    per_event = dwell_times(z, idx, params.dwell_radius, limit) / window
+    return np.array([np.median(per_event[labels == c]) for c in range(k)], dtype=float)
 
 
 def recurrent_subgoals(
@@ -261,7 +322,10 @@ def recurrent_subgoals(
     need = max(params.min_visits, int(np.ceil(params.min_recurrence * ref - 1e-9)))
     if not applied:
         need = 1
-    kept = np.flatnonzero(visits >= need).astype(np.int64)
+    dwell = _cluster_dwell(z, idx, clusters.labels, k, window, params)
+    recur = visits >= need
+    rests = dwell >= params.min_dwell if applied else np.ones(k, dtype=bool)
+    kept = np.flatnonzero(recur & rests if np.any(recur & rests) else recur).astype(np.int64)
     labels = np.where(np.isin(clusters.labels, kept), clusters.labels, -1).astype(np.int64)
     reducer = np.median if params.location == "median" else np.mean
     locations = np.array([reducer(poses[labels == c], axis=0) for c in kept])
@@ -272,6 +336,7 @@ def recurrent_subgoals(
         kept=kept,
         locations=locations,
         visits=visits,
+        dwell=dwell,
         min_visits=int(need),
         applied=applied,
         clusters=clusters,
