@@ -1,7 +1,7 @@
 """The plant step by what the study needs: four criteria against a 1 ms reference.
 
     python benchmarks/step_size.py [--steps 1,5,10,20] [--study-steps 20,10,5]
-        [--operators 10] [--workers 2] [--out sc_drake_out/step_size] [--no-study]
+        [--operators 10] [--workers 2] [--out sc_drake_out/step_size] [--no-study | --no-run]
 
 The first of ``--steps`` is the reference (1 ms); the others are the candidates. A candidate
 passes when all four criteria hold (docs/performance.md, "The plant step"; the rule was fixed
@@ -34,7 +34,8 @@ before the closed-loop comparison was run):
 
 The verdict: the largest candidate that passes all four. Finished studies are kept in
 ``OUT/study_<step>ms`` and not run again (a study interrupted part way is continued with
-``sc-drake study --resume``), so a long run can be resumed by running the same command.
+``sc-drake study --resume``), so a long run can be resumed by running the same command;
+``--no-run`` compares the studies already finished and runs none.
 Wall times are information only (the machine may be shared).
 """
 
@@ -269,13 +270,17 @@ def compare_open_loop(ref: dict, run: dict) -> dict:
     }
 
 
-def run_study(step_ms: float, args, out: Path) -> tuple[Path, str]:
+def run_study(step_ms: float, args, out: Path) -> tuple[Path | None, str]:
     """(results.csv of the standard study at ``step_ms``, its wall time as text); run unless
-    finished, continued when a run of it was interrupted."""
+    finished, continued when a run of it was interrupted. With ``--no-run``, (None, "not
+    finished") for a study not finished."""
     folder = out / f"study_{step_ms:g}ms"
     results, wall_file = folder / "results.csv", folder / "wall_time_s.txt"
     if results.is_file():
         return results, (wall_file.read_text().strip() + " s") if wall_file.is_file() else "?"
+    if args.no_run:
+        done = len(list((folder / "operators").glob("*.json"))) if folder.is_dir() else 0
+        return None, f"not finished ({done} of {args.operators} operators)"
     if (folder / "config.pickle").is_file():
         cmd = ["--resume", str(folder)]
     else:
@@ -327,18 +332,20 @@ def _print_open_loop(steps: list[float]) -> dict:
 
 
 def _yes(ok: bool | None) -> str:
-    return "not run" if ok is None else ("yes" if ok else "no")
+    return "pending" if ok is None else ("yes" if ok else "no")
 
 
 def _print_studies(reference: float, steps: list[float], args, out: Path) -> dict:
     print(f"\nclosed loop: the {args.operators}-novice standard study against {reference:g} ms")
     base_path, base_wall = run_study(reference, args, out)
-    base = read_results(base_path)
-    print(f"  {reference:g} ms (reference): {base_wall} wall")
+    print(f"  {reference:g} ms (reference): {base_wall}{' wall' if base_path else ''}")
     found = {}
     for step in steps:
         path, wall = run_study(step, args, out)
-        c = found[step] = compare_study(base, read_results(path))
+        if base_path is None or path is None:
+            print(f"  {step:g} ms: {wall if path is None else f'{wall} wall'}; not compared")
+            continue
+        c = found[step] = compare_study(read_results(base_path), read_results(path))
         print(
             f"  {step:g} ms: {c.compared - len(c.outside)} of {c.compared} means inside the "
             f"{reference:g} ms CIs ({wall} wall)"
@@ -380,7 +387,7 @@ def _print_verdict(candidates: list[float], open_loop: dict, studies: dict) -> N
         print(f"| {step:g} ms | " + " | ".join(_yes(m) for m in marks) + f" | {passes} |")
     print(f"\nsteps that pass all four: {', '.join(f'{s:g} ms' for s in passed) or 'none'}")
     if [s for s in undecided if not passed or s > max(passed)]:
-        print(f"undecided (closed loop not run): {', '.join(f'{s:g} ms' for s in undecided)}")
+        print(f"undecided (closed loop pending): {', '.join(f'{s:g} ms' for s in undecided)}")
     print(f"the default by the rule: {max(passed):g} ms" if passed else "no candidate passes yet")
 
 
@@ -392,6 +399,9 @@ def main() -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", default="sc_drake_out/step_size")
     ap.add_argument("--no-study", action="store_true", help="criteria 1-3 only")
+    ap.add_argument(
+        "--no-run", action="store_true", help="compare the finished studies only; run none"
+    )
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
