@@ -79,8 +79,12 @@ class PlantConfig:
     """The MultibodyPlant of the excavator (welded on the site, PD-controlled joints).
 
     Attributes:
-        time_step: the discrete plant's step, s. 5 ms: joint rates match a 2 ms step within
-            0.1 % (measured) at 2.3× the speed.
+        time_step: the discrete plant's step, s; it must divide the hydraulics period. 10 ms:
+            the largest of 5, 10 and 20 ms that passes the plant-step rule against a 1 ms
+            step (``benchmarks/step_size.py``, docs/performance.md): the joints lag by half
+            a step (5 ms, within one control period), the pose at rest agrees within
+            0.09 mrad, the soil per cycle within 1.2 %, and every mean of the 10-novice
+            study lies inside the 1 ms study's 95 % CI (20 ms fails there: 12 of 14).
         initial_q: initial joint positions, rad, joint order (a carry pose over the trench).
         pd_kp: PD stiffness per joint actuator, N·m/rad. Chosen as I·ω² with I the largest
             diagonal of the mass matrix over the workspace and ω = 100 rad/s, so that tracking
@@ -94,7 +98,7 @@ class PlantConfig:
             with ``kTamsi`` the desired-state input is ignored and the arm does not move).
     """
 
-    time_step: float = 0.005
+    time_step: float = 0.01
     initial_q: tuple[float, ...] = (0.0, 0.35, 1.45, 1.2)
     pd_kp: tuple[float, ...] = (5800.0, 4900.0, 520.0, 30.0)
     pd_kd: tuple[float, ...] = (117.0, 98.0, 10.4, 0.6)
