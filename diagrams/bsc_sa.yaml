@@ -6,7 +6,7 @@ name: bsc_sa
 mode: bsc_sa
 control_period: 0.02
 plant:
-  time_step: 0.005
+  time_step: 0.01
   initial_q: [0.0, 0.35, 1.45, 1.2]
   gravity_compensation: true
 hydraulics:
