@@ -81,22 +81,32 @@ def test_zero_command_holds_under_gravity():
 
 
 def test_dead_band_and_spool_lag():
-    """Inside the dead band nothing moves; 63 % of the steady rate after one tau (±10 %)."""
+    """Inside the dead band nothing moves. The spool: 63 % of the steady rate after one tau
+    (±10 %) at the actuator's rate output; the joint then runs at that rate (±5 %) by the next
+    hydraulic update, whatever the plant step (the reference is held for one period)."""
     _, sim, q = _sim([0.05, -0.08, 0.09, -0.05])
     q0 = q()
     sim.AdvanceTo(2.0)
     assert np.max(np.abs(q() - q0)) < 1e-6
 
     sc = Scenario()
-    tau = sc.hydraulics.spool_tau
+    tau, period = sc.hydraulics.spool_tau, sc.hydraulics.period
     ed, sim, _ = _sim([1.0, 0, 0, 0], None, sc)
-    plant_ctx = ed.plant.GetMyContextFromRoot(sim.get_context())
+    root = sim.get_context()
+    plant_ctx = ed.plant.GetMyContextFromRoot(root)
+    hydraulics = ed.GetSubsystemByName("hydraulics")
+    rate = hydraulics.GetOutputPort("rate")
+    hyd_ctx = hydraulics.GetMyContextFromRoot(root)
     sim.AdvanceTo(tau)
-    v_tau = ed.plant.GetVelocities(plant_ctx)[0]
+    r_tau = rate.Eval(hyd_ctx)[0]
+    sim.AdvanceTo(np.ceil(tau / period - 1e-9) * period)
+    v_next = ed.plant.GetVelocities(plant_ctx)[0]
     sim.AdvanceTo(1.0)
-    v_ss = ed.plant.GetVelocities(plant_ctx)[0]
+    v_ss, r_ss = ed.plant.GetVelocities(plant_ctx)[0], rate.Eval(hyd_ctx)[0]
     assert v_ss == pytest.approx(1.0, rel=0.01)  # the swing motor has no moment arm
-    assert v_tau / v_ss == pytest.approx(1 - np.exp(-1), rel=0.10)
+    assert r_ss == pytest.approx(v_ss, rel=0.01)
+    assert r_tau / r_ss == pytest.approx(1 - np.exp(-1), rel=0.10)
+    assert v_next == pytest.approx(r_tau, rel=0.05)
 
 
 def test_stroke_limits_stop_the_joint():
