@@ -57,6 +57,20 @@ def test_shipped_scenarios_load():
     )
 
 
+def test_a_checkout_reads_its_own_data_folders():
+    """Code run from a source tree (a clone, a worktree on PYTHONPATH) reads that tree's
+    diagrams/ and models/, not an installed copy's, so that code and data agree."""
+    import sc_drake.sim.scenario as scenario_module
+    from sc_drake.sim.builder import models_dir
+    from sc_drake.sim.scenario import diagrams_dir
+
+    root = Path(scenario_module.__file__).resolve().parents[2]
+    if not (root / "pyproject.toml").is_file():
+        pytest.skip("sc_drake is imported from an installed copy")
+    assert diagrams_dir() == root / "diagrams"
+    assert models_dir() == root / "models"
+
+
 def _dump(argv: list[str], path: Path, capsys) -> Scenario:
     assert main([*argv, "--dump-scenario", str(path)]) == 0
     assert f"wrote {path}" in capsys.readouterr().out

@@ -10,7 +10,6 @@ Every function takes the run's :class:`~sc_drake.sim.scenario.Scenario` (its ``p
 from __future__ import annotations
 
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +26,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from sc_drake.machine.conventions import JOINT_NAMES, NUM_JOINTS
-from sc_drake.sim.scenario import Scenario
+from sc_drake.sim.scenario import Scenario, data_dir
 from sc_drake.systems.hydraulic_actuator import HydraulicActuator, reference_hold
 from sc_drake.viz.excavator_viz import CylinderVisualizer
 
@@ -36,12 +35,10 @@ VISUALIZER_NAME = "meshcat_visualizer"
 
 
 def models_dir() -> Path:
-    """Folder of the shipped models (with ``package.xml``): the installed ``sc_drake.models``
-    data package, or the source tree's ``models/`` when run from a clone."""
-    try:
-        return Path(str(resources.files("sc_drake.models")))
-    except ModuleNotFoundError:
-        return Path(__file__).resolve().parents[2] / "models"
+    """Folder of the shipped models (with ``package.xml``): the source tree's ``models/`` when
+    run from a checkout, otherwise the installed ``sc_drake.models`` data package
+    (:func:`~sc_drake.sim.scenario.data_dir`)."""
+    return data_dir("sc_drake.models", "models")
 
 
 def configure_parser(parser: Parser) -> Parser:

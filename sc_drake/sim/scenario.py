@@ -487,17 +487,19 @@ def loadable_schema(cls: type) -> type:
     return twin
 
 
-def _data_dir(package: str, source_folder: str) -> Path:
-    """An installed data package's folder, or the source tree's folder when run from a clone."""
-    try:
-        return Path(str(resources.files(package)))
-    except ModuleNotFoundError:
-        return Path(__file__).resolve().parents[2] / source_folder
+def data_dir(package: str, source_folder: str) -> Path:
+    """The source tree's folder when this code runs from a checkout (a clone, a worktree on
+    ``PYTHONPATH``, an editable install), so that code and data come from the same tree;
+    otherwise the installed data package's folder."""
+    root = Path(__file__).resolve().parents[2]
+    if (root / "pyproject.toml").is_file() and (root / source_folder).is_dir():
+        return root / source_folder
+    return Path(str(resources.files(package)))
 
 
 def diagrams_dir() -> Path:
     """Folder of the shipped YAML scenarios."""
-    return _data_dir("sc_drake.diagrams", "diagrams")
+    return data_dir("sc_drake.diagrams", "diagrams")
 
 
 def shipped_scenarios() -> tuple[str, ...]:
