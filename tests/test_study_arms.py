@@ -17,6 +17,7 @@ from sc_drake.sim.scenario import MODES, Scenario, SharedControlConfig, load_sce
 from sc_drake.study.diagnostics import (
     cycle_diagnostics,
     cycle_fates,
+    monitor_cycle_index,
     monitor_episodes,
     phase_subgoals,
 )
@@ -44,6 +45,7 @@ from sc_drake.study.stats import (
     COMPLETION_COLUMNS,
     completion,
     format_table,
+    group_values,
     summarize,
     write_completion_csv,
 )
@@ -219,6 +221,25 @@ def test_a_cycle_the_monitor_counted_into_the_next_is_lost_in_its_own_group():
     assert comp["bsc", "4-6"].scored == 0  # the results rows still follow the monitor
 
 
+def test_a_timed_out_cycle_leaves_its_own_group_incomplete_not_the_next():
+    """Nine cycles, the fourth abandoned (no monitor cycle): 8 scored cycles. In the monitor's
+    order cycle 7 would stand in for cycle 4 and group 7-9 would lack one; placed by the
+    operator cycle each began in, 4-6 is incomplete and 7-9 holds cycles 7, 8 and 9."""
+    times = [10.0, 11.0, 12.0, 14.0, 15.0, 16.0, 17.0, 18.0]  # cycles 1-3, 5-9
+    dirt = [0.1, 0.2, 0.3, 0.5, 0.6, 0.7, 0.8, 0.9]
+    index = [0, 1, 2, 4, 5, 6, 7, 8]
+    assert group_values(times, dirt, "1-3", index) == pytest.approx((11.0, 0.6))
+    assert group_values(times, dirt, "4-6", index) is None
+    assert group_values(times, dirt, "7-9", index) == pytest.approx((17.0, 2.4))
+    # without the index (results of earlier versions) the n-th scored cycle is cycle n
+    assert group_values(times, dirt, "4-6") == pytest.approx((15.0, 1.8))
+    assert group_values(times, dirt, "7-9") is None
+    # a cycle the monitor counted twice is not a complete group either
+    assert group_values([1.0, 2.0, 3.0], [0.1] * 3, "1-3", [0, 0, 2]) is None
+    rows = summarize([{"bsc": (times, dirt, index)}], {"bsc": 9})
+    assert [(r.cycles, r.n) for r in rows if r.metric == "cycle_time_s"] == [("1-3", 1), ("7-9", 1)]
+
+
 def test_cycle_fates_follow_the_monitor_rule():
     """Four operator cycles (10 s each): the first swings out at 2 s and back at 6 s (scored);
     the second stops short of the truck side (no_truck_swing); the third swings out at 22 s
@@ -243,6 +264,8 @@ def test_cycle_fates_follow_the_monitor_rule():
         (22.0, 31.0),
         (35.0, float("inf")),
     ]
+    # the monitor's two cycles began in operator cycles 0 and 2 (the third never ended)
+    assert monitor_cycle_index(t, swing, recs, 1.0, 0.35) == [0, 2]
     fates = cycle_fates(t, swing, recs, truck_swing=1.0, return_swing=0.35)
     assert [(f.fate, f.reason) for f in fates] == [
         ("scored", ""),

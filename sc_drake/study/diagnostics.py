@@ -210,6 +210,35 @@ def monitor_episodes(
     return episodes
 
 
+def monitor_cycle_index(
+    t: np.ndarray,
+    swing: np.ndarray,
+    operator_cycles,
+    truck_swing: float,
+    return_swing: float,
+) -> list[int]:
+    """Per cycle the task monitor counted (each ended episode of :func:`monitor_episodes`, in
+    order), the index of the operator cycle in which it began (-1: in none of them).
+
+    A cycle the operator abandoned (a timeout) has no monitor cycle, so the monitor's n-th
+    cycle is not always the operator's n-th: this index places each scored cycle in its own
+    group of the protocol (cycles 1–3, 4–6, 7–9).
+
+    Args:
+        t, swing: log times (N,) s and swing angles (N,) rad.
+        operator_cycles: the operator's :class:`~sc_drake.operators.records.CycleRecord` list.
+        truck_swing, return_swing: the monitor's thresholds, rad.
+    """
+    episodes = monitor_episodes(t, swing, truck_swing, return_swing)
+    out = []
+    for start, end in episodes:
+        if not np.isfinite(end):
+            continue
+        owner = [r.index for r in operator_cycles if r.start_time <= start <= r.end_time]
+        out.append(int(owner[0]) if owner else -1)
+    return out
+
+
 def cycle_fates(
     t: np.ndarray,
     swing: np.ndarray,

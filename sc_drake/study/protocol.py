@@ -62,7 +62,12 @@ from sc_drake.operators.params import SKILLED, NovicePopulation, SkillParams
 from sc_drake.operators.practice import practised_demonstrator
 from sc_drake.sim.runs import TrialResult, TrialSpec, run_trial
 from sc_drake.sim.scenario import MODES, Override, Scenario, SharedControlConfig
-from sc_drake.study.diagnostics import cycle_diagnostics, cycle_fates, phase_subgoals
+from sc_drake.study.diagnostics import (
+    cycle_diagnostics,
+    cycle_fates,
+    monitor_cycle_index,
+    phase_subgoals,
+)
 from sc_drake.study.population import resolve_population
 from sc_drake.study.scale import cycle_mass_balance
 from sc_drake.study.settings import StudySettings
@@ -672,6 +677,9 @@ class StageResult:
             reason).
         prediction: how the predicted target followed the intended subgoal
             (:class:`~sc_drake.task.metrics.PredictionMeasures` as a dict; empty in manual).
+        cycle_index: per scored cycle, the operator cycle (0-based) it belongs to
+            (:func:`~sc_drake.study.diagnostics.monitor_cycle_index`), which sets its group;
+            empty: the n-th scored cycle is the n-th cycle (results of earlier versions).
     """
 
     stage: str
@@ -683,6 +691,7 @@ class StageResult:
     target_changes_per_cycle: float = float("nan")
     fates: list[dict] = field(default_factory=list)
     prediction: dict = field(default_factory=dict)
+    cycle_index: list[int] = field(default_factory=list)
 
 
 @dataclass
@@ -818,13 +827,17 @@ def _stage(trial, stage: str, roles, nominal) -> StageResult:
         extra = {k: v for k, v in balance.get(d.cycle, {}).items() if k not in ("cycle", "outcome")}
         rows.append({**d.as_dict(), **extra})
     t_log, x_log = trial.logs["state"]
-    fates = cycle_fates(
+    swing_rule = (
         t_log,
         x_log[:, 0],
         trial.operator_cycles,
         trial.scenario.monitor.truck_swing,
         trial.scenario.monitor.return_swing,
     )
+    fates = cycle_fates(*swing_rule)
+    index = monitor_cycle_index(*swing_rule)
+    if len(index) != len(trial.cycles):  # the monitor stopped early: keep the cycle order
+        index = list(range(len(trial.cycles)))
     return StageResult(
         stage=stage,
         cycle_times=[c.cycle_time for c in trial.cycles],
@@ -835,6 +848,7 @@ def _stage(trial, stage: str, roles, nominal) -> StageResult:
         target_changes_per_cycle=float(changes),
         fates=[f.as_dict() for f in fates],
         prediction=prediction,
+        cycle_index=index,
     )
 
 

@@ -233,7 +233,10 @@ def write_outputs(
 ) -> StudyResult:
     """Tables, figures and ``study.json`` from the operators' results (in operator order)."""
     arms = config.settings.arms
-    per_op = [{s: (r.stages[s].cycle_times, r.stages[s].dirt_kg) for s in arms} for r in operators]
+    per_op = [
+        {s: (r.stages[s].cycle_times, r.stages[s].dirt_kg, r.stages[s].cycle_index) for s in arms}
+        for r in operators
+    ]
     per_op_out = [
         {
             s: (
@@ -241,6 +244,7 @@ def write_outputs(
                 r.stages[s].dirt_kg,
                 r.stages[s].outcomes,
                 r.stages[s].fates,
+                r.stages[s].cycle_index,
             )
             for s in arms
         }
@@ -330,6 +334,7 @@ def _operator_summary(r: OperatorResult) -> dict:
                 "target_changes_per_cycle": st.target_changes_per_cycle,
                 "prediction": st.prediction,
                 "fates": st.fates,
+                "cycle_index": st.cycle_index,
                 "diagnostics": st.diagnostics,
             }
             for s, st in r.stages.items()

@@ -67,16 +67,33 @@ def mean_ci95(values: np.ndarray) -> tuple[float, float, float]:
     return m, m - half, m + half
 
 
-def group_values(cycle_times: list[float], dirt_kg: list[float], group: str):
-    """(mean cycle time s, dirt kg summed) of a group, or None if it is incomplete."""
+def group_values(
+    cycle_times: list[float],
+    dirt_kg: list[float],
+    group: str,
+    cycle_index: list[int] | None = None,
+):
+    """(mean cycle time s, dirt kg summed) of a group ``"a-b"`` (cycles a..b, 1-based), or
+    None if it is incomplete.
+
+    With ``cycle_index`` (the operator cycle, 0-based, of each scored cycle) the group holds
+    the scored cycles of its own cycles and is complete when each of them was scored once;
+    without it (or empty) the n-th scored cycle stands for cycle n.
+    """
     a, b = (int(x) for x in group.split("-"))
-    if len(cycle_times) < b:
+    if not cycle_index:
+        if len(cycle_times) < b:
+            return None
+        return float(np.mean(cycle_times[a - 1 : b])), float(np.sum(dirt_kg[a - 1 : b]))
+    mine = [i for i, c in enumerate(cycle_index) if a - 1 <= c <= b - 1]
+    if sorted(cycle_index[i] for i in mine) != list(range(a - 1, b)):
         return None
-    return float(np.mean(cycle_times[a - 1 : b])), float(np.sum(dirt_kg[a - 1 : b]))
+    return float(np.mean([cycle_times[i] for i in mine])), float(np.sum([dirt_kg[i] for i in mine]))
 
 
 def summarize(per_operator: list[dict[str, tuple[list[float], list[float]]]], cycles: dict):
-    """Long-form rows from each operator's ``{stage: (cycle_times, dirt_kg)}``.
+    """Long-form rows from each operator's ``{stage: (cycle_times, dirt_kg)}`` or
+    ``{stage: (cycle_times, dirt_kg, cycle_index)}`` (:func:`group_values`).
 
     Args:
         per_operator: one dict per operator.
@@ -87,7 +104,8 @@ def summarize(per_operator: list[dict[str, tuple[list[float], list[float]]]], cy
         for group in GROUPS[: n_cycles // 3]:
             times, dirt = [], []
             for op in per_operator:
-                g = group_values(*op[stage], group)
+                times_s, dirt_kg, *index = op[stage]
+                g = group_values(times_s, dirt_kg, group, index[0] if index else None)
                 if g is not None:
                     times.append(g[0])
                     dirt.append(g[1])
@@ -158,9 +176,11 @@ def _tally(counts: dict[str, int]) -> str:
 
 
 def completion(per_operator: list[dict], cycles: dict) -> list[Completion]:
-    """Per arm and group, from each operator's ``{stage: (cycle_times, dirt_kg, outcomes)}``
-    or ``{stage: (cycle_times, dirt_kg, outcomes, fates)}`` (fates: one dict of
-    :class:`~sc_drake.study.diagnostics.CycleFate` per operator cycle)."""
+    """Per arm and group, from each operator's ``{stage: (cycle_times, dirt_kg, outcomes)}``,
+    ``{stage: (cycle_times, dirt_kg, outcomes, fates)}`` (fates: one dict of
+    :class:`~sc_drake.study.diagnostics.CycleFate` per operator cycle) or
+    ``{stage: (cycle_times, dirt_kg, outcomes, fates, cycle_index)}`` (``scored`` then counts
+    the operators with a results row, as :func:`summarize` places the scored cycles)."""
     out = []
     for stage, n_cycles in cycles.items():
         for group in GROUPS[: n_cycles // 3]:
@@ -171,11 +191,12 @@ def completion(per_operator: list[dict], cycles: dict) -> list[Completion]:
             phases: dict[str, int] = {}
             accepted: dict[str, int] = {}
             for op in per_operator:
-                times, _, outcomes = op[stage][:3]
+                times, dirt, outcomes = op[stage][:3]
                 fates = op[stage][3] if len(op[stage]) > 3 else []
+                index = op[stage][4] if len(op[stage]) > 4 else None
                 got = outcomes[a - 1 : b]
                 timeouts += sum(o == "timeout" for o in got)
-                scored += len(times) >= b
+                scored += group_values(times, dirt, group, index) is not None
                 mine = fates[a - 1 : b]
                 if fates:  # the operator's own cycles of the group, each scored
                     done += len(mine) == b - a + 1 and all(f["fate"] == "scored" for f in mine)

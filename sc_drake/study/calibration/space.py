@@ -42,7 +42,7 @@ import numpy as np
 
 from sc_drake.machine.conventions import LB_PER_KG
 from sc_drake.operators.params import NOVICE_POPULATION, TEMPO_BOUNDS, NovicePopulation
-from sc_drake.study.stats import CALIBRATED_TARGETS, PAPER, mean_ci95
+from sc_drake.study.stats import CALIBRATED_TARGETS, PAPER, group_values, mean_ci95
 
 #: The calibrated quantities: (stage, cycles, metric) keys of the paper's table.
 TARGETS: tuple[tuple[str, str, str], ...] = CALIBRATED_TARGETS
@@ -126,17 +126,12 @@ def group_stats(
         ``cycle_time_s``, lb per group for ``dirt_lb``) and their number; NaNs and 0 when
         none did.
     """
-    a, b = (int(x) for x in group.split("-"))
     vals = []
     for op in per_op:
-        times, dirt = op[stage]
-        if len(times) < b:
+        g = group_values(*op[stage], group)
+        if g is None:
             continue
-        vals.append(
-            float(np.mean(times[a - 1 : b]))
-            if metric == "cycle_time_s"
-            else float(np.sum(dirt[a - 1 : b])) * LB_PER_KG
-        )
+        vals.append(g[0] if metric == "cycle_time_s" else g[1] * LB_PER_KG)
     if not vals:
         return math.nan, math.nan, math.nan, 0
     m, lo, hi = mean_ci95(np.array(vals))
