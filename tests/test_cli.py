@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from sc_drake.cli import main
+from sc_drake.sim.run_document import RunDocument, load_run
 from sc_drake.sim.scenario import Scenario, dump_scenario, load_scenario
 
 
@@ -48,7 +49,9 @@ def test_shipped_scenarios_load():
     defaults, so they run the same trials as ``Scenario(mode=...)``."""
     for mode in ("manual", "bsc", "bsc_sa"):
         assert load_scenario(mode) == Scenario(name=mode, mode=mode)
-    demo = load_scenario("demo")
+    assert load_scenario("demo") == Scenario(name="demo")
+    demo = load_run("demo")
+    assert demo.scenario == "demo"
     assert (demo.operator.spec, demo.operator.seed, demo.operator.cycles) == ("novice:1", 7, 9)
     assert (demo.demonstrator.spec, demo.demonstrator.seed, demo.demonstrator.cycles) == (
         "skilled_practice",
@@ -63,6 +66,12 @@ def _dump(argv: list[str], path: Path, capsys) -> Scenario:
     return load_scenario(path)
 
 
+def _dump_run(argv: list[str], path: Path, capsys) -> RunDocument:
+    assert main([*argv, "--dump-run", str(path)]) == 0
+    assert f"wrote {path}" in capsys.readouterr().out
+    return load_run(path)
+
+
 def _dump_study(argv: list[str], path: Path, capsys):
     from sc_drake.study.settings import load_study
 
@@ -75,14 +84,13 @@ def test_dump_scenario_writes_the_effective_scenario_and_runs_nothing(tmp_path, 
     """``--dump-scenario FILE``: the scenario with the options applied is written, exit 0, and
     no output folder is made."""
     out = tmp_path / "never"
-    sim = _dump(
-        ["simulate", "--mode", "bsc", "--operator", "novice:2", "--seed", "5", "--cycles", "2"]
-        + ["--preset", "tuned", "--out", str(out)],
-        tmp_path / "sim.yaml",
-        capsys,
-    )
+    argv = ["simulate", "--mode", "bsc", "--operator", "novice:2", "--seed", "5", "--cycles", "2"]
+    argv += ["--preset", "tuned", "--out", str(out)]
+    sim = _dump(argv, tmp_path / "sim.yaml", capsys)
     assert sim.mode == "bsc" and sim.shared_control.preset == "tuned"
-    assert (sim.operator.spec, sim.operator.seed, sim.operator.cycles) == ("novice:2", 5, 2)
+    run = _dump_run(argv, tmp_path / "sim_run.yaml", capsys)
+    assert run.scenario == sim
+    assert (run.operator.spec, run.operator.seed, run.operator.cycles) == ("novice:2", 5, 2)
     st = _dump_study(
         ["study", "--operators", "3", "--arms", "manual,bsc_tuned", "--no-record"]
         + ["--population", "hand", "--assisted-cycles", "4", "--out", str(out)],
@@ -103,9 +111,11 @@ def test_dump_scenario_writes_the_effective_scenario_and_runs_nothing(tmp_path, 
     ).study
     assert oracle.arms == ("manual", "bsc", "bsc_sa", "bsc_oracle", "bsc_sa_oracle")
     assert oracle.demonstrator == "skilled_practice"
-    demo = _dump(["demo", "--cycles", "1", "--out", str(out)], tmp_path / "demo.yaml", capsys)
+    argv = ["demo", "--cycles", "1", "--out", str(out)]
+    demo = _dump_run(argv, tmp_path / "demo.yaml", capsys)
     assert demo.operator.cycles == 1 and demo.demonstrator.cycles == 1
     assert demo.operator.seed == 7 and demo.demonstrator.seed == 11
+    assert demo.scenario == _dump(argv, tmp_path / "demo_scenario.yaml", capsys)
     assert not out.exists()
 
 
@@ -168,16 +178,17 @@ def test_demo_subgoal_rule_is_its_option(tmp_path: Path, recwarn):
     """The demo's subgoal rule is ``--subgoal-rule`` (default: the study's, recurrent); an
     older-format scenario's study section gives it when the option does not, with a warning."""
     from sc_drake.cli import build_parser
-    from sc_drake.cli.demo import demo_subgoal_rule
+    from sc_drake.cli.demo import demo_inputs, demo_subgoal_rule
     from sc_drake.sim.scenario import LegacyScenarioWarning, read_scenario
 
     parse = build_parser().parse_args
-    assert demo_subgoal_rule(parse(["demo"])) == "recurrent"
-    assert demo_subgoal_rule(parse(["demo", "--subgoal-rule", "paper"])) == "paper"
+    assert demo_subgoal_rule(parse(["demo"])) == ("recurrent", "")
+    assert demo_subgoal_rule(parse(["demo", "--subgoal-rule", "paper"]))[0] == "paper"
     old = tmp_path / "old.yaml"
     old.write_text("name: demo\nstudy:\n  subgoal_rule: paper\n")
     read = read_scenario(old)
-    assert demo_subgoal_rule(parse(["demo", "--scenario", str(old)]), read) == "paper"
+    assert demo_subgoal_rule(parse(["demo", "--scenario", str(old)]), read)[0] == "paper"
+    assert demo_inputs(parse(["demo", "--scenario", str(old)]))[1] == "paper"
     assert recwarn.pop(LegacyScenarioWarning)
     args = parse(["demo", "--scenario", str(old), "--subgoal-rule", "recurrent"])
-    assert demo_subgoal_rule(args, read) == "recurrent"
+    assert demo_subgoal_rule(args, read)[0] == "recurrent"

@@ -24,7 +24,7 @@ from hypothesis import strategies as st
 from sc_drake.cli import checks as cli_checks
 from sc_drake.cli import main
 from sc_drake.machine.checks import check_count
-from sc_drake.sim.scenario import OperatorConfig
+from sc_drake.sim.run_document import OperatorConfig
 from sc_drake.soil.params import SoilParams
 from sc_drake.study.calibrate import CalibrationConfig
 from sc_drake.study.settings import StudySettings

@@ -257,9 +257,15 @@ def replace_scenario(scenario, what: str, **changes):
 
 def scenario_from_args(args: argparse.Namespace, default, edit: Callable | None = None):
     """The effective scenario of a subcommand: ``--scenario`` (``default`` without it: see
-    :func:`load_scenario_arg`), then ``--mode`` where the subcommand has it and it is given,
-    then ``edit`` (the subcommand's other options; None: none), then ``--preset``."""
+    :func:`load_scenario_arg`), then its options (:func:`with_scenario_options`)."""
     scenario = load_scenario_arg(getattr(args, "scenario", None), default)
+    return with_scenario_options(args, scenario, edit)
+
+
+def with_scenario_options(args: argparse.Namespace, scenario, edit: Callable | None = None):
+    """``scenario`` changed by a subcommand's options: ``--mode`` where the subcommand has it
+    and it is given, then ``edit`` (the subcommand's other options; None: none), then
+    ``--station``/``--lcm-url`` and ``--preset``."""
     mode = getattr(args, "mode", None)
     if mode:
         scenario = replace_scenario(scenario, "--mode", mode=mode)

@@ -1,8 +1,8 @@
 """``sc-drake demo``: the main job (demonstration, identification, three assisted modes).
 
 ``demo`` has one option left out of its ``--help`` (for smoke tests): ``--cycles N`` (an
-integer >= 1, default the scenario's 9) sets the cycles of each novice trial to N and those of
-the skilled demonstration to min(3, N).
+integer >= 1, default the run document's 9) sets the cycles of each novice trial to N and
+those of the skilled demonstration to min(3, N).
 """
 
 from __future__ import annotations
@@ -17,37 +17,51 @@ from sc_drake.cli.common import (
     add_out_argument,
     add_scenario_arguments,
     add_subgoal_rule_argument,
-    dry_run_or_dump_done,
-    load_scenario_arg,
-    read_scenario_arg,
+    dry_run_done,
+    dump_scenario_done,
     with_preset,
+)
+from sc_drake.cli.run_args import (
+    add_run_arguments,
+    dump_run_done,
+    operators_note,
+    run_inputs,
+    warn_older_format,
 )
 
 
-def demo_scenario(args: argparse.Namespace, read=None):
-    """The effective scenario of ``demo``: the ``--scenario`` file ``read`` (default: the
-    shipped ``demo`` scenario), then ``--cycles`` and ``--preset`` where given."""
-    from sc_drake.study.demo import DEMO_SCENARIO, with_cycles
+def demo_inputs(args: argparse.Namespace):
+    """The effective run document of ``demo`` (its scenario inline) and its subgoal rule:
+    ``--run`` (default: the shipped ``demo`` run document), its scenario replaced by
+    ``--scenario`` when given, then ``--cycles`` and ``--preset`` where given; the rule of
+    :func:`demo_subgoal_rule`. An older-format scenario file is said in one warning line.
 
-    scenario = load_scenario_arg(None, DEMO_SCENARIO) if read is None else read.scenario
+    Returns:
+        ``(RunDocument, subgoal rule)``.
+    """
+    import dataclasses
+
+    from sc_drake.study.demo import DEMO_RUN, DEMO_SCENARIO
+
+    run, read = run_inputs(args, DEMO_RUN, DEMO_SCENARIO)
+    rule, note = demo_subgoal_rule(args, read)
+    warn_older_format(read, [operators_note(read, args.run is not None), note])
     if args.cycles is not None:
-        scenario = with_cycles(scenario, args.cycles)
-    return with_preset(scenario, args.preset)
+        run = run.with_cycles(args.cycles)
+    return dataclasses.replace(run, scenario=with_preset(run.scenario, args.preset)), rule
 
 
-def demo_subgoal_rule(args: argparse.Namespace, read=None) -> str:
+def demo_subgoal_rule(args: argparse.Namespace, read=None) -> tuple[str, str]:
     """The demo's subgoal rule: ``--subgoal-rule``; without it the one an older-format
-    ``--scenario`` file's study section gives (``read``; said in one warning line), else the
-    study's default, ``recurrent``."""
-    import warnings
-
+    scenario file's study section gives (``read``), else the study's default,
+    ``recurrent``; and what the warning line says of that section (empty: ``read`` has
+    none)."""
     from sc_drake.identification.identify import DEFAULT_SUBGOAL_RULE
-    from sc_drake.sim.scenario import LegacyScenarioWarning
     from sc_drake.study.settings import legacy_settings
 
-    rule = args.subgoal_rule
-    if read is not None and read.legacy:
-        what = "is not read (--subgoal-rule gives the rule)"
+    rule, note = args.subgoal_rule, ""
+    if read is not None and "study" in read.legacy:
+        note = "its study section is not read (--subgoal-rule gives the rule)"
         if rule is None:
             try:
                 rule = legacy_settings(read).subgoal_rule
@@ -55,25 +69,24 @@ def demo_subgoal_rule(args: argparse.Namespace, read=None) -> str:
                 raise CliError(
                     f"--scenario: expected a scenario YAML file, got {args.scenario!r} ({err})"
                 ) from None
-            what = f"gives the demo's subgoal rule ({rule}); give it as --subgoal-rule instead"
-        warnings.warn(
-            f"{read.source}: a scenario file of the older format: its study section {what}",
-            LegacyScenarioWarning,
-            stacklevel=2,
-        )
-    return rule or DEFAULT_SUBGOAL_RULE
+            note = (
+                f"its study section gives the demo's subgoal rule ({rule}); give it as "
+                "--subgoal-rule instead"
+            )
+    return rule or DEFAULT_SUBGOAL_RULE, note
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
     """Run the main job."""
     from sc_drake.study.demo import run_demo
 
-    read = None if args.scenario is None else read_scenario_arg(args.scenario)
-    scenario = demo_scenario(args, read)
-    rule = demo_subgoal_rule(args, read)
-    if dry_run_or_dump_done(args, scenario):
+    run, rule = demo_inputs(args)
+    if dry_run_done(args):
         return 0
-    return run_demo(Path(args.out), scenario, subgoal_rule=rule)
+    dumped = dump_scenario_done(args, run.scenario)
+    if dump_run_done(args, run) or dumped:
+        return 0
+    return run_demo(Path(args.out), run, subgoal_rule=rule)
 
 
 def add_parser(sub) -> None:
@@ -81,12 +94,15 @@ def add_parser(sub) -> None:
         "demo",
         help="the main job: demonstration → subgoals → assisted trials",
         description="The main job: a skilled demonstration, subgoals identified from it, one "
-        "novice in manual, bsc and bsc_sa. The effective scenario is written to "
-        "OUT/scenario.yaml and the subgoal rule to OUT/demo.json (--scenario "
-        "OUT/scenario.yaml with that --subgoal-rule runs it again).",
+        "novice in manual, bsc and bsc_sa; the operators are those of the run document "
+        "(--run, the shipped demo one by default), in the scenario it names or --scenario. "
+        "The two documents it runs with are written to OUT/run.yaml and OUT/scenario.yaml, "
+        "the subgoal rule to OUT/demo.json (--run OUT/run.yaml with that --subgoal-rule runs "
+        "it again).",
     )
     add_out_argument(p, "demo")
-    add_scenario_arguments(p, "the shipped demo scenario")
+    add_run_arguments(p, "the shipped demo run document")
+    add_scenario_arguments(p, "the one --run names, the shipped demo scenario")
     # a short demo (smoke tests); documented in the module docstring
     p.add_argument("--cycles", type=parse_count, default=None, help=argparse.SUPPRESS)
     add_subgoal_rule_argument(p, "recurrent")

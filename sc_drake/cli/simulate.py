@@ -1,9 +1,10 @@
-"""``sc-drake simulate``: the closed loop of a scenario with its simulated operator, its logs
-and figures."""
+"""``sc-drake simulate``: the closed loop of a scenario with the simulated operator of a run
+document, its logs and figures."""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 from pathlib import Path
 
@@ -23,50 +24,67 @@ from sc_drake.cli.common import (
     add_out_argument,
     add_scenario_arguments,
     add_station_arguments,
-    dry_run_or_dump_done,
+    dry_run_done,
+    dump_scenario_done,
     load_subgoals_arg,
     print_cycles,
     replace_scenario,
-    scenario_from_args,
     start_meshcat,
+    with_scenario_options,
+)
+from sc_drake.cli.run_args import (
+    add_run_arguments,
+    dump_run_done,
+    operators_note,
+    run_inputs,
+    warn_older_format,
 )
 
 #: The mode (and shipped scenario) of ``simulate`` without ``--mode`` or ``--scenario``.
 DEFAULT_MODE = "bsc_sa"
 
 
-def simulate_scenario(args: argparse.Namespace):
-    """The effective scenario of ``simulate``: ``--scenario`` (default: the shipped scenario of
-    ``--mode``, ``bsc_sa`` without it), then ``--mode``, ``--operator``, ``--seed``,
-    ``--cycles`` and ``--preset`` where given."""
+def simulate_run(args: argparse.Namespace):
+    """The effective run document of ``simulate``, its scenario inline: ``--run`` (default:
+    every value its default), its scenario replaced by ``--scenario`` (a run document that
+    names none: the shipped scenario of ``--mode``, ``bsc_sa`` without it), then ``--mode``,
+    ``--station``, ``--lcm-url`` and ``--preset`` on the scenario and ``--operator``,
+    ``--seed``, ``--cycles`` on the operator, where given. An older-format scenario file is
+    said in one warning line."""
+    from sc_drake.sim.scenario import legacy_note
+
+    run, read = run_inputs(args, None, args.mode or DEFAULT_MODE)
+    warn_older_format(
+        read, [operators_note(read, args.run is not None), legacy_note(read, ("study",))]
+    )
     changes = {
         key: value
         for key, value in (("spec", args.operator), ("seed", args.seed), ("cycles", args.cycles))
         if value is not None
     }
-
-    def edit(scenario):
-        if not changes:
-            return scenario
-        operator = replace_scenario(scenario.operator, "--operator/--seed/--cycles", **changes)
-        return replace_scenario(scenario, "--operator", operator=operator)
-
-    return scenario_from_args(args, args.mode or DEFAULT_MODE, edit)
+    operator = replace_scenario(run.operator, "--operator/--seed/--cycles", **changes)
+    scenario = with_scenario_options(args, run.scenario)
+    return dataclasses.replace(run, scenario=scenario, operator=operator)
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
+    from sc_drake.sim.run_document import save_run
     from sc_drake.sim.runs import TrialSpec, run_trial, write_demo_log
     from sc_drake.sim.scenario import save_scenario
     from sc_drake.viz.figures import plot_blending_signals, plot_subgoal_adjustment
     from sc_drake.viz.recording import save_static_html
 
-    scenario = simulate_scenario(args)
-    mode, op = scenario.mode, scenario.operator
+    run = simulate_run(args)
+    scenario, mode, op = run.scenario, run.scenario.mode, run.operator
     subgoals = load_subgoals_arg(args.subgoals)
     needs_subgoals = mode != "manual" and subgoals is None
-    if needs_subgoals and (args.dump_scenario is None or args.dry_run):
+    dumping = args.dump_scenario is not None or args.dump_run is not None
+    if needs_subgoals and (not dumping or args.dry_run):
         raise CliError(f"--mode {mode} needs --subgoals subgoals.json")
-    if dry_run_or_dump_done(args, scenario):
+    if dry_run_done(args):
+        return 0
+    dumped = dump_scenario_done(args, scenario)
+    if dump_run_done(args, run) or dumped:
         return 0
     meshcat = start_meshcat(args.port) if (args.meshcat or args.record) else None
     if meshcat is not None:
@@ -82,6 +100,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     print(f"wrote {save_scenario(scenario, out / 'scenario.yaml')}")
+    print(f"wrote {save_run(dataclasses.replace(run, scenario='scenario.yaml'), out / 'run.yaml')}")
     run_json = out / f"{mode}_run.json"
     shared = scenario.shared_control.to_params()
     run_json.write_text(
@@ -130,9 +149,10 @@ def add_parser(sub) -> None:
     p = sub.add_parser(
         "simulate",
         help="run the closed loop with a simulated operator",
-        description="Run the closed loop of a scenario with its simulated operator; the "
-        "options given override the scenario's values. The effective scenario is written to "
-        "OUT/scenario.yaml (--scenario OUT/scenario.yaml --subgoals FILE runs it again).",
+        description="Run the closed loop of a scenario with a simulated operator: those of "
+        "the run document (--run), or --scenario; the options given override their values. "
+        "The two documents it runs with are written to OUT/run.yaml and OUT/scenario.yaml "
+        "(--run OUT/run.yaml --subgoals FILE runs it again).",
     )
     p.add_argument(
         "--mode",
@@ -144,17 +164,19 @@ def add_parser(sub) -> None:
         "--operator",
         type=parse_operator,
         default=None,
-        help="skilled | skilled_practice | novice:SEED (default: the scenario's, novice:1)",
+        help="skilled | skilled_practice | novice:SEED (default: the run document's, novice:1)",
     )
     p.add_argument(
         "--subgoals", type=parse_input_file, default=None, help="SubgoalModel JSON (from identify)"
     )
-    p.add_argument("--cycles", type=parse_count, default=None, help="default: the scenario's (9)")
+    p.add_argument(
+        "--cycles", type=parse_count, default=None, help="default: the run document's (9)"
+    )
     p.add_argument(
         "--seed",
         type=parse_seed,
         default=None,
-        help="operator's behaviour seed (default: the scenario's, 0)",
+        help="operator's behaviour seed (default: the run document's, 0)",
     )
     p.add_argument("--meshcat", action="store_true", help="show the run in Meshcat")
     p.add_argument(
@@ -162,7 +184,10 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--port", type=parse_port, default=None)
     add_out_argument(p, "simulate")
-    add_scenario_arguments(p, f"the shipped scenario of --mode, {DEFAULT_MODE} without it")
+    add_run_arguments(p, "every value its default")
+    add_scenario_arguments(
+        p, f"the one --run names, or the shipped scenario of --mode, {DEFAULT_MODE} without it"
+    )
     add_station_arguments(p)
     add_dry_run_argument(p)
     p.set_defaults(func=cmd_simulate)

@@ -97,11 +97,12 @@ def _study_document(args: argparse.Namespace):
 
 
 def _older_format(read, settings_given: bool) -> None:
-    """Say (one warning line) that ``read`` is a scenario file of the older format, and
-    whether its study section is read."""
+    """Say (one warning line) that ``read`` is a scenario file of the older format, whether its
+    study section is read, and that its operator sections (those of a single run) are not."""
     import warnings
 
-    from sc_drake.sim.scenario import LegacyScenarioWarning
+    from sc_drake.sim.run_document import OPERATOR_SECTIONS
+    from sc_drake.sim.scenario import LegacyScenarioWarning, legacy_note, older_format
 
     what = (
         "is not read (--study gives the study's settings)"
@@ -109,8 +110,9 @@ def _older_format(read, settings_given: bool) -> None:
         else "is read as the study's settings; give them as a study document instead "
         "(--study FILE; the study's OUT/study.yaml is one)"
     )
+    study = f"its study section {what}" if "study" in read.legacy else ""
     warnings.warn(
-        f"{read.source}: a scenario file of the older format: its study section {what}",
+        older_format(read, [study, legacy_note(read, OPERATOR_SECTIONS)]),
         LegacyScenarioWarning,
         stacklevel=2,
     )
@@ -145,7 +147,7 @@ def study_inputs(args: argparse.Namespace):
     settings = document.study
     if read.legacy:
         _older_format(read, settings_given=args.study is not None)
-        if args.study is None:
+        if args.study is None and "study" in read.legacy:
             try:
                 settings = legacy_settings(read)
             except ValueError as err:

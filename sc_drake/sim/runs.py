@@ -23,7 +23,8 @@ from sc_drake.machine.conventions import COMMAND_COLUMNS, JOINT_NAMES, POSITION_
 from sc_drake.operators.params import SkillParams
 from sc_drake.operators.records import CycleRecord
 from sc_drake.sim.closed_loop import build_closed_loop
-from sc_drake.sim.scenario import OperatorConfig, Scenario
+from sc_drake.sim.run_document import OperatorConfig
+from sc_drake.sim.scenario import Scenario
 from sc_drake.systems.operator_system import OperatorModel
 from sc_drake.task.monitor import CycleResult
 
@@ -114,12 +115,13 @@ class TrialResult:
 class TrialSpec:
     """What a trial is: who operates, how long, on which trench.
 
-    The runtime counterpart of a scenario's :class:`~sc_drake.sim.scenario.OperatorConfig`
-    (:meth:`from_operator` makes one from it). Both exist because they hold different
-    things: an ``OperatorConfig`` names an operator in YAML (a spec string, a seed, a cycle
-    count), while a trial takes the skill parameters themselves — also those no spec names,
-    such as a novice sampled from a calibrated population or a changed copy of one — and an
-    initial terrain array, a time limit and the trench reset, which a scenario does not hold.
+    The runtime counterpart of a run document's
+    :class:`~sc_drake.sim.run_document.OperatorConfig` (:meth:`from_operator` makes one from
+    it). Both exist because they hold different things: an ``OperatorConfig`` names an
+    operator in YAML (a spec string, a seed, a cycle count), while a trial takes the skill
+    parameters themselves — also those no spec names, such as a novice sampled from a
+    calibrated population or a changed copy of one — and an initial terrain array, a time
+    limit and the trench reset, which a run document does not hold.
 
     Attributes:
         skill: the simulated operator's skill parameters.
@@ -145,8 +147,8 @@ class TrialSpec:
 
     @classmethod
     def from_operator(cls, operator: OperatorConfig) -> TrialSpec:
-        """The trial of a scenario's operator: its skill, behaviour seed and cycles, on the
-        scenario's fresh trench with the default time limit."""
+        """The trial of a run document's operator: its skill, behaviour seed and cycles, on
+        the scenario's fresh trench with the default time limit."""
         return cls(operator.skill(), operator.seed, operator.cycles)
 
     @property

@@ -2,22 +2,24 @@
 
 A :class:`Scenario` holds the machine (:class:`PlantConfig`, :class:`HydraulicsConfig`), the
 soil (:class:`SoilConfig`), the task monitor (:class:`MonitorConfig`), the shared controller
-(:class:`SharedControlConfig`: a named preset and optional overrides), the station the
-controller drives (:class:`StationConfig`) and the simulated operators of the single-run
-commands (:class:`OperatorConfig`). Each sub-config converts to the runtime parameters the
-systems take (``to_params()``: ``HydraulicParams``, ``SoilParams``, ``MonitorParams``,
-``SharedControlParams``, ``SkillParams``). A study's and a calibration's settings are not
-part of it: they are YAML documents of their own that name a scenario
-(:mod:`sc_drake.study.settings`, :mod:`sc_drake.study.calibration.config`).
+(:class:`SharedControlConfig`: a named preset and optional overrides) and the station the
+controller drives (:class:`StationConfig`). Each sub-config converts to the runtime
+parameters the systems take (``to_params()``: ``HydraulicParams``, ``SoilParams``,
+``MonitorParams``, ``SharedControlParams``). Who operates is not part of it: a study's, a
+calibration's and a single run's settings (its simulated operators) are YAML documents of
+their own that name a scenario (:mod:`sc_drake.study.settings`,
+:mod:`sc_drake.study.calibration.config`, :mod:`sc_drake.sim.run_document`).
 
 Scenarios are loaded from YAML with pydrake's typed loader (:func:`load_scenario`: the files
 in ``diagrams/`` by name, or any file) and written back with its typed dumper
 (:func:`dump_scenario`, :func:`save_scenario`). A YAML file lists only what differs from the
 defaults; a written scenario lists every value, so that it reproduces the run it came from.
-The same loader reads the other documents (:func:`load_config_yaml`,
-:func:`dump_config_yaml`). A scenario file of the older format, which also carries a study's
-settings (a ``study:`` section), still loads: :func:`read_scenario` sets the section aside
-for the study to read, and :func:`load_scenario` warns that it is not read.
+The same loader reads the documents that name a scenario (:func:`load_config_yaml`,
+:func:`dump_config_yaml`, :func:`load_document`, :func:`dump_document`). A scenario file of
+the older format, which also carries a study's settings (a ``study:`` section) or the
+simulated operators of a single run (``operator:``, ``demonstrator:``), still loads:
+:func:`read_scenario` sets those sections aside for the documents to read, and
+:func:`load_scenario` warns that they are not read.
 
 **Frozen configs and the typed loader.** ``pydrake.common.yaml.yaml_load_typed`` fills an
 object field by field (``setattr``) and reads YAML sequences as ``list`` only, so it cannot
@@ -34,6 +36,7 @@ import dataclasses as dc
 import functools
 import math
 import operator
+import re
 import types
 import typing
 import warnings
@@ -46,11 +49,9 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.plant import DiscreteContactApproximation
 
 from sc_drake.control.presets import PRESET_NAMES, SharedControlParams, preset
-from sc_drake.machine.checks import POSITIVE, check, require_choice, require_count
+from sc_drake.machine.checks import POSITIVE, check, require_choice
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.machine.hydraulics import HydraulicParams
-from sc_drake.operators.params import SkillParams
-from sc_drake.operators.specs import operator_from_spec
 from sc_drake.soil.params import SoilParams
 from sc_drake.task.monitor import MonitorParams
 
@@ -287,33 +288,6 @@ class SharedControlConfig:
         return dc.replace(self, name=f"{self.label}_{suffix}", **parts)
 
 
-@dataclass(frozen=True)
-class OperatorConfig:
-    """A simulated operator, as a scenario names it (a trial takes it as a
-    :class:`~sc_drake.sim.runs.TrialSpec`, ``TrialSpec.from_operator``, whose docstring says
-    why both exist).
-
-    Attributes:
-        spec: ``skilled`` or ``novice:SEED`` (the novice the hand-set population draws with
-            SEED; see :func:`~sc_drake.operators.specs.operator_from_spec`).
-        seed: the operator's behaviour seed (reaction-time draws, motor noise, choices).
-        cycles: cycles to run, >= 1.
-    """
-
-    spec: str = "novice:1"
-    seed: int = 0
-    cycles: int = 9
-
-    def __post_init__(self) -> None:
-        self.skill()
-        require_count(self, "seed", minimum=0)
-        require_count(self, "cycles")
-
-    def skill(self) -> SkillParams:
-        """The operator's skill parameters."""
-        return operator_from_spec(self.spec)
-
-
 #: What the controller drives: ``sim`` the simulated station in the same diagram; ``lcm`` a
 #: machine over LCM (the simulated machine of ``sc-drake machine``, or a real one);
 #: ``lcm_loopback`` both: the interface and the simulated machine in one process over
@@ -383,8 +357,6 @@ class Scenario:
         soil: the soil model.
         monitor: the task monitor.
         shared_control: the shared controller (used in ``bsc`` and ``bsc_sa``).
-        operator: the simulated operator of ``sc-drake simulate`` and the demo's novice.
-        demonstrator: the demo's skilled demonstrator.
         station: the station the controller drives (simulated, or a machine over LCM).
     """
 
@@ -396,10 +368,6 @@ class Scenario:
     soil: SoilConfig = field(default_factory=SoilConfig)
     monitor: MonitorConfig = field(default_factory=MonitorConfig)
     shared_control: SharedControlConfig = field(default_factory=SharedControlConfig)
-    operator: OperatorConfig = field(default_factory=OperatorConfig)
-    demonstrator: OperatorConfig = field(
-        default_factory=lambda: OperatorConfig(spec="skilled_practice", seed=0, cycles=3)
-    )
     station: StationConfig = field(default_factory=StationConfig)
 
     def __post_init__(self) -> None:
@@ -484,11 +452,16 @@ def loadable_schema(cls: type) -> type:
 
 
 def _data_dir(package: str, source_folder: str) -> Path:
-    """An installed data package's folder, or the source tree's folder when run from a clone."""
+    """The source tree's folder when this package runs from a clone (an editable install of
+    another clone maps the data package to that clone's folder), else the installed data
+    package's folder."""
+    source = Path(__file__).resolve().parents[2] / source_folder
+    if source.is_dir() and (source.parent / "pyproject.toml").is_file():
+        return source
     try:
         return Path(str(resources.files(package)))
     except ModuleNotFoundError:
-        return Path(__file__).resolve().parents[2] / source_folder
+        return source
 
 
 def diagrams_dir() -> Path:
@@ -513,10 +486,17 @@ _LOAD_ERRORS = (
     NotImplementedError,
 )
 
-#: The sections that scenario files of the older format carry beside the simulated world:
-#: ``study`` (a study's settings, now a study document of its own,
-#: :mod:`sc_drake.study.settings`). :func:`read_scenario` sets them aside.
-LEGACY_SECTIONS: tuple[str, ...] = ("study",)
+#: The sections that scenario files of the older format carry beside the simulated world,
+#: each now part of a document of its own, with the command line's option that reads it:
+#: ``study`` (a study's settings, a study document, :mod:`sc_drake.study.settings`),
+#: ``operator`` and ``demonstrator`` (the simulated operators of ``sc-drake simulate`` and
+#: ``sc-drake demo``, a run document, :mod:`sc_drake.sim.run_document`).
+#: :func:`read_scenario` sets them aside.
+LEGACY_SECTIONS: dict[str, str] = {
+    "study": "sc-drake study --study FILE",
+    "operator": "sc-drake simulate/demo --run FILE",
+    "demonstrator": "sc-drake simulate/demo --run FILE",
+}
 
 
 class LegacyScenarioWarning(FutureWarning):
@@ -600,8 +580,8 @@ class ScenarioFile:
     Attributes:
         scenario: the scenario.
         source: the file it was read from (``<data>`` for text, ``<default>`` for none).
-        legacy: the :data:`LEGACY_SECTIONS` the YAML carried, as YAML text (section → text;
-            empty for a scenario in the current format).
+        legacy: the sections of :data:`LEGACY_SECTIONS` the YAML carried, as YAML text
+            (section → text; empty for a scenario in the current format).
     """
 
     scenario: Scenario
@@ -644,7 +624,7 @@ def read_scenario(
     legacy: dict[str, str] = {}
     if data is not None and name is None:
         try:
-            data, legacy = split_sections(data, LEGACY_SECTIONS)
+            data, legacy = split_sections(data, tuple(LEGACY_SECTIONS))
         except yaml.YAMLError as err:
             raise ValueError(f"{source}: {type(err).__name__}: {err}") from None
     return ScenarioFile(load_config_yaml(Scenario, data, source, name), source, legacy)
@@ -672,14 +652,66 @@ def scenario_named(spec: "Scenario | str", folder: Path | None, default: Scenari
     return read_scenario(path)
 
 
+def _not_a_scenario(data: str, source: str, expected: type) -> None:
+    """Raise ``ValueError`` when YAML text meant as ``expected`` (a document naming a
+    scenario) holds a scenario's own sections: a scenario file given in its place."""
+    try:
+        doc = yaml.safe_load(data)
+    except yaml.YAMLError:
+        return  # the typed loader says what is wrong
+    if not isinstance(doc, dict):
+        return
+    own = list(expected.__dataclass_fields__)
+    sections = [k for k in doc if k not in own and k in Scenario.__dataclass_fields__]
+    if sections:
+        raise ValueError(
+            f"{source}: expected a {expected.__name__} ({', '.join(own)}), got a scenario's "
+            f"sections ({', '.join(map(str, sections))}): name the scenario file in its "
+            "'scenario' field, or give it as --scenario"
+        )
+
+
+def load_document(cls: type, filename: str | Path | None = None, data: str | None = None):
+    """A document of class ``cls`` that names a scenario (a study's, a calibration's or a
+    run's) from a YAML file or text; the values it does not give keep their defaults.
+
+    Raises:
+        ValueError: a missing file, YAML that does not parse, an unknown field, a value of the
+            wrong type or one a config rejects, or a scenario file in its place; the message
+            names the source.
+    """
+    source = "<data>"
+    if filename is not None and data is None:
+        if not Path(filename).is_file():
+            raise ValueError(f"no such file {str(filename)!r}")
+        source = str(filename)
+        data = read_yaml_file(filename)
+    if data is not None:
+        _not_a_scenario(data, source, cls)
+    return load_config_yaml(cls, data, source)
+
+
+def dump_document(document) -> str:
+    """A document naming a scenario (its ``scenario`` field) as YAML, every value written; a
+    scenario given by its file name is written as a plain string (the typed dumper tags the
+    second member of the field's union, ``!!str``, which YAML does not need: a scalar there is
+    a name, a mapping the scenario itself)."""
+    text = dump_config_yaml(document)
+    if isinstance(document.scenario, str):
+        text = re.sub(r"^scenario: !!str ", "scenario: ", text, count=1, flags=re.MULTILINE)
+    return text
+
+
 def load_scenario(
     filename: str | Path | None = None, data: str | None = None, name: str | None = None
 ) -> Scenario:
     """Load a :class:`Scenario` from YAML; the values it does not give keep their defaults.
 
     A file of the older format, which also carries a section of :data:`LEGACY_SECTIONS`
-    (``study:``), loads: the section is not read, and a :class:`LegacyScenarioWarning` says
-    so (``sc-drake study`` reads it as the study's settings, :mod:`sc_drake.study.settings`).
+    (``study:``, ``operator:``, ``demonstrator:``), loads: the section is not read, and a
+    :class:`LegacyScenarioWarning` says so (``sc-drake study`` reads a ``study`` section as
+    the study's settings, :mod:`sc_drake.study.settings`; ``simulate`` and ``demo`` read the
+    operators as their run document's, :mod:`sc_drake.sim.run_document`).
 
     Args:
         filename: a YAML file, or the name of a shipped scenario (``manual``, ``bsc``,
@@ -693,14 +725,28 @@ def load_scenario(
     """
     read = read_scenario(filename, data, name)
     if read.legacy:
-        warnings.warn(
-            f"{read.source}: a scenario file of the older format: its "
-            f"{', '.join(read.legacy)} section is not read (a study's settings are a study "
-            "document of their own: sc-drake study --study FILE)",
-            LegacyScenarioWarning,
-            stacklevel=2,
-        )
+        warnings.warn(older_format(read, [legacy_note(read)]), LegacyScenarioWarning, stacklevel=2)
     return read.scenario
+
+
+def legacy_note(read: ScenarioFile, sections: "tuple[str, ...] | None" = None) -> str:
+    """What :func:`load_scenario` says of the older format's ``sections`` that ``read`` carries
+    (default: all it carries): that they are not read, and the option that reads each kind
+    (:data:`LEGACY_SECTIONS`); empty when it carries none of them."""
+    names = [s for s in read.legacy if sections is None or s in sections]
+    if not names:
+        return ""
+    options = ", ".join(dict.fromkeys(LEGACY_SECTIONS[s] for s in names))
+    what = "section is" if len(names) == 1 else "sections are"
+    return f"its {', '.join(names)} {what} not read (now given by {options})"
+
+
+def older_format(read: ScenarioFile, notes: list[str]) -> str:
+    """The one warning line of a scenario file of the older format: its source, then the
+    ``notes`` (what each of its sections does; empty ones left out)."""
+    return f"{read.source}: a scenario file of the older format: " + "; ".join(
+        n for n in notes if n
+    )
 
 
 def dump_scenario(scenario: Scenario) -> str:

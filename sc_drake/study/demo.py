@@ -1,14 +1,15 @@
-"""``sc-drake demo``: the main job, run from one scenario.
+"""``sc-drake demo``: the main job, run from one run document.
 
-A skilled demonstration (the scenario's ``demonstrator``) on a fresh trench → subgoal
-identification (MCV + BNPC) → one novice (the scenario's ``operator``) in ``manual``, ``bsc``
-and ``bsc_sa`` (the scenario's shared-control preset) on deepening trenches, the three trials
-in parallel processes → a comparison table, logs, figures, a Meshcat recording of the
-``bsc_sa`` trial and ``demo.json``. The default scenario is the shipped ``demo`` scenario
-(``diagrams/demo.yaml``: the practised demonstrator ``skilled_practice`` with seed 11 for 3
-cycles, the novice ``novice:1`` with seed 7 for 9 cycles); the effective scenario is written
-to ``scenario.yaml`` in the output folder, and the subgoal rule of the identification (the
-study's default, ``recurrent``, unless another is given) to ``demo.json``.
+A skilled demonstration (the run document's ``demonstrator``) on a fresh trench → subgoal
+identification (MCV + BNPC) → one novice (its ``operator``) in ``manual``, ``bsc`` and
+``bsc_sa`` (the scenario's shared-control preset) on deepening trenches, the three trials in
+parallel processes → a comparison table, logs, figures, a Meshcat recording of the ``bsc_sa``
+trial and ``demo.json``. The default is the shipped ``demo`` run document
+(``diagrams/runs/demo.yaml``: the practised demonstrator ``skilled_practice`` with seed 11 for
+3 cycles, the novice ``novice:1`` with seed 7 for 9 cycles, in the shipped ``demo`` scenario);
+the effective scenario is written to ``scenario.yaml`` in the output folder, the run document
+naming it to ``run.yaml``, and the subgoal rule of the identification (the study's default,
+``recurrent``, unless another is given) to ``demo.json``.
 """
 
 from __future__ import annotations
@@ -27,16 +28,18 @@ from sc_drake.identification.identify import DEFAULT_SUBGOAL_RULE, Identificatio
 from sc_drake.identification.identify import departures as identification_departures
 from sc_drake.identification.model import SubgoalModel
 from sc_drake.machine.conventions import LB_PER_KG
+from sc_drake.sim.run_document import OperatorConfig, RunDocument, load_run, run_path, save_run
 from sc_drake.sim.runs import TrialResult, TrialSpec, run_trial, write_demo_log
 from sc_drake.sim.scenario import Scenario, load_scenario, save_scenario
 from sc_drake.study.protocol import TASK_IDENTIFICATION, identify_from_trial, with_subgoal_rule
 from sc_drake.viz.meshcat import start_meshcat
 
-#: The shipped scenario ``sc-drake demo`` runs by default.
-DEMO_SCENARIO = "demo"
+#: The shipped run document ``sc-drake demo`` runs by default (``diagrams/runs/demo.yaml``).
+DEMO_RUN = "demo"
 
-#: The demonstration is at most this many cycles long when ``with_cycles`` shortens a demo.
-MAX_DEMO_CYCLES = 3
+#: The shipped scenario of the demo's run document, and of a demo run document that names
+#: none.
+DEMO_SCENARIO = "demo"
 
 
 def demo_scenario() -> Scenario:
@@ -44,27 +47,19 @@ def demo_scenario() -> Scenario:
     return load_scenario(DEMO_SCENARIO)
 
 
-def with_cycles(scenario: Scenario, cycles: int) -> Scenario:
-    """``scenario`` with ``cycles`` cycles per trial and ``min(3, cycles)`` demonstration
-    cycles (a short demo for smoke tests).
-
-    Raises:
-        ValueError: ``cycles`` < 1.
-    """
-    return dataclasses.replace(
-        scenario,
-        operator=dataclasses.replace(scenario.operator, cycles=cycles),
-        demonstrator=dataclasses.replace(
-            scenario.demonstrator, cycles=min(MAX_DEMO_CYCLES, cycles)
-        ),
-    )
+def demo_run() -> RunDocument:
+    """The default run document of the demo (the shipped ``demo`` run document), its scenario
+    read and given inline."""
+    document = load_run(DEMO_RUN)
+    scenario = document.scenario_file(run_path(DEMO_RUN).parent, demo_scenario()).scenario
+    return dataclasses.replace(document, scenario=scenario)
 
 
-def _trial_job(scenario: Scenario, model_json: str | None, record: bool):
+def _trial_job(scenario: Scenario, operator: OperatorConfig, model_json: str | None, record: bool):
     """One novice trial in a worker process: (TrialResult, the HTML recording or None)."""
     model = SubgoalModel.from_json(model_json) if model_json else None
     meshcat = start_meshcat() if record else None
-    spec = TrialSpec.from_operator(scenario.operator)
+    spec = TrialSpec.from_operator(operator)
     r = run_trial(scenario, spec, model, meshcat=meshcat, record=record)
     html = meshcat.StaticHtml() if meshcat is not None else None
     return r, html
@@ -89,7 +84,7 @@ def _comparison(results: dict[str, TrialResult]) -> str:
 
 def run_demo(
     out_dir: Path,
-    scenario: Scenario | None = None,
+    run: RunDocument | None = None,
     workers: int = 2,
     subgoal_rule: str = DEFAULT_SUBGOAL_RULE,
 ) -> int:
@@ -97,25 +92,29 @@ def run_demo(
 
     Args:
         out_dir: output folder (created).
-        scenario: the scenario (default :func:`demo_scenario`); its mode is set per trial.
+        run: the run document (default :func:`demo_run`): its operators, and its scenario
+            (read when it is named; empty: the shipped ``demo`` scenario), whose mode is set
+            per trial.
         workers: parallel processes for the three novice trials.
         subgoal_rule: how the demonstration's subgoals are formed (one of
             :data:`~sc_drake.identification.identify.SUBGOAL_RULES`).
     """
-    scenario = scenario or demo_scenario()
+    run = run or demo_run()
+    scenario = run.scenario_file(default=demo_scenario()).scenario
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     files = [save_scenario(scenario, out_dir / "scenario.yaml")]
+    files.append(save_run(dataclasses.replace(run, scenario="scenario.yaml"), out_dir / "run.yaml"))
     wall = time.perf_counter()
     ident = demo_identification(subgoal_rule)
-    model, log_path = _demonstrate(scenario, ident, out_dir)
+    model, log_path = _demonstrate(scenario, run.demonstrator, ident, out_dir)
     shared = scenario.shared_control.to_params()
-    novice = scenario.operator
+    novice = run.operator
     print(
         f"3. {novice.spec} in manual, bsc and bsc_sa ({shared.name} preset), "
         f"{novice.cycles} cycles each on deepening trenches ({workers} processes) ..."
     )
-    results, html = _novice_trials(scenario, model.to_json(), workers)
+    results, html = _novice_trials(scenario, novice, model.to_json(), workers)
     print("4. comparison (dirt = sand delivered to the truck):")
     print(_comparison(results))
     files += [out_dir / "subgoals.json", log_path]
@@ -131,7 +130,7 @@ def run_demo(
                     "shared_control": departures(shared),
                     "identification": identification_departures(ident),
                 },
-                "demonstrator": dataclasses.asdict(scenario.demonstrator),
+                "demonstrator": dataclasses.asdict(run.demonstrator),
                 "operator": dataclasses.asdict(novice),
                 "workers": workers,
                 "modes": {
@@ -161,12 +160,11 @@ def demo_identification(subgoal_rule: str = DEFAULT_SUBGOAL_RULE) -> Identificat
 
 
 def _demonstrate(
-    scenario: Scenario, ident: IdentificationParams, out_dir: Path
+    scenario: Scenario, dem: OperatorConfig, ident: IdentificationParams, out_dir: Path
 ) -> tuple[SubgoalModel, Path]:
-    """Steps 1–2: the demonstration (logged to ``demonstration.csv``) and the subgoals
-    identified from it with ``ident`` (``subgoals.json``); returns (the subgoals, the log's
-    path)."""
-    dem = scenario.demonstrator
+    """Steps 1–2: the demonstration by ``dem`` (logged to ``demonstration.csv``) and the
+    subgoals identified from it with ``ident`` (``subgoals.json``); returns (the subgoals,
+    the log's path)."""
     print(f"1. {dem.spec} demonstration, {dem.cycles} cycles on a fresh trench ...")
     demo = run_trial(dataclasses.replace(scenario, mode="manual"), TrialSpec.from_operator(dem))
     log_path, _ = write_demo_log(demo, out_dir / "demonstration.csv")
@@ -182,16 +180,16 @@ def _demonstrate(
 
 
 def _novice_trials(
-    scenario: Scenario, model_json: str, workers: int
+    scenario: Scenario, novice: OperatorConfig, model_json: str, workers: int
 ) -> tuple[dict[str, TrialResult], str | None]:
-    """Step 3: the novice in ``manual``, ``bsc`` and ``bsc_sa`` in ``workers`` processes;
+    """Step 3: the ``novice`` in ``manual``, ``bsc`` and ``bsc_sa`` in ``workers`` processes;
     returns (mode → trial, the ``bsc_sa`` trial's HTML recording or None)."""
     jobs = {"manual": (None, False), "bsc": (model_json, False), "bsc_sa": (model_json, True)}
     results: dict[str, TrialResult] = {}
     html = None
     with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
         futures = {
-            m: pool.submit(_trial_job, dataclasses.replace(scenario, mode=m), mj, rec)
+            m: pool.submit(_trial_job, dataclasses.replace(scenario, mode=m), novice, mj, rec)
             for m, (mj, rec) in jobs.items()
         }
         for mode, fut in futures.items():

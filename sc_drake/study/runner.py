@@ -85,6 +85,7 @@ def operator_path(out_dir: Path, index: int) -> Path:
 #: Where the classes of an older ``config.pickle`` live now: (module, name) then → now.
 MOVED_CLASSES: dict[tuple[str, str], tuple[str, str]] = {
     ("sc_drake.sim.scenario", "StudySettings"): ("sc_drake.study.settings", "StudySettings"),
+    ("sc_drake.sim.scenario", "OperatorConfig"): ("sc_drake.sim.run_document", "OperatorConfig"),
 }
 
 
@@ -100,8 +101,8 @@ def load_config(out_dir: Path) -> ResolvedStudy:
     """The study a folder ``out_dir`` was started with, as it runs (a folder written before
     the study was kept resolved holds a :class:`~sc_drake.study.protocol.StudyConfig` with
     every value effective: it is resolved here, to the same values; one written while the
-    scenario still carried the study's settings has them in its scenario too: they are
-    dropped from it, the study's own settings being the same).
+    scenario still carried the study's settings or the single runs' operators has them in its
+    scenario too: they are dropped from it, the study's own settings being the same).
 
     Raises:
         ValueError: if ``out_dir`` holds no study configuration.

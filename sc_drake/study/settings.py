@@ -25,11 +25,8 @@ it describes, and says that the format is the older one).
 
 # No `from __future__ import annotations`: the typed loader needs real type objects.
 
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
-
-import yaml
 
 from sc_drake.identification.identify import DEFAULT_SUBGOAL_RULE, SUBGOAL_RULES
 from sc_drake.machine.checks import require_choice, require_count
@@ -38,9 +35,9 @@ from sc_drake.sim.scenario import (
     MODES,
     Scenario,
     ScenarioFile,
-    dump_config_yaml,
+    dump_document,
     load_config_yaml,
-    read_yaml_file,
+    load_document,
     scenario_named,
 )
 
@@ -131,56 +128,6 @@ class StudyDocument:
             ValueError: a scenario that does not load.
         """
         return scenario_named(self.scenario, folder, default_study_scenario())
-
-
-def _not_a_scenario(data: str, source: str, expected: type) -> None:
-    """Raise ``ValueError`` when YAML text meant as ``expected`` (a document naming a
-    scenario) holds a scenario's own sections: a scenario file given in its place."""
-    try:
-        doc = yaml.safe_load(data)
-    except yaml.YAMLError:
-        return  # the typed loader says what is wrong
-    if not isinstance(doc, dict):
-        return
-    own = list(expected.__dataclass_fields__)
-    sections = [k for k in doc if k not in own and k in Scenario.__dataclass_fields__]
-    if sections:
-        raise ValueError(
-            f"{source}: expected a {expected.__name__} ({', '.join(own)}), got a scenario's "
-            f"sections ({', '.join(map(str, sections))}): name the scenario file in its "
-            "'scenario' field, or give it as --scenario"
-        )
-
-
-def load_document(cls: type, filename: str | Path | None = None, data: str | None = None):
-    """A document of class ``cls`` (:class:`StudyDocument` or the calibration's) from a YAML
-    file or text; the values it does not give keep their defaults.
-
-    Raises:
-        ValueError: a missing file, YAML that does not parse, an unknown field, a value of the
-            wrong type or one a config rejects, or a scenario file in its place; the message
-            names the source.
-    """
-    source = "<data>"
-    if filename is not None and data is None:
-        if not Path(filename).is_file():
-            raise ValueError(f"no such file {str(filename)!r}")
-        source = str(filename)
-        data = read_yaml_file(filename)
-    if data is not None:
-        _not_a_scenario(data, source, cls)
-    return load_config_yaml(cls, data, source)
-
-
-def dump_document(document) -> str:
-    """A document naming a scenario (:class:`StudyDocument` or the calibration's) as YAML,
-    every value written; a scenario given by its file name is written as a plain string (the
-    typed dumper tags the second member of the field's union, ``!!str``, which YAML does not
-    need: a scalar there is a name, a mapping the scenario itself)."""
-    text = dump_config_yaml(document)
-    if isinstance(document.scenario, str):
-        text = re.sub(r"^scenario: !!str ", "scenario: ", text, count=1, flags=re.MULTILINE)
-    return text
 
 
 def load_study(filename: str | Path | None = None, data: str | None = None) -> StudyDocument:

@@ -39,10 +39,12 @@ from sc_drake.sim.scenario import (
     Scenario,
     ScenarioFile,
     SharedControlConfig,
+    dump_document,
+    load_document,
     scenario_named,
 )
 from sc_drake.study.protocol import arm_cycles, operator_seeds
-from sc_drake.study.settings import StudySettings, dump_document, load_document
+from sc_drake.study.settings import StudySettings
 
 #: The optimizers :class:`CalibrationConfig` offers (see its ``optimizer``).
 OPTIMIZERS = ("tpe", "tpe_median", "cmaes")
@@ -184,7 +186,7 @@ def load_calibration(
     keep their defaults.
 
     Raises:
-        ValueError: as :func:`~sc_drake.study.settings.load_document`.
+        ValueError: as :func:`~sc_drake.sim.scenario.load_document`.
     """
     return load_document(CalibrationDocument, filename, data)
 
