@@ -5,11 +5,14 @@ subprocess (no console script needed), checked for exit code 0 and the files it 
 - ``record-demo`` → ``identify`` → ``simulate --mode bsc_sa`` with the identified subgoals;
 - ``study`` with two operators, one worker, a one-cycle demonstration and three cycles per stage;
 - ``demo --cycles 1``.
+
+Each single run keeps the run document it ran (``OUT/run.yaml``, naming ``OUT/scenario.yaml``).
 """
 
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import subprocess
 from pathlib import Path
@@ -19,6 +22,8 @@ from cli_util import identify_argv, run_sc_drake
 
 from sc_drake.identification.model import SubgoalModel
 from sc_drake.machine.conventions import COMMAND_COLUMNS
+from sc_drake.sim.run_document import load_run
+from sc_drake.sim.scenario import load_scenario
 
 pytestmark = pytest.mark.slow
 
@@ -70,6 +75,9 @@ def test_simulate_manual_one_cycle(tmp_path):
         sc_drake("simulate", "--mode", "manual", "--cycles", "1", "--out", str(out), cwd=tmp_path)
     )
     _run_json(out, "manual")
+    run = load_run(out / "run.yaml")
+    assert run.scenario == "scenario.yaml" and run.operator.cycles == 1
+    assert run.scenario_file(out).scenario == load_scenario(out / "scenario.yaml")
 
 
 def test_simulate_bsc_sa_with_identified_subgoals(identified, tmp_path):
@@ -126,3 +134,7 @@ def test_demo_one_cycle(tmp_path):
     assert SubgoalModel.load(out / "subgoals.json").n_subgoals >= 2
     run = json.loads((out / "demo.json").read_text())
     assert set(run["modes"]) == {"manual", "bsc", "bsc_sa"}
+    document = load_run(out / "run.yaml")
+    assert document.scenario == "scenario.yaml"
+    assert dataclasses.asdict(document.operator) == run["operator"]
+    assert dataclasses.asdict(document.demonstrator) == run["demonstrator"]
