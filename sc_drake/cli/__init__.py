@@ -2,8 +2,8 @@
 
 Subcommands: ``demo`` (the main job), ``record-demo``, ``identify``, ``simulate``, ``study``,
 ``calibrate``, ``teleop`` and ``machine``. Bad input exits with code 2 and a one-line message;
-no traceback. A scenario file of the older format (one that carries a study's settings) is
-said in one warning line.
+no traceback. A scenario file of the older format (one that carries a study's settings or a
+single run's operators) is said in one warning line.
 Nothing below this layer imports it; lower layers raise ``ValueError``, turned here into
 exit 2.
 """

@@ -131,10 +131,11 @@ class StudyDocument:
 
 
 def load_study(filename: str | Path | None = None, data: str | None = None) -> StudyDocument:
-    """A :class:`StudyDocument` from a YAML file or text (:func:`load_document`).
+    """A :class:`StudyDocument` from a YAML file or text
+    (:func:`~sc_drake.sim.scenario.load_document`).
 
     Raises:
-        ValueError: as :func:`load_document`.
+        ValueError: as :func:`~sc_drake.sim.scenario.load_document`.
     """
     return load_document(StudyDocument, filename, data)
 
