@@ -224,13 +224,18 @@ def test_the_options_override_the_run_document(tmp_path, capsys):
 
 def test_the_default_runs_are_those_of_before(tmp_path, capsys):
     """Without ``--run``: ``simulate`` runs the default operator in the shipped scenario of its
-    mode, ``demo`` the shipped demo document in the demo scenario."""
+    mode, ``demo`` the shipped demo document in the demo scenario (as ``run_demo`` does by
+    default, and with ``--scenario demo``)."""
     out = tmp_path / "o.yaml"
     assert _cli(["simulate", "--mode", "bsc", "--dump-run", str(out)], capsys)[0] == 0
     assert load_run(out) == RunDocument(load_scenario("bsc"))
     assert _cli(["demo", "--dump-run", str(out)], capsys)[0] == 0
-    shipped = load_run("demo")
-    assert load_run(out) == dataclasses.replace(shipped, scenario=load_scenario("demo"))
+    from sc_drake.study.demo import demo_run
+
+    shipped = dataclasses.replace(load_run("demo"), scenario=load_scenario("demo"))
+    assert load_run(out) == shipped == demo_run()
+    assert _cli(["demo", "--scenario", "demo", "--dump-run", str(out)], capsys)[0] == 0
+    assert load_run(out) == shipped
 
 
 @pytest.mark.parametrize("command", ["simulate", "demo"])
