@@ -631,7 +631,7 @@ def read_scenario(
 
 
 def scenario_named(spec: "Scenario | str", folder: Path | None, default: Scenario) -> ScenarioFile:
-    """The scenario a document names (a study's or a calibration's ``scenario`` field).
+    """The scenario a document names (a study's, a calibration's or a run's ``scenario`` field).
 
     Args:
         spec: a scenario itself (given inline), empty (``default``), a YAML file (a relative
