@@ -9,8 +9,9 @@ against the threshold and change-point baselines, for 3, 8 and 12 cycles.
 Prints measured figures; asserts nothing. Two sections, on disjoint seeds:
 
 1. **tune** (seeds 100..100+T-1): the settings of the recurrent rule that are chosen here, the
-   MCV window alignment, ``RecurrenceParams.event_level``, ``min_recurrence`` and
-   ``min_dwell``, by a rule fixed before the run: the most subgoals found within 0.10 rad
+   MCV window alignment, ``RecurrenceParams.event_level``, ``min_recurrence``,
+   ``min_dwell`` and ``rest_recurrence`` (the grid: ``--tune-levels``, ``--tune-recurrences``,
+   ``--tune-dwells``, ``--tune-rests``), by a rule fixed before the run: the most subgoals found within 0.10 rad
    (Euclidean) minus redundant ones, summed over every tuning style and cycle count; ties go
    to the smaller sum of |K - 7|, then to the code's default.
 2. **table** (seeds 0..S-1, never used to choose anything): one table per style, a row per
@@ -19,7 +20,10 @@ Prints measured figures; asserts nothing. Two sections, on disjoint seeds:
    each rule) and cycle count, mean per demonstration:
    found within 0.10 / 0.15 rad (Euclidean over the joints, then the largest joint error),
    redundant (recovered subgoals not found within
-   0.15 rad, Euclidean), K, and K with the truncation bound fixed at b = 12 and at 2b = 24.
+   0.15 rad, Euclidean), K, and K with the truncation bound fixed at b = 12 and at 2b = 24
+   (``--no-bounds`` skips those). ``--recurrence 'field=value,...'`` adds a twin of each
+   recurrent-rule row with those ``RecurrenceParams`` fields (a setting compared with the
+   defaults on the same demonstrations).
 
 Styles (7 true subgoals, the excavator cycle of :mod:`sc_drake.identification.synthetic`):
 ``clean`` (no command noise, no taps, joints together), ``noise`` (white command noise 0.12
@@ -52,6 +56,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import itertools
 import json
 import os
 import tempfile
@@ -191,20 +196,57 @@ def methods() -> dict[str, IdentificationParams]:
 RECURRENCES = (0.5, 0.6, 0.65, 0.7, 0.8, 0.9)
 #: ``min_dwell`` values of the tuning section, windows (0: no rest test).
 DWELLS = (0.0, 0.5, 0.75, 1.0)
+#: MCV event levels of the tuning section (fractions of the eq. 8 level).
+LEVELS = (1.0, 0.75, 0.5, 0.35)
+#: ``rest_recurrence`` values of the tuning section (None: one tier). A lower tier is only
+#: compared below its ``min_recurrence`` and with a rest test (``min_dwell`` > 0).
+RESTS = (None, 0.5, 0.6, 0.65)
 
 
-def candidates(aligns=ALIGNMENTS) -> dict[str, IdentificationParams]:
+def candidates(
+    aligns=ALIGNMENTS,
+    levels=LEVELS,
+    recurrences=RECURRENCES,
+    dwells=DWELLS,
+    rests=RESTS,
+) -> dict[str, IdentificationParams]:
     """The settings of the recurrent rule compared in the tuning section: each window
     alignment of ``aligns`` with each MCV event level, ``min_recurrence`` (of the median
-    reference) and ``min_dwell``."""
+    reference), ``min_dwell`` and ``rest_recurrence`` (the lower tier, where it is below
+    ``min_recurrence`` and the rest test is on)."""
     out = {}
-    for a in aligns:
-        for level in (1.0, 0.75, 0.5, 0.35):
-            for f in RECURRENCES:
-                for dwell in DWELLS:
-                    rec = RecurrenceParams(min_recurrence=f, event_level=level, min_dwell=dwell)
-                    name = f"mcv {a}, level {level}, recurrence {f}, dwell {dwell}"
-                    out[name] = IdentificationParams(window_align=a, recurrence=rec)
+    for a, level, f, dwell, rest in itertools.product(aligns, levels, recurrences, dwells, rests):
+        if rest is not None and (rest >= f or dwell == 0):
+            continue
+        rec = RecurrenceParams(
+            min_recurrence=f, event_level=level, min_dwell=dwell, rest_recurrence=rest
+        )
+        name = f"mcv {a}, level {level}, recurrence {f}, dwell {dwell}"
+        if rest is not None:
+            name += f", rest tier {rest}"
+        out[name] = IdentificationParams(window_align=a, recurrence=rec)
+    return out
+
+
+def parse_recurrence(spec: str) -> dict[str, float | None]:
+    """``"rest_recurrence=0.65,min_dwell=0.5"`` as ``RecurrenceParams`` fields (``None``
+    allowed)."""
+    out: dict[str, float | None] = {}
+    for item in filter(None, (x.strip() for x in spec.split(","))):
+        key, value = (v.strip() for v in item.split("="))
+        out[key] = None if value == "None" else float(value)
+    return out
+
+
+def with_recurrence(rows: dict[str, IdentificationParams], spec: str) -> dict:
+    """``rows`` and, for each row of the recurrent rule, a twin whose ``RecurrenceParams``
+    take the fields of ``spec`` (named ``row [spec]``)."""
+    fields = parse_recurrence(spec)
+    out = dict(rows)
+    for name, p in rows.items():
+        if p.subgoal_rule == "recurrent":
+            rec = dataclasses.replace(p.recurrence, **fields)
+            out[f"{name} [{spec}]"] = dataclasses.replace(p, recurrence=rec)
     return out
 
 
@@ -353,12 +395,15 @@ def _cycles(args: argparse.Namespace, style: str) -> list[int]:
 
 def tune(args: argparse.Namespace, out: Path | None) -> None:
     seeds = range(100, 100 + args.tune_seeds)
-    rows = candidates(args.tune_aligns)
+    rows = candidates(
+        args.tune_aligns, args.tune_levels, args.tune_recurrences, args.tune_dwells, args.tune_rests
+    )
     res, done = _section(args, seeds, rows, False, out, tuning=True)
     print(f"\n1. Tuning seeds {seeds.start}..{seeds.stop - 1}: recurrent-rule settings ({done})")
-    print(f"   {'setting':48s} | found<=0.10 | redundant | found-redundant | sum|K-7|")
+    print(f"   {'setting':64s} | found<=0.10 | redundant | found-redundant | sum|K-7|")
     best = None
     default = IdentificationParams()
+    rest_default = default.recurrence.rest_recurrence
     for name in rows:
         f = sum(r["rows"][name]["found_010"] for r in res if "found_010" in r["rows"][name])
         red = sum(r["rows"][name]["redundant"] for r in res if "redundant" in r["rows"][name])
@@ -369,15 +414,18 @@ def tune(args: argparse.Namespace, out: Path | None) -> None:
             and p.recurrence.min_recurrence == default.recurrence.min_recurrence
             and p.recurrence.event_level == default.recurrence.event_level
             and p.recurrence.min_dwell == default.recurrence.min_dwell
+            and p.recurrence.two_tier == default.recurrence.two_tier
+            and (not p.recurrence.two_tier or p.recurrence.rest_recurrence == rest_default)
         )
         key = (f - red, -kerr, is_default)
         if best is None or key > best[0]:
             best = (key, name)
-        print(f"   {name:48s} | {f:11d} | {red:9d} | {f - red:15d} | {kerr:8d}")
+        print(f"   {name:64s} | {f:11d} | {red:9d} | {f - red:15d} | {kerr:8d}")
     r = default.recurrence
     print(
         f"   best by the rule: {best[1]} (code default: mcv {default.window_align}, "
-        f"level {r.event_level}, recurrence {r.min_recurrence}, dwell {r.min_dwell})"
+        f"level {r.event_level}, recurrence {r.min_recurrence}, dwell {r.min_dwell}, "
+        f"rest tier {r.rest_recurrence if r.two_tier else 'off'})"
     )
 
 
@@ -385,7 +433,9 @@ def table(args: argparse.Namespace, out: Path | None) -> None:
     rows = methods()
     if args.rows:
         rows = {k: v for k, v in rows.items() if k in args.rows}
-    res, done = _section(args, range(args.seeds), rows, True, out)
+    for spec in args.recurrence:
+        rows = with_recurrence(rows, spec)
+    res, done = _section(args, range(args.seeds), rows, not args.no_bounds, out)
     print(
         f"\n2. Reported seeds 0..{args.seeds - 1}, mean per demonstration ({done}); "
         f"true K = {TRUE_K}"
@@ -437,6 +487,27 @@ def main() -> None:
         default=",".join(ALIGNMENTS),
         help="window alignments compared in the tuning section",
     )
+    parser.add_argument(
+        "--recurrence",
+        action="append",
+        default=[],
+        help="table: also run each recurrent row with these RecurrenceParams fields, e.g. "
+        "'rest_recurrence=0.65,min_dwell=0.5' (repeatable)",
+    )
+    parser.add_argument(
+        "--no-bounds", action="store_true", help="table: skip the K at fixed bounds b and 2b"
+    )
+    for flag, values in (
+        ("levels", LEVELS),
+        ("recurrences", RECURRENCES),
+        ("dwells", DWELLS),
+        ("rests", RESTS),
+    ):
+        parser.add_argument(
+            f"--tune-{flag}",
+            default=",".join("off" if v is None else str(v) for v in values),
+            help=f"tuning grid values ('off': no lower tier), default {values}",
+        )
     parser.add_argument("--only", default="tune,table")
     parser.add_argument("--out", default="benchmarks_out/identification_quality")
     args = parser.parse_args()
@@ -451,6 +522,9 @@ def main() -> None:
         )
     args.styles = args.styles.split(",")
     args.tune_aligns = args.tune_aligns.split(",")
+    for flag in ("levels", "recurrences", "dwells", "rests"):
+        text = getattr(args, f"tune_{flag}").split(",")
+        setattr(args, f"tune_{flag}", [None if v == "off" else float(v) for v in text])
     args.rows = [r.strip() for r in args.rows.split(";") if r.strip()]
     if any(r not in methods() for r in args.rows):
         parser.exit(2, f"{parser.prog}: error: --rows: expected some of {list(methods())}\n")

@@ -247,3 +247,111 @@ def test_the_fit_records_the_events_and_their_subgoals():
     )
     assert "recurrence" in model.params and "clustering" not in model.params
     assert model.params["window_align"] == "start"
+
+
+def test_two_tiers_keep_what_recurs_or_what_rests_and_drop_a_switch_that_does_neither():
+    """Hand-built visits and dwell, reference 3 cycles: a carry pose passed without a stop in
+    every cycle (3 visits, dwell 0.2 windows), steps that rest (3 visits), a step left out of
+    one cycle that rests (2 visits, dwell 1.0), a mid-move switch in 2 cycles (dwell 0.1) and a
+    stray (1 visit). One tier at 0.9 drops the step left out; one tier at 0.65 with the rest
+    test drops the carry pose; two tiers (0.9, and 0.65 if it rests) keep both and drop the
+    switch and the stray."""
+    from sc_drake.identification.recurrence import _decide
+
+    visits = np.array([3, 3, 3, 2, 2, 1])
+    dwell = np.array([0.2, 1.0, 1.5, 1.0, 0.1, 1.0])
+    kept, why = _decide(visits, dwell, need=3, need_rest=None, applied=True, min_dwell=0.0)
+    assert kept.tolist() == [0, 1, 2]
+    kept, why = _decide(visits, dwell, need=2, need_rest=None, applied=True, min_dwell=0.5)
+    assert kept.tolist() == [1, 2, 3]
+    assert why == ("does not rest",) + ("recurs and rests",) * 3 + (
+        "does not rest",
+        "does not recur",
+    )
+    kept, why = _decide(visits, dwell, need=3, need_rest=2, applied=True, min_dwell=0.5)
+    assert kept.tolist() == [0, 1, 2, 3]
+    assert why == ("recurs", "recurs", "recurs", "rests", "does not rest", "does not recur")
+    kept, why = _decide(visits, dwell, need=1, need_rest=None, applied=False, min_dwell=0.5)
+    assert kept.tolist() == list(range(6)) and set(why) == {"not applied"}
+
+
+def _tour(side_cycles):
+    """States (N, 2) and events of cycles A -> B -> (pass P) -> C [-> S] -> A: A, B, C and S
+    rest 11 samples, P is passed half-way from B to C (slowest there, steps of 0.16 > the
+    dwell radius), S only in the cycles ``side_cycles`` says."""
+    a, b, c, s = (np.array(v, dtype=float) for v in ((0, 0), (4, 0), (4, 4), (0, 4)))
+    u = np.linspace(0, 1, 19)
+    steps = 0.08 + 0.3 * np.abs(u - 0.5)
+    frac = np.cumsum(steps) / (steps.sum() + steps[-1])
+    pts: list = []
+    events: list = []
+
+    def rest(p):
+        events.append(len(pts) + 5)
+        pts.extend([p] * 11)
+
+    def move(p, q, mark=False):
+        if mark:
+            events.append(len(pts) + 9)
+        pts.extend(p + frac[:, None] * (q - p))
+
+    for side in side_cycles:
+        rest(a), move(a, b), rest(b), move(b, c, mark=True), rest(c)
+        if side:
+            move(c, s), rest(s), move(s, a)
+        else:
+            move(c, a)
+    rest(a)
+    z = np.array(pts) + np.random.default_rng(0).normal(0, 0.005, (len(pts), 2))
+    return z, np.array(events)
+
+
+def test_two_tiers_keep_a_pose_passed_every_cycle_and_a_rest_shown_in_most():
+    """On a hand-built tour the carry pose P is passed without a stop in each of 6 cycles and
+    S rests in 4 of them: the default keeps P and drops S, the one-tier rest test (0.65, dwell
+    0.5) keeps S and drops P, two tiers keep both, and the report says what decided each."""
+    z, events = _tour([True, False, True, True, False, True])
+    p_pose, s_pose = [4.0, 2.0], [0.0, 4.0]
+
+    def near(rec, pose):
+        return bool(np.any(np.linalg.norm(rec.locations - pose, axis=1) < 0.2))
+
+    old = recurrent_subgoals(z, events, 4, RecurrenceParams())
+    one = recurrent_subgoals(z, events, 4, RecurrenceParams(min_recurrence=0.65, min_dwell=0.5))
+    two = recurrent_subgoals(z, events, 4, RecurrenceParams(rest_recurrence=0.65, min_dwell=0.5))
+    assert (near(old, p_pose), near(old, s_pose)) == (True, False)
+    assert (near(one, p_pose), near(one, s_pose)) == (False, True)
+    assert (near(two, p_pose), near(two, s_pose)) == (True, True) and two.kept.size == 5
+    report = two.report()
+    assert report["min_visits"] == 6 and report["min_visits_rest"] == 4
+    assert sorted(report["decided_by_cluster"]) == ["recurs"] * 4 + ["rests"]
+    assert old.report()["min_visits_rest"] is None
+
+
+def test_two_tiers_off_reproduce_the_one_tier_rule():
+    """rest_recurrence None, or equal to min_recurrence, is the rule without it (with and
+    without the rest test), on the hand-built tour and on a staggered demonstration."""
+    z, events = _tour([True, False, True])
+    demo = generate_staggered_demo(StaggeredDemoParams(SyntheticDemoParams(n_cycles=3)), seed=1)
+    for base in (RecurrenceParams(), RecurrenceParams(min_recurrence=0.65, min_dwell=0.5)):
+        same = dataclasses.replace(base, rest_recurrence=base.min_recurrence)
+        assert not same.two_tier and not base.two_tier
+        a = recurrent_subgoals(z, events, 4, base)
+        b = recurrent_subgoals(z, events, 4, same)
+        assert a.kept.tolist() == b.kept.tolist() and a.report() == b.report()
+        np.testing.assert_array_equal(a.locations, b.locations)
+        fits = [
+            SubgoalIdentifier(IdentificationParams(recurrence=p)).fit(demo.log)
+            for p in (base, same)
+        ]
+        np.testing.assert_array_equal(fits[0].subgoals, fits[1].subgoals)
+
+
+def test_bad_two_tier_parameters_name_the_field():
+    with pytest.raises(ValueError, match="RecurrenceParams.rest_recurrence"):
+        RecurrenceParams(rest_recurrence=0.95)  # above min_recurrence 0.9
+    with pytest.raises(ValueError, match="RecurrenceParams.rest_recurrence"):
+        RecurrenceParams(rest_recurrence=-0.1)
+    with pytest.raises(ValueError, match="min_dwell > 0"):
+        RecurrenceParams(rest_recurrence=0.6)  # a lower tier with no rest test
+    assert RecurrenceParams(rest_recurrence=0.6, min_dwell=0.5).two_tier

@@ -205,6 +205,8 @@ def recurrence_summary(report: dict) -> str:
     kept = sum(report.get("kept_by_cluster", [v >= report["min_visits"] for v in visits]))
     resting = report.get("n_clusters_dropped_by_dwell", 0)
     rest = f", {resting} of them as the machine does not rest at them" if resting else ""
+    lower = report.get("min_visits_rest")
+    tier = f" ({lower} if the machine rests at it)" if lower is not None else ""
     if not report["recurrence_applied"]:
         return (
             f"recurrence: warning: {report['n_events']} switching events in {len(visits)} "
@@ -214,7 +216,7 @@ def recurrence_summary(report: dict) -> str:
     return (
         f"recurrence: {report['n_events']} switching events in {len(visits)} clusters, "
         f"visited {', '.join(map(str, visits))} times; a subgoal needs {report['min_visits']} "
-        f"visits, so {kept} recur and {report['n_clusters_dropped']} were dropped "
+        f"visits{tier}, so {kept} recur and {report['n_clusters_dropped']} were dropped "
         f"({report['n_events_dropped']} events{rest})"
     )
 

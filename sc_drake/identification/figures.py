@@ -272,6 +272,10 @@ def plot_visits(model: SubgoalModel, path: str | Path, title: str | None = None)
             color=np.where(kept, "tab:blue", "0.65"),
         )
         ax_v.axhline(rec["min_visits"], color="tab:red", ls="--", label="visits a subgoal needs")
+        if rec.get("min_visits_rest") is not None:
+            ax_v.axhline(
+                rec["min_visits_rest"], color="tab:orange", ls=":", label="visits if it rests"
+            )
         ax_v.set_xlabel("cluster of event poses (by visits)")
         ax_v.set_ylabel("visits")
         ax_v.set_title(

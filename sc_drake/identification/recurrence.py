@@ -52,6 +52,14 @@ shows: **a subgoal recurs**, the operator returns to it and switches at it every
    its events is at least ``min_dwell``. A rest at a pose that is not a step (a hesitation
    mid-move) passes this test; it is left to the recurrence, as its pose differs from cycle
    to cycle.
+4b. **Two tiers** (``rest_recurrence``; None switches them off). With the rest test alone,
+   every subgoal must rest, and a step the operator runs through without stopping (a carry
+   pose passed straight into the dump) is lost with the mid-move switches. With two tiers a
+   cluster visited at least ``min_recurrence`` times the reference is a subgoal by its
+   recurrence alone, resting or not; a cluster visited fewer times, but at least
+   ``rest_recurrence`` times the reference, is a subgoal only if it also rests (median dwell
+   at least ``min_dwell``). A step left out of some cycles passes the lower bar if the
+   machine stops there; a switch that recurs in some cycles without a stop is dropped.
 5. **Location.** A subgoal is the per-joint median of its events' poses (``location``), robust
    to the event of a late joint or a tap that joined a subgoal's cluster; ``"mean"`` takes the
    cluster mean as the paper's stage does.
@@ -71,16 +79,33 @@ from scipy.signal import find_peaks
 
 from sc_drake.identification.bnpc import ClusteringParams, ClusterResult, cluster_states
 from sc_drake.machine.checks import (
+    Interval,
+    OrNone,
     require_choice,
     require_count,
     require_fraction,
     require_nonnegative,
     require_positive,
+    validate,
 )
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 LOCATIONS = ("median", "mean")
+#: What decided each cluster (:attr:`RecurrentSubgoals.decided`): kept as it recurs often
+#: enough (``recurs``), kept in the lower tier as it also rests (``rests``), kept as it recurs
+#: and rests under the one-tier rest test (``recurs and rests``), kept because the rule could
+#: not apply (``not applied``); dropped as it does not recur often enough (``does not recur``)
+#: or recurs only as often as the rest tier asks, or the one-tier rest test, and does not rest
+#: (``does not rest``).
+DECISIONS = (
+    "recurs",
+    "rests",
+    "recurs and rests",
+    "not applied",
+    "does not recur",
+    "does not rest",
+)
 REFERENCES = ("median", "max")
 
 
@@ -117,7 +142,13 @@ class RecurrenceParams:
         min_visits: and at least this many times (>= 1); 2 means "returned to at least once".
         location: ``"median"`` (per-joint median of the events' poses) or ``"mean"``.
         min_dwell: a subgoal's events have a median dwell of at least this many windows
-            (>= 0; 0: no rest test; module docstring, 4a).
+            (>= 0; 0: no rest test; module docstring, 4a). With ``rest_recurrence`` on, the
+            test applies only to the clusters of the lower tier.
+        rest_recurrence: the lower tier (module docstring, 4b): a cluster visited fewer than
+            ``min_recurrence`` but at least this fraction of the reference visits is a
+            subgoal if it rests (``min_dwell``, which must then be > 0). None, or a value
+            equal to ``min_recurrence``: one tier, the rule without it. In [0,
+            ``min_recurrence``] or None.
         dwell_radius: how far from an event's pose the state may be and still dwell there,
             eq. 9 units (> 0).
         clustering: BNPC of the event poses (spherical, with a spread prior).
@@ -134,6 +165,7 @@ class RecurrenceParams:
     event_level: float = 0.75
     min_dwell: float = 0.0
     dwell_radius: float = 0.05
+    rest_recurrence: float | None = None
     clustering: ClusteringParams = field(default_factory=_event_clustering)
 
     def __post_init__(self) -> None:
@@ -147,6 +179,18 @@ class RecurrenceParams:
         require_count(self, "min_visits")
         require_choice(self, "reference", REFERENCES)
         require_choice(self, "location", LOCATIONS)
+        validate(self, {"rest_recurrence": OrNone(Interval(0.0, self.min_recurrence))})
+        if self.two_tier and self.min_dwell == 0:
+            raise ValueError(
+                "RecurrenceParams.rest_recurrence below min_recurrence needs a rest test "
+                f"(min_dwell > 0), got min_dwell 0 (with no rest test the lower tier is "
+                f"min_recurrence = {self.rest_recurrence})"
+            )
+
+    @property
+    def two_tier(self) -> bool:
+        """True if the lower tier is on (``rest_recurrence`` below ``min_recurrence``)."""
+        return self.rest_recurrence is not None and self.rest_recurrence < self.min_recurrence
 
 
 @dataclass(frozen=True, eq=False)
@@ -162,7 +206,11 @@ class RecurrentSubgoals:
         locations: each kept cluster's subgoal, (K, m).
         visits: visits of every cluster of the fit (before the rule), (C,).
         dwell: median dwell of every cluster's events, windows, (C,) (module docstring, 4a).
-        min_visits: the visits a cluster needed to be kept (1 if the rule could not apply).
+        min_visits: the visits a cluster needed to be kept (1 if the rule could not apply);
+            with two tiers, the visits that keep it without a rest.
+        rest_min_visits: with two tiers (and the rule applied), the visits that keep a cluster
+            that rests; None otherwise.
+        decided: what decided each cluster, (C,), one of :data:`DECISIONS`.
         applied: False if fewer than two clusters recur, so that every cluster was kept.
         clusters: the BNPC fit of all event poses.
     """
@@ -177,12 +225,14 @@ class RecurrentSubgoals:
     min_visits: int
     applied: bool
     clusters: ClusterResult
+    rest_min_visits: int | None = None
+    decided: tuple[str, ...] = ()
 
     def report(self) -> dict[str, object]:
         """JSON-compatible summary: events, visits and dwell per cluster, the thresholds, what
         was kept and what was dropped."""
         kept = np.isin(np.arange(self.visits.size), self.kept)
-        resting_out = ~kept & (self.visits >= self.min_visits)
+        resting_out = [d == "does not rest" for d in self.decided]
         return {
             "n_events": int(self.event_index.size),
             "n_events_dropped": int(np.count_nonzero(self.event_labels < 0)),
@@ -190,6 +240,8 @@ class RecurrentSubgoals:
             "dwell_by_cluster": [round(float(d), 3) for d in self.dwell],
             "kept_by_cluster": [bool(k) for k in kept],
             "min_visits": int(self.min_visits),
+            "min_visits_rest": self.rest_min_visits,
+            "decided_by_cluster": list(self.decided),
             "n_clusters_dropped": int(self.visits.size - self.kept.size),
             "n_clusters_dropped_by_dwell": int(np.count_nonzero(resting_out)),
             "recurrence_applied": bool(self.applied),
@@ -285,6 +337,38 @@ def _cluster_dwell(
     return np.array([np.median(per_event[labels == c]) for c in range(k)], dtype=float)
 
 
+def _decide(
+    visits: np.ndarray,
+    dwell: np.ndarray,
+    need: int,
+    need_rest: int | None,
+    applied: bool,
+    min_dwell: float,
+) -> tuple[IntArray, tuple[str, ...]]:
+    """The kept cluster ids, (K,), and what decided each cluster (:data:`DECISIONS`), (C,),
+    from the visits (C,) and median dwell (C,, windows) of every cluster.
+
+    ``need``: the visits that keep a cluster (with two tiers: without a rest); ``need_rest``:
+    the visits that keep a cluster that rests (the lower tier; None: one tier).
+    """
+    k = visits.size
+    recur = visits >= need
+    if not applied:
+        return np.flatnonzero(recur).astype(np.int64), ("not applied",) * k
+    rests = dwell >= min_dwell
+    if need_rest is not None:
+        lower = ~recur & (visits >= need_rest)
+        kept = recur | (lower & rests)
+        decided = np.where(recur, "recurs", np.where(lower, "does not rest", "does not recur"))
+        decided = np.where(lower & rests, "rests", decided)
+        return np.flatnonzero(kept).astype(np.int64), tuple(str(d) for d in decided)
+    resting = np.any(recur & rests)
+    kept = recur & rests if resting else recur
+    label = "recurs and rests" if resting and min_dwell > 0 else "recurs"
+    decided = np.where(kept, label, np.where(recur, "does not rest", "does not recur"))
+    return np.flatnonzero(kept).astype(np.int64), tuple(str(d) for d in decided)
+
+
 def recurrent_subgoals(
     states: np.ndarray, events: np.ndarray, window: int, params: RecurrenceParams
 ) -> RecurrentSubgoals:
@@ -323,9 +407,10 @@ def recurrent_subgoals(
     if not applied:
         need = 1
     dwell = _cluster_dwell(z, idx, clusters.labels, k, window, params)
-    recur = visits >= need
-    rests = dwell >= params.min_dwell if applied else np.ones(k, dtype=bool)
-    kept = np.flatnonzero(recur & rests if np.any(recur & rests) else recur).astype(np.int64)
+    need_rest = None
+    if applied and params.two_tier:
+        need_rest = max(params.min_visits, int(np.ceil(params.rest_recurrence * ref - 1e-9)))
+    kept, decided = _decide(visits, dwell, need, need_rest, applied, params.min_dwell)
     labels = np.where(np.isin(clusters.labels, kept), clusters.labels, -1).astype(np.int64)
     reducer = np.median if params.location == "median" else np.mean
     locations = np.array([reducer(poses[labels == c], axis=0) for c in kept])
@@ -340,4 +425,6 @@ def recurrent_subgoals(
         min_visits=int(need),
         applied=applied,
         clusters=clusters,
+        rest_min_visits=need_rest,
+        decided=decided,
     )
