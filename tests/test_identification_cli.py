@@ -349,3 +349,25 @@ def test_changepoint_method_and_bound_ceiling(demo_csv, tmp_path, capsys):
     assert main(_args(path, "--bound-ceiling", "5")) == 2
     err = capsys.readouterr().err
     assert "--bound-ceiling must be an integer >= 12" in err and len(err.splitlines()) == 1
+
+
+def test_the_recurrence_line_names_the_rest_tier():
+    """With two tiers the line says how many visits keep a cluster that rests; without, it
+    says nothing about a tier."""
+    from sc_drake.cli.identify import recurrence_summary
+
+    report = {
+        "n_events": 20,
+        "n_events_dropped": 2,
+        "visits_by_cluster": [3, 3, 3, 2, 2],
+        "kept_by_cluster": [True, True, True, True, False],
+        "min_visits": 3,
+        "min_visits_rest": 2,
+        "n_clusters_dropped": 1,
+        "n_clusters_dropped_by_dwell": 1,
+        "recurrence_applied": True,
+    }
+    line = recurrence_summary(report)
+    assert "needs 3 visits (2 if the machine rests at it), so 4 recur" in line
+    assert "1 of them as the machine does not rest" in line
+    assert "rests at it" not in recurrence_summary({**report, "min_visits_rest": None})
