@@ -88,15 +88,15 @@ def main() -> None:
         params = dataclasses.replace(TASK_IDENTIFICATION, recurrence=rec)
         ks, lost = [], []
         print(f"\nsetting: {spec or 'defaults'}")
-        print("   demo | K | " + " | ".join(PHASES) + " | decided (recurs/rests)")
+        print("   demo | K | " + " | ".join(PHASES) + " | kept as")
         for i, demo in enumerate(demos):
             model = identify_from_trial(demo, params)
             sg = model.subgoals
             recs = demo.operator_cycles
             d = [_distance(sg, [r.targets[ph] for r in recs if ph in r.targets]) for ph in PHASES]
             why = model.params["recurrence_result"].get("decided_by_cluster", [])
-            kept = [w for w in why if w in ("recurs", "rests")]
-            tiers = f"{kept.count('recurs')}/{kept.count('rests')}"
+            kept = [w for w in why if w in ("recurs", "rests", "recurs and rests")]
+            tiers = ", ".join(f"{kept.count(w)} {w}" for w in dict.fromkeys(kept))
             ks.append(sg.shape[0])
             lost.append([ph for ph, v in zip(PHASES, d, strict=True) if v > KEPT_RAD])
             cells = " | ".join(f"{v:.3f}" for v in d)

@@ -316,8 +316,10 @@ def test_two_tiers_keep_a_pose_passed_every_cycle_and_a_rest_shown_in_most():
     def near(rec, pose):
         return bool(np.any(np.linalg.norm(rec.locations - pose, axis=1) < 0.2))
 
-    old = recurrent_subgoals(z, events, 4, RecurrenceParams())
-    one = recurrent_subgoals(z, events, 4, RecurrenceParams(min_recurrence=0.65, min_dwell=0.5))
+    one_tier = RecurrenceParams(rest_recurrence=None, min_dwell=0.0)
+    old = recurrent_subgoals(z, events, 4, one_tier)
+    rest = dataclasses.replace(one_tier, min_recurrence=0.65, min_dwell=0.5)
+    one = recurrent_subgoals(z, events, 4, rest)
     two = recurrent_subgoals(z, events, 4, RecurrenceParams(rest_recurrence=0.65, min_dwell=0.5))
     assert (near(old, p_pose), near(old, s_pose)) == (True, False)
     assert (near(one, p_pose), near(one, s_pose)) == (False, True)
@@ -333,7 +335,8 @@ def test_two_tiers_off_reproduce_the_one_tier_rule():
     without the rest test), on the hand-built tour and on a staggered demonstration."""
     z, events = _tour([True, False, True])
     demo = generate_staggered_demo(StaggeredDemoParams(SyntheticDemoParams(n_cycles=3)), seed=1)
-    for base in (RecurrenceParams(), RecurrenceParams(min_recurrence=0.65, min_dwell=0.5)):
+    one_tier = RecurrenceParams(event_level=0.75, min_dwell=0.0, rest_recurrence=None)
+    for base in (one_tier, dataclasses.replace(one_tier, min_recurrence=0.65, min_dwell=0.5)):
         same = dataclasses.replace(base, rest_recurrence=base.min_recurrence)
         assert not same.two_tier and not base.two_tier
         a = recurrent_subgoals(z, events, 4, base)
@@ -353,5 +356,5 @@ def test_bad_two_tier_parameters_name_the_field():
     with pytest.raises(ValueError, match="RecurrenceParams.rest_recurrence"):
         RecurrenceParams(rest_recurrence=-0.1)
     with pytest.raises(ValueError, match="min_dwell > 0"):
-        RecurrenceParams(rest_recurrence=0.6)  # a lower tier with no rest test
+        RecurrenceParams(rest_recurrence=0.6, min_dwell=0.0)  # a lower tier, no rest test
     assert RecurrenceParams(rest_recurrence=0.6, min_dwell=0.5).two_tier

@@ -60,6 +60,9 @@ shows: **a subgoal recurs**, the operator returns to it and switches at it every
    ``rest_recurrence`` times the reference, is a subgoal only if it also rests (median dwell
    at least ``min_dwell``). A step left out of some cycles passes the lower bar if the
    machine stops there; a switch that recurs in some cycles without a stop is dropped.
+   On by default (0.9 and 0.65 of the reference, ``min_dwell`` 1.0 window, event level 1.0,
+   chosen by the tuning rule of ``docs/parameters_identification.md``); ``rest_recurrence=
+   None, event_level=0.75, min_dwell=0`` is the earlier one-tier default.
 5. **Location.** A subgoal is the per-joint median of its events' poses (``location``), robust
    to the event of a late joint or a tap that joined a subgoal's cluster; ``"mean"`` takes the
    cluster mean as the paper's stage does.
@@ -162,10 +165,10 @@ class RecurrenceParams:
     min_visits: int = 2
     location: str = "median"
     reference: str = "median"
-    event_level: float = 0.75
-    min_dwell: float = 0.0
+    event_level: float = 1.0
+    min_dwell: float = 1.0
     dwell_radius: float = 0.05
-    rest_recurrence: float | None = None
+    rest_recurrence: float | None = 0.65
     clustering: ClusteringParams = field(default_factory=_event_clustering)
 
     def __post_init__(self) -> None:
