@@ -11,9 +11,9 @@ Prints measured figures; asserts nothing. Two sections, on disjoint seeds:
 1. **tune** (seeds 100..100+T-1): the settings of the recurrent rule that are chosen here, the
    MCV window alignment, ``RecurrenceParams.event_level``, ``min_recurrence``,
    ``min_dwell`` and ``rest_recurrence`` (the grid: ``--tune-levels``, ``--tune-recurrences``,
-   ``--tune-dwells``, ``--tune-rests``), by a rule fixed before the run: the most subgoals found within 0.10 rad
-   (Euclidean) minus redundant ones, summed over every tuning style and cycle count; ties go
-   to the smaller sum of |K - 7|, then to the code's default.
+   ``--tune-dwells``, ``--tune-rests``), by a rule fixed before the run: the most subgoals
+   found within 0.10 rad (Euclidean) minus redundant ones, summed over every tuning style and
+   cycle count; ties go to the smaller sum of |K - 7|, then to the code's default.
 2. **table** (seeds 0..S-1, never used to choose anything): one table per style, a row per
    method (MCV under the recurrent rule with each alignment, and under the paper's rule with
    its default alignment and with ``start``, as Algorithm 1 is written; threshold and PELT under
