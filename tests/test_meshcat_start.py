@@ -3,6 +3,7 @@ the rule that the tests start Meshcat only through it (so a test server listens 
 never on every interface)."""
 
 import ast
+import json
 import socket
 from pathlib import Path
 
@@ -83,3 +84,25 @@ def test_tests_start_meshcat_only_through_the_helper():
         for n in _direct_starts(path.read_text())
     ]
     assert not found, f"Meshcat started directly (not on localhost) at {found}"
+
+
+def _notebook_code(path: Path) -> str:
+    """The code cells of a notebook as one Python source (IPython magics left out)."""
+    cells = json.loads(path.read_text())["cells"]
+    lines = [
+        line
+        for cell in cells
+        if cell["cell_type"] == "code"
+        for line in "".join(cell["source"]).splitlines()
+        if not line.lstrip().startswith(("%", "!"))
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def test_notebooks_start_meshcat_only_through_the_helper():
+    """The notebooks run as tests too (tests/test_notebooks.py): none starts Drake's Meshcat
+    directly."""
+    notebooks = sorted((TESTS.parent / "notebooks").glob("*.ipynb"))
+    assert notebooks
+    found = [f"{p.name}:{n}" for p in notebooks for n in _direct_starts(_notebook_code(p))]
+    assert not found, f"Meshcat started directly (not on localhost) in {found}"
