@@ -145,3 +145,24 @@ def test_more_reliance_brings_the_cut_closer_to_the_assisted_subgoal():
     assert all(g9 < g0 for g0, g9 in zip(gaps[0.0], gaps[0.9], strict=True))
     assert np.mean(times[0.9]) < 0.5 * np.mean(times[0.0])
     assert abandoned[0.9] <= abandoned[0.0]
+
+
+def test_window_effects_are_the_lever_effects_of_each_joints_extremes():
+    """``LeverModel.effects`` (inlined valve map) equals ``lever_effect`` of each joint's
+    window min and max bit for bit, dead band and saturation included."""
+    from sc_drake.operators.belief import LeverModel, lever_effect
+
+    rng = np.random.default_rng(7)
+    belief = MachineBelief()
+    model = LeverModel(belief)
+    for _ in range(2000):
+        window = [tuple(rng.uniform(-1.2, 1.2, 4).round(rng.integers(1, 6))) for _ in range(11)]
+        window[0] = (0.0, -0.0, belief.deadband, -belief.deadband)
+        got = model.effects(window)
+        for joint, (e_lo, e_hi) in enumerate(got):
+            levers = [row[joint] for row in window]
+            want = (
+                lever_effect(min(levers), belief.deadband),
+                lever_effect(max(levers), belief.deadband),
+            )
+            assert np.array([e_lo, e_hi]).tobytes() == np.array(want).tobytes()

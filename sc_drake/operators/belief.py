@@ -138,11 +138,36 @@ class LeverModel:
         self._expect_scale = (belief.speed_margin * v_max).tolist()
         self._slow_scale = (v_max / belief.slow_margin).tolist()
 
+    def effects(self, window: Sequence[tuple[float, ...]]) -> list[tuple[float, float]]:
+        """Per joint, ``(lever_effect(min), lever_effect(max))`` of its levers over ``window``
+        (the extremes :meth:`explain` and :meth:`held` read; computed once for both).
+
+        Args:
+            window: the levers of the response window, each 4 floats in [-1, 1].
+
+        Returns:
+            4 pairs ``(e_lo, e_hi)``, each in [-1, 1] (:func:`lever_effect`, inlined).
+        """
+        db = self.belief.deadband
+        scale = 1.0 - db
+        out = []
+        for levers in zip(*window, strict=True):
+            u = min(levers)
+            c = (abs(u) - db) / scale
+            c = 0.0 if c < 0.0 else (1.0 if c > 1.0 else c)
+            e_lo = (1.0 if u > 0.0 else (-1.0 if u < 0.0 else 0.0)) * c
+            u = max(levers)
+            c = (abs(u) - db) / scale
+            c = 0.0 if c < 0.0 else (1.0 if c > 1.0 else c)
+            out.append((e_lo, (1.0 if u > 0.0 else (-1.0 if u < 0.0 else 0.0)) * c))
+        return out
+
     def explain(
         self,
         window: Sequence[tuple[float, ...]],
         q_seen: tuple[float, ...],
         v_seen: tuple[float, ...],
+        effects: list[tuple[float, float]] | None = None,
     ) -> tuple[list[float], list[float]]:
         """Split the perceived rates into what the levers of ``window`` explain and what not.
 
@@ -157,6 +182,7 @@ class LeverModel:
                 behind the perception delay), each 4 floats in [-1, 1].
             q_seen: perceived joint positions, 4 floats, rad.
             v_seen: perceived joint rates, 4 floats, rad/s.
+            effects: :meth:`effects` of ``window``, if already computed.
 
         Returns:
             ``(unexplained, short)``, 4 floats each, rad/s: the rate beyond the explained span
@@ -166,21 +192,20 @@ class LeverModel:
             lever taken away (signed; 0 otherwise).
         """
         m = self.belief
-        db, still = m.deadband, m.still_speed
+        still, margin = m.still_speed, m.limit_margin
         unexplained = []
         short = []  # how much slower than its levers call for (0 where that is explained)
-        for c, s_slow, vm, levers, v, q, q_lo, q_hi in zip(
+        for c, s_slow, vm, (e_lo, e_hi), v, q, q_lo, q_hi in zip(
             self._expect_scale,
             self._slow_scale,
             self._v_max,
-            zip(*window, strict=True),
+            self.effects(window) if effects is None else effects,
             v_seen,
             q_seen,
             self._lower,
             self._upper,
             strict=True,
         ):
-            e_lo, e_hi = lever_effect(min(levers), db), lever_effect(max(levers), db)
             lo = min(c * e_lo, 0.0) - still
             hi = max(c * e_hi, 0.0) + still
             x = v - (lo if v < lo else (hi if v > hi else v))
@@ -189,9 +214,9 @@ class LeverModel:
             # weakest lever; what the machine took away is measured from that nominal rate
             d = 0.0
             if x == 0.0:
-                if e_lo > 0.0 and q < q_hi - m.limit_margin and v < s_slow * e_lo - still:
+                if e_lo > 0.0 and q < q_hi - margin and v < s_slow * e_lo - still:
                     d = v - vm * e_lo
-                elif e_hi < 0.0 and q > q_lo + m.limit_margin and v > s_slow * e_hi + still:
+                elif e_hi < 0.0 and q > q_lo + margin and v > s_slow * e_hi + still:
                     d = v - vm * e_hi
             short.append(d)
         return unexplained, short
@@ -201,6 +226,7 @@ class LeverModel:
         window: Sequence[tuple[float, ...]],
         q_seen: tuple[float, ...],
         v_seen: tuple[float, ...],
+        effects: list[tuple[float, float]] | None = None,
     ) -> list[bool]:
         """Which joints the machine holds back against a lever pushed one way through
         ``window``.
@@ -216,26 +242,25 @@ class LeverModel:
             window: the levers of the response window, each 4 floats in [-1, 1].
             q_seen: perceived joint positions, 4 floats, rad.
             v_seen: perceived joint rates, 4 floats, rad/s.
+            effects: :meth:`effects` of ``window``, if already computed.
 
         Returns:
             4 bools (False for a joint not pushed).
         """
-        m = self.belief
-        db = m.deadband
+        margin = self.belief.limit_margin
         held = []
-        for s_slow, levers, v, q, q_lo, q_hi in zip(
+        for s_slow, (e_lo, e_hi), v, q, q_lo, q_hi in zip(
             self._slow_scale,
-            zip(*window, strict=True),
+            self.effects(window) if effects is None else effects,
             v_seen,
             q_seen,
             self._lower,
             self._upper,
             strict=True,
         ):
-            e_lo, e_hi = lever_effect(min(levers), db), lever_effect(max(levers), db)
-            if e_lo > 0.0 and q < q_hi - m.limit_margin:
+            if e_lo > 0.0 and q < q_hi - margin:
                 held.append(v < s_slow * e_lo)
-            elif e_hi < 0.0 and q > q_lo + m.limit_margin:
+            elif e_hi < 0.0 and q > q_lo + margin:
                 held.append(v > s_slow * e_hi)
             else:
                 held.append(False)

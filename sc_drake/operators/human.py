@@ -795,9 +795,10 @@ class HumanOperator:
         # the levers of the response window: rows step - k (k = cmd_window[0]..[1]) of the
         # ring buffer
         window = [state.cmd[r] for r in self._window_rows[state.step % self.n_cmd]]
+        effects = self.lever_model.effects(window)  # the window's extremes, once for both
         if watch:
-            self._watch_hold(state, window, q_seen, v_seen)
-        unexplained, short = self.lever_model.explain(window, q_seen, v_seen)
+            self._watch_hold(state, window, q_seen, v_seen, effects)
+        unexplained, short = self.lever_model.explain(window, q_seen, v_seen, effects)
         if any(unexplained):
             # the machine moves by itself only once the motion has lasted ``persistence``
             if state.unexplained_since > t:
@@ -815,9 +816,12 @@ class HumanOperator:
         window: list[tuple[float, ...]],
         q_seen: tuple[float, ...],
         v_seen: tuple[float, ...],
+        effects: list[tuple[float, float]],
     ) -> None:
-        """Accumulate the time a pushed lever is held back (``held_time``, ``held_mask``)."""
-        held = self.lever_model.held(window, q_seen, v_seen)
+        """Accumulate the time a pushed lever is held back (``held_time``, ``held_mask``;
+        ``effects``: the lever model's :meth:`~sc_drake.operators.belief.LeverModel.effects`
+        of ``window``)."""
+        held = self.lever_model.held(window, q_seen, v_seen, effects)
         if any(held):
             state.held_time += self.dt
             state.held_mask = tuple(a or b for a, b in zip(state.held_mask, held, strict=True))
