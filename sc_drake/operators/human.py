@@ -354,6 +354,13 @@ class HumanOperator:
             [(r - k) % self.n_cmd for k in range(lo_k, hi_k + 1)] for r in range(self.n_cmd)
         ]
         self.lag = NeuromuscularLag.of(skill, self.dt)
+        # Plain-float views of the memory's goal and tolerance arrays, kept while the memory
+        # holds the same array object (a step replaces those arrays, never changes them in
+        # place): (array, its floats, what is derived from it: the goal's cutting edge, made
+        # when first asked for, and the tolerances' least time ``min tol_i / v_max_i``).
+        self._target_view: tuple = (None, [], None)
+        self._own_view: tuple = (None, [])
+        self._tolerance_view: tuple = (None, [], 0.0)
         # The generator every step draws from, set to the stepped memory's ``rng_state``
         # (skipped when it is already in that state: the state it left after the last step);
         # the lock keeps concurrent steps of one operator from sharing it.
@@ -461,10 +468,45 @@ class HumanOperator:
         state.step += 1
         return np.array(lever)
 
+    # ------------------------------------------------------------------ plain-float views
+    def _target_floats(self, state: OperatorState) -> list[float]:
+        """``state.target`` as 4 floats (converted once per target array)."""
+        target = state.target
+        if self._target_view[0] is not target:
+            self._target_view = (target, target.tolist(), None)
+        return self._target_view[1]
+
+    def _target_edge(self, state: OperatorState) -> tuple[float, ...]:
+        """:func:`~sc_drake.machine.kinematics.cutting_edge` of ``state.target`` (computed once
+        per target array)."""
+        values = self._target_floats(state)
+        edge = self._target_view[2]
+        if edge is None:
+            edge = cutting_edge(values, self.task.geometry)
+            self._target_view = (self._target_view[0], values, edge)
+        return edge
+
+    def _own_floats(self, state: OperatorState) -> list[float]:
+        """``state.own_target`` as 4 floats (converted once per array)."""
+        own = state.own_target
+        if self._own_view[0] is not own:
+            self._own_view = (own, own.tolist())
+        return self._own_view[1]
+
+    def _tolerance_floats(self, state: OperatorState) -> tuple[list[float], float]:
+        """``state.tolerance`` as 4 floats and its least time ``min_i tol_i / v_max_i``, s
+        (both once per tolerance array)."""
+        tol = state.tolerance
+        if self._tolerance_view[0] is not tol:
+            values = tol.tolist()
+            least = min(t / vm for t, vm in zip(values, self._v_max_list, strict=True))
+            self._tolerance_view = (tol, values, least)
+        return self._tolerance_view[1], self._tolerance_view[2]
+
     # ------------------------------------------------------------------ task layer
     def _bucket_at_goal(self, state: OperatorState, q_seen: tuple[float, ...]) -> bool:
         """Whether the operator sees the bucket at its goal (edge position and tilt)."""
-        x0, y0, z0, _, _, p0 = cutting_edge(state.target.tolist(), self.task.geometry)
+        x0, y0, z0, _, _, p0 = self._target_edge(state)
         x1, y1, z1, _, _, p1 = cutting_edge(q_seen, self.task.geometry)
         d_tip = math.sqrt((x0 - x1) ** 2 + (y0 - y1) ** 2 + (z0 - z1) ** 2)
         return d_tip <= self.skill.position_tolerance and abs(p0 - p1) <= self.skill.pitch_tolerance
@@ -473,8 +515,13 @@ class HumanOperator:
         """Whether the pose lies within ``max_reliance_drift`` of the operator's own goal on
         every joint (the most it lets the machine shift its goal)."""
         bound = self.skill.max_reliance_drift
-        return all(
-            abs(g - q) <= bound for g, q in zip(state.own_target.tolist(), q_seen, strict=True)
+        g0, g1, g2, g3 = self._own_floats(state)
+        q0, q1, q2, q3 = q_seen
+        return (
+            abs(g0 - q0) <= bound
+            and abs(g1 - q1) <= bound
+            and abs(g2 - q2) <= bound
+            and abs(g3 - q3) <= bound
         )
 
     def _not_the_machines(
@@ -497,10 +544,10 @@ class HumanOperator:
         covered (1)."""
         least = 1.0
         for g, q0, q, tol in zip(
-            state.target.tolist(),
+            self._target_floats(state),
             state.phase_q0,
             q_seen,
-            state.tolerance.tolist(),
+            self._tolerance_floats(state)[0],
             strict=True,
         ):
             way = abs(g - q0)
@@ -510,11 +557,10 @@ class HumanOperator:
 
     def _distance(self, state: OperatorState, q_seen: tuple[float, ...]) -> float:
         """Time-to-go ``Σ_i |q*_i - q̂_i| / v_max_i`` (s), summed in numpy's order for 4."""
-        a, b, c, d = (
-            abs(tg - qs) / vm
-            for tg, qs, vm in zip(state.target.tolist(), q_seen, self._v_max_list, strict=True)
-        )
-        return ((a + b) + c) + d
+        g0, g1, g2, g3 = self._target_floats(state)
+        q0, q1, q2, q3 = q_seen
+        v0, v1, v2, v3 = self._v_max_list
+        return ((abs(g0 - q0) / v0 + abs(g1 - q1) / v1) + abs(g2 - q2) / v2) + abs(g3 - q3) / v3
 
     def _plan(self, state: OperatorState, t: float) -> None:
         """Schedule a new sub-movement toward the current target after a reaction time.
@@ -721,9 +767,7 @@ class HumanOperator:
             return
         # patience: progress on the time-to-go
         d = self._distance(state, q_seen)
-        tol_time = min(
-            tol / vm for tol, vm in zip(state.tolerance.tolist(), self._v_max_list, strict=True)
-        )
+        tol_time = self._tolerance_floats(state)[1]
         if d < state.best_distance - 0.5 * tol_time:
             state.best_distance = d
             state.last_progress = t
@@ -849,7 +893,7 @@ class HumanOperator:
         for d, u, own, lo, hi in zip(
             state.drift.tolist(),
             unexplained,
-            state.own_target.tolist(),
+            self._own_floats(state),
             self._lower_list,
             self._upper_list,
             strict=True,
@@ -906,7 +950,7 @@ class HumanOperator:
             return [0.0, 0.0, 0.0, 0.0]
         if state.plan_pending:
             self._start_movement(state, t, q_seen)
-        target = state.target.tolist()
+        target = self._target_floats(state)
         qs = q_seen
         gain = self._gain_list
         if sk.coordinated:
@@ -923,7 +967,8 @@ class HumanOperator:
                 x.append(delta * ds / (dur * vm) + g * b * ((p0 + delta * s_seen) - qi))
         else:
             err = [tg - qi for tg, qi in zip(target, qs, strict=True)]
-            out = [abs(e) > 0.5 * tol for e, tol in zip(err, state.tolerance.tolist(), strict=True)]
+            tols = self._tolerance_floats(state)[0]
+            out = [abs(e) > 0.5 * tol for e, tol in zip(err, tols, strict=True)]
             active = state.active
             if any(a and not o for a, o in zip(active, out, strict=True)):
                 active = state.active = tuple(a and o for a, o in zip(active, out, strict=True))
