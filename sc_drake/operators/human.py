@@ -102,6 +102,7 @@ from __future__ import annotations
 
 import math
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -409,6 +410,30 @@ class HumanOperator:
             math.isfinite(bucket_load) if type(bucket_load) is float else np.isfinite(bucket_load)
         ):
             raise ValueError(f"bucket_load must be finite or None, got {bucket_load}")
+        return np.array(self.step_values(state, q, v, terrain, bucket_load, time))
+
+    def step_values(
+        self,
+        state: OperatorState,
+        q: list[float],
+        v: list[float],
+        terrain: TerrainView | Callable[[], TerrainView],
+        bucket_load: float | None = None,
+        time: float | None = None,
+    ) -> tuple[float, ...]:
+        """:meth:`step` on input its caller has validated, in plain floats; mutates ``state``.
+
+        Args:
+            state: the operator's memory.
+            q, v: observed joint positions (rad) and rates (rad/s), 4 finite floats each.
+            terrain: what the operator sees of the soil, or a function of no arguments that
+                returns it, called only on a step that reads it (when a phase begins).
+            bucket_load: observed bucket content, m³, finite (``None``: not observed).
+            time: as for :meth:`step`.
+
+        Returns:
+            The lever command ``u_h``, 4 floats in [-1, 1] (``state.command`` as a tuple).
+        """
         with self._lock:
             if state.rng_state is not self._rng_synced:
                 self._rng.bit_generator.state = state.rng_state
@@ -422,12 +447,12 @@ class HumanOperator:
         state: OperatorState,
         q: list[float],
         v: list[float],
-        terrain: TerrainView,
+        terrain: TerrainView | Callable[[], TerrainView],
         bucket_load: float | None,
         time: float | None,
-    ) -> np.ndarray:
-        """The body of :meth:`step` on validated input (``q``, ``v``: 4 finite floats each),
-        drawing from ``self._rng``.
+    ) -> tuple[float, ...]:
+        """The body of :meth:`step_values` on validated input (``q``, ``v``: 4 finite floats
+        each), drawing from ``self._rng``; returns the new levers.
 
         The perceived pose and rates (``q_seen``, ``v_seen``, 4 floats each) are handed to the
         per-step rules as tuples: plain-float arithmetic, as numpy's per-call cost dominates on
@@ -466,7 +491,7 @@ class HumanOperator:
         state.lever = state.cmd[state.step % self.n_cmd] = lever
         state.command = np.array(lever)
         state.step += 1
-        return np.array(lever)
+        return lever
 
     # ------------------------------------------------------------------ plain-float views
     def _target_floats(self, state: OperatorState) -> list[float]:
@@ -615,6 +640,8 @@ class HumanOperator:
             state.phase_target = None
             state.target = np.full(4, np.nan)
             return
+        if callable(terrain):  # a function that returns the view (see step_values)
+            terrain = terrain()
         tgt = derive_target(
             PHASES[index], terrain, q_seen, self.skill, self._rng, self.task, self.limits
         )

@@ -24,7 +24,7 @@ from sc_drake.operators.human import HumanOperator, OperatorState
 from sc_drake.operators.params import SkillParams
 from sc_drake.operators.plan import FlatTerrain, TaskParams, TerrainView
 from sc_drake.operators.records import CycleRecord, target_rows
-from sc_drake.systems.ports import eval_finite, eval_optional_finite, input_error
+from sc_drake.systems.ports import eval_finite_values, input_error
 
 
 class OperatorModel(LeafSystem):
@@ -130,29 +130,40 @@ class OperatorModel(LeafSystem):
         return self.get_operator_state(context).phase_name
 
     # ------------------------------------------------------------------ callbacks
+    def _terrain(self, context: Context) -> TerrainView:
+        """The terrain port's view, or the default when it is unconnected."""
+        port = self._terrain_port
+        return port.Eval(context) if port.HasValue(context) else self._default_terrain
+
     def _update(self, context: Context, state: State) -> None:
-        x = eval_finite(self, self._state_port, context)
-        terrain = (
-            self._terrain_port.Eval(context)
-            if self._terrain_port.HasValue(context)
-            else self._default_terrain
+        x = eval_finite_values(self, self._state_port, context)
+        load = (
+            eval_finite_values(self, self._load_port, context)[0]
+            if self._load_port.HasValue(context)
+            else None
         )
-        bucket_load = eval_optional_finite(self, self._load_port, context)
-        load = None if bucket_load is None else float(bucket_load[0])
         # Drake hands the update a (deep) copy of the context's state: step it in place (the
-        # vector inputs are validated finite above; the step validates the rest).
+        # vector inputs are validated finite above; the step validates the rest). The terrain
+        # is read only on a step that begins a phase.
         mem = state.get_mutable_abstract_state(self._state_index).get_mutable_value()
-        phase, cycle = mem.phase, mem.cycle
+        phase, cycle, target = mem.phase, mem.cycle, mem.target
         try:
-            self._operator.step(
-                mem, x[:NUM_JOINTS], x[NUM_JOINTS:], terrain, load, time=context.get_time()
+            self._operator.step_values(
+                mem,
+                x[:NUM_JOINTS],
+                x[NUM_JOINTS:],
+                lambda: self._terrain(context),
+                load,
+                time=None if mem.started else context.get_time(),
             )
         except ValueError as err:  # the vector inputs are finite here: the terrain's value
             raise input_error(self, self._terrain_port, f"is invalid: {err}") from err
-        # the mirrors (the update's copy of the state holds the previous phase and cycle)
+        # the mirrors (the update's copy of the state holds the previous values; the step
+        # replaces the target array when it changes the target)
         xd = state.get_mutable_discrete_state()
         xd.set_value(self._command_group, mem.command)
-        xd.set_value(self._target_group, mem.target)
+        if mem.target is not target:
+            xd.set_value(self._target_group, mem.target)
         if mem.phase != phase:
             xd.get_mutable_value(self._phase_group)[0] = mem.phase
         if mem.cycle != cycle:
