@@ -156,7 +156,9 @@ class OperatorState:
     :func:`copy.deepcopy` (which Drake calls twice per update of an abstract state) copies the
     members a step changes in place — the two ring buffers and the two record lists — and
     shares the others, which a step replaces and never changes in place (floats, tuples,
-    arrays it rebuilds, immutable records).
+    arrays it rebuilds, immutable records). Replace ``target``, ``own_target`` and
+    ``tolerance`` rather than writing into them: the operator keeps their plain-float views
+    while the memory holds the same array.
 
     Attributes (times in s, angles in rad):
         obs: ring buffer of observations, ``n_obs`` tuples of 8 floats ``(q (4), v (4))``;
