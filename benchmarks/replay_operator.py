@@ -39,34 +39,45 @@ from tick_ab import build, extract_old  # noqa: E402
 
 
 def record(package: str, subgoals_json: str, seconds: float) -> tuple[object, object, list]:
-    """(the operator, its memory before the first step, [(args, command)] per step) of the
-    loop of ``package`` over ``seconds``."""
+    """(the operator, the method the system calls, its memory before the first step,
+    [(args, command)] per step) of the loop of ``package`` over ``seconds``.
+
+    The method is ``step_values`` where the code has it (the system calls it since
+    ``96ee32e``), else ``step``; a terrain handed as a function is recorded as the view it
+    returns at that step."""
     human = importlib.import_module(f"{package}.operators.human")
     cls = human.HumanOperator
-    original = cls.step
+    name = "step_values" if hasattr(cls, "step_values") else "step"
+    original = getattr(cls, name)
     calls: list = []
     first: list = []
 
     def recorder(self, state, q, v, terrain, bucket_load=None, time=None):
         if not first:
             first.extend((self, copy.deepcopy(state)))
-        args = (np.array(q), np.array(v), terrain, bucket_load, time)
+        view = terrain() if callable(terrain) else terrain
+        args = (
+            q.copy() if hasattr(q, "copy") else list(q),
+            v.copy() if hasattr(v, "copy") else list(v),
+            view,
+            bucket_load,
+            time,
+        )
         out = original(self, state, q, v, terrain, bucket_load, time)
         calls.append((args, np.array(out)))
         return out
 
-    cls.step = recorder
+    setattr(cls, name, recorder)
     try:
         sim, _, _ = build(package, subgoals_json)
         sim.AdvanceTo(seconds)
     finally:
-        cls.step = original
-    return first[0], first[1], calls
+        setattr(cls, name, original)
+    return first[0], original, first[1], calls
 
 
-def replay(operator, state0, calls: list) -> float:
+def replay(operator, step, state0, calls: list) -> float:
     """Thread CPU time of the recorded steps from ``state0``, µs per step."""
-    step = type(operator).step
     state = copy.deepcopy(state0)
     total = 0
     for args, _ in calls:
@@ -91,27 +102,28 @@ def main() -> None:
             "old": record("sc_drake_old", args.subgoals, args.seconds),
             "new": record("sc_drake", args.subgoals, args.seconds),
         }
-        old_calls, new_calls = runs["old"][2], runs["new"][2]
+        old_calls, new_calls = runs["old"][3], runs["new"][3]
         if len(old_calls) != len(new_calls) or any(
-            a[0].tobytes() != b[0].tobytes()
-            or a[1].tobytes() != b[1].tobytes()
+            np.asarray(a[0]).tobytes() != np.asarray(b[0]).tobytes()
+            or np.asarray(a[1]).tobytes() != np.asarray(b[1]).tobytes()
             or ca.tobytes() != cb.tobytes()
             for (a, ca), (b, cb) in zip(old_calls, new_calls, strict=True)
         ):
             raise SystemExit("old and new steps differ: not the same trajectory")
         for key in ("old", "new"):  # the replay reproduces the loop's commands
-            op, s0, calls = runs[key]
+            op, step, s0, calls = runs[key]
             state = copy.deepcopy(s0)
             for a, command in calls:
                 state = copy.deepcopy(state)
-                if np.asarray(op.step(state, *a)).tobytes() != command.tobytes():
+                if np.asarray(step(op, state, *a)).tobytes() != command.tobytes():
                     raise SystemExit(f"the {key} replay does not reproduce the loop's commands")
         times: dict[str, list[float]] = {"old": [], "new": []}
         for p in range(args.passes):
             for key in ("old", "new") if p % 2 == 0 else ("new", "old"):
                 times[key].append(replay(*runs[key]))
     old, new = min(times["old"]), min(times["new"])
-    print(f"HumanOperator.step: {len(new_calls)} steps, commands identical; old {args.old}")
+    methods = f"{runs['old'][1].__name__} / {runs['new'][1].__name__}"
+    print(f"HumanOperator.{methods}: {len(new_calls)} steps, commands identical; old {args.old}")
     print(
         f"  per step (thread CPU), best of {args.passes}: old {old:.2f} us, new {new:.2f} us, "
         f"ratio {new / old:.3f}; medians {statistics.median(times['old']):.2f}, "
