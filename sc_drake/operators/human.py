@@ -102,6 +102,7 @@ from __future__ import annotations
 
 import math
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -155,7 +156,9 @@ class OperatorState:
     :func:`copy.deepcopy` (which Drake calls twice per update of an abstract state) copies the
     members a step changes in place — the two ring buffers and the two record lists — and
     shares the others, which a step replaces and never changes in place (floats, tuples,
-    arrays it rebuilds, immutable records).
+    arrays it rebuilds, immutable records). Replace ``target``, ``own_target`` and
+    ``tolerance`` rather than writing into them: the operator keeps their plain-float views
+    while the memory holds the same array.
 
     Attributes (times in s, angles in rad):
         obs: ring buffer of observations, ``n_obs`` tuples of 8 floats ``(q (4), v (4))``;
@@ -354,6 +357,13 @@ class HumanOperator:
             [(r - k) % self.n_cmd for k in range(lo_k, hi_k + 1)] for r in range(self.n_cmd)
         ]
         self.lag = NeuromuscularLag.of(skill, self.dt)
+        # Plain-float views of the memory's goal and tolerance arrays, kept while the memory
+        # holds the same array object (a step replaces those arrays, never changes them in
+        # place): (array, its floats, what is derived from it: the goal's cutting edge, made
+        # when first asked for, and the tolerances' least time ``min tol_i / v_max_i``).
+        self._target_view: tuple = (None, [], None)
+        self._own_view: tuple = (None, [])
+        self._tolerance_view: tuple = (None, [], 0.0)
         # The generator every step draws from, set to the stepped memory's ``rng_state``
         # (skipped when it is already in that state: the state it left after the last step);
         # the lock keeps concurrent steps of one operator from sharing it.
@@ -402,6 +412,30 @@ class HumanOperator:
             math.isfinite(bucket_load) if type(bucket_load) is float else np.isfinite(bucket_load)
         ):
             raise ValueError(f"bucket_load must be finite or None, got {bucket_load}")
+        return np.array(self.step_values(state, q, v, terrain, bucket_load, time))
+
+    def step_values(
+        self,
+        state: OperatorState,
+        q: list[float],
+        v: list[float],
+        terrain: TerrainView | Callable[[], TerrainView],
+        bucket_load: float | None = None,
+        time: float | None = None,
+    ) -> tuple[float, ...]:
+        """:meth:`step` on input its caller has validated, in plain floats; mutates ``state``.
+
+        Args:
+            state: the operator's memory.
+            q, v: observed joint positions (rad) and rates (rad/s), 4 finite floats each.
+            terrain: what the operator sees of the soil, or a function of no arguments that
+                returns it, called only on a step that reads it (when a phase begins).
+            bucket_load: observed bucket content, m³, finite (``None``: not observed).
+            time: as for :meth:`step`.
+
+        Returns:
+            The lever command ``u_h``, 4 floats in [-1, 1] (``state.command`` as a tuple).
+        """
         with self._lock:
             if state.rng_state is not self._rng_synced:
                 self._rng.bit_generator.state = state.rng_state
@@ -415,12 +449,12 @@ class HumanOperator:
         state: OperatorState,
         q: list[float],
         v: list[float],
-        terrain: TerrainView,
+        terrain: TerrainView | Callable[[], TerrainView],
         bucket_load: float | None,
         time: float | None,
-    ) -> np.ndarray:
-        """The body of :meth:`step` on validated input (``q``, ``v``: 4 finite floats each),
-        drawing from ``self._rng``.
+    ) -> tuple[float, ...]:
+        """The body of :meth:`step_values` on validated input (``q``, ``v``: 4 finite floats
+        each), drawing from ``self._rng``; returns the new levers.
 
         The perceived pose and rates (``q_seen``, ``v_seen``, 4 floats each) are handed to the
         per-step rules as tuples: plain-float arithmetic, as numpy's per-call cost dominates on
@@ -459,12 +493,47 @@ class HumanOperator:
         state.lever = state.cmd[state.step % self.n_cmd] = lever
         state.command = np.array(lever)
         state.step += 1
-        return np.array(lever)
+        return lever
+
+    # ------------------------------------------------------------------ plain-float views
+    def _target_floats(self, state: OperatorState) -> list[float]:
+        """``state.target`` as 4 floats (converted once per target array)."""
+        target = state.target
+        if self._target_view[0] is not target:
+            self._target_view = (target, target.tolist(), None)
+        return self._target_view[1]
+
+    def _target_edge(self, state: OperatorState) -> tuple[float, ...]:
+        """:func:`~sc_drake.machine.kinematics.cutting_edge` of ``state.target`` (computed once
+        per target array)."""
+        values = self._target_floats(state)
+        edge = self._target_view[2]
+        if edge is None:
+            edge = cutting_edge(values, self.task.geometry)
+            self._target_view = (self._target_view[0], values, edge)
+        return edge
+
+    def _own_floats(self, state: OperatorState) -> list[float]:
+        """``state.own_target`` as 4 floats (converted once per array)."""
+        own = state.own_target
+        if self._own_view[0] is not own:
+            self._own_view = (own, own.tolist())
+        return self._own_view[1]
+
+    def _tolerance_floats(self, state: OperatorState) -> tuple[list[float], float]:
+        """``state.tolerance`` as 4 floats and its least time ``min_i tol_i / v_max_i``, s
+        (both once per tolerance array)."""
+        tol = state.tolerance
+        if self._tolerance_view[0] is not tol:
+            values = tol.tolist()
+            least = min(t / vm for t, vm in zip(values, self._v_max_list, strict=True))
+            self._tolerance_view = (tol, values, least)
+        return self._tolerance_view[1], self._tolerance_view[2]
 
     # ------------------------------------------------------------------ task layer
     def _bucket_at_goal(self, state: OperatorState, q_seen: tuple[float, ...]) -> bool:
         """Whether the operator sees the bucket at its goal (edge position and tilt)."""
-        x0, y0, z0, _, _, p0 = cutting_edge(state.target.tolist(), self.task.geometry)
+        x0, y0, z0, _, _, p0 = self._target_edge(state)
         x1, y1, z1, _, _, p1 = cutting_edge(q_seen, self.task.geometry)
         d_tip = math.sqrt((x0 - x1) ** 2 + (y0 - y1) ** 2 + (z0 - z1) ** 2)
         return d_tip <= self.skill.position_tolerance and abs(p0 - p1) <= self.skill.pitch_tolerance
@@ -473,8 +542,13 @@ class HumanOperator:
         """Whether the pose lies within ``max_reliance_drift`` of the operator's own goal on
         every joint (the most it lets the machine shift its goal)."""
         bound = self.skill.max_reliance_drift
-        return all(
-            abs(g - q) <= bound for g, q in zip(state.own_target.tolist(), q_seen, strict=True)
+        g0, g1, g2, g3 = self._own_floats(state)
+        q0, q1, q2, q3 = q_seen
+        return (
+            abs(g0 - q0) <= bound
+            and abs(g1 - q1) <= bound
+            and abs(g2 - q2) <= bound
+            and abs(g3 - q3) <= bound
         )
 
     def _not_the_machines(
@@ -497,10 +571,10 @@ class HumanOperator:
         covered (1)."""
         least = 1.0
         for g, q0, q, tol in zip(
-            state.target.tolist(),
+            self._target_floats(state),
             state.phase_q0,
             q_seen,
-            state.tolerance.tolist(),
+            self._tolerance_floats(state)[0],
             strict=True,
         ):
             way = abs(g - q0)
@@ -510,11 +584,10 @@ class HumanOperator:
 
     def _distance(self, state: OperatorState, q_seen: tuple[float, ...]) -> float:
         """Time-to-go ``Σ_i |q*_i - q̂_i| / v_max_i`` (s), summed in numpy's order for 4."""
-        a, b, c, d = (
-            abs(tg - qs) / vm
-            for tg, qs, vm in zip(state.target.tolist(), q_seen, self._v_max_list, strict=True)
-        )
-        return ((a + b) + c) + d
+        g0, g1, g2, g3 = self._target_floats(state)
+        q0, q1, q2, q3 = q_seen
+        v0, v1, v2, v3 = self._v_max_list
+        return ((abs(g0 - q0) / v0 + abs(g1 - q1) / v1) + abs(g2 - q2) / v2) + abs(g3 - q3) / v3
 
     def _plan(self, state: OperatorState, t: float) -> None:
         """Schedule a new sub-movement toward the current target after a reaction time.
@@ -569,6 +642,8 @@ class HumanOperator:
             state.phase_target = None
             state.target = np.full(4, np.nan)
             return
+        if callable(terrain):  # a function that returns the view (see step_values)
+            terrain = terrain()
         tgt = derive_target(
             PHASES[index], terrain, q_seen, self.skill, self._rng, self.task, self.limits
         )
@@ -721,9 +796,7 @@ class HumanOperator:
             return
         # patience: progress on the time-to-go
         d = self._distance(state, q_seen)
-        tol_time = min(
-            tol / vm for tol, vm in zip(state.tolerance.tolist(), self._v_max_list, strict=True)
-        )
+        tol_time = self._tolerance_floats(state)[1]
         if d < state.best_distance - 0.5 * tol_time:
             state.best_distance = d
             state.last_progress = t
@@ -795,9 +868,10 @@ class HumanOperator:
         # the levers of the response window: rows step - k (k = cmd_window[0]..[1]) of the
         # ring buffer
         window = [state.cmd[r] for r in self._window_rows[state.step % self.n_cmd]]
+        effects = self.lever_model.effects(window)  # the window's extremes, once for both
         if watch:
-            self._watch_hold(state, window, q_seen, v_seen)
-        unexplained, short = self.lever_model.explain(window, q_seen, v_seen)
+            self._watch_hold(state, window, q_seen, v_seen, effects)
+        unexplained, short = self.lever_model.explain(window, q_seen, v_seen, effects)
         if any(unexplained):
             # the machine moves by itself only once the motion has lasted ``persistence``
             if state.unexplained_since > t:
@@ -815,9 +889,12 @@ class HumanOperator:
         window: list[tuple[float, ...]],
         q_seen: tuple[float, ...],
         v_seen: tuple[float, ...],
+        effects: list[tuple[float, float]],
     ) -> None:
-        """Accumulate the time a pushed lever is held back (``held_time``, ``held_mask``)."""
-        held = self.lever_model.held(window, q_seen, v_seen)
+        """Accumulate the time a pushed lever is held back (``held_time``, ``held_mask``;
+        ``effects``: the lever model's :meth:`~sc_drake.operators.belief.LeverModel.effects`
+        of ``window``)."""
+        held = self.lever_model.held(window, q_seen, v_seen, effects)
         if any(held):
             state.held_time += self.dt
             state.held_mask = tuple(a or b for a, b in zip(state.held_mask, held, strict=True))
@@ -845,7 +922,7 @@ class HumanOperator:
         for d, u, own, lo, hi in zip(
             state.drift.tolist(),
             unexplained,
-            state.own_target.tolist(),
+            self._own_floats(state),
             self._lower_list,
             self._upper_list,
             strict=True,
@@ -902,7 +979,7 @@ class HumanOperator:
             return [0.0, 0.0, 0.0, 0.0]
         if state.plan_pending:
             self._start_movement(state, t, q_seen)
-        target = state.target.tolist()
+        target = self._target_floats(state)
         qs = q_seen
         gain = self._gain_list
         if sk.coordinated:
@@ -919,7 +996,8 @@ class HumanOperator:
                 x.append(delta * ds / (dur * vm) + g * b * ((p0 + delta * s_seen) - qi))
         else:
             err = [tg - qi for tg, qi in zip(target, qs, strict=True)]
-            out = [abs(e) > 0.5 * tol for e, tol in zip(err, state.tolerance.tolist(), strict=True)]
+            tols = self._tolerance_floats(state)[0]
+            out = [abs(e) > 0.5 * tol for e, tol in zip(err, tols, strict=True)]
             active = state.active
             if any(a and not o for a, o in zip(active, out, strict=True)):
                 active = state.active = tuple(a and o for a, o in zip(active, out, strict=True))
