@@ -49,6 +49,7 @@ from sc_drake.sim.scenario import (
     dump_document,
     load_config_yaml,
     load_document,
+    save_document,
     scenario_named,
 )
 
@@ -203,10 +204,7 @@ def dump_run(document: RunDocument) -> str:
 
 def save_run(document: RunDocument, path: str | Path) -> Path:
     """Write :func:`dump_run` to ``path`` (its folder is created); returns the path."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text("# sc_drake run\n" + dump_run(document))
-    return path
+    return save_document(document, path, "run")
 
 
 def legacy_operators(read: ScenarioFile, document: RunDocument | None = None) -> RunDocument:

@@ -703,6 +703,15 @@ def dump_document(document) -> str:
     return text
 
 
+def save_document(document, path: str | Path, kind: str) -> Path:
+    """Write :func:`dump_document` to ``path`` under the header ``# sc_drake <kind>`` (its
+    folder is created); returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(f"# sc_drake {kind}\n" + dump_document(document))
+    return path
+
+
 def load_scenario(
     filename: str | Path | None = None, data: str | None = None, name: str | None = None
 ) -> Scenario:

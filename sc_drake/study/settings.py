@@ -38,6 +38,7 @@ from sc_drake.sim.scenario import (
     dump_document,
     load_config_yaml,
     load_document,
+    save_document,
     scenario_named,
 )
 
@@ -147,10 +148,7 @@ def dump_study(document: StudyDocument) -> str:
 
 def save_study(document: StudyDocument, path: str | Path) -> Path:
     """Write :func:`dump_study` to ``path`` (its folder is created); returns the path."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text("# sc_drake study\n" + dump_study(document))
-    return path
+    return save_document(document, path, "study")
 
 
 def legacy_settings(read: ScenarioFile) -> StudySettings | None:

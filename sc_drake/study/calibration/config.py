@@ -41,6 +41,7 @@ from sc_drake.sim.scenario import (
     SharedControlConfig,
     dump_document,
     load_document,
+    save_document,
     scenario_named,
 )
 from sc_drake.study.protocol import arm_cycles, operator_seeds
@@ -198,7 +199,4 @@ def dump_calibration(document: CalibrationDocument) -> str:
 
 def save_calibration(document: CalibrationDocument, path: str | Path) -> Path:
     """Write :func:`dump_calibration` to ``path`` (its folder is created); returns the path."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text("# sc_drake calibration\n" + dump_calibration(document))
-    return path
+    return save_document(document, path, "calibration")
