@@ -76,8 +76,9 @@ def test_notebook_is_committed_clean(path):
     )
     uses_meshcat = any(re.search(r"\bmeshcat\.", c.source) for c in code)
     if uses_meshcat:
-        assert "StartMeshcat()" in first, (
-            f"{path.name} uses Meshcat: its first cell must start it (meshcat = StartMeshcat())"
+        assert re.search(r"^meshcat = start_meshcat\(", first, re.M), (
+            f"{path.name} uses Meshcat: its first cell must start it on localhost "
+            "(meshcat = start_meshcat())"
         )
 
 
