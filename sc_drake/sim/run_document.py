@@ -51,6 +51,7 @@ from sc_drake.sim.scenario import (
     load_document,
     save_document,
     scenario_named,
+    shipped_file,
 )
 
 
@@ -172,16 +173,7 @@ def run_path(filename: str | Path) -> Path:
     Raises:
         ValueError: neither a file nor a shipped run document's name.
     """
-    path = Path(filename)
-    if path.is_file():
-        return path
-    shipped = runs_dir() / f"{filename}.yaml"
-    if path.suffix or not shipped.is_file():
-        raise ValueError(
-            f"no run document {str(filename)!r} (shipped run documents: "
-            f"{', '.join(shipped_runs())})"
-        )
-    return shipped
+    return shipped_file(filename, runs_dir(), "run document", "shipped run documents")
 
 
 def load_run(filename: str | Path | None = None, data: str | None = None) -> RunDocument:

@@ -590,22 +590,30 @@ class ScenarioFile:
     legacy: dict[str, str] = field(default_factory=dict)
 
 
+def shipped_file(filename: str | Path, folder: Path, what: str, shipped_what: str) -> Path:
+    """The file of ``filename``: the file itself, or the shipped ``folder/<filename>.yaml``.
+
+    Raises:
+        ValueError: neither a file nor a shipped file's name; the message names ``what`` was
+            asked for and lists the ``shipped_what`` (the stems of ``folder``'s YAML files).
+    """
+    path = Path(filename)
+    if path.is_file():
+        return path
+    shipped = folder / f"{filename}.yaml"
+    if path.suffix or not shipped.is_file():
+        names = ", ".join(sorted(p.stem for p in folder.glob("*.yaml")))
+        raise ValueError(f"no {what} {str(filename)!r} ({shipped_what}: {names})")
+    return shipped
+
+
 def scenario_path(filename: str | Path) -> Path:
     """The file of ``filename``: the file itself, or the shipped scenario of that name.
 
     Raises:
         ValueError: neither a file nor a shipped scenario's name.
     """
-    path = Path(filename)
-    if path.is_file():
-        return path
-    shipped = diagrams_dir() / f"{filename}.yaml"
-    if path.suffix or not shipped.is_file():
-        raise ValueError(
-            f"no scenario file {str(filename)!r} (shipped scenarios: "
-            f"{', '.join(shipped_scenarios())})"
-        )
-    return shipped
+    return shipped_file(filename, diagrams_dir(), "scenario file", "shipped scenarios")
 
 
 def read_scenario(
