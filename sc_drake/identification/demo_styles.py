@@ -56,6 +56,7 @@ from sc_drake.identification.synthetic import (
     _move_commands,
     _moves_and_pauses,
     _pause_commands,
+    _plain_steps,
     _raised_cosine,
     _simulate,
     _smooth_trapezoid,
@@ -355,11 +356,7 @@ def generate_deepening_demo(
     p = pp.base
     rng = np.random.default_rng(seed)
 
-    def move(sim: _Integrator, delta: FloatArray) -> None:
-        sim.run(_move_commands(delta, p, sim.v_max, rng), p.command_noise_std)
-
-    def pause(sim: _Integrator, seconds: float) -> None:
-        sim.run(_pause_commands(seconds, p, rng), p.command_noise_std)
+    move, pause = _plain_steps(p, rng, p.command_noise_std)
 
     return _simulate(p, rng, move, pause, drift=pp.drift_array())
 
@@ -548,11 +545,7 @@ def generate_omitting_demo(
     p = pp.base
     rng = np.random.default_rng(seed)
 
-    def move(sim: _Integrator, delta: FloatArray) -> None:
-        sim.run(_move_commands(delta, p, sim.v_max, rng), p.command_noise_std)
-
-    def pause(sim: _Integrator, seconds: float) -> None:
-        sim.run(_pause_commands(seconds, p, rng), p.command_noise_std)
+    move, pause = _plain_steps(p, rng, p.command_noise_std)
 
     def plan(n_cycles: int, k: int) -> list[tuple[int, int]]:
         out, left_out = [], False

@@ -341,11 +341,9 @@ def _simulate(
     return sim.demo(p, targets, visits, arrival, departure, truth)
 
 
-def _moves_and_pauses(
-    p: SyntheticDemoParams, rng: np.random.Generator, motion_noise_std: float
-) -> SyntheticDemo:
-    """The project's style (:func:`generate_demo`) with white command noise of
-    ``motion_noise_std`` while moving and ``p.command_noise_std`` while pausing."""
+def _plain_steps(p: SyntheticDemoParams, rng: np.random.Generator, motion_noise_std: float):
+    """The project's ``move(sim, delta)`` and ``pause(sim, seconds)`` steps: white command noise
+    of ``motion_noise_std`` while moving and ``p.command_noise_std`` while pausing."""
 
     def move(sim: _Integrator, delta: FloatArray) -> None:
         sim.run(_move_commands(delta, p, sim.v_max, rng), motion_noise_std)
@@ -353,6 +351,15 @@ def _moves_and_pauses(
     def pause(sim: _Integrator, seconds: float) -> None:
         sim.run(_pause_commands(seconds, p, rng), p.command_noise_std)
 
+    return move, pause
+
+
+def _moves_and_pauses(
+    p: SyntheticDemoParams, rng: np.random.Generator, motion_noise_std: float
+) -> SyntheticDemo:
+    """The project's style (:func:`generate_demo`) with white command noise of
+    ``motion_noise_std`` while moving and ``p.command_noise_std`` while pausing."""
+    move, pause = _plain_steps(p, rng, motion_noise_std)
     return _simulate(p, rng, move, pause)
 
 
