@@ -13,7 +13,7 @@ import argparse
 import shutil
 from pathlib import Path
 
-from sc_drake.cli.common import CliError, run_dask_job
+from sc_drake.cli.common import CliError, run_dask_job, write_dump
 
 #: ``sc_drake.study.calibrate.OPTIMIZERS``, spelled out so that building the parser does not
 #: import the calibration (and Drake); a test checks that the two agree.
@@ -91,11 +91,7 @@ def _dump_config_done(args: argparse.Namespace, config, scenario) -> bool:
     if args.dump_config is None:
         return False
     document = CalibrationDocument(scenario=scenario, calibration=config)
-    try:
-        print(f"wrote {save_calibration(document, Path(args.dump_config))}", flush=True)
-    except OSError as err:
-        raise CliError(f"--dump-config: cannot write {args.dump_config!r} ({err})") from None
-    return True
+    return write_dump("--dump-config", args.dump_config, save_calibration, document)
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:

@@ -283,18 +283,26 @@ def dry_run_or_dump_done(args: argparse.Namespace, scenario) -> bool:
     return dry_run_done(args) or dump_scenario_done(args, scenario)
 
 
+def write_dump(flag: str, path: str | None, save, value) -> bool:
+    """The ``--dump-*`` options: False when ``path`` is None; otherwise ``save(value, path)``,
+    print where it wrote, and True. A file that cannot be written is a one-line
+    :class:`CliError` naming ``flag``."""
+    if path is None:
+        return False
+    try:
+        print(f"wrote {save(value, Path(path))}", flush=True)
+    except OSError as err:
+        raise CliError(f"{flag}: cannot write {path!r} ({err})") from None
+    return True
+
+
 def dump_scenario_done(args: argparse.Namespace, scenario) -> bool:
     """True (after writing the scenario and printing where) when ``--dump-scenario`` was given."""
     from sc_drake.sim.scenario import save_scenario
 
-    path = getattr(args, "dump_scenario", None)
-    if path is None:
-        return False
-    try:
-        print(f"wrote {save_scenario(scenario, Path(path))}", flush=True)
-    except OSError as err:
-        raise CliError(f"--dump-scenario: cannot write {path!r} ({err})") from None
-    return True
+    return write_dump(
+        "--dump-scenario", getattr(args, "dump_scenario", None), save_scenario, scenario
+    )
 
 
 #: Log formats of ``record-demo --out`` (by extension; see ``identification.logio.write_log``).

@@ -6,9 +6,8 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-from pathlib import Path
 
-from sc_drake.cli.common import CliError, read_scenario_arg
+from sc_drake.cli.common import CliError, read_scenario_arg, write_dump
 
 
 def add_run_arguments(p: argparse.ArgumentParser, default: str) -> None:
@@ -129,10 +128,4 @@ def dump_run_done(args: argparse.Namespace, document) -> bool:
     where) when ``--dump-run`` was given."""
     from sc_drake.sim.run_document import save_run
 
-    if args.dump_run is None:
-        return False
-    try:
-        print(f"wrote {save_run(document, Path(args.dump_run))}", flush=True)
-    except OSError as err:
-        raise CliError(f"--dump-run: cannot write {args.dump_run!r} ({err})") from None
-    return True
+    return write_dump("--dump-run", args.dump_run, save_run, document)

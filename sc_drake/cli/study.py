@@ -30,6 +30,7 @@ from sc_drake.cli.common import (
     replace_scenario,
     run_dask_job,
     with_preset,
+    write_dump,
 )
 from sc_drake.machine.conventions import DEFAULT_POPULATION, POPULATION_NAMES, SKILLED_SPECS
 
@@ -218,11 +219,7 @@ def _dump_study_done(args: argparse.Namespace, config) -> bool:
     if args.dump_study is None:
         return False
     document = StudyDocument(scenario=config.scenario, study=config.settings)
-    try:
-        print(f"wrote {save_study(document, Path(args.dump_study))}", flush=True)
-    except OSError as err:
-        raise CliError(f"--dump-study: cannot write {args.dump_study!r} ({err})") from None
-    return True
+    return write_dump("--dump-study", args.dump_study, save_study, document)
 
 
 def cmd_study(args: argparse.Namespace) -> int:
