@@ -54,8 +54,13 @@ Two traits matter once assistance is mixed in, both driven by observation only:
   improved by half a tolerance for ``patience`` seconds (the machine is held back, stalled or
   blocked), the operator first corrects (re-plans from where it is, after a reaction time; at
   most ``max_corrections`` times), then accepts the pose reached and moves on if it has covered
-  at least ``accept_fraction`` of the way; otherwise it keeps trying until the phase or cycle
-  timeout abandons the cycle (outcome ``"timeout"``). Never an endless push.
+  at least ``accept_fraction`` of the way; otherwise it keeps its levers on its goal, without
+  a new plan (``persist_after_corrections``), until the phase or cycle timeout abandons the
+  cycle (outcome ``"timeout"``). Never an endless push.
+- **Slowing down after an overshoot** (sequential operators): a lever taken up again in the
+  opposite direction within a phase has overshot its goal; its deflection beyond the dead
+  band is multiplied by ``overshoot_slowdown`` for the rest of the phase
+  (:func:`~sc_drake.operators.motor.slow_levers`).
 - **Reliance on automation**: the operator compares the perceived joint rates with the rates
   its own recent levers explain (its internal model
   :class:`~sc_drake.operators.belief.MachineBelief`, applied by
@@ -122,6 +127,7 @@ from sc_drake.operators.motor import (
     movement_duration,
     sample_reaction_time,
     shape_levers,
+    slow_levers,
 )
 from sc_drake.operators.params import SkillParams
 from sc_drake.operators.plan import (
@@ -189,6 +195,10 @@ class OperatorState:
             back by the machine, s; ``held_mask``: the levers held back in it, 4 bools.
         boost: per lever, the factor by which pushing harder after held stalls has raised the
             operator's gain in the current phase (1: none).
+        drive_sign: per lever, the direction (+1, -1; 0: none yet) in which a sequential
+            operator last took it up in the current phase.
+        slowdown: per lever, the factor on its deflection beyond the dead band after the
+            overshoots of the current phase (``overshoot_slowdown``; 1: none).
         lever: the levers after the neuromuscular lag, 4 floats (``command`` as a tuple).
         records: finished cycles.
     """
@@ -236,6 +246,8 @@ class OperatorState:
     held_time: float = 0.0
     held_mask: tuple[bool, ...] = (False, False, False, False)
     boost: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0)
+    drive_sign: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
+    slowdown: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0)
     phase_log: list[PhaseRecord] = field(default_factory=list)
     records: list[CycleRecord] = field(default_factory=list)
 
@@ -659,6 +671,8 @@ class HumanOperator:
         state.target = state.own_target.copy()
         state.corrections = 0
         state.boost = (1.0, 1.0, 1.0, 1.0)
+        state.drive_sign = (0.0, 0.0, 0.0, 0.0)
+        state.slowdown = (1.0, 1.0, 1.0, 1.0)
         state.dump_reached_at = float("nan")
         state.dump_entry_load = float("nan") if load is None else float(load)
         self._plan(state, t)
@@ -821,20 +835,7 @@ class HumanOperator:
             self._advance(state, "accepted", t, q_seen, terrain, load, "reliance")
             return
         if state.held_time >= sk.held_share * sk.patience:
-            # held: since its last progress the machine has answered a pushed lever with a
-            # fraction of its motion for held_share of the patience; the operator acts now
-            if sk.held_gain > 1.0 and state.corrections < sk.max_corrections:
-                state.boost = tuple(
-                    b * sk.held_gain if h else b
-                    for b, h in zip(state.boost, state.held_mask, strict=True)
-                )
-                state.corrections += 1
-                self._plan(state, t)
-                return
-            # conform to the automation: only a machine seen steering (moving by itself) holds
-            # a pose of its own choosing; a machine never seen doing so is stuck, not assisting
-            if sk.accept_when_held and state.machine_moved_at > -math.inf and own:
-                self._advance(state, "accepted", t, q_seen, terrain, load, "held")
+            if self._act_when_held(state, t, q_seen, terrain, load, own):
                 return
         if not stalled:
             return
@@ -848,10 +849,47 @@ class HumanOperator:
             # starts over (a new plan would release the levers for a reaction time); it keeps
             # its levers on its own goal until it gets there or the phase times out
             return
-        # correct: re-plan from where the machine is (beyond max_corrections the operator
-        # keeps trying like this until a timeout abandons the cycle)
+        if sk.persist_after_corrections and state.corrections >= sk.max_corrections:
+            # corrections spent and the pose not acceptable: the operator keeps its levers on
+            # its goal (no new plan, which would release them for a reaction time) until it
+            # gets there or a timeout abandons the cycle
+            return
+        # correct: re-plan from where the machine is (without persist_after_corrections, also
+        # beyond max_corrections, until a timeout abandons the cycle)
         state.corrections += 1
         self._plan(state, t)
+
+    def _act_when_held(
+        self,
+        state: OperatorState,
+        t: float,
+        q_seen: tuple[float, ...],
+        terrain: TerrainView,
+        load: float | None,
+        own: bool,
+    ) -> bool:
+        """Held: since its last progress the machine has answered a pushed lever with a
+        fraction of its motion for ``held_share`` of the patience; the operator acts now,
+        pushing harder or accepting the held pose. Returns whether it acted."""
+        sk = self.skill
+        if sk.held_gain > 1.0 and state.corrections < sk.max_corrections:
+            state.boost = tuple(
+                b * sk.held_gain if h else b
+                for b, h in zip(state.boost, state.held_mask, strict=True)
+            )
+            # a lever the machine holds back is not one to slow down
+            state.slowdown = tuple(
+                1.0 if h else f for f, h in zip(state.slowdown, state.held_mask, strict=True)
+            )
+            state.corrections += 1
+            self._plan(state, t)
+            return True
+        # conform to the automation: only a machine seen steering (moving by itself) holds
+        # a pose of its own choosing; a machine never seen doing so is stuck, not assisting
+        if sk.accept_when_held and state.machine_moved_at > -math.inf and own:
+            self._advance(state, "accepted", t, q_seen, terrain, load, "held")
+            return True
+        return False
 
     # ------------------------------------------------------------------ observation
     def _observe(
@@ -981,40 +1019,62 @@ class HumanOperator:
             self._start_movement(state, t, q_seen)
         target = self._target_floats(state)
         qs = q_seen
+        if not sk.coordinated:
+            return self._sequential_levers(state, t, target, qs)
         gain = self._gain_list
-        if sk.coordinated:
-            dur = state.plan_duration
-            tau_now = (t - state.plan_t0) / dur
-            tau_seen = (t - sk.perception_delay - state.plan_t0) / dur
-            _, ds = min_jerk(tau_now)
-            s_seen, _ = min_jerk(tau_seen)
-            x = []
-            for tg, p0, qi, vm, g, b in zip(
-                target, state.plan_q0.tolist(), qs, self._v_max_list, gain, state.boost, strict=True
-            ):
-                delta = tg - p0
-                x.append(delta * ds / (dur * vm) + g * b * ((p0 + delta * s_seen) - qi))
-        else:
-            err = [tg - qi for tg, qi in zip(target, qs, strict=True)]
-            tols = self._tolerance_floats(state)[0]
-            out = [abs(e) > 0.5 * tol for e, tol in zip(err, tols, strict=True)]
-            active = state.active
-            if any(a and not o for a, o in zip(active, out, strict=True)):
-                active = state.active = tuple(a and o for a, o in zip(active, out, strict=True))
-                state.next_switch = t + sk.switch_time
-            free = (state.max_levers or sk.max_active_joints) - sum(active)
-            if free > 0 and t >= state.next_switch:
-                out_a = np.array(out)
-                candidates = np.flatnonzero(out_a & ~np.array(active))
-                if candidates.size:
-                    err_a = np.array(err)
-                    order = candidates[
-                        np.argsort(-np.abs(err_a[candidates]) / self.v_max[candidates])
-                    ]
-                    taken = set(order[:free].tolist())
-                    active = state.active = tuple(a or i in taken for i, a in enumerate(active))
-            boost = state.boost
-            x = [
-                g * b * e if a else 0.0 for g, b, e, a in zip(gain, boost, err, active, strict=True)
-            ]
+        dur = state.plan_duration
+        tau_now = (t - state.plan_t0) / dur
+        tau_seen = (t - sk.perception_delay - state.plan_t0) / dur
+        _, ds = min_jerk(tau_now)
+        s_seen, _ = min_jerk(tau_seen)
+        x = []
+        for tg, p0, qi, vm, g, b in zip(
+            target, state.plan_q0.tolist(), qs, self._v_max_list, gain, state.boost, strict=True
+        ):
+            delta = tg - p0
+            x.append(delta * ds / (dur * vm) + g * b * ((p0 + delta * s_seen) - qi))
         return shape_levers(x, sk.lever_gamma, sk.deadband_compensation * self.machine.deadband)
+
+    def _sequential_levers(
+        self, state: OperatorState, t: float, target: list[float], qs: tuple[float, ...]
+    ) -> list[float]:
+        """The sequential (novice) law: ``u = K (q* - q̂)`` on at most ``max_active_joints``
+        levers (longest time-to-go first), shaped, and slowed after overshoots; 4 floats."""
+        sk = self.skill
+        gain = self._gain_list
+        err = [tg - qi for tg, qi in zip(target, qs, strict=True)]
+        tols = self._tolerance_floats(state)[0]
+        out = [abs(e) > 0.5 * tol for e, tol in zip(err, tols, strict=True)]
+        active = state.active
+        if any(a and not o for a, o in zip(active, out, strict=True)):
+            active = state.active = tuple(a and o for a, o in zip(active, out, strict=True))
+            state.next_switch = t + sk.switch_time
+        free = (state.max_levers or sk.max_active_joints) - sum(active)
+        if free > 0 and t >= state.next_switch:
+            out_a = np.array(out)
+            candidates = np.flatnonzero(out_a & ~np.array(active))
+            if candidates.size:
+                err_a = np.array(err)
+                order = candidates[np.argsort(-np.abs(err_a[candidates]) / self.v_max[candidates])]
+                taken = set(order[:free].tolist())
+                active = state.active = tuple(a or i in taken for i, a in enumerate(active))
+                if sk.overshoot_slowdown < 1.0:
+                    self._note_overshoots(state, taken, err)
+        boost = state.boost
+        x = [g * b * e if a else 0.0 for g, b, e, a in zip(gain, boost, err, active, strict=True)]
+        levers = shape_levers(x, sk.lever_gamma, sk.deadband_compensation * self.machine.deadband)
+        if sk.overshoot_slowdown < 1.0:
+            levers = slow_levers(levers, state.slowdown, self.machine.deadband)
+        return levers
+
+    def _note_overshoots(self, state: OperatorState, taken: set[int], err: list[float]) -> None:
+        """Record the direction in which each lever of ``taken`` is taken up (``err``: the
+        error per joint, rad); a lever taken up against its last direction in the phase has
+        overshot its goal, and its ``slowdown`` is multiplied by ``overshoot_slowdown``."""
+        signs, slow = list(state.drive_sign), list(state.slowdown)
+        for i in taken:
+            sign = 1.0 if err[i] > 0.0 else -1.0
+            if signs[i] * sign < 0.0:
+                slow[i] *= self.skill.overshoot_slowdown
+            signs[i] = sign
+        state.drive_sign, state.slowdown = tuple(signs), tuple(slow)

@@ -94,6 +94,31 @@ def shape_levers(x: Sequence[float], gamma: float, compensation: float) -> list[
     return intent
 
 
+def slow_levers(levers: Sequence[float], slowdown: Sequence[float], deadband: float) -> list[float]:
+    """Levers slowed after overshoots: each deflection beyond ``deadband`` times its factor.
+
+    ``u -> sign(u) (deadband + slowdown (|u| - deadband))`` where ``|u| > deadband``; levers
+    inside the dead band are unchanged. The joint rate beyond the dead band is proportional
+    to that deflection (the valve map), so the factor is the share of the speed kept.
+
+    Args:
+        levers: intended levers, 4 floats in [-1, 1].
+        slowdown: per lever, the share of the deflection beyond the dead band kept [-], (0, 1].
+        deadband: the dead band the operator believes in [-].
+
+    Returns:
+        the slowed levers, 4 floats in [-1, 1].
+    """
+    out = []
+    for u, f in zip(levers, slowdown, strict=True):
+        a = abs(u)
+        if f < 1.0 and a > deadband:
+            a = deadband + f * (a - deadband)
+            u = a if u > 0.0 else -a
+        out.append(u)
+    return out
+
+
 @dataclass(frozen=True)
 class NeuromuscularLag:
     """Signal-dependent lever noise followed by a first-order neuromuscular lag, at period dt.

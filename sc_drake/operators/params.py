@@ -146,6 +146,28 @@ Sources:
   their reaction times, long enough to see that the lever moves nothing. With a machine that
   behaves as the operator believes (manual), a pushed lever never leaves its joint held this
   long, so neither behaviour fires there (measured: docs/parameters.md).
+- Overshoots and spent corrections (every operator, the same values; not drawn):
+
+  - *slow down after an overshoot* (``overshoot_slowdown`` = 0.5): operators adapt their own
+    gain to the element they control so that their loop keeps its crossover (McRuer &
+    Krendel 1974); a loop that overshoots has too much gain for its delay. A sequential
+    operator who takes a lever up again in the opposite direction within one phase has seen
+    its joint pass the goal; it then keeps only that share of the lever's deflection beyond
+    the dead band it believes in (so of the joint's speed) for the rest of the phase. An
+    overshoot is about the speed times the operator's delay (perception, neuromuscular lag,
+    a lever revision period: 0.5–0.7 s for the novices), so each halving halves the next
+    overshoot, and a 0.2 rad swing overshoot is inside a novice's tolerance after five
+    [est.: a halving is the size of one step]. The dead band stays the floor, so a slowed
+    lever still moves its joint. A lever the machine holds back (*push harder*) is no
+    longer slowed. Coordinated operators are not slowed: their law tracks a planned
+    minimum-jerk reference that arrives at zero speed.
+  - *keep pushing once the corrections are spent* (``persist_after_corrections``): each
+    correction re-plans after a reaction time with the levers released; once
+    ``max_corrections`` are spent and the stall rule may not accept the pose, the operator
+    keeps its levers on its goal until it gets there or a timeout abandons the cycle,
+    rather than re-plan every time its patience runs out (for a novice of reliance 0.9 the
+    wait is a fifth of a second, so it released its levers most of the time and never
+    pushed through a machine that held its lever back).
 - Timeouts: a phase that takes longer than ``phase_timeout`` or a cycle longer than
   ``cycle_timeout`` is abandoned and recorded as ``"timeout"`` [est.: about 3× the paper's
   slowest manual novice cycles, 45.53 ± 10.61 s, §VI-B, for novices].
@@ -231,6 +253,14 @@ class SkillParams:
         accept_when_held: once its corrections are spent, an operator who has seen the machine
             move by itself accepts the pose the machine holds against its lever (False: the
             plain stall rule only).
+        overshoot_slowdown: each time a sequential operator takes a lever up again in the
+            opposite direction within a phase (its joint overshot the goal), it multiplies
+            that lever's deflection beyond the dead band it believes in by this factor for
+            the rest of the phase (slow down after an overshoot; 1: off) [-], in (0, 1].
+        persist_after_corrections: once its corrections are spent and it may not accept the
+            pose, the operator keeps its levers on its goal instead of re-planning (releasing
+            its levers for a reaction time) each time its patience runs out (False: it keeps
+            re-planning, the earlier rule).
         held_share: the operator is held when, since its last progress, a pushed lever was
             held back for this share of its patience [-], in (0, 1].
         keep_own_goal: an acceptance that lets the machine decide (reliance's, or of a held
@@ -292,6 +322,8 @@ class SkillParams:
     lever_limit: float = 1.0
     held_gain: float = 3.0
     accept_when_held: bool = True
+    overshoot_slowdown: float = 0.5
+    persist_after_corrections: bool = True
     held_share: float = 0.5
     keep_own_goal: bool = True
     each_joint_when_steered: bool = False
@@ -306,6 +338,7 @@ class SkillParams:
                 "coordinated",
                 "carry_curled",
                 "accept_when_held",
+                "persist_after_corrections",
                 "keep_own_goal",
                 "each_joint_when_steered",
                 "stall_after_own_motion",
@@ -357,6 +390,7 @@ class SkillParams:
                 "pause_share": Interval(0, 1, closed="left"),
                 "lever_limit": Interval(0, 1, closed="right"),
                 "held_gain": Interval(1, None),
+                "overshoot_slowdown": Interval(0, 1, closed="right"),
                 "held_share": Interval(0, 1, closed="right"),
                 "max_active_joints": Options((1, 2, 3, 4)),
                 "max_corrections": NONNEGATIVE,
