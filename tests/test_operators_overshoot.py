@@ -25,14 +25,21 @@ def test_a_lever_taken_up_the_other_way_has_overshot():
     (overshot) halves its factor once; the boom taken up once is not slowed."""
     op, st, _, _ = _in_a_phase(novice(2))
     assert st.slowdown == (1.0, 1.0, 1.0, 1.0)
-    op._note_overshoots(st, {0, 1}, [0.2, -0.1, 0.0, 0.0])
-    op._note_overshoots(st, {0}, [0.1, 0.0, 0.0, 0.0])
+    op._note_overshoots(st, 1.0, {0, 1}, [0.2, -0.1, 0.0, 0.0])
+    op._note_overshoots(st, 2.0, {0}, [0.1, 0.0, 0.0, 0.0])
     assert st.slowdown == (1.0, 1.0, 1.0, 1.0)
-    op._note_overshoots(st, {0}, [-0.05, 0.0, 0.0, 0.0])
+    op._note_overshoots(st, 3.0, {0}, [-0.05, 0.0, 0.0, 0.0])
     assert st.slowdown == (0.5, 1.0, 1.0, 1.0)
-    op._note_overshoots(st, {0}, [0.03, 0.0, 0.0, 0.0])
+    op._note_overshoots(st, 4.0, {0}, [0.03, 0.0, 0.0, 0.0])
     assert st.slowdown == (0.25, 1.0, 1.0, 1.0)
     assert st.drive_sign == (1.0, -1.0, 0.0, 0.0)
+    # the machine seen moving by itself since the swing was last taken up: it may have
+    # carried the joint past the goal, so the reversal does not slow the lever
+    st.machine_moved_at = 4.5
+    op._note_overshoots(st, 5.0, {0}, [-0.02, 0.0, 0.0, 0.0])
+    assert st.slowdown == (0.25, 1.0, 1.0, 1.0)
+    op._note_overshoots(st, 6.0, {0}, [0.01, 0.0, 0.0, 0.0])
+    assert st.slowdown == (0.125, 1.0, 1.0, 1.0)
 
 
 def _overshooting_novice(seed, slowdown):

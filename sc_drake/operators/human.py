@@ -196,7 +196,7 @@ class OperatorState:
         boost: per lever, the factor by which pushing harder after held stalls has raised the
             operator's gain in the current phase (1: none).
         drive_sign: per lever, the direction (+1, -1; 0: none yet) in which a sequential
-            operator last took it up in the current phase.
+            operator last took it up in the current phase; ``drive_time``: when, s.
         slowdown: per lever, the factor on its deflection beyond the dead band after the
             overshoots of the current phase (``overshoot_slowdown``; 1: none).
         lever: the levers after the neuromuscular lag, 4 floats (``command`` as a tuple).
@@ -247,6 +247,7 @@ class OperatorState:
     held_mask: tuple[bool, ...] = (False, False, False, False)
     boost: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0)
     drive_sign: tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
+    drive_time: tuple[float, ...] = (-math.inf, -math.inf, -math.inf, -math.inf)
     slowdown: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0)
     phase_log: list[PhaseRecord] = field(default_factory=list)
     records: list[CycleRecord] = field(default_factory=list)
@@ -672,6 +673,7 @@ class HumanOperator:
         state.corrections = 0
         state.boost = (1.0, 1.0, 1.0, 1.0)
         state.drive_sign = (0.0, 0.0, 0.0, 0.0)
+        state.drive_time = (-math.inf, -math.inf, -math.inf, -math.inf)
         state.slowdown = (1.0, 1.0, 1.0, 1.0)
         state.dump_reached_at = float("nan")
         state.dump_entry_load = float("nan") if load is None else float(load)
@@ -1059,7 +1061,7 @@ class HumanOperator:
                 taken = set(order[:free].tolist())
                 active = state.active = tuple(a or i in taken for i, a in enumerate(active))
                 if sk.overshoot_slowdown < 1.0:
-                    self._note_overshoots(state, taken, err)
+                    self._note_overshoots(state, t, taken, err)
         boost = state.boost
         x = [g * b * e if a else 0.0 for g, b, e, a in zip(gain, boost, err, active, strict=True)]
         levers = shape_levers(x, sk.lever_gamma, sk.deadband_compensation * self.machine.deadband)
@@ -1067,14 +1069,18 @@ class HumanOperator:
             levers = slow_levers(levers, state.slowdown, self.machine.deadband)
         return levers
 
-    def _note_overshoots(self, state: OperatorState, taken: set[int], err: list[float]) -> None:
-        """Record the direction in which each lever of ``taken`` is taken up (``err``: the
-        error per joint, rad); a lever taken up against its last direction in the phase has
-        overshot its goal, and its ``slowdown`` is multiplied by ``overshoot_slowdown``."""
-        signs, slow = list(state.drive_sign), list(state.slowdown)
+    def _note_overshoots(
+        self, state: OperatorState, t: float, taken: set[int], err: list[float]
+    ) -> None:
+        """Record the direction in which each lever of ``taken`` is taken up at ``t`` (s;
+        ``err``: the error per joint, rad). A lever taken up against its last direction in the
+        phase has overshot its goal, and, unless the machine was seen moving by itself since
+        that lever was last taken up (then the machine may have carried the joint past the
+        goal), its ``slowdown`` is multiplied by ``overshoot_slowdown``."""
+        signs, times, slow = list(state.drive_sign), list(state.drive_time), list(state.slowdown)
         for i in taken:
             sign = 1.0 if err[i] > 0.0 else -1.0
-            if signs[i] * sign < 0.0:
+            if signs[i] * sign < 0.0 and state.machine_moved_at < times[i]:
                 slow[i] *= self.skill.overshoot_slowdown
-            signs[i] = sign
-        state.drive_sign, state.slowdown = tuple(signs), tuple(slow)
+            signs[i], times[i] = sign, t
+        state.drive_sign, state.drive_time, state.slowdown = tuple(signs), tuple(times), tuple(slow)

@@ -153,7 +153,9 @@ Sources:
     Krendel 1974); a loop that overshoots has too much gain for its delay. A sequential
     operator who takes a lever up again in the opposite direction within one phase has seen
     its joint pass the goal; it then keeps only that share of the lever's deflection beyond
-    the dead band it believes in (so of the joint's speed) for the rest of the phase. An
+    the dead band it believes in (so of the joint's speed) for the rest of the phase, unless
+    it has seen the machine move by itself since it last took that lever up (the machine
+    may have carried the joint past the goal). An
     overshoot is about the speed times the operator's delay (perception, neuromuscular lag,
     a lever revision period: 0.5–0.7 s for the novices), so each halving halves the next
     overshoot, and a 0.2 rad swing overshoot is inside a novice's tolerance after five
@@ -256,7 +258,8 @@ class SkillParams:
         overshoot_slowdown: each time a sequential operator takes a lever up again in the
             opposite direction within a phase (its joint overshot the goal), it multiplies
             that lever's deflection beyond the dead band it believes in by this factor for
-            the rest of the phase (slow down after an overshoot; 1: off) [-], in (0, 1].
+            the rest of the phase, unless it saw the machine move by itself since it last
+            took that lever up (slow down after an overshoot; 1: off) [-], in (0, 1].
         persist_after_corrections: once its corrections are spent and it may not accept the
             pose, the operator keeps its levers on its goal instead of re-planning (releasing
             its levers for a reaction time) each time its patience runs out (False: it keeps
