@@ -8,6 +8,7 @@ from test_operators_human import _in_a_phase, run
 
 from sc_drake.operators.motor import slow_levers
 from sc_drake.operators.params import novice, with_overrides
+from sc_drake.operators.plan import PHASES
 
 
 def test_slow_levers_keeps_the_share_of_the_deflection_beyond_the_dead_band():
@@ -108,3 +109,43 @@ def test_the_new_values_are_validated():
         with_overrides(novice(3), overshoot_slowdown=0.0)
     with pytest.raises(ValueError, match="overshoot_slowdown"):
         with_overrides(novice(3), overshoot_slowdown=1.5)
+
+
+def test_a_lever_the_machine_holds_back_is_no_longer_slowed():
+    """A swing lever pushed at 0.8 through the whole response window while the swing stands
+    still is held back by the machine: its slowdown returns to 1 (the boom's stays)."""
+    op, st, _, q0 = _in_a_phase(novice(2))
+    st.slowdown = (0.25, 0.5, 1.0, 1.0)
+    window = [(0.8, 0.0, 0.0, 0.0)] * len(op._window_rows[0])
+    effects = op.lever_model.effects(window)
+    op._watch_hold(st, window, tuple(q0.tolist()), (0.0, 0.0, 0.0, 0.0), effects)
+    assert st.held_mask[0] and not st.held_mask[1]
+    assert st.slowdown == (1.0, 0.5, 1.0, 1.0)
+
+
+def _at_the_dump(skill, q_seen, load, entry=1.0):
+    """Whether an operator in its dump phase, its own dump pose over the truck at swing 1.75
+    (edge tilt -0.83 rad), takes the dump as done at ``q_seen`` with ``load`` (kg) left
+    of ``entry``."""
+    op, st, _, _ = _in_a_phase(skill)
+    st.phase = PHASES.index("dump")
+    st.target = st.own_target = np.array([1.75, 0.62, 0.7, 0.75])
+    st.dump_entry_load = entry
+    return op._emptied_over_truck(st, tuple(q_seen), load)
+
+
+def test_a_dump_is_done_once_the_bucket_is_empty_over_the_truck():
+    """Over the truck bed (swing 1.55: edge at y 0.72 m, inside 0.46-0.74), opened to the
+    dump tilt (bucket 0.6: tilt -0.85) and empty: done, short of the own dump pose. Not with
+    load left (more than 5 % of the entry load), not curled (bucket 1.9: tilt -2.15), not over
+    the trench (swing 0), not with an unobserved load, and not with ``dump_when_emptied``
+    off."""
+    skill = novice(2)
+    over_open = (1.55, 0.61, 0.86, 0.6)
+    assert _at_the_dump(skill, over_open, 0.0)
+    assert _at_the_dump(skill, over_open, 0.04)  # 4 % of the entry load
+    assert not _at_the_dump(skill, over_open, 0.2)
+    assert not _at_the_dump(skill, (1.55, 0.61, 0.86, 1.9), 0.0)
+    assert not _at_the_dump(skill, (0.0, 0.61, 0.86, 0.6), 0.0)
+    assert not _at_the_dump(skill, over_open, None)
+    assert not _at_the_dump(with_overrides(skill, dump_when_emptied=False), over_open, 0.0)

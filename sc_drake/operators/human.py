@@ -836,9 +836,12 @@ class HumanOperator:
         if stalled and led and covered >= need and own:
             self._advance(state, "accepted", t, q_seen, terrain, load, "reliance")
             return
-        if state.held_time >= sk.held_share * sk.patience:
-            if self._act_when_held(state, t, q_seen, terrain, load, own):
-                return
+        held = state.held_time >= sk.held_share * sk.patience
+        if (stalled or held) and self._emptied_over_truck(state, q_seen, load):
+            self._advance(state, "accepted", t, q_seen, terrain, load, "emptied")
+            return
+        if held and self._act_when_held(state, t, q_seen, terrain, load, own):
+            return
         if not stalled:
             return
         # the stall rule's own fraction: reliance lowers it only through the rule above,
@@ -861,6 +864,24 @@ class HumanOperator:
         state.corrections += 1
         self._plan(state, t)
 
+    def _emptied_over_truck(
+        self, state: OperatorState, q_seen: tuple[float, ...], load: float | None
+    ) -> bool:
+        """In the dump phase, with ``dump_when_emptied``: whether the operator sees the dump's
+        job done where the bucket is, short of its own dump pose: the cutting edge over the
+        truck bed, the bucket opened at least to its dump tilt (within ``pitch_tolerance``),
+        and the bucket empty (``load``, kg, at most 5 % of the load it entered the dump with;
+        an unobserved load never counts)."""
+        if not self.skill.dump_when_emptied or PHASES[state.phase] != "dump" or load is None:
+            return False
+        entry = state.dump_entry_load
+        if not (math.isnan(entry) or load <= 0.05 * entry + 1e-9):
+            return False
+        x, y, _, _, _, pitch = cutting_edge(q_seen, self.task.geometry)
+        goal_pitch = self._target_edge(state)[5]
+        opened = pitch >= goal_pitch - self.skill.pitch_tolerance
+        return opened and self.task.site.over_truck(x, y)
+
     def _act_when_held(
         self,
         state: OperatorState,
@@ -878,10 +899,6 @@ class HumanOperator:
             state.boost = tuple(
                 b * sk.held_gain if h else b
                 for b, h in zip(state.boost, state.held_mask, strict=True)
-            )
-            # a lever the machine holds back is not one to slow down
-            state.slowdown = tuple(
-                1.0 if h else f for f, h in zip(state.slowdown, state.held_mask, strict=True)
             )
             state.corrections += 1
             self._plan(state, t)
@@ -938,6 +955,10 @@ class HumanOperator:
         if any(held):
             state.held_time += self.dt
             state.held_mask = tuple(a or b for a, b in zip(state.held_mask, held, strict=True))
+            # a lever the machine holds back is not one to slow down (overshoot_slowdown)
+            state.slowdown = tuple(
+                1.0 if h else f for f, h in zip(state.slowdown, held, strict=True)
+            )
 
     # ------------------------------------------------------------------ reliance
     def _rely(

@@ -264,6 +264,10 @@ class SkillParams:
             pose, the operator keeps its levers on its goal instead of re-planning (releasing
             its levers for a reaction time) each time its patience runs out (False: it keeps
             re-planning, the earlier rule).
+        dump_when_emptied: in the dump phase, once its patience has run out or the machine
+            holds it, the operator ends the dump if the cutting edge is over the truck bed,
+            the bucket opened at least to its dump tilt and the observed load gone, wherever
+            its own dump pose was (False: only at its own dump pose, the earlier rule).
         held_share: the operator is held when, since its last progress, a pushed lever was
             held back for this share of its patience [-], in (0, 1].
         keep_own_goal: an acceptance that lets the machine decide (reliance's, or of a held
@@ -327,6 +331,7 @@ class SkillParams:
     accept_when_held: bool = True
     overshoot_slowdown: float = 0.5
     persist_after_corrections: bool = True
+    dump_when_emptied: bool = True
     held_share: float = 0.5
     keep_own_goal: bool = True
     each_joint_when_steered: bool = False
@@ -342,6 +347,7 @@ class SkillParams:
                 "carry_curled",
                 "accept_when_held",
                 "persist_after_corrections",
+                "dump_when_emptied",
                 "keep_own_goal",
                 "each_joint_when_steered",
                 "stall_after_own_motion",
