@@ -60,7 +60,11 @@ Two traits matter once assistance is mixed in, both driven by observation only:
 - **Slowing down after an overshoot** (sequential operators): a lever taken up again in the
   opposite direction within a phase has overshot its goal; its deflection beyond the dead
   band is multiplied by ``overshoot_slowdown`` for the rest of the phase
-  (:func:`~sc_drake.operators.motor.slow_levers`).
+  (:func:`~sc_drake.operators.motor.slow_levers`), unless the machine was seen moving by
+  itself since that lever was taken up; a lever the machine holds back is not slowed.
+- **A dump done where the machine holds it** (``dump_when_emptied``): with its patience run
+  out or held, the operator ends the dump once the edge is over the truck bed, the bucket
+  opened to its dump tilt and the observed load gone.
 - **Reliance on automation**: the operator compares the perceived joint rates with the rates
   its own recent levers explain (its internal model
   :class:`~sc_drake.operators.belief.MachineBelief`, applied by

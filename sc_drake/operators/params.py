@@ -170,6 +170,12 @@ Sources:
     rather than re-plan every time its patience runs out (for a novice of reliance 0.9 the
     wait is a fifth of a second, so it released its levers most of the time and never
     pushed through a machine that held its lever back).
+  - *a dump is done once the bucket is empty over the truck* (``dump_when_emptied``): the
+    dump's job is to get the load into the truck. Once its patience has run out, or the
+    machine holds it, the operator ends the dump if it sees the cutting edge over the truck
+    bed, the bucket opened at least to its dump tilt and the load gone, wherever its own dump
+    pose was (a swing to the truck accepted off its centre leaves the own dump pose beside
+    the one the assistance holds).
 - Timeouts: a phase that takes longer than ``phase_timeout`` or a cycle longer than
   ``cycle_timeout`` is abandoned and recorded as ``"timeout"`` [est.: about 3× the paper's
   slowest manual novice cycles, 45.53 ± 10.61 s, §VI-B, for novices].
