@@ -400,3 +400,24 @@ def test_ground_dump_forms_a_repose_cone():
     pile = s.terrain.heights[:40, 50:]
     assert np.abs(np.diff(pile, axis=0)).max() <= p.max_step + 1e-12
     assert np.abs(np.diff(pile, axis=1)).max() <= p.max_step + 1e-12
+
+
+def test_step_values_matches_step_bit_for_bit():
+    """step_values (a checked pose as floats) leaves the soil exactly as step does: heights,
+    volumes and version state, along a digging stroke and a dump."""
+    a, b = Soil(), Soil()
+    peak = 0.0
+    poses = [edge_q(0.0, r, -0.05, -1.6) for r in np.linspace(0.65, 0.50, 30)]
+    poses += [edge_q(0.3, 0.6, 0.3, -0.2)] * 20
+    for q in poses:
+        a.step(q, dt=0.02)
+        b.step_values(np.asarray(q, dtype=float).tolist(), 0.02)
+        assert np.array_equal(a.terrain.heights, b.terrain.heights)
+        assert (a.bucket_volume, a.truck_volume, a.spilled_volume) == (
+            b.bucket_volume,
+            b.truck_volume,
+            b.spilled_volume,
+        )
+        assert a.edge_in_soil == b.edge_in_soil and a.settled == b.settled
+        peak = max(peak, a.bucket_volume)
+    assert peak > 0.0 and a.bucket_volume < peak  # it cut, then poured

@@ -283,6 +283,14 @@ class Soil:
         nd = math.hypot(lx, ly)
         self._advance([x, y, z], [lx / nd, ly / nd], pitch, dt)
 
+    def step_values(self, pose: list[float], dt: float) -> None:
+        """:meth:`step` on a checked pose: ``pose`` 4 finite floats (rad, joint order) and
+        ``dt`` > 0 s, as a caller that validated them passes them (the same arithmetic, no
+        second check)."""
+        x, y, z, c, s, pitch = cutting_edge(pose, self.params.geometry)
+        nd = math.hypot(-s, c)
+        self._advance([x, y, z], [-s / nd, c / nd], pitch, dt)
+
     def step_edge(
         self,
         center: np.ndarray,

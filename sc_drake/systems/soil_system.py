@@ -34,7 +34,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from sc_drake.machine.checks import POSITIVE, check
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.soil import Soil, SoilParams
-from sc_drake.systems.ports import eval_finite, input_error
+from sc_drake.systems.ports import eval_finite_values, input_error
 
 
 class SoilModel(LeafSystem):
@@ -99,9 +99,9 @@ class SoilModel(LeafSystem):
         soil = state.get_mutable_abstract_state(self._soil_index).get_value()
         version = soil.version
         volumes = (soil.bucket_volume, soil.truck_volume, soil.spilled_volume)
-        x = eval_finite(self, self._state_port, context)
-        try:
-            soil.step(x[:NUM_JOINTS], dt=self.period)
+        x = eval_finite_values(self, self._state_port, context)
+        try:  # the pose is finite (checked at the port) and the period > 0 (constructor)
+            soil.step_values(x[:NUM_JOINTS], self.period)
         except ValueError as err:
             raise input_error(self, self._state_port, f"is invalid: {err}") from err
         # The mirrors, written when what they mirror changed (the update's copy of the state
