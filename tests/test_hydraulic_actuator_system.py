@@ -15,6 +15,20 @@ Q0 = np.array([0.1, -0.4, 1.2, 0.6])
 U = np.array([0.8, -0.6, 0.5, 1.0])
 
 
+@pytest.mark.parametrize("u", [[1.7, -2.5, -0.0, 0.3], [-1.0, 1.0, 1e-3, -0.02]])
+def test_update_clips_as_the_model_does(u):
+    """A command beyond [-1, 1] is clipped by the system as the model's own check clips it:
+    the same reference and rate bit for bit (the system hands the model a clipped command)."""
+    act = HydraulicActuator(initial_q=Q0)
+    ctx = act.CreateDefaultContext()
+    act.GetInputPort("valve_command").FixValue(ctx, np.array(u))
+    ctx.SetDiscreteState(act.EvalUniquePeriodicDiscreteUpdate(ctx))
+    spool, q, rate = HydraulicModel().step(np.zeros(4), Q0, np.array(u))
+    np.testing.assert_array_equal(act.GetOutputPort("reference").Eval(ctx), q)
+    np.testing.assert_array_equal(act.GetOutputPort("rate").Eval(ctx), rate)
+    np.testing.assert_array_equal(act.GetOutputPort("flows").Eval(ctx), act.model.flows(spool))
+
+
 def test_update_matches_the_pure_model():
     """One forced discrete update gives the model's step; the state ports show it."""
     act = HydraulicActuator(initial_q=Q0)

@@ -222,7 +222,13 @@ class HydraulicModel:
         Returns:
             (new spool, new q_ref, reference rate rad/s), 4 floats each.
         """
-        u = _clipped_command(command, "valve_command")
+        return self.step_clipped(spool, q_ref, _clipped_command(command, "valve_command"))
+
+    def step_clipped(
+        self, spool: list[float], q_ref: list[float], u: list[float]
+    ) -> tuple[list[float], list[float], list[float]]:
+        """:meth:`step_values` on a command already checked finite and clipped to [-1, 1]
+        (``u``, 4 floats), as a caller that validated it passes it (no second check)."""
         alpha, mean = self._alpha, self._mean_factor
         new_spool, demand = [], []
         for v, x, (d, q_max) in zip(u, spool, self._valves, strict=True):

@@ -43,7 +43,7 @@ from pydrake.systems.primitives import AffineSystem
 from sc_drake.machine.conventions import NUM_JOINTS
 from sc_drake.machine.cylinders import CYLINDERS
 from sc_drake.machine.hydraulics import HydraulicModel, HydraulicParams
-from sc_drake.systems.ports import eval_finite
+from sc_drake.systems.ports import eval_finite_values
 
 
 class HydraulicActuator(LeafSystem):
@@ -81,11 +81,12 @@ class HydraulicActuator(LeafSystem):
 
     def _update(self, context, discrete_state) -> None:
         xd = context.get_discrete_state()
-        # finite here (Drake fixes the size), so the model's own command check cannot fail
-        spool, q_ref, rate = self.model.step_values(
+        # finite here (Drake fixes the size): clipped as the model's command check clips it
+        u = eval_finite_values(self, self._command_port, context)
+        spool, q_ref, rate = self.model.step_clipped(
             xd.value(self._spool_group).tolist(),
             xd.value(self._reference_group).tolist(),
-            eval_finite(self, self._command_port, context),
+            [min(max(v, -1.0), 1.0) for v in u],
         )
         # arrays: Drake copies an array into a group faster than it converts a list
         discrete_state.set_value(self._spool_group, np.array(spool))
