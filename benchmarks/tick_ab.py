@@ -31,6 +31,7 @@ import subprocess
 import sys
 import tarfile
 import tempfile
+import time
 from pathlib import Path
 
 _HERE = Path(__file__).resolve().parent
@@ -69,8 +70,11 @@ def extract_old(revision: str, into: Path) -> None:
         path.write_text(text)
 
 
-def build(package: str, subgoals_json: str) -> tuple[Simulator, CallbackTimer, object]:
-    """The instrumented loop of ``package``: (initialised simulator, its timer, the loop)."""
+def build(
+    package: str, subgoals_json: str, instrument: bool = True
+) -> tuple[Simulator, CallbackTimer, object]:
+    """The loop of ``package``, its callbacks timed unless ``instrument`` is False:
+    (initialised simulator, its timer, the loop)."""
 
     def module(name: str):
         return importlib.import_module(f"{package}.{name}")
@@ -79,7 +83,8 @@ def build(package: str, subgoals_json: str) -> tuple[Simulator, CallbackTimer, o
     timer = CallbackTimer(scenario.control_period)
     for (mod, name), label in zip(SYSTEMS, LABELS, strict=True):
         cls = getattr(module(mod), name)
-        timer.install(cls, label, _callback_names(cls))
+        if instrument:
+            timer.install(cls, label, _callback_names(cls))
     try:
         skill = module("operators.params").novice(NOVICE_SEED)
         operator = module("systems.operator_system").OperatorModel(
@@ -117,6 +122,41 @@ def one_round(subgoals_json: str, seconds: float, chunk: float) -> dict[str, dic
     return out
 
 
+def wall_round(subgoals_json: str, seconds: float, chunk: float) -> dict[str, float]:
+    """Both loops uninstrumented in alternating chunks: {old|new: wall s per simulated s}."""
+    runs = {
+        key: build(package, subgoals_json, instrument=False)
+        for key, package in (("old", "sc_drake_old"), ("new", "sc_drake"))
+    }
+    wall = {"old": 0.0, "new": 0.0}
+    order, t = ["old", "new"], 0.0
+    while t < seconds - 1e-9:
+        t = min(t + chunk, seconds)
+        for key in order:
+            t0 = time.perf_counter()
+            runs[key][0].AdvanceTo(t)
+            wall[key] += time.perf_counter() - t0
+        order.reverse()
+    states = [loop.log(sim.get_context(), "state")[1] for sim, _, loop in runs.values()]
+    if states[0].shape != states[1].shape or not np.array_equal(*states):
+        raise SystemExit("the two loops logged different states: not the same trajectory")
+    return {key: w / seconds for key, w in wall.items()}
+
+
+def print_wall(rounds: list[dict[str, float]]) -> None:
+    """The whole loop's wall time per simulated second, old and new, and the ratio."""
+    print("whole loop, uninstrumented: wall ms per simulated s      old      new   new/old")
+    for r in rounds:
+        print(
+            f"  round {'':38s} {r['old'] * 1e3:7.2f}  {r['new'] * 1e3:7.2f}  "
+            f"{r['new'] / r['old']:7.3f}"
+        )
+    old = statistics.median(r["old"] for r in rounds)
+    new = statistics.median(r["new"] for r in rounds)
+    ratio = statistics.median(r["new"] / r["old"] for r in rounds)
+    print(f"  median {'':37s} {old * 1e3:7.2f}  {new * 1e3:7.2f}  {ratio:7.3f} (median ratio)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--subgoals", required=True, help="SubgoalModel JSON")
@@ -124,10 +164,23 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=30.0, help="simulated stretch, s")
     ap.add_argument("--chunk", type=float, default=0.2, help="alternation chunk, simulated s")
     ap.add_argument("--rounds", type=int, default=3, help="repeats with fresh simulators")
+    ap.add_argument(
+        "--wall", action="store_true", help="time the whole loops, uninstrumented, instead"
+    )
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         extract_old(args.old, Path(tmp))
         sys.path.insert(0, tmp)
+        if args.wall:
+            walls = [
+                wall_round(args.subgoals, args.seconds, args.chunk) for _ in range(args.rounds)
+            ]
+            print(
+                f"old {args.old} vs this checkout; {args.rounds} rounds x {args.seconds:g} s; "
+                f"load average {os.getloadavg()[0]:.2f}"
+            )
+            print_wall(walls)
+            return
         rounds = [one_round(args.subgoals, args.seconds, args.chunk) for _ in range(args.rounds)]
     print(
         f"old {args.old} vs this checkout; {args.rounds} rounds x {args.seconds:g} s simulated, "
