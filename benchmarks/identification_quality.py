@@ -201,6 +201,13 @@ LEVELS = (1.0, 0.75, 0.5, 0.35)
 #: ``rest_recurrence`` values of the tuning section (None: one tier). A lower tier is only
 #: compared below its ``min_recurrence`` and with a rest test (``min_dwell`` > 0).
 RESTS = (None, 0.5, 0.6, 0.65)
+#: ``speed_estimate`` values of the tuning section (default: the code's only).
+SPEEDS = ("steps",)
+#: ``location`` values of the tuning section.
+LOCATIONS = ("median",)
+#: ``recover_radius`` values of the tuning section (None: no recovered visits; a recovery
+#: needs a rest test, ``min_dwell`` > 0).
+RECOVERS = (None,)
 
 
 def candidates(
@@ -209,33 +216,55 @@ def candidates(
     recurrences=RECURRENCES,
     dwells=DWELLS,
     rests=RESTS,
+    extra: tuple = (SPEEDS, LOCATIONS, RECOVERS),
 ) -> dict[str, IdentificationParams]:
     """The settings of the recurrent rule compared in the tuning section: each window
     alignment of ``aligns`` with each MCV event level, ``min_recurrence`` (of the median
     reference), ``min_dwell`` and ``rest_recurrence`` (the lower tier, where it is below
-    ``min_recurrence`` and the rest test is on)."""
+    ``min_recurrence`` and the rest test is on), and ``extra``: the speed estimates,
+    locations and recovery radii (a recovery only with the rest test on)."""
     out = {}
-    for a, level, f, dwell, rest in itertools.product(aligns, levels, recurrences, dwells, rests):
+    grid = itertools.product(aligns, levels, recurrences, dwells, rests, *extra)
+    for a, level, f, dwell, rest, speed, where, recover in grid:
         if rest is not None and (rest >= f or dwell == 0):
             continue
+        if recover is not None and dwell == 0:
+            continue
         rec = RecurrenceParams(
-            min_recurrence=f, event_level=level, min_dwell=dwell, rest_recurrence=rest
+            min_recurrence=f,
+            event_level=level,
+            min_dwell=dwell,
+            rest_recurrence=rest,
+            speed_estimate=speed,
+            location=where,
+            recover_radius=recover,
         )
         name = f"mcv {a}, level {level}, recurrence {f}, dwell {dwell}"
         if rest is not None:
             name += f", rest tier {rest}"
+        name += f", speed {speed}, location {where}, recover {recover}"
         out[name] = IdentificationParams(window_align=a, recurrence=rec)
     return out
 
 
-def parse_recurrence(spec: str) -> dict[str, float | None]:
-    """``"rest_recurrence=0.65,min_dwell=0.5"`` as ``RecurrenceParams`` fields (``None``
-    allowed)."""
-    out: dict[str, float | None] = {}
+def parse_recurrence(spec: str) -> dict[str, float | str | None]:
+    """``"rest_recurrence=0.65,min_dwell=0.5,location=mode"`` as ``RecurrenceParams`` fields
+    (``None`` allowed; a value that is not a number is kept as text)."""
+    out: dict[str, float | str | None] = {}
     for item in filter(None, (x.strip() for x in spec.split(","))):
         key, value = (v.strip() for v in item.split("="))
-        out[key] = None if value == "None" else float(value)
+        out[key] = _value(value)
     return out
+
+
+def _value(text: str) -> float | str | None:
+    """``None``, a number, or the text itself."""
+    if text == "None":
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        return text
 
 
 def with_recurrence(rows: dict[str, IdentificationParams], spec: str) -> dict:
@@ -393,29 +422,37 @@ def _cycles(args: argparse.Namespace, style: str) -> list[int]:
     return list(args.cycles) + extra
 
 
+def _same_rule(a: RecurrenceParams, b: RecurrenceParams) -> bool:
+    """True if ``a`` and ``b`` give the same rule (a lower tier at or above
+    ``min_recurrence`` is no tier, whatever its value)."""
+    fields = {"rest_recurrence": None}
+    return dataclasses.replace(a, **(fields if not a.two_tier else {})) == dataclasses.replace(
+        b, **(fields if not b.two_tier else {})
+    )
+
+
 def tune(args: argparse.Namespace, out: Path | None) -> None:
     seeds = range(100, 100 + args.tune_seeds)
     rows = candidates(
-        args.tune_aligns, args.tune_levels, args.tune_recurrences, args.tune_dwells, args.tune_rests
+        args.tune_aligns,
+        args.tune_levels,
+        args.tune_recurrences,
+        args.tune_dwells,
+        args.tune_rests,
+        (args.tune_speeds, args.tune_locations, args.tune_recovers),
     )
     res, done = _section(args, seeds, rows, False, out, tuning=True)
     print(f"\n1. Tuning seeds {seeds.start}..{seeds.stop - 1}: recurrent-rule settings ({done})")
     print(f"   {'setting':64s} | found<=0.10 | redundant | found-redundant | sum|K-7|")
     best = None
     default = IdentificationParams()
-    rest_default = default.recurrence.rest_recurrence
     for name in rows:
         f = sum(r["rows"][name]["found_010"] for r in res if "found_010" in r["rows"][name])
         red = sum(r["rows"][name]["redundant"] for r in res if "redundant" in r["rows"][name])
         kerr = sum(abs(r["rows"][name]["k"] - TRUE_K) for r in res if "k" in r["rows"][name])
         p = rows[name]
-        is_default = (
-            p.window_align == default.window_align
-            and p.recurrence.min_recurrence == default.recurrence.min_recurrence
-            and p.recurrence.event_level == default.recurrence.event_level
-            and p.recurrence.min_dwell == default.recurrence.min_dwell
-            and p.recurrence.two_tier == default.recurrence.two_tier
-            and (not p.recurrence.two_tier or p.recurrence.rest_recurrence == rest_default)
+        is_default = p.window_align == default.window_align and _same_rule(
+            p.recurrence, default.recurrence
         )
         key = (f - red, -kerr, is_default)
         if best is None or key > best[0]:
@@ -425,7 +462,8 @@ def tune(args: argparse.Namespace, out: Path | None) -> None:
     print(
         f"   best by the rule: {best[1]} (code default: mcv {default.window_align}, "
         f"level {r.event_level}, recurrence {r.min_recurrence}, dwell {r.min_dwell}, "
-        f"rest tier {r.rest_recurrence if r.two_tier else 'off'})"
+        f"rest tier {r.rest_recurrence if r.two_tier else 'off'}, speed {r.speed_estimate}, "
+        f"location {r.location}, recover {r.recover_radius})"
     )
 
 
@@ -502,12 +540,15 @@ def main() -> None:
         ("recurrences", RECURRENCES),
         ("dwells", DWELLS),
         ("rests", RESTS),
+        ("recovers", RECOVERS),
     ):
         parser.add_argument(
             f"--tune-{flag}",
             default=",".join("off" if v is None else str(v) for v in values),
             help=f"tuning grid values ('off': no lower tier), default {values}",
         )
+    parser.add_argument("--tune-speeds", default=",".join(SPEEDS), help="speed estimates")
+    parser.add_argument("--tune-locations", default=",".join(LOCATIONS), help="locations")
     parser.add_argument("--only", default="tune,table")
     parser.add_argument("--out", default="benchmarks_out/identification_quality")
     args = parser.parse_args()
@@ -522,9 +563,11 @@ def main() -> None:
         )
     args.styles = args.styles.split(",")
     args.tune_aligns = args.tune_aligns.split(",")
-    for flag in ("levels", "recurrences", "dwells", "rests"):
+    for flag in ("levels", "recurrences", "dwells", "rests", "recovers"):
         text = getattr(args, f"tune_{flag}").split(",")
         setattr(args, f"tune_{flag}", [None if v == "off" else float(v) for v in text])
+    args.tune_speeds = args.tune_speeds.split(",")
+    args.tune_locations = args.tune_locations.split(",")
     args.rows = [r.strip() for r in args.rows.split(";") if r.strip()]
     if any(r not in methods() for r in args.rows):
         parser.exit(2, f"{parser.prog}: error: --rows: expected some of {list(methods())}\n")

@@ -38,12 +38,11 @@ from sc_drake.study.settings import StudySettings
 KEPT_RAD = 0.15
 
 
-def _setting(spec: str) -> dict[str, float | None]:
-    out: dict[str, float | None] = {}
-    for item in filter(None, (s.strip() for s in spec.split(","))):
-        key, value = item.split("=")
-        out[key.strip()] = None if value.strip() == "None" else float(value)
-    return out
+def _setting(spec: str) -> dict[str, float | str | None]:
+    """``RecurrenceParams`` fields of ``--setting`` (``None``, numbers, or text)."""
+    from identification_quality import parse_recurrence
+
+    return parse_recurrence(spec)
 
 
 def _distance(subgoals: np.ndarray, targets: list) -> float:

@@ -158,7 +158,7 @@ def test_a_pose_revisited_every_cycle_keeps_the_task_steps():
 
 def test_bad_recurrence_parameters_name_the_field():
     with pytest.raises(ValueError, match="RecurrenceParams.location"):
-        RecurrenceParams(location="mode")
+        RecurrenceParams(location="mode_of_means")
     with pytest.raises(ValueError, match="RecurrenceParams.min_recurrence"):
         RecurrenceParams(min_recurrence=1.5)
     with pytest.raises(ValueError, match="RecurrenceParams.reference"):

@@ -63,9 +63,25 @@ shows: **a subgoal recurs**, the operator returns to it and switches at it every
    On by default (0.9 and 0.65 of the reference, ``min_dwell`` 1.0 window, event level 1.0,
    chosen by the tuning rule of ``docs/parameters_identification.md``); ``rest_recurrence=
    None, event_level=0.75, min_dwell=0`` is the earlier one-tier default.
+4c. **Recovered visits** (``recover_radius``; None switches them off). The detector can miss a
+   step's switch in a cycle (an MCV maximum under the level, or merged into a neighbour's),
+   while the machine still goes to the step and rests there. Visits counted on events alone
+   then make the step look as if the operator had left it out. With ``recover_radius``, each
+   cluster also counts as visits the stays of the machine within ``recover_radius`` of its
+   location (step 5) for at least ``min_dwell`` windows (gaps shorter than one window
+   bridged) in which none of its events lies (within ``rest_reach`` windows); the reference
+   and both tiers then read these visits. A switch in the middle of a move gains nothing, as
+   the machine does not stay there; a step the operator really leaves out gains nothing, as
+   the machine does not go there.
 5. **Location.** A subgoal is the per-joint median of its events' poses (``location``), robust
    to the event of a late joint or a tap that joined a subgoal's cluster; ``"mean"`` takes the
-   cluster mean as the paper's stage does.
+   cluster mean as the paper's stage does. ``"mode"``: a cluster of a few events per cycle
+   can hold, beside the step, poses of other switches that are not a step (a hesitation on
+   the way, a late joint) and that the mixture did not separate; the median then lies
+   between them. The step is where the events of most visits agree: for each event pose,
+   the number of the cluster's visits with an event within ``mode_radius`` of it; the pose
+   with the most (ties: the most events within the radius, then the earliest) and the
+   per-joint median of the cluster's events within ``mode_radius`` of it.
 
 Every setting is a field of :class:`RecurrenceParams`; the choice of each value is in
 ``docs/parameters_identification.md``.
@@ -94,7 +110,9 @@ from sc_drake.machine.checks import (
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
-LOCATIONS = ("median", "mean")
+LOCATIONS = ("median", "mean", "mode")
+#: How the state speed of step 2 is estimated (:func:`state_speed`).
+SPEED_ESTIMATES = ("steps", "displacement")
 #: What decided each cluster (:attr:`RecurrentSubgoals.decided`): kept as it recurs often
 #: enough (``recurs``), kept in the lower tier as it also rests (``rests``), kept as it recurs
 #: and rests under the one-tier rest test (``recurs and rests``), kept because the rule could
@@ -143,7 +161,17 @@ class RecurrenceParams:
         reference: the reference visits, ``"median"`` (median visits of the clusters that
             recur) or ``"max"`` (visits of the most visited cluster; module docstring, 4).
         min_visits: and at least this many times (>= 1); 2 means "returned to at least once".
-        location: ``"median"`` (per-joint median of the events' poses) or ``"mean"``.
+        location: ``"median"`` (per-joint median of the events' poses), ``"mean"``, or
+            ``"mode"`` (the median of the events within ``mode_radius`` of the pose that the
+            events of the most visits agree on; module docstring, 5).
+        speed_estimate: ``"steps"`` (moving average of the per-sample step lengths) or
+            ``"displacement"`` (length of the moving average of the steps: the displacement
+            over the span divided by its samples; module docstring, 2), :func:`state_speed`.
+        mode_radius: with ``location="mode"``, how close two event poses must be to agree,
+            eq. 9 units (> 0).
+        recover_radius: recovered visits (module docstring, 4c): a stay of at least
+            ``min_dwell`` windows within this distance of a cluster's location (eq. 9 units,
+            > 0), with no event of the cluster, is a visit the detector missed. None: off.
         min_dwell: a subgoal's events have a median dwell of at least this many windows
             (>= 0; 0: no rest test; module docstring, 4a). With ``rest_recurrence`` on, the
             test applies only to the clusters of the lower tier.
@@ -169,11 +197,23 @@ class RecurrenceParams:
     min_dwell: float = 1.0
     dwell_radius: float = 0.05
     rest_recurrence: float | None = 0.65
+    speed_estimate: str = "steps"
+    mode_radius: float = 0.1
+    recover_radius: float | None = None
     clustering: ClusteringParams = field(default_factory=_event_clustering)
 
     def __post_init__(self) -> None:
-        require_positive(self, "peak_separation", "rest_reach", "speed_smoothing", "dwell_radius")
+        require_positive(
+            self, "peak_separation", "rest_reach", "speed_smoothing", "dwell_radius", "mode_radius"
+        )
+        require_positive(self, "recover_radius", optional=True)
+        require_choice(self, "speed_estimate", SPEED_ESTIMATES)
         require_nonnegative(self, "peak_prominence", "min_dwell")
+        if self.recover_radius is not None and self.min_dwell == 0:
+            raise ValueError(
+                "RecurrenceParams.recover_radius needs a rest test (min_dwell > 0): a visit is "
+                "recovered where the machine rests near a cluster, got min_dwell 0"
+            )
         require_fraction(self, "min_recurrence")
         if not 0.0 < self.event_level <= 1.0:
             raise ValueError(
@@ -214,6 +254,8 @@ class RecurrentSubgoals:
         rest_min_visits: with two tiers (and the rule applied), the visits that keep a cluster
             that rests; None otherwise.
         decided: what decided each cluster, (C,), one of :data:`DECISIONS`.
+        recovered: the visits of every cluster recovered where no event was (module
+            docstring, 4c; included in ``visits``), (C,); None or zeros when off.
         applied: False if fewer than two clusters recur, so that every cluster was kept.
         clusters: the BNPC fit of all event poses.
     """
@@ -230,6 +272,7 @@ class RecurrentSubgoals:
     clusters: ClusterResult
     rest_min_visits: int | None = None
     decided: tuple[str, ...] = ()
+    recovered: IntArray | None = None
 
     def report(self) -> dict[str, object]:
         """JSON-compatible summary: events, visits and dwell per cluster, the thresholds, what
@@ -247,6 +290,9 @@ class RecurrentSubgoals:
             "decided_by_cluster": list(self.decided),
             "n_clusters_dropped": int(self.visits.size - self.kept.size),
             "n_clusters_dropped_by_dwell": int(np.count_nonzero(resting_out)),
+            "recovered_visits_by_cluster": (
+                [] if self.recovered is None else [int(v) for v in self.recovered]
+            ),
             "recurrence_applied": bool(self.applied),
         }
 
@@ -273,12 +319,19 @@ def mcv_events(mcv: np.ndarray, level: float, window: int, params: RecurrencePar
     return peaks.astype(np.int64)
 
 
-def state_speed(states: np.ndarray, window: int, smoothing: float) -> FloatArray:
-    """Moving average of ``||x(t) - x(t - 1)||`` over ``smoothing`` windows, (N,)."""
+def state_speed(
+    states: np.ndarray, window: int, smoothing: float, estimate: str = "steps"
+) -> FloatArray:
+    """State speed per sample, state units per sample, (N,), over L = ``smoothing`` windows:
+    ``"steps"``, the moving average over L samples of ``||x(t) - x(t - 1)||``;
+    ``"displacement"``, the length of the moving average of ``x(t) - x(t - 1)`` (module
+    docstring, 2). ``states``: (N, m)."""
     z = np.asarray(states, dtype=float)
-    step = np.linalg.norm(np.diff(z, axis=0, prepend=z[:1]), axis=1)
+    step = np.diff(z, axis=0, prepend=z[:1])
     size = max(1, int(round(smoothing * window)))
-    return uniform_filter1d(step, size, mode="nearest")
+    if estimate == "displacement":
+        return np.linalg.norm(uniform_filter1d(step, size, axis=0, mode="nearest"), axis=1)
+    return uniform_filter1d(np.linalg.norm(step, axis=1), size, mode="nearest")
 
 
 def event_poses(events: np.ndarray, speed: np.ndarray, reach: int) -> IntArray:
@@ -320,6 +373,73 @@ def count_visits(labels: np.ndarray, n_clusters: int) -> IntArray:
         return np.zeros(n_clusters, dtype=np.int64)
     runs = lab[np.r_[True, lab[1:] != lab[:-1]]]
     return np.bincount(runs, minlength=n_clusters).astype(np.int64)
+
+
+def visit_ids(labels: np.ndarray) -> IntArray:
+    """Run index of each event: consecutive equal labels share one (a visit), (E,)."""
+    lab = np.asarray(labels, dtype=np.int64)
+    if lab.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    return np.cumsum(np.r_[0, lab[1:] != lab[:-1]]).astype(np.int64)
+
+
+def mode_location(poses: np.ndarray, visit: np.ndarray, radius: float) -> FloatArray:
+    """The pose that the events of most visits agree on (module docstring, 5), (m,).
+
+    Args:
+        poses: one cluster's event poses, (E, m), eq. 9 units.
+        visit: the visit (run index) of each event, (E,).
+        radius: how close two poses must be to agree, eq. 9 units.
+
+    Returns:
+        The per-joint median of the poses within ``radius`` of the pose with the most visits
+        within ``radius`` (ties: the most events, then the first).
+    """
+    pts = np.asarray(poses, dtype=float)
+    near = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=2) <= radius
+    n_visits = np.array([np.unique(visit[row]).size for row in near])
+    n_events = near.sum(axis=1)
+    best = int(np.lexsort((np.arange(pts.shape[0]), -n_events, -n_visits))[0])
+    return np.median(pts[near[best]], axis=0)
+
+
+def recovered_visits(
+    states: np.ndarray,
+    location: np.ndarray,
+    own_events: np.ndarray,
+    radius: float,
+    min_stay: int,
+    margin: int,
+) -> int:
+    """Stays of the machine at a cluster's location with none of its events (module
+    docstring, 4c).
+
+    Args:
+        states: eq.-9-normalized states, (N, m).
+        location: the cluster's location, (m,).
+        own_events: sample indices of the cluster's events, (E_c,).
+        radius: a stay is within this distance of ``location``, eq. 9 units.
+        min_stay: and lasts at least this many samples (>= 1); gaps shorter than
+            ``margin`` samples inside a stay are bridged.
+        margin: an event within this many samples of a stay makes it a visit already
+            counted.
+
+    Returns:
+        The number of such stays.
+    """
+    near = np.linalg.norm(np.asarray(states, dtype=float) - location, axis=1) <= radius
+    idx = np.flatnonzero(near)
+    if idx.size == 0:
+        return 0
+    cut = np.flatnonzero(np.diff(idx) > max(1, margin))
+    starts, stops = idx[np.r_[0, cut + 1]], idx[np.r_[cut, idx.size - 1]]
+    ev = np.asarray(own_events, dtype=np.int64)
+    count = 0
+    for a, b in zip(starts, stops, strict=True):
+        counted = np.any((ev >= a - margin) & (ev <= b + margin))
+        if not counted and b - a + 1 >= min_stay:
+            count += 1
+    return count
 
 
 #: How far the dwell of an event is followed on either side of its pose, in windows.
@@ -372,6 +492,56 @@ def _decide(
     return np.flatnonzero(kept).astype(np.int64), tuple(str(d) for d in decided)
 
 
+def _locations(
+    poses: np.ndarray, labels: np.ndarray, k: int, params: RecurrenceParams
+) -> FloatArray:
+    """Every cluster's location by ``params.location`` (module docstring, 5), (k, m)."""
+    if params.location == "mode":
+        visit = visit_ids(labels)
+        return np.array(
+            [mode_location(poses[labels == c], visit[labels == c], params.mode_radius)
+             for c in range(k)]
+        )  # fmt: skip
+    reducer = np.median if params.location == "median" else np.mean
+    return np.array([reducer(poses[labels == c], axis=0) for c in range(k)])
+
+
+def _recovered(
+    z: np.ndarray,
+    idx: np.ndarray,
+    labels: np.ndarray,
+    where: np.ndarray,
+    window: int,
+    params: RecurrenceParams,
+) -> IntArray:
+    """Recovered visits of every cluster (module docstring, 4c), (k,); zeros when off."""
+    k = where.shape[0]
+    if params.recover_radius is None:
+        return np.zeros(k, dtype=np.int64)
+    stay = max(1, int(np.ceil(params.min_dwell * window - 1e-9)))
+    margin = max(1, int(round(params.rest_reach * window)))
+    return np.array(
+        [recovered_visits(z, where[c], idx[labels == c], params.recover_radius, stay, margin)
+         for c in range(k)],
+        dtype=np.int64,
+    )  # fmt: skip
+
+
+def _thresholds(visits: np.ndarray, params: RecurrenceParams) -> tuple[int, int | None, bool]:
+    """The visits that keep a cluster (1 if the rule cannot apply), those that keep one that
+    rests (the lower tier, or None), and whether the rule applies (step 4)."""
+    recurring = visits[visits >= params.min_visits]
+    applied = recurring.size >= 2
+    ref = float(np.median(recurring)) if params.reference == "median" and applied else visits.max()
+    if not applied:
+        return 1, None, False
+    need = max(params.min_visits, int(np.ceil(params.min_recurrence * ref - 1e-9)))
+    need_rest = None
+    if params.two_tier:
+        need_rest = max(params.min_visits, int(np.ceil(params.rest_recurrence * ref - 1e-9)))
+    return need, need_rest, True
+
+
 def recurrent_subgoals(
     states: np.ndarray, events: np.ndarray, window: int, params: RecurrenceParams
 ) -> RecurrentSubgoals:
@@ -397,32 +567,24 @@ def recurrent_subgoals(
             f"the demonstration has {ev.size} switching event(s); subgoals that recur need at "
             "least 2 (lower gamma, or check that the commands change)"
         )
-    speed = state_speed(z, window, params.speed_smoothing)
+    speed = state_speed(z, window, params.speed_smoothing, params.speed_estimate)
     idx = event_poses(ev, speed, max(1, int(round(params.rest_reach * window))))
     poses = z[idx]
     clusters = cluster_states(poses, params.clustering)
     k = clusters.n_clusters
-    visits = count_visits(clusters.labels, k)
-    recurring = visits[visits >= params.min_visits]
-    applied = recurring.size >= 2
-    ref = float(np.median(recurring)) if params.reference == "median" and applied else visits.max()
-    need = max(params.min_visits, int(np.ceil(params.min_recurrence * ref - 1e-9)))
-    if not applied:
-        need = 1
+    where = _locations(poses, clusters.labels, k, params)
+    recovered = _recovered(z, idx, clusters.labels, where, window, params)
+    visits = count_visits(clusters.labels, k) + recovered
+    need, need_rest, applied = _thresholds(visits, params)
     dwell = _cluster_dwell(z, idx, clusters.labels, k, window, params)
-    need_rest = None
-    if applied and params.two_tier:
-        need_rest = max(params.min_visits, int(np.ceil(params.rest_recurrence * ref - 1e-9)))
     kept, decided = _decide(visits, dwell, need, need_rest, applied, params.min_dwell)
     labels = np.where(np.isin(clusters.labels, kept), clusters.labels, -1).astype(np.int64)
-    reducer = np.median if params.location == "median" else np.mean
-    locations = np.array([reducer(poses[labels == c], axis=0) for c in kept])
     return RecurrentSubgoals(
         event_index=idx,
         event_poses=poses,
         event_labels=labels,
         kept=kept,
-        locations=locations,
+        locations=where[kept].reshape(-1, z.shape[1]),
         visits=visits,
         dwell=dwell,
         min_visits=int(need),
@@ -430,4 +592,5 @@ def recurrent_subgoals(
         clusters=clusters,
         rest_min_visits=need_rest,
         decided=decided,
+        recovered=recovered,
     )
