@@ -34,7 +34,10 @@ down and 0.01 rad in per cycle; truth: their mean), ``rc`` (an RC-logger CSV: PW
 cylinder lengths in cm, about 19 Hz with +-30 % jitter, of the staggered style with taps,
 read back through ``read_log``), ``omitting`` (the project's moves with each inner step left
 out of a cycle with probability 0.2, never two in a row; a tuning style added after the
-held-out ``skipping`` result had been seen, as no other tuning style leaves a step out).
+held-out ``skipping`` result had been seen, as no other tuning style leaves a step out),
+``gentle`` (the project's moves with each inner step approached and left at 0.3 of the lever
+deflection in half of the cycles, so that its switches fall under eq. 8's level there; a
+tuning style added with the recovered visits, before any comparison on it).
 Held-out styles, written before any setting was compared on
 them and left out of the tuning section (:mod:`sc_drake.identification.heldout_styles`):
 ``mixed`` (staggered joints, misses and taps, white command noise 0.12 on every sample),
@@ -79,12 +82,14 @@ from sc_drake.identification.demo_styles import (
     RC_STATES,
     RC_TIME,
     DeepeningDemoParams,
+    GentleDemoParams,
     HesitantDemoParams,
     NoisyDemoParams,
     OmittingDemoParams,
     RcLogParams,
     StaggeredDemoParams,
     generate_deepening_demo,
+    generate_gentle_demo,
     generate_hesitant_demo,
     generate_noisy_demo,
     generate_omitting_demo,
@@ -153,6 +158,9 @@ STYLES: dict[str, Callable[[int, int], tuple]] = {
     "rc": _rc,
     # a tuning style added after the held-out skipping result was seen
     "omitting": lambda c, s: _synthetic(generate_omitting_demo(OmittingDemoParams(_base(c)), s)),
+    # a tuning style added with the recovered visits, before any comparison on it: a step
+    # approached and left gently in half the cycles makes no event there
+    "gentle": lambda c, s: _synthetic(generate_gentle_demo(GentleDemoParams(_base(c)), s)),
     # held-out styles (sc_drake.identification.heldout_styles): reported, never tuned on
     "mixed": lambda c, s: _synthetic(generate_mixed_demo(_mixed(c), s)),
     "skipping": lambda c, s: _synthetic(generate_skipping_demo(_mixed(c), s)),

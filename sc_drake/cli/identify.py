@@ -207,6 +207,12 @@ def recurrence_summary(report: dict) -> str:
     rest = f", {resting} of them as the machine does not rest at them" if resting else ""
     lower = report.get("min_visits_rest")
     tier = f" ({lower} if the machine rests at it)" if lower is not None else ""
+    n_recovered = sum(report.get("recovered_visits_by_cluster", []))
+    found = (
+        f" ({n_recovered} of these visits recovered where the machine rests with no event)"
+        if n_recovered
+        else ""
+    )
     if not report["recurrence_applied"]:
         return (
             f"recurrence: warning: {report['n_events']} switching events in {len(visits)} "
@@ -215,7 +221,8 @@ def recurrence_summary(report: dict) -> str:
         )
     return (
         f"recurrence: {report['n_events']} switching events in {len(visits)} clusters, "
-        f"visited {', '.join(map(str, visits))} times; a subgoal needs {report['min_visits']} "
+        f"visited {', '.join(map(str, visits))} times{found}; a subgoal needs "
+        f"{report['min_visits']} "
         f"visits{tier}, so {kept} recur and {report['n_clusters_dropped']} were dropped "
         f"({report['n_events_dropped']} events{rest})"
     )

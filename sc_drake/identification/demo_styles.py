@@ -26,6 +26,13 @@ the identification places subgoal poses:
   inner step (waypoints 1 .. K-1) is left out with probability ``probability``, never two in
   a row: an operator who now and then goes straight on to the next step (from the scoop
   straight to the truck, say). The truth is still every waypoint.
+- **Gentle** (:func:`generate_gentle_demo`): the project's moves, but in every cycle each inner
+  step is, with probability ``probability``, approached and left gently: both moves at
+  ``scale`` times the lever deflection (and so ``1 / scale`` times as long). The machine still
+  goes to the step and rests there, but the MCV of a move scales with the deflection squared,
+  so the step's switches fall under eq. 8's level in those cycles: a step the detector misses
+  in some cycles, as the issue's demonstrations showed (a tuning style, added with the
+  recovered visits, before any comparison on it).
 
 All return a :class:`~sc_drake.identification.synthetic.SyntheticDemo`, whose ``subgoals``
 (the nominal waypoints) are the truth; per cycle each waypoint is jittered as in the project's
@@ -43,6 +50,7 @@ taken on a 10x finer simulation grid, commands held between samples).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -557,3 +565,53 @@ def generate_omitting_demo(
         return out + [(n_cycles, 0)]
 
     return _simulate(p, rng, move, pause, plan=plan)
+
+
+@dataclass(frozen=True)
+class GentleDemoParams:
+    """Parameters of the gentle style (module docstring).
+
+    Attributes:
+        base: the project's moves, pauses, waypoints and noise.
+        probability: probability that an inner step is approached and left gently in a cycle,
+            in [0, 1].
+        scale: lever deflection of a gentle move, a fraction of the base ``peak_command``, in
+            (0, 1].
+    """
+
+    base: SyntheticDemoParams = field(default_factory=SyntheticDemoParams)
+    probability: float = 0.5
+    scale: float = 0.3
+
+    def __post_init__(self) -> None:
+        require_fraction(self, "probability")
+        if not 0.0 < self.scale <= 1.0:
+            raise ValueError(f"GentleDemoParams.scale must lie in (0, 1], got {self.scale}")
+
+
+def generate_gentle_demo(params: GentleDemoParams | None = None, seed: int = 0) -> SyntheticDemo:
+    """A demonstration of the gentle style (module docstring).
+
+    Returns:
+        The :class:`SyntheticDemo`; every waypoint of every cycle is visited.
+    """
+    pp = params if params is not None else GentleDemoParams()
+    p = pp.base
+    rng = np.random.default_rng(seed)
+    k = len(p.waypoints)
+    # visit v is gentle (v = c K + j, inner steps only); the last visit is the final return
+    gentle = [0 < v % k and rng.uniform() < pp.probability for v in range(p.n_cycles * k)]
+    gentle.append(False)
+    lo, hi = p.peak_command
+    soft = dataclasses.replace(p, peak_command=(lo * pp.scale, hi * pp.scale))
+    moves = iter(range(1, len(gentle)))
+
+    def move(sim, delta: FloatArray) -> None:
+        v = next(moves)  # the move into visit v, out of visit v - 1
+        q = soft if gentle[v] or gentle[v - 1] else p
+        sim.run(_move_commands(delta, q, sim.v_max, rng), p.command_noise_std)
+
+    def pause(sim, seconds: float) -> None:
+        sim.run(_pause_commands(seconds, p, rng), p.command_noise_std)
+
+    return _simulate(p, rng, move, pause)
