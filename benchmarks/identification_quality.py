@@ -213,8 +213,7 @@ RESTS = (None, 0.5, 0.6, 0.65)
 SPEEDS = ("steps",)
 #: ``location`` values of the tuning section.
 LOCATIONS = ("median",)
-#: ``recover_radius`` values of the tuning section (None: no recovered visits; a recovery
-#: needs a rest test, ``min_dwell`` > 0).
+#: ``recover_radius`` values of the tuning section (None: no recovered visits).
 RECOVERS = (None,)
 
 
@@ -230,13 +229,11 @@ def candidates(
     alignment of ``aligns`` with each MCV event level, ``min_recurrence`` (of the median
     reference), ``min_dwell`` and ``rest_recurrence`` (the lower tier, where it is below
     ``min_recurrence`` and the rest test is on), and ``extra``: the speed estimates,
-    locations and recovery radii (a recovery only with the rest test on)."""
+    locations and recovery radii."""
     out = {}
     grid = itertools.product(aligns, levels, recurrences, dwells, rests, *extra)
     for a, level, f, dwell, rest, speed, where, recover in grid:
         if rest is not None and (rest >= f or dwell == 0):
-            continue
-        if recover is not None and dwell == 0:
             continue
         rec = RecurrenceParams(
             min_recurrence=f,

@@ -95,7 +95,8 @@ def test_recovery_keeps_a_step_whose_event_is_missed_in_a_cycle():
     with recover_radius 0.1 its 20-sample rest in cycle 2 is a recovered visit: 3, kept."""
     z, events = _three_cycles(missing_b=True)
     base = dict(min_recurrence=0.9, rest_recurrence=None, min_dwell=1.0)
-    off = recurrent_subgoals(z, events, window=10, params=RecurrenceParams(**base))
+    off_params = RecurrenceParams(**base, recover_radius=None)
+    off = recurrent_subgoals(z, events, window=10, params=off_params)
     assert sorted(off.visits.tolist()) == [2, 3, 3] and off.kept.size == 2
     on_params = RecurrenceParams(**base, recover_radius=0.1)
     on = recurrent_subgoals(z, events, window=10, params=on_params)
@@ -107,11 +108,20 @@ def test_recovery_keeps_a_step_whose_event_is_missed_in_a_cycle():
     assert full.recovered.tolist() == [0, 0, 0] and full.kept.size == 3
 
 
+def test_recovery_is_on_by_default_and_independent_of_the_rest_test():
+    """The default recovers stays of 1 window within 0.15 (eq. 9 units), with or without the
+    rest test."""
+    p = RecurrenceParams(min_dwell=0.0, rest_recurrence=None)
+    assert (p.recover_radius, p.recover_stay) == (0.15, 1.0)
+
+
 def test_bad_new_parameters_name_the_field():
-    with pytest.raises(ValueError, match="recover_radius"):
-        RecurrenceParams(recover_radius=0.1, min_dwell=0.0, rest_recurrence=None)
+    with pytest.raises(ValueError, match="RecurrenceParams.recover_stay"):
+        RecurrenceParams(recover_stay=0.0)
     with pytest.raises(ValueError, match="RecurrenceParams.recover_radius"):
         RecurrenceParams(recover_radius=-0.1)
+    with pytest.raises(ValueError, match="RecurrenceParams.recover_radius"):
+        RecurrenceParams(recover_radius=0.0)
     with pytest.raises(ValueError, match="RecurrenceParams.speed_estimate"):
         RecurrenceParams(speed_estimate="fast")
     with pytest.raises(ValueError, match="RecurrenceParams.mode_radius"):

@@ -68,8 +68,8 @@ shows: **a subgoal recurs**, the operator returns to it and switches at it every
    while the machine still goes to the step and rests there. Visits counted on events alone
    then make the step look as if the operator had left it out. With ``recover_radius``, each
    cluster also counts as visits the stays of the machine within ``recover_radius`` of its
-   location (step 5) for at least ``min_dwell`` windows (gaps shorter than one window
-   bridged) in which none of its events lies (within ``rest_reach`` windows); the reference
+   location (step 5) for at least ``recover_stay`` windows (gaps shorter than ``rest_reach``
+   windows bridged) in which none of its events lies (within ``rest_reach`` windows); the reference
    and both tiers then read these visits. A switch in the middle of a move gains nothing, as
    the machine does not stay there; a step the operator really leaves out gains nothing, as
    the machine does not go there.
@@ -170,8 +170,11 @@ class RecurrenceParams:
         mode_radius: with ``location="mode"``, how close two event poses must be to agree,
             eq. 9 units (> 0).
         recover_radius: recovered visits (module docstring, 4c): a stay of at least
-            ``min_dwell`` windows within this distance of a cluster's location (eq. 9 units,
-            > 0), with no event of the cluster, is a visit the detector missed. None: off.
+            ``recover_stay`` windows within this distance of a cluster's location (eq. 9
+            units, > 0), with no event of the cluster, is a visit the detector missed. None:
+            off.
+        recover_stay: how long a recovered stay lasts at least, windows (> 0; the rest
+            test's ``min_dwell`` default, 1.0).
         min_dwell: a subgoal's events have a median dwell of at least this many windows
             (>= 0; 0: no rest test; module docstring, 4a). With ``rest_recurrence`` on, the
             test applies only to the clusters of the lower tier.
@@ -199,21 +202,19 @@ class RecurrenceParams:
     rest_recurrence: float | None = 0.65
     speed_estimate: str = "steps"
     mode_radius: float = 0.1
-    recover_radius: float | None = None
+    recover_radius: float | None = 0.15
+    recover_stay: float = 1.0
     clustering: ClusteringParams = field(default_factory=_event_clustering)
 
     def __post_init__(self) -> None:
         require_positive(
             self, "peak_separation", "rest_reach", "speed_smoothing", "dwell_radius", "mode_radius"
         )
+        require_positive(self, "recover_stay")
         require_positive(self, "recover_radius", optional=True)
         require_choice(self, "speed_estimate", SPEED_ESTIMATES)
         require_nonnegative(self, "peak_prominence", "min_dwell")
-        if self.recover_radius is not None and self.min_dwell == 0:
-            raise ValueError(
-                "RecurrenceParams.recover_radius needs a rest test (min_dwell > 0): a visit is "
-                "recovered where the machine rests near a cluster, got min_dwell 0"
-            )
+
         require_fraction(self, "min_recurrence")
         if not 0.0 < self.event_level <= 1.0:
             raise ValueError(
@@ -518,7 +519,7 @@ def _recovered(
     k = where.shape[0]
     if params.recover_radius is None:
         return np.zeros(k, dtype=np.int64)
-    stay = max(1, int(np.ceil(params.min_dwell * window - 1e-9)))
+    stay = max(1, int(np.ceil(params.recover_stay * window - 1e-9)))
     margin = max(1, int(round(params.rest_reach * window)))
     return np.array(
         [recovered_visits(z, where[c], idx[labels == c], params.recover_radius, stay, margin)
