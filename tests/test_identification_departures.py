@@ -3,7 +3,7 @@ both departure lists in the study's description."""
 
 import pytest
 
-from sc_drake.identification import IdentificationParams
+from sc_drake.identification import IdentificationParams, RecurrenceParams
 from sc_drake.identification.identify import departures
 from sc_drake.study.protocol import TASK_IDENTIFICATION, StudyConfig
 from sc_drake.study.settings import StudySettings
@@ -17,7 +17,10 @@ def test_the_paper_s_method_as_written_has_no_departure():
 
 def test_the_task_identification_lists_its_departures():
     d = departures(TASK_IDENTIFICATION)
-    assert d["recurrent_subgoals"] and d["given_command_range"]
+    assert d["recurrent_subgoals"] and d["given_command_range"] and d["recovered_visits"]
+    assert not departures(IdentificationParams(subgoal_rule="paper"))["recovered_visits"]
+    off = IdentificationParams(recurrence=RecurrenceParams(recover_radius=None))
+    assert not departures(off)["recovered_visits"] and departures(off)["recurrent_subgoals"]
     assert not d["window_alignment"] and not d["baseline_method"]
     assert departures(IdentificationParams(method="threshold"))["baseline_method"]
 

@@ -411,11 +411,15 @@ def departures(params: IdentificationParams) -> dict[str, bool]:
     given to the window's first sample, as Algorithm 1 does; off: ``window_align="start"``),
     ``given_command_range`` and ``given_state_range`` (eq. 9 normalizes with a given range,
     not the demonstration's min/max; off: ``None``), ``baseline_method`` (the distribution
-    comes from a baseline, not from MCV; off: ``method="mcv"``). The window, gamma and the
-    weights are the paper's own parameters, not departures.
+    comes from a baseline, not from MCV; off: ``method="mcv"``), ``recovered_visits`` (under
+    the recurrent rule, a stay at a cluster's location with no event counts as a visit,
+    :attr:`~sc_drake.identification.recurrence.RecurrenceParams.recover_radius`; off: None).
+    The window, gamma and the weights are the paper's own parameters, not departures.
     """
+    recurrent = params.subgoal_rule != "paper"
     return {
-        "recurrent_subgoals": params.subgoal_rule != "paper",
+        "recurrent_subgoals": recurrent,
+        "recovered_visits": recurrent and params.recurrence.recover_radius is not None,
         "window_alignment": params.window_align != "start",
         "given_command_range": params.command_range is not None,
         "given_state_range": params.state_range is not None,

@@ -69,10 +69,14 @@ shows: **a subgoal recurs**, the operator returns to it and switches at it every
    then make the step look as if the operator had left it out. With ``recover_radius``, each
    cluster also counts as visits the stays of the machine within ``recover_radius`` of its
    location (step 5) for at least ``recover_stay`` windows (gaps shorter than ``rest_reach``
-   windows bridged) in which none of its events lies (within ``rest_reach`` windows); the reference
-   and both tiers then read these visits. A switch in the middle of a move gains nothing, as
-   the machine does not stay there; a step the operator really leaves out gains nothing, as
-   the machine does not go there.
+   windows bridged) in which none of its events lies (within ``rest_reach`` windows); the
+   reference and both tiers then read these visits. A switch in the middle of a move gains
+   nothing, as the machine does not stay there; a step the operator really leaves out gains
+   nothing, as the machine does not go there; a step that makes no event in any cycle has no
+   cluster to recover for. On by default (``recover_radius`` 0.15, ``recover_stay`` 1 window,
+   chosen by the tuning rule of ``docs/parameters_identification.md``). The speed estimate
+   ``"displacement"`` and the location ``"mode"`` were compared by the same rule and not
+   chosen; they stay available, off.
 5. **Location.** A subgoal is the per-joint median of its events' poses (``location``), robust
    to the event of a late joint or a tap that joined a subgoal's cluster; ``"mean"`` takes the
    cluster mean as the paper's stage does. ``"mode"``: a cluster of a few events per cycle
