@@ -126,3 +126,23 @@ def test_bad_new_parameters_name_the_field():
         RecurrenceParams(speed_estimate="fast")
     with pytest.raises(ValueError, match="RecurrenceParams.mode_radius"):
         RecurrenceParams(mode_radius=0.0)
+
+
+def test_gentle_style_moves_gently_but_still_reaches_every_step():
+    """Probability 1: every move touches an inner step, so every lever stays under 0.3 x 0.9
+    plus the 0.03 noise (4 sigma: 0.39), against a peak of at least 0.6 in the project's
+    moves (probability 0); each visit still starts at its jittered waypoint."""
+    from sc_drake.identification.demo_styles import GentleDemoParams, generate_gentle_demo
+    from sc_drake.identification.synthetic import SyntheticDemoParams
+
+    base = SyntheticDemoParams(n_cycles=2)
+    soft = generate_gentle_demo(GentleDemoParams(base, probability=1.0), seed=3)
+    hard = generate_gentle_demo(GentleDemoParams(base, probability=0.0), seed=3)
+    assert np.abs(soft.log.commands).max() < 0.39 < 0.6 <= np.abs(hard.log.commands).max()
+    for demo in (soft, hard):
+        reached = demo.log.states[demo.arrival_index]
+        cycles = np.r_[np.repeat(np.arange(2), 7), 2]
+        targets = demo.cycle_waypoints[cycles, demo.visit_labels]
+        assert np.abs(reached - targets).max() < 0.05
+    with pytest.raises(ValueError, match="GentleDemoParams.scale"):
+        GentleDemoParams(scale=0.0)
