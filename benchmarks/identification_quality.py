@@ -215,6 +215,8 @@ SPEEDS = ("steps",)
 LOCATIONS = ("median",)
 #: ``recover_radius`` values of the tuning section (None: no recovered visits).
 RECOVERS = (None,)
+#: ``recover_stay`` values of the tuning section, windows.
+STAYS = (1.0,)
 
 
 def candidates(
@@ -223,17 +225,19 @@ def candidates(
     recurrences=RECURRENCES,
     dwells=DWELLS,
     rests=RESTS,
-    extra: tuple = (SPEEDS, LOCATIONS, RECOVERS),
+    extra: tuple = (SPEEDS, LOCATIONS, RECOVERS, STAYS),
 ) -> dict[str, IdentificationParams]:
     """The settings of the recurrent rule compared in the tuning section: each window
     alignment of ``aligns`` with each MCV event level, ``min_recurrence`` (of the median
     reference), ``min_dwell`` and ``rest_recurrence`` (the lower tier, where it is below
     ``min_recurrence`` and the rest test is on), and ``extra``: the speed estimates,
-    locations and recovery radii."""
+    locations, recovery radii and recovered stays (a stay only with a radius)."""
     out = {}
     grid = itertools.product(aligns, levels, recurrences, dwells, rests, *extra)
-    for a, level, f, dwell, rest, speed, where, recover in grid:
+    for a, level, f, dwell, rest, speed, where, recover, stay in grid:
         if rest is not None and (rest >= f or dwell == 0):
+            continue
+        if recover is None and stay != extra[3][0]:
             continue
         rec = RecurrenceParams(
             min_recurrence=f,
@@ -243,11 +247,14 @@ def candidates(
             speed_estimate=speed,
             location=where,
             recover_radius=recover,
+            recover_stay=stay,
         )
         name = f"mcv {a}, level {level}, recurrence {f}, dwell {dwell}"
         if rest is not None:
             name += f", rest tier {rest}"
         name += f", speed {speed}, location {where}, recover {recover}"
+        if recover is not None:
+            name += f", stay {stay}"
         out[name] = IdentificationParams(window_align=a, recurrence=rec)
     return out
 
@@ -444,7 +451,7 @@ def tune(args: argparse.Namespace, out: Path | None) -> None:
         args.tune_recurrences,
         args.tune_dwells,
         args.tune_rests,
-        (args.tune_speeds, args.tune_locations, args.tune_recovers),
+        (args.tune_speeds, args.tune_locations, args.tune_recovers, args.tune_stays),
     )
     res, done = _section(args, seeds, rows, False, out, tuning=True)
     print(f"\n1. Tuning seeds {seeds.start}..{seeds.stop - 1}: recurrent-rule settings ({done})")
@@ -468,7 +475,7 @@ def tune(args: argparse.Namespace, out: Path | None) -> None:
         f"   best by the rule: {best[1]} (code default: mcv {default.window_align}, "
         f"level {r.event_level}, recurrence {r.min_recurrence}, dwell {r.min_dwell}, "
         f"rest tier {r.rest_recurrence if r.two_tier else 'off'}, speed {r.speed_estimate}, "
-        f"location {r.location}, recover {r.recover_radius})"
+        f"location {r.location}, recover {r.recover_radius}, stay {r.recover_stay})"
     )
 
 
@@ -546,6 +553,7 @@ def main() -> None:
         ("dwells", DWELLS),
         ("rests", RESTS),
         ("recovers", RECOVERS),
+        ("stays", STAYS),
     ):
         parser.add_argument(
             f"--tune-{flag}",
@@ -568,7 +576,7 @@ def main() -> None:
         )
     args.styles = args.styles.split(",")
     args.tune_aligns = args.tune_aligns.split(",")
-    for flag in ("levels", "recurrences", "dwells", "rests", "recovers"):
+    for flag in ("levels", "recurrences", "dwells", "rests", "recovers", "stays"):
         text = getattr(args, f"tune_{flag}").split(",")
         setattr(args, f"tune_{flag}", [None if v == "off" else float(v) for v in text])
     args.tune_speeds = args.tune_speeds.split(",")

@@ -109,10 +109,10 @@ def test_recovery_keeps_a_step_whose_event_is_missed_in_a_cycle():
 
 
 def test_recovery_is_on_by_default_and_independent_of_the_rest_test():
-    """The default recovers stays of 1 window within 0.15 (eq. 9 units), with or without the
-    rest test."""
+    """The default recovers stays of 1.5 windows within 0.2 (eq. 9 units), with or without
+    the rest test."""
     p = RecurrenceParams(min_dwell=0.0, rest_recurrence=None)
-    assert (p.recover_radius, p.recover_stay) == (0.15, 1.0)
+    assert (p.recover_radius, p.recover_stay) == (0.2, 1.5)
 
 
 def test_bad_new_parameters_name_the_field():

@@ -73,7 +73,7 @@ shows: **a subgoal recurs**, the operator returns to it and switches at it every
    reference and both tiers then read these visits. A switch in the middle of a move gains
    nothing, as the machine does not stay there; a step the operator really leaves out gains
    nothing, as the machine does not go there; a step that makes no event in any cycle has no
-   cluster to recover for. On by default (``recover_radius`` 0.15, ``recover_stay`` 1 window,
+   cluster to recover for. On by default (``recover_radius`` 0.2, ``recover_stay`` 1.5 windows,
    chosen by the tuning rule of ``docs/parameters_identification.md``). The speed estimate
    ``"displacement"`` and the location ``"mode"`` were compared by the same rule and not
    chosen; they stay available, off.
@@ -177,8 +177,7 @@ class RecurrenceParams:
             ``recover_stay`` windows within this distance of a cluster's location (eq. 9
             units, > 0), with no event of the cluster, is a visit the detector missed. None:
             off.
-        recover_stay: how long a recovered stay lasts at least, windows (> 0; the rest
-            test's ``min_dwell`` default, 1.0).
+        recover_stay: how long a recovered stay lasts at least, windows (> 0).
         min_dwell: a subgoal's events have a median dwell of at least this many windows
             (>= 0; 0: no rest test; module docstring, 4a). With ``rest_recurrence`` on, the
             test applies only to the clusters of the lower tier.
@@ -206,8 +205,8 @@ class RecurrenceParams:
     rest_recurrence: float | None = 0.65
     speed_estimate: str = "steps"
     mode_radius: float = 0.1
-    recover_radius: float | None = 0.15
-    recover_stay: float = 1.0
+    recover_radius: float | None = 0.2
+    recover_stay: float = 1.5
     clustering: ClusteringParams = field(default_factory=_event_clustering)
 
     def __post_init__(self) -> None:
