@@ -217,7 +217,6 @@ class RecurrenceParams:
         require_positive(self, "recover_radius", optional=True)
         require_choice(self, "speed_estimate", SPEED_ESTIMATES)
         require_nonnegative(self, "peak_prominence", "min_dwell")
-
         require_fraction(self, "min_recurrence")
         if not 0.0 < self.event_level <= 1.0:
             raise ValueError(
