@@ -138,8 +138,8 @@ def test_a_dump_is_done_once_the_bucket_is_empty_over_the_truck():
     """Over the truck bed (swing 1.55: edge at y 0.72 m, inside 0.46-0.74), opened to the
     dump tilt (bucket 0.6: tilt -0.85) and empty: done, short of the own dump pose. Not with
     load left (more than 5 % of the entry load), not curled (bucket 1.9: tilt -2.15), not over
-    the trench (swing 0), not with an unobserved load, and not with ``dump_when_emptied``
-    off."""
+    the trench (swing 0), not with an unobserved load (now or at the dump's start), and not
+    with ``dump_when_emptied`` off."""
     skill = novice(2)
     over_open = (1.55, 0.61, 0.86, 0.6)
     assert _at_the_dump(skill, over_open, 0.0)
@@ -148,4 +148,5 @@ def test_a_dump_is_done_once_the_bucket_is_empty_over_the_truck():
     assert not _at_the_dump(skill, (1.55, 0.61, 0.86, 1.9), 0.0)
     assert not _at_the_dump(skill, (0.0, 0.61, 0.86, 0.6), 0.0)
     assert not _at_the_dump(skill, over_open, None)
+    assert not _at_the_dump(skill, over_open, 0.0, entry=float("nan"))
     assert not _at_the_dump(with_overrides(skill, dump_when_emptied=False), over_open, 0.0)

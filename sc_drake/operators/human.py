@@ -875,12 +875,12 @@ class HumanOperator:
         job done where the bucket is, short of its own dump pose: the cutting edge over the
         truck bed, the bucket opened at least to its dump tilt (within ``pitch_tolerance``),
         and the bucket empty (``load``, kg, at most 5 % of the load it entered the dump with;
-        an unobserved load never counts)."""
+        an unobserved load, now or at the dump's start, never counts)."""
         if not self.skill.dump_when_emptied or PHASES[state.phase] != "dump" or load is None:
             return False
         entry = state.dump_entry_load
-        if not (math.isnan(entry) or load <= 0.05 * entry + 1e-9):
-            return False
+        if math.isnan(entry) or load > 0.05 * entry + 1e-9:
+            return False  # still loaded, or the load it entered with unknown
         x, y, _, _, _, pitch = cutting_edge(q_seen, self.task.geometry)
         goal_pitch = self._target_edge(state)[5]
         opened = pitch >= goal_pitch - self.skill.pitch_tolerance
