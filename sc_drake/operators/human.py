@@ -319,6 +319,7 @@ def joint_tolerances(
 
 #: Lever intent of a released (or finished) operator.
 _ZEROS4 = (0.0, 0.0, 0.0, 0.0)
+_ONES4 = (1.0, 1.0, 1.0, 1.0)
 
 
 class HumanOperator:
@@ -1090,7 +1091,7 @@ class HumanOperator:
         boost = state.boost
         x = [g * b * e if a else 0.0 for g, b, e, a in zip(gain, boost, err, active, strict=True)]
         levers = shape_levers(x, sk.lever_gamma, sk.deadband_compensation * self.machine.deadband)
-        if sk.overshoot_slowdown < 1.0:
+        if state.slowdown != _ONES4:  # only after an overshoot in this phase
             levers = slow_levers(levers, state.slowdown, self.machine.deadband)
         return levers
 
